@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/VERSION" DCSERVO_VERSION)
+string(STRIP "${DCSERVO_VERSION}" DCSERVO_VERSION)
+project(dcservo VERSION ${DCSERVO_VERSION} LANGUAGES CXX)
+
+set(DCSERVO_TOP_LEVEL OFF)
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(DCSERVO_TOP_LEVEL ON)
+endif()
+option(DCSERVO_BUILD_TESTS "Build the tests" ${DCSERVO_TOP_LEVEL})
+option(DCSERVO_BUILD_APPS "Build the dcservo library and command-line tool (needs toml++, CLI11, nlohmann-json)" ON)
+option(DCSERVO_BUILD_PYTHON "Build the Python module (needs pybind11)" ${DCSERVO_TOP_LEVEL})
+option(DCSERVO_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${DCSERVO_TOP_LEVEL})
+option(DCSERVO_BUILD_FUZZERS "Build libFuzzer harnesses (clang only)" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# --- numeric core: header-only, no I/O -------------------------------------
+add_library(dcservo_core INTERFACE)
+add_library(dcservo::core ALIAS dcservo_core)
+target_include_directories(dcservo_core INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(dcservo_core INTERFACE cxx_std_20)
+target_link_libraries(dcservo_core INTERFACE Eigen3::Eigen)
+set_target_properties(dcservo_core PROPERTIES EXPORT_NAME core)
+
+set(DCSERVO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-restrict)
+
+install(DIRECTORY include/dcservo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS dcservo_core EXPORT dcservoTargets)
+
+if(DCSERVO_BUILD_APPS)
+  add_subdirectory(src)
+endif()
+
+install(EXPORT dcservoTargets NAMESPACE dcservo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo)
+configure_package_config_file(cmake/dcservoConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/dcservoConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dcservoConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dcservoConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/dcservoConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo)
+
+if(DCSERVO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,163 @@
+// dcservo/closed_loop.hpp — one sample of the loop of SPEC section 4, and a run.
+//
+// For k = 0 … N−1, t_k = k·Ts:
+//   0. apply plant changes whose at_s ≤ t_k (within 1e-9·Ts; SPEC section 1)
+//   1. sample the sensor: θ_m(k), ω_m(k)
+//   2. (inside the controller, k ≥ 1) update the estimator with ω_m(k−1), v(k−1), ω_m(k)
+//   3. evaluate the reference at t_k
+//   4. v_cmd(k) from the controller; v(k) = clamp(v_cmd, ±V_max), non-finite → 0 + fault
+//   5. hold v(k) over [t_k, t_{k+1}) and integrate the plant
+// Output per sample: a SampleRecord (sample_record.hpp); per run: Figures
+// (metrics.hpp). `step` is noexcept and allocation-free; the schedule is a
+// caller-owned span, sorted by at_s (precondition).
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "dcservo/any_sensor.hpp"
+#include "dcservo/controller.hpp"
+#include "dcservo/dc_motor.hpp"
+#include "dcservo/metrics.hpp"
+#include "dcservo/reference.hpp"
+#include "dcservo/sample_record.hpp"
+#include "dcservo/voltage_limiter.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct PlantChange {
+  double at_s = 0.0;
+  MotorParameters<Scalar> parameters{};
+};
+
+template <typename Scalar>
+struct LoopSettings {
+  double duration_s = 10.0;
+  double sample_time_s = 1e-3;
+  int substeps = 10;
+  MotorParameters<Scalar> motor{};
+  /// R and k_m used by Eq. 40 (the preset's nominal values).
+  double nominal_resistance_ohm = QubeServo2::resistance_ohm;
+  double nominal_backemf_v_s_per_rad = QubeServo2::backemf_constant_v_s_per_rad;
+  MotorState<Scalar> initial_state{};
+
+  [[nodiscard]] std::uint64_t sample_count() const noexcept {
+    return std::uint64_t(duration_s / sample_time_s + 0.5);
+  }
+};
+
+template <typename Scalar>
+class ClosedLoop {
+ public:
+  ClosedLoop(const LoopSettings<Scalar>& settings, AnySensor<Scalar> sensor, Reference<Scalar> reference,
+             AnyController<Scalar> controller, std::span<const PlantChange<Scalar>> schedule = {}) noexcept
+      : settings_(settings),
+        motor_(settings.motor, settings.substeps),
+        sensor_(sensor),
+        reference_(reference),
+        controller_(controller),
+        schedule_(schedule),
+        metrics_(settings.sample_count(), settings.nominal_resistance_ohm, settings.nominal_backemf_v_s_per_rad) {
+    reset();
+  }
+
+  void reset() noexcept {
+    motor_.set_parameters(settings_.motor);
+    motor_.reset(settings_.initial_state);
+    sensor_.reset();
+    controller_.reset();
+    metrics_ = MetricsAccumulator(settings_.sample_count(), settings_.nominal_resistance_ohm,
+                                  settings_.nominal_backemf_v_s_per_rad);
+    k_ = 0;
+    next_change_ = 0;
+    previous_voltage_ = Scalar(0);
+    energy_paper_ = 0.0;
+  }
+
+  [[nodiscard]] bool done() const noexcept { return k_ >= settings_.sample_count(); }
+  [[nodiscard]] std::uint64_t sample_index() const noexcept { return k_; }
+
+  /// One sample k (steps 0–5). Precondition: !done().
+  SampleRecord<Scalar> step() noexcept {
+    const double ts = settings_.sample_time_s;
+    const double t = double(k_) * ts;
+    while (next_change_ < schedule_.size() && schedule_[next_change_].at_s <= t + 1e-9 * ts) {
+      motor_.set_parameters(schedule_[next_change_].parameters);
+      ++next_change_;
+    }
+    const MotorState<Scalar> truth = motor_.state();
+    const Measurement<Scalar> measured = sensor_.sample(truth, Scalar(ts));
+    const ReferenceSample<Scalar> ref = reference_.evaluate(Scalar(t));
+    ControlInput<Scalar> in{measured, ref, previous_voltage_, Scalar(ts)};
+    const Scalar command = controller_.update(in);
+    const auto& plant = motor_.parameters();
+    const LimitedVoltage<Scalar> applied = limit_voltage(command, plant.voltage_limit_v);
+
+    SampleRecord<Scalar> r{};
+    r.time_s = Scalar(t);
+    r.reference_angle_rad = ref.angle_rad;
+    r.reference_velocity_rad_per_s = ref.velocity_rad_per_s;
+    r.reference_acceleration_rad_per_s2 = ref.acceleration_rad_per_s2;
+    r.angle_rad = truth.angle_rad;
+    r.velocity_rad_per_s = truth.velocity_rad_per_s;
+    r.current_a = truth.current_a;
+    r.measured_angle_rad = measured.angle_rad;
+    r.measured_velocity_rad_per_s = measured.velocity_rad_per_s;
+    r.voltage_command_v = command;
+    r.voltage_v = applied.voltage_v;
+    const auto& s = controller_.signals();
+    r.angle_error_rad = s.angle_error_rad;
+    r.velocity_error_rad_per_s = s.velocity_error_rad_per_s;
+    r.sliding_variable = s.sliding_variable;
+    r.switching_gain = s.switching_gain;
+    r.estimate_a_per_s = s.estimate_a_per_s;
+    r.estimate_b = s.estimate_b;
+    r.true_a_per_s = plant.first_order_a_per_s();
+    r.true_b = plant.first_order_b_rad_per_s2_per_v();
+    r.faults = (applied.non_finite_command ? kFaultNonFiniteCommand : 0u) |
+               (applied.bad_limit ? kFaultBadVoltageLimit : 0u) |
+               (std::isfinite(measured.angle_rad) && std::isfinite(measured.velocity_rad_per_s)
+                    ? 0u : kFaultNonFiniteMeasurement);
+
+    motor_.step(applied.voltage_v, Scalar(ts));
+    energy_paper_ += metrics_.paper_power_w(double(applied.voltage_v), double(measured.velocity_rad_per_s)) * ts;
+    r.energy_paper_j = Scalar(energy_paper_);
+    r.energy_electrical_j = motor_.energy().electrical_j;
+    metrics_.add(r, applied.saturated, ts);
+    metrics_.set_electrical_energy_j(double(motor_.energy().electrical_j));
+    previous_voltage_ = applied.voltage_v;
+    ++k_;
+    return r;
+  }
+
+  /// Runs all remaining samples, handing each record to `sink`.
+  template <typename Sink>
+  Figures run(Sink&& sink) noexcept(noexcept(sink(std::declval<const SampleRecord<Scalar>&>()))) {
+    while (!done()) sink(step());
+    return figures();
+  }
+  Figures run() noexcept {
+    return run([](const SampleRecord<Scalar>&) noexcept {});
+  }
+
+  [[nodiscard]] Figures figures() const noexcept { return metrics_.figures(); }
+  [[nodiscard]] const DcMotor<Scalar>& motor() const noexcept { return motor_; }
+  [[nodiscard]] const AnyController<Scalar>& controller() const noexcept { return controller_; }
+  [[nodiscard]] const LoopSettings<Scalar>& settings() const noexcept { return settings_; }
+
+ private:
+  LoopSettings<Scalar> settings_;
+  DcMotor<Scalar> motor_;
+  AnySensor<Scalar> sensor_;
+  Reference<Scalar> reference_;
+  AnyController<Scalar> controller_;
+  std::span<const PlantChange<Scalar>> schedule_;
+  MetricsAccumulator metrics_;
+  std::uint64_t k_ = 0;
+  std::size_t next_change_ = 0;
+  Scalar previous_voltage_ = Scalar(0);
+  double energy_paper_ = 0.0;
+};
+
+}  // namespace dcservo

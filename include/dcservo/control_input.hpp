@@ -1,0 +1,36 @@
+// dcservo/control_input.hpp — the inputs every controller's `update` takes at
+// sample k, and the internal signals it exposes afterwards.
+//
+// Inputs: measurement θ_m(k), ω_m(k); reference θ_d, ω_d, ω̇_d at t_k; the
+// voltage v(k−1) actually applied over the previous period (clamped, never the
+// command; 0 at k = 0); the sample time Ts [s] of the period that just ended.
+// Signals not defined for a controller are NaN (e.g. ρ for PID).
+#pragma once
+
+#include <limits>
+
+#include "dcservo/measurement.hpp"
+#include "dcservo/reference.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct ControlInput {
+  Measurement<Scalar> measurement{};
+  ReferenceSample<Scalar> reference{};
+  Scalar previous_voltage_v = Scalar(0);
+  Scalar sample_time_s = Scalar(1e-3);
+};
+
+template <typename Scalar>
+struct ControllerSignals {
+  static constexpr Scalar kUndefined = std::numeric_limits<Scalar>::quiet_NaN();
+  Scalar angle_error_rad = kUndefined;        // e₁ = θ_d − θ_m
+  Scalar velocity_error_rad_per_s = kUndefined;  // e₂ = ω_d − ω_m
+  Scalar sliding_variable = kUndefined;       // σ = e₂ + c e₁
+  Scalar switching_gain = kUndefined;         // ρ
+  Scalar estimate_a_per_s = kUndefined;       // Â
+  Scalar estimate_b = kUndefined;             // B̂ as estimated (before projection)
+};
+
+}  // namespace dcservo

@@ -1,0 +1,77 @@
+// dcservo/encoder_sensor.hpp — the `encoder` sensor of SPEC section 2.
+//
+//   θ_q(k) = Δ·floor((θ(k) + n(k)) / Δ),   Δ = 2π / counts_per_rev,
+//            n(k) ~ N(0, noise_std_rad²) seeded (0 by default)
+//   ω_m: θ_q through the filtered derivative ω_c s / (s + ω_c), discretised
+//        with the bilinear (Tustin) transform, as Simulink's discrete
+//        transfer function of the Quanser lab filter 50 s/(s+50):
+//   ω_m(k) = a ω_m(k−1) + g (θ_q(k) − θ_q(k−1)),  a = (2 − ω_c Ts)/(2 + ω_c Ts),
+//                                                  g = 2 ω_c / (2 + ω_c Ts).
+// The first sample initialises the filter (ω_m(0) = 0).
+// Preconditions: counts_per_rev ≥ 1, cutoff_rad_per_s > 0, noise_std_rad ≥ 0.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "dcservo/dc_motor.hpp"
+#include "dcservo/gaussian_noise.hpp"
+#include "dcservo/measurement.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct EncoderParameters {
+  int counts_per_rev = 2048;
+  Scalar cutoff_rad_per_s = Scalar(50);
+  Scalar noise_std_rad = Scalar(0);
+  std::uint64_t noise_seed = 1;
+};
+
+template <typename Scalar>
+class EncoderSensor {
+ public:
+  EncoderSensor() = default;
+  explicit EncoderSensor(const EncoderParameters<Scalar>& p) noexcept
+      : parameters_(p), noise_(p.noise_seed) {}
+
+  void reset() noexcept {
+    has_previous_ = false;
+    velocity_ = Scalar(0);
+    noise_.reset(parameters_.noise_seed);
+  }
+  [[nodiscard]] Scalar count_size_rad() const noexcept {
+    return Scalar(6.283185307179586) / Scalar(parameters_.counts_per_rev);
+  }
+  /// Quantised angle θ_q for a true angle (with noise added before quantising).
+  [[nodiscard]] Scalar quantise(Scalar angle_rad) const noexcept {
+    const Scalar delta = count_size_rad();
+    return delta * std::floor(angle_rad / delta);
+  }
+
+  [[nodiscard]] Measurement<Scalar> sample(const MotorState<Scalar>& truth, Scalar period_s) noexcept {
+    Scalar angle = truth.angle_rad;
+    if (parameters_.noise_std_rad > Scalar(0))
+      angle += parameters_.noise_std_rad * Scalar(noise_.normal());
+    const Scalar quantised = quantise(angle);
+    if (has_previous_) {
+      const Scalar wc_ts = parameters_.cutoff_rad_per_s * period_s;
+      const Scalar a = (Scalar(2) - wc_ts) / (Scalar(2) + wc_ts);
+      const Scalar g = Scalar(2) * parameters_.cutoff_rad_per_s / (Scalar(2) + wc_ts);
+      velocity_ = a * velocity_ + g * (quantised - previous_angle_);
+    }
+    previous_angle_ = quantised;
+    has_previous_ = true;
+    return {quantised, velocity_};
+  }
+  [[nodiscard]] const EncoderParameters<Scalar>& parameters() const noexcept { return parameters_; }
+
+ private:
+  EncoderParameters<Scalar> parameters_{};
+  GaussianNoise noise_{1};
+  Scalar previous_angle_ = Scalar(0);
+  Scalar velocity_ = Scalar(0);
+  bool has_previous_ = false;
+};
+
+}  // namespace dcservo

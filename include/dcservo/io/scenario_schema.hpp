@@ -1,0 +1,45 @@
+// dcservo/io/scenario_schema.hpp — the one table of scenario keys (SPEC
+// section 10): section, name, kind, allowed range or choices, default, which
+// controller types it applies to, and its documentation. The loader parses,
+// validates and defaults from it; `dcservo keys` prints it as the reference
+// in docs/scenario-keys.md.
+#pragma once
+
+#include <limits>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace dcservo::io {
+
+enum class ValueKind { number, integer, string, boolean, number_pair };
+
+struct KeySpec {
+  std::string_view section;  // "", "plant", "plant.schedule", "sensor", "reference", "reference.add", "controller", "controller.estimator"
+  std::string_view key;
+  ValueKind kind;
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool min_open = false;  // true: value must be > min (else ≥)
+  bool max_open = false;  // true: value must be < max (else ≤)
+  std::string_view choices{};       // '|'-separated, for strings
+  double default_number = 0.0;      // numbers, integers, booleans (0/1), pair first element
+  double default_second = 0.0;      // pair second element
+  std::string_view default_text{};  // strings; "" with required=true means no default
+  bool required = false;
+  std::string_view applies_to{};    // '|'-separated controller types; empty: all
+  std::string_view doc{};
+};
+
+[[nodiscard]] std::span<const KeySpec> scenario_schema() noexcept;
+/// The entry for section.key, or nullptr.
+[[nodiscard]] const KeySpec* find_key(std::string_view section, std::string_view key) noexcept;
+/// "(0, inf)", "[0, 1]", "one of: a, b" — the allowed values as text.
+[[nodiscard]] std::string allowed_text(const KeySpec& spec);
+/// "a|b" as "a, b".
+[[nodiscard]] std::string bar_list(std::string_view choices);
+[[nodiscard]] std::string default_as_text(const KeySpec& spec);
+/// The schema as a Markdown reference (one table per section).
+[[nodiscard]] std::string schema_markdown();
+
+}  // namespace dcservo::io

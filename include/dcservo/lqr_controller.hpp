@@ -1,0 +1,51 @@
+// dcservo/lqr_controller.hpp — LQR tracking law on the error model (paper
+// Eqs. 34–36; SPEC section 8 with its erratum on Eq. 37).
+//
+//   e = [θ_d − θ_m, ω_d − ω_m]ᵀ,   v_cmd = −K e + r_ff,
+//   r_ff = (A_n ω_d + ω̇_d) / B_n  (consistent feed-forward; Eq. 37 as printed
+//   cannot cancel w).
+// K comes from continuous_riccati.hpp (lqr_gain) for the nominal model
+// A_e = [0 1; 0 −A_n], B_e = [0; −B_n]. Preconditions: B_n > 0, finite K.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "dcservo/control_input.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct LqrParameters {
+  std::array<Scalar, 2> gain{};         // K = [k₁, k₂]
+  Scalar nominal_a_per_s = Scalar(0);   // A_n
+  Scalar nominal_b = Scalar(1);         // B_n [rad/s² per V]
+};
+
+template <typename Scalar>
+class LqrController {
+ public:
+  LqrController() = default;
+  explicit LqrController(const LqrParameters<Scalar>& p) noexcept : parameters_(p) {}
+  void reset() noexcept { signals_ = {}; }
+
+  [[nodiscard]] Scalar update(const ControlInput<Scalar>& in) noexcept {
+    const Scalar e1 = in.reference.angle_rad - in.measurement.angle_rad;
+    const Scalar e2 = in.reference.velocity_rad_per_s - in.measurement.velocity_rad_per_s;
+    signals_.angle_error_rad = e1;
+    signals_.velocity_error_rad_per_s = e2;
+    const auto& p = parameters_;
+    const Scalar feed_forward =
+        (p.nominal_a_per_s * in.reference.velocity_rad_per_s + in.reference.acceleration_rad_per_s2) /
+        p.nominal_b;
+    return -(p.gain[0] * e1 + p.gain[1] * e2) + feed_forward;
+  }
+  [[nodiscard]] const ControllerSignals<Scalar>& signals() const noexcept { return signals_; }
+  [[nodiscard]] const LqrParameters<Scalar>& parameters() const noexcept { return parameters_; }
+
+ private:
+  LqrParameters<Scalar> parameters_{};
+  ControllerSignals<Scalar> signals_{};
+};
+
+}  // namespace dcservo

@@ -1,0 +1,93 @@
+// dcservo/motor_parameters.hpp — physical parameters of a permanent-magnet DC
+// motor with its attachment, and the first-order control model derived from them.
+//
+// Electrical:  L di/dt = v − R i − k_m ω                                  (Eq. 1)
+// Mechanical:  J dω/dt = k_t i − b ω − τ_c tanh(ω/ω_ε) − τ_load             (Eq. 2)
+// First-order control model (L neglected, Eq. 3–4, with viscous friction b):
+//   ω̇ + A ω = B v,  A = (k_t k_m / R + b) / J,  B = k_t / (J R).
+//
+// Preset `qube-servo-2`: SPEC section 1 (Quanser QUBE-Servo 2, paper Table 2).
+// Preconditions for a physically valid set: R, L, k_t, k_m, J > 0; b, τ_c ≥ 0;
+// ω_ε > 0. `is_valid()` checks them; the scenario loader reports which one fails.
+#pragma once
+
+#include <cmath>
+
+namespace dcservo {
+
+/// Attachment on the motor hub.
+enum class Attachment { none, disk };
+
+/// Rotor, hub and disk inertias of the QUBE-Servo 2 (kg·m²), J = ½ m r².
+struct QubeServo2 {
+  static constexpr double resistance_ohm = 8.4;
+  static constexpr double inductance_h = 1.16e-3;
+  static constexpr double torque_constant_nm_per_a = 0.042;
+  static constexpr double backemf_constant_v_s_per_rad = 0.042;
+  static constexpr double rotor_inertia_kgm2 = 4.0e-6;
+  static constexpr double hub_mass_kg = 0.0106;
+  static constexpr double hub_radius_m = 0.0111;
+  static constexpr double disk_mass_kg = 0.053;
+  static constexpr double disk_radius_m = 0.0248;
+  static constexpr double voltage_limit_v = 5.0;
+  static constexpr double hub_inertia_kgm2 = 0.5 * hub_mass_kg * hub_radius_m * hub_radius_m;
+  static constexpr double disk_inertia_kgm2 = 0.5 * disk_mass_kg * disk_radius_m * disk_radius_m;
+};
+
+/// Full parameter set of the simulated motor (the truth the controller never sees).
+template <typename Scalar>
+struct MotorParameters {
+  Scalar resistance_ohm = Scalar(QubeServo2::resistance_ohm);
+  Scalar inductance_h = Scalar(QubeServo2::inductance_h);
+  Scalar torque_constant_nm_per_a = Scalar(QubeServo2::torque_constant_nm_per_a);
+  Scalar backemf_constant_v_s_per_rad = Scalar(QubeServo2::backemf_constant_v_s_per_rad);
+  /// Total rotating inertia J (rotor + hub + attachment + added inertia).
+  Scalar inertia_kgm2 = Scalar(QubeServo2::rotor_inertia_kgm2 + QubeServo2::hub_inertia_kgm2);
+  Scalar viscous_friction_nm_s_per_rad = Scalar(0);
+  Scalar coulomb_friction_nm = Scalar(0);
+  /// ω_ε of the smooth Coulomb friction tanh(ω/ω_ε).
+  Scalar coulomb_smoothing_rad_per_s = Scalar(1e-3);
+  /// Constant external load torque opposing positive motion (N·m).
+  Scalar load_torque_nm = Scalar(0);
+  Scalar voltage_limit_v = Scalar(QubeServo2::voltage_limit_v);
+
+  /// A of Eq. 4 (with viscous friction): (k_t k_m / R + b) / J  [1/s].
+  [[nodiscard]] constexpr Scalar first_order_a_per_s() const noexcept {
+    return (torque_constant_nm_per_a * backemf_constant_v_s_per_rad / resistance_ohm +
+            viscous_friction_nm_s_per_rad) /
+           inertia_kgm2;
+  }
+  /// B of Eq. 4: k_t / (J R)  [rad/s² per V].
+  [[nodiscard]] constexpr Scalar first_order_b_rad_per_s2_per_v() const noexcept {
+    return torque_constant_nm_per_a / (inertia_kgm2 * resistance_ohm);
+  }
+  /// Electrical pole R/L [1/s]; bounds the RK4 step (see dc_motor.hpp).
+  [[nodiscard]] constexpr Scalar electrical_pole_per_s() const noexcept {
+    return resistance_ohm / inductance_h;
+  }
+  [[nodiscard]] bool is_valid() const noexcept {
+    auto pos = [](Scalar x) { return std::isfinite(x) && x > Scalar(0); };
+    auto nonneg = [](Scalar x) { return std::isfinite(x) && x >= Scalar(0); };
+    return pos(resistance_ohm) && pos(inductance_h) && pos(torque_constant_nm_per_a) &&
+           pos(backemf_constant_v_s_per_rad) && pos(inertia_kgm2) &&
+           nonneg(viscous_friction_nm_s_per_rad) && nonneg(coulomb_friction_nm) &&
+           pos(coulomb_smoothing_rad_per_s) && std::isfinite(load_torque_nm) &&
+           pos(voltage_limit_v);
+  }
+};
+
+/// Inertia of the QUBE-Servo 2 with the given attachment [kg·m²].
+constexpr double qube_servo_2_inertia_kgm2(Attachment attachment) noexcept {
+  return QubeServo2::rotor_inertia_kgm2 + QubeServo2::hub_inertia_kgm2 +
+         (attachment == Attachment::disk ? QubeServo2::disk_inertia_kgm2 : 0.0);
+}
+
+/// The `qube-servo-2` preset with the given attachment.
+template <typename Scalar>
+constexpr MotorParameters<Scalar> qube_servo_2(Attachment attachment = Attachment::none) noexcept {
+  MotorParameters<Scalar> p;
+  p.inertia_kgm2 = Scalar(qube_servo_2_inertia_kgm2(attachment));
+  return p;
+}
+
+}  // namespace dcservo

@@ -1,0 +1,61 @@
+// dcservo/pid.hpp — PID position controller (paper Eq. 33, Table 3; SPEC section 7).
+//
+//   I(k) = I(k−1) + e₁(k)·Ts,   v_cmd(k) = k_p e₁(k) + k_d e₂(k) + k_i I(k)
+// with e₁ = θ_d − θ_m, e₂ = ω_d − ω_m. Optional anti-windup (off in the paper
+// cases) by conditional integration: when the output with the new integral
+// would exceed ±voltage_limit_v and e₁ drives it further out, the integral
+// keeps its previous value.
+// Preconditions: finite gains (any sign is accepted, as in Drake's PID),
+// voltage_limit_v > 0 when anti-windup is on.
+#pragma once
+
+#include <cmath>
+
+#include "dcservo/control_input.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct PidParameters {
+  Scalar kp = Scalar(5.5);
+  Scalar ki = Scalar(10);
+  Scalar kd = Scalar(0.25);
+  bool anti_windup = false;
+  Scalar voltage_limit_v = Scalar(5);
+};
+
+template <typename Scalar>
+class PidController {
+ public:
+  PidController() = default;
+  explicit PidController(const PidParameters<Scalar>& p) noexcept : parameters_(p) {}
+
+  void reset() noexcept { integral_ = Scalar(0); signals_ = {}; }
+
+  [[nodiscard]] Scalar update(const ControlInput<Scalar>& in) noexcept {
+    const Scalar e1 = in.reference.angle_rad - in.measurement.angle_rad;
+    const Scalar e2 = in.reference.velocity_rad_per_s - in.measurement.velocity_rad_per_s;
+    signals_.angle_error_rad = e1;
+    signals_.velocity_error_rad_per_s = e2;
+    if (!std::isfinite(e1) || !std::isfinite(e2)) return e1 + e2;  // non-finite: caller faults
+    const auto& p = parameters_;
+    Scalar integral = integral_ + e1 * in.sample_time_s;
+    Scalar v = p.kp * e1 + p.kd * e2 + p.ki * integral;
+    if (p.anti_windup && std::abs(v) > p.voltage_limit_v && v * e1 * p.ki > Scalar(0)) {
+      integral = integral_;
+      v = p.kp * e1 + p.kd * e2 + p.ki * integral;
+    }
+    integral_ = integral;
+    return v;
+  }
+  [[nodiscard]] Scalar integral() const noexcept { return integral_; }
+  [[nodiscard]] const ControllerSignals<Scalar>& signals() const noexcept { return signals_; }
+  [[nodiscard]] const PidParameters<Scalar>& parameters() const noexcept { return parameters_; }
+
+ private:
+  PidParameters<Scalar> parameters_{};
+  Scalar integral_ = Scalar(0);
+  ControllerSignals<Scalar> signals_{};
+};
+
+}  // namespace dcservo

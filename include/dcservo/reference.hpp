@@ -1,0 +1,120 @@
+// dcservo/reference.hpp — desired trajectories with analytic derivatives (SPEC section 3).
+//
+// A reference is a sum of up to kMaxComponents components, each inactive
+// before its start time t₀ (τ = t − t₀ ≥ 0):
+//   ramp:  θ_d = slope·τ,                      ω_d = slope,           ω̇_d = 0
+//   sine:  θ_d = a·sin(2π f τ + φ),            ω_d = a 2πf cos(·),    ω̇_d = −a (2πf)² sin(·)
+//   step:  θ_d = a·s(τ/T_r), s(x) = 10x³ − 15x⁴ + 6x⁵ on [0, 1] (minimum-jerk
+//          smoothing over rise time T_r; T_r = 0 gives the ideal step with
+//          ω_d = ω̇_d = 0), s = 1 for x ≥ 1.
+// plus a constant offset. Output: θ_d [rad], ω_d [rad/s], ω̇_d [rad/s²] at t.
+// Preconditions: finite parameters, frequency ≥ 0, rise time ≥ 0.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+namespace dcservo {
+
+template <typename Scalar>
+struct ReferenceSample {
+  Scalar angle_rad = Scalar(0);
+  Scalar velocity_rad_per_s = Scalar(0);
+  Scalar acceleration_rad_per_s2 = Scalar(0);
+};
+
+enum class ReferenceKind { ramp, sine, step };
+
+template <typename Scalar>
+struct ReferenceComponent {
+  ReferenceKind kind = ReferenceKind::ramp;
+  Scalar start_s = Scalar(0);
+  Scalar slope_rad_per_s = Scalar(0);   // ramp
+  Scalar amplitude_rad = Scalar(0);     // sine, step
+  Scalar frequency_hz = Scalar(0);      // sine
+  Scalar phase_rad = Scalar(0);         // sine
+  Scalar rise_time_s = Scalar(0);       // step
+
+  [[nodiscard]] ReferenceSample<Scalar> evaluate(Scalar t_s) const noexcept {
+    const Scalar tau = t_s - start_s;
+    if (!(tau >= Scalar(0))) return {};
+    switch (kind) {
+      case ReferenceKind::ramp:
+        return {slope_rad_per_s * tau, slope_rad_per_s, Scalar(0)};
+      case ReferenceKind::sine: {
+        const Scalar w = Scalar(6.283185307179586) * frequency_hz;
+        const Scalar arg = w * tau + phase_rad;
+        const Scalar s = std::sin(arg), c = std::cos(arg);
+        return {amplitude_rad * s, amplitude_rad * w * c, -amplitude_rad * w * w * s};
+      }
+      case ReferenceKind::step: {
+        if (rise_time_s <= Scalar(0) || tau >= rise_time_s) return {amplitude_rad, Scalar(0), Scalar(0)};
+        const Scalar x = tau / rise_time_s;
+        const Scalar x2 = x * x, x3 = x2 * x;
+        const Scalar s = x3 * (Scalar(10) - Scalar(15) * x + Scalar(6) * x2);
+        const Scalar ds = Scalar(30) * x2 * (Scalar(1) - Scalar(2) * x + x2);
+        const Scalar dds = Scalar(60) * x * (Scalar(1) - Scalar(3) * x + Scalar(2) * x2);
+        return {amplitude_rad * s, amplitude_rad * ds / rise_time_s,
+                amplitude_rad * dds / (rise_time_s * rise_time_s)};
+      }
+    }
+    return {};
+  }
+};
+
+template <typename Scalar>
+class Reference {
+ public:
+  static constexpr int kMaxComponents = 8;
+
+  Reference() = default;
+  explicit Reference(const ReferenceComponent<Scalar>& c, Scalar offset_rad = Scalar(0)) noexcept
+      : offset_rad_(offset_rad) {
+    add(c);
+  }
+  /// Adds a component; returns false (and changes nothing) when full.
+  bool add(const ReferenceComponent<Scalar>& c) noexcept {
+    if (count_ >= kMaxComponents) return false;
+    components_[count_++] = c;
+    return true;
+  }
+  void set_offset_rad(Scalar offset_rad) noexcept { offset_rad_ = offset_rad; }
+  [[nodiscard]] Scalar offset_rad() const noexcept { return offset_rad_; }
+
+  [[nodiscard]] ReferenceSample<Scalar> evaluate(Scalar t_s) const noexcept {
+    ReferenceSample<Scalar> r{offset_rad_, Scalar(0), Scalar(0)};
+    for (int n = 0; n < count_; ++n) {
+      const auto c = components_[n].evaluate(t_s);
+      r.angle_rad += c.angle_rad;
+      r.velocity_rad_per_s += c.velocity_rad_per_s;
+      r.acceleration_rad_per_s2 += c.acceleration_rad_per_s2;
+    }
+    return r;
+  }
+  [[nodiscard]] int size() const noexcept { return count_; }
+  [[nodiscard]] const ReferenceComponent<Scalar>& component(int n) const noexcept { return components_[n]; }
+
+ private:
+  std::array<ReferenceComponent<Scalar>, kMaxComponents> components_{};
+  int count_ = 0;
+  Scalar offset_rad_ = Scalar(0);
+};
+
+/// SPEC section 3 defaults for the paper cases.
+template <typename Scalar>
+Reference<Scalar> paper_ramp() noexcept {
+  ReferenceComponent<Scalar> c;
+  c.kind = ReferenceKind::ramp;
+  c.slope_rad_per_s = Scalar(1.5707963267948966);
+  return Reference<Scalar>(c);
+}
+template <typename Scalar>
+Reference<Scalar> paper_sine() noexcept {
+  ReferenceComponent<Scalar> c;
+  c.kind = ReferenceKind::sine;
+  c.amplitude_rad = Scalar(1.5707963267948966);
+  c.frequency_hz = Scalar(0.5);
+  return Reference<Scalar>(c);
+}
+
+}  // namespace dcservo

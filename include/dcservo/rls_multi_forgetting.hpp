@@ -1,0 +1,121 @@
+// dcservo/rls_multi_forgetting.hpp — recursive least squares with one
+// forgetting factor per parameter (paper Eqs. 5–15; SPEC section 5), the
+// estimator `method = "paper"`.
+//
+// Regressor and output (erratum to Eq. 6: φ₂ carries Ts so that θ̂₂ = B):
+//   φ(k) = [−ω_m(k−1)·Ts, v(k−1)·Ts],   y(k) = ω_m(k) − ω_m(k−1)
+// Per-parameter gain and covariance (Eqs. 12–13):
+//   L_i = P_i φ_i / (λ_i + φ_i² P_i),   P_i ← (1 − L_i φ_i) P_i / λ_i
+// Coupled solution (Eq. 14):
+//   [1, L₁φ₂; L₂φ₁, 1] θ̂(k) = [θ̂₁(k−1) + L₁(y − φ₁θ̂₁(k−1));
+//                               θ̂₂(k−1) + L₂(y − φ₂θ̂₂(k−1))]
+// with determinant 1 − (L₁φ₁)(L₂φ₂) > 0 since each L_iφ_i ∈ [0, 1).
+// Guards (SPEC section 5, not in the paper): P_i ≤ covariance_max_i
+// (no windup at rest); non-finite inputs, or a determinant below
+// kMinDeterminant, skip the update and count a skipped sample.
+// Inputs per sample: ω_m(k), v(k−1) (applied), Ts. The first sample only
+// stores ω_m. Preconditions: 0 < λ_i ≤ 1, P_i(0) > 0, covariance_max_i ≥ P_i(0).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "dcservo/parameter_estimate.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct RlsParameters {
+  std::array<Scalar, 2> forgetting{Scalar(0.995), Scalar(0.995)};
+  std::array<Scalar, 2> initial_estimate{Scalar(1), Scalar(100)};
+  std::array<Scalar, 2> initial_covariance{Scalar(1e4), Scalar(1e8)};
+  std::array<Scalar, 2> covariance_max{Scalar(1e4), Scalar(1e8)};
+};
+
+template <typename Scalar>
+class RlsMultiForgetting {
+ public:
+  static constexpr Scalar kMinDeterminant = Scalar(1e-6);
+
+  RlsMultiForgetting() { reset(); }
+  explicit RlsMultiForgetting(const RlsParameters<Scalar>& p) noexcept : parameters_(p) { reset(); }
+
+  void reset() noexcept {
+    theta_ = parameters_.initial_estimate;
+    covariance_ = parameters_.initial_covariance;
+    has_previous_ = false;
+    previous_velocity_ = Scalar(0);
+    skipped_ = 0;
+    determinant_ = Scalar(1);
+  }
+
+  /// One sample k: uses ω_m(k−1) (stored), v(k−1), ω_m(k). Returns false if skipped.
+  bool update(Scalar velocity_rad_per_s, Scalar previous_voltage_v, Scalar sample_time_s) noexcept {
+    if (!std::isfinite(velocity_rad_per_s)) {
+      ++skipped_;
+      return false;  // keep the last good ω_m as ω_m(k−1)
+    }
+    if (!has_previous_) {
+      previous_velocity_ = velocity_rad_per_s;
+      has_previous_ = true;
+      return false;
+    }
+    const std::array<Scalar, 2> phi{-previous_velocity_ * sample_time_s,
+                                    previous_voltage_v * sample_time_s};
+    const Scalar y = velocity_rad_per_s - previous_velocity_;
+    previous_velocity_ = velocity_rad_per_s;
+    return update_regression(phi, y);
+  }
+
+  /// The Eq. 12–14 update for a given regressor and output.
+  bool update_regression(const std::array<Scalar, 2>& phi, Scalar y) noexcept {
+    if (!std::isfinite(phi[0]) || !std::isfinite(phi[1]) || !std::isfinite(y)) {
+      ++skipped_;
+      return false;
+    }
+    std::array<Scalar, 2> gain{};
+    std::array<Scalar, 2> next_covariance{};
+    for (int n = 0; n < 2; ++n) {
+      const Scalar p = covariance_[n], lambda = parameters_.forgetting[n];
+      gain[n] = p * phi[n] / (lambda + phi[n] * phi[n] * p);
+      Scalar next = (Scalar(1) - gain[n] * phi[n]) * p / lambda;
+      next_covariance[n] = next < parameters_.covariance_max[n] ? next : parameters_.covariance_max[n];
+    }
+    const Scalar m12 = gain[0] * phi[1], m21 = gain[1] * phi[0];
+    const Scalar det = Scalar(1) - m12 * m21;
+    determinant_ = det;
+    if (!(det >= kMinDeterminant) || !std::isfinite(det)) {
+      ++skipped_;
+      return false;
+    }
+    const Scalar rhs1 = theta_[0] + gain[0] * (y - phi[0] * theta_[0]);
+    const Scalar rhs2 = theta_[1] + gain[1] * (y - phi[1] * theta_[1]);
+    const Scalar t1 = (rhs1 - m12 * rhs2) / det;
+    const Scalar t2 = (rhs2 - m21 * rhs1) / det;
+    if (!std::isfinite(t1) || !std::isfinite(t2)) {
+      ++skipped_;
+      return false;
+    }
+    theta_ = {t1, t2};
+    covariance_ = next_covariance;
+    return true;
+  }
+
+  [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept { return {theta_[0], theta_[1]}; }
+  [[nodiscard]] const std::array<Scalar, 2>& covariance() const noexcept { return covariance_; }
+  [[nodiscard]] Scalar last_determinant() const noexcept { return determinant_; }
+  [[nodiscard]] std::uint32_t skipped_updates() const noexcept { return skipped_; }
+  [[nodiscard]] const RlsParameters<Scalar>& parameters() const noexcept { return parameters_; }
+
+ private:
+  RlsParameters<Scalar> parameters_{};
+  std::array<Scalar, 2> theta_{};
+  std::array<Scalar, 2> covariance_{};
+  Scalar previous_velocity_ = Scalar(0);
+  Scalar determinant_ = Scalar(1);
+  std::uint32_t skipped_ = 0;
+  bool has_previous_ = false;
+};
+
+}  // namespace dcservo

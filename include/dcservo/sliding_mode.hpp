@@ -1,0 +1,84 @@
+// dcservo/sliding_mode.hpp — sliding mode position control with live RLS
+// estimates (paper Eqs. 16–32; SPEC section 6): `smc-fixed` and `smc-adaptive`.
+//
+//   e₁ = θ_d − θ_m,  e₂ = ω_d − ω_m,  σ = e₂ + c·e₁  (c > 0)       (Eqs. 16, 17, 22)
+//   v_cmd = (c·e₂ + ρ·sign(σ)) / B̂,  sign(0) = 0                    (Eq. 30)
+//   fixed ρ:     ρ = rho
+//   adaptive ρ:  ρ = self_tuned_rho(D), D = ω̇_d + Â ω_m            (Table 1, Eqs. 31–32)
+// B̂ is the estimator's B̂ projected to [b_min, b_max]. At each sample the
+// estimator is first updated with ω_m(k−1), v(k−1), ω_m(k) (SPEC section 4,
+// step 2), then the law uses the new θ̂(k).
+// Inputs: ControlInput (control_input.hpp). Output: v_cmd [V] (the caller
+// clamps it; see voltage_limiter.hpp). Preconditions: c > 0, rho ≥ 0.
+#pragma once
+
+#include <cmath>
+
+#include "dcservo/control_input.hpp"
+#include "dcservo/estimator.hpp"
+#include "dcservo/self_tuning.hpp"
+
+namespace dcservo {
+
+enum class SwitchingGainMode { fixed, adaptive };
+
+template <typename Scalar>
+struct SlidingModeParameters {
+  SwitchingGainMode mode = SwitchingGainMode::adaptive;
+  Scalar c = Scalar(20);
+  Scalar rho = Scalar(200);  // fixed mode
+  SelfTuningParameters<Scalar> self_tuning{};  // adaptive mode
+  EstimatorParameters<Scalar> estimator{};
+};
+
+template <typename Scalar>
+[[nodiscard]] constexpr Scalar sign_of(Scalar x) noexcept {
+  return x > Scalar(0) ? Scalar(1) : (x < Scalar(0) ? Scalar(-1) : Scalar(0));
+}
+
+template <typename Scalar>
+class SlidingModeController {
+ public:
+  SlidingModeController() = default;
+  explicit SlidingModeController(const SlidingModeParameters<Scalar>& p) noexcept
+      : parameters_(p), estimator_(p.estimator) {}
+
+  void reset() noexcept {
+    estimator_.reset();
+    signals_ = {};
+  }
+
+  [[nodiscard]] Scalar update(const ControlInput<Scalar>& in) noexcept {
+    estimator_.update(in.measurement, in.previous_voltage_v, in.sample_time_s);
+    const auto& p = parameters_;
+    const auto theta_hat = estimator_.estimate();
+    const Scalar b_hat = estimator_.b_for_control();
+    const Scalar e1 = in.reference.angle_rad - in.measurement.angle_rad;
+    const Scalar e2 = in.reference.velocity_rad_per_s - in.measurement.velocity_rad_per_s;
+    const Scalar sigma = e2 + p.c * e1;
+    const Scalar rho =
+        p.mode == SwitchingGainMode::fixed
+            ? p.rho
+            : self_tuned_rho(p.self_tuning,
+                             disturbance_estimate(in.reference.acceleration_rad_per_s2,
+                                                  theta_hat.a_per_s, in.measurement.velocity_rad_per_s));
+    signals_.angle_error_rad = e1;
+    signals_.velocity_error_rad_per_s = e2;
+    signals_.sliding_variable = sigma;
+    signals_.switching_gain = rho;
+    signals_.estimate_a_per_s = theta_hat.a_per_s;
+    signals_.estimate_b = theta_hat.b;
+    return (p.c * e2 + rho * sign_of(sigma)) / b_hat;
+  }
+
+  [[nodiscard]] const ControllerSignals<Scalar>& signals() const noexcept { return signals_; }
+  [[nodiscard]] const Estimator<Scalar>& estimator() const noexcept { return estimator_; }
+  [[nodiscard]] const SlidingModeParameters<Scalar>& parameters() const noexcept { return parameters_; }
+
+ private:
+  SlidingModeParameters<Scalar> parameters_{};
+  Estimator<Scalar> estimator_{};
+  ControllerSignals<Scalar> signals_{};
+};
+
+}  // namespace dcservo

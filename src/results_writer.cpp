@@ -1,0 +1,157 @@
+#include "dcservo/io/results_writer.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <system_error>
+#include <unistd.h>
+
+namespace dcservo::io {
+
+namespace fs = std::filesystem;
+
+nlohmann::json figures_json(const Figures& f) {
+  nlohmann::json j;
+  j["rms_error_deg"] = f.rms_error_deg;
+  j["max_abs_error_deg"] = f.max_abs_error_deg;
+  j["energy_paper_j"] = f.energy_paper_j;
+  j["energy_electrical_j"] = f.energy_electrical_j;
+  j["mean_abs_voltage_v"] = f.mean_abs_voltage_v;
+  j["chattering_v"] = f.chattering_v;
+  j["saturation_fraction"] = f.saturation_fraction;
+  auto est = [&](const char* key, double v) { j[key] = f.has_estimates ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  est("final_a_hat_per_s", f.final_a_hat_per_s);
+  est("final_b_hat", f.final_b_hat);
+  est("mean_a_hat_per_s", f.mean_a_hat_per_s);
+  est("mean_b_hat", f.mean_b_hat);
+  est("final_a_error_pct", f.final_a_error_pct);
+  est("final_b_error_pct", f.final_b_error_pct);
+  est("mean_a_error_pct", f.mean_a_error_pct);
+  est("mean_b_error_pct", f.mean_b_error_pct);
+  est("estimate_error_a_pct", f.estimate_error_a_pct);
+  est("estimate_error_b_pct", f.estimate_error_b_pct);
+  j["fault_count"] = f.fault_count;
+  j["samples"] = f.samples;
+  return j;
+}
+
+nlohmann::json controller_json(const ControllerResult& r) {
+  nlohmann::json j;
+  j["type"] = std::string(to_string(r.spec.type));
+  j["name"] = r.spec.name;
+  j.update(figures_json(r.figures));
+  return j;
+}
+
+nlohmann::json scenario_json(const Scenario& s) {
+  nlohmann::json j;
+  j["name"] = s.name;
+  j["source"] = s.source;
+  j["duration_s"] = s.duration_s;
+  j["sample_time_s"] = s.sample_time_s;
+  j["substeps"] = s.substeps;
+  j["plant"] = {{"preset", s.preset},
+                {"attachment", s.attachment == Attachment::disk ? "disk" : "none"},
+                {"inertia_kgm2", s.motor.inertia_kgm2},
+                {"true_a_per_s", s.motor.first_order_a_per_s()},
+                {"true_b", s.motor.first_order_b_rad_per_s2_per_v()},
+                {"schedule_changes", s.schedule.size()}};
+  j["sensor"] = {{"model", std::string(to_string(s.sensor.model))}};
+  j["reference"] = {{"type", s.reference_type}};
+  return j;
+}
+
+nlohmann::json summary_json(const ScenarioResult& r) {
+  nlohmann::json j;
+  j["scenario"] = scenario_json(r.scenario);
+  j["controllers"] = nlohmann::json::array();
+  for (const auto& c : r.controllers) j["controllers"].push_back(controller_json(c));
+  return j;
+}
+
+void write_csv(std::ostream& out, const Trace& trace) {
+  for (std::size_t j = 0; j < kSignalNames.size(); ++j) out << (j ? "," : "") << kSignalNames[j];
+  out << '\n';
+  std::string line;
+  char buf[64];
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    line.clear();
+    for (std::size_t j = 0; j < kSignalNames.size(); ++j) {
+      if (j) line += ',';
+      const double v = trace.columns[j][k];
+      if (std::isnan(v)) { line += "nan"; continue; }
+      const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10);
+      line.append(buf, res.ptr);
+    }
+    line += '\n';
+    out << line;
+  }
+}
+
+std::string file_slug(std::string_view name) {
+  std::string s;
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_' || c == '.';
+    s += ok ? c : '_';
+  }
+  if (s.empty() || s[0] == '.') s = "_" + s;
+  return s;
+}
+
+OutputDirectory::OutputDirectory(fs::path target) : target_(std::move(target)) {
+  fs::path parent = fs::absolute(target_).parent_path();
+  fs::create_directories(parent);
+  const std::string base = "." + target_.filename().string() + ".partial-" + std::to_string(::getpid());
+  staging_ = parent / base;
+  fs::remove_all(staging_);
+  fs::create_directories(staging_);
+}
+
+OutputDirectory::~OutputDirectory() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+  }
+}
+
+fs::path OutputDirectory::stage(const fs::path& relative) {
+  const fs::path p = staging_ / relative;
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+void OutputDirectory::write_text(const fs::path& relative, const std::string& text) {
+  std::ofstream out(stage(relative), std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + (staging_ / relative).string());
+}
+
+void OutputDirectory::commit() {
+  if (!fs::exists(target_)) {
+    fs::rename(staging_, target_);
+    committed_ = true;
+    return;
+  }
+  // Merge: every file but summary.json first, then summary.json, each by an atomic rename.
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(staging_))
+    if (e.is_regular_file()) files.push_back(fs::relative(e.path(), staging_));
+  std::stable_partition(files.begin(), files.end(), [](const fs::path& p) { return p.filename() != "summary.json"; });
+  for (const auto& rel : files) {
+    fs::create_directories((target_ / rel).parent_path());
+    fs::rename(staging_ / rel, target_ / rel);
+  }
+  fs::remove_all(staging_);
+  committed_ = true;
+}
+
+void write_scenario_result(OutputDirectory& out, const ScenarioResult& r, const fs::path& prefix) {
+  for (const auto& c : r.controllers) {
+    std::ofstream csv(out.stage(prefix / (file_slug(c.spec.name) + ".csv")), std::ios::binary);
+    write_csv(csv, c.trace);
+    if (!csv) throw std::runtime_error("cannot write the CSV of " + c.spec.name);
+  }
+  out.write_text(prefix / "summary.json", summary_json(r).dump(2) + "\n");
+}
+
+}  // namespace dcservo::io

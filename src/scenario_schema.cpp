@@ -1,0 +1,212 @@
+// The scenario key table. Numeric defaults here must equal the core's struct
+// defaults (tests/scenario_schema_test.cpp checks them against each other).
+#include "dcservo/io/scenario_schema.hpp"
+
+#include <array>
+#include <cmath>
+#include <sstream>
+
+namespace dcservo::io {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.141592653589793;
+using K = ValueKind;
+
+constexpr KeySpec num(std::string_view section, std::string_view key, double lo, double hi, bool lo_open,
+                      bool hi_open, double def, std::string_view doc, std::string_view applies = {}) {
+  KeySpec s{section, key, K::number};
+  s.min = lo; s.max = hi; s.min_open = lo_open; s.max_open = hi_open;
+  s.default_number = def; s.doc = doc; s.applies_to = applies;
+  return s;
+}
+constexpr KeySpec opt_num(std::string_view section, std::string_view key, double lo, double hi, bool lo_open,
+                          std::string_view doc, std::string_view applies = {}) {
+  KeySpec s = num(section, key, lo, hi, lo_open, false, 0.0, doc, applies);
+  s.default_text = "(unchanged)";
+  return s;
+}
+constexpr KeySpec integer(std::string_view section, std::string_view key, double lo, double hi, double def,
+                          std::string_view doc) {
+  KeySpec s{section, key, K::integer};
+  s.min = lo; s.max = hi; s.default_number = def; s.doc = doc;
+  return s;
+}
+constexpr KeySpec str(std::string_view section, std::string_view key, std::string_view choices,
+                      std::string_view def, std::string_view doc, bool required = false,
+                      std::string_view applies = {}) {
+  KeySpec s{section, key, K::string};
+  s.choices = choices; s.default_text = def; s.doc = doc; s.required = required; s.applies_to = applies;
+  return s;
+}
+constexpr KeySpec boolean(std::string_view section, std::string_view key, bool def, std::string_view doc,
+                          std::string_view applies = {}) {
+  KeySpec s{section, key, K::boolean};
+  s.default_number = def ? 1.0 : 0.0; s.doc = doc; s.applies_to = applies;
+  return s;
+}
+constexpr KeySpec pair(std::string_view section, std::string_view key, double lo, double hi, bool lo_open,
+                       bool hi_open, double d1, double d2, std::string_view doc, std::string_view applies = {}) {
+  KeySpec s{section, key, K::number_pair};
+  s.min = lo; s.max = hi; s.min_open = lo_open; s.max_open = hi_open;
+  s.default_number = d1; s.default_second = d2; s.doc = doc; s.applies_to = applies;
+  return s;
+}
+
+constexpr std::string_view kSmc = "smc-fixed|smc-adaptive";
+
+const std::array kSchema = {
+    // top level
+    str("", "name", "", "(file name)", "Scenario name, shown in tables and summary.json."),
+    num("", "duration_s", 0, 1e6, true, false, 10.0, "Simulated time."),
+    num("", "sample_time_s", 0, 1, true, false, 1e-3, "Controller period Ts."),
+    integer("", "substeps", 1, 100000, 10, "RK4 steps per controller period; (R/L)·Ts/substeps must be ≤ 2.5."),
+    // plant
+    str("plant", "preset", "qube-servo-2", "qube-servo-2", "Motor preset (SPEC section 1)."),
+    str("plant", "attachment", "none|disk", "none", "Attachment on the hub."),
+    num("plant", "resistance_ohm", 0, kInf, true, false, 8.4, "Armature resistance R."),
+    num("plant", "inductance_h", 0, kInf, true, false, 1.16e-3, "Armature inductance L."),
+    num("plant", "torque_constant_nm_per_a", 0, kInf, true, false, 0.042, "Torque constant k_t."),
+    num("plant", "backemf_constant_v_s_per_rad", 0, kInf, true, false, 0.042, "Back-EMF constant k_m."),
+    num("plant", "rotor_inertia_kgm2", 0, kInf, true, false, 4.0e-6, "Rotor inertia J_m."),
+    num("plant", "hub_mass_kg", 0, kInf, false, false, 0.0106, "Hub mass (J_h = ½ m r²)."),
+    num("plant", "hub_radius_m", 0, kInf, false, false, 0.0111, "Hub radius."),
+    num("plant", "disk_mass_kg", 0, kInf, false, false, 0.053, "Disk mass (J_d = ½ m r²)."),
+    num("plant", "disk_radius_m", 0, kInf, false, false, 0.0248, "Disk radius."),
+    num("plant", "added_inertia_kgm2", 0, kInf, false, false, 0.0, "Extra inertia turning with the rotor."),
+    num("plant", "viscous_friction_nm_s_per_rad", 0, kInf, false, false, 0.0, "Viscous friction b."),
+    num("plant", "coulomb_friction_nm", 0, kInf, false, false, 0.0, "Coulomb friction τ_c."),
+    num("plant", "coulomb_smoothing_rad_per_s", 0, kInf, true, false, 1e-3, "ω_ε of τ_c·tanh(ω/ω_ε)."),
+    num("plant", "load_torque_nm", -kInf, kInf, false, false, 0.0, "Constant load torque opposing positive motion."),
+    num("plant", "voltage_limit_v", 0, kInf, true, false, 5.0, "Input limit ±V_max."),
+    // plant.schedule
+    num("plant.schedule", "at_s", 0, kInf, false, false, 0.0, "Time from which the change applies (first sample at or after it)."),
+    str("plant.schedule", "attachment", "none|disk", "(unchanged)", "New attachment."),
+    opt_num("plant.schedule", "added_inertia_kgm2", 0, kInf, false, "New added inertia."),
+    opt_num("plant.schedule", "load_torque_nm", -kInf, kInf, false, "New load torque."),
+    opt_num("plant.schedule", "voltage_limit_v", 0, kInf, true, "New input limit (e.g. a supply drop)."),
+    opt_num("plant.schedule", "viscous_friction_nm_s_per_rad", 0, kInf, false, "New viscous friction."),
+    opt_num("plant.schedule", "coulomb_friction_nm", 0, kInf, false, "New Coulomb friction."),
+    // sensor
+    str("sensor", "model", "ideal|encoder", "ideal", "Sensor model (SPEC section 2)."),
+    integer("sensor", "counts_per_rev", 1, 1e9, 2048, "Encoder counts per revolution (quadrature)."),
+    num("sensor", "velocity_cutoff_rad_per_s", 0, kInf, true, false, 50.0, "ω_c of the velocity filter ω_c s/(s+ω_c)."),
+    num("sensor", "noise_std_rad", 0, kInf, false, false, 0.0, "Gaussian angle noise added before quantisation."),
+    integer("sensor", "noise_seed", 0, 9.007199254740992e15, 1, "Seed of the noise generator."),
+    // reference
+    str("reference", "type", "ramp|sine|step", "ramp", "Reference shape (SPEC section 3)."),
+    num("reference", "slope_rad_per_s", -kInf, kInf, false, false, kPi / 2, "Ramp slope."),
+    num("reference", "amplitude_rad", -kInf, kInf, false, false, kPi / 2, "Sine or step amplitude."),
+    num("reference", "frequency_hz", 0, kInf, false, false, 0.5, "Sine frequency."),
+    num("reference", "phase_rad", -kInf, kInf, false, false, 0.0, "Sine phase."),
+    num("reference", "rise_time_s", 0, kInf, false, false, 0.0, "Step smoothing time (minimum-jerk); 0 for an ideal step."),
+    num("reference", "start_s", 0, kInf, false, false, 0.0, "Time the component starts."),
+    num("reference", "offset_rad", -kInf, kInf, false, false, 0.0, "Constant added to the reference."),
+    // reference.add: further components, summed
+    str("reference.add", "type", "ramp|sine|step", "", "Shape of an added component.", true),
+    num("reference.add", "slope_rad_per_s", -kInf, kInf, false, false, kPi / 2, "Ramp slope."),
+    num("reference.add", "amplitude_rad", -kInf, kInf, false, false, kPi / 2, "Sine or step amplitude."),
+    num("reference.add", "frequency_hz", 0, kInf, false, false, 0.5, "Sine frequency."),
+    num("reference.add", "phase_rad", -kInf, kInf, false, false, 0.0, "Sine phase."),
+    num("reference.add", "rise_time_s", 0, kInf, false, false, 0.0, "Step smoothing time."),
+    num("reference.add", "start_s", 0, kInf, false, false, 0.0, "Time the component starts."),
+    // controller
+    str("controller", "type", "smc-fixed|smc-adaptive|pid|lqr", "", "Controller kind.", true),
+    str("controller", "name", "", "(type)", "Label in tables, summary.json and the CSV file name."),
+    num("controller", "c", 0, kInf, true, false, 20.0, "Sliding surface slope c (σ = e₂ + c e₁).", kSmc),
+    num("controller", "rho", 0, kInf, false, false, 200.0, "Fixed switching gain ρ.", "smc-fixed"),
+    num("controller", "r", 0, kInf, false, false, 0.5, "Increase ratio r of the self-tuning rule.", "smc-adaptive"),
+    num("controller", "alpha", 0, kInf, false, false, 20.0, "Reduction α of the self-tuning rule.", "smc-adaptive"),
+    num("controller", "rho_min", 0, kInf, false, false, 20.0, "Lower bound ρ_min of the self-tuned ρ.", "smc-adaptive"),
+    num("controller", "kp", -kInf, kInf, false, false, 5.5, "Proportional gain k_p [V/rad].", "pid"),
+    num("controller", "ki", -kInf, kInf, false, false, 10.0, "Integral gain k_i [V/(rad·s)].", "pid"),
+    num("controller", "kd", -kInf, kInf, false, false, 0.25, "Derivative gain k_d [V·s/rad].", "pid"),
+    boolean("controller", "anti_windup", false, "Conditional integration at the voltage limit.", "pid"),
+    pair("controller", "q", 0, kInf, false, false, 1000.0, 1.0, "LQR state weights Q = diag(q₁, q₂).", "lqr"),
+    num("controller", "r_weight", 0, kInf, true, false, 1.0, "LQR input weight R.", "lqr"),
+    // controller.estimator
+    str("controller.estimator", "method", "paper", "paper", "Estimator: `paper` is Eqs. 5–15 as published.", false, kSmc),
+    pair("controller.estimator", "forgetting", 0, 1, true, false, 0.995, 0.995, "Forgetting factors λ₁, λ₂.", kSmc),
+    pair("controller.estimator", "initial_estimate", -kInf, kInf, false, false, 1.0, 100.0, "θ̂(0) = [Â, B̂].", kSmc),
+    pair("controller.estimator", "initial_covariance", 0, kInf, true, false, 1e4, 1e8, "P(0) per parameter.", kSmc),
+    pair("controller.estimator", "covariance_max", 0, kInf, true, false, 1e4, 1e8, "Upper bound of P_i (no windup at rest).", kSmc),
+    num("controller.estimator", "b_min", 0, kInf, true, false, 1.0, "B̂ used by the law is projected to ≥ b_min.", kSmc),
+    num("controller.estimator", "b_max", 0, kInf, true, false, kInf, "B̂ used by the law is projected to ≤ b_max.", kSmc),
+};
+
+std::string number_text(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  std::ostringstream os;
+  os.precision(10);
+  os << x;
+  return os.str();
+}
+
+}  // namespace
+
+std::string bar_list(std::string_view choices) {
+  std::string out;
+  for (char c : choices) out += (c == '|') ? std::string(", ") : std::string(1, c);
+  return out;
+}
+
+std::span<const KeySpec> scenario_schema() noexcept { return kSchema; }
+
+const KeySpec* find_key(std::string_view section, std::string_view key) noexcept {
+  for (const auto& s : kSchema)
+    if (s.section == section && s.key == key) return &s;
+  return nullptr;
+}
+
+std::string allowed_text(const KeySpec& s) {
+  switch (s.kind) {
+    case ValueKind::string: {
+      if (s.choices.empty()) return "any string";
+      return "one of: " + bar_list(s.choices);
+    }
+    case ValueKind::boolean: return "true or false";
+    case ValueKind::integer:
+      return "integer in [" + number_text(s.min) + ", " + number_text(s.max) + "]";
+    case ValueKind::number:
+    case ValueKind::number_pair: {
+      std::string range = std::string(s.min_open ? "(" : "[") + number_text(s.min) + ", " +
+                          number_text(s.max) + (s.max_open || std::isinf(s.max) ? ")" : "]");
+      if (std::isinf(s.min)) range[0] = '(';
+      return s.kind == ValueKind::number_pair ? "two numbers, each in " + range : "number in " + range;
+    }
+  }
+  return {};
+}
+
+std::string default_as_text(const KeySpec& s) {
+  if (!s.default_text.empty() || s.kind == ValueKind::string) return s.required ? "(required)" : std::string(s.default_text);
+  switch (s.kind) {
+    case ValueKind::boolean: return s.default_number != 0 ? "true" : "false";
+    case ValueKind::number_pair: return "[" + number_text(s.default_number) + ", " + number_text(s.default_second) + "]";
+    default: return number_text(s.default_number);
+  }
+}
+
+std::string schema_markdown() {
+  std::ostringstream os;
+  os << "# Scenario keys\n\n"
+        "Generated by `dcservo keys` from the schema in `src/scenario_schema.cpp`; "
+        "`tests/scenario_schema_test.cpp` fails when this file is out of date.\n"
+        "Units are in the key names. An unknown key, or a key that does not apply to the "
+        "controller's type, is an error naming its line.\n";
+  std::string_view current = "\x01";
+  for (const auto& s : kSchema) {
+    if (s.section != current) {
+      current = s.section;
+      std::string title = current.empty() ? std::string("top level") : "[" + std::string(current) + "]";
+      if (current == "plant.schedule" || current == "reference.add" || current == "controller")
+        title = "[[" + std::string(current) + "]]";
+      os << "\n## " << title << "\n\n| key | allowed | default | applies to | meaning |\n|---|---|---|---|---|\n";
+    }
+    os << "| `" << s.key << "` | " << allowed_text(s) << " | " << default_as_text(s) << " | "
+       << (s.applies_to.empty() ? std::string("all") : bar_list(s.applies_to)) << " | " << s.doc << " |\n";
+  }
+  return os.str();
+}
+
+}  // namespace dcservo::io

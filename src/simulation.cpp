@@ -1,0 +1,151 @@
+#include "dcservo/io/simulation.hpp"
+
+#include <stdexcept>
+
+namespace dcservo::io {
+
+const std::vector<double>& Trace::column(std::string_view name) const {
+  for (std::size_t n = 0; n < kSignalNames.size(); ++n)
+    if (kSignalNames[n] == name) return columns[n];
+  throw std::out_of_range("no signal named " + std::string(name));
+}
+
+namespace {
+
+template <typename To, typename From>
+MotorParameters<To> cast(const MotorParameters<From>& p) {
+  MotorParameters<To> q;
+  q.resistance_ohm = To(p.resistance_ohm);
+  q.inductance_h = To(p.inductance_h);
+  q.torque_constant_nm_per_a = To(p.torque_constant_nm_per_a);
+  q.backemf_constant_v_s_per_rad = To(p.backemf_constant_v_s_per_rad);
+  q.inertia_kgm2 = To(p.inertia_kgm2);
+  q.viscous_friction_nm_s_per_rad = To(p.viscous_friction_nm_s_per_rad);
+  q.coulomb_friction_nm = To(p.coulomb_friction_nm);
+  q.coulomb_smoothing_rad_per_s = To(p.coulomb_smoothing_rad_per_s);
+  q.load_torque_nm = To(p.load_torque_nm);
+  q.voltage_limit_v = To(p.voltage_limit_v);
+  return q;
+}
+
+template <typename To>
+Reference<To> cast(const Reference<double>& r) {
+  Reference<To> out;
+  out.set_offset_rad(To(r.offset_rad()));
+  for (int n = 0; n < r.size(); ++n) {
+    const auto& c = r.component(n);
+    ReferenceComponent<To> d;
+    d.kind = c.kind;
+    d.start_s = To(c.start_s);
+    d.slope_rad_per_s = To(c.slope_rad_per_s);
+    d.amplitude_rad = To(c.amplitude_rad);
+    d.frequency_hz = To(c.frequency_hz);
+    d.phase_rad = To(c.phase_rad);
+    d.rise_time_s = To(c.rise_time_s);
+    out.add(d);
+  }
+  return out;
+}
+
+template <typename To>
+std::array<To, 2> cast(const std::array<double, 2>& a) {
+  return {To(a[0]), To(a[1])};
+}
+
+}  // namespace
+
+template <typename Scalar>
+AnyController<Scalar> make_controller(const ControllerSpec& spec) {
+  switch (spec.type) {
+    case ControllerType::pid: {
+      PidParameters<Scalar> p;
+      p.kp = Scalar(spec.pid.kp);
+      p.ki = Scalar(spec.pid.ki);
+      p.kd = Scalar(spec.pid.kd);
+      p.anti_windup = spec.pid.anti_windup;
+      p.voltage_limit_v = Scalar(spec.pid.voltage_limit_v);
+      return PidController<Scalar>(p);
+    }
+    case ControllerType::lqr: {
+      LqrParameters<Scalar> p;
+      p.gain = cast<Scalar>(spec.lqr.gain);
+      p.nominal_a_per_s = Scalar(spec.lqr.nominal_a_per_s);
+      p.nominal_b = Scalar(spec.lqr.nominal_b);
+      return LqrController<Scalar>(p);
+    }
+    case ControllerType::smc_fixed:
+    case ControllerType::smc_adaptive: {
+      const auto& s = spec.smc;
+      SlidingModeParameters<Scalar> p;
+      p.mode = s.mode;
+      p.c = Scalar(s.c);
+      p.rho = Scalar(s.rho);
+      p.self_tuning = {Scalar(s.self_tuning.increase_ratio), Scalar(s.self_tuning.reduction),
+                       Scalar(s.self_tuning.rho_min)};
+      p.estimator.method = s.estimator.method;
+      p.estimator.rls.forgetting = cast<Scalar>(s.estimator.rls.forgetting);
+      p.estimator.rls.initial_estimate = cast<Scalar>(s.estimator.rls.initial_estimate);
+      p.estimator.rls.initial_covariance = cast<Scalar>(s.estimator.rls.initial_covariance);
+      p.estimator.rls.covariance_max = cast<Scalar>(s.estimator.rls.covariance_max);
+      p.estimator.b_min = Scalar(s.estimator.b_min);
+      p.estimator.b_max = Scalar(s.estimator.b_max);
+      return SlidingModeController<Scalar>(p);
+    }
+  }
+  return PidController<Scalar>();
+}
+
+template <typename Scalar>
+AnySensor<Scalar> make_sensor(const SensorSpec& spec) {
+  if (spec.model == SensorModel::ideal) return IdealSensor<Scalar>();
+  EncoderParameters<Scalar> p;
+  p.counts_per_rev = spec.encoder.counts_per_rev;
+  p.cutoff_rad_per_s = Scalar(spec.encoder.cutoff_rad_per_s);
+  p.noise_std_rad = Scalar(spec.encoder.noise_std_rad);
+  p.noise_seed = spec.encoder.noise_seed;
+  return EncoderSensor<Scalar>(p);
+}
+
+template <typename Scalar>
+ControllerResult run_controller(const Scenario& sc, std::size_t index, bool record) {
+  const ControllerSpec& spec = sc.controllers.at(index);
+  LoopSettings<Scalar> settings;
+  settings.duration_s = sc.duration_s;
+  settings.sample_time_s = sc.sample_time_s;
+  settings.substeps = sc.substeps;
+  settings.motor = cast<Scalar>(sc.motor);
+  std::vector<PlantChange<Scalar>> schedule;
+  for (const auto& ev : sc.schedule) schedule.push_back({ev.at_s, cast<Scalar>(ev.parameters)});
+  ClosedLoop<Scalar> loop(settings, make_sensor<Scalar>(sc.sensor), cast<Scalar>(sc.reference),
+                          make_controller<Scalar>(spec), schedule);
+  ControllerResult result;
+  result.spec = spec;
+  if (record) {
+    const std::size_t n = settings.sample_count();
+    for (auto& c : result.trace.columns) c.reserve(n);
+    result.figures = loop.run([&](const SampleRecord<Scalar>& r) {
+      const auto values = signal_values(r);
+      for (std::size_t j = 0; j < values.size(); ++j) result.trace.columns[j].push_back(values[j]);
+    });
+  } else {
+    result.figures = loop.run();
+  }
+  return result;
+}
+
+template AnyController<double> make_controller<double>(const ControllerSpec&);
+template AnyController<float> make_controller<float>(const ControllerSpec&);
+template AnySensor<double> make_sensor<double>(const SensorSpec&);
+template AnySensor<float> make_sensor<float>(const SensorSpec&);
+template ControllerResult run_controller<double>(const Scenario&, std::size_t, bool);
+template ControllerResult run_controller<float>(const Scenario&, std::size_t, bool);
+
+ScenarioResult run_scenario(const Scenario& scenario, bool record) {
+  ScenarioResult out;
+  out.scenario = scenario;
+  for (std::size_t n = 0; n < scenario.controllers.size(); ++n)
+    out.controllers.push_back(run_controller<double>(scenario, n, record));
+  return out;
+}
+
+}  // namespace dcservo::io
