@@ -1,2 +1,28 @@
+# Every tests/<name>_test.cpp is one GoogleTest executable, registered with CTest.
+# Tests of the numeric core link only dcservo::core; the rest link dcservo::dcservo.
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+file(GLOB DCSERVO_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+foreach(source IN LISTS DCSERVO_TEST_SOURCES)
+  get_filename_component(name "${source}" NAME_WE)
+  add_executable(${name} "${source}")
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  if(TARGET dcservo)
+    target_link_libraries(${name} PRIVATE dcservo::dcservo)
+  else()
+    target_link_libraries(${name} PRIVATE dcservo::core)
+  endif()
+  target_compile_options(${name} PRIVATE ${DCSERVO_WARNINGS} -Wno-conversion -Wno-float-conversion)
+  target_compile_definitions(${name} PRIVATE
+    DCSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DCSERVO_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    DCSERVO_CLI="$<TARGET_FILE:dcservo_cli>")
+  gtest_discover_tests(${name} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# Further test groups add themselves here (each in its own file under tests/cmake/).
+file(GLOB DCSERVO_TEST_GROUPS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/*.cmake")
+foreach(group IN LISTS DCSERVO_TEST_GROUPS)
+  include("${group}")
+endforeach()

@@ -28,6 +28,9 @@ namespace dcservo {
 /// real-axis stability limit is ≈ 2.785; 2.5 keeps a margin (SPEC section 1).
 inline constexpr double kMaxStableElectricalStep = 2.5;
 
+/// How DcMotor::step integrates one period.
+enum class Integrator { rk4 };
+
 template <typename Scalar>
 struct MotorState {
   Scalar angle_rad = Scalar(0);
@@ -47,8 +50,8 @@ template <typename Scalar>
 class DcMotor {
  public:
   DcMotor() = default;
-  DcMotor(const MotorParameters<Scalar>& parameters, int substeps) noexcept
-      : parameters_(parameters), substeps_(substeps < 1 ? 1 : substeps) {}
+  DcMotor(const MotorParameters<Scalar>& parameters, int substeps, Integrator integrator = Integrator::rk4) noexcept
+      : parameters_(parameters), substeps_(substeps < 1 ? 1 : substeps), integrator_(integrator) {}
 
   /// True when RK4 with this many substeps is stable at period Ts.
   [[nodiscard]] static bool is_step_stable(const MotorParameters<Scalar>& p, double period_s,
@@ -81,6 +84,7 @@ class DcMotor {
   [[nodiscard]] const MotorEnergy<Scalar>& energy() const noexcept { return energy_; }
   [[nodiscard]] const MotorParameters<Scalar>& parameters() const noexcept { return parameters_; }
   [[nodiscard]] int substeps() const noexcept { return substeps_; }
+  [[nodiscard]] Integrator integrator() const noexcept { return integrator_; }
 
   /// ½Jω² + ½Li² [J].
   [[nodiscard]] Scalar stored_energy_j() const noexcept {
@@ -132,6 +136,7 @@ class DcMotor {
 
   MotorParameters<Scalar> parameters_{};
   int substeps_ = 10;
+  Integrator integrator_ = Integrator::rk4;
   MotorState<Scalar> state_{};
   MotorEnergy<Scalar> energy_{};
 };
