@@ -1,0 +1,128 @@
+// RLS with multiple forgetting factors (paper Eqs. 5–15, SPEC section 5).
+#include "dcservo/rls_multi_forgetting.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+using dcservo::RlsMultiForgetting;
+using dcservo::RlsParameters;
+
+// Discrete model the regression is exact for: ω(k) = ω(k−1) + Ts(−A ω(k−1) + B v(k−1)).
+struct DiscreteMotor {
+  double a, b, ts, omega = 0.0;
+  double step(double v) { return omega += ts * (-a * omega + b * v); }
+};
+
+template <typename Scalar>
+class RlsTyped : public ::testing::Test {};
+using Scalars = ::testing::Types<double, float>;
+TYPED_TEST_SUITE(RlsTyped, Scalars);
+
+TYPED_TEST(RlsTyped, ConvergesWithinOnePercentUnderPersistentExcitation) {
+  using S = TypeParam;
+  RlsMultiForgetting<S> rls{RlsParameters<S>{}};
+  DiscreteMotor motor{45.13, 1074.6, 1e-3};
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> volts(-2.0, 2.0);
+  double v_prev = 0.0;
+  (void)rls.update(S(motor.omega), S(0), S(1e-3));
+  for (int k = 0; k < 20000; ++k) {
+    const double omega = motor.step(v_prev);
+    (void)rls.update(S(omega), S(v_prev), S(1e-3));
+    v_prev = volts(rng);
+  }
+  const auto est = rls.estimate();
+  EXPECT_NEAR(double(est.a_per_s), 45.13, 0.01 * 45.13);
+  EXPECT_NEAR(double(est.b), 1074.6, 0.01 * 1074.6);
+}
+
+TEST(Rls, ReconvergesAfterAStepInInertia) {
+  RlsMultiForgetting<double> rls{RlsParameters<double>{}};
+  DiscreteMotor motor{45.13, 1074.6, 1e-3};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> volts(-2.0, 2.0);
+  double v_prev = 0.0;
+  (void)rls.update(0.0, 0.0, 1e-3);
+  auto run = [&](int n) {
+    for (int k = 0; k < n; ++k) {
+      (void)rls.update(motor.step(v_prev), v_prev, 1e-3);
+      v_prev = volts(rng);
+    }
+  };
+  run(10000);
+  ASSERT_NEAR(rls.estimate().b, 1074.6, 0.01 * 1074.6);
+  motor.a = 10.02;  // disk added: J grows, A and B drop
+  motor.b = 238.6;
+  run(500);
+  EXPECT_GT(std::abs(rls.estimate().b - 238.6), 0.05 * 238.6) << "the change must be visible before re-convergence";
+  run(1500);  // λ = 0.995: memory ~ 200 samples; the coupled update needs ~1.5 s here
+
+  EXPECT_NEAR(rls.estimate().a_per_s, 10.02, 0.01 * 10.02);
+  EXPECT_NEAR(rls.estimate().b, 238.6, 0.01 * 238.6);
+}
+
+TEST(Rls, CovarianceStaysBoundedWithoutExcitation) {
+  RlsParameters<double> p;
+  RlsMultiForgetting<double> rls{p};
+  for (int k = 0; k < 1000000; ++k) (void)rls.update(0.0, 0.0, 1e-3);
+  for (int n = 0; n < 2; ++n) {
+    EXPECT_TRUE(std::isfinite(rls.covariance()[n]));
+    EXPECT_LE(rls.covariance()[n], p.covariance_max[n]);
+    EXPECT_GT(rls.covariance()[n], 0.0);
+  }
+  EXPECT_DOUBLE_EQ(rls.estimate().a_per_s, p.initial_estimate[0]);
+  // Without the bound, P would have grown by 1/λ per sample: the guard is what holds it.
+  EXPECT_EQ(rls.covariance()[0], p.covariance_max[0]);
+}
+
+TEST(Rls, DeterminantOfCoupledSystemStaysPositiveOnRandomInputs) {
+  RlsMultiForgetting<double> rls{RlsParameters<double>{}};
+  std::mt19937 rng(123);
+  std::uniform_real_distribution<double> big(-1e3, 1e3);
+  for (int k = 0; k < 100000; ++k) {
+    const std::array<double, 2> phi{big(rng) * 1e-3, big(rng) * 1e-2};
+    (void)rls.update_regression(phi, big(rng) * 1e-2);
+    ASSERT_GT(rls.last_determinant(), 0.0) << "k = " << k;
+    ASSERT_TRUE(std::isfinite(rls.estimate().a_per_s) && std::isfinite(rls.estimate().b));
+    ASSERT_GT(rls.covariance()[0], 0.0);
+    ASSERT_GT(rls.covariance()[1], 0.0);
+  }
+}
+
+TEST(Rls, EquationFourteenByHand) {
+  // One update from known P, θ̂, φ, y against the closed-form solution of Eq. 14.
+  RlsParameters<double> p;
+  p.forgetting = {0.9, 0.8};
+  p.initial_estimate = {2.0, 50.0};
+  p.initial_covariance = {10.0, 1000.0};
+  p.covariance_max = {1e6, 1e6};
+  RlsMultiForgetting<double> rls{p};
+  const std::array<double, 2> phi{-0.3, 0.02};
+  const double y = 0.7;
+  ASSERT_TRUE(rls.update_regression(phi, y));
+  const double l1 = 10.0 * -0.3 / (0.9 + 0.09 * 10.0), l2 = 1000.0 * 0.02 / (0.8 + 0.0004 * 1000.0);
+  const double r1 = 2.0 + l1 * (y - phi[0] * 2.0), r2 = 50.0 + l2 * (y - phi[1] * 50.0);
+  const double det = 1.0 - l1 * phi[1] * l2 * phi[0];
+  EXPECT_NEAR(rls.estimate().a_per_s, (r1 - l1 * phi[1] * r2) / det, 1e-12);
+  EXPECT_NEAR(rls.estimate().b, (r2 - l2 * phi[0] * r1) / det, 1e-12);
+  EXPECT_NEAR(rls.covariance()[0], (1 - l1 * phi[0]) * 10.0 / 0.9, 1e-12);
+  EXPECT_NEAR(rls.covariance()[1], (1 - l2 * phi[1]) * 1000.0 / 0.8, 1e-9);
+}
+
+TEST(Rls, NonFiniteInputsSkipTheUpdate) {
+  RlsMultiForgetting<double> rls{RlsParameters<double>{}};
+  (void)rls.update(1.0, 0.5, 1e-3);
+  (void)rls.update(1.1, 0.5, 1e-3);
+  const auto before = rls.estimate();
+  EXPECT_FALSE(rls.update(std::nan(""), 0.5, 1e-3));
+  EXPECT_FALSE(rls.update(1.2, INFINITY, 1e-3));
+  EXPECT_EQ(rls.estimate().a_per_s, before.a_per_s);
+  EXPECT_EQ(rls.estimate().b, before.b);
+  EXPECT_EQ(rls.skipped_updates(), 2u);
+}
+
+}  // namespace

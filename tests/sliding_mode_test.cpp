@@ -1,0 +1,116 @@
+// Sliding mode control (paper Eqs. 16–32, SPEC section 6): reaching in finite
+// time and Lyapunov decrease off the surface, with exact parameters.
+#include "dcservo/sliding_mode.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "dcservo/dc_motor.hpp"
+
+namespace {
+
+using namespace dcservo;
+
+TEST(SlidingMode, SignOfZeroIsZero) {
+  EXPECT_EQ(sign_of(0.0), 0.0);
+  EXPECT_EQ(sign_of(-0.0f), 0.0f);
+  EXPECT_EQ(sign_of(-3.0), -1.0);
+  EXPECT_EQ(sign_of(2.0f), 1.0f);
+}
+
+TEST(SlidingMode, Equation30WithGivenEstimate) {
+  SlidingModeParameters<double> p;
+  p.mode = SwitchingGainMode::fixed;
+  p.c = 20.0;
+  p.rho = 200.0;
+  p.estimator.rls.initial_estimate = {45.0, 1000.0};
+  SlidingModeController<double> smc(p);
+  ControlInput<double> in;
+  in.measurement = {0.1, 0.5};
+  in.reference = {0.2, 1.0, 0.0};
+  const double v = smc.update(in);  // first sample: the estimator only stores ω_m
+  const double e1 = 0.1, e2 = 0.5, sigma = e2 + 20.0 * e1;
+  EXPECT_NEAR(smc.signals().sliding_variable, sigma, 1e-15);
+  EXPECT_NEAR(v, (20.0 * e2 + 200.0) / 1000.0, 1e-15);
+}
+
+TEST(SlidingMode, BHatIsProjectedAboveBMin) {
+  SlidingModeParameters<double> p;
+  p.mode = SwitchingGainMode::fixed;
+  p.estimator.rls.initial_estimate = {1.0, -5.0};  // a sign-wrong B̂
+  p.estimator.b_min = 2.0;
+  SlidingModeController<double> smc(p);
+  ControlInput<double> in;
+  in.reference = {1.0, 0.0, 0.0};
+  const double v = smc.update(in);
+  EXPECT_NEAR(v, (0.0 + p.rho) / 2.0, 1e-12);  // divided by b_min, not by −5
+  EXPECT_EQ(smc.signals().estimate_b, -5.0);   // the signal shows the raw estimate
+}
+
+// Exact parameters, ρ above the disturbance bound, ideal sensor, no saturation:
+// σ reaches a band of width O((ρ + L)·Ts) no later than |σ(0)|/(ρ − L), stays
+// there, and V = σ²/2 decreases at every sample outside it.
+TEST(SlidingMode, ReachesTheSurfaceInFiniteTimeAndLyapunovDecreases) {
+  MotorParameters<double> m = qube_servo_2<double>(Attachment::none);
+  m.inductance_h = 1e-5;  // make the first-order model (Eq. 3) nearly exact
+  m.voltage_limit_v = 100.0;
+  const double ts = 1e-4;
+  const int substeps = 100;
+  ASSERT_TRUE(DcMotor<double>::is_step_stable(m, ts, substeps));
+  DcMotor<double> motor(m, substeps);
+  const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
+
+  SlidingModeParameters<double> p;
+  p.mode = SwitchingGainMode::fixed;
+  p.c = 20.0;
+  p.rho = 200.0;
+  p.estimator.rls.initial_estimate = {a, b};
+  p.estimator.rls.initial_covariance = {1e-12, 1e-12};
+  p.estimator.rls.covariance_max = {1e-12, 1e-12};
+  p.estimator.rls.forgetting = {1.0, 1.0};
+  SlidingModeController<double> smc(p);
+
+  const double target = 0.5;
+  double v_prev = 0.0, max_disturbance = 0.0;
+  std::vector<double> sigma;
+  for (int k = 0; k < 10000; ++k) {
+    const auto& x = motor.state();
+    ControlInput<double> in{{x.angle_rad, x.velocity_rad_per_s}, {target, 0.0, 0.0}, v_prev, ts};
+    const double v_cmd = smc.update(in);
+    ASSERT_LT(std::abs(v_cmd), m.voltage_limit_v) << "saturation would void the test";
+    sigma.push_back(smc.signals().sliding_variable);
+    max_disturbance = std::max(max_disturbance, std::abs(a * x.velocity_rad_per_s));
+    motor.step(v_cmd, ts);
+    v_prev = v_cmd;
+  }
+  ASSERT_LT(max_disturbance, p.rho) << "ρ must exceed the disturbance bound L";
+  const double band = 3.0 * (p.rho + max_disturbance) * ts;
+  const double reach_bound_s = std::abs(sigma[0]) / (p.rho - max_disturbance);
+  std::size_t reached = sigma.size();
+  for (std::size_t k = 0; k < sigma.size(); ++k)
+    if (std::abs(sigma[k]) <= band) { reached = k; break; }
+  ASSERT_LT(reached, sigma.size()) << "never reached the surface";
+  EXPECT_LE(double(reached) * ts, reach_bound_s + ts);
+  for (std::size_t k = reached; k < sigma.size(); ++k) ASSERT_LE(std::abs(sigma[k]), band) << "left the band at k = " << k;
+  for (std::size_t k = 0; k + 1 < reached; ++k)
+    ASSERT_LT(sigma[k + 1] * sigma[k + 1], sigma[k] * sigma[k]) << "V did not decrease at k = " << k;
+  // On the surface e₂ = −c e₁: the angle error decays like e^{−c t}.
+  EXPECT_LT(std::abs(target - motor.state().angle_rad), 1e-3);
+}
+
+TEST(SlidingMode, AdaptiveModeUsesTheSelfTunedRho) {
+  SlidingModeParameters<double> p;
+  p.mode = SwitchingGainMode::adaptive;
+  p.estimator.rls.initial_estimate = {40.0, 1000.0};
+  SlidingModeController<double> smc(p);
+  ControlInput<double> in;
+  in.measurement = {0.0, 3.0};
+  in.reference = {0.0, 3.0, 50.0};
+  (void)smc.update(in);
+  const double d = 50.0 + 40.0 * 3.0;
+  EXPECT_DOUBLE_EQ(smc.signals().switching_gain, 1.5 * d + 10.0);
+}
+
+}  // namespace
