@@ -27,6 +27,11 @@ const Figures* find(const PaperReport& r, const std::string& profile, const std:
   return nullptr;
 }
 
+std::string trim_separator(std::string s) {
+  while (!s.empty() && (s.back() == ' ' || s.back() == ';')) s.pop_back();
+  return s;
+}
+
 std::string case_label(const std::string& id) { return id.substr(5); }  // "case-1-1" -> "1-1"
 
 void evaluate_claims(PaperReport& r) {
@@ -52,7 +57,7 @@ void evaluate_claims(PaperReport& r) {
       }
       c.holds = all && n > 0;
       ev << "average saving " << fixed(n ? sum / n : 0.0, 2) << " % (paper: " << fixed(kPaperSavingPct, 2) << " %)";
-      c.evidence = ev.str();
+      c.evidence = trim_separator(ev.str());
       r.claims.push_back(c);
     }
     // 2. adaptive RMS error within about 2° (ramp) and 5° (sine).
@@ -68,7 +73,7 @@ void evaluate_claims(PaperReport& r) {
         ev << case_label(e.id) << ": " << fixed(ad->rms_error_deg, 3) << "° (bound " << fixed(bound, 0) << "°); ";
       }
       c.holds = all;
-      c.evidence = ev.str();
+      c.evidence = trim_separator(ev.str());
       r.claims.push_back(c);
     }
     // 3. PID and LQR more accurate than both SMCs on the ramp cases.
@@ -86,7 +91,7 @@ void evaluate_claims(PaperReport& r) {
            << "°, best SMC " << fixed(best_smc, 3) << "°; ";
       }
       c.holds = all;
-      c.evidence = ev.str();
+      c.evidence = trim_separator(ev.str());
       r.claims.push_back(c);
     }
     // 4. Energy rises with the attachment on the sine cases (every controller).
@@ -101,7 +106,7 @@ void evaluate_claims(PaperReport& r) {
         ev << k << ": " << fixed(no->energy_paper_j, 3) << " → " << fixed(disk->energy_paper_j, 3) << " J; ";
       }
       c.holds = all;
-      c.evidence = ev.str();
+      c.evidence = trim_separator(ev.str());
       r.claims.push_back(c);
     }
   }
