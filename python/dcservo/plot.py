@@ -406,11 +406,11 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
     parts.append('<h2 id="tables">Tables 7 and 8</h2>')
     for p in profiles:
         parts.append(f"<h3>Sensor profile <code>{html.escape(p)}</code></h3><div class=\"tables\">")
-        for title, key in (("Table 7: RMS error [deg]", "rms_error_deg"),
-                           ("Table 8: energy by Eq. 40 [J]", "energy_paper_j"),
-                           ("Table 8b: electrical energy ∫v·i dt [J]", "energy_electrical_j"),
-                           ("Max |error| [deg]", "max_abs_error_deg")):
-            parts.append(f'<div><p><b>{html.escape(title)}</b></p>{_table(summary, p, key)}</div>')
+        for title, key, decimals in (("Table 7: RMS error [deg]", "rms_error_deg", 3),
+                                     ("Table 8: energy by Eq. 40 [J]", "energy_paper_j", 4),
+                                     ("Table 8b: electrical energy ∫v·i dt [J]", "energy_electrical_j", 4),
+                                     ("Max |error| [deg]", "max_abs_error_deg", 3)):
+            parts.append(f'<div><p><b>{html.escape(title)}</b></p>{_table(summary, p, key, decimals)}</div>')
         parts.append("</div>")
 
     parts.append('<h2 id="claims">The paper\'s claims</h2>')

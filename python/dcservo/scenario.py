@@ -59,7 +59,7 @@ def _value(v: Any, where: str) -> str:
             return "nan"
         if math.isinf(v):
             return "inf" if v > 0 else "-inf"
-        text = repr(v)
+        text = float.__repr__(float(v))  # shortest round-trip form, also for NumPy floats
         return text if any(c in text for c in ".eE") else text + ".0"
     if hasattr(v, "item") and callable(v.item) and getattr(v, "shape", None) == ():
         return _value(v.item(), where)  # NumPy scalar

@@ -1,0 +1,104 @@
+"""The figure set and report.html written by `dcservo paper` (through dcservo.plot), and plot_figures."""
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from matplotlib import image as mpimg
+
+import dcservo
+import dcservo.plot as dplot
+from conftest import PAPER_CASES, PROFILES, SOURCE_DIR, load_json
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def _check_png(path, wide=False):
+    data = path.read_bytes()
+    assert data[:8] == PNG_MAGIC, path
+    img = mpimg.imread(path)
+    assert img.shape[:2] == ((360, 960) if wide else (360, 640)), (path, img.shape)
+    assert float(np.std(img[..., :3])) > 0.02, f"{path} looks blank"
+    return img
+
+
+def test_paper_writes_every_figure(paper_dir):
+    for profile in PROFILES:
+        for case in PAPER_CASES:
+            d = paper_dir / profile / case
+            for stem, _ in dplot.FIGURES:
+                _check_png(d / f"{stem}.png", wide=stem in ("fig_estimates", "fig_voltage"))
+
+
+def test_report_is_self_contained(paper_dir):
+    text = (paper_dir / "report.html").read_text(encoding="utf-8")
+    summary = load_json(paper_dir / "summary.json")
+    assert text.count('src="data:image/png;base64,') == 2 * 4 * len(dplot.FIGURES)
+    # nothing fetched: no external src/href, no stylesheet or script files
+    assert not re.search(r'(src|href)="(?!data:|#)', text)
+    assert "<link" not in text and "@import" not in text and "url(" not in text
+    for c in summary["claims"]:
+        assert c["statement"].replace("'", "&#x27;") in text or c["statement"] in text
+    verdicts = text.count('class="verdict holds"') + text.count('class="verdict fails"')
+    assert verdicts == len(summary["claims"])
+    # Tables 7-8 hold the summary's numbers
+    first = next(c for c in summary["controllers"] if c["profile"] == "ideal" and c["name"] == "lqr")
+    assert f"<td>{first['rms_error_deg']:.3f}</td>" in text
+    assert f"<td>{first['energy_paper_j']:.4f}</td>" in text
+    assert text.count("<table") == 2 * 4 + 1
+
+
+def test_plot_module_imports_without_the_extension(tmp_path):
+    """dcservo.plot must work from the source tree, where no compiled module exists."""
+    code = ("import sys, dcservo, dcservo.plot\n"
+            "assert 'dcservo._dcservo' not in sys.modules\n"
+            "try:\n    dcservo.DcMotor\nexcept ImportError as e:\n    print('hint:', e)\n")
+    env = dict(os.environ, PYTHONPATH=str(SOURCE_DIR / "python"), PYTHONDONTWRITEBYTECODE="1")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    if not any((SOURCE_DIR / "python" / "dcservo").glob("_dcservo*.so")):
+        assert "hint: dcservo's compiled part" in proc.stdout, proc.stdout
+
+
+def test_plot_figures_from_results(tmp_path):
+    results = dcservo.run({"duration_s": 2.0, "reference": {"type": "sine"},
+                           "controller": [{"type": "smc-adaptive"}, {"type": "pid"}]})
+    start = time.perf_counter()
+    written = dplot.plot_figures(results, tmp_path, "custom")
+    elapsed = time.perf_counter() - start
+    assert [p.name for p in written] == [f"{stem}.png" for stem, _ in dplot.FIGURES]
+    for p in written:
+        _check_png(p, wide=p.stem in ("fig_estimates", "fig_voltage"))
+    print(f"7 figures in {elapsed:.2f} s")
+
+
+def test_figures_without_estimator(tmp_path):
+    results = dcservo.run({"duration_s": 0.3, "controller": [{"type": "lqr"}]})
+    for p in dplot.plot_figures(results, tmp_path):
+        assert p.exists()
+
+
+def test_run_dir_roundtrip(cli, tmp_path):
+    """`python3 -m dcservo.plot run DIR` on a `dcservo run` folder."""
+    from conftest import run_cli, run_module
+    out = tmp_path / "run"
+    run_cli(cli, "run", str(SOURCE_DIR / "scenarios" / "paper" / "case-1-2.toml"), "--out", str(out), "--quiet")
+    loaded = dplot.load_run_dir(out)
+    assert list(loaded) == ["smc-fixed", "smc-adaptive", "lqr", "pid"]
+    assert loaded["pid"]["t_s"].shape == (10000,)
+    assert np.isnan(loaded["pid"]["rho"]).all() and np.isfinite(loaded["smc-fixed"]["rho"]).all()
+    proc = run_module("dcservo.plot", "run", str(out))
+    assert proc.returncode == 0, proc.stderr
+    for stem, _ in dplot.FIGURES:
+        assert (out / f"{stem}.png").exists()
+
+
+def test_plot_cli_rejects_missing_folder(tmp_path):
+    from conftest import run_module
+    proc = run_module("dcservo.plot", "paper", str(tmp_path / "nothing"))
+    assert proc.returncode == 2 and "not a folder" in proc.stderr

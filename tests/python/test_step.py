@@ -1,0 +1,130 @@
+"""Step-level classes: physics and invariants, and a hand-written loop that reproduces dcservo.run."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dcservo
+
+
+def hand_loop(controller, sensor, reference, seconds, ts=1e-3, attachment="none"):
+    """SPEC section 4, one sample at a time, as a user would write it around hardware."""
+    motor = dcservo.DcMotor(dcservo.qube_servo_2(attachment), substeps=10)
+    v_prev, out = 0.0, {"voltage_v": [], "theta_rad": [], "rho": [], "a_hat_per_s": [], "sigma": []}
+    for k in range(int(round(seconds / ts))):
+        t = k * ts
+        m = sensor.sample(motor.state, ts)                       # 1. read the sensor
+        ref = reference.evaluate(t)                              # 3. reference at t_k
+        command = controller.update(m, ref, v_prev, ts)          # 2.+4. estimator and law
+        v = dcservo.limit_voltage(command, 5.0).voltage_v        # 4. clamp
+        out["theta_rad"].append(motor.angle_rad)
+        out["voltage_v"].append(v)
+        sig = controller.signals()
+        out["rho"].append(sig["rho"])
+        out["a_hat_per_s"].append(sig["a_hat_per_s"])
+        out["sigma"].append(sig["sigma"])
+        motor.step(v, ts)                                        # 5. hold v over the period
+        v_prev = v
+    return {k: np.array(x) for k, x in out.items()}
+
+
+@pytest.mark.parametrize("sensor_model", ["ideal", "encoder"])
+def test_hand_written_loop_reproduces_run_exactly(sensor_model):
+    scenario = {"duration_s": 1.0, "plant": {"attachment": "disk"}, "sensor": {"model": sensor_model},
+                "reference": {"type": "sine"},
+                "controller": [{"type": "smc-adaptive"}, {"type": "smc-fixed"}, {"type": "pid"}, {"type": "lqr"}]}
+    results = dcservo.run(scenario)
+    make_sensor = dcservo.IdealSensor if sensor_model == "ideal" else dcservo.EncoderSensor
+    controllers = [dcservo.SlidingModeController(mode="adaptive"), dcservo.SlidingModeController(mode="fixed"),
+                   dcservo.PidController(), dcservo.LqrController()]
+    for controller, r in zip(controllers, results):
+        mine = hand_loop(controller, make_sensor(), dcservo.Reference.sine(), 1.0, attachment="disk")
+        for key in ("voltage_v", "theta_rad", "rho", "a_hat_per_s", "sigma"):
+            np.testing.assert_array_equal(mine[key], r.signals[key], err_msg=f"{r.name} {key}")
+
+
+def test_reset_repeats_the_run():
+    smc = dcservo.SlidingModeController()
+    a = hand_loop(smc, dcservo.EncoderSensor(), dcservo.Reference.ramp(), 0.3)
+    smc.reset()
+    b = hand_loop(smc, dcservo.EncoderSensor(), dcservo.Reference.ramp(), 0.3)
+    np.testing.assert_array_equal(a["voltage_v"], b["voltage_v"])
+    assert math.isnan(dcservo.PidController().signals()["e1_rad"])
+
+
+def test_motor_reaches_the_first_order_steady_state():
+    p = dcservo.qube_servo_2("disk")
+    assert p.first_order_a_per_s == pytest.approx(10.02, abs=0.01)
+    assert p.first_order_b == pytest.approx(238.6, abs=0.1)
+    motor = dcservo.DcMotor(p)
+    for _ in range(3000):
+        motor.step(1.0, 1e-3)
+    # ω̇ + Aω = Bv → ω_ss = B/A · v = v / k_m
+    assert motor.velocity_rad_per_s == pytest.approx(1.0 / p.backemf_constant_v_s_per_rad, rel=1e-3)
+    e = motor.energy
+    assert e.electrical_j == pytest.approx(e.resistive_j + motor.stored_energy_j(), rel=1e-4)  # RK4 on the integrals
+    motor.reset()
+    assert motor.state.velocity_rad_per_s == 0.0 and motor.energy.electrical_j == 0.0
+
+
+def test_rls_converges_on_the_discrete_model():
+    a_true, b_true, ts = 45.0, 1075.0, 1e-3
+    rng = np.random.default_rng(7)
+    rls = dcservo.RlsEstimator()
+    w, v_prev = 0.0, 0.0
+    for _ in range(5000):
+        w = w + ts * (-a_true * w + b_true * v_prev)
+        rls.update(w, v_prev, ts)
+        v_prev = float(rng.uniform(-2, 2))
+    a, b = rls.estimate
+    assert a == pytest.approx(a_true, rel=0.01) and b == pytest.approx(b_true, rel=0.01)
+    assert all(0 < p <= cap for p, cap in zip(rls.covariance, (1e4, 1e8)))
+    rls.reset()
+    assert rls.estimate == (1.0, 100.0)
+
+
+def test_sliding_mode_signals_follow_the_law():
+    smc = dcservo.SlidingModeController(mode="adaptive", c=20.0, r=0.5, alpha=20.0, rho_min=20.0)
+    m = dcservo.Measurement(angle_rad=0.1, velocity_rad_per_s=2.0)
+    ref = dcservo.ReferenceSample(0.3, 1.0, 50.0)
+    v = smc.update(m, ref, 0.0, 1e-3)
+    e1, e2 = 0.3 - 0.1, 1.0 - 2.0
+    assert smc.e1 == pytest.approx(e1) and smc.e2 == pytest.approx(e2)
+    assert smc.sigma == pytest.approx(e2 + 20.0 * e1)
+    d = 50.0 + smc.a_hat * 2.0
+    assert smc.rho == pytest.approx(max(1.5 * abs(d) + 10.0, 20.0))
+    assert v == pytest.approx((20.0 * e2 + smc.rho * math.copysign(1.0, smc.sigma)) / smc.b_for_control)
+    fixed = dcservo.SlidingModeController(mode="fixed", rho=200.0)
+    fixed.update(m, ref)
+    assert fixed.rho == 200.0 and fixed.mode == "fixed"
+
+
+def test_pid_lqr_and_limiter():
+    pid = dcservo.PidController(kp=2.0, ki=10.0, kd=0.5)
+    v = pid.update(dcservo.Measurement(0.0, 0.0), dcservo.ReferenceSample(1.0, 2.0, 0.0), 0.0, 1e-3)
+    assert v == pytest.approx(2.0 * 1.0 + 0.5 * 2.0 + 10.0 * 1e-3)
+    assert pid.integral == pytest.approx(1e-3)
+    k = dcservo.LqrController().gain
+    assert k[0] == pytest.approx(-31.62, abs=0.01) and k[1] == pytest.approx(-0.988, abs=0.001)
+    assert dcservo.nominal_lqr_gain() == k
+    lim = dcservo.limit_voltage(7.0, 5.0)
+    assert lim.voltage_v == 5.0 and lim.saturated
+    nan = dcservo.limit_voltage(float("nan"), 5.0)
+    assert nan.voltage_v == 0.0 and nan.non_finite_command
+
+
+def test_reference_derivatives_and_encoder_quantisation():
+    ref = dcservo.Reference.sine(1.0, 0.5) + dcservo.Reference.ramp(0.2, start_s=1.0)
+    h = 1e-6
+    for t in (0.3, 1.7):
+        r0, rp, rm = ref(t), ref(t + h), ref(t - h)
+        assert r0.velocity_rad_per_s == pytest.approx((rp.angle_rad - rm.angle_rad) / (2 * h), rel=1e-6)
+        assert r0.acceleration_rad_per_s2 == pytest.approx(
+            (rp.velocity_rad_per_s - rm.velocity_rad_per_s) / (2 * h), rel=1e-5)
+    enc = dcservo.EncoderSensor(counts_per_rev=2048)
+    q = enc.count_size_rad
+    assert q == pytest.approx(2 * math.pi / 2048)
+    m = enc.sample(dcservo.MotorState(angle_rad=10.3 * q), 1e-3)
+    assert m.angle_rad == pytest.approx(10 * q) and m.velocity_rad_per_s == 0.0
