@@ -24,7 +24,8 @@ template <int N, int M>
 struct CareSolution {
   Eigen::Matrix<double, N, N> x = Eigen::Matrix<double, N, N>::Zero();
   Eigen::Matrix<double, M, N> k = Eigen::Matrix<double, M, N>::Zero();
-  /// ‖AᵀX + XA − XBR⁻¹BᵀX + Q‖_F / max(1, ‖Q‖_F).
+  /// ‖AᵀX + XA − XBR⁻¹BᵀX + Q‖_F relative to the terms that cancel in it:
+  /// / max(1, ‖Q‖_F + 2‖AᵀX‖_F + ‖XBR⁻¹BᵀX‖_F) (a large X makes ‖Q‖ alone too strict).
   double relative_residual = 0.0;
   /// Largest real part of the closed-loop eigenvalues of A − BK.
   double closed_loop_max_real = 0.0;
@@ -83,10 +84,11 @@ CareSolution<N, M> solve_care(const Eigen::Matrix<double, N, N>& a,
   out.x = x;
   out.k = r_llt.solve(b.transpose() * x);
   const MatN residual = a.transpose() * x + x * a - x * g * x + q;
-  out.relative_residual = residual.norm() / std::max(1.0, q.norm());
+  const double terms = q.norm() + 2.0 * (a.transpose() * x).norm() + (x * g * x).norm();
+  out.relative_residual = residual.norm() / std::max(1.0, terms);
   const Eigen::EigenSolver<MatN> eig(a - b * out.k);
   out.closed_loop_max_real = eig.eigenvalues().real().maxCoeff();
-  out.ok = x.allFinite() && out.closed_loop_max_real < 0.0 && out.relative_residual < 1e-8;
+  out.ok = x.allFinite() && out.closed_loop_max_real < 0.0 && out.relative_residual < 1e-10;
   return out;
 }
 
