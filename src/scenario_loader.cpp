@@ -33,6 +33,8 @@ LoopSettings<double> Scenario::loop_settings() const noexcept {
   s.sample_time_s = sample_time_s;
   s.substeps = substeps;
   s.motor = motor;
+  s.jitter_max_s = sensor.jitter_max_s;
+  s.jitter_seed = sensor.jitter_seed;
   return s;
 }
 
@@ -301,12 +303,45 @@ Scenario parse(const toml::table& root, const std::string& file) {
   // [sensor]
   const toml::table* sensor_t = subtable(top, "sensor");
   SectionReader sensor(file, sensor_t ? *sensor_t : kEmpty, "sensor");
-  sensor.check_keys();
+  sensor.check_keys({"fault"});
   sc.sensor.model = sensor.string("model") == "encoder" ? SensorModel::encoder : SensorModel::ideal;
   sc.sensor.encoder.counts_per_rev = int(sensor.integer("counts_per_rev"));
   sc.sensor.encoder.cutoff_rad_per_s = sensor.number("velocity_cutoff_rad_per_s");
   sc.sensor.encoder.noise_std_rad = sensor.number("noise_std_rad");
   sc.sensor.encoder.noise_seed = std::uint64_t(sensor.integer("noise_seed"));
+  sc.sensor.jitter_max_s = sensor.number("jitter_s");
+  if (!(sc.sensor.jitter_max_s < 0.5 * sc.sample_time_s))
+    sensor.fail("jitter_s", "value " + number_text(sc.sensor.jitter_max_s) +
+                                " out of range (allowed: number in [0, " + number_text(0.5 * sc.sample_time_s) +
+                                "), below sample_time_s/2)");
+  sc.sensor.jitter_seed = std::uint64_t(sensor.integer("jitter_seed"));
+
+  // [[sensor.fault]]
+  const double count_rad = 6.283185307179586 / double(sc.sensor.encoder.counts_per_rev);
+  for (const toml::table* t : table_array(sensor, "fault")) {
+    SectionReader f(file, *t, "sensor.fault");
+    f.check_keys();
+    if (!f.has("at_s")) f.fail_at(t->source(), "at_s", "missing (allowed: " + allowed_text(f.spec("at_s")) + ")");
+    const double at = f.number("at_s");
+    if (at >= sc.duration_s) f.fail("at_s", "not before duration_s = " + number_text(sc.duration_s));
+    SensorFault fault;
+    fault.first_sample = std::uint64_t(std::ceil(at / sc.sample_time_s - 1e-9));
+    const double samples = std::round(f.number("duration_s") / sc.sample_time_s);
+    fault.sample_count = samples < 1.0 ? 1u : (samples > 1e15 ? std::uint64_t(1e15) : std::uint64_t(samples));
+    const std::string kind = f.string("kind");
+    fault.kind = kind == "nan" ? SensorFaultKind::nan
+               : kind == "inf" ? SensorFaultKind::inf
+               : kind == "-inf" ? SensorFaultKind::neg_inf
+               : kind == "stuck" ? SensorFaultKind::stuck : SensorFaultKind::glitch;
+    const std::string signal = f.string("signal");
+    fault.signal = signal == "angle" ? FaultSignal::angle : signal == "velocity" ? FaultSignal::velocity : FaultSignal::both;
+    fault.angle_offset_rad = f.number("glitch_counts") * count_rad;
+    if (kind == "glitch" && f.has("signal")) f.fail("signal", "does not apply to kind 'glitch' (it moves the angle)");
+    if (kind != "glitch" && f.has("glitch_counts")) f.fail("glitch_counts", "applies to kind 'glitch' only");
+    sc.sensor.faults.push_back(fault);
+  }
+  std::stable_sort(sc.sensor.faults.begin(), sc.sensor.faults.end(),
+                   [](const SensorFault& a, const SensorFault& b) { return a.first_sample < b.first_sample; });
 
   // [reference] and [[reference.add]]
   const toml::table* ref_t = subtable(top, "reference");
@@ -376,8 +411,19 @@ Scenario parse(const toml::table& root, const std::string& file) {
         const toml::table* est_t = subtable(c, "estimator");
         SectionReader est(file, est_t ? *est_t : kEmpty, "controller.estimator", type);
         est.check_keys();
-        (void)est.string("method");
-        p.estimator.method = EstimatorMethod::paper;
+        const std::string method = est.string("method");
+        p.estimator.method = method == "robust" ? EstimatorMethod::robust : EstimatorMethod::paper;
+        // A key documented "paper: …" or "robust: …" applies to that method only (one table).
+        for (auto&& [k, v] : est.table()) {
+          const KeySpec* ks = find_key("controller.estimator", k.str());
+          if (ks == nullptr) continue;
+          const bool paper_only = ks->doc.starts_with("paper:"), robust_only = ks->doc.starts_with("robust:");
+          if ((paper_only && method != "paper") || (robust_only && method != "robust"))
+            throw ConfigError(file, int(k.source().begin.line), int(k.source().begin.column),
+                              "controller.estimator." + std::string(k.str()),
+                              "does not apply to method '" + method + "' (applies to: " +
+                                  (paper_only ? "paper" : "robust") + ")");
+        }
         p.estimator.rls.forgetting = est.pair("forgetting");
         p.estimator.rls.initial_estimate = est.pair("initial_estimate");
         p.estimator.rls.initial_covariance = est.pair("initial_covariance");
@@ -389,6 +435,32 @@ Scenario parse(const toml::table& root, const std::string& file) {
         p.estimator.b_min = est.number("b_min");
         p.estimator.b_max = est.number("b_max");
         if (p.estimator.b_max < p.estimator.b_min) est.fail("b_max", "must be ≥ b_min = " + number_text(p.estimator.b_min));
+        auto& rb = p.estimator.robust;
+        rb.filter_bandwidth_rad_per_s = est.number("filter_bandwidth_rad_per_s");
+        rb.forgetting = est.number("directional_forgetting");
+        rb.initial_estimate = {p.estimator.rls.initial_estimate[0], p.estimator.rls.initial_estimate[1],
+                               est.number("initial_load_estimate")};
+        const auto prior = est.pair("prior_covariance");
+        rb.initial_covariance = {prior[0], prior[1], est.number("load_prior_covariance")};
+        rb.information_trace_max = est.number("information_trace_max");
+        const auto a_bounds = est.pair("a_bounds");
+        if (a_bounds[1] < a_bounds[0]) est.fail("a_bounds", "a_max must be ≥ a_min");
+        rb.a_min = a_bounds[0];
+        rb.a_max = a_bounds[1];
+        rb.b_min = p.estimator.b_min;
+        rb.b_max = p.estimator.b_max;
+        rb.d_max = est.number("load_max_rad_per_s2");
+        rb.voltage_gate_v = est.number("voltage_gate_v");
+        rb.velocity_gate_rad_per_s = est.number("velocity_gate_rad_per_s");
+        rb.outlier_threshold = est.number("outlier_threshold");
+        rb.glitch_threshold_rad = est.number("glitch_threshold_rad");
+        p.estimator.load_in_self_tuning =
+            spec.type == ControllerType::smc_adaptive ? est.boolean("load_in_self_tuning") : false;
+        if (p.estimator.method == EstimatorMethod::robust &&
+            !(rb.filter_bandwidth_rad_per_s * sc.sample_time_s <= 1.0))
+          est.fail("filter_bandwidth_rad_per_s", "λ_f·Ts = " + number_text(rb.filter_bandwidth_rad_per_s * sc.sample_time_s) +
+                                                     " is too large (allowed: λ_f ≤ 1/sample_time_s = " +
+                                                     number_text(1.0 / sc.sample_time_s) + ")");
         break;
       }
     }

@@ -93,6 +93,14 @@ const std::array kSchema = {
     num("sensor", "velocity_cutoff_rad_per_s", 0, kInf, true, false, 50.0, "ω_c of the velocity filter ω_c s/(s+ω_c)."),
     num("sensor", "noise_std_rad", 0, kInf, false, false, 0.0, "Gaussian angle noise added before quantisation."),
     integer("sensor", "noise_seed", 0, 9.007199254740992e15, 1, "Seed of the noise generator."),
+    num("sensor", "jitter_s", 0, kInf, false, false, 0.0, "Sample-time jitter: each sampling instant is off by δ_k uniform in [−jitter_s, jitter_s] (< sample_time_s/2); the controller assumes Ts. Every jittered sample is flagged."),
+    integer("sensor", "jitter_seed", 0, 9.007199254740992e15, 1, "Seed of the jitter generator."),
+    // sensor.fault: injected between the sensor and the controller
+    num("sensor.fault", "at_s", 0, kInf, false, false, 0.0, "Time of the first faulty sample (first sample at or after it). Required."),
+    num("sensor.fault", "duration_s", 0, kInf, false, false, 0.0, "How long the fault lasts; 0 means one sample."),
+    str("sensor.fault", "kind", "nan|inf|-inf|stuck|glitch", "", "nan/inf/-inf: the signal reads that value; stuck: the measurement repeats the last good one; glitch: the angle jumps by glitch_counts.", true),
+    str("sensor.fault", "signal", "both|angle|velocity", "both", "Which signal a nan/inf/-inf fault corrupts."),
+    num("sensor.fault", "glitch_counts", -kInf, kInf, false, false, 100.0, "Encoder count jump of a glitch (× 2π/counts_per_rev rad)."),
     // reference
     str("reference", "type", "ramp|sine|step", "ramp", "Reference shape (SPEC section 3)."),
     num("reference", "slope_rad_per_s", -kInf, kInf, false, false, kPi / 2, "Ramp slope."),
@@ -125,13 +133,26 @@ const std::array kSchema = {
     pair("controller", "q", 0, kInf, false, false, 1000.0, 1.0, "LQR state weights Q = diag(q₁, q₂).", "lqr"),
     num("controller", "r_weight", 0, kInf, true, false, 1.0, "LQR input weight R.", "lqr"),
     // controller.estimator
-    str("controller.estimator", "method", "paper", "paper", "Estimator: `paper` is Eqs. 5–15 as published.", false, kSmc),
-    pair("controller.estimator", "forgetting", 0, 1, true, false, 0.995, 0.995, "Forgetting factors λ₁, λ₂.", kSmc),
+    str("controller.estimator", "method", "paper|robust", "paper", "Estimator: `paper` is Eqs. 5–15 as published; `robust` is docs/robust-estimation.md.", false, kSmc),
+    pair("controller.estimator", "forgetting", 0, 1, true, false, 0.995, 0.995, "paper: forgetting factors λ₁, λ₂.", kSmc),
     pair("controller.estimator", "initial_estimate", -kInf, kInf, false, false, 1.0, 100.0, "θ̂(0) = [Â, B̂].", kSmc),
-    pair("controller.estimator", "initial_covariance", 0, kInf, true, false, 1e4, 1e8, "P(0) per parameter.", kSmc),
-    pair("controller.estimator", "covariance_max", 0, kInf, true, false, 1e4, 1e8, "Upper bound of P_i (no windup at rest).", kSmc),
-    num("controller.estimator", "b_min", 0, kInf, true, false, 1.0, "B̂ used by the law is projected to ≥ b_min.", kSmc),
-    num("controller.estimator", "b_max", 0, kInf, true, false, kInf, "B̂ used by the law is projected to ≤ b_max.", kSmc),
+    pair("controller.estimator", "initial_covariance", 0, kInf, true, false, 1e4, 1e8, "paper: P(0) per parameter.", kSmc),
+    pair("controller.estimator", "covariance_max", 0, kInf, true, false, 1e4, 1e8, "paper: upper bound of P_i (no windup at rest).", kSmc),
+    num("controller.estimator", "b_min", 0, kInf, true, false, 1.0, "B̂ used by the law is projected to ≥ b_min (robust: also B̂ itself).", kSmc),
+    num("controller.estimator", "b_max", 0, kInf, true, false, kInf, "B̂ used by the law is projected to ≤ b_max (robust: also B̂ itself).", kSmc),
+    num("controller.estimator", "filter_bandwidth_rad_per_s", 0, kInf, true, false, 10.0, "robust: λ_f of the state-variable filter λ_f²/(s+λ_f)².", kSmc),
+    num("controller.estimator", "directional_forgetting", 0, 1, true, false, 0.995, "robust: λ, the share of information kept along each new regressor.", kSmc),
+    num("controller.estimator", "initial_load_estimate", -kInf, kInf, false, false, 0.0, "robust: d̂(0) [rad/s²].", kSmc),
+    pair("controller.estimator", "prior_covariance", 0, kInf, true, false, 100.0, 1e4, "robust: P₀ of Â, B̂ (the prior; P never exceeds it).", kSmc),
+    num("controller.estimator", "load_prior_covariance", 0, kInf, true, false, 1e4, "robust: P₀ of d̂.", kSmc),
+    num("controller.estimator", "information_trace_max", 0, kInf, true, false, 1e9, "robust: bound on the trace of the information above the prior.", kSmc),
+    pair("controller.estimator", "a_bounds", 0, kInf, false, false, 0.0, 1e4, "robust: Â is projected to [a_min, a_max] [1/s].", kSmc),
+    num("controller.estimator", "load_max_rad_per_s2", 0, kInf, false, false, 1e5, "robust: |d̂| is projected to ≤ this.", kSmc),
+    num("controller.estimator", "voltage_gate_v", 0, kInf, false, false, 0.002, "robust: no update while |v_f| and |ω_f| are both below their gates.", kSmc),
+    num("controller.estimator", "velocity_gate_rad_per_s", 0, kInf, false, false, 0.05, "robust: velocity gate of the excitation test.", kSmc),
+    num("controller.estimator", "outlier_threshold", 0, kInf, true, false, 4.0, "robust: prediction errors are clipped to ± this many running RMS.", kSmc),
+    num("controller.estimator", "glitch_threshold_rad", 0, kInf, true, false, 0.05, "robust: an angle this far from its prediction is rejected.", kSmc),
+    boolean("controller.estimator", "load_in_self_tuning", true, "robust: the self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "smc-adaptive"),
 };
 
 std::string number_text(double x) {
@@ -199,7 +220,8 @@ std::string schema_markdown() {
     if (s.section != current) {
       current = s.section;
       std::string title = current.empty() ? std::string("top level") : "[" + std::string(current) + "]";
-      if (current == "plant.schedule" || current == "reference.add" || current == "controller")
+      if (current == "plant.schedule" || current == "reference.add" || current == "controller" ||
+          current == "sensor.fault")
         title = "[[" + std::string(current) + "]]";
       os << "\n## " << title << "\n\n| key | allowed | default | applies to | meaning |\n|---|---|---|---|---|\n";
     }

@@ -89,6 +89,27 @@ AnyController<Scalar> make_controller(const ControllerSpec& spec) {
       p.estimator.rls.covariance_max = cast<Scalar>(s.estimator.rls.covariance_max);
       p.estimator.b_min = Scalar(s.estimator.b_min);
       p.estimator.b_max = Scalar(s.estimator.b_max);
+      p.estimator.load_in_self_tuning = s.estimator.load_in_self_tuning;
+      const auto& r = s.estimator.robust;
+      auto& q = p.estimator.robust;
+      q.filter_bandwidth_rad_per_s = Scalar(r.filter_bandwidth_rad_per_s);
+      q.forgetting = Scalar(r.forgetting);
+      for (int n = 0; n < 3; ++n) {
+        q.initial_estimate[n] = Scalar(r.initial_estimate[n]);
+        q.initial_covariance[n] = Scalar(r.initial_covariance[n]);
+      }
+      q.information_trace_max = Scalar(r.information_trace_max);
+      q.a_min = Scalar(r.a_min);
+      q.a_max = Scalar(r.a_max);
+      q.b_min = Scalar(r.b_min);
+      q.b_max = Scalar(r.b_max);
+      q.d_max = Scalar(r.d_max);
+      q.voltage_gate_v = Scalar(r.voltage_gate_v);
+      q.velocity_gate_rad_per_s = Scalar(r.velocity_gate_rad_per_s);
+      q.outlier_threshold = Scalar(r.outlier_threshold);
+      q.glitch_threshold_rad = Scalar(r.glitch_threshold_rad);
+      q.max_rejected = r.max_rejected;
+      q.settle_time_constants = Scalar(r.settle_time_constants);
       return SlidingModeController<Scalar>(p);
     }
   }
@@ -114,10 +135,12 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, bool reco
   settings.sample_time_s = sc.sample_time_s;
   settings.substeps = sc.substeps;
   settings.motor = cast<Scalar>(sc.motor);
+  settings.jitter_max_s = sc.sensor.jitter_max_s;
+  settings.jitter_seed = sc.sensor.jitter_seed;
   std::vector<PlantChange<Scalar>> schedule;
   for (const auto& ev : sc.schedule) schedule.push_back({ev.at_s, cast<Scalar>(ev.parameters)});
   ClosedLoop<Scalar> loop(settings, make_sensor<Scalar>(sc.sensor), cast<Scalar>(sc.reference),
-                          make_controller<Scalar>(spec), schedule);
+                          make_controller<Scalar>(spec), schedule, sc.sensor.faults);
   ControllerResult result;
   result.spec = spec;
   if (record) {

@@ -2,17 +2,23 @@
 //
 // For k = 0 … N−1, t_k = k·Ts:
 //   0. apply plant changes whose at_s ≤ t_k (within 1e-9·Ts; SPEC section 1)
-//   1. sample the sensor: θ_m(k), ω_m(k)
+//   1. sample the sensor: θ_m(k), ω_m(k); inject the scenario's sensor faults,
+//      then guard: non-finite values are replaced by the last finite ones
+//      (sensor_faults.hpp), so the controller always sees finite data
 //   2. (inside the controller, k ≥ 1) update the estimator with ω_m(k−1), v(k−1), ω_m(k)
 //   3. evaluate the reference at t_k
 //   4. v_cmd(k) from the controller; v(k) = clamp(v_cmd, ±V_max), non-finite → 0 + fault
-//   5. hold v(k) over [t_k, t_{k+1}) and integrate the plant
+//   5. hold v(k) over [t_k, t_{k+1}) and integrate the plant (over
+//      Ts + δ_{k+1} − δ_k when sample-time jitter is configured)
+// Every sample with an injected fault, jitter, a non-finite or bad-limit
+// command, or a drop of V_max carries its flags in SampleRecord::faults.
 // Output per sample: a SampleRecord (sample_record.hpp); per run: Figures
 // (metrics.hpp). `step` is noexcept and allocation-free; the schedule is a
-// caller-owned span, sorted by at_s (precondition).
+// caller-owned span, sorted by at_s (precondition); so is the fault list.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "dcservo/any_sensor.hpp"
@@ -21,6 +27,7 @@
 #include "dcservo/metrics.hpp"
 #include "dcservo/reference.hpp"
 #include "dcservo/sample_record.hpp"
+#include "dcservo/sensor_faults.hpp"
 #include "dcservo/voltage_limiter.hpp"
 
 namespace dcservo {
@@ -41,6 +48,9 @@ struct LoopSettings {
   double nominal_resistance_ohm = QubeServo2::resistance_ohm;
   double nominal_backemf_v_s_per_rad = QubeServo2::backemf_constant_v_s_per_rad;
   MotorState<Scalar> initial_state{};
+  /// Sample-time jitter: δ_k uniform in [−jitter_max_s, jitter_max_s] (< Ts/2).
+  double jitter_max_s = 0.0;
+  std::uint64_t jitter_seed = 1;
 
   [[nodiscard]] std::uint64_t sample_count() const noexcept {
     return std::uint64_t(duration_s / sample_time_s + 0.5);
@@ -51,13 +61,16 @@ template <typename Scalar>
 class ClosedLoop {
  public:
   ClosedLoop(const LoopSettings<Scalar>& settings, AnySensor<Scalar> sensor, Reference<Scalar> reference,
-             AnyController<Scalar> controller, std::span<const PlantChange<Scalar>> schedule = {}) noexcept
+             AnyController<Scalar> controller, std::span<const PlantChange<Scalar>> schedule = {},
+             std::span<const SensorFault> faults = {}) noexcept
       : settings_(settings),
         motor_(settings.motor, settings.substeps),
         sensor_(sensor),
         reference_(reference),
         controller_(controller),
         schedule_(schedule),
+        injector_(faults),
+        jitter_(settings.jitter_max_s, settings.jitter_seed),
         metrics_(settings.sample_count(), settings.nominal_resistance_ohm, settings.nominal_backemf_v_s_per_rad) {
     reset();
   }
@@ -67,6 +80,10 @@ class ClosedLoop {
     motor_.reset(settings_.initial_state);
     sensor_.reset();
     controller_.reset();
+    injector_.reset();
+    guard_.reset();
+    jitter_.reset();
+    offset_s_ = 0.0;
     metrics_ = MetricsAccumulator(settings_.sample_count(), settings_.nominal_resistance_ohm,
                                   settings_.nominal_backemf_v_s_per_rad);
     k_ = 0;
@@ -82,17 +99,22 @@ class ClosedLoop {
   SampleRecord<Scalar> step() noexcept {
     const double ts = settings_.sample_time_s;
     const double t = double(k_) * ts;
+    const Scalar limit_before = motor_.parameters().voltage_limit_v;
     while (next_change_ < schedule_.size() && schedule_[next_change_].at_s <= t + 1e-9 * ts) {
       motor_.set_parameters(schedule_[next_change_].parameters);
       ++next_change_;
     }
+    const bool limit_dropped = motor_.parameters().voltage_limit_v < limit_before;
     const MotorState<Scalar> truth = motor_.state();
-    const Measurement<Scalar> measured = sensor_.sample(truth, Scalar(ts));
+    const InjectedMeasurement<Scalar> injected = injector_.apply(k_, sensor_.sample(truth, Scalar(ts)));
+    const Measurement<Scalar> measured = guard_.apply(injected.measurement);
     const ReferenceSample<Scalar> ref = reference_.evaluate(Scalar(t));
     ControlInput<Scalar> in{measured, ref, previous_voltage_, Scalar(ts)};
     const Scalar command = controller_.update(in);
     const auto& plant = motor_.parameters();
     const LimitedVoltage<Scalar> applied = limit_voltage(command, plant.voltage_limit_v);
+    const double next_offset = jitter_.next();
+    const double period = ts + next_offset - offset_s_;
 
     SampleRecord<Scalar> r{};
     r.time_s = Scalar(t);
@@ -116,11 +138,16 @@ class ClosedLoop {
     r.true_a_per_s = plant.first_order_a_per_s();
     r.true_b = plant.first_order_b_rad_per_s2_per_v();
     r.faults = (applied.non_finite_command ? kFaultNonFiniteCommand : 0u) |
-               (applied.bad_limit ? kFaultBadVoltageLimit : 0u) |
-               (std::isfinite(measured.angle_rad) && std::isfinite(measured.velocity_rad_per_s)
-                    ? 0u : kFaultNonFiniteMeasurement);
+               (applied.bad_limit ? kFaultBadVoltageLimit : 0u) | injected.faults |
+               (offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
+    const auto* smc = controller_.sliding_mode();
+    r.load_estimate_rad_per_s2 = smc != nullptr && smc->estimator().parameters().method == EstimatorMethod::robust
+                                     ? smc->estimator().load_estimate()
+                                     : std::numeric_limits<Scalar>::quiet_NaN();
+    r.period_s = Scalar(period);
 
-    motor_.step(applied.voltage_v, Scalar(ts));
+    motor_.step(applied.voltage_v, Scalar(period));
+    offset_s_ = next_offset;
     energy_paper_ += metrics_.paper_power_w(double(applied.voltage_v), double(measured.velocity_rad_per_s)) * ts;
     r.energy_paper_j = Scalar(energy_paper_);
     r.energy_electrical_j = motor_.energy().electrical_j;
@@ -153,6 +180,10 @@ class ClosedLoop {
   Reference<Scalar> reference_;
   AnyController<Scalar> controller_;
   std::span<const PlantChange<Scalar>> schedule_;
+  SensorFaultInjector<Scalar> injector_;
+  MeasurementGuard<Scalar> guard_;
+  SampleJitter jitter_;
+  double offset_s_ = 0.0;  // δ_k of the current sample
   MetricsAccumulator metrics_;
   std::uint64_t k_ = 0;
   std::size_t next_change_ = 0;

@@ -20,6 +20,8 @@ enum FaultFlag : std::uint32_t {
   kFaultNonFiniteMeasurement = 1u << 2,
   kFaultStuckMeasurement = 1u << 3,
   kFaultGlitchMeasurement = 1u << 4,
+  kFaultSampleJitter = 1u << 5,       // the sampling instant was off by δ_k ≠ 0
+  kFaultVoltageLimitDrop = 1u << 6,   // a schedule change lowered V_max at this sample
 };
 
 template <typename Scalar>
@@ -35,9 +37,11 @@ struct SampleRecord {
   Scalar true_a_per_s, true_b;                                   // A, B in force at t_k
   Scalar energy_paper_j, energy_electrical_j;                    // cumulative
   std::uint32_t faults;
+  Scalar load_estimate_rad_per_s2;                               // d̂ (robust estimator; NaN if n/a)
+  Scalar period_s;                                               // true period integrated (Ts + jitter)
 };
 
-inline constexpr std::array<std::string_view, 23> kSignalNames = {
+inline constexpr std::array<std::string_view, 25> kSignalNames = {
     "t_s",
     "theta_ref_rad", "omega_ref_rad_per_s", "alpha_ref_rad_per_s2",
     "theta_rad", "omega_rad_per_s", "current_a",
@@ -49,6 +53,7 @@ inline constexpr std::array<std::string_view, 23> kSignalNames = {
     "a_true_per_s", "b_true",
     "energy_paper_j", "energy_electrical_j",
     "true_error_deg", "faults",
+    "d_hat_rad_per_s2", "period_s",
 };
 
 /// The values of a record in the order of kSignalNames.
@@ -65,7 +70,8 @@ template <typename Scalar>
           double(r.true_a_per_s), double(r.true_b),
           double(r.energy_paper_j), double(r.energy_electrical_j),
           (double(r.reference_angle_rad) - double(r.angle_rad)) * 57.29577951308232,
-          double(r.faults)};
+          double(r.faults),
+          double(r.load_estimate_rad_per_s2), double(r.period_s)};
 }
 
 }  // namespace dcservo

@@ -5,6 +5,8 @@
 //   v_cmd = (c·e₂ + ρ·sign(σ)) / B̂,  sign(0) = 0                    (Eq. 30)
 //   fixed ρ:     ρ = rho
 //   adaptive ρ:  ρ = self_tuned_rho(D), D = ω̇_d + Â ω_m            (Table 1, Eqs. 31–32)
+//                (+ d̂ with method = "robust" and load_in_self_tuning: an extension,
+//                 docs/robust-estimation.md; 0 for the paper method)
 // B̂ is the estimator's B̂ projected to [b_min, b_max]. At each sample the
 // estimator is first updated with ω_m(k−1), v(k−1), ω_m(k) (SPEC section 4,
 // step 2), then the law uses the new θ̂(k).
@@ -61,7 +63,8 @@ class SlidingModeController {
             ? p.rho
             : self_tuned_rho(p.self_tuning,
                              disturbance_estimate(in.reference.acceleration_rad_per_s2,
-                                                  theta_hat.a_per_s, in.measurement.velocity_rad_per_s));
+                                                  theta_hat.a_per_s, in.measurement.velocity_rad_per_s) +
+                                 estimator_.self_tuning_load());
     signals_.angle_error_rad = e1;
     signals_.velocity_error_rad_per_s = e2;
     signals_.sliding_variable = sigma;

@@ -40,6 +40,11 @@ struct ControllerSpec {
 struct SensorSpec {
   SensorModel model = SensorModel::ideal;
   EncoderParameters<double> encoder{};
+  /// Sample-time jitter (sensor_faults.hpp): max |δ_k| [s] and seed.
+  double jitter_max_s = 0.0;
+  std::uint64_t jitter_seed = 1;
+  /// [[sensor.fault]] in sample indices, sorted by first sample.
+  std::vector<SensorFault> faults;
 };
 
 struct Scenario {

@@ -1,0 +1,344 @@
+// dcservo/robust_estimator.hpp — the estimator `method = "robust"`: least
+// squares on state-variable-filter regressors built from the measured angle,
+// with a load/bias term, excitation-gated directional forgetting, bounded
+// information, outlier clipping and projection (docs/robust-estimation.md).
+//
+// Model (first order, L neglected, Eq. 3 plus a constant load):
+//   ω̇ = −A ω + B v − d,   d = (τ_load + τ_c sgn ω)/J  [rad/s²]
+// State-variable filter F(s) = λ_f²/(s + λ_f)², applied to θ_m, v and 1:
+//   ω_f = s F θ_m,   ω̇_f = s² F θ_m,   v_f = F v,   c_f = F 1
+// (no numerical differentiation; θ_m is linearly interpolated between
+// samples, v held over each period, each filter integrated by RK4). Since F is
+// linear and time invariant the model holds for the filtered signals:
+//   y(k) = ω̇_f(k) = φ(k)ᵀ θ,  φ = [−ω_f, v_f, −c_f],  θ = [A, B, d]
+// Update with information E ≥ 0 above a fixed prior R₀ = diag(1/P₀):
+//   q = E φ;  E ← E − (1 − λ) q qᵀ/(φᵀq)    (forget only along the data, Kulhavý-style)
+//   E ← E + φ φᵀ;  if tr E > tr_max then E ← E·tr_max/tr E
+//   R = R₀ + E;  θ̂ ← Π(θ̂ + R⁻¹ φ ε̃)
+// where ε = y − φᵀθ̂, ε̃ = ε clipped to ±κ·s (s a running robust scale of ε),
+// and Π clips Â to [a_min, a_max], B̂ to [b_min, b_max], d̂ to [−d_max, d_max].
+// Hence P = R⁻¹ satisfies R₀ + tr_max·I ≥ R ≥ R₀: finite and bounded for ever.
+// Gates: no update while the data carry no excitation (|v_f| < v_gate and
+// |ω_f| < ω_gate), while the filter settles (after start or a rejected sample),
+// or on a rejected sample: non-finite data, a repeated (held/stuck) sample
+// (θ_m, ω_m bit-identical to the previous sample with ω_m ≠ 0), or an angle
+// jump above glitch_threshold_rad from the prediction θ_m(k−1) + (θ_m(k−1) −
+// θ_m(k−2)). A rejected sample is replaced by the prediction in the filter;
+// after max_rejected rejections in a row the filter restarts at the new angle.
+// Inputs per sample: θ_m(k), ω_m(k), v(k−1) applied, Ts. noexcept,
+// allocation-free. Preconditions: λ_f > 0, 0 < λ ≤ 1, P₀ > 0, a_min ≤ a_max,
+// 0 < b_min ≤ b_max, d_max ≥ 0, tr_max > 0.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "dcservo/measurement.hpp"
+#include "dcservo/parameter_estimate.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct RobustEstimatorParameters {
+  Scalar filter_bandwidth_rad_per_s = Scalar(10);   // λ_f
+  Scalar forgetting = Scalar(0.995);                // λ (directional)
+  std::array<Scalar, 3> initial_estimate{Scalar(1), Scalar(100), Scalar(0)};      // Â, B̂, d̂
+  std::array<Scalar, 3> initial_covariance{Scalar(100), Scalar(1e4), Scalar(1e4)};  // P₀ (diagonal prior)
+  Scalar information_trace_max = Scalar(1e9);       // tr_max
+  Scalar a_min = Scalar(0), a_max = Scalar(1e4);
+  Scalar b_min = Scalar(1), b_max = std::numeric_limits<Scalar>::infinity();
+  Scalar d_max = Scalar(1e5);
+  Scalar voltage_gate_v = Scalar(0.002);            // v_gate
+  Scalar velocity_gate_rad_per_s = Scalar(0.05);    // ω_gate
+  Scalar outlier_threshold = Scalar(4);             // κ
+  Scalar glitch_threshold_rad = Scalar(0.05);
+  int max_rejected = 3;
+  Scalar settle_time_constants = Scalar(6);         // settle for this many 1/λ_f
+  Scalar change_threshold = Scalar(6);              // mean of ε̃²/s² that signals a change
+  Scalar change_memory = Scalar(0.02);              // EMA weight of that mean
+  int change_holdoff_samples = 300;                 // no second reset within this many updates
+};
+
+/// Counters of what the robust estimator did with its samples.
+struct RobustEstimatorCounters {
+  std::uint64_t updates = 0, unexcited = 0, settling = 0, rejected = 0, clipped = 0, restarts = 0, resets = 0;
+};
+
+template <typename Scalar>
+class RobustEstimator {
+ public:
+  using Vector = std::array<Scalar, 3>;
+  using Matrix = std::array<std::array<Scalar, 3>, 3>;
+
+  RobustEstimator() { reset(); }
+  explicit RobustEstimator(const RobustEstimatorParameters<Scalar>& p) noexcept : p_(p) { reset(); }
+
+  void reset() noexcept {
+    theta_ = p_.initial_estimate;
+    project();
+    information_ = {};
+    for (int i = 0; i < 3; ++i) {
+      prior_[i] = Scalar(1) / p_.initial_covariance[i];
+      information_[i][i] = prior_[i];
+    }
+    started_ = false;
+    needs_restart_ = false;
+    settle_pending_ = false;
+    settle_ = 0;
+    rejected_run_ = 0;
+    history_ = 0;
+    scale_ = Scalar(-1);
+    detector_ = Scalar(1);
+    holdoff_ = 0;
+    counters_ = {};
+    update_covariance();
+  }
+
+  /// One sample k. Returns true if θ̂ was updated.
+  bool update(const Measurement<Scalar>& m, Scalar previous_voltage_v, Scalar ts) noexcept {
+    const Scalar angle = m.angle_rad, velocity = m.velocity_rad_per_s;
+    if (!(ts > Scalar(0)) || !std::isfinite(ts) || !std::isfinite(previous_voltage_v)) return reject_and_restart();
+    if (!std::isfinite(angle) || !std::isfinite(velocity)) return reject_and_restart();
+    if (!started_ || needs_restart_) {
+      if (started_) ++counters_.restarts;
+      restart(angle, velocity, started_);
+      return false;
+    }
+    if (angle == last_angle_ && velocity == last_velocity_ && velocity != Scalar(0)) return reject_and_restart();
+    Scalar input = angle;
+    if (history_ >= 2) {
+      const Scalar predicted = last_angle_ + (last_angle_ - older_angle_);
+      if (std::abs(angle - predicted) > p_.glitch_threshold_rad) {
+        if (++rejected_run_ > p_.max_rejected) {
+          ++counters_.restarts;
+          restart(angle, velocity, true);
+          return false;
+        }
+        ++counters_.rejected;
+        // keep the filters running on the prediction; hold the angle history
+        advance(previous_voltage_v, predicted, ts);
+        older_angle_ = last_angle_;
+        last_angle_ = predicted;
+        settle_ = settle_samples(ts);
+        return false;
+      }
+    }
+    rejected_run_ = 0;
+    advance(previous_voltage_v, input, ts);
+    older_angle_ = last_angle_;
+    last_angle_ = angle;
+    last_velocity_ = velocity;
+    if (history_ < 2) ++history_;
+    if (settle_ > 0) {
+      --settle_;
+      ++counters_.settling;
+      return false;
+    }
+    const Scalar lf = p_.filter_bandwidth_rad_per_s;
+    const Scalar y = lf * lf * (input - theta_filter_[0]) - Scalar(2) * lf * theta_filter_[1];
+    const Vector phi{-theta_filter_[1], voltage_filter_[0], -constant_filter_[0]};
+    if (std::abs(phi[1]) < p_.voltage_gate_v && std::abs(phi[0]) < p_.velocity_gate_rad_per_s) {
+      ++counters_.unexcited;
+      return false;
+    }
+    return regress(phi, y);
+  }
+
+  /// The regression step for a given regressor and output (exposed for tests).
+  bool regress(const Vector& phi, Scalar y) noexcept {
+    for (Scalar x : phi)
+      if (!std::isfinite(x)) return reject();
+    if (!std::isfinite(y)) return reject();
+    Scalar error = y - dot(phi, theta_);
+    // robust scale: running RMS of the clipped error, started at the first error
+    if (scale_ < Scalar(0)) scale_ = std::abs(error) + Scalar(1);
+    const Scalar bound = p_.outlier_threshold * scale_;
+    if (std::abs(error) > bound) {
+      error = error > Scalar(0) ? bound : -bound;
+      ++counters_.clipped;
+    }
+    // change detection: a sustained rise of the clipped error against its slow scale
+    // (a parameter jump, not a single outlier) resets the information to the prior.
+    const Scalar z = error * error / (scale_ * scale_);
+    detector_ = (Scalar(1) - p_.change_memory) * detector_ + p_.change_memory * z;
+    constexpr Scalar kScaleMemory = Scalar(0.002);
+    scale_ = std::sqrt((Scalar(1) - kScaleMemory) * scale_ * scale_ + kScaleMemory * error * error);
+    if (scale_ < Scalar(1e-3)) scale_ = Scalar(1e-3);
+    if (holdoff_ > 0) {
+      --holdoff_;
+    } else if (detector_ > p_.change_threshold) {
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) information_[i][j] = i == j ? prior_[i] : Scalar(0);
+      detector_ = Scalar(1);
+      holdoff_ = p_.change_holdoff_samples;
+      ++counters_.resets;
+    }
+
+    // Directional forgetting (Kulhavý): R ← R − (1 − λ) φφᵀ/(φᵀR⁻¹φ) + φφᵀ removes a
+    // share 1 − λ of the information along φ only; wᵀRw is unchanged for w ⊥ φ.
+    Vector p_phi{};
+    if (!solve(information_, phi, p_phi)) return reject();
+    const Scalar r = dot(phi, p_phi);
+    Scalar keep = Scalar(1);
+    if (r > Scalar(0) && std::isfinite(r)) keep = Scalar(1) - (Scalar(1) - p_.forgetting) / r;
+    Matrix e = information_;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) e[i][j] += keep * phi[i] * phi[j];
+    symmetrise(e);
+    Vector gain{};
+    if (!solve(e, phi, gain)) {  // lost definiteness by rounding: plain update
+      e = information_;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) e[i][j] += phi[i] * phi[j];
+      symmetrise(e);
+      if (!solve(e, phi, gain)) return reject();
+    }
+    const Scalar trace = e[0][0] + e[1][1] + e[2][2];
+    if (trace > p_.information_trace_max) {
+      const Scalar s = p_.information_trace_max / trace;
+      for (auto& row : e)
+        for (auto& x : row) x *= s;
+      if (!solve(e, phi, gain)) return reject();
+    }
+    Vector next = theta_;
+    for (int i = 0; i < 3; ++i) next[i] += gain[i] * error;
+    for (Scalar x : next)
+      if (!std::isfinite(x)) return reject();
+    information_ = e;
+    theta_ = next;
+    project();
+    update_covariance();
+    ++counters_.updates;
+    return true;
+  }
+
+  [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept { return {theta_[0], theta_[1]}; }
+  /// d̂ [rad/s²]: load (and Coulomb) torque over J.
+  [[nodiscard]] Scalar load_estimate() const noexcept { return theta_[2]; }
+  [[nodiscard]] const Vector& parameters_estimate() const noexcept { return theta_; }
+  /// Diagonal of P = R⁻¹ (Â, B̂, d̂).
+  [[nodiscard]] const Vector& covariance_diagonal() const noexcept { return covariance_; }
+  [[nodiscard]] const Matrix& information() const noexcept { return information_; }
+  [[nodiscard]] const RobustEstimatorCounters& counters() const noexcept { return counters_; }
+  [[nodiscard]] const RobustEstimatorParameters<Scalar>& parameters() const noexcept { return p_; }
+
+ private:
+  static Scalar dot(const Vector& a, const Vector& b) noexcept { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+  static Vector multiply(const Matrix& m, const Vector& v) noexcept {
+    return {dot(m[0], v), dot(m[1], v), dot(m[2], v)};
+  }
+  static void symmetrise(Matrix& m) noexcept {
+    for (int i = 0; i < 3; ++i)
+      for (int j = i + 1; j < 3; ++j) m[i][j] = m[j][i] = Scalar(0.5) * (m[i][j] + m[j][i]);
+  }
+  /// Solves r x = b for the symmetric positive definite 3×3 r by LDLᵀ (false if not SPD).
+  static bool solve(const Matrix& r, const Vector& b, Vector& x) noexcept {
+    const Scalar d0 = r[0][0];
+    if (!(d0 > Scalar(0))) return false;
+    const Scalar l10 = r[1][0] / d0, l20 = r[2][0] / d0;
+    const Scalar d1 = r[1][1] - l10 * l10 * d0;
+    if (!(d1 > Scalar(0))) return false;
+    const Scalar l21 = (r[2][1] - l20 * l10 * d0) / d1;
+    const Scalar d2 = r[2][2] - l20 * l20 * d0 - l21 * l21 * d1;
+    if (!(d2 > Scalar(0))) return false;
+    const Scalar z0 = b[0], z1 = b[1] - l10 * z0, z2 = b[2] - l20 * z0 - l21 * z1;
+    const Scalar x2 = z2 / d2;
+    const Scalar x1 = z1 / d1 - l21 * x2;
+    const Scalar x0 = z0 / d0 - l10 * x1 - l20 * x2;
+    x = {x0, x1, x2};
+    return std::isfinite(x0) && std::isfinite(x1) && std::isfinite(x2);
+  }
+  void update_covariance() noexcept {
+    const Matrix& r = information_;
+    for (int i = 0; i < 3; ++i) {
+      Vector unit{Scalar(0), Scalar(0), Scalar(0)};
+      unit[i] = Scalar(1);
+      Vector column{};
+      covariance_[i] = solve(r, unit, column) ? column[i] : Scalar(1) / prior_[i];
+    }
+  }
+  void project() noexcept {
+    auto clip = [](Scalar x, Scalar lo, Scalar hi) { return x < lo ? lo : (x > hi ? hi : x); };
+    theta_[0] = clip(theta_[0], p_.a_min, p_.a_max);
+    theta_[1] = clip(theta_[1], p_.b_min, p_.b_max);
+    theta_[2] = clip(theta_[2], -p_.d_max, p_.d_max);
+  }
+  bool reject() noexcept {
+    ++counters_.rejected;
+    return false;
+  }
+  /// A sample the filters could not use: restart them at the next good one.
+  bool reject_and_restart() noexcept {
+    needs_restart_ = true;
+    return reject();
+  }
+  int settle_samples(Scalar ts) const noexcept {
+    const Scalar n = p_.settle_time_constants / (p_.filter_bandwidth_rad_per_s * ts);
+    return n > Scalar(1e6) ? 1000000 : int(n) + 1;
+  }
+  /// Filters at rest at the angle θ (steady state of F); after a fault they must settle.
+  void restart(Scalar angle, Scalar velocity, bool settle) noexcept {
+    theta_filter_ = {angle, Scalar(0)};
+    voltage_filter_ = {Scalar(0), Scalar(0)};
+    constant_filter_ = {Scalar(0), Scalar(0)};
+    last_angle_ = older_angle_ = angle;
+    last_velocity_ = velocity;
+    history_ = 1;
+    rejected_run_ = 0;
+    started_ = true;
+    needs_restart_ = false;
+    settle_ = 0;
+    settle_pending_ = settle;
+  }
+  /// One period of the three filters: θ linear from θ(k−1) to θ(k), v and 1 held.
+  void advance(Scalar voltage, Scalar angle, Scalar ts) noexcept {
+    if (settle_pending_) {
+      settle_ = settle_samples(ts);
+      settle_pending_ = false;
+    }
+    const Scalar lf = p_.filter_bandwidth_rad_per_s;
+    rk4(theta_filter_, last_angle_, angle, lf, ts);
+    rk4(voltage_filter_, voltage, voltage, lf, ts);
+    rk4(constant_filter_, Scalar(1), Scalar(1), lf, ts);
+  }
+  /// x₁' = x₂, x₂' = λ²(u − x₁) − 2λ x₂ with u linear from u0 to u1; two RK4 steps.
+  static void rk4(std::array<Scalar, 2>& x, Scalar u0, Scalar u1, Scalar lf, Scalar ts) noexcept {
+    const Scalar l2 = lf * lf, l2x = Scalar(2) * lf;
+    auto f = [&](Scalar a, Scalar b, Scalar u, Scalar& da, Scalar& db) {
+      da = b;
+      db = l2 * (u - a) - l2x * b;
+    };
+    constexpr int kSteps = 2;
+    const Scalar h = ts / Scalar(kSteps);
+    for (int s = 0; s < kSteps; ++s) {
+      const Scalar ua = u0 + (u1 - u0) * Scalar(s) / Scalar(kSteps);
+      const Scalar ub = u0 + (u1 - u0) * (Scalar(s) + Scalar(0.5)) / Scalar(kSteps);
+      const Scalar uc = u0 + (u1 - u0) * Scalar(s + 1) / Scalar(kSteps);
+      Scalar a1, b1, a2, b2, a3, b3, a4, b4;
+      f(x[0], x[1], ua, a1, b1);
+      f(x[0] + Scalar(0.5) * h * a1, x[1] + Scalar(0.5) * h * b1, ub, a2, b2);
+      f(x[0] + Scalar(0.5) * h * a2, x[1] + Scalar(0.5) * h * b2, ub, a3, b3);
+      f(x[0] + h * a3, x[1] + h * b3, uc, a4, b4);
+      x[0] += h / Scalar(6) * (a1 + Scalar(2) * (a2 + a3) + a4);
+      x[1] += h / Scalar(6) * (b1 + Scalar(2) * (b2 + b3) + b4);
+    }
+  }
+
+  RobustEstimatorParameters<Scalar> p_{};
+  Vector theta_{};
+  Vector prior_{};
+  Vector covariance_{};
+  Matrix information_{};
+  std::array<Scalar, 2> theta_filter_{}, voltage_filter_{}, constant_filter_{};
+  Scalar last_angle_ = Scalar(0), older_angle_ = Scalar(0), last_velocity_ = Scalar(0);
+  Scalar scale_ = Scalar(-1);
+  Scalar detector_ = Scalar(1);
+  int holdoff_ = 0;
+  int settle_ = 0, rejected_run_ = 0, history_ = 0;
+  bool started_ = false, needs_restart_ = false, settle_pending_ = false;
+  RobustEstimatorCounters counters_{};
+};
+
+}  // namespace dcservo
