@@ -1,0 +1,176 @@
+// Tests of dcservo/closed_loop.hpp through the paper cases: PID and LQR on the
+// four scenarios/paper/*.toml (bounded error, voltage within the limit, float
+// agrees with double, figures equal to what the trace implies), and the loop
+// order of SPEC section 4 by an independent step-by-step reproduction.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dcservo/closed_loop.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+
+namespace dcservo {
+namespace {
+
+using io::ControllerType;
+
+std::string paper_case(const std::string& id) {
+  return std::string(DCSERVO_SOURCE_DIR) + "/scenarios/paper/case-" + id + ".toml";
+}
+
+class PaperCase : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PaperCase, PidAndLqrTrackWithinTheLimit) {
+  const io::Scenario sc = io::load_scenario_file(paper_case(GetParam()));
+  const double vmax = sc.motor.voltage_limit_v;
+  int checked = 0;
+  for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+    const auto type = sc.controllers[n].type;
+    if (type != ControllerType::pid && type != ControllerType::lqr) continue;
+    ++checked;
+    SCOPED_TRACE(sc.name + " / " + sc.controllers[n].name);
+    const io::ControllerResult d = io::run_controller<double>(sc, n);
+    const io::ControllerResult f = io::run_controller<float>(sc, n);
+    const Figures& fd = d.figures;
+
+    // Bounded error: LQR within 1.5°, PID within 5° at every sample (SPEC section 3 references: ±90°).
+    EXPECT_LT(fd.max_abs_error_deg, type == ControllerType::lqr ? 1.5 : 5.0);
+    EXPECT_LT(fd.rms_error_deg, type == ControllerType::lqr ? 0.5 : 2.5);
+    EXPECT_EQ(fd.fault_count, 0u);
+    EXPECT_EQ(fd.samples, 10000u);
+
+    // The applied voltage never exceeds the limit and is the clamped command.
+    const auto& v = d.trace.column("voltage_v");
+    const auto& cmd = d.trace.column("voltage_cmd_v");
+    ASSERT_EQ(v.size(), 10000u);
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      ASSERT_TRUE(std::isfinite(v[k]));
+      ASSERT_LE(std::abs(v[k]), vmax) << "k = " << k;
+      ASSERT_EQ(v[k], std::clamp(cmd[k], -vmax, vmax)) << "k = " << k;
+    }
+
+    // The figures are what the trace implies (SPEC section 9).
+    const auto& err = d.trace.column("true_error_deg");
+    const auto& wm = d.trace.column("omega_meas_rad_per_s");
+    double sum_sq = 0, max_abs = 0, paper = 0;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      sum_sq += err[k] * err[k];
+      max_abs = std::max(max_abs, std::abs(err[k]));
+      paper += v[k] * (v[k] - 0.042 * wm[k]) / 8.4 * sc.sample_time_s;
+    }
+    EXPECT_NEAR(fd.rms_error_deg, std::sqrt(sum_sq / v.size()), 1e-9 * (1 + fd.rms_error_deg));
+    EXPECT_NEAR(fd.max_abs_error_deg, max_abs, 1e-9);
+    EXPECT_NEAR(fd.energy_paper_j, paper, 1e-12 + 1e-9 * std::abs(paper));
+    EXPECT_DOUBLE_EQ(fd.energy_electrical_j, d.trace.column("energy_electrical_j").back());
+    EXPECT_DOUBLE_EQ(fd.energy_paper_j, d.trace.column("energy_paper_j").back());
+
+    // float and double agree closely.
+    EXPECT_NEAR(f.figures.rms_error_deg, fd.rms_error_deg, 0.02 * fd.rms_error_deg + 2e-3);
+    EXPECT_NEAR(f.figures.max_abs_error_deg, fd.max_abs_error_deg, 0.02 * fd.max_abs_error_deg + 5e-3);
+    EXPECT_NEAR(f.figures.energy_electrical_j, fd.energy_electrical_j, 0.02 * std::abs(fd.energy_electrical_j) + 1e-4);
+    EXPECT_NEAR(f.figures.mean_abs_voltage_v, fd.mean_abs_voltage_v, 0.01 * fd.mean_abs_voltage_v + 1e-4);
+  }
+  EXPECT_EQ(checked, 2);
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, PaperCase, ::testing::Values("1-1", "1-2", "2-1", "2-2"),
+                         [](const auto& info) { return "case_" + std::string(info.param).replace(1, 1, "_"); });
+
+// On the sine the disk (more inertia than the nominal model the LQR assumes) makes
+// the error and the energy larger: a relation between cases, not a golden number.
+TEST(PaperCases, DiskSlowsTheResponse) {
+  const io::Scenario light = io::load_scenario_file(paper_case("2-1"));
+  const io::Scenario heavy = io::load_scenario_file(paper_case("2-2"));
+  for (std::size_t n = 0; n < light.controllers.size(); ++n) {
+    if (light.controllers[n].type != ControllerType::lqr) continue;
+    const auto a = io::run_controller<double>(light, n, false).figures;
+    const auto b = io::run_controller<double>(heavy, n, false).figures;
+    EXPECT_GT(b.max_abs_error_deg, a.max_abs_error_deg);
+    EXPECT_GT(b.energy_electrical_j, a.energy_electrical_j);  // SPEC section 9: energy rises with the attachment
+  }
+}
+
+// SPEC section 4, reproduced by hand with copies of the same parts: sensor sampled
+// before the plant step, reference at t_k, v = clamp(v_cmd), and the controller
+// given the applied v(k−1), never the command. An SMC with a large ρ saturates
+// often, and its estimator uses v(k−1), so passing the command would show.
+TEST(ClosedLoopOrder, MatchesSpecSection4StepByStep) {
+  LoopSettings<double> settings;
+  settings.duration_s = 1.0;
+  settings.motor = qube_servo_2<double>(Attachment::disk);
+  EncoderSensor<double> sensor;
+  const Reference<double> reference = paper_sine<double>();
+  SlidingModeParameters<double> smc;
+  smc.mode = SwitchingGainMode::fixed;
+  smc.rho = 3000.0;
+  const SlidingModeController<double> controller(smc);
+  ClosedLoop<double> loop(settings, sensor, reference, controller);
+
+  DcMotor<double> motor = loop.motor();  // same parameters, substeps and integrator
+  EncoderSensor<double> my_sensor = sensor;
+  SlidingModeController<double> mine = controller, with_command = controller;
+  double previous_v = 0.0, previous_cmd = 0.0;
+  int saturated = 0, command_differs = 0;
+  for (std::uint64_t k = 0; !loop.done(); ++k) {
+    const double t = double(k) * settings.sample_time_s;
+    const MotorState<double> truth = motor.state();
+    const Measurement<double> m = my_sensor.sample(truth, settings.sample_time_s);
+    const ReferenceSample<double> ref = reference.evaluate(t);
+    const double cmd = mine.update({m, ref, previous_v, settings.sample_time_s});
+    const double wrong = with_command.update({m, ref, previous_cmd, settings.sample_time_s});
+    const LimitedVoltage<double> v = limit_voltage(cmd, settings.motor.voltage_limit_v);
+    const SampleRecord<double> r = loop.step();
+    ASSERT_EQ(r.time_s, t);
+    ASSERT_EQ(r.angle_rad, truth.angle_rad) << "k = " << k;
+    ASSERT_EQ(r.velocity_rad_per_s, truth.velocity_rad_per_s) << "k = " << k;
+    ASSERT_EQ(r.measured_angle_rad, m.angle_rad) << "k = " << k;
+    ASSERT_EQ(r.measured_velocity_rad_per_s, m.velocity_rad_per_s) << "k = " << k;
+    ASSERT_EQ(r.reference_angle_rad, ref.angle_rad);
+    ASSERT_EQ(r.voltage_command_v, cmd) << "k = " << k;
+    ASSERT_EQ(r.voltage_v, v.voltage_v) << "k = " << k;
+    ASSERT_EQ(r.estimate_b, mine.signals().estimate_b) << "k = " << k;
+    motor.step(v.voltage_v, settings.sample_time_s);
+    ASSERT_EQ(r.energy_electrical_j, motor.energy().electrical_j);
+    saturated += v.saturated;
+    command_differs += wrong != cmd;
+    previous_v = v.voltage_v;
+    previous_cmd = cmd;
+  }
+  EXPECT_GT(saturated, 50) << "the test needs saturation to tell v(k−1) from v_cmd(k−1)";
+  EXPECT_GT(command_differs, 50) << "feeding the command would have been visible";
+}
+
+// A change takes effect from the first sample at or after its time (SPEC section 1),
+// and θ, ω stay continuous across it: up to and including that sample the run is
+// identical to one without the change, after it the heavier rotor moves differently.
+TEST(ClosedLoopSchedule, ChangeAppliesAtFirstSampleAtOrAfterItsTime) {
+  for (const auto& [at, first_k] : {std::pair{0.05, 50}, std::pair{0.0505, 51}, std::pair{0.0, 0}}) {
+    LoopSettings<double> settings;
+    settings.duration_s = 0.1;
+    settings.motor = qube_servo_2<double>(Attachment::none);
+    const std::vector<PlantChange<double>> schedule = {{at, qube_servo_2<double>(Attachment::disk)}};
+    ClosedLoop<double> loop(settings, IdealSensor<double>(), paper_ramp<double>(), PidController<double>(),
+                            schedule);
+    ClosedLoop<double> unchanged(settings, IdealSensor<double>(), paper_ramp<double>(), PidController<double>());
+    const double b_light = settings.motor.first_order_b_rad_per_s2_per_v();
+    const double b_heavy = schedule[0].parameters.first_order_b_rad_per_s2_per_v();
+    for (int k = 0; !loop.done(); ++k) {
+      const auto r = loop.step();
+      const auto u = unchanged.step();
+      ASSERT_EQ(r.true_b, k < first_k ? b_light : b_heavy) << "at_s = " << at << ", k = " << k;
+      if (k <= first_k) {
+        ASSERT_EQ(r.angle_rad, u.angle_rad) << "at_s = " << at << ", k = " << k;
+        ASSERT_EQ(r.velocity_rad_per_s, u.velocity_rad_per_s) << "at_s = " << at << ", k = " << k;
+      } else if (k > first_k + 1) {
+        ASSERT_NE(r.velocity_rad_per_s, u.velocity_rad_per_s) << "at_s = " << at << ", k = " << k;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dcservo
