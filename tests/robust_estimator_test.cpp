@@ -1,0 +1,182 @@
+// RobustEstimator (robust_estimator.hpp): convergence on encoder data with and
+// without load, in double and float; outlier/glitch/held-sample rejection;
+// bounded covariance over 10^6 samples without excitation (both methods).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dcservo/dc_motor.hpp"
+#include "dcservo/encoder_sensor.hpp"
+#include "dcservo/estimator.hpp"
+#include "dcservo/gaussian_noise.hpp"
+#include "dcservo/robust_estimator.hpp"
+
+using namespace dcservo;
+
+namespace {
+
+struct OpenLoopResult {
+  double a, b, d, a_true, b_true, d_true;
+};
+
+/// Plant driven by a seeded random ±v step sequence (held 20–80 ms), encoder sensor.
+template <typename Scalar>
+OpenLoopResult run_open_loop(double load_nm, double seconds, bool disk, std::uint64_t seed) {
+  MotorParameters<double> m;
+  if (disk) m.inertia_kgm2 += QubeServo2::disk_inertia_kgm2;
+  m.load_torque_nm = load_nm;
+  DcMotor<double> motor(m, 10);
+  EncoderSensor<double> encoder;
+  RobustEstimator<Scalar> est;
+  GaussianNoise rng(seed);
+  const double ts = 1e-3;
+  double v = 0.0, previous = 0.0;
+  int hold = 0;
+  for (int k = 0; k < int(seconds / ts); ++k) {
+    const auto meas = encoder.sample(motor.state(), ts);
+    est.update({Scalar(meas.angle_rad), Scalar(meas.velocity_rad_per_s)}, Scalar(previous), Scalar(ts));
+    if (hold-- <= 0) {
+      // keep the motor turning around a positive mean speed (the load acts against it)
+      v = 1.5 + 1.2 * (2.0 * rng.uniform() - 1.0);
+      hold = 20 + int(60 * rng.uniform());
+    }
+    motor.step(v, ts);
+    previous = v;
+  }
+  return {double(est.parameters_estimate()[0]), double(est.parameters_estimate()[1]),
+          double(est.parameters_estimate()[2]), m.first_order_a_per_s(), m.first_order_b_rad_per_s2_per_v(),
+          load_nm / m.inertia_kgm2};
+}
+
+}  // namespace
+
+TEST(RobustEstimator, ConvergesOnEncoderDataWithoutLoad) {
+  for (bool disk : {false, true}) {
+    const auto r = run_open_loop<double>(0.0, 10.0, disk, 11);
+    EXPECT_NEAR(r.a, r.a_true, 0.05 * r.a_true) << "disk " << disk;
+    EXPECT_NEAR(r.b, r.b_true, 0.05 * r.b_true) << "disk " << disk;
+    EXPECT_NEAR(r.d, 0.0, 0.02 * r.b_true) << "disk " << disk;  // d̂ small against B·1 V
+  }
+}
+
+TEST(RobustEstimator, ConvergesOnEncoderDataWithLoad) {
+  for (bool disk : {false, true}) {
+    const auto r = run_open_loop<double>(0.004, 10.0, disk, 12);
+    EXPECT_NEAR(r.a, r.a_true, 0.05 * r.a_true) << "disk " << disk;
+    EXPECT_NEAR(r.b, r.b_true, 0.05 * r.b_true) << "disk " << disk;
+    EXPECT_NEAR(r.d, r.d_true, 0.10 * r.d_true) << "disk " << disk;
+  }
+}
+
+TEST(RobustEstimator, FloatAgreesWithDouble) {
+  const auto f = run_open_loop<float>(0.004, 10.0, true, 13);
+  EXPECT_NEAR(f.a, f.a_true, 0.08 * f.a_true);
+  EXPECT_NEAR(f.b, f.b_true, 0.08 * f.b_true);
+  EXPECT_NEAR(f.d, f.d_true, 0.15 * f.d_true);
+}
+
+TEST(RobustEstimator, RejectsNonFiniteHeldAndGlitchSamples) {
+  RobustEstimator<double> est;
+  est.update({0.0, 0.0}, 0.0, 1e-3);
+  est.update({0.001, 1.0}, 1.0, 1e-3);
+  est.update({0.002, 1.0}, 1.0, 1e-3);
+  const auto before = est.counters().rejected;
+  EXPECT_FALSE(est.update({std::nan(""), 1.0}, 1.0, 1e-3));
+  EXPECT_FALSE(est.update({0.003, INFINITY}, 1.0, 1e-3));
+  EXPECT_EQ(est.counters().rejected, before + 2);
+  // after the restart, a held sample (bit-identical, ω ≠ 0) is rejected
+  est.update({0.004, 1.0}, 1.0, 1e-3);
+  EXPECT_FALSE(est.update({0.004, 1.0}, 1.0, 1e-3));
+  EXPECT_EQ(est.counters().rejected, before + 3);
+  // a glitch of 200 counts is rejected, the estimate does not move
+  RobustEstimator<double> g;
+  for (int k = 0; k < 10; ++k) g.update({1e-3 * k, 1.0}, 0.5, 1e-3);
+  const auto theta = g.parameters_estimate();
+  const auto rejected = g.counters().rejected;
+  g.update({1e-3 * 10 + 200 * 6.283185307179586 / 2048, 1.0}, 0.5, 1e-3);
+  EXPECT_EQ(g.counters().rejected, rejected + 1);
+  EXPECT_EQ(g.parameters_estimate(), theta);
+}
+
+TEST(RobustEstimator, ProjectionKeepsEstimatesInBounds) {
+  RobustEstimatorParameters<double> p;
+  p.b_min = 5;
+  p.b_max = 5000;
+  p.a_max = 100;
+  p.d_max = 50;
+  RobustEstimator<double> est(p);
+  GaussianNoise rng(5);
+  for (int k = 0; k < 10000; ++k) {
+    const std::array<double, 3> phi{rng.normal() * 10, rng.normal(), -1.0};
+    est.regress(phi, rng.normal() * 1e5);
+    const auto t = est.parameters_estimate();
+    ASSERT_GE(t[0], p.a_min);
+    ASSERT_LE(t[0], p.a_max);
+    ASSERT_GE(t[1], p.b_min);
+    ASSERT_LE(t[1], p.b_max);
+    ASSERT_LE(std::abs(t[2]), p.d_max);
+  }
+}
+
+template <typename Scalar>
+void no_excitation_run(EstimatorMethod method) {
+  EstimatorParameters<Scalar> p;
+  p.method = method;
+  Estimator<Scalar> est(p);
+  GaussianNoise rng(99);
+  Scalar angle = Scalar(0.3);
+  Scalar max_p[2] = {0, 0};
+  for (int k = 0; k < 1000000; ++k) {
+    // motor at rest, encoder count flickering by one count now and then, no voltage
+    const Scalar flicker = (k % 5000 == 0) ? Scalar(6.283185307179586 / 2048) : Scalar(0);
+    est.update({angle + flicker, Scalar(1e-9 * rng.normal())}, Scalar(0), Scalar(1e-3));
+    const auto& cov = est.covariance();
+    for (int n = 0; n < 2; ++n) {
+      ASSERT_TRUE(std::isfinite(cov[n])) << "k " << k;
+      ASSERT_GT(cov[n], Scalar(0)) << "k " << k;
+      max_p[n] = std::max(max_p[n], cov[n]);
+    }
+  }
+  const auto bound = method == EstimatorMethod::paper ? p.rls.covariance_max : std::array<Scalar, 2>{p.robust.initial_covariance[0], p.robust.initial_covariance[1]};
+  EXPECT_LE(max_p[0], bound[0] * Scalar(1.0001));
+  EXPECT_LE(max_p[1], bound[1] * Scalar(1.0001));
+  EXPECT_TRUE(std::isfinite(est.estimate().a_per_s));
+  EXPECT_TRUE(std::isfinite(est.estimate().b));
+}
+
+TEST(Estimator, NoExcitationMillionStepsCovarianceBoundedPaper) { no_excitation_run<double>(EstimatorMethod::paper); }
+TEST(Estimator, NoExcitationMillionStepsCovarianceBoundedRobust) { no_excitation_run<double>(EstimatorMethod::robust); }
+TEST(Estimator, NoExcitationMillionStepsCovarianceBoundedRobustFloat) { no_excitation_run<float>(EstimatorMethod::robust); }
+
+TEST(RobustEstimator, OneDirectionForMillionStepsStaysBounded) {
+  for (double lambda : {0.995, 0.9}) {
+    RobustEstimatorParameters<double> p;
+    p.forgetting = lambda;
+    RobustEstimator<double> est(p);
+    for (int k = 0; k < 1000000; ++k) {
+      est.regress({-1.57, 0.066, -1.0}, 0.0);  // a ramp at constant speed: one direction only
+      const auto& c = est.covariance_diagonal();
+      for (int n = 0; n < 3; ++n) {
+        ASSERT_TRUE(std::isfinite(c[n])) << k;
+        ASSERT_GT(c[n], 0.0) << k;
+        ASSERT_LE(c[n], 10.0 * p.initial_covariance[n]) << k;
+      }
+    }
+  }
+}
+
+TEST(Estimator, PaperMethodIsTheLiteralRls) {
+  EstimatorParameters<double> p;
+  Estimator<double> est(p);
+  RlsMultiForgetting<double> rls(p.rls);
+  GaussianNoise rng(3);
+  for (int k = 0; k < 2000; ++k) {
+    const double w = 10 * rng.normal(), v = rng.normal();
+    est.update({0.0, w}, v, 1e-3);
+    rls.update(w, v, 1e-3);
+  }
+  EXPECT_EQ(est.estimate().a_per_s, rls.estimate().a_per_s);
+  EXPECT_EQ(est.estimate().b, rls.estimate().b);
+  EXPECT_EQ(est.load_estimate(), 0.0);
+  EXPECT_EQ(est.self_tuning_load(), 0.0);
+}

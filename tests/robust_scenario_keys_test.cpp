@@ -1,0 +1,100 @@
+// Loader tests for the issue-4 keys: estimator method "robust" and its tuning
+// keys, [[sensor.fault]], [sensor] jitter; errors name file, line and key.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "dcservo/io/config_error.hpp"
+#include "dcservo/io/scenario.hpp"
+
+using namespace dcservo;
+using dcservo::io::ConfigError;
+
+namespace {
+io::Scenario load(const std::string& text) { return io::load_scenario_string(text, "t.toml"); }
+std::string smc(const std::string& est) {
+  return "[[controller]]\ntype = \"smc-adaptive\"\n[controller.estimator]\n" + est;
+}
+std::string error_of(const std::string& text) {
+  try {
+    (void)load(text);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(RobustKeys, DefaultsAndValues) {
+  const auto d = load(smc("method = \"robust\"\n"));
+  const auto& e = d.controllers[0].smc.estimator;
+  EXPECT_EQ(e.method, EstimatorMethod::robust);
+  const RobustEstimatorParameters<double> core;
+  EXPECT_EQ(e.robust.filter_bandwidth_rad_per_s, core.filter_bandwidth_rad_per_s);
+  EXPECT_EQ(e.robust.forgetting, core.forgetting);
+  EXPECT_EQ(e.robust.initial_covariance, core.initial_covariance);
+  EXPECT_EQ(e.robust.voltage_gate_v, core.voltage_gate_v);
+  EXPECT_EQ(e.robust.velocity_gate_rad_per_s, core.velocity_gate_rad_per_s);
+  EXPECT_EQ(e.robust.glitch_threshold_rad, core.glitch_threshold_rad);
+  EXPECT_EQ(e.robust.outlier_threshold, core.outlier_threshold);
+  EXPECT_EQ(e.robust.a_max, core.a_max);
+  EXPECT_EQ(e.robust.d_max, core.d_max);
+  EXPECT_TRUE(e.load_in_self_tuning);
+
+  const auto s = load(smc("method = \"robust\"\nfilter_bandwidth_rad_per_s = 25.0\ndirectional_forgetting = 0.99\n"
+                          "prior_covariance = [10.0, 1000.0]\nload_prior_covariance = 50.0\na_bounds = [1.0, 500.0]\n"
+                          "load_in_self_tuning = false\ninitial_load_estimate = 3.0\nb_min = 2.0\n"));
+  const auto& r = s.controllers[0].smc.estimator;
+  EXPECT_EQ(r.robust.filter_bandwidth_rad_per_s, 25.0);
+  EXPECT_EQ(r.robust.forgetting, 0.99);
+  EXPECT_EQ(r.robust.initial_covariance, (std::array<double, 3>{10.0, 1000.0, 50.0}));
+  EXPECT_EQ(r.robust.a_min, 1.0);
+  EXPECT_EQ(r.robust.a_max, 500.0);
+  EXPECT_EQ(r.robust.initial_estimate[2], 3.0);
+  EXPECT_EQ(r.robust.b_min, 2.0);
+  EXPECT_FALSE(r.load_in_self_tuning);
+  // the paper method keeps its defaults
+  EXPECT_EQ(load(smc("")).controllers[0].smc.estimator.method, EstimatorMethod::paper);
+}
+
+TEST(RobustKeys, MethodSpecificKeysAreRefused) {
+  EXPECT_EQ(error_of(smc("filter_bandwidth_rad_per_s = 20.0\n")),
+            "t.toml:4:1: key 'controller.estimator.filter_bandwidth_rad_per_s': does not apply to method 'paper' (applies to: robust)");
+  EXPECT_EQ(error_of(smc("method = \"robust\"\nforgetting = [0.99, 0.99]\n")),
+            "t.toml:5:1: key 'controller.estimator.forgetting': does not apply to method 'robust' (applies to: paper)");
+  EXPECT_NE(error_of(smc("method = \"kalman\"\n")).find("one of: paper, robust"), std::string::npos);
+  EXPECT_NE(error_of(smc("method = \"robust\"\ndirectional_forgetting = 1.5\n")).find("out of range"), std::string::npos);
+  EXPECT_NE(error_of(smc("method = \"robust\"\na_bounds = [5.0, 1.0]\n")).find("a_max must be"), std::string::npos);
+  EXPECT_NE(error_of(smc("method = \"robust\"\nfilter_bandwidth_rad_per_s = 5000.0\n")).find("too large"), std::string::npos);
+  EXPECT_NE(error_of("[[controller]]\ntype = \"smc-fixed\"\n[controller.estimator]\nmethod = \"robust\"\nload_in_self_tuning = true\n")
+                .find("does not apply to controller type 'smc-fixed'"), std::string::npos);
+}
+
+TEST(RobustKeys, SensorFaultsAndJitter) {
+  const auto s = load("sample_time_s = 0.001\n[sensor]\nmodel = \"encoder\"\ncounts_per_rev = 1000\njitter_s = 0.0002\njitter_seed = 9\n"
+                      "[[sensor.fault]]\nat_s = 2.0\nkind = \"glitch\"\nglitch_counts = 50\n"
+                      "[[sensor.fault]]\nat_s = 1.0\nduration_s = 0.011\nkind = \"nan\"\nsignal = \"angle\"\n" + smc(""));
+  ASSERT_EQ(s.sensor.faults.size(), 2u);
+  EXPECT_EQ(s.sensor.faults[0].kind, SensorFaultKind::nan);  // sorted by time
+  EXPECT_EQ(s.sensor.faults[0].first_sample, 1000u);
+  EXPECT_EQ(s.sensor.faults[0].sample_count, 11u);
+  EXPECT_EQ(s.sensor.faults[0].signal, FaultSignal::angle);
+  EXPECT_EQ(s.sensor.faults[1].kind, SensorFaultKind::glitch);
+  EXPECT_NEAR(s.sensor.faults[1].angle_offset_rad, 50 * 6.283185307179586 / 1000, 1e-12);
+  EXPECT_EQ(s.sensor.faults[1].sample_count, 1u);
+  EXPECT_EQ(s.sensor.jitter_max_s, 0.0002);
+  EXPECT_EQ(s.loop_settings().jitter_seed, 9u);
+
+  EXPECT_NE(error_of("[sensor]\njitter_s = 0.0006\n" + smc("")).find("key 'sensor.jitter_s'"), std::string::npos);
+  EXPECT_NE(error_of("[[sensor.fault]]\nkind = \"nan\"\n" + smc("")).find("key 'sensor.fault.at_s': missing"), std::string::npos);
+  EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\n" + smc("")).find("key 'sensor.fault.kind': missing"), std::string::npos);
+  EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\nkind = \"smoke\"\n" + smc("")).find("one of: nan, inf, -inf, stuck, glitch"), std::string::npos);
+  EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 11.0\nkind = \"nan\"\n" + smc("")).find("not before duration_s"), std::string::npos);
+  EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\nkind = \"nan\"\nglitch_counts = 3\n" + smc("")).find("applies to kind 'glitch' only"), std::string::npos);
+  EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\nkind = \"stuck\"\ncolour = 3\n" + smc("")).find("unknown key"), std::string::npos);
+}
+
+TEST(RobustKeys, RobustScenariosLoad) {
+  for (const char* f : {"case-1-1-encoder", "case-2-2-encoder-removed", "load-step-encoder", "faults-encoder", "faults-jitter-encoder"})
+    EXPECT_NO_THROW((void)io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + f + ".toml")) << f;
+}
