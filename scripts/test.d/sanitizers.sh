@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# CI stage: the whole C++ test suite built with clang and
+# -fsanitize=address,undefined -fno-sanitize-recover=all in its own build
+# folder (Python, benchmarks and examples off), run with CTest; appends
+# "PASSED FAILED" to $DCSERVO_TEST_TALLY via tally_ctest.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+build=build-sanitizers
+tally=${DCSERVO_TEST_TALLY:-/dev/null}
+flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g"
+mkdir -p "$build"
+if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDCSERVO_BUILD_TESTS=ON \
+     -DDCSERVO_BUILD_PYTHON=OFF -DDCSERVO_BUILD_BENCHMARKS=OFF -DDCSERVO_BUILD_FUZZERS=OFF \
+     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$build/configure.log" 2>&1; then
+  tail -40 "$build/configure.log"; echo "0 1" >> "$tally"; exit 1
+fi
+# examples/ has no option of its own: build only the test executables and the CLI they call
+targets=$(cmake --build "$build" --target help 2>/dev/null | sed -nE 's/^\.\.\. ([a-z0-9_]+_test)$/\1/p' | tr '\n' ' ')
+if ! cmake --build "$build" -j"$(nproc)" --target dcservo_cli $targets > "$build/build.log" 2>&1; then
+  grep -E "error" "$build/build.log" | head -40; echo "0 1" >> "$tally"; exit 1
+fi
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+status=0
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 1800 > "$build/ctest.log" 2>&1 || status=1
+grep -vE "^ +[0-9]+/[0-9]+ Test +#[0-9]+: .* Passed" "$build/ctest.log" | tail -60
+if declare -F tally_ctest > /dev/null; then tally_ctest "$build/ctest.log"; else
+  line=$(grep -E "tests passed, [0-9]+ tests? failed out of [0-9]+" "$build/ctest.log" | tail -1); echo "${line:-no summary}"; fi
+exit $status
