@@ -8,6 +8,7 @@ find_package(Python COMPONENTS Interpreter Development REQUIRED)
 find_package(pybind11 CONFIG REQUIRED HINTS /usr/lib/cmake/pybind11)
 
 set(DCSERVO_PYTHON_BUILD_DIR "${CMAKE_CURRENT_BINARY_DIR}" CACHE INTERNAL "PYTHONPATH for the build tree")
+set(DCSERVO_PYTHON_EXECUTABLE "${Python_EXECUTABLE}" CACHE INTERNAL "The interpreter the module is built for")
 set(_pkg_out "${CMAKE_CURRENT_BINARY_DIR}/dcservo")
 
 pybind11_add_module(dcservo_python MODULE NO_EXTRAS bindings.cpp)
