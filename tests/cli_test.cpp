@@ -1,0 +1,224 @@
+// Tests of the dcservo command-line tool (src/cli/main.cpp): `dcservo run`
+// writes summary.json and one CSV per controller as SPEC section 10 says; bad
+// input exits with 2, names file:line and key on stderr and writes nothing;
+// --help works for every subcommand.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "dcservo/sample_record.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(DCSERVO_BINARY_DIR) / "cli_test" / info->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  Result run(const std::string& args) const {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string("\"") + DCSERVO_CLI + "\" " + args + " > \"" + out.string() + "\" 2> \"" +
+                            err.string() + "\"";
+    const int raw = std::system(cmd.c_str());
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read(out), read(err)};
+  }
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  fs::path dir_;
+};
+
+const char* kScenario = R"(name = "cli pid and lqr"
+duration_s = 1.0
+[plant]
+attachment = "disk"
+[reference]
+type = "sine"
+[[controller]]
+type = "pid"
+name = "my pid"
+[[controller]]
+type = "lqr"
+)";
+
+TEST_F(CliTest, RunWritesSummaryAndOneCsvPerController) {
+  const fs::path scenario = write("s.toml", kScenario);
+  const fs::path out = dir_ / "out";
+  const Result r = run("run \"" + scenario.string() + "\" --out \"" + out.string() + "\"");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("rms_error_deg"), std::string::npos) << "a table of the figures on stdout:\n" << r.out;
+  EXPECT_NE(r.out.find("my pid"), std::string::npos);
+
+  const nlohmann::json j = nlohmann::json::parse(read(out / "summary.json"));
+  ASSERT_TRUE(j.contains("scenario"));
+  EXPECT_EQ(j["scenario"]["name"], "cli pid and lqr");
+  ASSERT_TRUE(j["controllers"].is_array());
+  ASSERT_EQ(j["controllers"].size(), 2u);
+  std::set<std::string> types;
+  for (const auto& c : j["controllers"]) {
+    types.insert(c["type"].get<std::string>());
+    ASSERT_TRUE(c["name"].is_string());
+    for (const char* key : {"rms_error_deg", "max_abs_error_deg", "energy_paper_j", "energy_electrical_j",
+                            "mean_abs_voltage_v", "chattering_v", "saturation_fraction"}) {
+      ASSERT_TRUE(c.contains(key)) << key;
+      ASSERT_TRUE(c[key].is_number()) << key;
+      EXPECT_TRUE(std::isfinite(c[key].get<double>())) << key;
+    }
+    EXPECT_GT(c["rms_error_deg"].get<double>(), 0.0);
+    EXPECT_LE(c["rms_error_deg"].get<double>(), c["max_abs_error_deg"].get<double>());
+    EXPECT_GE(c["saturation_fraction"].get<double>(), 0.0);
+    EXPECT_LE(c["saturation_fraction"].get<double>(), 1.0);
+  }
+  EXPECT_EQ(types, (std::set<std::string>{"pid", "lqr"}));
+  EXPECT_EQ(j["controllers"][0]["name"], "my pid");
+
+  // One CSV per controller, named after it, with the kSignalNames header and one row per sample.
+  std::string header;
+  for (std::size_t n = 0; n < dcservo::kSignalNames.size(); ++n)
+    header += (n ? "," : "") + std::string(dcservo::kSignalNames[n]);
+  int csv_count = 0;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (e.path().extension() != ".csv") continue;
+    ++csv_count;
+    std::ifstream in(e.path());
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, header) << e.path();
+    int rows = 0;
+    std::string last;
+    while (std::getline(in, line)) {
+      ++rows;
+      last = line;
+    }
+    EXPECT_EQ(rows, 1000) << e.path();
+    // The last row's cumulative electrical energy equals the summary figure.
+    std::vector<std::string> fields;
+    std::stringstream ss(last);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    ASSERT_EQ(fields.size(), dcservo::kSignalNames.size());
+    std::size_t col = 0;
+    while (dcservo::kSignalNames[col] != "energy_electrical_j") ++col;
+    const std::string stem = e.path().stem().string();
+    for (const auto& c : j["controllers"]) {
+      const std::string name = c["name"].get<std::string>();
+      std::string slug;
+      for (char ch : name) slug += std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.' ? ch : '_';
+      if (slug == stem) EXPECT_NEAR(std::stod(fields[col]), c["energy_electrical_j"].get<double>(), 1e-9 * (1 + std::abs(c["energy_electrical_j"].get<double>())));
+    }
+  }
+  EXPECT_EQ(csv_count, 2);
+  EXPECT_TRUE(fs::exists(out / "my_pid.csv"));
+  EXPECT_TRUE(fs::exists(out / "lqr.csv"));
+  // No staging folder is left behind.
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".out.partial"), std::string::npos) << e.path();
+}
+
+// Bad input: status 2, one message on stderr naming file:line and key, nothing in DIR.
+TEST_F(CliTest, BadInputExitsWithTwoAndWritesNothing) {
+  struct Case {
+    std::string toml, key;
+    int line;
+  };
+  const Case cases[] = {
+      {"duration_s = 1.0\n[plant]\ninductance_h = 0.0\n[[controller]]\ntype = \"pid\"\n", "plant.inductance_h", 3},
+      {"duration_s = 1.0\nspeed = 3\n[[controller]]\ntype = \"pid\"\n", "speed", 2},
+      {"duration_s = nan\n[[controller]]\ntype = \"pid\"\n", "duration_s", 1},
+      {"substeps = 1\n[[controller]]\ntype = \"lqr\"\n", "substeps", 1},
+      {"[[controller]]\ntype = \"pid\"\nrho = 3.0\n", "controller.rho", 3},
+  };
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "keep.txt") << "previous results";
+  for (const Case& c : cases) {
+    const fs::path scenario = write("bad.toml", c.toml);
+    const Result r = run("run \"" + scenario.string() + "\" --out \"" + out.string() + "\"");
+    EXPECT_EQ(r.status, 2) << c.toml;
+    EXPECT_NE(r.err.find(scenario.string() + ":" + std::to_string(c.line) + ":"), std::string::npos)
+        << "stderr: " << r.err;
+    EXPECT_NE(r.err.find("key '" + c.key + "'"), std::string::npos) << "stderr: " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one message: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  // DIR is untouched: only the file that was there before.
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(out)) {
+    ++entries;
+    EXPECT_EQ(e.path().filename(), "keep.txt");
+  }
+  EXPECT_EQ(entries, 1);
+  EXPECT_EQ(read(out / "keep.txt"), "previous results");
+  // And a DIR that did not exist is not created.
+  const fs::path fresh = dir_ / "fresh";
+  const Result r = run("run \"" + write("bad.toml", cases[0].toml).string() + "\" --out \"" + fresh.string() + "\"");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_FALSE(fs::exists(fresh));
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+}
+
+TEST_F(CliTest, MissingFileAndBadUsage) {
+  Result r = run("run \"" + (dir_ / "nope.toml").string() + "\" --out \"" + (dir_ / "o").string() + "\"");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("nope.toml"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+  r = run("run");  // FILE is required
+  EXPECT_EQ(r.status, 2);
+  r = run("no-such-subcommand");
+  EXPECT_EQ(r.status, 2);
+  r = run("");
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST_F(CliTest, HelpForEverySubcommand) {
+  const Result top = run("--help");
+  EXPECT_EQ(top.status, 0) << top.err;
+  for (const char* sub : {"run", "paper", "keys"}) {
+    EXPECT_NE(top.out.find(sub), std::string::npos) << "top-level help lists " << sub;
+    const Result r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub << ": " << r.err;
+    EXPECT_NE(r.out.find("--help"), std::string::npos) << sub << ":\n" << r.out;
+  }
+  EXPECT_NE(run("run --help").out.find("--out"), std::string::npos);
+  const Result version = run("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_FALSE(version.out.empty());
+}
+
+TEST_F(CliTest, KeysPrintsTheSchemaReference) {
+  const Result r = run("keys");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, read(fs::path(DCSERVO_SOURCE_DIR) / "docs" / "scenario-keys.md"))
+      << "regenerate with: build/dcservo keys > docs/scenario-keys.md";
+}
+
+}  // namespace
