@@ -325,7 +325,7 @@ table { border-collapse: collapse; margin: .3rem 0 1rem; font-variant-numeric: t
 th, td { border: 1px solid var(--line); padding: .25rem .6rem; text-align: right; }
 th:first-child, td:first-child { text-align: left; }
 thead th { background: #f3f5f9; }
-table.claims td { text-align: left; vertical-align: top; }
+table.claims td, table.claims th { text-align: left; vertical-align: top; }
 table.claims td.evidence { font-size: .85rem; color: var(--muted); }
 .verdict { font-weight: 600; white-space: nowrap; }
 .holds { color: var(--ok); } .fails { color: var(--bad); }
