@@ -115,3 +115,14 @@ def test_result_access(source_dir):
         results["nope"]
     with pytest.raises(TypeError):
         dcservo.run(42)
+
+
+def test_python_main_paper_equals_cli(cli, tmp_path):
+    run_cli(cli, "paper", "--duration", "0.2", "--no-plots", "--out", str(tmp_path / "cli"))
+    proc = run_module("dcservo", "paper", "--duration", "0.2", "--no-plots", "--out", str(tmp_path / "py"))
+    assert proc.returncode == 0, proc.stderr
+    assert "Table 7" in proc.stdout
+    assert load_json(tmp_path / "py" / "summary.json") == load_json(tmp_path / "cli" / "summary.json")
+    assert (tmp_path / "py" / "tables.md").read_text() == (tmp_path / "cli" / "tables.md").read_text()
+    bad = run_module("dcservo", "paper", "--duration", "-1", "--out", str(tmp_path / "bad"))
+    assert bad.returncode == 2
