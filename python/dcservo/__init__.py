@@ -26,8 +26,6 @@ from typing import Any, Iterator, Mapping
 from .errors import ConfigError
 from .scenario import is_scenario_path, to_toml
 
-__version__ = "0.1.0"
-
 # Names served by the compiled extension (loaded lazily, PEP 562).
 _EXTENSION_NAMES = frozenset({
     "SIGNAL_NAMES", "MotorParameters", "MotorState", "MotorEnergy", "DcMotor", "Measurement",
@@ -57,6 +55,8 @@ def extension():
 
 
 def __getattr__(name: str) -> Any:
+    if name == "__version__":  # one version source: the project's VERSION, compiled into the extension
+        return extension().version
     if name in _EXTENSION_NAMES:
         return getattr(extension(), name)
     raise AttributeError(f"module 'dcservo' has no attribute {name!r}")
