@@ -24,20 +24,30 @@
 #include "dcservo/rls_multi_forgetting.hpp"
 #include "dcservo/sliding_mode.hpp"
 
+// Sanitizers own malloc: under ASan/TSan/MSan the hooks are left out and the tests skip.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define DCSERVO_NO_ALLOCATION_HOOKS 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define DCSERVO_NO_ALLOCATION_HOOKS 1
+#endif
+#endif
+
+namespace {
+std::atomic<bool> g_armed{false};
+std::atomic<long> g_allocations{0};
+[[maybe_unused]] void note() noexcept {
+  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+#ifndef DCSERVO_NO_ALLOCATION_HOOKS
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void __libc_free(void*);
 }
-
-namespace {
-std::atomic<bool> g_armed{false};
-std::atomic<long> g_allocations{0};
-void note() noexcept {
-  if (g_armed.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
 
 extern "C" {
 void* malloc(std::size_t n) { note(); return __libc_malloc(n); }
@@ -68,6 +78,7 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#endif  // DCSERVO_NO_ALLOCATION_HOOKS
 
 namespace dcservo {
 namespace {
@@ -75,6 +86,12 @@ namespace {
 constexpr int kSteps = 100000;
 
 /// Counts allocations made by `body`.
+#ifdef DCSERVO_NO_ALLOCATION_HOOKS
+#define DCSERVO_REQUIRE_HOOKS() GTEST_SKIP() << "allocation hooks are disabled under sanitizers"
+#else
+#define DCSERVO_REQUIRE_HOOKS() (void)0
+#endif
+
 template <typename Body>
 long allocations_during(Body&& body) {
   g_allocations = 0;
@@ -85,6 +102,7 @@ long allocations_during(Body&& body) {
 }
 
 TEST(Allocation, CountingHookSeesAllocations) {
+  DCSERVO_REQUIRE_HOOKS();
   // The hook itself works: a vector growth and a malloc are counted.
   const long n = allocations_during([] {
     std::vector<int> v;
@@ -132,8 +150,8 @@ void controllers_and_estimators() {
   EXPECT_EQ(n, 0);
   EXPECT_TRUE(std::isfinite(sink));
 }
-TEST(Allocation, ControllersAndEstimatorsDouble) { controllers_and_estimators<double>(); }
-TEST(Allocation, ControllersAndEstimatorsFloat) { controllers_and_estimators<float>(); }
+TEST(Allocation, ControllersAndEstimatorsDouble) { DCSERVO_REQUIRE_HOOKS(); controllers_and_estimators<double>(); }
+TEST(Allocation, ControllersAndEstimatorsFloat) { DCSERVO_REQUIRE_HOOKS(); controllers_and_estimators<float>(); }
 
 template <typename Scalar>
 void sensors_and_plant() {
@@ -165,8 +183,8 @@ void sensors_and_plant() {
   EXPECT_TRUE(zoh.uses_exact_zoh());
   EXPECT_TRUE(std::isfinite(sink));
 }
-TEST(Allocation, SensorsAndPlantDouble) { sensors_and_plant<double>(); }
-TEST(Allocation, SensorsAndPlantFloat) { sensors_and_plant<float>(); }
+TEST(Allocation, SensorsAndPlantDouble) { DCSERVO_REQUIRE_HOOKS(); sensors_and_plant<double>(); }
+TEST(Allocation, SensorsAndPlantFloat) { DCSERVO_REQUIRE_HOOKS(); sensors_and_plant<float>(); }
 
 template <typename Scalar>
 void whole_closed_loop() {
@@ -187,8 +205,8 @@ void whole_closed_loop() {
     EXPECT_EQ(f.samples, 100000u);
   }
 }
-TEST(Allocation, WholeClosedLoopDouble) { whole_closed_loop<double>(); }
-TEST(Allocation, WholeClosedLoopFloat) { whole_closed_loop<float>(); }
+TEST(Allocation, WholeClosedLoopDouble) { DCSERVO_REQUIRE_HOOKS(); whole_closed_loop<double>(); }
+TEST(Allocation, WholeClosedLoopFloat) { DCSERVO_REQUIRE_HOOKS(); whole_closed_loop<float>(); }
 
 }  // namespace
 }  // namespace dcservo
