@@ -1,0 +1,13 @@
+# Install + consumer test: `cmake --install` of this build into a temporary
+# prefix, then tests/consumer is configured and built against it with
+# find_package(dcservo) and run (tests/consumer/run_consumer.cmake).
+if(TARGET dcservo_cli)
+  add_test(NAME install_consumer
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS install)
+endif()

@@ -1,0 +1,11 @@
+# A tiny project that uses an installed dcservo through find_package, as a
+# user's project would. Configured and built by tests/cmake/consumer.cmake.
+cmake_minimum_required(VERSION 3.25)
+project(dcservo_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(dcservo REQUIRED CONFIG)
+
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE dcservo::dcservo)
