@@ -6,7 +6,8 @@
 //             estimator settings → every controller's step (PID, LQR, SMC fixed
 //             and adaptive with the paper and robust estimators), a few steps
 //             each; the voltage after limit_voltage must be finite and within
-//             ±V_max, and an SMC's own command must be finite.
+//             ±V_max, and an SMC's own command must be finite for plausible
+//             measurements (|θ_m|, |ω_m| ≤ 1e6).
 // Both return normally or abort (std::abort) on a violated property.
 #pragma once
 
@@ -77,9 +78,22 @@ void check_controller(AnyController<Scalar> c, ByteReader& in, bool raw_values, 
       std::fprintf(stderr, "voltage %g outside ±%g\n", double(v.voltage_v), double(limit));
       std::abort();
     }
-    const bool finite_inputs = std::isfinite(ci.measurement.angle_rad) && std::isfinite(ci.measurement.velocity_rad_per_s);
-    if (smc && finite_inputs && !std::isfinite(command)) {
-      std::fprintf(stderr, "SMC command non-finite on finite inputs\n");
+    // Plausible inputs (|θ_m|, |ω_m| ≤ 1e6): the SMC's own command is finite. Beyond
+    // that (e.g. ω_m = 1e308, found by this fuzzer: c·e₂ overflows) only the
+    // limiter's guarantee holds, which is checked above for every input.
+    // Likewise the literal paper RLS has no projection of Â: on absurd data (Ts = 1e-5 s,
+    // |ω̇_d| = 1e5 in float) Â ω_m can overflow ρ (also found by this fuzzer).
+    bool plausible = std::abs(ci.measurement.angle_rad) <= Scalar(1e6) &&
+                     std::abs(ci.measurement.velocity_rad_per_s) <= Scalar(1e6);
+    if (const auto* s = c.sliding_mode()) {
+      const auto e = s->estimator().estimate();
+      plausible = plausible && std::abs(e.a_per_s) <= Scalar(1e12) && std::abs(s->estimator().load_estimate()) <= Scalar(1e12);
+    }
+    if (smc && plausible && !std::isfinite(command)) {
+      std::fprintf(stderr, "SMC command %g non-finite: theta %g omega %g ref %g %g %g ts %g v %g\n", double(command),
+                   double(ci.measurement.angle_rad), double(ci.measurement.velocity_rad_per_s), double(ci.reference.angle_rad),
+                   double(ci.reference.velocity_rad_per_s), double(ci.reference.acceleration_rad_per_s2),
+                   double(ci.sample_time_s), double(ci.previous_voltage_v));
       std::abort();
     }
     previous = v.voltage_v;

@@ -49,14 +49,33 @@ for name in ["case-1-1-encoder-added", "case-2-1-encoder-added", "case-1-2-encod
         f = "never" if first is None else f"{first:.3f}"
         print(f"| {name} | {t} | {m} | {f} | {stay:.3f} | {c['estimate_error_a_pct']:.2f} | {c['estimate_error_b_pct']:.2f} |")
 
-print("\n## load torque 0.004 N·m from 2 s (no attachment)")
-print("| reference | sensor | controller | method | RMS err ° | max err ° | final d̂ | Â err % | B̂ err % |")
-print("|---|---|---|---|---|---|---|---|---|")
+def window_rms(csv_path, t0, t1):
+    sq, n, d_hat = 0.0, 0, float("nan")
+    for r in csv.DictReader(open(csv_path)):
+        t = float(r["t_s"])
+        d_hat = float(r["d_hat_rad_per_s2"])
+        if t0 <= t < t1:
+            sq += float(r["true_error_deg"]) ** 2; n += 1
+    return math.sqrt(sq / max(n, 1)), d_hat
+
+print("\n## load torque 0.004 N·m from 2 s (no attachment; d = τ/J = %.0f rad/s²)" % (0.004 / (4.0e-6 + 0.5 * 0.0106 * 0.0111**2)))
+print("| reference | sensor | controller | method | RMS err ° (0–10 s) | RMS err ° (0–2 s, no load) | RMS err ° (2–10 s, load) | max err ° | final d̂ | Â err % | B̂ err % |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for ref in ["step", "ramp"]:
     for sensor in ["encoder", "ideal"]:
-        _, s = run(f"load-{ref}-{sensor}")
+        d, s = run(f"load-{ref}-{sensor}")
         for c in s["controllers"]:
             t, m = c["name"].rsplit("-", 1)
-            print(f"| {ref} | {sensor} | {t} | {m} | {c['rms_error_deg']:.3f} | {c['max_abs_error_deg']:.2f} | "
-                  f"{'' if c.get('final_load_estimate') is None else round(c['final_load_estimate'],1)} | "
-                  f"{c['estimate_error_a_pct']:.2f} | {c['estimate_error_b_pct']:.2f} |")
+            before, _ = window_rms(d / f"{c['name']}.csv", 0.0, 2.0)
+            after, d_hat = window_rms(d / f"{c['name']}.csv", 2.0, 10.0)
+            print(f"| {ref} | {sensor} | {t} | {m} | {c['rms_error_deg']:.3f} | {before:.3f} | {after:.3f} | {c['max_abs_error_deg']:.2f} | "
+                  f"{'—' if math.isnan(d_hat) else round(d_hat, 1)} | {c['estimate_error_a_pct']:.2f} | {c['estimate_error_b_pct']:.2f} |")
+
+print("\n## faults (scenarios/robust/faults-encoder.toml, faults-jitter-encoder.toml)")
+print("| scenario | controller | RMS err ° | max err ° | fault_count | max abs v [V] |")
+print("|---|---|---|---|---|---|")
+for name in ["faults-encoder", "faults-jitter-encoder"]:
+    d, s = run(name)
+    for c in s["controllers"]:
+        vmax = max(abs(float(r["voltage_v"])) for r in csv.DictReader(open(d / f"{c['name']}.csv")))
+        print(f"| {name} | {c['name']} | {c['rms_error_deg']:.3f} | {c['max_abs_error_deg']:.2f} | {c['fault_count']} | {vmax:.3f} |")

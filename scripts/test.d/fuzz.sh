@@ -17,7 +17,7 @@ if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWit
 fi
 passed=0; failed=0
 for target in loader controller; do
-  work="$build/corpus-$target"; mkdir -p "$work" "$build/artifacts-$target"
+  work="$build/corpus-$target"; rm -rf "$build/artifacts-$target"; mkdir -p "$work" "$build/artifacts-$target"
   log="$build/fuzz-$target.log"
   "$build/fuzz/fuzz_$target" "$work" "fuzz/corpus/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$build/artifacts-$target/" -print_final_stats=1 > "$log" 2>&1
