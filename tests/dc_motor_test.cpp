@@ -242,5 +242,27 @@ TEST(MotorParameters, FirstOrderModelOfThePreset) {
   EXPECT_FALSE(bad.is_valid());
 }
 
+// Smooth Coulomb friction is stiff near ω = 0 (slope τ_c/ω_ε): the stability
+// bound must see it, and a motor at rest with 0 V must then stay at rest.
+TEST(DcMotorStability, CoulombFrictionStiffnessIsPartOfTheBound) {
+  auto p = qube_servo_2<double>(Attachment::none);
+  p.coulomb_friction_nm = 1e-3;  // τ_c/(J ω_ε) ≈ 2.2e5 1/s, far above R/L ≈ 7.2e3 1/s
+  EXPECT_GT(p.stiffest_rate_per_s(), p.electrical_pole_per_s());
+  EXPECT_FALSE(DcMotor<double>::is_step_stable(p, 1e-3, 10));
+  const int needed = DcMotor<double>::min_stable_substeps(p, 1e-3);
+  ASSERT_TRUE(DcMotor<double>::is_step_stable(p, 1e-3, needed));
+  EXPECT_FALSE(DcMotor<double>::is_step_stable(p, 1e-3, needed - 1));
+  auto settle = [&](int substeps) {
+    DcMotor<double> m(p, substeps, Integrator::rk4);
+    MotorState<double> start;
+    start.velocity_rad_per_s = 0.05;
+    m.reset(start);
+    for (int k = 0; k < 2000; ++k) m.step(0.0, 1e-3);
+    return std::abs(m.state().velocity_rad_per_s);
+  };
+  EXPECT_LT(settle(needed), 1e-6) << "friction must stop the motor";
+  EXPECT_GT(settle(10), 1e-4) << "with 10 substeps RK4 oscillates around ω = 0 (the refused case)";
+}
+
 }  // namespace
 }  // namespace dcservo

@@ -13,7 +13,8 @@
 //
 // Integration (`Integrator`):
 // - `rk4` (default): classical RK4 with `substeps` equal steps per period.
-//   Precondition: (R/L)·h ≤ kMaxStableElectricalStep, h = Ts/substeps
+//   Precondition: r·h ≤ kMaxStableElectricalStep, h = Ts/substeps, with r the
+//   stiffest rate max(R/L, (b + τ_c/ω_ε)/J) (MotorParameters::stiffest_rate_per_s)
 //   (checked by `is_step_stable`; the scenario loader refuses configurations
 //   that fail it).
 // - `exact_zoh`: with τ_c = 0 the plant is linear, and for v and τ_load
@@ -144,12 +145,12 @@ class DcMotor {
   [[nodiscard]] static bool is_step_stable(const MotorParameters<Scalar>& p, double period_s,
                                            int substeps) noexcept {
     return substeps >= 1 &&
-           double(p.electrical_pole_per_s()) * period_s / substeps <= kMaxStableElectricalStep;
+           double(p.stiffest_rate_per_s()) * period_s / substeps <= kMaxStableElectricalStep;
   }
   /// Smallest substep count that `is_step_stable` accepts.
   [[nodiscard]] static int min_stable_substeps(const MotorParameters<Scalar>& p,
                                                double period_s) noexcept {
-    return int(std::ceil(double(p.electrical_pole_per_s()) * period_s / kMaxStableElectricalStep));
+    return int(std::ceil(double(p.stiffest_rate_per_s()) * period_s / kMaxStableElectricalStep));
   }
   /// True when `exact_zoh` integrates these parameters exactly (τ_c = 0, valid set);
   /// otherwise it falls back to RK4.

@@ -65,6 +65,15 @@ struct MotorParameters {
   [[nodiscard]] constexpr Scalar electrical_pole_per_s() const noexcept {
     return resistance_ohm / inductance_h;
   }
+  /// Fastest local rate of the dynamics [1/s]: the electrical pole R/L or the
+  /// mechanical one at ω = 0, (b + τ_c/ω_ε)/J (the slope of the smooth Coulomb
+  /// friction there). RK4's step must be small against both.
+  [[nodiscard]] constexpr Scalar stiffest_rate_per_s() const noexcept {
+    const Scalar mechanical =
+        (viscous_friction_nm_s_per_rad + coulomb_friction_nm / coulomb_smoothing_rad_per_s) / inertia_kgm2;
+    const Scalar electrical = electrical_pole_per_s();
+    return mechanical > electrical ? mechanical : electrical;
+  }
   [[nodiscard]] bool is_valid() const noexcept {
     auto pos = [](Scalar x) { return std::isfinite(x) && x > Scalar(0); };
     auto nonneg = [](Scalar x) { return std::isfinite(x) && x >= Scalar(0); };
