@@ -32,6 +32,7 @@ LoopSettings<double> Scenario::loop_settings() const noexcept {
   s.duration_s = duration_s;
   s.sample_time_s = sample_time_s;
   s.substeps = substeps;
+  s.integrator = integrator;
   s.motor = motor;
   s.jitter_max_s = sensor.jitter_max_s;
   s.jitter_seed = sensor.jitter_seed;
@@ -226,12 +227,13 @@ struct InertiaModel {
 };
 
 void check_stability(const std::string& file, const SectionReader& top, const MotorParameters<double>& m,
-                     double ts, int substeps, const std::string& when) {
+                     double ts, int substeps, Integrator integrator, const std::string& when) {
+  if (integrator == Integrator::exact_zoh && DcMotor<double>::is_linear(m)) return;  // no step limit
   if (DcMotor<double>::is_step_stable(m, ts, substeps)) return;
-  const double ratio = m.electrical_pole_per_s() * ts / substeps;
+  const double ratio = m.stiffest_rate_per_s() * ts / substeps;
   (void)file;
-  top.fail("substeps", "RK4 would be unstable" + when + ": (R/L)·Ts/substeps = " + number_text(ratio) +
-                           " > 2.5 (allowed: substeps ≥ " +
+  top.fail("substeps", "RK4 would be unstable" + when + ": r·Ts/substeps = " + number_text(ratio) +
+                           " > 2.5 with r = max(R/L, (b + τ_c/ω_ε)/J) = " + number_text(m.stiffest_rate_per_s()) + " 1/s (allowed: substeps ≥ " +
                            std::to_string(DcMotor<double>::min_stable_substeps(m, ts)) + ")");
 }
 
@@ -244,6 +246,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
   sc.duration_s = top.number("duration_s");
   sc.sample_time_s = top.number("sample_time_s");
   sc.substeps = int(top.integer("substeps"));
+  sc.integrator = top.string("integrator") == "exact-zoh" ? Integrator::exact_zoh : Integrator::rk4;
   if (sc.duration_s < sc.sample_time_s)
     top.fail("duration_s", "shorter than one sample (sample_time_s = " + number_text(sc.sample_time_s) + ")");
 
@@ -271,7 +274,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
   m.coulomb_smoothing_rad_per_s = plant.number("coulomb_smoothing_rad_per_s");
   m.load_torque_nm = plant.number("load_torque_nm");
   m.voltage_limit_v = plant.number("voltage_limit_v");
-  check_stability(file, top, m, sc.sample_time_s, sc.substeps, "");
+  check_stability(file, top, m, sc.sample_time_s, sc.substeps, sc.integrator, "");
 
   // [[plant.schedule]]
   struct Pending { double at; const toml::table* table; };
@@ -296,7 +299,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
     if (ev.has("viscous_friction_nm_s_per_rad"))
       current.viscous_friction_nm_s_per_rad = ev.number("viscous_friction_nm_s_per_rad");
     if (ev.has("coulomb_friction_nm")) current.coulomb_friction_nm = ev.number("coulomb_friction_nm");
-    check_stability(file, top, current, sc.sample_time_s, sc.substeps, " after the change at " + number_text(p.at) + " s");
+    check_stability(file, top, current, sc.sample_time_s, sc.substeps, sc.integrator, " after the change at " + number_text(p.at) + " s");
     sc.schedule.push_back({p.at, current});
   }
 
@@ -508,7 +511,8 @@ void validate(const Scenario& s) {
   if (!(s.sample_time_s > 0) || !(s.duration_s >= s.sample_time_s))
     throw ConfigError(s.source, 0, 0, "duration_s", "must be at least one sample_time_s");
   if (!s.motor.is_valid()) throw ConfigError(s.source, 0, 0, "plant", "invalid motor parameters");
-  if (!DcMotor<double>::is_step_stable(s.motor, s.sample_time_s, s.substeps))
+  const bool exact = s.integrator == Integrator::exact_zoh && DcMotor<double>::is_linear(s.motor);
+  if (!exact && !DcMotor<double>::is_step_stable(s.motor, s.sample_time_s, s.substeps))
     throw ConfigError(s.source, 0, 0, "substeps",
                       "RK4 would be unstable (allowed: substeps ≥ " +
                           std::to_string(DcMotor<double>::min_stable_substeps(s.motor, s.sample_time_s)) + ")");

@@ -60,7 +60,8 @@ const std::array kSchema = {
     str("", "name", "", "(file name)", "Scenario name, shown in tables and summary.json."),
     num("", "duration_s", 0, 1e6, true, false, 10.0, "Simulated time."),
     num("", "sample_time_s", 0, 1, true, false, 1e-3, "Controller period Ts."),
-    integer("", "substeps", 1, 100000, 10, "RK4 steps per controller period; (R/L)·Ts/substeps must be ≤ 2.5."),
+    integer("", "substeps", 1, 100000, 10, "RK4 steps per controller period; r·Ts/substeps must be ≤ 2.5, r = max(R/L, (b + τ_c/ω_ε)/J)."),
+    str("", "integrator", "rk4|exact-zoh", "rk4", "Plant integration: RK4 with substeps, or the exact zero-order-hold solution (linear plant; falls back to RK4 while coulomb_friction_nm > 0)."),
     // plant
     str("plant", "preset", "qube-servo-2", "qube-servo-2", "Motor preset (SPEC section 1)."),
     str("plant", "attachment", "none|disk", "none", "Attachment on the hub."),

@@ -134,6 +134,7 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, bool reco
   settings.duration_s = sc.duration_s;
   settings.sample_time_s = sc.sample_time_s;
   settings.substeps = sc.substeps;
+  settings.integrator = sc.integrator;
   settings.motor = cast<Scalar>(sc.motor);
   settings.jitter_max_s = sc.sensor.jitter_max_s;
   settings.jitter_seed = sc.sensor.jitter_seed;

@@ -87,12 +87,23 @@ TEST(ScenarioLoader, OutOfRangeNamesTheAllowedRange) {
 
 // (R/L)·Ts/substeps above 2.5 is refused, and the message says which substeps would work.
 TEST(ScenarioLoader, UnstableSubstepsSayWhichWouldWork) {
-  expect_error("substeps = 2\n" + kPid, {1, "substeps", "RK4 would be unstable: (R/L)·Ts/substeps = 3.62"});
+  expect_error("substeps = 2\n" + kPid, {1, "substeps", "RK4 would be unstable: r·Ts/substeps = 3.62"});
   expect_error("substeps = 2\n" + kPid, {1, "substeps", "(allowed: substeps ≥ 3)"});
   // A small inductance needs many substeps: R/L = 8.4e6, Ts = 1 ms → ≥ 3360.
   expect_error("substeps = 10\n[plant]\ninductance_h = 1e-6\n" + kPid, {1, "substeps", "substeps ≥ 3360"});
   // A schedule that changes nothing electrical keeps a valid file valid.
   EXPECT_NO_THROW((void)load_scenario_string("substeps = 3\n[[plant.schedule]]\nat_s = 1.0\nattachment = \"disk\"\n" + kPid, kFile));
+}
+
+// Smooth Coulomb friction is stiff at rest: its rate τ_c/(J ω_ε) counts too.
+// The exact ZOH integrator has no step limit on a linear plant, but falls
+// back to RK4 (and its limit) with Coulomb friction.
+TEST(ScenarioLoader, StabilityCheckFollowsTheIntegrator) {
+  const std::string coulomb = "[plant]\ncoulomb_friction_nm = 1e-3\n";
+  expect_error("substeps = 10\n" + coulomb + kPid, {1, "substeps", "substeps ≥ 86"});
+  EXPECT_NO_THROW((void)load_scenario_string("substeps = 1\nintegrator = \"exact-zoh\"\n" + kPid, kFile));
+  expect_error("substeps = 1\nintegrator = \"exact-zoh\"\n" + coulomb + kPid, {1, "substeps", "RK4 would be unstable"});
+  expect_error("integrator = \"euler\"\n" + kPid, {1, "integrator", "one of: rk4, exact-zoh"});
 }
 
 TEST(ScenarioLoader, MissingControllerTypeOrController) {

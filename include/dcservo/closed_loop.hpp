@@ -43,6 +43,8 @@ struct LoopSettings {
   double duration_s = 10.0;
   double sample_time_s = 1e-3;
   int substeps = 10;
+  /// Plant integration (dc_motor.hpp); exact_zoh falls back to RK4 while τ_c ≠ 0.
+  Integrator integrator = Integrator::rk4;
   MotorParameters<Scalar> motor{};
   /// R and k_m used by Eq. 40 (the preset's nominal values).
   double nominal_resistance_ohm = QubeServo2::resistance_ohm;
@@ -64,7 +66,7 @@ class ClosedLoop {
              AnyController<Scalar> controller, std::span<const PlantChange<Scalar>> schedule = {},
              std::span<const SensorFault> faults = {}) noexcept
       : settings_(settings),
-        motor_(settings.motor, settings.substeps),
+        motor_(settings.motor, settings.substeps, settings.integrator),
         sensor_(sensor),
         reference_(reference),
         controller_(controller),

@@ -53,6 +53,7 @@ struct Scenario {
   double duration_s = 10.0;
   double sample_time_s = 1e-3;
   int substeps = 10;
+  Integrator integrator = Integrator::rk4;
   std::string preset = "qube-servo-2";
   Attachment attachment = Attachment::none;
   MotorParameters<double> motor{};
