@@ -180,3 +180,41 @@ TEST(Estimator, PaperMethodIsTheLiteralRls) {
   EXPECT_EQ(est.load_estimate(), 0.0);
   EXPECT_EQ(est.self_tuning_load(), 0.0);
 }
+
+// A load applied while the motor holds position: with d decoupled from the
+// (A, B) regression the adaptive SMC keeps the position (no runaway), while
+// the literal paper estimator, which has no load term, loses it.
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+
+namespace {
+
+double rms_from(const dcservo::io::ControllerResult& r, double from_s) {
+  const auto& t = r.trace.column("t_s");
+  const auto& e = r.trace.column("true_error_deg");
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= from_s) { sum += e[k] * e[k]; ++n; }
+  return std::sqrt(sum / double(n));
+}
+
+TEST(RobustEstimator, LoadStepAtRestDoesNotLoseTheMotor) {
+  const auto sc = dcservo::io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/load-step-ideal.toml");
+  for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+    const auto& spec = sc.controllers[n];
+    if (spec.name != "smc-adaptive-robust" && spec.name != "smc-adaptive-paper") continue;
+    const auto r = dcservo::io::run_controller<double>(sc, n);
+    const double rms = rms_from(r, 2.0);
+    if (spec.name == "smc-adaptive-robust") {
+      EXPECT_LT(rms, 5.0) << "robust: RMS error under load";
+      const auto& d_hat = r.trace.column("d_hat_rad_per_s2");
+      EXPECT_GT(d_hat.back(), 0.0) << "the load opposes positive motion: d̂ must be positive";
+      EXPECT_LT(d_hat.back(), 2000.0);
+    } else {
+      EXPECT_GT(rms, 20.0) << "paper: no load term, the position is lost (documented)";
+    }
+  }
+}
+
+}  // namespace

@@ -17,6 +17,11 @@
 //   R = R₀ + E;  θ̂ ← Π(θ̂ + R⁻¹ φ ε̃)
 // where ε = y − φᵀθ̂, ε̃ = ε clipped to ±κ·s (s a running robust scale of ε),
 // and Π clips Â to [a_min, a_max], B̂ to [b_min, b_max], d̂ to [−d_max, d_max].
+// Load decoupling (load_highpass_rad_per_s = λ_h > 0, the default): the update
+// above runs on y, φ₁, φ₂ passed through s/(s + λ_h), where a constant d·c_f
+// vanishes, with φ₃ = 0 (θ = [A, B] only); the load then follows from the
+// unfiltered relation every sample: d̂ = (B̂ v_f − Â ω_f − ω̇_f)/c_f. (With d in
+// the regression a motor holding a load at rest sees only B v_f − d.)
 // Hence P = R⁻¹ satisfies R₀ + tr_max·I ≥ R ≥ R₀: finite and bounded for ever.
 // Gates: no update while the data carry no excitation (|v_f| < v_gate and
 // |ω_f| < ω_gate), while the filter settles (after start or a rejected sample),
@@ -59,6 +64,9 @@ struct RobustEstimatorParameters {
   Scalar change_threshold = Scalar(6);              // mean of ε̃²/s² that signals a change
   Scalar change_memory = Scalar(0.02);              // EMA weight of that mean
   int change_holdoff_samples = 300;                 // no second reset within this many updates
+  /// λ_h of the high-pass s/(s+λ_h) that removes constant loads from the
+  /// (A, B) regression; 0 puts d into the regression as a third parameter.
+  Scalar load_highpass_rad_per_s = Scalar(2);
 };
 
 /// Counters of what the robust estimator did with its samples.
@@ -79,6 +87,7 @@ class RobustEstimator {
     theta_ = p_.initial_estimate;
     project();
     information_ = {};
+    lowpass_ = {};
     for (int i = 0; i < 3; ++i) {
       prior_[i] = Scalar(1) / p_.initial_covariance[i];
       information_[i][i] = prior_[i];
@@ -139,11 +148,28 @@ class RobustEstimator {
     const Scalar lf = p_.filter_bandwidth_rad_per_s;
     const Scalar y = lf * lf * (input - theta_filter_[0]) - Scalar(2) * lf * theta_filter_[1];
     const Vector phi{-theta_filter_[1], voltage_filter_[0], -constant_filter_[0]};
-    if (std::abs(phi[1]) < p_.voltage_gate_v && std::abs(phi[0]) < p_.velocity_gate_rad_per_s) {
-      ++counters_.unexcited;
-      return false;
+    if (!(p_.load_highpass_rad_per_s > Scalar(0))) {
+      if (std::abs(phi[1]) < p_.voltage_gate_v && std::abs(phi[0]) < p_.velocity_gate_rad_per_s) {
+        ++counters_.unexcited;
+        return false;
+      }
+      return regress(phi, y);
     }
-    return regress(phi, y);
+    // Decoupled load: (A, B) from the high-passed relation, in which a
+    // constant d·c_f vanishes; then d̂ from the unfiltered relation.
+    const Scalar alpha = Scalar(1) - std::exp(-p_.load_highpass_rad_per_s * ts);
+    lowpass_[0] += alpha * (y - lowpass_[0]);
+    lowpass_[1] += alpha * (phi[0] - lowpass_[1]);
+    lowpass_[2] += alpha * (phi[1] - lowpass_[2]);
+    const Vector phi_h{phi[0] - lowpass_[1], phi[1] - lowpass_[2], Scalar(0)};
+    bool updated = false;
+    if (std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s) {
+      ++counters_.unexcited;
+    } else {
+      updated = regress(phi_h, y - lowpass_[0]);
+    }
+    observe_load(phi, y);
+    return updated;
   }
 
   /// The regression step for a given regressor and output (exposed for tests).
@@ -259,6 +285,13 @@ class RobustEstimator {
       covariance_[i] = solve(r, unit, column) ? column[i] : Scalar(1) / prior_[i];
     }
   }
+  /// d̂ = (B̂ v_f − Â ω_f − ω̇_f)/c_f: the load that closes the filtered model.
+  void observe_load(const Vector& phi, Scalar y) noexcept {
+    if (!(phi[2] < Scalar(-0.5))) return;  // c_f still rising after a restart
+    const Scalar d = (theta_[0] * phi[0] + theta_[1] * phi[1] - y) / -phi[2];
+    if (std::isfinite(d)) theta_[2] = d;
+    project();
+  }
   void project() noexcept {
     auto clip = [](Scalar x, Scalar lo, Scalar hi) { return x < lo ? lo : (x > hi ? hi : x); };
     theta_[0] = clip(theta_[0], p_.a_min, p_.a_max);
@@ -281,6 +314,7 @@ class RobustEstimator {
   /// Filters at rest at the angle θ (steady state of F); after a fault they must settle.
   void restart(Scalar angle, Scalar velocity, bool settle) noexcept {
     theta_filter_ = {angle, Scalar(0)};
+    lowpass_ = {};
     voltage_filter_ = {Scalar(0), Scalar(0)};
     constant_filter_ = {Scalar(0), Scalar(0)};
     last_angle_ = older_angle_ = angle;
@@ -332,6 +366,7 @@ class RobustEstimator {
   Vector covariance_{};
   Matrix information_{};
   std::array<Scalar, 2> theta_filter_{}, voltage_filter_{}, constant_filter_{};
+  Vector lowpass_{};  // low-passed y, φ₁, φ₂ (their high-pass is the signal minus this)
   Scalar last_angle_ = Scalar(0), older_angle_ = Scalar(0), last_velocity_ = Scalar(0);
   Scalar scale_ = Scalar(-1);
   Scalar detector_ = Scalar(1);
