@@ -456,6 +456,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
         rb.voltage_gate_v = est.number("voltage_gate_v");
         rb.velocity_gate_rad_per_s = est.number("velocity_gate_rad_per_s");
         rb.outlier_threshold = est.number("outlier_threshold");
+        rb.load_highpass_rad_per_s = est.number("load_highpass_rad_per_s");
         rb.glitch_threshold_rad = est.number("glitch_threshold_rad");
         p.estimator.load_in_self_tuning =
             spec.type == ControllerType::smc_adaptive ? est.boolean("load_in_self_tuning") : false;

@@ -107,6 +107,7 @@ AnyController<Scalar> make_controller(const ControllerSpec& spec) {
       q.voltage_gate_v = Scalar(r.voltage_gate_v);
       q.velocity_gate_rad_per_s = Scalar(r.velocity_gate_rad_per_s);
       q.outlier_threshold = Scalar(r.outlier_threshold);
+      q.load_highpass_rad_per_s = Scalar(r.load_highpass_rad_per_s);
       q.glitch_threshold_rad = Scalar(r.glitch_threshold_rad);
       q.max_rejected = r.max_rejected;
       q.settle_time_constants = Scalar(r.settle_time_constants);
