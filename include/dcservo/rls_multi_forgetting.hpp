@@ -39,7 +39,10 @@ class RlsMultiForgetting {
   static constexpr Scalar kMinDeterminant = Scalar(1e-6);
 
   RlsMultiForgetting() { reset(); }
-  explicit RlsMultiForgetting(const RlsParameters<Scalar>& p) noexcept : parameters_(p) { reset(); }
+  explicit RlsMultiForgetting(const RlsParameters<Scalar>& p) noexcept
+      : parameters_(p), inverse_forgetting_{Scalar(1) / p.forgetting[0], Scalar(1) / p.forgetting[1]} {
+    reset();
+  }
 
   void reset() noexcept {
     theta_ = parameters_.initial_estimate;
@@ -79,7 +82,7 @@ class RlsMultiForgetting {
     for (int n = 0; n < 2; ++n) {
       const Scalar p = covariance_[n], lambda = parameters_.forgetting[n];
       gain[n] = p * phi[n] / (lambda + phi[n] * phi[n] * p);
-      Scalar next = (Scalar(1) - gain[n] * phi[n]) * p / lambda;
+      Scalar next = (Scalar(1) - gain[n] * phi[n]) * p * inverse_forgetting_[n];
       next_covariance[n] = next < parameters_.covariance_max[n] ? next : parameters_.covariance_max[n];
     }
     const Scalar m12 = gain[0] * phi[1], m21 = gain[1] * phi[0];
@@ -91,8 +94,9 @@ class RlsMultiForgetting {
     }
     const Scalar rhs1 = theta_[0] + gain[0] * (y - phi[0] * theta_[0]);
     const Scalar rhs2 = theta_[1] + gain[1] * (y - phi[1] * theta_[1]);
-    const Scalar t1 = (rhs1 - m12 * rhs2) / det;
-    const Scalar t2 = (rhs2 - m21 * rhs1) / det;
+    const Scalar inverse_det = Scalar(1) / det;
+    const Scalar t1 = (rhs1 - m12 * rhs2) * inverse_det;
+    const Scalar t2 = (rhs2 - m21 * rhs1) * inverse_det;
     if (!std::isfinite(t1) || !std::isfinite(t2)) {
       ++skipped_;
       return false;
@@ -110,6 +114,7 @@ class RlsMultiForgetting {
 
  private:
   RlsParameters<Scalar> parameters_{};
+  std::array<Scalar, 2> inverse_forgetting_{Scalar(1) / Scalar(0.995), Scalar(1) / Scalar(0.995)};  // 1/λ_i
   std::array<Scalar, 2> theta_{};
   std::array<Scalar, 2> covariance_{};
   Scalar previous_velocity_ = Scalar(0);
