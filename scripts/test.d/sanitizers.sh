@@ -10,11 +10,11 @@ tally=${DCSERVO_TEST_TALLY:-/dev/null}
 flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g"
 mkdir -p "$build"
 if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDCSERVO_BUILD_TESTS=ON \
-     -DDCSERVO_BUILD_PYTHON=OFF -DDCSERVO_BUILD_BENCHMARKS=OFF -DDCSERVO_BUILD_FUZZERS=OFF \
+     -DDCSERVO_BUILD_PYTHON=OFF -DDCSERVO_BUILD_BENCHMARKS=OFF -DDCSERVO_BUILD_FUZZERS=OFF -DDCSERVO_BUILD_EXAMPLES=OFF \
      -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$build/configure.log" 2>&1; then
   tail -40 "$build/configure.log"; echo "0 1" >> "$tally"; exit 1
 fi
-# examples/ has no option of its own: build only the test executables and the CLI they call
+# build only the test executables and the CLI they call
 targets=$(cmake --build "$build" --target help 2>/dev/null | sed -nE 's/^\.\.\. ([a-z0-9_]+_test)$/\1/p' | tr '\n' ' ')
 if ! cmake --build "$build" -j"$(nproc)" --target dcservo_cli $targets > "$build/build.log" 2>&1; then
   grep -E "error" "$build/build.log" | head -40; echo "0 1" >> "$tally"; exit 1

@@ -8,6 +8,9 @@ if(TARGET dcservo_cli)
       -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
       -DGENERATOR=${CMAKE_GENERATOR}
+      "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}"
+      "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+      "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
   set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS install)
 endif()

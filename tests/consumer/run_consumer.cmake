@@ -34,7 +34,8 @@ if(GENERATOR)
   set(generator_args -G "${GENERATOR}")
 endif()
 step(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${consumer_build}" ${generator_args}
-     -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}")
+     -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}"
+     "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}")
 step(${CMAKE_COMMAND} --build "${consumer_build}")
 step("${consumer_build}/consumer")
 step("${prefix}/bin/dcservo" --version)
