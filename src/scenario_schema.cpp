@@ -105,7 +105,7 @@ const std::array kSchema = {
     // reference
     str("reference", "type", "ramp|sine|step", "ramp", "Reference shape (SPEC section 3)."),
     num("reference", "slope_rad_per_s", -kInf, kInf, false, false, kPi / 2, "Ramp slope."),
-    num("reference", "amplitude_rad", -kInf, kInf, false, false, kPi / 2, "Sine or step amplitude."),
+    num("reference", "amplitude_rad", -kInf, kInf, false, false, kPi / 2, "Sine amplitude (default π/2) or step height (default 1 rad)."),
     num("reference", "frequency_hz", 0, kInf, false, false, 0.5, "Sine frequency."),
     num("reference", "phase_rad", -kInf, kInf, false, false, 0.0, "Sine phase."),
     num("reference", "rise_time_s", 0, kInf, false, false, 0.0, "Step smoothing time (minimum-jerk); 0 for an ideal step."),
@@ -114,7 +114,7 @@ const std::array kSchema = {
     // reference.add: further components, summed
     str("reference.add", "type", "ramp|sine|step", "", "Shape of an added component.", true),
     num("reference.add", "slope_rad_per_s", -kInf, kInf, false, false, kPi / 2, "Ramp slope."),
-    num("reference.add", "amplitude_rad", -kInf, kInf, false, false, kPi / 2, "Sine or step amplitude."),
+    num("reference.add", "amplitude_rad", -kInf, kInf, false, false, kPi / 2, "Sine amplitude (default π/2) or step height (default 1 rad)."),
     num("reference.add", "frequency_hz", 0, kInf, false, false, 0.5, "Sine frequency."),
     num("reference.add", "phase_rad", -kInf, kInf, false, false, 0.0, "Sine phase."),
     num("reference.add", "rise_time_s", 0, kInf, false, false, 0.0, "Step smoothing time."),
