@@ -31,7 +31,7 @@ elif ! cmake --build build -j"$jobs" > build/build.log 2>&1; then
   grep -E "error" build/build.log | head -40; tail -40 build/build.log; status=1; echo "0 1" >> "$DCSERVO_TEST_TALLY"
 else
   ctest --test-dir build --output-on-failure -j"$jobs" --timeout 900 > build/ctest.log 2>&1 || status=1
-  grep -vE "^ +[0-9]+/[0-9]+ Test +#[0-9]+: .* Passed" build/ctest.log
+  grep -vE "^ +[0-9]+/[0-9]+ Test +#[0-9]+: .* Passed|^ +Start +[0-9]+: " build/ctest.log
   tally_ctest build/ctest.log
 fi
 

@@ -22,7 +22,7 @@ fi
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" --timeout 1800 > "$build/ctest.log" 2>&1 || status=1
-grep -vE "^ +[0-9]+/[0-9]+ Test +#[0-9]+: .* Passed" "$build/ctest.log" | tail -60
+grep -vE "^ +[0-9]+/[0-9]+ Test +#[0-9]+: .* Passed|^ +Start +[0-9]+: " "$build/ctest.log" | tail -60
 if declare -F tally_ctest > /dev/null; then tally_ctest "$build/ctest.log"; else
   line=$(grep -E "tests passed, [0-9]+ tests? failed out of [0-9]+" "$build/ctest.log" | tail -1); echo "${line:-no summary}"; fi
 exit $status
