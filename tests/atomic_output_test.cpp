@@ -83,7 +83,7 @@ TEST(AtomicOutput, KilledRunKeepsEarlierResults) {
 
     const auto after = snapshot(dir);
     EXPECT_EQ(after, before) << "DIR changed after a killed run (delay " << delay_ms << " ms)";
-    EXPECT_NO_THROW((void)nlohmann::json::parse(after.at("summary.json")));
+    EXPECT_NO_THROW({ const auto parsed = nlohmann::json::parse(after.at("summary.json")); (void)parsed; });
     for (const auto& e : fs::directory_iterator(base)) {
       const std::string name = e.path().filename().string();
       EXPECT_TRUE(name == "out" || name == "short.toml" || name == "long.toml" || name.rfind(".out.partial-", 0) == 0)

@@ -132,7 +132,9 @@ TEST_F(CliTest, RunWritesSummaryAndOneCsvPerController) {
       const std::string name = c["name"].get<std::string>();
       std::string slug;
       for (char ch : name) slug += std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.' ? ch : '_';
-      if (slug == stem) EXPECT_NEAR(std::stod(fields[col]), c["energy_electrical_j"].get<double>(), 1e-9 * (1 + std::abs(c["energy_electrical_j"].get<double>())));
+      if (slug == stem) {
+        EXPECT_NEAR(std::stod(fields[col]), c["energy_electrical_j"].get<double>(), 1e-9 * (1 + std::abs(c["energy_electrical_j"].get<double>())));
+      }
     }
   }
   EXPECT_EQ(csv_count, 2);

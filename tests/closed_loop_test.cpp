@@ -78,7 +78,7 @@ TEST_P(PaperCase, PidAndLqrTrackWithinTheLimit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, PaperCase, ::testing::Values("1-1", "1-2", "2-1", "2-2"),
-                         [](const auto& info) { return "case_" + std::string(info.param).replace(1, 1, "_"); });
+                         [](const auto& param_info) { return "case_" + std::string(param_info.param).replace(1, 1, "_"); });
 
 // On the sine the disk (more inertia than the nominal model the LQR assumes) makes
 // the error and the energy larger: a relation between cases, not a golden number.

@@ -141,6 +141,8 @@ class ClosedLoop {
     r.true_b = plant.first_order_b_rad_per_s2_per_v();
     r.faults = (applied.non_finite_command ? kFaultNonFiniteCommand : 0u) |
                (applied.bad_limit ? kFaultBadVoltageLimit : 0u) | injected.faults |
+               (std::isfinite(injected.measurement.angle_rad) && std::isfinite(injected.measurement.velocity_rad_per_s)
+                    ? 0u : kFaultNonFiniteMeasurement) |
                (offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
     const auto* smc = controller_.sliding_mode();
     r.load_estimate_rad_per_s2 = smc != nullptr && smc->estimator().parameters().method == EstimatorMethod::robust
