@@ -457,9 +457,17 @@ Scenario parse(const toml::table& root, const std::string& file) {
         rb.velocity_gate_rad_per_s = est.number("velocity_gate_rad_per_s");
         rb.outlier_threshold = est.number("outlier_threshold");
         rb.load_highpass_rad_per_s = est.number("load_highpass_rad_per_s");
+        rb.load_filter_bandwidth_rad_per_s = est.number("load_filter_bandwidth_rad_per_s");
+        rb.load_step_threshold = est.number("load_step_threshold");
         rb.glitch_threshold_rad = est.number("glitch_threshold_rad");
         p.estimator.load_in_self_tuning =
             spec.type == ControllerType::smc_adaptive ? est.boolean("load_in_self_tuning") : false;
+        p.estimator.load_feedforward = est.boolean("load_feedforward");
+        if (p.estimator.method == EstimatorMethod::robust &&
+            !(rb.load_filter_bandwidth_rad_per_s * sc.sample_time_s <= 1.0))
+          est.fail("load_filter_bandwidth_rad_per_s",
+                   "λ_d·Ts = " + number_text(rb.load_filter_bandwidth_rad_per_s * sc.sample_time_s) +
+                       " is too large (allowed: λ_d ≤ 1/sample_time_s = " + number_text(1.0 / sc.sample_time_s) + ")");
         if (p.estimator.method == EstimatorMethod::robust &&
             !(rb.filter_bandwidth_rad_per_s * sc.sample_time_s <= 1.0))
           est.fail("filter_bandwidth_rad_per_s", "λ_f·Ts = " + number_text(rb.filter_bandwidth_rad_per_s * sc.sample_time_s) +

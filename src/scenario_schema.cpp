@@ -152,8 +152,11 @@ const std::array kSchema = {
     num("controller.estimator", "voltage_gate_v", 0, kInf, false, false, 0.002, "robust: no update while |v_f| and |ω_f| are both below their gates.", kSmc),
     num("controller.estimator", "velocity_gate_rad_per_s", 0, kInf, false, false, 0.05, "robust: velocity gate of the excitation test.", kSmc),
     num("controller.estimator", "load_highpass_rad_per_s", 0, kInf, false, false, 2.0, "robust: λ_h of the high-pass that keeps a constant load out of the (A, B) regression; 0 puts d̂ into the regression.", kSmc),
+    num("controller.estimator", "load_filter_bandwidth_rad_per_s", 0, kInf, false, false, 0.0, "robust: λ_d of the second state-variable filter d̂ is computed from; 0 uses λ_f.", kSmc),
+    num("controller.estimator", "load_step_threshold", 0, kInf, false, false, 0.0, "robust: κ_d of the load-step guard, no (A, B) update while |d̂ − d̄| > κ_d·RMS; 0 disables it.", kSmc),
     num("controller.estimator", "outlier_threshold", 0, kInf, true, false, 4.0, "robust: prediction errors are clipped to ± this many running RMS.", kSmc),
     num("controller.estimator", "glitch_threshold_rad", 0, kInf, true, false, 0.05, "robust: an angle this far from its prediction is rejected.", kSmc),
+    boolean("controller.estimator", "load_feedforward", false, "robust: d̂ as equivalent control, v = (c e₂ + d̂ + ρ sgn σ)/B̂ (extension of Eq. 30); D then leaves d̂ out.", kSmc),
     boolean("controller.estimator", "load_in_self_tuning", true, "robust: the self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "smc-adaptive"),
 };
 

@@ -90,6 +90,7 @@ AnyController<Scalar> make_controller(const ControllerSpec& spec) {
       p.estimator.b_min = Scalar(s.estimator.b_min);
       p.estimator.b_max = Scalar(s.estimator.b_max);
       p.estimator.load_in_self_tuning = s.estimator.load_in_self_tuning;
+      p.estimator.load_feedforward = s.estimator.load_feedforward;
       const auto& r = s.estimator.robust;
       auto& q = p.estimator.robust;
       q.filter_bandwidth_rad_per_s = Scalar(r.filter_bandwidth_rad_per_s);
@@ -108,6 +109,8 @@ AnyController<Scalar> make_controller(const ControllerSpec& spec) {
       q.velocity_gate_rad_per_s = Scalar(r.velocity_gate_rad_per_s);
       q.outlier_threshold = Scalar(r.outlier_threshold);
       q.load_highpass_rad_per_s = Scalar(r.load_highpass_rad_per_s);
+      q.load_filter_bandwidth_rad_per_s = Scalar(r.load_filter_bandwidth_rad_per_s);
+      q.load_step_threshold = Scalar(r.load_step_threshold);
       q.glitch_threshold_rad = Scalar(r.glitch_threshold_rad);
       q.max_rejected = r.max_rejected;
       q.settle_time_constants = Scalar(r.settle_time_constants);

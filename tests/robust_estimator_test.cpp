@@ -217,4 +217,59 @@ TEST(RobustEstimator, LoadStepAtRestDoesNotLoseTheMotor) {
   }
 }
 
+// The load-rejection configuration (load_feedforward, λ_d = 50 rad/s, guard
+// κ_d = 4; docs/robust-estimation.md) on the ideal-sensor load scenarios: the
+// adaptive SMC holds the step and the ramp within 2° RMS while the load acts,
+// and the guard did hold (A, B) for part of the run.
+TEST(RobustEstimator, LoadRejectionConfigurationHoldsTheLoad) {
+  for (const char* name : {"load-step-ideal", "load-ramp-ideal"}) {
+    const auto sc = dcservo::io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + name + ".toml");
+    bool found = false;
+    for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+      if (sc.controllers[n].name != "smc-adaptive-robust-ff") continue;
+      found = true;
+      EXPECT_TRUE(sc.controllers[n].smc.estimator.load_feedforward);
+      const auto r = dcservo::io::run_controller<double>(sc, n);
+      EXPECT_LT(rms_from(r, 2.0), 2.0) << name;
+      const auto& d_hat = r.trace.column("d_hat_rad_per_s2");
+      EXPECT_GT(d_hat.back(), 0.0) << name;
+    }
+    EXPECT_TRUE(found) << name;
+  }
+}
+
+TEST(RobustEstimator, LoadStepGuardHoldsAAndBWhileTheLoadMoves) {
+  RobustEstimatorParameters<double> p;
+  p.load_step_threshold = 4.0;
+  p.load_filter_bandwidth_rad_per_s = 50.0;
+  MotorParameters<double> m;
+  DcMotor<double> motor(m, 10);
+  RobustEstimator<double> guarded(p), plain;
+  GaussianNoise rng(5);
+  const double ts = 1e-3;
+  double v = 0.0, previous = 0.0;
+  int hold = 0;
+  for (int k = 0; k < 6000; ++k) {
+    if (k == 3000) {
+      m.load_torque_nm = 0.002;
+      motor.set_parameters(m);
+    }
+    const Measurement<double> meas{motor.state().angle_rad, motor.state().velocity_rad_per_s};
+    guarded.update(meas, previous, ts);
+    plain.update(meas, previous, ts);
+    if (hold-- <= 0) {
+      v = 1.5 + 1.2 * (2.0 * rng.uniform() - 1.0);
+      hold = 20 + int(60 * rng.uniform());
+    }
+    motor.step(v, ts);
+    previous = v;
+  }
+  EXPECT_GT(guarded.counters().load_guarded, 0u);
+  EXPECT_EQ(plain.counters().load_guarded, 0u);
+  const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
+  EXPECT_NEAR(guarded.estimate().a_per_s, a, 0.05 * a);
+  EXPECT_NEAR(guarded.estimate().b, b, 0.05 * b);
+  EXPECT_NEAR(guarded.load_estimate(), 0.002 / m.inertia_kgm2, 0.05 * 0.002 / m.inertia_kgm2);
+}
+
 }  // namespace

@@ -138,6 +138,8 @@ TEST(ScenarioSchema, RobustEstimatorDefaultsEqualItsParameters) {
   EXPECT_EQ(def(s, "velocity_gate_rad_per_s"), p.velocity_gate_rad_per_s);
   EXPECT_EQ(def(s, "outlier_threshold"), p.outlier_threshold);
   EXPECT_EQ(def(s, "load_highpass_rad_per_s"), p.load_highpass_rad_per_s);
+  EXPECT_EQ(def(s, "load_filter_bandwidth_rad_per_s"), p.load_filter_bandwidth_rad_per_s);
+  EXPECT_EQ(def(s, "load_step_threshold"), p.load_step_threshold);
   EXPECT_EQ(def(s, "glitch_threshold_rad"), p.glitch_threshold_rad);
 }
 

@@ -8,13 +8,16 @@
 // Inputs per sample: measurement θ_m(k), ω_m(k), v(k−1) applied, Ts.
 // Output: θ̂ = [Â, B̂] and B̂ projected to [b_min, b_max] for the control law;
 // for `robust` also d̂, which the self-tuning rule adds to D(k) when
-// load_in_self_tuning is set (an extension of Eq. 31, docs/robust-estimation.md).
+// load_in_self_tuning is set (an extension of Eq. 31, docs/robust-estimation.md),
+// or which the law adds as equivalent control when load_feedforward is set
+// (an extension of Eq. 30, off by default).
 // Guard (both methods): a sample whose θ_m and ω_m are bit-identical to the
 // previous one while ω_m ≠ 0 is a held or stuck measurement (no sensor model
 // produces it) and is not used for an update.
 // Preconditions: those of the selected method; 0 < b_min ≤ b_max.
 #pragma once
 
+#include <cmath>
 #include <limits>
 
 #include "dcservo/measurement.hpp"
@@ -35,6 +38,9 @@ struct EstimatorParameters {
   Scalar b_max = std::numeric_limits<Scalar>::infinity();
   /// robust only: D(k) = ω̇_d + Â ω_m + d̂ in the self-tuning rule (extension).
   bool load_in_self_tuning = true;
+  /// robust only: d̂ as equivalent control in the law, v = (c e₂ + d̂ + ρ sgn σ)/B̂
+  /// (an extension of Eq. 30, off by default); D(k) then leaves d̂ out.
+  bool load_feedforward = false;
 };
 
 template <typename Scalar>
@@ -76,9 +82,16 @@ class Estimator {
   [[nodiscard]] Scalar load_estimate() const noexcept {
     return parameters_.method == EstimatorMethod::robust ? robust_.load_estimate() : Scalar(0);
   }
-  /// The term the self-tuning rule adds to D(k): d̂ if enabled for robust, else 0.
+  /// The term the self-tuning rule adds to D(k): d̂ if enabled for robust (and
+  /// not already compensated by load_feedforward), else 0.
   [[nodiscard]] Scalar self_tuning_load() const noexcept {
     if (parameters_.method != EstimatorMethod::robust || !parameters_.load_in_self_tuning) return Scalar(0);
+    if (parameters_.load_feedforward) return std::abs(robust_.load_change_estimate());
+    return robust_.load_estimate();
+  }
+  /// The equivalent-control term the law adds to c·e₂: d̂ with load_feedforward (robust), else 0.
+  [[nodiscard]] Scalar load_feedforward() const noexcept {
+    if (parameters_.method != EstimatorMethod::robust || !parameters_.load_feedforward) return Scalar(0);
     return robust_.load_estimate();
   }
   /// P of Â and B̂ (paper: P₁, P₂; robust: the diagonal of R⁻¹).

@@ -22,6 +22,13 @@
 // vanishes, with φ₃ = 0 (θ = [A, B] only); the load then follows from the
 // unfiltered relation every sample: d̂ = (B̂ v_f − Â ω_f − ω̇_f)/c_f. (With d in
 // the regression a motor holding a load at rest sees only B v_f − d.)
+// Load filter (load_filter_bandwidth_rad_per_s = λ_d > 0, off by default): d̂
+// is computed as above from a second filter λ_d²/(s + λ_d)² on θ_m, v, 1, so
+// that it follows a load step within ~2/λ_d instead of ~2/λ_f.
+// Load-step guard (load_step_threshold = κ_d > 0, off by default): with d̄ the
+// λ_h low-pass of d̂, no (A, B) update while |d̂ − d̄| > κ_d·(running RMS of
+// d̂ − d̄): that transient passes the high-pass into y_h and, answered by the
+// law's v, would be read as a change of B.
 // Hence P = R⁻¹ satisfies R₀ + tr_max·I ≥ R ≥ R₀: finite and bounded for ever.
 // Gates: no update while the data carry no excitation (|v_f| < v_gate and
 // |ω_f| < ω_gate), while the filter settles (after start or a rejected sample),
@@ -67,11 +74,20 @@ struct RobustEstimatorParameters {
   /// λ_h of the high-pass s/(s+λ_h) that removes constant loads from the
   /// (A, B) regression; 0 puts d into the regression as a third parameter.
   Scalar load_highpass_rad_per_s = Scalar(2);
+  /// Load-step guard κ_d (λ_h > 0): no (A, B) update while |d̂ − d̄| exceeds κ_d
+  /// running RMS of itself (d̄: d̂ low-passed at λ_h), i.e. while the load
+  /// moves; 0 (the default) disables the guard.
+  Scalar load_step_threshold = Scalar(0);
+  /// λ_d of the second state-variable filter λ_d²/(s+λ_d)² that d̂ is computed
+  /// from (faster than λ_f, so d̂ follows a load step within ~2/λ_d); 0 (the
+  /// default) uses λ_f.
+  Scalar load_filter_bandwidth_rad_per_s = Scalar(0);
 };
 
 /// Counters of what the robust estimator did with its samples.
 struct RobustEstimatorCounters {
-  std::uint64_t updates = 0, unexcited = 0, settling = 0, rejected = 0, clipped = 0, restarts = 0, resets = 0;
+  std::uint64_t updates = 0, unexcited = 0, settling = 0, rejected = 0, clipped = 0, restarts = 0, resets = 0,
+                load_guarded = 0;
 };
 
 template <typename Scalar>
@@ -101,6 +117,9 @@ class RobustEstimator {
     scale_ = Scalar(-1);
     detector_ = Scalar(1);
     holdoff_ = 0;
+    load_seen_ = false;
+    load_slow_ = Scalar(0);
+    load_scale_ = Scalar(1);
     counters_ = {};
     update_covariance();
   }
@@ -163,12 +182,15 @@ class RobustEstimator {
     lowpass_[2] += alpha * (phi[1] - lowpass_[2]);
     const Vector phi_h{phi[0] - lowpass_[1], phi[1] - lowpass_[2], Scalar(0)};
     bool updated = false;
-    if (std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s) {
+    observe_load();
+    if (load_moving(alpha)) {
+      ++counters_.load_guarded;
+    } else if (std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s) {
       ++counters_.unexcited;
     } else {
       updated = regress(phi_h, y - lowpass_[0]);
+      if (updated) observe_load();
     }
-    observe_load(phi, y);
     return updated;
   }
 
@@ -243,6 +265,8 @@ class RobustEstimator {
   [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept { return {theta_[0], theta_[1]}; }
   /// d̂ [rad/s²]: load (and Coulomb) torque over J.
   [[nodiscard]] Scalar load_estimate() const noexcept { return theta_[2]; }
+  /// d̂ − d̄ [rad/s²]: how far d̂ is from its λ_h low-pass (a load still changing).
+  [[nodiscard]] Scalar load_change_estimate() const noexcept { return theta_[2] - load_slow_; }
   [[nodiscard]] const Vector& parameters_estimate() const noexcept { return theta_; }
   /// Diagonal of P = R⁻¹ (Â, B̂, d̂).
   [[nodiscard]] const Vector& covariance_diagonal() const noexcept { return covariance_; }
@@ -285,12 +309,38 @@ class RobustEstimator {
       covariance_[i] = solve(r, unit, column) ? column[i] : Scalar(1) / prior_[i];
     }
   }
+  /// Load-step guard: true while d̂ departs from its λ_h low-pass d̄ by more than
+  /// κ_d running RMS of that departure. A load step passes the high-pass as a
+  /// transient −(d̂ − d̄)c_f in y_h that the regression would read as a change of
+  /// (A, B) (the law answers the load with v, so it correlates with v_fh); while
+  /// it lasts, (A, B) are held. d̄ always follows d̂, so the guard ends with the
+  /// transient (about 1/λ_h·ln(|Δd|/(κ_d s_d)) after a step Δd).
+  bool load_moving(Scalar alpha) noexcept {
+    if (!(p_.load_step_threshold > Scalar(0)) || !(load_seen_)) return false;
+    const Scalar departure = theta_[2] - load_slow_;
+    load_slow_ += alpha * departure;
+    const Scalar bound = p_.load_step_threshold * load_scale_;
+    const bool moving = std::abs(departure) > bound;
+    if (!moving) {  // the scale learns from quiet samples only
+      constexpr Scalar kMemory = Scalar(0.002);
+      load_scale_ = std::sqrt((Scalar(1) - kMemory) * load_scale_ * load_scale_ + kMemory * departure * departure);
+    }
+    return moving;
+  }
   /// d̂ = (B̂ v_f − Â ω_f − ω̇_f)/c_f: the load that closes the filtered model.
-  void observe_load(const Vector& phi, Scalar y) noexcept {
-    if (!(phi[2] < Scalar(-0.5))) return;  // c_f still rising after a restart
-    const Scalar d = (theta_[0] * phi[0] + theta_[1] * phi[1] - y) / -phi[2];
+  /// Computed from the load filter λ_d (or λ_f when λ_d = 0).
+  void observe_load() noexcept {
+    const Scalar ld = load_bandwidth();
+    const Scalar c = load_constant_filter_[0];
+    if (!(c > Scalar(0.5))) return;  // c_f still rising after a restart
+    const Scalar y = ld * ld * (last_angle_ - load_theta_filter_[0]) - Scalar(2) * ld * load_theta_filter_[1];
+    const Scalar d = (theta_[1] * load_voltage_filter_[0] - theta_[0] * load_theta_filter_[1] - y) / c;
     if (std::isfinite(d)) theta_[2] = d;
     project();
+    if (!load_seen_) {
+      load_seen_ = true;
+      load_slow_ = theta_[2];
+    }
   }
   void project() noexcept {
     auto clip = [](Scalar x, Scalar lo, Scalar hi) { return x < lo ? lo : (x > hi ? hi : x); };
@@ -315,8 +365,12 @@ class RobustEstimator {
   void restart(Scalar angle, Scalar velocity, bool settle) noexcept {
     theta_filter_ = {angle, Scalar(0)};
     lowpass_ = {};
+    load_seen_ = false;
     voltage_filter_ = {Scalar(0), Scalar(0)};
     constant_filter_ = {Scalar(0), Scalar(0)};
+    load_theta_filter_ = {angle, Scalar(0)};
+    load_voltage_filter_ = {Scalar(0), Scalar(0)};
+    load_constant_filter_ = {Scalar(0), Scalar(0)};
     last_angle_ = older_angle_ = angle;
     last_velocity_ = velocity;
     history_ = 1;
@@ -336,6 +390,14 @@ class RobustEstimator {
     rk4(theta_filter_, last_angle_, angle, lf, ts);
     rk4(voltage_filter_, voltage, voltage, lf, ts);
     rk4(constant_filter_, Scalar(1), Scalar(1), lf, ts);
+    const Scalar ld = load_bandwidth();
+    rk4(load_theta_filter_, last_angle_, angle, ld, ts);
+    rk4(load_voltage_filter_, voltage, voltage, ld, ts);
+    rk4(load_constant_filter_, Scalar(1), Scalar(1), ld, ts);
+  }
+  Scalar load_bandwidth() const noexcept {
+    return p_.load_filter_bandwidth_rad_per_s > Scalar(0) ? p_.load_filter_bandwidth_rad_per_s
+                                                          : p_.filter_bandwidth_rad_per_s;
   }
   /// x₁' = x₂, x₂' = λ²(u − x₁) − 2λ x₂ with u linear from u0 to u1; two RK4 steps.
   static void rk4(std::array<Scalar, 2>& x, Scalar u0, Scalar u1, Scalar lf, Scalar ts) noexcept {
@@ -366,11 +428,14 @@ class RobustEstimator {
   Vector covariance_{};
   Matrix information_{};
   std::array<Scalar, 2> theta_filter_{}, voltage_filter_{}, constant_filter_{};
+  std::array<Scalar, 2> load_theta_filter_{}, load_voltage_filter_{}, load_constant_filter_{};  // λ_d
   Vector lowpass_{};  // low-passed y, φ₁, φ₂ (their high-pass is the signal minus this)
   Scalar last_angle_ = Scalar(0), older_angle_ = Scalar(0), last_velocity_ = Scalar(0);
   Scalar scale_ = Scalar(-1);
   Scalar detector_ = Scalar(1);
   int holdoff_ = 0;
+  Scalar load_slow_ = Scalar(0), load_scale_ = Scalar(1);  // d̄ and the RMS of d̂ − d̄
+  bool load_seen_ = false;
   int settle_ = 0, rejected_run_ = 0, history_ = 0;
   bool started_ = false, needs_restart_ = false, settle_pending_ = false;
   RobustEstimatorCounters counters_{};

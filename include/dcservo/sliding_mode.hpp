@@ -7,6 +7,8 @@
 //   adaptive ρ:  ρ = self_tuned_rho(D), D = ω̇_d + Â ω_m            (Table 1, Eqs. 31–32)
 //                (+ d̂ with method = "robust" and load_in_self_tuning: an extension,
 //                 docs/robust-estimation.md; 0 for the paper method)
+//   load_feedforward (robust, off by default; an extension of Eq. 30):
+//                v_cmd = (c·e₂ + d̂ + ρ·sign(σ)) / B̂, and D leaves d̂ out
 // B̂ is the estimator's B̂ projected to [b_min, b_max]. At each sample the
 // estimator is first updated with ω_m(k−1), v(k−1), ω_m(k) (SPEC section 4,
 // step 2), then the law uses the new θ̂(k).
@@ -71,7 +73,7 @@ class SlidingModeController {
     signals_.switching_gain = rho;
     signals_.estimate_a_per_s = theta_hat.a_per_s;
     signals_.estimate_b = theta_hat.b;
-    return (p.c * e2 + rho * sign_of(sigma)) / b_hat;
+    return (p.c * e2 + estimator_.load_feedforward() + rho * sign_of(sigma)) / b_hat;
   }
 
   [[nodiscard]] const ControllerSignals<Scalar>& signals() const noexcept { return signals_; }

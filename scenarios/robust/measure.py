@@ -8,6 +8,11 @@ import csv, json, math, pathlib, subprocess, sys
 exe, out = sys.argv[1], pathlib.Path(sys.argv[2])
 here = pathlib.Path(__file__).resolve().parent
 
+def split_name(name):
+    """'smc-adaptive-robust-ff' -> ('smc-adaptive', 'robust-ff'): controller type, estimator configuration."""
+    kind = "-".join(name.split("-")[:2])
+    return kind, name[len(kind) + 1:]
+
 def run(name):
     d = out / name
     subprocess.run([exe, "run", str(here / f"{name}.toml"), "--out", str(d), "--quiet"], check=True)
@@ -34,7 +39,7 @@ print("|---|---|---|---|---|---|---|")
 for case in ["case-1-1", "case-1-2", "case-2-1", "case-2-2"]:
     _, s = run(f"{case}-encoder")
     for c in s["controllers"]:
-        t, m = c["name"].rsplit("-", 1)
+        t, m = split_name(c["name"])
         print(f"| {case} | {t} | {m} | {c['estimate_error_a_pct']:.2f} | {c['estimate_error_b_pct']:.2f} | "
               f"{c['rms_error_deg']:.3f} | {c['energy_paper_j']:.3f} |")
 
@@ -44,7 +49,7 @@ print("|---|---|---|---|---|---|---|")
 for name in ["case-1-1-encoder-added", "case-2-1-encoder-added", "case-1-2-encoder-removed", "case-2-2-encoder-removed"]:
     d, s = run(name)
     for c in s["controllers"]:
-        t, m = c["name"].rsplit("-", 1)
+        t, m = split_name(c["name"])
         first, stay = reentry(d / f"{c['name']}.csv", 5.0)
         f = "never" if first is None else f"{first:.3f}"
         print(f"| {name} | {t} | {m} | {f} | {stay:.3f} | {c['estimate_error_a_pct']:.2f} | {c['estimate_error_b_pct']:.2f} |")
@@ -65,7 +70,7 @@ for ref in ["step", "ramp"]:
     for sensor in ["encoder", "ideal"]:
         d, s = run(f"load-{ref}-{sensor}")
         for c in s["controllers"]:
-            t, m = c["name"].rsplit("-", 1)
+            t, m = split_name(c["name"])
             before, _ = window_rms(d / f"{c['name']}.csv", 0.0, 2.0)
             after, d_hat = window_rms(d / f"{c['name']}.csv", 2.0, 10.0)
             print(f"| {ref} | {sensor} | {t} | {m} | {c['rms_error_deg']:.3f} | {before:.3f} | {after:.3f} | {c['max_abs_error_deg']:.2f} | "
