@@ -44,6 +44,11 @@ void property(std::uint32_t seed) {
       p.estimator.rls.initial_covariance = {lu(-6, 4), lu(-6, 8)};
       p.estimator.robust.initial_estimate = {u(0, 1e3), u(1, 1e4), u(-1e4, 1e4)};
       p.estimator.robust.initial_covariance = {lu(-3, 4), lu(-3, 6), lu(-3, 6)};
+      if (n % 3 == 0) {  // the load-rejection configuration (docs/robust-estimation.md)
+        p.estimator.load_feedforward = true;
+        p.estimator.robust.load_filter_bandwidth_rad_per_s = u(0, 100);
+        p.estimator.robust.load_step_threshold = u(0, 10);
+      }
       c = SlidingModeController<Scalar>(p);
       smc = true;
     }
