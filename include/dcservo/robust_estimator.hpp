@@ -182,15 +182,16 @@ class RobustEstimator {
     lowpass_[2] += alpha * (phi[1] - lowpass_[2]);
     const Vector phi_h{phi[0] - lowpass_[1], phi[1] - lowpass_[2], Scalar(0)};
     bool updated = false;
-    observe_load();
-    if (load_moving(alpha)) {
+    const bool guarded = p_.load_step_threshold > Scalar(0);
+    if (guarded) observe_load();  // the guard needs d̂ before it decides
+    if (guarded && load_moving(alpha)) {
       ++counters_.load_guarded;
     } else if (std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s) {
       ++counters_.unexcited;
     } else {
       updated = regress(phi_h, y - lowpass_[0]);
-      if (updated) observe_load();
     }
+    if (updated || !guarded) observe_load();  // d̂ with the current Â, B̂
     return updated;
   }
 
@@ -316,7 +317,7 @@ class RobustEstimator {
   /// it lasts, (A, B) are held. d̄ always follows d̂, so the guard ends with the
   /// transient (about 1/λ_h·ln(|Δd|/(κ_d s_d)) after a step Δd).
   bool load_moving(Scalar alpha) noexcept {
-    if (!(p_.load_step_threshold > Scalar(0)) || !(load_seen_)) return false;
+    if (!load_seen_) return false;
     const Scalar departure = theta_[2] - load_slow_;
     load_slow_ += alpha * departure;
     const Scalar bound = p_.load_step_threshold * load_scale_;
@@ -328,13 +329,16 @@ class RobustEstimator {
     return moving;
   }
   /// d̂ = (B̂ v_f − Â ω_f − ω̇_f)/c_f: the load that closes the filtered model.
-  /// Computed from the load filter λ_d (or λ_f when λ_d = 0).
+  /// Computed from the load filter λ_d, or from the λ_f filters when λ_d = 0.
   void observe_load() noexcept {
-    const Scalar ld = load_bandwidth();
-    const Scalar c = load_constant_filter_[0];
+    const bool own = has_load_filter();
+    const Scalar ld = own ? p_.load_filter_bandwidth_rad_per_s : p_.filter_bandwidth_rad_per_s;
+    const auto& angle_f = own ? load_theta_filter_ : theta_filter_;
+    const Scalar voltage_f = own ? load_voltage_filter_[0] : voltage_filter_[0];
+    const Scalar c = own ? load_constant_filter_[0] : constant_filter_[0];
     if (!(c > Scalar(0.5))) return;  // c_f still rising after a restart
-    const Scalar y = ld * ld * (last_angle_ - load_theta_filter_[0]) - Scalar(2) * ld * load_theta_filter_[1];
-    const Scalar d = (theta_[1] * load_voltage_filter_[0] - theta_[0] * load_theta_filter_[1] - y) / c;
+    const Scalar y = ld * ld * (last_angle_ - angle_f[0]) - Scalar(2) * ld * angle_f[1];
+    const Scalar d = (theta_[1] * voltage_f - theta_[0] * angle_f[1] - y) / c;
     if (std::isfinite(d)) theta_[2] = d;
     project();
     if (!load_seen_) {
@@ -390,15 +394,13 @@ class RobustEstimator {
     rk4(theta_filter_, last_angle_, angle, lf, ts);
     rk4(voltage_filter_, voltage, voltage, lf, ts);
     rk4(constant_filter_, Scalar(1), Scalar(1), lf, ts);
-    const Scalar ld = load_bandwidth();
+    if (!has_load_filter()) return;
+    const Scalar ld = p_.load_filter_bandwidth_rad_per_s;
     rk4(load_theta_filter_, last_angle_, angle, ld, ts);
     rk4(load_voltage_filter_, voltage, voltage, ld, ts);
     rk4(load_constant_filter_, Scalar(1), Scalar(1), ld, ts);
   }
-  Scalar load_bandwidth() const noexcept {
-    return p_.load_filter_bandwidth_rad_per_s > Scalar(0) ? p_.load_filter_bandwidth_rad_per_s
-                                                          : p_.filter_bandwidth_rad_per_s;
-  }
+  bool has_load_filter() const noexcept { return p_.load_filter_bandwidth_rad_per_s > Scalar(0); }
   /// x₁' = x₂, x₂' = λ²(u − x₁) − 2λ x₂ with u linear from u0 to u1; two RK4 steps.
   static void rk4(std::array<Scalar, 2>& x, Scalar u0, Scalar u1, Scalar lf, Scalar ts) noexcept {
     const Scalar l2 = lf * lf, l2x = Scalar(2) * lf;
