@@ -459,6 +459,8 @@ Scenario parse(const toml::table& root, const std::string& file) {
         rb.load_highpass_rad_per_s = est.number("load_highpass_rad_per_s");
         rb.load_filter_bandwidth_rad_per_s = est.number("load_filter_bandwidth_rad_per_s");
         rb.load_step_threshold = est.number("load_step_threshold");
+        rb.restart_filters_on_change = est.boolean("restart_filters_on_change");
+        rb.load_step_ratio = est.number("load_step_ratio");
         rb.glitch_threshold_rad = est.number("glitch_threshold_rad");
         p.estimator.load_in_self_tuning =
             spec.type == ControllerType::smc_adaptive ? est.boolean("load_in_self_tuning") : false;

@@ -111,6 +111,8 @@ AnyController<Scalar> make_controller(const ControllerSpec& spec) {
       q.load_highpass_rad_per_s = Scalar(r.load_highpass_rad_per_s);
       q.load_filter_bandwidth_rad_per_s = Scalar(r.load_filter_bandwidth_rad_per_s);
       q.load_step_threshold = Scalar(r.load_step_threshold);
+      q.restart_filters_on_change = r.restart_filters_on_change;
+      q.load_step_ratio = Scalar(r.load_step_ratio);
       q.glitch_threshold_rad = Scalar(r.glitch_threshold_rad);
       q.max_rejected = r.max_rejected;
       q.settle_time_constants = Scalar(r.settle_time_constants);

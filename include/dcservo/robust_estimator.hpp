@@ -71,6 +71,15 @@ struct RobustEstimatorParameters {
   Scalar change_threshold = Scalar(6);              // mean of ε̃²/s² that signals a change
   Scalar change_memory = Scalar(0.02);              // EMA weight of that mean
   int change_holdoff_samples = 300;                 // no second reset within this many updates
+  /// On a detected change, start the λ_f filters again from the current sample
+  /// (with ω₀ for their free response), so the regression sees the new plant only.
+  bool restart_filters_on_change = false;
+  /// ... and skip the regression until c_f has risen to this level (the
+  /// regressors are tiny before, and the prior alone would be fitted to them).
+  Scalar restart_settle_level = Scalar(0.5);
+  /// A change with |d̂ − d̄| > load_step_ratio·(|Â ω_f| + |B̂ v_f|) is taken for a
+  /// load step: the information is reset, the filters are not restarted.
+  Scalar load_step_ratio = Scalar(0.2);
   /// λ_h of the high-pass s/(s+λ_h) that removes constant loads from the
   /// (A, B) regression; 0 puts d into the regression as a third parameter.
   Scalar load_highpass_rad_per_s = Scalar(2);
@@ -87,7 +96,7 @@ struct RobustEstimatorParameters {
 /// Counters of what the robust estimator did with its samples.
 struct RobustEstimatorCounters {
   std::uint64_t updates = 0, unexcited = 0, settling = 0, rejected = 0, clipped = 0, restarts = 0, resets = 0,
-                load_guarded = 0;
+                load_guarded = 0, change_restarts = 0;
 };
 
 template <typename Scalar>
@@ -101,7 +110,10 @@ class RobustEstimator {
 
   void reset() noexcept {
     theta_ = p_.initial_estimate;
+    load_ = theta_[2];
     project();
+    load_mean_ = restart_load_ = load_mean_recent_ = load_mean_old_ = load_;
+    load_mean_age_ = 0;
     information_ = {};
     lowpass_ = {};
     for (int i = 0; i < 3; ++i) {
@@ -118,6 +130,9 @@ class RobustEstimator {
     detector_ = Scalar(1);
     holdoff_ = 0;
     load_seen_ = false;
+    change_restart_ = change_settling_ = false;
+    guard_pause_ = 0;
+    restart_velocity_ = load_restart_velocity_ = Scalar(0);
     load_slow_ = Scalar(0);
     load_scale_ = Scalar(1);
     counters_ = {};
@@ -164,15 +179,25 @@ class RobustEstimator {
       ++counters_.settling;
       return false;
     }
+    if (change_settling_) {  // regressors still rising after a change restart
+      if (constant_filter_[0] < p_.restart_settle_level) {
+        ++counters_.settling;
+        return false;
+      }
+      change_settling_ = false;
+    }
     const Scalar lf = p_.filter_bandwidth_rad_per_s;
-    const Scalar y = lf * lf * (input - theta_filter_[0]) - Scalar(2) * lf * theta_filter_[1];
+    const Scalar y = lf * lf * (input - theta_filter_[0]) - Scalar(2) * lf * theta_filter_[1] -
+                     restart_velocity_ * constant_filter_[1];
     const Vector phi{-theta_filter_[1], voltage_filter_[0], -constant_filter_[0]};
     if (!(p_.load_highpass_rad_per_s > Scalar(0))) {
       if (std::abs(phi[1]) < p_.voltage_gate_v && std::abs(phi[0]) < p_.velocity_gate_rad_per_s) {
         ++counters_.unexcited;
         return false;
       }
-      return regress(phi, y);
+      const bool updated = regress(phi, y);
+      load_ = theta_[2];
+      return updated;
     }
     // Decoupled load: (A, B) from the high-passed relation, in which a
     // constant d·c_f vanishes; then d̂ from the unfiltered relation.
@@ -180,18 +205,45 @@ class RobustEstimator {
     lowpass_[0] += alpha * (y - lowpass_[0]);
     lowpass_[1] += alpha * (phi[0] - lowpass_[1]);
     lowpass_[2] += alpha * (phi[1] - lowpass_[2]);
+    lowpass_[3] += alpha * (constant_filter_[0] - lowpass_[3]);
     const Vector phi_h{phi[0] - lowpass_[1], phi[1] - lowpass_[2], Scalar(0)};
+    // c_f is constant only once the filters have settled; until then the load leaves
+    // −d·HP[c_f] in y_h, taken out with d̄ as it was when the filters (re)started.
+    const Scalar load_h = restart_load_ * (constant_filter_[0] - lowpass_[3]);
+    load_mean_ += alpha * (load_ - load_mean_);
+    if (++load_mean_age_ >= kLoadSnapshotSamples) {  // d̄ as it was 200–400 samples ago: before a change is detected
+      load_mean_age_ = 0;
+      load_mean_old_ = load_mean_recent_;
+      load_mean_recent_ = load_mean_;
+    }
     bool updated = false;
     const bool guarded = p_.load_step_threshold > Scalar(0);
     if (guarded) observe_load();  // the guard needs d̂ before it decides
-    if (guarded && load_moving(alpha)) {
+    // after a change restart d̂, computed with the old Â, B̂, moves with the motion: no guard then
+    const bool moving = guarded && load_moving(alpha);
+    if (guard_pause_ > 0) --guard_pause_;
+    if (moving && guard_pause_ == 0) {
       ++counters_.load_guarded;
+      // (A, B) are held, but a change of (A, B) must still be seen: d̂, computed with
+      // the old Â, B̂, then moves with the motion and would hold them for good
+      Scalar error = y - lowpass_[0] + load_h - dot(phi_h, theta_);
+      if (p_.restart_filters_on_change && std::isfinite(error) && screen(error, false) && !load_stepped()) {
+        reset_information();
+        scale_ = Scalar(-1);
+        change_restart_ = true;
+      }
     } else if (std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s) {
       ++counters_.unexcited;
     } else {
-      updated = regress(phi_h, y - lowpass_[0]);
+      updated = regress(phi_h, y - lowpass_[0] + load_h);
     }
     if (updated || !guarded) observe_load();  // d̂ with the current Â, B̂
+    if (change_restart_) {
+      restart_regression_filters(angle, velocity);
+      ++counters_.change_restarts;
+      change_settling_ = true;
+      guard_pause_ = p_.change_holdoff_samples;
+    }
     return updated;
   }
 
@@ -201,28 +253,11 @@ class RobustEstimator {
       if (!std::isfinite(x)) return reject();
     if (!std::isfinite(y)) return reject();
     Scalar error = y - dot(phi, theta_);
-    // robust scale: running RMS of the clipped error, started at the first error
-    if (scale_ < Scalar(0)) scale_ = std::abs(error) + Scalar(1);
-    const Scalar bound = p_.outlier_threshold * scale_;
-    if (std::abs(error) > bound) {
-      error = error > Scalar(0) ? bound : -bound;
-      ++counters_.clipped;
-    }
-    // change detection: a sustained rise of the clipped error against its slow scale
-    // (a parameter jump, not a single outlier) resets the information to the prior.
-    const Scalar z = error * error / (scale_ * scale_);
-    detector_ = (Scalar(1) - p_.change_memory) * detector_ + p_.change_memory * z;
-    constexpr Scalar kScaleMemory = Scalar(0.002);
-    scale_ = std::sqrt((Scalar(1) - kScaleMemory) * scale_ * scale_ + kScaleMemory * error * error);
-    if (scale_ < Scalar(1e-3)) scale_ = Scalar(1e-3);
-    if (holdoff_ > 0) {
-      --holdoff_;
-    } else if (detector_ > p_.change_threshold) {
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) information_[i][j] = i == j ? prior_[i] : Scalar(0);
-      detector_ = Scalar(1);
-      holdoff_ = p_.change_holdoff_samples;
-      ++counters_.resets;
+    if (screen(error)) {
+      reset_information();
+      // the filters remember the old plant for ~6/λ_f: start them again from now
+      change_restart_ = p_.restart_filters_on_change && p_.load_highpass_rad_per_s > Scalar(0) && !load_stepped();
+      if (change_restart_) scale_ = Scalar(-1);  // the error scale of the old plant no longer applies
     }
 
     // Directional forgetting (Kulhavý): R ← R − (1 − λ) φφᵀ/(φᵀR⁻¹φ) + φφᵀ removes a
@@ -265,10 +300,11 @@ class RobustEstimator {
 
   [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept { return {theta_[0], theta_[1]}; }
   /// d̂ [rad/s²]: load (and Coulomb) torque over J.
-  [[nodiscard]] Scalar load_estimate() const noexcept { return theta_[2]; }
+  [[nodiscard]] Scalar load_estimate() const noexcept { return load_; }
   /// d̂ − d̄ [rad/s²]: how far d̂ is from its λ_h low-pass (a load still changing).
-  [[nodiscard]] Scalar load_change_estimate() const noexcept { return theta_[2] - load_slow_; }
-  [[nodiscard]] const Vector& parameters_estimate() const noexcept { return theta_; }
+  [[nodiscard]] Scalar load_change_estimate() const noexcept { return load_ - load_slow_; }
+  /// Â, B̂, d̂.
+  [[nodiscard]] Vector parameters_estimate() const noexcept { return {theta_[0], theta_[1], load_}; }
   /// Diagonal of P = R⁻¹ (Â, B̂, d̂).
   [[nodiscard]] const Vector& covariance_diagonal() const noexcept { return covariance_; }
   [[nodiscard]] const Matrix& information() const noexcept { return information_; }
@@ -318,7 +354,7 @@ class RobustEstimator {
   /// transient (about 1/λ_h·ln(|Δd|/(κ_d s_d)) after a step Δd).
   bool load_moving(Scalar alpha) noexcept {
     if (!load_seen_) return false;
-    const Scalar departure = theta_[2] - load_slow_;
+    const Scalar departure = load_ - load_slow_;
     load_slow_ += alpha * departure;
     const Scalar bound = p_.load_step_threshold * load_scale_;
     const bool moving = std::abs(departure) > bound;
@@ -327,6 +363,53 @@ class RobustEstimator {
       load_scale_ = std::sqrt((Scalar(1) - kMemory) * load_scale_ * load_scale_ + kMemory * departure * departure);
     }
     return moving;
+  }
+  /// Clips the prediction error to ±κ·s (s: running RMS of the clipped error,
+  /// started at the first error) and runs the change detector on it: true when
+  /// a sustained rise of the clipped error against s (a parameter jump, not a
+  /// single outlier) signals a change, at most once per holdoff.
+  /// With learn = false (a sample the regression will not use) s is left alone.
+  bool screen(Scalar& error, bool learn = true) noexcept {
+    if (scale_ < Scalar(0)) scale_ = std::abs(error) + Scalar(1);
+    const Scalar bound = p_.outlier_threshold * scale_;
+    if (std::abs(error) > bound) {
+      error = error > Scalar(0) ? bound : -bound;
+      if (learn) ++counters_.clipped;
+    }
+    const Scalar z = error * error / (scale_ * scale_);
+    detector_ = (Scalar(1) - p_.change_memory) * detector_ + p_.change_memory * z;
+
+    if (!learn) {
+      if (holdoff_ > 0 || !(detector_ > p_.change_threshold)) return false;
+      detector_ = Scalar(1);
+      holdoff_ = p_.change_holdoff_samples;
+      return true;
+    }
+    constexpr Scalar kScaleMemory = Scalar(0.002);
+    scale_ = std::sqrt((Scalar(1) - kScaleMemory) * scale_ * scale_ + kScaleMemory * error * error);
+    if (scale_ < Scalar(1e-3)) scale_ = Scalar(1e-3);
+    if (holdoff_ > 0) {
+      --holdoff_;
+      return false;
+    }
+    if (!(detector_ > p_.change_threshold)) return false;
+    detector_ = Scalar(1);
+    holdoff_ = p_.change_holdoff_samples;
+    return true;
+  }
+  /// The information back to the prior R₀ (a detected change).
+  void reset_information() noexcept {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) information_[i][j] = i == j ? prior_[i] : Scalar(0);
+    ++counters_.resets;
+  }
+  /// A detected change is a load step, not a change of (A, B), when d̂ has left
+  /// its low-pass d̄ by more than load_step_ratio of the model's other terms:
+  /// |d̂ − d̄| > r (|Â ω_f| + |B̂ v_f|). (An inertia change leaves d̂, computed with
+  /// the old Â, B̂, near d̄; a load step moves it by the whole step.)
+  bool load_stepped() const noexcept {
+    const Scalar terms = std::abs(theta_[0] * theta_filter_[1]) + std::abs(theta_[1] * voltage_filter_[0]);
+    return std::abs(load_ - load_mean_) > p_.load_step_ratio * terms;
   }
   /// d̂ = (B̂ v_f − Â ω_f − ω̇_f)/c_f: the load that closes the filtered model.
   /// Computed from the load filter λ_d, or from the λ_f filters when λ_d = 0.
@@ -337,13 +420,15 @@ class RobustEstimator {
     const Scalar voltage_f = own ? load_voltage_filter_[0] : voltage_filter_[0];
     const Scalar c = own ? load_constant_filter_[0] : constant_filter_[0];
     if (!(c > Scalar(0.5))) return;  // c_f still rising after a restart
-    const Scalar y = ld * ld * (last_angle_ - angle_f[0]) - Scalar(2) * ld * angle_f[1];
+    const Scalar free = own ? load_restart_velocity_ * load_constant_filter_[1]
+                            : restart_velocity_ * constant_filter_[1];
+    const Scalar y = ld * ld * (last_angle_ - angle_f[0]) - Scalar(2) * ld * angle_f[1] - free;
     const Scalar d = (theta_[1] * voltage_f - theta_[0] * angle_f[1] - y) / c;
-    if (std::isfinite(d)) theta_[2] = d;
+    if (std::isfinite(d)) load_ = d;
     project();
     if (!load_seen_) {
       load_seen_ = true;
-      load_slow_ = theta_[2];
+      load_slow_ = load_;
     }
   }
   void project() noexcept {
@@ -351,6 +436,7 @@ class RobustEstimator {
     theta_[0] = clip(theta_[0], p_.a_min, p_.a_max);
     theta_[1] = clip(theta_[1], p_.b_min, p_.b_max);
     theta_[2] = clip(theta_[2], -p_.d_max, p_.d_max);
+    load_ = clip(load_, -p_.d_max, p_.d_max);
   }
   bool reject() noexcept {
     ++counters_.rejected;
@@ -367,14 +453,12 @@ class RobustEstimator {
   }
   /// Filters at rest at the angle θ (steady state of F); after a fault they must settle.
   void restart(Scalar angle, Scalar velocity, bool settle) noexcept {
-    theta_filter_ = {angle, Scalar(0)};
-    lowpass_ = {};
+    restart_regression_filters(angle, velocity);
     load_seen_ = false;
-    voltage_filter_ = {Scalar(0), Scalar(0)};
-    constant_filter_ = {Scalar(0), Scalar(0)};
     load_theta_filter_ = {angle, Scalar(0)};
     load_voltage_filter_ = {Scalar(0), Scalar(0)};
     load_constant_filter_ = {Scalar(0), Scalar(0)};
+    load_restart_velocity_ = restart_velocity_;
     last_angle_ = older_angle_ = angle;
     last_velocity_ = velocity;
     history_ = 1;
@@ -383,6 +467,19 @@ class RobustEstimator {
     needs_restart_ = false;
     settle_ = 0;
     settle_pending_ = settle;
+  }
+  /// The λ_f filters (and the high-pass behind them) at rest at the angle θ₀, with
+  /// ω₀ kept for their free response: started so, the filter's ω̇_f is
+  /// F[ω̇] + ω₀ f(t) with f = ċ_f its impulse response, and the model holds for
+  /// ω̇_f − ω₀ ċ_f from the first sample on (no settling; ω₀ = 0 if not finite).
+  void restart_regression_filters(Scalar angle, Scalar velocity) noexcept {
+    theta_filter_ = {angle, Scalar(0)};
+    voltage_filter_ = {Scalar(0), Scalar(0)};
+    constant_filter_ = {Scalar(0), Scalar(0)};
+    lowpass_ = {};
+    restart_velocity_ = std::isfinite(velocity) ? velocity : Scalar(0);
+    restart_load_ = load_mean_old_;
+    change_restart_ = false;
   }
   /// One period of the three filters: θ linear from θ(k−1) to θ(k), v and 1 held.
   void advance(Scalar voltage, Scalar angle, Scalar ts) noexcept {
@@ -431,7 +528,15 @@ class RobustEstimator {
   Matrix information_{};
   std::array<Scalar, 2> theta_filter_{}, voltage_filter_{}, constant_filter_{};
   std::array<Scalar, 2> load_theta_filter_{}, load_voltage_filter_{}, load_constant_filter_{};  // λ_d
-  Vector lowpass_{};  // low-passed y, φ₁, φ₂ (their high-pass is the signal minus this)
+  std::array<Scalar, 4> lowpass_{};  // low-passed y, φ₁, φ₂, c_f (their high-pass is the signal minus this)
+  Scalar restart_velocity_ = Scalar(0), load_restart_velocity_ = Scalar(0);  // ω₀ of the last filter restart
+  static constexpr int kLoadSnapshotSamples = 200;
+  Scalar load_mean_recent_ = Scalar(0), load_mean_old_ = Scalar(0);
+  int load_mean_age_ = 0;
+  Scalar restart_load_ = Scalar(0), load_mean_ = Scalar(0);  // d̄ (λ_h low-pass of d̂) at the last restart, and now
+  Scalar load_ = Scalar(0);  // d̂ reported (λ_h > 0: from the unfiltered relation; θ̂₃ is then the regression's own)
+  bool change_restart_ = false, change_settling_ = false;
+  int guard_pause_ = 0;  // samples the load-step guard stays off after a change restart
   Scalar last_angle_ = Scalar(0), older_angle_ = Scalar(0), last_velocity_ = Scalar(0);
   Scalar scale_ = Scalar(-1);
   Scalar detector_ = Scalar(1);
