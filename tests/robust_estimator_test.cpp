@@ -1,8 +1,10 @@
 // RobustEstimator (robust_estimator.hpp): convergence on encoder data with and
 // without load, in double and float; outlier/glitch/held-sample rejection;
-// bounded covariance over 10^6 samples without excitation (both methods).
+// bounded covariance over 10^6 samples without excitation (both methods);
+// the restart on an inertia change, and why ramp data cannot show the disk.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "dcservo/dc_motor.hpp"
@@ -273,3 +275,102 @@ TEST(RobustEstimator, LoadStepGuardHoldsAAndBWhileTheLoadMoves) {
 }
 
 }  // namespace
+
+namespace {
+
+/// Open loop, ideal angle and velocity, a voltage that moves the motor like the
+/// paper's sine (k_m ω_d + ω̇_d/B with ω_d = 0.5π·π cos πt); the disk is added
+/// (or removed) at 5 s. Returns the last time in [5, 10) s at which Â or B̂
+/// was outside a band of ±15 % (5.0 if never), and the estimator's counters.
+struct ChangeRun {
+  double last_out_s;
+  RobustEstimatorCounters counters;
+};
+ChangeRun inertia_change_run(bool add_disk, bool restart) {
+  MotorParameters<double> m;
+  if (!add_disk) m.inertia_kgm2 += QubeServo2::disk_inertia_kgm2;
+  DcMotor<double> motor(m, 10);
+  RobustEstimatorParameters<double> p;
+  p.restart_filters_on_change = restart;
+  RobustEstimator<double> est(p);
+  const double ts = 1e-3, pi = 3.14159265358979323846;
+  double previous = 0.0, last_out = 5.0;
+  for (int k = 0; k < 10000; ++k) {
+    if (k == 5000) {
+      m.inertia_kgm2 += (add_disk ? 1.0 : -1.0) * QubeServo2::disk_inertia_kgm2;
+      motor.set_parameters(m);
+    }
+    const double t = k * ts;
+    est.update({motor.state().angle_rad, motor.state().velocity_rad_per_s}, previous, ts);
+    const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
+    if (k >= 5000 && (std::abs(est.estimate().a_per_s / a - 1.0) > 0.15 || std::abs(est.estimate().b / b - 1.0) > 0.15))
+      last_out = t;
+    const double w = 0.5 * pi * pi * std::cos(pi * t), w_dot = -0.5 * pi * pi * pi * std::sin(pi * t);
+    const double v = a / b * w + w_dot / b;
+    motor.step(v, ts);
+    previous = v;
+  }
+  return {last_out, est.counters()};
+}
+
+}  // namespace
+
+// restart_filters_on_change: after the detector fires the λ_f filters start
+// again from that sample, with ω₀ ċ_f taking out their free response, so the
+// regression sees the new plant only. Adding or removing the disk mid-run, the
+// estimates are back inside ±15 % for good within 1 s; without the restart the
+// filters' memory of the old plant keeps them out for longer.
+TEST(RobustEstimator, RestartOnChangeRelearnsAnInertiaChangeWithinOneSecond) {
+  for (bool add : {true, false}) {
+    const auto with = inertia_change_run(add, true);
+    EXPECT_LT(with.last_out_s, 6.0) << (add ? "disk added" : "disk removed");
+    EXPECT_GE(with.counters.change_restarts, 1u);
+    const auto without = inertia_change_run(add, false);
+    EXPECT_EQ(without.counters.change_restarts, 0u);
+    EXPECT_GT(without.last_out_s, with.last_out_s + 0.3) << (add ? "disk added" : "disk removed");
+  }
+}
+
+// A load step is not an inertia change: in the closed-loop load scenarios the
+// detector fires at the onset, d̂ has left d̄ by far more than load_step_ratio
+// of the model's other terms, and the filters are not restarted.
+TEST(RobustEstimator, RestartOnChangeLeavesALoadStepToTheLoadEstimate) {
+  for (const char* name : {"load-step-ideal", "load-ramp-encoder"}) {
+    auto sc = dcservo::io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + name + ".toml");
+    for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+      if (sc.controllers[n].name != "smc-adaptive-robust-restart") continue;
+      ASSERT_TRUE(sc.controllers[n].smc.estimator.robust.restart_filters_on_change);
+      const auto with = dcservo::io::run_controller<double>(sc, n);
+      sc.controllers[n].smc.estimator.robust.restart_filters_on_change = false;
+      const auto without = dcservo::io::run_controller<double>(sc, n);
+      EXPECT_EQ(with.trace.column("a_hat_per_s"), without.trace.column("a_hat_per_s")) << name;
+      EXPECT_EQ(with.trace.column("b_hat"), without.trace.column("b_hat")) << name;
+    }
+  }
+}
+
+// Why no estimator can re-enter the band on the ramp cases: with b = τ_c = 0,
+// A/B = k_m for every J, so at a constant voltage the motor with and without
+// the disk settles to the same speed v/k_m; once the transients have died out
+// the encoder sees the same counts per sample from both.
+TEST(RobustEstimator, ConstantSpeedDataDoNotTellTheDisk) {
+  MotorParameters<double> bare, disk;
+  disk.inertia_kgm2 += QubeServo2::disk_inertia_kgm2;
+  DcMotor<double> a(bare, 10), b(disk, 10);
+  EncoderSensor<double> ea, eb;
+  const double ts = 1e-3, v = 0.066;  // ≈ k_m·π/2 rad/s: the paper ramp's speed
+  const double count = 2.0 * 3.14159265358979323846 / 2048.0;
+  double lo = 1e9, hi = -1e9;
+  for (int k = 0; k < 3000; ++k) {
+    const double qa = ea.sample(a.state(), ts).angle_rad, qb = eb.sample(b.state(), ts).angle_rad;
+    if (k >= 2000) {  // the last second: θ_a − θ_b is a constant (the transient's), up to one count
+      lo = std::min(lo, qa - qb);
+      hi = std::max(hi, qa - qb);
+    }
+    a.step(v, ts);
+    b.step(v, ts);
+  }
+  EXPECT_NEAR(a.state().velocity_rad_per_s, b.state().velocity_rad_per_s, 1e-9);
+  EXPECT_LE(hi - lo, count * 1.001);
+  EXPECT_GT(bare.first_order_b_rad_per_s2_per_v(), 4.0 * disk.first_order_b_rad_per_s2_per_v());
+}

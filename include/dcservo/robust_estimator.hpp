@@ -29,6 +29,16 @@
 // λ_h low-pass of d̂, no (A, B) update while |d̂ − d̄| > κ_d·(running RMS of
 // d̂ − d̄): that transient passes the high-pass into y_h and, answered by the
 // law's v, would be read as a change of B.
+// Change restart (restart_filters_on_change, off by default): when the change
+// detector fires and the event is not a load step (|d̂ − d̄| ≤ r·(|Â ω_f| +
+// |B̂ v_f|), r = load_step_ratio), the λ_f filters and the high-pass start
+// again at (θ₀, ω₀) of that sample, so that the regression sees the new plant
+// only. A filter started at rest at θ₀ while the motor turns at ω₀ gives
+// ω̇_f = F[ω̇] + ω₀ f(t), f = ċ_f its impulse response, so y = ω̇_f − ω₀ ċ_f is
+// used (this also after a fault restart). Until c_f ≥ 0.5 no update is made
+// (the prior alone would be fitted to the tiny regressors), the error scale s
+// starts again, the load-step guard pauses, and the known transient of the
+// load, d̄·HP[c_f] (d̄ as it was 200–400 samples before), is moved to y_h.
 // Hence P = R⁻¹ satisfies R₀ + tr_max·I ≥ R ≥ R₀: finite and bounded for ever.
 // Gates: no update while the data carry no excitation (|v_f| < v_gate and
 // |ω_f| < ω_gate), while the filter settles (after start or a rejected sample),
