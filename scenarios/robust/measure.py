@@ -84,3 +84,28 @@ for name in ["faults-encoder", "faults-jitter-encoder"]:
     for c in s["controllers"]:
         vmax = max(abs(float(r["voltage_v"])) for r in csv.DictReader(open(d / f"{c['name']}.csv")))
         print(f"| {name} | {c['name']} | {c['rms_error_deg']:.3f} | {c['max_abs_error_deg']:.2f} | {c['fault_count']} | {vmax:.3f} |")
+
+print("\n## re-entry against the time of the change (sine cases; seconds inside the 15 % band for good; 'never' = not back by the end)")
+names = None
+for name in ["case-2-1-encoder-added", "case-2-2-encoder-removed"]:
+    for sensor in ["encoder", "ideal"]:
+        for at in [3.3, 4.0, 5.0, 6.2, 7.7]:
+            text = (here / f"{name}.toml").read_text().replace("at_s = 5.0", f"at_s = {at}")
+            text = text.replace('model = "encoder"', f'model = "{sensor}"')
+            d = out / "change-time" / f"{name}-{sensor}-{at}"
+            d.mkdir(parents=True, exist_ok=True)
+            (d / "scenario.toml").write_text(text)
+            subprocess.run([exe, "run", str(d / "scenario.toml"), "--out", str(d / "run"), "--quiet"], check=True)
+            s = json.load(open(d / "run" / "summary.json"))
+            cells, heads = [], []
+            for c in s["controllers"]:
+                if c["name"].endswith("-paper"): continue
+                _, stay = reentry(d / "run" / f"{c['name']}.csv", at)
+                never = stay >= s["scenario"]["duration_s"] - at - 0.0015
+                heads.append(c["name"])
+                cells.append("never" if never else f"{stay:.2f}")
+            if names is None:
+                names = heads
+                print("| scenario | sensor | change at [s] | " + " | ".join(names) + " |")
+                print("|---|---|---|" + "---|" * len(names))
+            print(f"| {name} | {sensor} | {at} | " + " | ".join(cells) + " |")
