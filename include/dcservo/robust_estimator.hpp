@@ -388,18 +388,13 @@ class RobustEstimator {
     }
     const Scalar z = error * error / (scale_ * scale_);
     detector_ = (Scalar(1) - p_.change_memory) * detector_ + p_.change_memory * z;
-
-    if (!learn) {
-      if (holdoff_ > 0 || !(detector_ > p_.change_threshold)) return false;
-      detector_ = Scalar(1);
-      holdoff_ = p_.change_holdoff_samples;
-      return true;
+    if (learn) {
+      constexpr Scalar kScaleMemory = Scalar(0.002);
+      scale_ = std::sqrt((Scalar(1) - kScaleMemory) * scale_ * scale_ + kScaleMemory * error * error);
+      if (scale_ < Scalar(1e-3)) scale_ = Scalar(1e-3);
     }
-    constexpr Scalar kScaleMemory = Scalar(0.002);
-    scale_ = std::sqrt((Scalar(1) - kScaleMemory) * scale_ * scale_ + kScaleMemory * error * error);
-    if (scale_ < Scalar(1e-3)) scale_ = Scalar(1e-3);
-    if (holdoff_ > 0) {
-      --holdoff_;
+    if (holdoff_ > 0) {  // the holdoff counts updates
+      if (learn) --holdoff_;
       return false;
     }
     if (!(detector_ > p_.change_threshold)) return false;
