@@ -337,8 +337,10 @@ TEST(RobustEstimator, RestartOnChangeRelearnsAnInertiaChangeWithinOneSecond) {
 TEST(RobustEstimator, RestartOnChangeLeavesALoadStepToTheLoadEstimate) {
   for (const char* name : {"load-step-ideal", "load-ramp-encoder"}) {
     auto sc = dcservo::io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + name + ".toml");
+    bool found = false;
     for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
       if (sc.controllers[n].name != "smc-adaptive-robust-restart") continue;
+      found = true;
       ASSERT_TRUE(sc.controllers[n].smc.estimator.robust.restart_filters_on_change);
       const auto with = dcservo::io::run_controller<double>(sc, n);
       sc.controllers[n].smc.estimator.robust.restart_filters_on_change = false;
@@ -346,6 +348,7 @@ TEST(RobustEstimator, RestartOnChangeLeavesALoadStepToTheLoadEstimate) {
       EXPECT_EQ(with.trace.column("a_hat_per_s"), without.trace.column("a_hat_per_s")) << name;
       EXPECT_EQ(with.trace.column("b_hat"), without.trace.column("b_hat")) << name;
     }
+    EXPECT_TRUE(found) << name;
   }
 }
 
