@@ -1,6 +1,7 @@
 #include "dcservo/io/simulation.hpp"
 
 #include <stdexcept>
+#include <variant>
 
 namespace dcservo::io {
 
@@ -160,6 +161,9 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, bool reco
   } else {
     result.figures = loop.run();
   }
+  if (const auto* smc = std::get_if<SlidingModeController<Scalar>>(&loop.controller().variant()))
+    if (spec.smc.estimator.method == EstimatorMethod::robust)
+      result.robust_estimator_counters = smc->estimator().robust().counters();
   return result;
 }
 

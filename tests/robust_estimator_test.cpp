@@ -251,6 +251,8 @@ TEST(RobustEstimator, LoadStepGuardHoldsAAndBWhileTheLoadMoves) {
   const double ts = 1e-3;
   double v = 0.0, previous = 0.0;
   int hold = 0;
+  double guarded_departure = 0.0, plain_departure = 0.0, load_sum = 0.0;  // over the load's first 1–2 s
+  const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
   for (int k = 0; k < 6000; ++k) {
     if (k == 3000) {
       m.load_torque_nm = 0.002;
@@ -259,6 +261,14 @@ TEST(RobustEstimator, LoadStepGuardHoldsAAndBWhileTheLoadMoves) {
     const Measurement<double> meas{motor.state().angle_rad, motor.state().velocity_rad_per_s};
     guarded.update(meas, previous, ts);
     plain.update(meas, previous, ts);
+    if (k >= 3000 && k < 4000) {
+      auto departure = [&](const RobustEstimator<double>& e) {
+        return std::max(std::abs(e.estimate().a_per_s / a - 1.0), std::abs(e.estimate().b / b - 1.0));
+      };
+      guarded_departure = std::max(guarded_departure, departure(guarded));
+      plain_departure = std::max(plain_departure, departure(plain));
+    }
+    if (k >= 3500 && k < 5000) load_sum += guarded.load_estimate();
     if (hold-- <= 0) {
       v = 1.5 + 1.2 * (2.0 * rng.uniform() - 1.0);
       hold = 20 + int(60 * rng.uniform());
@@ -268,10 +278,15 @@ TEST(RobustEstimator, LoadStepGuardHoldsAAndBWhileTheLoadMoves) {
   }
   EXPECT_GT(guarded.counters().load_guarded, 0u);
   EXPECT_EQ(plain.counters().load_guarded, 0u);
-  const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
+  // while the load's transient passes the high-pass (its first second), the guard
+  // holds (A, B) where they were; the unguarded estimator reads it as a change of B
+  EXPECT_LT(guarded_departure, 0.01);
+  EXPECT_GT(plain_departure, 0.10);
+  const double load = 0.002 / m.inertia_kgm2;
+  EXPECT_NEAR(load_sum / 1500.0, load, 0.02 * load);
+  // 3 s after the step (the guard has let go and (A, B) learn again) still inside ±5 %
   EXPECT_NEAR(guarded.estimate().a_per_s, a, 0.05 * a);
   EXPECT_NEAR(guarded.estimate().b, b, 0.05 * b);
-  EXPECT_NEAR(guarded.load_estimate(), 0.002 / m.inertia_kgm2, 0.05 * 0.002 / m.inertia_kgm2);
 }
 
 }  // namespace
@@ -334,22 +349,132 @@ TEST(RobustEstimator, RestartOnChangeRelearnsAnInertiaChangeWithinOneSecond) {
 // A load step is not an inertia change: in the closed-loop load scenarios the
 // detector fires at the onset, d̂ has left d̄ by far more than load_step_ratio
 // of the model's other terms, and the filters are not restarted.
+// With the restart alone the rows equal those without it, bit for bit. With
+// the load-rejection keys too, the guard holds (A, B) during the load's
+// transient and runs the detector on the held samples, so the detector's state
+// (and with it the time of later information resets) differs: there the check
+// is that no restart happened and the load is still held within 2°.
 TEST(RobustEstimator, RestartOnChangeLeavesALoadStepToTheLoadEstimate) {
-  for (const char* name : {"load-step-ideal", "load-ramp-encoder"}) {
+  for (const char* name : {"load-step-ideal", "load-step-encoder", "load-ramp-ideal", "load-ramp-encoder"}) {
     auto sc = dcservo::io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + name + ".toml");
-    bool found = false;
+    int found = 0;
     for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-      if (sc.controllers[n].name != "smc-adaptive-robust-restart") continue;
-      found = true;
+      if (sc.controllers[n].name != "smc-adaptive-robust-restart" &&
+          sc.controllers[n].name != "smc-adaptive-robust-ff-restart")
+        continue;
+      ++found;
       ASSERT_TRUE(sc.controllers[n].smc.estimator.robust.restart_filters_on_change);
       const auto with = dcservo::io::run_controller<double>(sc, n);
       sc.controllers[n].smc.estimator.robust.restart_filters_on_change = false;
       const auto without = dcservo::io::run_controller<double>(sc, n);
-      EXPECT_EQ(with.trace.column("a_hat_per_s"), without.trace.column("a_hat_per_s")) << name;
-      EXPECT_EQ(with.trace.column("b_hat"), without.trace.column("b_hat")) << name;
+      ASSERT_TRUE(with.robust_estimator_counters.has_value());
+      EXPECT_EQ(with.robust_estimator_counters->change_restarts, 0u) << name << " " << sc.controllers[n].name;
+      EXPECT_GE(with.robust_estimator_counters->load_steps, 1u) << name << " " << sc.controllers[n].name;
+      if (sc.controllers[n].smc.estimator.load_feedforward) {
+        EXPECT_GE(with.robust_estimator_counters->load_guarded, 1u) << name;
+        EXPECT_LT(rms_from(with, 2.0), 2.0) << name;
+      } else {
+        EXPECT_EQ(with.trace.column("a_hat_per_s"), without.trace.column("a_hat_per_s")) << name;
+        EXPECT_EQ(with.trace.column("b_hat"), without.trace.column("b_hat")) << name;
+      }
     }
-    EXPECT_TRUE(found) << name;
+    EXPECT_EQ(found, 2) << name;
   }
+}
+
+namespace {
+/// Seconds after change_s until Â and B̂ are inside ±15 % for good (the trace's end − change_s if never).
+double reentry_s(const dcservo::io::ControllerResult& r, double change_s) {
+  const auto &t = r.trace.column("t_s"), &a = r.trace.column("a_hat_per_s"), &at = r.trace.column("a_true_per_s");
+  const auto &b = r.trace.column("b_hat"), &bt = r.trace.column("b_true");
+  double last_out = change_s;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= change_s && (std::abs(a[k] / at[k] - 1.0) > 0.15 || std::abs(b[k] / bt[k] - 1.0) > 0.15))
+      last_out = t[k] + (t[1] - t[0]);
+  return last_out - change_s;
+}
+}  // namespace
+
+// The restart with the load-rejection keys, closed loop on the sine cases with
+// the encoder: the disk added or removed early and late in the run, both SMC
+// types back inside ±15 % within 1 s. Without the restart the same rows take
+// longer. (Late in case 2-1, the guard used to hold (A, B) for good: the
+// fast d̂ had absorbed the model error, the detection was taken for a load
+// step, and the holdoff, counted in updates, never ran out.)
+TEST(RobustEstimator, RestartWithTheLoadRejectionRelearnsAnInertiaChangeWithinOneSecond) {
+  for (const char* name : {"case-2-1-encoder-added", "case-2-2-encoder-removed"}) {
+    auto sc = dcservo::io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + name + ".toml");
+    ASSERT_EQ(sc.schedule.size(), 1u) << name;
+    int found = 0;
+    for (double change_s : {4.0, 7.7}) {
+      sc.schedule[0].at_s = change_s;
+      for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+        if (sc.controllers[n].name.find("-robust-ff-restart") == std::string::npos) continue;
+        ++found;
+        auto& robust = sc.controllers[n].smc.estimator.robust;
+        ASSERT_TRUE(robust.restart_filters_on_change);
+        const auto run = dcservo::io::run_controller<double>(sc, n);
+        ASSERT_TRUE(run.robust_estimator_counters.has_value());
+        EXPECT_GE(run.robust_estimator_counters->change_restarts, 1u) << name << " at " << change_s;
+        const double with = reentry_s(run, change_s);
+        EXPECT_LT(with, 1.0) << name << " " << sc.controllers[n].name << " at " << change_s;
+        robust.restart_filters_on_change = false;
+        const double without = reentry_s(dcservo::io::run_controller<double>(sc, n), change_s);
+        robust.restart_filters_on_change = true;
+        EXPECT_GT(without, with + 0.3) << name << " " << sc.controllers[n].name << " at " << change_s;
+      }
+    }
+    EXPECT_EQ(found, 4) << name;
+  }
+}
+
+// forget_scale (the restart's reset of the information): R − R₀ forgets what it
+// knew along θ̂ and keeps the rest. So (R − R₀) θ̂ = 0, R − R₀ stays positive
+// semidefinite, and along a direction w ⊥ θ̂ the information is the Schur
+// complement wᵀEw − (wᵀEθ̂)²/θ̂ᵀEθ̂, between 0 and what it was.
+TEST(RobustEstimator, ForgettingTheScaleKeepsWhatIsKnownOfTheRatio) {
+  RobustEstimator<double> est;
+  MotorParameters<double> m;
+  DcMotor<double> motor(m, 10);
+  GaussianNoise rng(11);
+  const double ts = 1e-3;
+  double previous = 0.0, v = 0.0;
+  int hold = 0;
+  for (int k = 0; k < 2000; ++k) {
+    est.update({motor.state().angle_rad, motor.state().velocity_rad_per_s}, previous, ts);
+    if (hold-- <= 0) {
+      v = 1.0 + (2.0 * rng.uniform() - 1.0);
+      hold = 20 + int(60 * rng.uniform());
+    }
+    motor.step(v, ts);
+    previous = v;
+  }
+  const auto theta = est.parameters_estimate();
+  const auto prior = est.parameters().initial_covariance;
+  auto data_information = [&](int i, int j) {
+    return est.information()[i][j] - (i == j ? 1.0 / prior[i] : 0.0);
+  };
+  const double e00 = data_information(0, 0), e01 = data_information(0, 1), e11 = data_information(1, 1);
+  const double w0 = theta[1], w1 = -theta[0];  // ⊥ θ̂ in the (A, B) plane
+  const double wew = w0 * w0 * e00 + 2 * w0 * w1 * e01 + w1 * w1 * e11;
+  const double weu = w0 * (e00 * theta[0] + e01 * theta[1]) + w1 * (e01 * theta[0] + e11 * theta[1]);
+  const double ueu = theta[0] * (e00 * theta[0] + e01 * theta[1]) + theta[1] * (e01 * theta[0] + e11 * theta[1]);
+  ASSERT_GT(ueu, 0.0);
+  const auto resets = est.counters().resets;
+  est.forget_scale();
+  EXPECT_EQ(est.counters().resets, resets + 1);
+  const double f00 = data_information(0, 0), f01 = data_information(0, 1), f11 = data_information(1, 1);
+  const double scale = e00 + e11;
+  EXPECT_NEAR(f00 * theta[0] + f01 * theta[1], 0.0, 1e-9 * scale * std::abs(theta[1]));
+  EXPECT_NEAR(f01 * theta[0] + f11 * theta[1], 0.0, 1e-9 * scale * std::abs(theta[1]));
+  EXPECT_GE(f00, -1e-9 * scale);
+  EXPECT_GE(f11, -1e-9 * scale);
+  EXPECT_GE(f00 * f11 - f01 * f01, -1e-9 * scale * scale);
+  const double kept = w0 * w0 * f00 + 2 * w0 * w1 * f01 + w1 * w1 * f11;
+  EXPECT_NEAR(kept, wew - weu * weu / ueu, 1e-9 * wew);
+  EXPECT_GT(kept, 0.0);
+  EXPECT_LE(kept, wew * (1.0 + 1e-12));
+  EXPECT_EQ(est.parameters_estimate(), theta);  // θ̂ itself is kept
 }
 
 // Why no estimator can re-enter the band on the ramp cases: with b = τ_c = 0,

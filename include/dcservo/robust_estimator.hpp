@@ -31,9 +31,12 @@
 // law's v, would be read as a change of B.
 // Change restart (restart_filters_on_change, off by default): when the change
 // detector fires and the event is not a load step (|d̂ − d̄| ≤ r·(|Â ω_f| +
-// |B̂ v_f|), r = load_step_ratio), the λ_f filters and the high-pass start
-// again at (θ₀, ω₀) of that sample, so that the regression sees the new plant
-// only. A filter started at rest at θ₀ while the motor turns at ω₀ gives
+// |B̂ v_f|), r = load_step_ratio, d̂ from the λ_f filters), the λ_f filters and
+// the high-pass start again at (θ₀, ω₀) of that sample, so that the regression
+// sees the new plant only. The information is not reset to R₀ but forgets the
+// scale of θ̂ only: an inertia change scales A and B alike (A/B = k_m + bR/k_t
+// does not depend on J), so with E = R − R₀ and u = θ̂,
+//   E ← E − E u uᵀ E/(uᵀ E u)        (E u = 0 afterwards; what E knew of A/B stays) A filter started at rest at θ₀ while the motor turns at ω₀ gives
 // ω̇_f = F[ω̇] + ω₀ f(t), f = ċ_f its impulse response, so y = ω̇_f − ω₀ ċ_f is
 // used (this also after a fault restart). Until c_f ≥ 0.5 no update is made
 // (the prior alone would be fitted to the tiny regressors), the error scale s
@@ -87,9 +90,10 @@ struct RobustEstimatorParameters {
   /// ... and skip the regression until c_f has risen to this level (the
   /// regressors are tiny before, and the prior alone would be fitted to them).
   Scalar restart_settle_level = Scalar(0.5);
-  /// A change with |d̂ − d̄| > load_step_ratio·(|Â ω_f| + |B̂ v_f|) is taken for a
-  /// load step: the information is reset, the filters are not restarted.
-  Scalar load_step_ratio = Scalar(0.2);
+  /// A change with |d̂ − d̄| > load_step_ratio·(|Â ω_f| + |B̂ v_f|) (d̂ from the
+  /// λ_f filters) is taken for a load step: the information is reset, the
+  /// filters are not restarted.
+  Scalar load_step_ratio = Scalar(0.1);
   /// λ_h of the high-pass s/(s+λ_h) that removes constant loads from the
   /// (A, B) regression; 0 puts d into the regression as a third parameter.
   Scalar load_highpass_rad_per_s = Scalar(2);
@@ -106,7 +110,8 @@ struct RobustEstimatorParameters {
 /// Counters of what the robust estimator did with its samples.
 struct RobustEstimatorCounters {
   std::uint64_t updates = 0, unexcited = 0, settling = 0, rejected = 0, clipped = 0, restarts = 0, resets = 0,
-                load_guarded = 0, change_restarts = 0;
+                load_guarded = 0, change_restarts = 0,
+                load_steps = 0;  // detections the restart's classifier took for a load step
 };
 
 template <typename Scalar>
@@ -141,7 +146,11 @@ class RobustEstimator {
     holdoff_ = 0;
     load_seen_ = false;
     change_restart_ = change_settling_ = false;
-    guard_pause_ = 0;
+    // the start is a change from the prior: d̂, computed with the prior's Â, B̂,
+    // moves with the motion, and the guard would hold the first informative samples
+    guard_pause_ = p_.change_holdoff_samples;
+    load_episode_ = false;
+    quiet_run_ = 0;
     restart_velocity_ = load_restart_velocity_ = Scalar(0);
     load_slow_ = Scalar(0);
     load_scale_ = Scalar(1);
@@ -236,16 +245,28 @@ class RobustEstimator {
       ++counters_.load_guarded;
       // (A, B) are held, but a change of (A, B) must still be seen: d̂, computed with
       // the old Â, B̂, then moves with the motion and would hold them for good
+      // A load step keeps the error up while the guard hides its transient from the
+      // regression: after one detection taken for a load step, no other until the
+      // guard has been quiet for a holdoff.
       Scalar error = y - lowpass_[0] + load_h - dot(phi_h, theta_);
-      if (p_.restart_filters_on_change && std::isfinite(error) && screen(error, false) && !load_stepped()) {
-        reset_information();
-        scale_ = Scalar(-1);
-        change_restart_ = true;
+      if (p_.restart_filters_on_change && !load_episode_ && std::isfinite(error) && screen(error, false)) {
+        if (load_stepped()) {
+          load_episode_ = true;
+          ++counters_.load_steps;
+        } else {
+          forget_scale();
+          scale_ = Scalar(-1);
+          change_restart_ = true;
+        }
       }
-    } else if (std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s) {
-      ++counters_.unexcited;
+      quiet_run_ = 0;
     } else {
-      updated = regress(phi_h, y - lowpass_[0] + load_h);
+      if (load_episode_ && ++quiet_run_ >= p_.change_holdoff_samples) load_episode_ = false;
+      if (std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s) {
+        ++counters_.unexcited;
+      } else {
+        updated = regress(phi_h, y - lowpass_[0] + load_h);
+      }
     }
     if (updated || !guarded) observe_load();  // d̂ with the current Â, B̂
     if (change_restart_) {
@@ -264,10 +285,17 @@ class RobustEstimator {
     if (!std::isfinite(y)) return reject();
     Scalar error = y - dot(phi, theta_);
     if (screen(error)) {
-      reset_information();
       // the filters remember the old plant for ~6/λ_f: start them again from now
-      change_restart_ = p_.restart_filters_on_change && p_.load_highpass_rad_per_s > Scalar(0) && !load_stepped();
-      if (change_restart_) scale_ = Scalar(-1);  // the error scale of the old plant no longer applies
+      const bool restart_on = p_.restart_filters_on_change && p_.load_highpass_rad_per_s > Scalar(0);
+      const bool load_step = restart_on && load_stepped();
+      if (load_step) ++counters_.load_steps;
+      change_restart_ = restart_on && !load_step;
+      if (change_restart_) {
+        forget_scale();
+        scale_ = Scalar(-1);  // the error scale of the old plant no longer applies
+      } else {
+        reset_information();
+      }
     }
 
     // Directional forgetting (Kulhavý): R ← R − (1 − λ) φφᵀ/(φᵀR⁻¹φ) + φφᵀ removes a
@@ -308,6 +336,26 @@ class RobustEstimator {
     return true;
   }
 
+  /// A change of inertia (a restart): E = R − R₀ forgets what it knew along θ̂ =
+  /// [Â, B̂, 0] and keeps the rest, E ← E − E u uᵀ E/(uᵀ E u) with u = θ̂ (the
+  /// Schur complement: E u = 0 afterwards, the information on A/B stays). The
+  /// result is positive semidefinite, so R = R₀ + E stays positive definite.
+  /// (Public for tests, like regress.)
+  void forget_scale() noexcept {
+    Matrix e = information_;
+    for (int i = 0; i < 3; ++i) e[i][i] -= prior_[i];
+    const Vector u{theta_[0], theta_[1], Scalar(0)};
+    const Vector eu = multiply(e, u);
+    const Scalar ueu = dot(u, eu);
+    if (ueu > Scalar(0) && std::isfinite(ueu)) {
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) e[i][j] -= eu[i] * eu[j] / ueu;
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) information_[i][j] = e[i][j] + (i == j ? prior_[i] : Scalar(0));
+    symmetrise(information_);
+    ++counters_.resets;
+  }
   [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept { return {theta_[0], theta_[1]}; }
   /// d̂ [rad/s²]: load (and Coulomb) torque over J.
   [[nodiscard]] Scalar load_estimate() const noexcept { return load_; }
@@ -393,8 +441,8 @@ class RobustEstimator {
       scale_ = std::sqrt((Scalar(1) - kScaleMemory) * scale_ * scale_ + kScaleMemory * error * error);
       if (scale_ < Scalar(1e-3)) scale_ = Scalar(1e-3);
     }
-    if (holdoff_ > 0) {  // the holdoff counts updates
-      if (learn) --holdoff_;
+    if (holdoff_ > 0) {  // the holdoff counts the samples the detector sees
+      --holdoff_;
       return false;
     }
     if (!(detector_ > p_.change_threshold)) return false;
@@ -412,9 +460,18 @@ class RobustEstimator {
   /// its low-pass d̄ by more than load_step_ratio of the model's other terms:
   /// |d̂ − d̄| > r (|Â ω_f| + |B̂ v_f|). (An inertia change leaves d̂, computed with
   /// the old Â, B̂, near d̄; a load step moves it by the whole step.)
+  /// d̂ is taken from the λ_f filters even when the load filter λ_d runs: the fast
+  /// d̂ absorbs the model error of an inertia change within ~2/λ_d, before the
+  /// detector fires, and would make it look like a load step.
   bool load_stepped() const noexcept {
     const Scalar terms = std::abs(theta_[0] * theta_filter_[1]) + std::abs(theta_[1] * voltage_filter_[0]);
-    return std::abs(load_ - load_mean_) > p_.load_step_ratio * terms;
+    Scalar load = load_;
+    if (has_load_filter() && constant_filter_[0] > Scalar(0.5)) {
+      const Scalar d = filtered_load(p_.filter_bandwidth_rad_per_s, theta_filter_, voltage_filter_[0],
+                                     constant_filter_[0], restart_velocity_ * constant_filter_[1]);
+      if (std::isfinite(d)) load = d;
+    }
+    return std::abs(load - load_mean_) > p_.load_step_ratio * terms;
   }
   /// d̂ = (B̂ v_f − Â ω_f − ω̇_f)/c_f: the load that closes the filtered model.
   /// Computed from the load filter λ_d, or from the λ_f filters when λ_d = 0.
@@ -427,14 +484,19 @@ class RobustEstimator {
     if (!(c > Scalar(0.5))) return;  // c_f still rising after a restart
     const Scalar free = own ? load_restart_velocity_ * load_constant_filter_[1]
                             : restart_velocity_ * constant_filter_[1];
-    const Scalar y = ld * ld * (last_angle_ - angle_f[0]) - Scalar(2) * ld * angle_f[1] - free;
-    const Scalar d = (theta_[1] * voltage_f - theta_[0] * angle_f[1] - y) / c;
+    const Scalar d = filtered_load(ld, angle_f, voltage_f, c, free);
     if (std::isfinite(d)) load_ = d;
     project();
     if (!load_seen_) {
       load_seen_ = true;
       load_slow_ = load_;
     }
+  }
+  /// (B̂ v_f − Â ω_f − ω̇_f)/c_f for one filter of bandwidth λ (ω̇_f less its free response).
+  Scalar filtered_load(Scalar lambda, const std::array<Scalar, 2>& angle_f, Scalar voltage_f, Scalar c,
+                       Scalar free) const noexcept {
+    const Scalar y = lambda * lambda * (last_angle_ - angle_f[0]) - Scalar(2) * lambda * angle_f[1] - free;
+    return (theta_[1] * voltage_f - theta_[0] * angle_f[1] - y) / c;
   }
   void project() noexcept {
     auto clip = [](Scalar x, Scalar lo, Scalar hi) { return x < lo ? lo : (x > hi ? hi : x); };
@@ -541,7 +603,9 @@ class RobustEstimator {
   Scalar restart_load_ = Scalar(0), load_mean_ = Scalar(0);  // d̄ (λ_h low-pass of d̂) at the last restart, and now
   Scalar load_ = Scalar(0);  // d̂ reported (λ_h > 0: from the unfiltered relation; θ̂₃ is then the regression's own)
   bool change_restart_ = false, change_settling_ = false;
-  int guard_pause_ = 0;  // samples the load-step guard stays off after a change restart
+  int guard_pause_ = 0;  // samples the load-step guard stays off after the start or a change restart
+  bool load_episode_ = false;  // a detection in the guard was taken for a load step; no other until quiet
+  int quiet_run_ = 0;          // samples in a row the guard has not held
   Scalar last_angle_ = Scalar(0), older_angle_ = Scalar(0), last_velocity_ = Scalar(0);
   Scalar scale_ = Scalar(-1);
   Scalar detector_ = Scalar(1);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "dcservo/closed_loop.hpp"
@@ -23,6 +24,8 @@ struct ControllerResult {
   ControllerSpec spec;
   Figures figures;
   Trace trace;
+  /// What the robust estimator did with its samples (SMC with method = "robust" only).
+  std::optional<RobustEstimatorCounters> robust_estimator_counters;
 };
 
 struct ScenarioResult {
