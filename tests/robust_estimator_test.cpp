@@ -398,7 +398,7 @@ double reentry_s(const dcservo::io::ControllerResult& r, double change_s) {
 // The restart with the load-rejection keys, closed loop on the sine cases with
 // the encoder: the disk added or removed early and late in the run, both SMC
 // types back inside ±15 % within 1 s. Without the restart the same rows take
-// longer. (Late in case 2-1, the guard used to hold (A, B) for good: the
+// longer; in float as well within 1 s. (Late in case 2-1, the guard used to hold (A, B) for good: the
 // fast d̂ had absorbed the model error, the detection was taken for a load
 // step, and the holdoff, counted in updates, never ran out.)
 TEST(RobustEstimator, RestartWithTheLoadRejectionRelearnsAnInertiaChangeWithinOneSecond) {
@@ -418,6 +418,9 @@ TEST(RobustEstimator, RestartWithTheLoadRejectionRelearnsAnInertiaChangeWithinOn
         EXPECT_GE(run.robust_estimator_counters->change_restarts, 1u) << name << " at " << change_s;
         const double with = reentry_s(run, change_s);
         EXPECT_LT(with, 1.0) << name << " " << sc.controllers[n].name << " at " << change_s;
+        // the microcontroller's scalar: the same within 1 s
+        EXPECT_LT(reentry_s(dcservo::io::run_controller<float>(sc, n), change_s), 1.0)
+            << name << " " << sc.controllers[n].name << " at " << change_s << " (float)";
         robust.restart_filters_on_change = false;
         const double without = reentry_s(dcservo::io::run_controller<double>(sc, n), change_s);
         robust.restart_filters_on_change = true;

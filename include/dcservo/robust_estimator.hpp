@@ -351,9 +351,15 @@ class RobustEstimator {
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) e[i][j] -= eu[i] * eu[j] / ueu;
     }
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) information_[i][j] = e[i][j] + (i == j ? prior_[i] : Scalar(0));
-    symmetrise(information_);
+    Matrix r = e;
+    for (int i = 0; i < 3; ++i) r[i][i] += prior_[i];
+    symmetrise(r);
+    Vector probe{};
+    if (!solve(r, Vector{Scalar(1), Scalar(1), Scalar(1)}, probe)) {  // rounding (float, huge E): the full reset
+      reset_information();
+      return;
+    }
+    information_ = r;
     ++counters_.resets;
   }
   [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept { return {theta_[0], theta_[1]}; }
