@@ -40,6 +40,13 @@ nlohmann::json controller_json(const ControllerResult& r) {
   j["type"] = std::string(to_string(r.spec.type));
   j["name"] = r.spec.name;
   j.update(figures_json(r.figures));
+  if (const auto& c = r.robust_estimator_counters) {
+    j["robust_estimator"] = {{"updates", c->updates},           {"unexcited", c->unexcited},
+                             {"settling", c->settling},         {"rejected", c->rejected},
+                             {"clipped", c->clipped},           {"filter_restarts", c->restarts},
+                             {"information_resets", c->resets}, {"load_guarded", c->load_guarded},
+                             {"change_restarts", c->change_restarts}, {"load_steps", c->load_steps}};
+  }
   return j;
 }
 
