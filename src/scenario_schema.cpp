@@ -155,7 +155,7 @@ const std::array kSchema = {
     num("controller.estimator", "load_filter_bandwidth_rad_per_s", 0, kInf, false, false, 0.0, "robust: λ_d of the second state-variable filter d̂ is computed from; 0 uses λ_f.", kSmc),
     num("controller.estimator", "load_step_threshold", 0, kInf, false, false, 0.0, "robust: κ_d of the load-step guard, no (A, B) update while |d̂ − d̄| > κ_d·RMS; 0 disables it.", kSmc),
     boolean("controller.estimator", "restart_filters_on_change", false, "robust: on a detected change of (A, B), start the λ_f filters again from that sample (with ω₀ for their free response) so the regression sees the new plant only.", kSmc),
-    num("controller.estimator", "load_step_ratio", 0, kInf, false, false, 0.1, "robust: a detected change with |d̂ − d̄| > this·(|Â ω_f| + |B̂ v_f|) (d̂ from the λ_f filters) is taken for a load step (information reset, no filter restart).", kSmc),
+    num("controller.estimator", "load_step_ratio", 0, kInf, false, false, 0.1, "robust: a detected change with |d̂ − d̄| > this·(|Â ω_f| + |B̂ v_f|) (d̂ from the λ_f filters) is taken for a load step (information reset outside the load-step guard, no filter restart).", kSmc),
     num("controller.estimator", "outlier_threshold", 0, kInf, true, false, 4.0, "robust: prediction errors are clipped to ± this many running RMS.", kSmc),
     num("controller.estimator", "glitch_threshold_rad", 0, kInf, true, false, 0.05, "robust: an angle this far from its prediction is rejected.", kSmc),
     boolean("controller.estimator", "load_feedforward", false, "robust: d̂ as equivalent control, v = (c e₂ + d̂ + ρ sgn σ)/B̂ (extension of Eq. 30); D then leaves d̂ out.", kSmc),

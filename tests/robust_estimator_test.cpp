@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 #include <cmath>
 
 #include "dcservo/dc_motor.hpp"
@@ -365,8 +367,6 @@ TEST(RobustEstimator, RestartOnChangeLeavesALoadStepToTheLoadEstimate) {
       ++found;
       ASSERT_TRUE(sc.controllers[n].smc.estimator.robust.restart_filters_on_change);
       const auto with = dcservo::io::run_controller<double>(sc, n);
-      sc.controllers[n].smc.estimator.robust.restart_filters_on_change = false;
-      const auto without = dcservo::io::run_controller<double>(sc, n);
       ASSERT_TRUE(with.robust_estimator_counters.has_value());
       EXPECT_EQ(with.robust_estimator_counters->change_restarts, 0u) << name << " " << sc.controllers[n].name;
       EXPECT_GE(with.robust_estimator_counters->load_steps, 1u) << name << " " << sc.controllers[n].name;
@@ -374,6 +374,8 @@ TEST(RobustEstimator, RestartOnChangeLeavesALoadStepToTheLoadEstimate) {
         EXPECT_GE(with.robust_estimator_counters->load_guarded, 1u) << name;
         EXPECT_LT(rms_from(with, 2.0), 2.0) << name;
       } else {
+        sc.controllers[n].smc.estimator.robust.restart_filters_on_change = false;
+        const auto without = dcservo::io::run_controller<double>(sc, n);
         EXPECT_EQ(with.trace.column("a_hat_per_s"), without.trace.column("a_hat_per_s")) << name;
         EXPECT_EQ(with.trace.column("b_hat"), without.trace.column("b_hat")) << name;
       }
@@ -505,3 +507,71 @@ TEST(RobustEstimator, ConstantSpeedDataDoNotTellTheDisk) {
   EXPECT_LE(hi - lo, count * 1.001);
   EXPECT_GT(bare.first_order_b_rad_per_s2_per_v(), 4.0 * disk.first_order_b_rad_per_s2_per_v());
 }
+
+// The load-step guard is paused for change_holdoff_samples after the start,
+// counted in samples that carry information: d̂, computed with the prior's Â
+// and B̂, moves with the motion and would hold back the first informative
+// samples. On the encoder ramp of case 1-1 (where they are nearly all the
+// information there is) the load-rejection rows meet the 15 % target whether
+// the ramp starts at once or after the motor has rested for 1 s. (Without the
+// pause 18.9 %; with a pause counted in all samples, 46–65 % after a rest.)
+TEST(RobustEstimator, LoadStepGuardLetsTheFirstMotionTeach) {
+  const std::string path = std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/case-1-1-encoder.toml";
+  std::ifstream file(path);
+  std::stringstream text;
+  text << file.rdbuf();
+  const std::string slope = "slope_rad_per_s = 1.5707963267948966";
+  for (const char* start : {"0.0", "1.0"}) {
+    std::string toml = text.str();
+    const auto at = toml.find(slope);
+    ASSERT_NE(at, std::string::npos);
+    toml.insert(at + slope.size(), std::string("\nstart_s = ") + start);
+    const auto sc = dcservo::io::load_scenario_string(toml, path);
+    int found = 0;
+    for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+      if (sc.controllers[n].smc.estimator.robust.load_step_threshold <= 0.0) continue;
+      ++found;
+      const auto r = dcservo::io::run_controller<double>(sc, n);
+      EXPECT_LE(r.figures.estimate_error_a_pct, 15.0) << sc.controllers[n].name << " start " << start;
+      EXPECT_LE(r.figures.estimate_error_b_pct, 15.0) << sc.controllers[n].name << " start " << start;
+    }
+    EXPECT_EQ(found, 4);
+  }
+}
+
+// A guard that holds longer than 10/λ_h is not watching a load step's transient
+// (it has decayed to e⁻¹⁰ by then): it lets go. Open loop, the disk added at 2 s
+// with the guard on and no restart: d̂, computed with the old Â and B̂, moves
+// with the motion, and without the limit the guard held (A, B) to the end.
+TEST(RobustEstimator, LoadStepGuardLetsGoAfterTenHighPassTimeConstants) {
+  RobustEstimatorParameters<double> p;
+  p.load_step_threshold = 4.0;
+  p.load_filter_bandwidth_rad_per_s = 50.0;
+  MotorParameters<double> m;
+  DcMotor<double> motor(m, 10);
+  RobustEstimator<double> est(p);
+  const double ts = 1e-3, pi = 3.14159265358979323846;
+  double previous = 0.0;
+  std::uint64_t updates_at_change = 0, guarded_at_change = 0;
+  for (int k = 0; k < 12000; ++k) {
+    if (k == 2000) {
+      m.inertia_kgm2 += QubeServo2::disk_inertia_kgm2;
+      motor.set_parameters(m);
+      updates_at_change = est.counters().updates;
+      guarded_at_change = est.counters().load_guarded;
+    }
+    est.update({motor.state().angle_rad, motor.state().velocity_rad_per_s}, previous, ts);
+    const double t = k * ts, a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
+    const double w = 0.5 * pi * pi * std::cos(pi * t), w_dot = -0.5 * pi * pi * pi * std::sin(pi * t);
+    const double v = a / b * w + w_dot / b;
+    motor.step(v, ts);
+    previous = v;
+  }
+  const double five_s = 10.0 / p.load_highpass_rad_per_s / ts;
+  EXPECT_GT(est.counters().load_guarded - guarded_at_change, 0.5 * five_s);  // the guard did hold after the change
+  EXPECT_GT(est.counters().updates - updates_at_change, 2000u);               // and let go
+  const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
+  EXPECT_NEAR(est.estimate().a_per_s, a, 0.15 * a);
+  EXPECT_NEAR(est.estimate().b, b, 0.15 * b);
+}
+

@@ -11,10 +11,9 @@
 // samples, v held over each period, each filter integrated by RK4). Since F is
 // linear and time invariant the model holds for the filtered signals:
 //   y(k) = ω̇_f(k) = φ(k)ᵀ θ,  φ = [−ω_f, v_f, −c_f],  θ = [A, B, d]
-// Update with information E ≥ 0 above a fixed prior R₀ = diag(1/P₀):
-//   q = E φ;  E ← E − (1 − λ) q qᵀ/(φᵀq)    (forget only along the data, Kulhavý-style)
-//   E ← E + φ φᵀ;  if tr E > tr_max then E ← E·tr_max/tr E
-//   R = R₀ + E;  θ̂ ← Π(θ̂ + R⁻¹ φ ε̃)
+// Update of the information R (starts at the prior R₀ = diag(1/P₀)):
+//   r = φᵀR⁻¹φ;  R ← R + (1 − (1 − λ)/r) φ φᵀ   (forget only along the data, Kulhavý-style)
+//   if tr R > tr_max then R ← R·tr_max/tr R;  θ̂ ← Π(θ̂ + R⁻¹ φ ε̃)
 // where ε = y − φᵀθ̂, ε̃ = ε clipped to ±κ·s (s a running robust scale of ε),
 // and Π clips Â to [a_min, a_max], B̂ to [b_min, b_max], d̂ to [−d_max, d_max].
 // Load decoupling (load_highpass_rad_per_s = λ_h > 0, the default): the update
@@ -28,7 +27,11 @@
 // Load-step guard (load_step_threshold = κ_d > 0, off by default): with d̄ the
 // λ_h low-pass of d̂, no (A, B) update while |d̂ − d̄| > κ_d·(running RMS of
 // d̂ − d̄): that transient passes the high-pass into y_h and, answered by the
-// law's v, would be read as a change of B.
+// law's v, would be read as a change of B. The guard pauses for
+// change_holdoff_samples excited samples after the start (d̂ from the prior's
+// Â, B̂ moves with the motion) and after a change restart, and lets go after
+// holding for 10/λ_h (a step's transient is down to e⁻¹⁰ by then), with d̄
+// started again at d̂ and the same pause.
 // Change restart (restart_filters_on_change, off by default): when the change
 // detector fires and the event is not a load step (|d̂ − d̄| ≤ r·(|Â ω_f| +
 // |B̂ v_f|), r = load_step_ratio, d̂ from the λ_f filters), the λ_f filters and
@@ -36,13 +39,19 @@
 // sees the new plant only. The information is not reset to R₀ but forgets the
 // scale of θ̂ only: an inertia change scales A and B alike (A/B = k_m + bR/k_t
 // does not depend on J), so with E = R − R₀ and u = θ̂,
-//   E ← E − E u uᵀ E/(uᵀ E u)        (E u = 0 afterwards; what E knew of A/B stays) A filter started at rest at θ₀ while the motor turns at ω₀ gives
+//   E ← E − E u uᵀ E/(uᵀ E u)        (E u = 0 afterwards; what E knew of A/B stays)
+// (the full reset to R₀ if rounding leaves less than half of R₀ along u). Inside
+// the guard, a detection taken for a load step is the last until the guard has
+// been quiet for change_holdoff_samples. A filter started at rest at θ₀ while the motor turns at ω₀ gives
 // ω̇_f = F[ω̇] + ω₀ f(t), f = ċ_f its impulse response, so y = ω̇_f − ω₀ ċ_f is
 // used (this also after a fault restart). Until c_f ≥ 0.5 no update is made
 // (the prior alone would be fitted to the tiny regressors), the error scale s
 // starts again, the load-step guard pauses, and the known transient of the
 // load, d̄·HP[c_f] (d̄ as it was 200–400 samples before), is moved to y_h.
-// Hence P = R⁻¹ satisfies R₀ + tr_max·I ≥ R ≥ R₀: finite and bounded for ever.
+// Hence tr R ≤ tr_max and R stays positive definite (every update, reset and
+// forgetting is checked by the LDLᵀ solve, a failed one is rejected): P = R⁻¹
+// is finite and bounded for ever. (R ≥ R₀ is not kept: the trace cap scales
+// R₀'s share too, and the forgetting weight is negative when r < 1 − λ.)
 // Gates: no update while the data carry no excitation (|v_f| < v_gate and
 // |ω_f| < ω_gate), while the filter settles (after start or a rejected sample),
 // or on a rejected sample: non-finite data, a repeated (held/stuck) sample
@@ -52,7 +61,8 @@
 // after max_rejected rejections in a row the filter restarts at the new angle.
 // Inputs per sample: θ_m(k), ω_m(k), v(k−1) applied, Ts. noexcept,
 // allocation-free. Preconditions: λ_f > 0, 0 < λ ≤ 1, P₀ > 0, a_min ≤ a_max,
-// 0 < b_min ≤ b_max, d_max ≥ 0, tr_max > 0.
+// 0 < b_min ≤ b_max, d_max ≥ 0, tr_max > 0, change_holdoff_samples ≥ 0,
+// 0 < restart_settle_level < 1 (c_f rises towards 1 and must reach it).
 #pragma once
 
 #include <array>
@@ -83,7 +93,11 @@ struct RobustEstimatorParameters {
   Scalar settle_time_constants = Scalar(6);         // settle for this many 1/λ_f
   Scalar change_threshold = Scalar(6);              // mean of ε̃²/s² that signals a change
   Scalar change_memory = Scalar(0.02);              // EMA weight of that mean
-  int change_holdoff_samples = 300;                 // no second reset within this many updates
+  /// No second detection within this many samples the detector sees (updates,
+  /// and guarded samples when restart_filters_on_change is on); also the guard's
+  /// pause after the start or a change restart, and the quiet run that ends a
+  /// load-step episode.
+  int change_holdoff_samples = 300;
   /// On a detected change, start the λ_f filters again from the current sample
   /// (with ω₀ for their free response), so the regression sees the new plant only.
   bool restart_filters_on_change = false;
@@ -91,7 +105,7 @@ struct RobustEstimatorParameters {
   /// regressors are tiny before, and the prior alone would be fitted to them).
   Scalar restart_settle_level = Scalar(0.5);
   /// A change with |d̂ − d̄| > load_step_ratio·(|Â ω_f| + |B̂ v_f|) (d̂ from the
-  /// λ_f filters) is taken for a load step: the information is reset, the
+  /// λ_f filters) is taken for a load step: the information is reset (not inside the guard), the
   /// filters are not restarted.
   Scalar load_step_ratio = Scalar(0.1);
   /// λ_h of the high-pass s/(s+λ_h) that removes constant loads from the
@@ -150,7 +164,7 @@ class RobustEstimator {
     // moves with the motion, and the guard would hold the first informative samples
     guard_pause_ = p_.change_holdoff_samples;
     load_episode_ = false;
-    quiet_run_ = 0;
+    quiet_run_ = guard_run_ = 0;
     restart_velocity_ = load_restart_velocity_ = Scalar(0);
     load_slow_ = Scalar(0);
     load_scale_ = Scalar(1);
@@ -239,8 +253,19 @@ class RobustEstimator {
     const bool guarded = p_.load_step_threshold > Scalar(0);
     if (guarded) observe_load();  // the guard needs d̂ before it decides
     // after a change restart d̂, computed with the old Â, B̂, moves with the motion: no guard then
-    const bool moving = guarded && load_moving(alpha);
-    if (guard_pause_ > 0) --guard_pause_;
+    const bool excited =
+        !(std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s);
+    bool moving = guarded && load_moving(alpha);
+    if (guard_pause_ > 0 && excited) --guard_pause_;  // the pause counts samples that carry information
+    // A load step's transient in y_h is down to e⁻¹⁰ after 10/λ_h: a guard that holds
+    // longer is not watching a load step (Â, B̂ are off, and d̂ moves with the motion).
+    // It lets go and pauses as after a change restart, and d̄ starts again at d̂.
+    if (moving && guard_pause_ == 0 && Scalar(++guard_run_) > kGuardTimeConstants / alpha) {
+      load_slow_ = load_;
+      guard_pause_ = p_.change_holdoff_samples;
+      moving = false;
+    }
+    if (guard_pause_ > 0 || (!moving && quiet_run_ + 1 >= p_.change_holdoff_samples)) guard_run_ = 0;
     if (moving && guard_pause_ == 0) {
       ++counters_.load_guarded;
       // (A, B) are held, but a change of (A, B) must still be seen: d̂, computed with
@@ -261,8 +286,9 @@ class RobustEstimator {
       }
       quiet_run_ = 0;
     } else {
-      if (load_episode_ && ++quiet_run_ >= p_.change_holdoff_samples) load_episode_ = false;
-      if (std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s) {
+      if (quiet_run_ < p_.change_holdoff_samples) ++quiet_run_;  // (saturates: runs for weeks)
+      if (load_episode_ && quiet_run_ >= p_.change_holdoff_samples) load_episode_ = false;
+      if (!excited) {
         ++counters_.unexcited;
       } else {
         updated = regress(phi_h, y - lowpass_[0] + load_h);
@@ -339,28 +365,38 @@ class RobustEstimator {
   /// A change of inertia (a restart): E = R − R₀ forgets what it knew along θ̂ =
   /// [Â, B̂, 0] and keeps the rest, E ← E − E u uᵀ E/(uᵀ E u) with u = θ̂ (the
   /// Schur complement: E u = 0 afterwards, the information on A/B stays). The
-  /// result is positive semidefinite, so R = R₀ + E stays positive definite.
-  /// (Public for tests, like regress.)
+  /// result is positive semidefinite, so R = R₀ + E stays positive definite; if
+  /// rounding leaves less than half of R₀'s share along u (float with a large
+  /// E), the information is reset to R₀ instead. (Public for tests, like regress.)
   void forget_scale() noexcept {
-    Matrix e = information_;
-    for (int i = 0; i < 3; ++i) e[i][i] -= prior_[i];
-    const Vector u{theta_[0], theta_[1], Scalar(0)};
-    const Vector eu = multiply(e, u);
-    const Scalar ueu = dot(u, eu);
-    if (ueu > Scalar(0) && std::isfinite(ueu)) {
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) e[i][j] -= eu[i] * eu[j] / ueu;
+    // In the decoupled regression (the only one that restarts) φ₃ = 0, so E is
+    // the 2×2 block E_AB, and the complement is computed in closed form, positive
+    // semidefinite by construction: E_AB ← det(E_AB)/(uᵀE u) · w wᵀ, w = [B̂, −Â] ⊥ u.
+    const Scalar a = theta_[0], b = theta_[1];
+    const Scalar e00 = information_[0][0] - prior_[0], e11 = information_[1][1] - prior_[1];
+    const Scalar e01 = information_[0][1];
+    const Scalar ueu = a * a * e00 + Scalar(2) * a * b * e01 + b * b * e11;
+    const Scalar det = e00 * e11 - e01 * e01;
+    const Scalar c = det > Scalar(0) ? det / ueu : Scalar(0);
+    if (!(ueu > Scalar(0)) || !std::isfinite(c)) {
+      reset_information();
+      return;
     }
-    Matrix r = e;
-    for (int i = 0; i < 3; ++i) r[i][i] += prior_[i];
-    symmetrise(r);
+    Matrix r = information_;
+    r[0][0] = prior_[0] + c * b * b;
+    r[1][1] = prior_[1] + c * a * a;
+    r[0][1] = r[1][0] = -c * a * b;
+    // what is left along u must not fall below the prior's share (rounding, float, huge E)
+    const Scalar left = a * a * r[0][0] + Scalar(2) * a * b * r[0][1] + b * b * r[1][1];
+    const Scalar prior_left = a * a * prior_[0] + b * b * prior_[1];
     Vector probe{};
-    if (!solve(r, Vector{Scalar(1), Scalar(1), Scalar(1)}, probe)) {  // rounding (float, huge E): the full reset
+    if (!(left >= Scalar(0.5) * prior_left) || !solve(r, Vector{Scalar(1), Scalar(1), Scalar(1)}, probe)) {
       reset_information();
       return;
     }
     information_ = r;
     ++counters_.resets;
+    update_covariance();
   }
   [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept { return {theta_[0], theta_[1]}; }
   /// d̂ [rad/s²]: load (and Coulomb) torque over J.
@@ -461,6 +497,7 @@ class RobustEstimator {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) information_[i][j] = i == j ? prior_[i] : Scalar(0);
     ++counters_.resets;
+    update_covariance();
   }
   /// A detected change is a load step, not a change of (A, B), when d̂ has left
   /// its low-pass d̄ by more than load_step_ratio of the model's other terms:
@@ -612,6 +649,8 @@ class RobustEstimator {
   int guard_pause_ = 0;  // samples the load-step guard stays off after the start or a change restart
   bool load_episode_ = false;  // a detection in the guard was taken for a load step; no other until quiet
   int quiet_run_ = 0;          // samples in a row the guard has not held
+  int guard_run_ = 0;          // samples the guard has held since it was last quiet for a holdoff
+  static constexpr Scalar kGuardTimeConstants = Scalar(10);  // the guard holds at most 10/λ_h
   Scalar last_angle_ = Scalar(0), older_angle_ = Scalar(0), last_velocity_ = Scalar(0);
   Scalar scale_ = Scalar(-1);
   Scalar detector_ = Scalar(1);
