@@ -252,21 +252,23 @@ class RobustEstimator {
     bool updated = false;
     const bool guarded = p_.load_step_threshold > Scalar(0);
     if (guarded) observe_load();  // the guard needs d̂ before it decides
-    // after a change restart d̂, computed with the old Â, B̂, moves with the motion: no guard then
     const bool excited =
         !(std::abs(phi_h[1]) < p_.voltage_gate_v && std::abs(phi_h[0]) < p_.velocity_gate_rad_per_s);
-    bool moving = guarded && load_moving(alpha);
-    if (guard_pause_ > 0 && excited) --guard_pause_;  // the pause counts samples that carry information
+    bool holding = guarded && load_moving(alpha);
+    // after the start or a change restart d̂, computed with the prior's or the old
+    // Â, B̂, moves with the motion: the guard pauses for a holdoff of samples that
+    // carry information
+    if (guard_pause_ > 0 && excited) --guard_pause_;
+    if (guard_pause_ > 0) holding = false;
     // A load step's transient in y_h is down to e⁻¹⁰ after 10/λ_h: a guard that holds
     // longer is not watching a load step (Â, B̂ are off, and d̂ moves with the motion).
     // It lets go and pauses as after a change restart, and d̄ starts again at d̂.
-    if (moving && guard_pause_ == 0 && Scalar(++guard_run_) > kGuardTimeConstants / alpha) {
+    if (holding && Scalar(++guard_run_) > kGuardTimeConstants / alpha) {
       load_slow_ = load_;
       guard_pause_ = p_.change_holdoff_samples;
-      moving = false;
+      holding = false;
     }
-    if (guard_pause_ > 0 || (!moving && quiet_run_ + 1 >= p_.change_holdoff_samples)) guard_run_ = 0;
-    if (moving && guard_pause_ == 0) {
+    if (holding) {
       ++counters_.load_guarded;
       // (A, B) are held, but a change of (A, B) must still be seen: d̂, computed with
       // the old Â, B̂, then moves with the motion and would hold them for good
@@ -287,6 +289,7 @@ class RobustEstimator {
       quiet_run_ = 0;
     } else {
       if (quiet_run_ < p_.change_holdoff_samples) ++quiet_run_;  // (saturates: runs for weeks)
+      if (guard_pause_ > 0 || quiet_run_ >= p_.change_holdoff_samples) guard_run_ = 0;
       if (load_episode_ && quiet_run_ >= p_.change_holdoff_samples) load_episode_ = false;
       if (!excited) {
         ++counters_.unexcited;
