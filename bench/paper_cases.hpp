@@ -1,6 +1,6 @@
 // bench/paper_cases.hpp — the sixteen paper runs (Table 5 cases × four
-// controllers, SPEC section 3 defaults, ideal sensor) built from the numeric
-// core directly, and a lean loop of SPEC section 4 for either integrator.
+// controllers, docs/model.md §3 defaults, ideal sensor) built from the numeric
+// core directly, and a lean loop of docs/model.md §4 for either integrator.
 //
 // `run_closed_loop` uses dcservo::ClosedLoop (the library's loop, with its
 // SampleRecord and MetricsAccumulator); `run_lean` is the same five steps
@@ -100,7 +100,7 @@ struct LeanFigures {
   double rms_error_deg = 0, max_abs_error_deg = 0, energy_paper_j = 0, energy_electrical_j = 0;
 };
 
-/// SPEC section 4 with the ideal sensor and no schedule, minimal bookkeeping.
+/// docs/model.md §4 with the ideal sensor and no schedule, minimal bookkeeping.
 template <typename Scalar, typename Controller>
 LeanFigures run_lean(const LoopSettings<Scalar>& s, const Reference<Scalar>& reference, Controller controller,
                      Integrator integrator) noexcept {

@@ -1,5 +1,5 @@
 // 01_simulate_paper_case — load a scenario file, run every controller in it,
-// print the figures of merit (SPEC section 9) and optionally write the
+// print the figures of merit (docs/model.md §9) and optionally write the
 // results folder (summary.json + one CSV per controller), exactly as
 // `dcservo run FILE --out DIR` does.
 //

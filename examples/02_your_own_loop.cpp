@@ -37,7 +37,7 @@ class Hardware {
 
 int main() {
   Hardware hw;
-  dcservo::SlidingModeParameters<double> p;  // SPEC defaults: c = 20, r = 0.5, alpha = 20, rho_min = 20
+  dcservo::SlidingModeParameters<double> p;  // docs/model.md defaults: c = 20, r = 0.5, alpha = 20, rho_min = 20
   p.mode = dcservo::SwitchingGainMode::adaptive;
   dcservo::SlidingModeController<double> controller(p);
   const dcservo::Reference<double> reference = dcservo::paper_sine<double>();

@@ -11,7 +11,8 @@ set(DCSERVO_PYTHON_BUILD_DIR "${CMAKE_CURRENT_BINARY_DIR}" CACHE INTERNAL "PYTHO
 set(DCSERVO_PYTHON_EXECUTABLE "${Python_EXECUTABLE}" CACHE INTERNAL "The interpreter the module is built for")
 set(_pkg_out "${CMAKE_CURRENT_BINARY_DIR}/dcservo")
 
-pybind11_add_module(dcservo_python MODULE NO_EXTRAS bindings.cpp)
+file(GLOB _bind_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+pybind11_add_module(dcservo_python MODULE NO_EXTRAS ${_bind_sources})
 set_target_properties(dcservo_python PROPERTIES
   OUTPUT_NAME _dcservo
   LIBRARY_OUTPUT_DIRECTORY "${_pkg_out}")

@@ -210,7 +210,7 @@ PYBIND11_MODULE(_dcservo, m) {
 
   // ---------------------------------------------------------------- plant
   py::class_<MotorParameters<double>>(m, "MotorParameters",
-                                      "Physical parameters of the motor (SPEC section 1); defaults: qube-servo-2, "
+                                      "Physical parameters of the motor (docs/model.md §1); defaults: qube-servo-2, "
                                       "no attachment. Keyword arguments set fields.")
       .def(py::init([](const py::kwargs& kw) {
         auto p = std::make_unique<MotorParameters<double>>();
@@ -249,7 +249,7 @@ PYBIND11_MODULE(_dcservo, m) {
             bad("attachment '" + attachment + "' (allowed: none, disk)");
           return qube_servo_2<double>(attachment == "disk" ? Attachment::disk : Attachment::none);
         },
-        "attachment"_a = "none", "The qube-servo-2 preset (SPEC section 1) with attachment 'none' or 'disk'.");
+        "attachment"_a = "none", "The qube-servo-2 preset (docs/model.md §1) with attachment 'none' or 'disk'.");
 
   py::class_<MotorState<double>>(m, "MotorState", "θ [rad], ω [rad/s], i [A].")
       .def(py::init([](double a, double w, double i) { return MotorState<double>{a, w, i}; }),
@@ -350,7 +350,7 @@ PYBIND11_MODULE(_dcservo, m) {
     return c;
   };
   py::class_<Reference<double>>(m, "Reference",
-                                "A sum of ramp/sine/step components with analytic derivatives (SPEC section 3); "
+                                "A sum of ramp/sine/step components with analytic derivatives (docs/model.md §3); "
                                 "combine with +.")
       .def(py::init([](double offset) {
              Reference<double> r;
@@ -401,7 +401,7 @@ PYBIND11_MODULE(_dcservo, m) {
 
   // ---------------------------------------------------------------- estimator
   py::class_<RlsMultiForgetting<double>>(m, "RlsEstimator",
-                                         "RLS with one forgetting factor per parameter (Eqs. 5–15, SPEC section 5): "
+                                         "RLS with one forgetting factor per parameter (Eqs. 5–15, docs/model.md §5): "
                                          "θ̂ = [Â, B̂] of ω̇ + Aω = Bv.")
       .def(py::init([](Pair forgetting, Pair initial_estimate, Pair initial_covariance, std::optional<Pair> cov_max) {
              return RlsMultiForgetting<double>(rls_parameters(forgetting, initial_estimate, initial_covariance, cov_max));
@@ -441,7 +441,7 @@ PYBIND11_MODULE(_dcservo, m) {
   bind_update<PidController<double>>(pid);
 
   py::class_<LqrController<double>> lqr(m, "LqrController",
-                                        "v = −K e + (A_n ω_d + ω̇_d)/B_n on the nominal error model (SPEC section 8). "
+                                        "v = −K e + (A_n ω_d + ω̇_d)/B_n on the nominal error model (docs/model.md §8). "
                                         "K from the Riccati equation for Q = diag(q), R = r_weight, or given.");
   lqr.def(py::init([](Pair q, double r_weight, std::optional<Pair> gain) {
             if (!(q[0] >= 0 && q[1] >= 0)) bad("q must be ≥ 0");
@@ -457,7 +457,7 @@ PYBIND11_MODULE(_dcservo, m) {
   bind_update<LqrController<double>>(lqr);
   m.def("nominal_lqr_gain",
         [](Pair q, double r_weight) { return io::nominal_lqr(q, r_weight, "nominal_lqr_gain").gain; },
-        "q"_a = Pair{1000.0, 1.0}, "r_weight"_a = 1.0, "K of SPEC section 8 for the nominal plant.");
+        "q"_a = Pair{1000.0, 1.0}, "r_weight"_a = 1.0, "K of docs/model.md §8 for the nominal plant.");
 
   py::class_<SlidingModeController<double>> smc(
       m, "SlidingModeController",
@@ -521,5 +521,5 @@ PYBIND11_MODULE(_dcservo, m) {
         return "LimitedVoltage(voltage_v=" + num(v.voltage_v) + ", saturated=" + (v.saturated ? "True" : "False") + ")";
       });
   m.def("limit_voltage", &limit_voltage<double>, "command_v"_a, "limit_v"_a = 5.0,
-        "v = clamp(v_cmd, ±V_max); a non-finite command gives 0 V and non_finite_command (SPEC section 4).");
+        "v = clamp(v_cmd, ±V_max); a non-finite command gives 0 V and non_finite_command (docs/model.md §4).");
 }

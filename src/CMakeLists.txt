@@ -31,7 +31,8 @@ target_compile_definitions(dcservo PRIVATE
   DCSERVO_SOURCE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
   DCSERVO_INSTALL_PYTHON_DIR="${CMAKE_INSTALL_FULL_DATADIR}/dcservo/python")
 
-add_executable(dcservo_cli cli/main.cpp)
+file(GLOB DCSERVO_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
+add_executable(dcservo_cli ${DCSERVO_CLI_SOURCES})
 set_target_properties(dcservo_cli PROPERTIES OUTPUT_NAME dcservo RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_link_libraries(dcservo_cli PRIVATE dcservo CLI11::CLI11)
 target_compile_options(dcservo_cli PRIVATE ${DCSERVO_WARNINGS})

@@ -115,7 +115,7 @@ void evaluate_claims(PaperReport& r) {
 std::string make_tables(const PaperReport& r) {
   std::ostringstream md;
   md << "# dcservo paper reproduction\n\n"
-        "Simulated QUBE-Servo 2 (SPEC defaults, Ts = 1 ms), four controllers, the four cases of Table 5. "
+        "Simulated QUBE-Servo 2 (docs/model.md defaults, Ts = 1 ms), four controllers, the four cases of Table 5. "
         "The paper's numbers come from hardware; these come from simulation.\n";
   for (const char* profile : kProfiles) {
     const auto table = [&](const std::string& title, auto value, int decimals) {
@@ -139,7 +139,7 @@ std::string make_tables(const PaperReport& r) {
     table("Max |error| [deg]", [](const Figures& f) { return f.max_abs_error_deg; }, 3);
     table("Samples in saturation [%]", [](const Figures& f) { return 100.0 * f.saturation_fraction; }, 1);
   }
-  md << "\n## The paper's claims (SPEC section 9)\n\n| claim | profile | verdict | numbers |\n|---|---|---|---|\n";
+  md << "\n## The paper's claims (docs/model.md §9)\n\n| claim | profile | verdict | numbers |\n|---|---|---|---|\n";
   for (const auto& c : r.claims)
     md << "| " << c.statement << " | " << c.profile << " | " << (c.holds ? "holds" : "does not hold") << " | "
        << c.evidence << " |\n";

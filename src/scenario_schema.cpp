@@ -63,7 +63,7 @@ const std::array kSchema = {
     integer("", "substeps", 1, 100000, 10, "RK4 steps per controller period; r·Ts/substeps must be ≤ 2.5, r = max(R/L, (b + τ_c/ω_ε)/J)."),
     str("", "integrator", "rk4|exact-zoh", "rk4", "Plant integration: RK4 with substeps, or the exact zero-order-hold solution (linear plant; falls back to RK4 while coulomb_friction_nm > 0)."),
     // plant
-    str("plant", "preset", "qube-servo-2", "qube-servo-2", "Motor preset (SPEC section 1)."),
+    str("plant", "preset", "qube-servo-2", "qube-servo-2", "Motor preset (docs/model.md §1)."),
     str("plant", "attachment", "none|disk", "none", "Attachment on the hub."),
     num("plant", "resistance_ohm", 0, kInf, true, false, 8.4, "Armature resistance R."),
     num("plant", "inductance_h", 0, kInf, true, false, 1.16e-3, "Armature inductance L."),
@@ -89,7 +89,7 @@ const std::array kSchema = {
     opt_num("plant.schedule", "viscous_friction_nm_s_per_rad", 0, kInf, false, "New viscous friction."),
     opt_num("plant.schedule", "coulomb_friction_nm", 0, kInf, false, "New Coulomb friction."),
     // sensor
-    str("sensor", "model", "ideal|encoder", "ideal", "Sensor model (SPEC section 2)."),
+    str("sensor", "model", "ideal|encoder", "ideal", "Sensor model (docs/model.md §2)."),
     integer("sensor", "counts_per_rev", 1, 1e9, 2048, "Encoder counts per revolution (quadrature)."),
     num("sensor", "velocity_cutoff_rad_per_s", 0, kInf, true, false, 50.0, "ω_c of the velocity filter ω_c s/(s+ω_c)."),
     num("sensor", "noise_std_rad", 0, kInf, false, false, 0.0, "Gaussian angle noise added before quantisation."),
@@ -103,7 +103,7 @@ const std::array kSchema = {
     str("sensor.fault", "signal", "both|angle|velocity", "both", "Which signal a nan/inf/-inf fault corrupts."),
     num("sensor.fault", "glitch_counts", -kInf, kInf, false, false, 100.0, "Encoder count jump of a glitch (× 2π/counts_per_rev rad)."),
     // reference
-    str("reference", "type", "ramp|sine|step", "ramp", "Reference shape (SPEC section 3)."),
+    str("reference", "type", "ramp|sine|step", "ramp", "Reference shape (docs/model.md §3)."),
     num("reference", "slope_rad_per_s", -kInf, kInf, false, false, kPi / 2, "Ramp slope."),
     num("reference", "amplitude_rad", -kInf, kInf, false, false, kPi / 2, "Sine amplitude (default π/2) or step height (default 1 rad)."),
     num("reference", "frequency_hz", 0, kInf, false, false, 0.5, "Sine frequency."),

@@ -1,5 +1,5 @@
 // Tests of the dcservo command-line tool (src/cli/main.cpp): `dcservo run`
-// writes summary.json and one CSV per controller as SPEC section 10 says; bad
+// writes summary.json and one CSV per controller as docs/model.md §10 says; bad
 // input exits with 2, names file:line and key on stderr and writes nothing;
 // --help works for every subcommand.
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // Tests of dcservo/closed_loop.hpp through the paper cases: PID and LQR on the
 // four scenarios/paper/*.toml (bounded error, voltage within the limit, float
 // agrees with double, figures equal to what the trace implies), and the loop
-// order of SPEC section 4 by an independent step-by-step reproduction.
+// order of docs/model.md §4 by an independent step-by-step reproduction.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,7 +37,7 @@ TEST_P(PaperCase, PidAndLqrTrackWithinTheLimit) {
     const io::ControllerResult f = io::run_controller<float>(sc, n);
     const Figures& fd = d.figures;
 
-    // Bounded error: LQR within 1.5°, PID within 5° at every sample (SPEC section 3 references: ±90°).
+    // Bounded error: LQR within 1.5°, PID within 5° at every sample (docs/model.md §3 references: ±90°).
     EXPECT_LT(fd.max_abs_error_deg, type == ControllerType::lqr ? 1.5 : 5.0);
     EXPECT_LT(fd.rms_error_deg, type == ControllerType::lqr ? 0.5 : 2.5);
     EXPECT_EQ(fd.fault_count, 0u);
@@ -53,7 +53,7 @@ TEST_P(PaperCase, PidAndLqrTrackWithinTheLimit) {
       ASSERT_EQ(v[k], std::clamp(cmd[k], -vmax, vmax)) << "k = " << k;
     }
 
-    // The figures are what the trace implies (SPEC section 9).
+    // The figures are what the trace implies (docs/model.md §9).
     const auto& err = d.trace.column("true_error_deg");
     const auto& wm = d.trace.column("omega_meas_rad_per_s");
     double sum_sq = 0, max_abs = 0, paper = 0;
@@ -90,11 +90,11 @@ TEST(PaperCases, DiskSlowsTheResponse) {
     const auto a = io::run_controller<double>(light, n, false).figures;
     const auto b = io::run_controller<double>(heavy, n, false).figures;
     EXPECT_GT(b.max_abs_error_deg, a.max_abs_error_deg);
-    EXPECT_GT(b.energy_electrical_j, a.energy_electrical_j);  // SPEC section 9: energy rises with the attachment
+    EXPECT_GT(b.energy_electrical_j, a.energy_electrical_j);  // docs/model.md §9: energy rises with the attachment
   }
 }
 
-// SPEC section 4, reproduced by hand with copies of the same parts: sensor sampled
+// docs/model.md §4, reproduced by hand with copies of the same parts: sensor sampled
 // before the plant step, reference at t_k, v = clamp(v_cmd), and the controller
 // given the applied v(k−1), never the command. An SMC with a large ρ saturates
 // often, and its estimator uses v(k−1), so passing the command would show.
@@ -144,7 +144,7 @@ TEST(ClosedLoopOrder, MatchesSpecSection4StepByStep) {
   EXPECT_GT(command_differs, 50) << "feeding the command would have been visible";
 }
 
-// A change takes effect from the first sample at or after its time (SPEC section 1),
+// A change takes effect from the first sample at or after its time (docs/model.md §1),
 // and θ, ω stay continuous across it: up to and including that sample the run is
 // identical to one without the change, after it the heavier rotor moves differently.
 TEST(ClosedLoopSchedule, ChangeAppliesAtFirstSampleAtOrAfterItsTime) {

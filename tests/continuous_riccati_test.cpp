@@ -1,4 +1,4 @@
-// Tests of dcservo/continuous_riccati.hpp: SPEC section 8's gain, the Riccati
+// Tests of dcservo/continuous_riccati.hpp: docs/model.md §8's gain, the Riccati
 // residual and closed-loop stability on seeded random problems, failure on
 // problems without a stabilising solution, and agreement with GNU Octave's
 // `lqr` (control package) when octave-cli is installed.

@@ -223,7 +223,7 @@ TYPED_TEST(DcMotorTest, ExplicitConstructorKeepsSettings) {
 }
 
 TEST(MotorParameters, FirstOrderModelOfThePreset) {
-  // SPEC section 1: A ≈ 45.1, B ≈ 1074.6 without attachment; A ≈ 10.02, B ≈ 238.6 with the disk.
+  // docs/model.md §1: A ≈ 45.1, B ≈ 1074.6 without attachment; A ≈ 10.02, B ≈ 238.6 with the disk.
   const auto none = qube_servo_2<double>(Attachment::none);
   const auto disk = qube_servo_2<double>(Attachment::disk);
   EXPECT_NEAR(none.first_order_a_per_s(), 45.1, 0.1);

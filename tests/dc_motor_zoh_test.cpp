@@ -175,7 +175,7 @@ TEST(DcMotorZoh, FloatMatchesDouble) {
   EXPECT_NEAR(f.energy().electrical_j, d.energy().electrical_j, 1e-5 * d.energy().electrical_j);
 }
 
-// Closed loop: SPEC section 4 with the ideal sensor.
+// Closed loop: docs/model.md §4 with the ideal sensor.
 struct LoopResult {
   double rms_deg = 0, energy_electrical_j = 0, final_angle = 0;
 };

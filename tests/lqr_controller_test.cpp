@@ -1,5 +1,5 @@
 // Tests of dcservo/lqr_controller.hpp: v = −K e + r_ff with the consistent
-// feed-forward r_ff = (A_n ω_d + ω̇_d)/B_n (SPEC section 8), on the nominal
+// feed-forward r_ff = (A_n ω_d + ω̇_d)/B_n (docs/model.md §8), on the nominal
 // first-order plant ω̇ = −A_n ω + B_n v.
 #include <gtest/gtest.h>
 

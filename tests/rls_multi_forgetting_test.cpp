@@ -1,4 +1,4 @@
-// RLS with multiple forgetting factors (paper Eqs. 5–15, SPEC section 5).
+// RLS with multiple forgetting factors (paper Eqs. 5–15, docs/model.md §5).
 #include "dcservo/rls_multi_forgetting.hpp"
 
 #include <gtest/gtest.h>

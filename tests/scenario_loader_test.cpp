@@ -154,7 +154,7 @@ TEST(ScenarioLoader, FileMessagesNameThePath) {
   }
 }
 
-// A valid file resolves into the core's parameter types with SPEC's meaning.
+// A valid file resolves into the core's parameter types with docs/model.md's meaning.
 TEST(ScenarioLoader, ValidFileResolves) {
   const std::string toml = R"(
 name = "mixed"

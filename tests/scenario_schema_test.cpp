@@ -189,7 +189,7 @@ TEST(ScenarioSchema, EveryKeyIsWellFormed) {
           << id << ": default '" << s.default_text << "' not among " << s.choices;
     }
   }
-  // SPEC section 10's keys exist under their exact names.
+  // docs/model.md §10's keys exist under their exact names.
   for (const auto& [section, key] : std::initializer_list<std::pair<const char*, const char*>>{
            {"", "name"}, {"", "duration_s"}, {"", "sample_time_s"}, {"", "substeps"}, {"plant", "preset"},
            {"plant", "attachment"}, {"plant.schedule", "at_s"}, {"plant.schedule", "added_inertia_kgm2"},

@@ -1,4 +1,4 @@
-// Sliding mode control (paper Eqs. 16–32, SPEC section 6): reaching in finite
+// Sliding mode control (paper Eqs. 16–32, docs/model.md §6): reaching in finite
 // time and Lyapunov decrease off the surface, with exact parameters.
 #include "dcservo/sliding_mode.hpp"
 

@@ -1,5 +1,5 @@
 // Tests of dcservo/voltage_limiter.hpp: v(k) = clamp(v_cmd, ±V_max); a
-// non-finite command or limit applies 0 V with a fault flag (SPEC section 4).
+// non-finite command or limit applies 0 V with a fault flag (docs/model.md §4).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -4,7 +4,7 @@ and the wall-time ratio NumPy / C++.
 
     /usr/bin/python3 bench/reference/compare.py --runner build-perf/bench/dcservo_paper_runs [--duration S]
 
-Same model on both sides (RK4, 10 substeps, Ts = 1 ms, SPEC defaults), so
+Same model on both sides (RK4, 10 substeps, Ts = 1 ms, docs/model.md defaults), so
 agreement is expected to rounding. Tolerances (relative, per figure):
   pid, lqr (smooth laws):           1e-9
   smc-fixed, smc-adaptive (sign(σ)): 1e-3 for rms/max error and energies —

@@ -1,9 +1,9 @@
-"""Plain NumPy implementation of dcservo's loop (SPEC section 4), written the
+"""Plain NumPy implementation of dcservo's loop (docs/model.md §4), written the
 way a user would: one Python iteration per sample, the plant integrated by
 RK4 with 10 substeps on a NumPy state vector [θ, ω, i, ∫v·i dt].
 
 Sixteen paper runs: cases 1-1, 1-2, 2-1, 2-2 (Table 5) × smc-fixed,
-smc-adaptive, lqr, pid, ideal sensor, Ts = 1 ms, SPEC defaults. Figures:
+smc-adaptive, lqr, pid, ideal sensor, Ts = 1 ms, docs/model.md defaults. Figures:
 rms_error_deg, max_abs_error_deg, energy_paper_j (Eq. 40), energy_electrical_j.
 
     /usr/bin/python3 bench/reference/numpy_loop.py [--duration S] [--json]
@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-# Plant (SPEC section 1, qube-servo-2)
+# Plant (docs/model.md §1, qube-servo-2)
 R, L, KT, KM = 8.4, 1.16e-3, 0.042, 0.042
 J_ROTOR = 4.0e-6
 J_HUB = 0.5 * 0.0106 * 0.0111 ** 2
@@ -69,7 +69,7 @@ def lqr_gain(q=(1000.0, 1.0), r=1.0):
 
 
 class Rls:
-    """Multiple forgetting factors, Eqs. 5–15 (SPEC section 5) with its guards."""
+    """Multiple forgetting factors, Eqs. 5–15 (docs/model.md §5) with its guards."""
 
     def __init__(self):
         self.lam = np.array([0.995, 0.995])

@@ -4,9 +4,9 @@
 // Scalar (float on the Cortex-M4F). Shared by the firmware (firmware.cpp)
 // and the host build (host.cpp) so both run the same arithmetic.
 //
-// SPEC section 4 per sample: sense, estimate (inside the controller),
+// docs/model.md §4 per sample: sense, estimate (inside the controller),
 // reference, v = clamp(v_cmd, ±5 V), hold and integrate.
-// Figures (SPEC section 9), accumulated in Scalar without dcservo/metrics.hpp:
+// Figures (docs/model.md §9), accumulated in Scalar without dcservo/metrics.hpp:
 //   rms_error_deg, max_abs_error_deg, energy_paper_j (Eq. 40, nominal R, k_m),
 //   energy_electrical_j (∫ v i dt from the plant), final Â, B̂.
 // Includes only allocation-free headers without <variant> or Eigen.
@@ -36,7 +36,7 @@ RunFigures<Scalar> run_case_1_1(dcservo::Integrator integrator, int samples = 10
   motor.prepare(double(ts));
   IdealSensor<Scalar> sensor;
   const Reference<Scalar> reference = paper_ramp<Scalar>();
-  SlidingModeParameters<Scalar> p;  // SPEC defaults: c = 20, r = 0.5, α = 20, ρ_min = 20
+  SlidingModeParameters<Scalar> p;  // docs/model.md defaults: c = 20, r = 0.5, α = 20, ρ_min = 20
   p.mode = SwitchingGainMode::adaptive;
   SlidingModeController<Scalar> controller(p);
   const Scalar km = Scalar(QubeServo2::backemf_constant_v_s_per_rad), r = Scalar(QubeServo2::resistance_ohm);

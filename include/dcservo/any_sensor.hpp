@@ -1,5 +1,5 @@
 // dcservo/any_sensor.hpp — the sensor model of a scenario (`ideal` or
-// `encoder`, SPEC section 2), held by value without heap.
+// `encoder`, docs/model.md §2), held by value without heap.
 //
 // Input: the true motor state at t_k and Ts. Output: the Measurement the
 // controller sees.

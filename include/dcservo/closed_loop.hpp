@@ -1,7 +1,7 @@
-// dcservo/closed_loop.hpp — one sample of the loop of SPEC section 4, and a run.
+// dcservo/closed_loop.hpp — one sample of the loop of docs/model.md §4, and a run.
 //
 // For k = 0 … N−1, t_k = k·Ts:
-//   0. apply plant changes whose at_s ≤ t_k (within 1e-9·Ts; SPEC section 1)
+//   0. apply plant changes whose at_s ≤ t_k (within 1e-9·Ts; docs/model.md §1)
 //   1. sample the sensor: θ_m(k), ω_m(k); inject the scenario's sensor faults,
 //      then guard: non-finite values are replaced by the last finite ones
 //      (sensor_faults.hpp), so the controller always sees finite data

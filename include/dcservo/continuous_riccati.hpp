@@ -1,5 +1,5 @@
 // dcservo/continuous_riccati.hpp — continuous algebraic Riccati equation and
-// LQR gain (paper Eq. 38; SPEC section 8).
+// LQR gain (paper Eq. 38; docs/model.md §8).
 //
 //   Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q = 0,   K = R⁻¹ Bᵀ X,   u = −K x.
 // Method: the Hamiltonian H = [A, −B R⁻¹ Bᵀ; −Q, −Aᵀ]; its matrix sign

@@ -1,4 +1,4 @@
-// dcservo/dc_motor.hpp — the simulated DC motor (plant truth), SPEC section 1.
+// dcservo/dc_motor.hpp — the simulated DC motor (plant truth), docs/model.md §1.
 //
 //   L di/dt = v − R i − k_m ω                                  (Eq. 1)
 //   J dω/dt = k_t i − b ω − τ_c tanh(ω/ω_ε) − τ_load            (Eq. 2 + friction, load)
@@ -45,7 +45,7 @@
 namespace dcservo {
 
 /// Largest (R/L)·h for which RK4 on the electrical pole is accepted. RK4's
-/// real-axis stability limit is ≈ 2.785; 2.5 keeps a margin (SPEC section 1).
+/// real-axis stability limit is ≈ 2.785; 2.5 keeps a margin (docs/model.md §1).
 inline constexpr double kMaxStableElectricalStep = 2.5;
 
 /// How DcMotor::step integrates one period.

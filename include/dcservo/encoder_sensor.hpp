@@ -1,4 +1,4 @@
-// dcservo/encoder_sensor.hpp — the `encoder` sensor of SPEC section 2.
+// dcservo/encoder_sensor.hpp — the `encoder` sensor of docs/model.md §2.
 //
 //   θ_q(k) = Δ·floor((θ(k) + n(k)) / Δ),   Δ = 2π / counts_per_rev,
 //            n(k) ~ N(0, noise_std_rad²) seeded (0 by default)

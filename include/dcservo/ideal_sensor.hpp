@@ -1,4 +1,4 @@
-// dcservo/ideal_sensor.hpp — the `ideal` sensor of SPEC section 2.
+// dcservo/ideal_sensor.hpp — the `ideal` sensor of docs/model.md §2.
 //
 // Output: θ_m = θ, ω_m = ω exactly at the sample instant. No state.
 #pragma once

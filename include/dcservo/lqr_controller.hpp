@@ -1,5 +1,5 @@
 // dcservo/lqr_controller.hpp — LQR tracking law on the error model (paper
-// Eqs. 34–36; SPEC section 8 with its erratum on Eq. 37).
+// Eqs. 34–36; docs/model.md §8 with its erratum on Eq. 37).
 //
 //   e = [θ_d − θ_m, ω_d − ω_m]ᵀ,   v_cmd = −K e + r_ff,
 //   r_ff = (A_n ω_d + ω̇_d) / B_n  (consistent feed-forward; Eq. 37 as printed

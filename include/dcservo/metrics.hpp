@@ -1,4 +1,4 @@
-// dcservo/metrics.hpp — figures of merit of a run (SPEC section 9), streamed
+// dcservo/metrics.hpp — figures of merit of a run (docs/model.md §9), streamed
 // sample by sample without storage.
 //
 //   rms_error_deg      = √(mean_k (θ_d(t_k) − θ(t_k))²)·180/π   (true θ)

@@ -6,7 +6,7 @@
 // First-order control model (L neglected, Eq. 3–4, with viscous friction b):
 //   ω̇ + A ω = B v,  A = (k_t k_m / R + b) / J,  B = k_t / (J R).
 //
-// Preset `qube-servo-2`: SPEC section 1 (Quanser QUBE-Servo 2, paper Table 2).
+// Preset `qube-servo-2`: docs/model.md §1 (Quanser QUBE-Servo 2, paper Table 2).
 // Preconditions for a physically valid set: R, L, k_t, k_m, J > 0; b, τ_c ≥ 0;
 // ω_ε > 0. `is_valid()` checks them; the scenario loader reports which one fails.
 #pragma once

@@ -2,7 +2,7 @@
 // (paper Eq. 7) that estimators produce and the sliding mode laws consume.
 //
 // Â [1/s], B̂ [rad/s² per V] of ω̇ + A ω = B v (Eq. 3). `b_for_control`
-// is B̂ projected to B̂ ≥ b_min (SPEC section 5 guard), the value a control law
+// is B̂ projected to B̂ ≥ b_min (docs/model.md §5 guard), the value a control law
 // may divide by. Precondition: b_min > 0.
 #pragma once
 

@@ -1,4 +1,4 @@
-// dcservo/pid.hpp — PID position controller (paper Eq. 33, Table 3; SPEC section 7).
+// dcservo/pid.hpp — PID position controller (paper Eq. 33, Table 3; docs/model.md §7).
 //
 //   I(k) = I(k−1) + e₁(k)·Ts,   v_cmd(k) = k_p e₁(k) + k_d e₂(k) + k_i I(k)
 // with e₁ = θ_d − θ_m, e₂ = ω_d − ω_m. Optional anti-windup (off in the paper

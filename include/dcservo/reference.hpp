@@ -1,4 +1,4 @@
-// dcservo/reference.hpp — desired trajectories with analytic derivatives (SPEC section 3).
+// dcservo/reference.hpp — desired trajectories with analytic derivatives (docs/model.md §3).
 //
 // A reference is a sum of up to kMaxComponents components, each inactive
 // before its start time t₀ (τ = t − t₀ ≥ 0):
@@ -100,7 +100,7 @@ class Reference {
   Scalar offset_rad_ = Scalar(0);
 };
 
-/// SPEC section 3 defaults for the paper cases.
+/// docs/model.md §3 defaults for the paper cases.
 template <typename Scalar>
 Reference<Scalar> paper_ramp() noexcept {
   ReferenceComponent<Scalar> c;

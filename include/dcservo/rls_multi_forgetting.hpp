@@ -1,5 +1,5 @@
 // dcservo/rls_multi_forgetting.hpp — recursive least squares with one
-// forgetting factor per parameter (paper Eqs. 5–15; SPEC section 5), the
+// forgetting factor per parameter (paper Eqs. 5–15; docs/model.md §5), the
 // estimator `method = "paper"`.
 //
 // Regressor and output (erratum to Eq. 6: φ₂ carries Ts so that θ̂₂ = B):
@@ -10,7 +10,7 @@
 //   [1, L₁φ₂; L₂φ₁, 1] θ̂(k) = [θ̂₁(k−1) + L₁(y − φ₁θ̂₁(k−1));
 //                               θ̂₂(k−1) + L₂(y − φ₂θ̂₂(k−1))]
 // with determinant 1 − (L₁φ₁)(L₂φ₂) > 0 since each L_iφ_i ∈ [0, 1).
-// Guards (SPEC section 5, not in the paper): P_i ≤ covariance_max_i
+// Guards (docs/model.md §5, not in the paper): P_i ≤ covariance_max_i
 // (no windup at rest); non-finite inputs, or a determinant below
 // kMinDeterminant, skip the update and count a skipped sample.
 // Inputs per sample: ω_m(k), v(k−1) (applied), Ts. The first sample only

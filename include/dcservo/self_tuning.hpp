@@ -1,5 +1,5 @@
 // dcservo/self_tuning.hpp — the self-tuning rule for the switching gain ρ
-// (paper Table 1, Eqs. 31–32; SPEC section 6).
+// (paper Table 1, Eqs. 31–32; docs/model.md §6).
 //
 //   D(k) = ω̇_d(k) + Â(k)·ω_m(k)                      (Eq. 31)
 //   ρ(k) = (1 + r)·|D(k)| + α/2;  ρ(k) ← ρ_min if ρ(k) < ρ_min   (Eq. 32, Table 1)

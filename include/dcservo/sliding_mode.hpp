@@ -1,5 +1,5 @@
 // dcservo/sliding_mode.hpp — sliding mode position control with live RLS
-// estimates (paper Eqs. 16–32; SPEC section 6): `smc-fixed` and `smc-adaptive`.
+// estimates (paper Eqs. 16–32; docs/model.md §6): `smc-fixed` and `smc-adaptive`.
 //
 //   e₁ = θ_d − θ_m,  e₂ = ω_d − ω_m,  σ = e₂ + c·e₁  (c > 0)       (Eqs. 16, 17, 22)
 //   v_cmd = (c·e₂ + ρ·sign(σ)) / B̂,  sign(0) = 0                    (Eq. 30)
@@ -10,7 +10,7 @@
 //   load_feedforward (robust, off by default; an extension of Eq. 30):
 //                v_cmd = (c·e₂ + d̂ + ρ·sign(σ)) / B̂, and D leaves d̂ out
 // B̂ is the estimator's B̂ projected to [b_min, b_max]. At each sample the
-// estimator is first updated with ω_m(k−1), v(k−1), ω_m(k) (SPEC section 4,
+// estimator is first updated with ω_m(k−1), v(k−1), ω_m(k) (docs/model.md §4,
 // step 2), then the law uses the new θ̂(k).
 // Inputs: ControlInput (control_input.hpp). Output: v_cmd [V] (the caller
 // clamps it; see voltage_limiter.hpp). Preconditions: c > 0, rho ≥ 0.

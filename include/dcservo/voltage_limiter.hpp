@@ -1,4 +1,4 @@
-// dcservo/voltage_limiter.hpp — SPEC section 4, step 4: the voltage applied.
+// dcservo/voltage_limiter.hpp — docs/model.md §4, step 4: the voltage applied.
 //
 //   v(k) = clamp(v_cmd(k), −V_max, V_max);  a non-finite v_cmd gives v(k) = 0
 //   and the fault flag `non_finite_command`.

@@ -67,7 +67,7 @@ def __dir__():
 
 
 class ControllerResult:
-    """One controller's run: ``name``, ``type``, ``figures`` (SPEC section 9, the
+    """One controller's run: ``name``, ``type``, ``figures`` (docs/model.md §9, the
     keys of summary.json) and ``signals`` ({name: NumPy array}, the CSV columns)."""
 
     __slots__ = ("name", "type", "figures", "signals")

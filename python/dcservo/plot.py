@@ -394,7 +394,7 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
              f"<style>{_CSS}</style></head><body>",
              "<h1>dcservo — paper reproduction report</h1>",
              '<p class="note">RLS-based sliding mode position control of a DC motor with a self-tuning rule '
-             "(J. Mech. Sci. Technol. 2020), simulated on the QUBE-Servo 2 model with the SPEC defaults. "
+             "(J. Mech. Sci. Technol. 2020), simulated on the QUBE-Servo 2 model with the defaults of docs/model.md. "
              "The paper's numbers come from hardware; these come from simulation.</p>",
              '<p class="muted" id="render-check">figures not checked (JavaScript off)</p>',
              '<nav><a href="#tables">Tables 7–8</a><a href="#claims">Claims</a>']

@@ -1,4 +1,4 @@
-"""dcservo.scenario — a scenario dict (the TOML keys of SPEC section 10) as TOML text.
+"""dcservo.scenario — a scenario dict (the TOML keys of docs/model.md §10) as TOML text.
 
 The compiled loader reads TOML only, so ``dcservo.run(dict)`` serialises the
 dict with :func:`to_toml` and loads the text with the same C++ loader as the

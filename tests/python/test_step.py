@@ -10,7 +10,7 @@ import dcservo
 
 
 def hand_loop(controller, sensor, reference, seconds, ts=1e-3, attachment="none"):
-    """SPEC section 4, one sample at a time, as a user would write it around hardware."""
+    """docs/model.md §4, one sample at a time, as a user would write it around hardware."""
     motor = dcservo.DcMotor(dcservo.qube_servo_2(attachment), substeps=10)
     v_prev, out = 0.0, {"voltage_v": [], "theta_rad": [], "rho": [], "a_hat_per_s": [], "sigma": []}
     for k in range(int(round(seconds / ts))):

@@ -1,6 +1,6 @@
 // dcservo/io/paper.hpp — `dcservo paper`: the paper's evaluation (Table 5
-// cases × four controllers × the `ideal` and `encoder` sensor profiles, SPEC
-// defaults), Tables 7–8, the claims of SPEC section 9, and the figure set.
+// cases × four controllers × the `ideal` and `encoder` sensor profiles, docs/model.md
+// defaults), Tables 7–8, the claims of docs/model.md §9, and the figure set.
 //
 // Output folder layout (written atomically through OutputDirectory):
 //   summary.json   {"scenario": {...}, "controllers": [... with "case", "profile"], "claims": [...]}

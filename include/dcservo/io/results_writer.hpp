@@ -1,5 +1,5 @@
 // dcservo/io/results_writer.hpp — summary.json, CSV time series, and the
-// all-or-nothing output directory (SPEC section 10).
+// all-or-nothing output directory (docs/model.md §10).
 //
 // OutputDirectory stages every file in a sibling temporary folder; commit()
 // renames the files into place (summary.json last), or the whole folder when
@@ -17,7 +17,7 @@
 
 namespace dcservo::io {
 
-/// Every figure of SPEC section 9 (and issue 4's) under its key; estimates are null without an estimator.
+/// Every figure of docs/model.md §9 (and issue 4's) under its key; estimates are null without an estimator.
 [[nodiscard]] nlohmann::json figures_json(const Figures& f);
 /// {"type", "name", ...figures}.
 [[nodiscard]] nlohmann::json controller_json(const ControllerResult& r);

@@ -1,4 +1,4 @@
-// dcservo/io/scenario.hpp — a scenario file (SPEC section 10) resolved into
+// dcservo/io/scenario.hpp — a scenario file (docs/model.md §10) resolved into
 // the numeric core's parameter types, and the loader that validates it.
 //
 // Loading reads the TOML with toml++, checks every key against the schema
@@ -76,7 +76,7 @@ struct Scenario {
 void validate(const Scenario& s);
 
 /// LQR gain for the paper's error model with the preset's nominal plant
-/// (SPEC section 8). Throws ConfigError if the Riccati equation has no
+/// (docs/model.md §8). Throws ConfigError if the Riccati equation has no
 /// stabilising solution for these weights.
 [[nodiscard]] LqrParameters<double> nominal_lqr(const std::array<double, 2>& q, double r_weight,
                                                 const std::string& source);

@@ -1,4 +1,4 @@
-// dcservo/io/scenario_schema.hpp — the one table of scenario keys (SPEC
+// dcservo/io/scenario_schema.hpp — the one table of scenario keys (docs/model.md
 // section 10): section, name, kind, allowed range or choices, default, which
 // controller types it applies to, and its documentation. The loader parses,
 // validates and defaults from it; `dcservo keys` prints it as the reference
