@@ -57,14 +57,14 @@ nlohmann::json scenario_json(const Scenario& s) {
   j["duration_s"] = s.duration_s;
   j["sample_time_s"] = s.sample_time_s;
   j["substeps"] = s.substeps;
-  j["plant"] = {{"preset", s.preset},
-                {"attachment", s.attachment == Attachment::disk ? "disk" : "none"},
+  j["plant"] = {{"preset", std::string(enum_text(s.preset))},
+                {"attachment", std::string(enum_text(s.attachment))},
                 {"inertia_kgm2", s.motor.inertia_kgm2},
                 {"true_a_per_s", s.motor.first_order_a_per_s()},
                 {"true_b", s.motor.first_order_b_rad_per_s2_per_v()},
                 {"schedule_changes", s.schedule.size()}};
   j["sensor"] = {{"model", std::string(to_string(s.sensor.model))}};
-  j["reference"] = {{"type", s.reference_type}};
+  j["reference"] = {{"type", std::string(enum_text(s.reference_type))}};
   return j;
 }
 

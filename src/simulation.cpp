@@ -1,3 +1,5 @@
+// Runs a loaded scenario: the spec's double parameters become the core's
+// Scalar ones through the one conversion of parameter_fields.hpp.
 #include "dcservo/io/simulation.hpp"
 
 #include <stdexcept>
@@ -13,44 +15,12 @@ const std::vector<double>& Trace::column(std::string_view name) const {
 
 namespace {
 
-template <typename To, typename From>
-MotorParameters<To> cast(const MotorParameters<From>& p) {
-  MotorParameters<To> q;
-  q.resistance_ohm = To(p.resistance_ohm);
-  q.inductance_h = To(p.inductance_h);
-  q.torque_constant_nm_per_a = To(p.torque_constant_nm_per_a);
-  q.backemf_constant_v_s_per_rad = To(p.backemf_constant_v_s_per_rad);
-  q.inertia_kgm2 = To(p.inertia_kgm2);
-  q.viscous_friction_nm_s_per_rad = To(p.viscous_friction_nm_s_per_rad);
-  q.coulomb_friction_nm = To(p.coulomb_friction_nm);
-  q.coulomb_smoothing_rad_per_s = To(p.coulomb_smoothing_rad_per_s);
-  q.load_torque_nm = To(p.load_torque_nm);
-  q.voltage_limit_v = To(p.voltage_limit_v);
-  return q;
-}
-
 template <typename To>
-Reference<To> cast(const Reference<double>& r) {
+Reference<To> convert_reference(const Reference<double>& r) {
   Reference<To> out;
   out.set_offset_rad(To(r.offset_rad()));
-  for (int n = 0; n < r.size(); ++n) {
-    const auto& c = r.component(n);
-    ReferenceComponent<To> d;
-    d.kind = c.kind;
-    d.start_s = To(c.start_s);
-    d.slope_rad_per_s = To(c.slope_rad_per_s);
-    d.amplitude_rad = To(c.amplitude_rad);
-    d.frequency_hz = To(c.frequency_hz);
-    d.phase_rad = To(c.phase_rad);
-    d.rise_time_s = To(c.rise_time_s);
-    out.add(d);
-  }
+  for (int n = 0; n < r.size(); ++n) out.add(convert<ReferenceComponent<To>>(r.component(n)));
   return out;
-}
-
-template <typename To>
-std::array<To, 2> cast(const std::array<double, 2>& a) {
-  return {To(a[0]), To(a[1])};
 }
 
 }  // namespace
@@ -58,67 +28,11 @@ std::array<To, 2> cast(const std::array<double, 2>& a) {
 template <typename Scalar>
 AnyController<Scalar> make_controller(const ControllerSpec& spec) {
   switch (spec.type) {
-    case ControllerType::pid: {
-      PidParameters<Scalar> p;
-      p.kp = Scalar(spec.pid.kp);
-      p.ki = Scalar(spec.pid.ki);
-      p.kd = Scalar(spec.pid.kd);
-      p.anti_windup = spec.pid.anti_windup;
-      p.voltage_limit_v = Scalar(spec.pid.voltage_limit_v);
-      return PidController<Scalar>(p);
-    }
-    case ControllerType::lqr: {
-      LqrParameters<Scalar> p;
-      p.gain = cast<Scalar>(spec.lqr.gain);
-      p.nominal_a_per_s = Scalar(spec.lqr.nominal_a_per_s);
-      p.nominal_b = Scalar(spec.lqr.nominal_b);
-      return LqrController<Scalar>(p);
-    }
+    case ControllerType::pid: return PidController<Scalar>(convert<PidParameters<Scalar>>(spec.pid));
+    case ControllerType::lqr: return LqrController<Scalar>(convert<LqrParameters<Scalar>>(spec.lqr));
     case ControllerType::smc_fixed:
-    case ControllerType::smc_adaptive: {
-      const auto& s = spec.smc;
-      SlidingModeParameters<Scalar> p;
-      p.mode = s.mode;
-      p.c = Scalar(s.c);
-      p.rho = Scalar(s.rho);
-      p.self_tuning = {Scalar(s.self_tuning.increase_ratio), Scalar(s.self_tuning.reduction),
-                       Scalar(s.self_tuning.rho_min)};
-      p.estimator.method = s.estimator.method;
-      p.estimator.rls.forgetting = cast<Scalar>(s.estimator.rls.forgetting);
-      p.estimator.rls.initial_estimate = cast<Scalar>(s.estimator.rls.initial_estimate);
-      p.estimator.rls.initial_covariance = cast<Scalar>(s.estimator.rls.initial_covariance);
-      p.estimator.rls.covariance_max = cast<Scalar>(s.estimator.rls.covariance_max);
-      p.estimator.b_min = Scalar(s.estimator.b_min);
-      p.estimator.b_max = Scalar(s.estimator.b_max);
-      p.estimator.load_in_self_tuning = s.estimator.load_in_self_tuning;
-      p.estimator.load_feedforward = s.estimator.load_feedforward;
-      const auto& r = s.estimator.robust;
-      auto& q = p.estimator.robust;
-      q.filter_bandwidth_rad_per_s = Scalar(r.filter_bandwidth_rad_per_s);
-      q.forgetting = Scalar(r.forgetting);
-      for (int n = 0; n < 3; ++n) {
-        q.initial_estimate[n] = Scalar(r.initial_estimate[n]);
-        q.initial_covariance[n] = Scalar(r.initial_covariance[n]);
-      }
-      q.information_trace_max = Scalar(r.information_trace_max);
-      q.a_min = Scalar(r.a_min);
-      q.a_max = Scalar(r.a_max);
-      q.b_min = Scalar(r.b_min);
-      q.b_max = Scalar(r.b_max);
-      q.d_max = Scalar(r.d_max);
-      q.voltage_gate_v = Scalar(r.voltage_gate_v);
-      q.velocity_gate_rad_per_s = Scalar(r.velocity_gate_rad_per_s);
-      q.outlier_threshold = Scalar(r.outlier_threshold);
-      q.load_highpass_rad_per_s = Scalar(r.load_highpass_rad_per_s);
-      q.load_filter_bandwidth_rad_per_s = Scalar(r.load_filter_bandwidth_rad_per_s);
-      q.load_step_threshold = Scalar(r.load_step_threshold);
-      q.restart_filters_on_change = r.restart_filters_on_change;
-      q.load_step_ratio = Scalar(r.load_step_ratio);
-      q.glitch_threshold_rad = Scalar(r.glitch_threshold_rad);
-      q.max_rejected = r.max_rejected;
-      q.settle_time_constants = Scalar(r.settle_time_constants);
-      return SlidingModeController<Scalar>(p);
-    }
+    case ControllerType::smc_adaptive:
+      return SlidingModeController<Scalar>(convert<SlidingModeParameters<Scalar>>(spec.smc));
   }
   return PidController<Scalar>();
 }
@@ -126,12 +40,7 @@ AnyController<Scalar> make_controller(const ControllerSpec& spec) {
 template <typename Scalar>
 AnySensor<Scalar> make_sensor(const SensorSpec& spec) {
   if (spec.model == SensorModel::ideal) return IdealSensor<Scalar>();
-  EncoderParameters<Scalar> p;
-  p.counts_per_rev = spec.encoder.counts_per_rev;
-  p.cutoff_rad_per_s = Scalar(spec.encoder.cutoff_rad_per_s);
-  p.noise_std_rad = Scalar(spec.encoder.noise_std_rad);
-  p.noise_seed = spec.encoder.noise_seed;
-  return EncoderSensor<Scalar>(p);
+  return EncoderSensor<Scalar>(convert<EncoderParameters<Scalar>>(spec.encoder));
 }
 
 template <typename Scalar>
@@ -142,12 +51,12 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, bool reco
   settings.sample_time_s = sc.sample_time_s;
   settings.substeps = sc.substeps;
   settings.integrator = sc.integrator;
-  settings.motor = cast<Scalar>(sc.motor);
+  settings.motor = convert<MotorParameters<Scalar>>(sc.motor);
   settings.jitter_max_s = sc.sensor.jitter_max_s;
   settings.jitter_seed = sc.sensor.jitter_seed;
   std::vector<PlantChange<Scalar>> schedule;
-  for (const auto& ev : sc.schedule) schedule.push_back({ev.at_s, cast<Scalar>(ev.parameters)});
-  ClosedLoop<Scalar> loop(settings, make_sensor<Scalar>(sc.sensor), cast<Scalar>(sc.reference),
+  for (const auto& ev : sc.schedule) schedule.push_back({ev.at_s, convert<MotorParameters<Scalar>>(ev.parameters)});
+  ClosedLoop<Scalar> loop(settings, make_sensor<Scalar>(sc.sensor), convert_reference<Scalar>(sc.reference),
                           make_controller<Scalar>(spec), schedule, sc.sensor.faults);
   ControllerResult result;
   result.spec = spec;

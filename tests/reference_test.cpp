@@ -56,7 +56,7 @@ TEST(Reference, SineDerivatives) {
 TEST(Reference, SmoothedStepIsMinimumJerk) {
   ReferenceComponent<double> c;
   c.kind = ReferenceKind::step;
-  c.amplitude_rad = 2.0;
+  c.height_rad = 2.0;
   c.rise_time_s = 0.4;
   c.start_s = 1.0;
   const Reference<double> ref(c);
@@ -85,7 +85,7 @@ TEST(Reference, SmoothedStepIsMinimumJerk) {
 TEST(Reference, IdealStepHasNoDerivatives) {
   ReferenceComponent<double> c;
   c.kind = ReferenceKind::step;
-  c.amplitude_rad = 0.5;
+  c.height_rad = 0.5;
   c.start_s = 0.25;
   const Reference<double> ref(c);
   EXPECT_DOUBLE_EQ(ref.evaluate(0.2).angle_rad, 0.0);
@@ -104,7 +104,7 @@ TEST(Reference, SumOfComponentsIsSumOfValues) {
   sine.frequency_hz = 2.0;
   sine.start_s = 0.5;
   step.kind = ReferenceKind::step;
-  step.amplitude_rad = 1.0;
+  step.height_rad = 1.0;
   step.rise_time_s = 1.0;
   step.start_s = 1.0;
   Reference<double> sum(ramp, 0.1);

@@ -50,6 +50,9 @@ inline constexpr double kMaxStableElectricalStep = 2.5;
 
 /// How DcMotor::step integrates one period.
 enum class Integrator { rk4, exact_zoh };
+constexpr std::array<EnumText<Integrator>, 2> enum_table(EnumTag<Integrator>) noexcept {
+  return {{{"rk4", Integrator::rk4}, {"exact-zoh", Integrator::exact_zoh}}};
+}
 
 template <typename Scalar>
 struct MotorState {

@@ -11,12 +11,14 @@
 // Preconditions: counts_per_rev ≥ 1, cutoff_rad_per_s > 0, noise_std_rad ≥ 0.
 #pragma once
 
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/measurement.hpp"
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {
 
@@ -29,11 +31,29 @@ struct EncoderParameters {
 };
 
 template <typename Scalar>
+constexpr auto fields(FieldsOf<EncoderParameters<Scalar>>) noexcept {
+  using P = EncoderParameters<Scalar>;
+  return std::tuple{
+      field("counts_per_rev", &P::counts_per_rev, "1", ranges::closed(1, 1e9),
+            "Encoder counts per revolution (quadrature)."),
+      field("velocity_cutoff_rad_per_s", &P::cutoff_rad_per_s, "rad/s", ranges::positive,
+            "ω_c of the velocity filter ω_c s/(s+ω_c)."),
+      field("noise_std_rad", &P::noise_std_rad, "rad", ranges::nonnegative,
+            "Gaussian angle noise added before quantisation."),
+      field("noise_seed", &P::noise_seed, "1", ranges::closed(0, 9.007199254740992e15),
+            "Seed of the noise generator."),
+  };
+}
+static_assert(lists_every_member<EncoderParameters<double>>());
+
+template <typename Scalar>
 class EncoderSensor {
  public:
   EncoderSensor() = default;
   explicit EncoderSensor(const EncoderParameters<Scalar>& p) noexcept
-      : parameters_(p), noise_(p.noise_seed) {}
+      : parameters_(p), noise_(p.noise_seed) {
+    assert(check(p).ok());
+  }
 
   void reset() noexcept {
     has_previous_ = false;

@@ -17,17 +17,21 @@
 // Preconditions: those of the selected method; 0 < b_min ≤ b_max.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <limits>
 
 #include "dcservo/measurement.hpp"
 #include "dcservo/parameter_estimate.hpp"
 #include "dcservo/rls_multi_forgetting.hpp"
-#include "dcservo/robust_estimator.hpp"
+#include "dcservo/robust_estimator_fields.hpp"
 
 namespace dcservo {
 
 enum class EstimatorMethod { paper, robust };
+constexpr std::array<EnumText<EstimatorMethod>, 2> enum_table(EnumTag<EstimatorMethod>) noexcept {
+  return {{{"paper", EstimatorMethod::paper}, {"robust", EstimatorMethod::robust}}};
+}
 
 template <typename Scalar>
 struct EstimatorParameters {
@@ -44,11 +48,49 @@ struct EstimatorParameters {
 };
 
 template <typename Scalar>
+constexpr auto fields(FieldsOf<EstimatorParameters<Scalar>>) noexcept {
+  using P = EstimatorParameters<Scalar>;
+  namespace r = ranges;
+  return std::tuple{
+      field("method", &P::method, "", r::real,
+            "Estimator: `paper` is Eqs. 5–15 as published; `robust` is docs/robust-estimation.md."),
+      field("", &P::rls, "", r::real, "The paper's RLS.", "paper"),
+      field("", &P::robust, "", r::real, "The robust estimator.", "robust"),
+      field("b_min", &P::b_min, "rad/(s²·V)", r::positive,
+            "B̂ used by the law is projected to ≥ b_min (robust: also B̂ itself)."),
+      field("b_max", &P::b_max, "rad/(s²·V)", r::positive_or_inf,
+            "B̂ used by the law is projected to ≤ b_max (robust: also B̂ itself)."),
+      field("load_in_self_tuning", &P::load_in_self_tuning, "", r::real,
+            "The self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "robust|adaptive"),
+      field("load_feedforward", &P::load_feedforward, "", r::real,
+            "d̂ as equivalent control, v = (c e₂ + d̂ + ρ sgn σ)/B̂ (extension of Eq. 30); D then leaves d̂ out.",
+            "robust"),
+  };
+}
+static_assert(lists_every_member<EstimatorParameters<double>>());
+
+template <typename Scalar>
+constexpr Violation relations(const EstimatorParameters<Scalar>& p) noexcept {
+  if (!(p.b_max >= p.b_min))
+    return {"b_max", double(p.b_max), {double(p.b_min), ranges::kInf, false, false}, "b_max must be ≥ b_min"};
+  return {};
+}
+
+/// The robust estimator projects B̂ to the estimator's [b_min, b_max] (one pair of bounds).
+template <typename Scalar>
+constexpr RobustEstimatorParameters<Scalar> robust_with_b_bounds(const EstimatorParameters<Scalar>& p) noexcept {
+  RobustEstimatorParameters<Scalar> out = p.robust;
+  out.b_min = p.b_min;
+  out.b_max = p.b_max;
+  return out;
+}
+
+template <typename Scalar>
 class Estimator {
  public:
   Estimator() = default;
   explicit Estimator(const EstimatorParameters<Scalar>& p) noexcept
-      : parameters_(p), rls_(p.rls), robust_(p.robust) {
+      : parameters_(p), rls_(p.rls), robust_(robust_with_b_bounds(p)) {
     reset();
   }
 

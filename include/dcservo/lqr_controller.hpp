@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "dcservo/control_input.hpp"
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {
 
@@ -21,6 +22,30 @@ struct LqrParameters {
   Scalar nominal_a_per_s = Scalar(0);   // A_n
   Scalar nominal_b = Scalar(1);         // B_n [rad/s² per V]
 };
+
+template <typename Scalar>
+constexpr auto fields(FieldsOf<LqrParameters<Scalar>>) noexcept {
+  using P = LqrParameters<Scalar>;
+  return std::tuple{internal(&P::gain, "K, solved from the weights (continuous_riccati.hpp)."),
+                    internal(&P::nominal_a_per_s, "A_n of the nominal model."),
+                    internal(&P::nominal_b, "B_n of the nominal model.")};
+}
+static_assert(lists_every_member<LqrParameters<double>>());
+
+/// The weights K is solved for: Q = diag(q₁, q₂), R = r_weight.
+template <typename Scalar>
+struct LqrWeights {
+  std::array<Scalar, 2> q{Scalar(1000), Scalar(1)};
+  Scalar r_weight = Scalar(1);
+};
+
+template <typename Scalar>
+constexpr auto fields(FieldsOf<LqrWeights<Scalar>>) noexcept {
+  using P = LqrWeights<Scalar>;
+  return std::tuple{field("q", &P::q, "", ranges::nonnegative, "LQR state weights Q = diag(q₁, q₂)."),
+                    field("r_weight", &P::r_weight, "", ranges::positive, "LQR input weight R.")};
+}
+static_assert(lists_every_member<LqrWeights<double>>());
 
 template <typename Scalar>
 class LqrController {

@@ -8,15 +8,21 @@
 //
 // Preset `qube-servo-2`: docs/model.md §1 (Quanser QUBE-Servo 2, paper Table 2).
 // Preconditions for a physically valid set: R, L, k_t, k_m, J > 0; b, τ_c ≥ 0;
-// ω_ε > 0. `is_valid()` checks them; the scenario loader reports which one fails.
+// ω_ε > 0, V_max > 0; load finite. `check()` (parameter_fields.hpp) names the first that fails.
 #pragma once
 
+#include <array>
 #include <cmath>
+
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {
 
 /// Attachment on the motor hub.
 enum class Attachment { none, disk };
+constexpr std::array<EnumText<Attachment>, 2> enum_table(EnumTag<Attachment>) noexcept {
+  return {{{"none", Attachment::none}, {"disk", Attachment::disk}}};
+}
 
 /// Rotor, hub and disk inertias of the QUBE-Servo 2 (kg·m²), J = ½ m r².
 struct QubeServo2 {
@@ -74,16 +80,40 @@ struct MotorParameters {
     const Scalar electrical = electrical_pole_per_s();
     return mechanical > electrical ? mechanical : electrical;
   }
-  [[nodiscard]] bool is_valid() const noexcept {
-    auto pos = [](Scalar x) { return std::isfinite(x) && x > Scalar(0); };
-    auto nonneg = [](Scalar x) { return std::isfinite(x) && x >= Scalar(0); };
-    return pos(resistance_ohm) && pos(inductance_h) && pos(torque_constant_nm_per_a) &&
-           pos(backemf_constant_v_s_per_rad) && pos(inertia_kgm2) &&
-           nonneg(viscous_friction_nm_s_per_rad) && nonneg(coulomb_friction_nm) &&
-           pos(coulomb_smoothing_rad_per_s) && std::isfinite(load_torque_nm) &&
-           pos(voltage_limit_v);
-  }
+  /// Every key in its range and J > 0 (check() names the first that is not).
+  [[nodiscard]] bool is_valid() const noexcept { return check(*this).ok(); }
 };
+
+/// The keys of [plant] that are motor parameters; J is derived from the
+/// geometry (scenario.hpp), so it is no key.
+template <typename Scalar>
+constexpr auto fields(FieldsOf<MotorParameters<Scalar>>) noexcept {
+  using P = MotorParameters<Scalar>;
+  namespace r = ranges;
+  return std::tuple{
+      field("resistance_ohm", &P::resistance_ohm, "Ω", r::positive, "Armature resistance R."),
+      field("inductance_h", &P::inductance_h, "H", r::positive, "Armature inductance L."),
+      field("torque_constant_nm_per_a", &P::torque_constant_nm_per_a, "N·m/A", r::positive, "Torque constant k_t."),
+      field("backemf_constant_v_s_per_rad", &P::backemf_constant_v_s_per_rad, "V·s/rad", r::positive,
+            "Back-EMF constant k_m."),
+      internal(&P::inertia_kgm2, "Total rotating inertia J, from the geometry keys."),
+      field("viscous_friction_nm_s_per_rad", &P::viscous_friction_nm_s_per_rad, "N·m·s/rad", r::nonnegative,
+            "Viscous friction b."),
+      field("coulomb_friction_nm", &P::coulomb_friction_nm, "N·m", r::nonnegative, "Coulomb friction τ_c."),
+      field("coulomb_smoothing_rad_per_s", &P::coulomb_smoothing_rad_per_s, "rad/s", r::positive,
+            "ω_ε of τ_c·tanh(ω/ω_ε)."),
+      field("load_torque_nm", &P::load_torque_nm, "N·m", r::real, "Constant load torque opposing positive motion."),
+      field("voltage_limit_v", &P::voltage_limit_v, "V", r::positive, "Input limit ±V_max."),
+  };
+}
+static_assert(lists_every_member<MotorParameters<double>>());
+
+template <typename Scalar>
+constexpr Violation relations(const MotorParameters<Scalar>& p) noexcept {
+  if (!ranges::positive.contains(double(p.inertia_kgm2)))
+    return {"inertia_kgm2", double(p.inertia_kgm2), ranges::positive, "the total inertia J must be finite and > 0"};
+  return {};
+}
 
 /// Inertia of the QUBE-Servo 2 with the given attachment [kg·m²].
 constexpr double qube_servo_2_inertia_kgm2(Attachment attachment) noexcept {

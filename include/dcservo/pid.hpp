@@ -9,9 +9,11 @@
 // voltage_limit_v > 0 when anti-windup is on.
 #pragma once
 
+#include <cassert>
 #include <cmath>
 
 #include "dcservo/control_input.hpp"
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {
 
@@ -25,10 +27,30 @@ struct PidParameters {
 };
 
 template <typename Scalar>
+constexpr auto fields(FieldsOf<PidParameters<Scalar>>) noexcept {
+  using P = PidParameters<Scalar>;
+  return std::tuple{
+      field("kp", &P::kp, "V/rad", ranges::real, "Proportional gain k_p."),
+      field("ki", &P::ki, "V/(rad·s)", ranges::real, "Integral gain k_i."),
+      field("kd", &P::kd, "V·s/rad", ranges::real, "Derivative gain k_d."),
+      field("anti_windup", &P::anti_windup, "", ranges::real, "Conditional integration at the voltage limit."),
+      internal(&P::voltage_limit_v, "The plant's V_max, for anti-windup."),
+  };
+}
+static_assert(lists_every_member<PidParameters<double>>());
+
+template <typename Scalar>
+constexpr Violation relations(const PidParameters<Scalar>& p) noexcept {
+  if (p.anti_windup && !ranges::positive.contains(double(p.voltage_limit_v)))
+    return {"voltage_limit_v", double(p.voltage_limit_v), ranges::positive, "anti-windup needs V_max > 0"};
+  return {};
+}
+
+template <typename Scalar>
 class PidController {
  public:
   PidController() = default;
-  explicit PidController(const PidParameters<Scalar>& p) noexcept : parameters_(p) {}
+  explicit PidController(const PidParameters<Scalar>& p) noexcept : parameters_(p) { assert(check(p).ok()); }
 
   void reset() noexcept { integral_ = Scalar(0); signals_ = {}; }
 

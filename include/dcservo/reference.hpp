@@ -4,7 +4,7 @@
 // before its start time t₀ (τ = t − t₀ ≥ 0):
 //   ramp:  θ_d = slope·τ,                      ω_d = slope,           ω̇_d = 0
 //   sine:  θ_d = a·sin(2π f τ + φ),            ω_d = a 2πf cos(·),    ω̇_d = −a (2πf)² sin(·)
-//   step:  θ_d = a·s(τ/T_r), s(x) = 10x³ − 15x⁴ + 6x⁵ on [0, 1] (minimum-jerk
+//   step:  θ_d = h·s(τ/T_r), s(x) = 10x³ − 15x⁴ + 6x⁵ on [0, 1] (minimum-jerk
 //          smoothing over rise time T_r; T_r = 0 gives the ideal step with
 //          ω_d = ω̇_d = 0), s = 1 for x ≥ 1.
 // plus a constant offset. Output: θ_d [rad], ω_d [rad/s], ω̇_d [rad/s²] at t.
@@ -13,6 +13,8 @@
 
 #include <array>
 #include <cmath>
+
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {
 
@@ -24,16 +26,20 @@ struct ReferenceSample {
 };
 
 enum class ReferenceKind { ramp, sine, step };
+constexpr std::array<EnumText<ReferenceKind>, 3> enum_table(EnumTag<ReferenceKind>) noexcept {
+  return {{{"ramp", ReferenceKind::ramp}, {"sine", ReferenceKind::sine}, {"step", ReferenceKind::step}}};
+}
 
 template <typename Scalar>
 struct ReferenceComponent {
   ReferenceKind kind = ReferenceKind::ramp;
   Scalar start_s = Scalar(0);
-  Scalar slope_rad_per_s = Scalar(0);   // ramp
-  Scalar amplitude_rad = Scalar(0);     // sine, step
-  Scalar frequency_hz = Scalar(0);      // sine
-  Scalar phase_rad = Scalar(0);         // sine
-  Scalar rise_time_s = Scalar(0);       // step
+  Scalar slope_rad_per_s = Scalar(1.5707963267948966);  // ramp
+  Scalar amplitude_rad = Scalar(1.5707963267948966);    // sine
+  Scalar frequency_hz = Scalar(0.5);                    // sine
+  Scalar phase_rad = Scalar(0);                         // sine
+  Scalar height_rad = Scalar(1);                        // step
+  Scalar rise_time_s = Scalar(0);                       // step
 
   [[nodiscard]] ReferenceSample<Scalar> evaluate(Scalar t_s) const noexcept {
     const Scalar tau = t_s - start_s;
@@ -48,19 +54,37 @@ struct ReferenceComponent {
         return {amplitude_rad * s, amplitude_rad * w * c, -amplitude_rad * w * w * s};
       }
       case ReferenceKind::step: {
-        if (rise_time_s <= Scalar(0) || tau >= rise_time_s) return {amplitude_rad, Scalar(0), Scalar(0)};
+        if (rise_time_s <= Scalar(0) || tau >= rise_time_s) return {height_rad, Scalar(0), Scalar(0)};
         const Scalar x = tau / rise_time_s;
         const Scalar x2 = x * x, x3 = x2 * x;
         const Scalar s = x3 * (Scalar(10) - Scalar(15) * x + Scalar(6) * x2);
         const Scalar ds = Scalar(30) * x2 * (Scalar(1) - Scalar(2) * x + x2);
         const Scalar dds = Scalar(60) * x * (Scalar(1) - Scalar(3) * x + Scalar(2) * x2);
-        return {amplitude_rad * s, amplitude_rad * ds / rise_time_s,
-                amplitude_rad * dds / (rise_time_s * rise_time_s)};
+        return {height_rad * s, height_rad * ds / rise_time_s, height_rad * dds / (rise_time_s * rise_time_s)};
       }
     }
     return {};
   }
 };
+
+/// The keys of [reference] and [[reference.add]]; each applies to its shapes.
+template <typename Scalar>
+constexpr auto fields(FieldsOf<ReferenceComponent<Scalar>>) noexcept {
+  using P = ReferenceComponent<Scalar>;
+  namespace r = ranges;
+  return std::tuple{
+      field("type", &P::kind, "", r::real, "Shape (docs/model.md §3)."),
+      field("start_s", &P::start_s, "s", r::nonnegative, "Time the component starts."),
+      field("slope_rad_per_s", &P::slope_rad_per_s, "rad/s", r::real, "Ramp slope.", "ramp"),
+      field("amplitude_rad", &P::amplitude_rad, "rad", r::real, "Sine amplitude.", "sine"),
+      field("frequency_hz", &P::frequency_hz, "Hz", r::nonnegative, "Sine frequency.", "sine"),
+      field("phase_rad", &P::phase_rad, "rad", r::real, "Sine phase.", "sine"),
+      field("amplitude_rad", &P::height_rad, "rad", r::real, "Step height.", "step"),
+      field("rise_time_s", &P::rise_time_s, "s", r::nonnegative,
+            "Step smoothing time (minimum-jerk); 0 for an ideal step.", "step"),
+  };
+}
+static_assert(lists_every_member<ReferenceComponent<double>>());
 
 template <typename Scalar>
 class Reference {
@@ -105,15 +129,12 @@ template <typename Scalar>
 Reference<Scalar> paper_ramp() noexcept {
   ReferenceComponent<Scalar> c;
   c.kind = ReferenceKind::ramp;
-  c.slope_rad_per_s = Scalar(1.5707963267948966);
   return Reference<Scalar>(c);
 }
 template <typename Scalar>
 Reference<Scalar> paper_sine() noexcept {
   ReferenceComponent<Scalar> c;
   c.kind = ReferenceKind::sine;
-  c.amplitude_rad = Scalar(1.5707963267948966);
-  c.frequency_hz = Scalar(0.5);
   return Reference<Scalar>(c);
 }
 

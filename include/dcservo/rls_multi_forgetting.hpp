@@ -22,6 +22,7 @@
 #include <cstdint>
 
 #include "dcservo/parameter_estimate.hpp"
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {
 
@@ -32,6 +33,28 @@ struct RlsParameters {
   std::array<Scalar, 2> initial_covariance{Scalar(1e4), Scalar(1e8)};
   std::array<Scalar, 2> covariance_max{Scalar(1e4), Scalar(1e8)};
 };
+
+template <typename Scalar>
+constexpr auto fields(FieldsOf<RlsParameters<Scalar>>) noexcept {
+  using P = RlsParameters<Scalar>;
+  namespace r = ranges;
+  return std::tuple{
+      field("forgetting", &P::forgetting, "1", r::unit_open_closed, "Forgetting factors λ₁, λ₂."),
+      field("initial_estimate", &P::initial_estimate, "1/s, rad/(s²·V)", r::real, "θ̂(0) = [Â, B̂]."),
+      field("initial_covariance", &P::initial_covariance, "", r::positive, "P(0) per parameter."),
+      field("covariance_max", &P::covariance_max, "", r::positive, "Upper bound of P_i (no windup at rest)."),
+  };
+}
+static_assert(lists_every_member<RlsParameters<double>>());
+
+template <typename Scalar>
+constexpr Violation relations(const RlsParameters<Scalar>& p) noexcept {
+  for (int n = 0; n < 2; ++n)
+    if (!(p.covariance_max[n] >= p.initial_covariance[n]))
+      return {"covariance_max", double(p.covariance_max[n]), {double(p.initial_covariance[n]), ranges::kInf, false, true},
+              "covariance_max must be ≥ initial_covariance", n};
+  return {};
+}
 
 template <typename Scalar>
 class RlsMultiForgetting {

@@ -9,6 +9,8 @@
 
 #include <cmath>
 
+#include "dcservo/parameter_fields.hpp"
+
 namespace dcservo {
 
 template <typename Scalar>
@@ -17,6 +19,17 @@ struct SelfTuningParameters {
   Scalar reduction = Scalar(20);          // α
   Scalar rho_min = Scalar(20);            // ρ_min
 };
+
+template <typename Scalar>
+constexpr auto fields(FieldsOf<SelfTuningParameters<Scalar>>) noexcept {
+  using P = SelfTuningParameters<Scalar>;
+  return std::tuple{
+      field("r", &P::increase_ratio, "1", ranges::nonnegative, "Increase ratio r of the self-tuning rule."),
+      field("alpha", &P::reduction, "rad/s²", ranges::nonnegative, "Reduction α of the self-tuning rule."),
+      field("rho_min", &P::rho_min, "rad/s²", ranges::nonnegative, "Lower bound ρ_min of the self-tuned ρ."),
+  };
+}
+static_assert(lists_every_member<SelfTuningParameters<double>>());
 
 /// Eq. 31: the disturbance estimate D(k).
 template <typename Scalar>

@@ -17,6 +17,7 @@
 // fault list is a caller-owned span. Preconditions: jitter_max_s < Ts/2.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -24,12 +25,23 @@
 
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/measurement.hpp"
+#include "dcservo/parameter_fields.hpp"
 #include "dcservo/sample_record.hpp"
 
 namespace dcservo {
 
 enum class SensorFaultKind { nan, inf, neg_inf, stuck, glitch };
+constexpr std::array<EnumText<SensorFaultKind>, 5> enum_table(EnumTag<SensorFaultKind>) noexcept {
+  return {{{"nan", SensorFaultKind::nan},
+           {"inf", SensorFaultKind::inf},
+           {"-inf", SensorFaultKind::neg_inf},
+           {"stuck", SensorFaultKind::stuck},
+           {"glitch", SensorFaultKind::glitch}}};
+}
 enum class FaultSignal { both, angle, velocity };
+constexpr std::array<EnumText<FaultSignal>, 3> enum_table(EnumTag<FaultSignal>) noexcept {
+  return {{{"both", FaultSignal::both}, {"angle", FaultSignal::angle}, {"velocity", FaultSignal::velocity}}};
+}
 
 struct SensorFault {
   std::uint64_t first_sample = 0;

@@ -16,6 +16,8 @@
 // clamps it; see voltage_limiter.hpp). Preconditions: c > 0, rho ≥ 0.
 #pragma once
 
+#include <array>
+#include <cassert>
 #include <cmath>
 
 #include "dcservo/control_input.hpp"
@@ -25,6 +27,9 @@
 namespace dcservo {
 
 enum class SwitchingGainMode { fixed, adaptive };
+constexpr std::array<EnumText<SwitchingGainMode>, 2> enum_table(EnumTag<SwitchingGainMode>) noexcept {
+  return {{{"fixed", SwitchingGainMode::fixed}, {"adaptive", SwitchingGainMode::adaptive}}};
+}
 
 template <typename Scalar>
 struct SlidingModeParameters {
@@ -36,6 +41,19 @@ struct SlidingModeParameters {
 };
 
 template <typename Scalar>
+constexpr auto fields(FieldsOf<SlidingModeParameters<Scalar>>) noexcept {
+  using P = SlidingModeParameters<Scalar>;
+  return std::tuple{
+      internal(&P::mode, "fixed or adaptive ρ, from the controller type."),
+      field("c", &P::c, "1/s", ranges::positive, "Sliding surface slope c (σ = e₂ + c e₁)."),
+      field("rho", &P::rho, "rad/s²", ranges::nonnegative, "Fixed switching gain ρ.", "fixed"),
+      field("", &P::self_tuning, "", ranges::real, "Self-tuning rule of ρ.", "adaptive"),
+      field("estimator", &P::estimator, "", ranges::real, "The estimator, sub-table [controller.estimator]."),
+  };
+}
+static_assert(lists_every_member<SlidingModeParameters<double>>());
+
+template <typename Scalar>
 [[nodiscard]] constexpr Scalar sign_of(Scalar x) noexcept {
   return x > Scalar(0) ? Scalar(1) : (x < Scalar(0) ? Scalar(-1) : Scalar(0));
 }
@@ -45,7 +63,9 @@ class SlidingModeController {
  public:
   SlidingModeController() = default;
   explicit SlidingModeController(const SlidingModeParameters<Scalar>& p) noexcept
-      : parameters_(p), estimator_(p.estimator) {}
+      : parameters_(p), estimator_(p.estimator) {
+    assert(check(p).ok());
+  }
 
   void reset() noexcept {
     estimator_.reset();

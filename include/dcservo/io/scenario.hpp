@@ -1,8 +1,10 @@
 // dcservo/io/scenario.hpp — a scenario file (docs/model.md §10) resolved into
 // the numeric core's parameter types, and the loader that validates it.
 //
-// Loading reads the TOML with toml++, checks every key against the schema
-// (scenario_schema.hpp: names, types, ranges, defaults), and throws
+// Loading reads the TOML with toml++, checks every key against the fields of
+// the parameter structs (parameter_fields.hpp, composed into sections in
+// src/scenario_sections.hpp: names, types, ranges, defaults, where each
+// applies) and the rules between keys (check_relations), and throws
 // ConfigError with file, line, key and the allowed range on the first
 // problem. A loaded Scenario is valid: building and running it cannot fail.
 #pragma once
@@ -17,24 +19,48 @@
 #include "dcservo/lqr_controller.hpp"
 #include "dcservo/pid.hpp"
 #include "dcservo/reference.hpp"
+#include "dcservo/sensor_faults.hpp"
 #include "dcservo/sliding_mode.hpp"
 
 namespace dcservo::io {
 
 enum class ControllerType { smc_fixed, smc_adaptive, pid, lqr };
+constexpr std::array<EnumText<ControllerType>, 4> enum_table(EnumTag<ControllerType>) noexcept {
+  return {{{"smc-fixed", ControllerType::smc_fixed},
+           {"smc-adaptive", ControllerType::smc_adaptive},
+           {"pid", ControllerType::pid},
+           {"lqr", ControllerType::lqr}}};
+}
 enum class SensorModel { ideal, encoder };
+constexpr std::array<EnumText<SensorModel>, 2> enum_table(EnumTag<SensorModel>) noexcept {
+  return {{{"ideal", SensorModel::ideal}, {"encoder", SensorModel::encoder}}};
+}
+enum class PlantPreset { qube_servo_2 };
+constexpr std::array<EnumText<PlantPreset>, 1> enum_table(EnumTag<PlantPreset>) noexcept {
+  return {{{"qube-servo-2", PlantPreset::qube_servo_2}}};
+}
 
-[[nodiscard]] std::string_view to_string(ControllerType t) noexcept;
-[[nodiscard]] std::string_view to_string(SensorModel m) noexcept;
+[[nodiscard]] constexpr std::string_view to_string(ControllerType t) noexcept { return enum_text(t); }
+[[nodiscard]] constexpr std::string_view to_string(SensorModel m) noexcept { return enum_text(m); }
 
 struct ControllerSpec {
   ControllerType type = ControllerType::smc_adaptive;
   std::string name;
   PidParameters<double> pid{};
-  std::array<double, 2> lqr_q{1000.0, 1.0};
-  double lqr_r_weight = 1.0;
+  LqrWeights<double> lqr_weights{};
   LqrParameters<double> lqr{};  // gain solved at load time
   SlidingModeParameters<double> smc{};
+};
+
+/// The geometry [plant] derives J from: J = J_m + ½ m_h r_h² + ½ m_d r_d² (disk attached) + J_added.
+struct PlantInertia {
+  double rotor_inertia_kgm2 = QubeServo2::rotor_inertia_kgm2;
+  double hub_mass_kg = QubeServo2::hub_mass_kg;
+  double hub_radius_m = QubeServo2::hub_radius_m;
+  double disk_mass_kg = QubeServo2::disk_mass_kg;
+  double disk_radius_m = QubeServo2::disk_radius_m;
+  double added_inertia_kgm2 = 0.0;
+  [[nodiscard]] double total(Attachment attachment) const noexcept;
 };
 
 struct SensorSpec {
@@ -47,6 +73,21 @@ struct SensorSpec {
   std::vector<SensorFault> faults;
 };
 
+/// One [[sensor.fault]] as written (times in seconds); the loader turns it into a SensorFault.
+struct FaultSpec {
+  double at_s = 0.0;
+  double duration_s = 0.0;
+  SensorFaultKind kind = SensorFaultKind::nan;
+  FaultSignal signal = FaultSignal::both;
+  double glitch_counts = 100.0;
+};
+
+/// [reference]: the first component and the constant offset.
+struct ReferenceSpec {
+  ReferenceComponent<double> component{};
+  double offset_rad = 0.0;
+};
+
 struct Scenario {
   std::string name;
   std::string source;  // file name or label, for messages
@@ -54,13 +95,14 @@ struct Scenario {
   double sample_time_s = 1e-3;
   int substeps = 10;
   Integrator integrator = Integrator::rk4;
-  std::string preset = "qube-servo-2";
+  PlantPreset preset = PlantPreset::qube_servo_2;
   Attachment attachment = Attachment::none;
+  PlantInertia inertia{};
   MotorParameters<double> motor{};
   std::vector<PlantChange<double>> schedule;
   SensorSpec sensor{};
   Reference<double> reference{};
-  std::string reference_type = "ramp";
+  ReferenceKind reference_type = ReferenceKind::ramp;
   std::vector<ControllerSpec> controllers;
 
   [[nodiscard]] LoopSettings<double> loop_settings() const noexcept;
@@ -78,7 +120,6 @@ void validate(const Scenario& s);
 /// LQR gain for the paper's error model with the preset's nominal plant
 /// (docs/model.md §8). Throws ConfigError if the Riccati equation has no
 /// stabilising solution for these weights.
-[[nodiscard]] LqrParameters<double> nominal_lqr(const std::array<double, 2>& q, double r_weight,
-                                                const std::string& source);
+[[nodiscard]] LqrParameters<double> nominal_lqr(const LqrWeights<double>& weights, const std::string& source);
 
 }  // namespace dcservo::io

@@ -1,8 +1,10 @@
-// dcservo/io/scenario_schema.hpp — the one table of scenario keys (docs/model.md
-// section 10): section, name, kind, allowed range or choices, default, which
-// controller types it applies to, and its documentation. The loader parses,
-// validates and defaults from it; `dcservo keys` prints it as the reference
-// in docs/scenario-keys.md.
+// dcservo/io/scenario_schema.hpp — the scenario keys (docs/model.md §10) as a
+// flat table: section, name, kind, unit, allowed range or choices, default,
+// where it applies, meaning. It is derived, never written: every row comes
+// from a parameter struct's field list through the sections of
+// scenario_sections.hpp, each default from the struct's member initialiser.
+// `dcservo keys` prints it as docs/scenario-keys.md; the loader's messages
+// name the allowed values in the same words (allowed_text).
 #pragma once
 
 #include <limits>
@@ -27,18 +29,22 @@ struct KeySpec {
   double default_second = 0.0;      // pair second element
   std::string_view default_text{};  // strings; "" with required=true means no default
   bool required = false;
-  std::string_view applies_to{};    // '|'-separated controller types; empty: all
+  std::string_view applies_to{};    // '|'-separated selector words; empty: all
   std::string_view doc{};
+  std::string_view unit{};
 };
 
 [[nodiscard]] std::span<const KeySpec> scenario_schema() noexcept;
-/// The entry for section.key, or nullptr.
+/// The first entry for section.key, or nullptr (a key may have one entry per
+/// place it applies, e.g. `amplitude_rad` for a sine and for a step).
 [[nodiscard]] const KeySpec* find_key(std::string_view section, std::string_view key) noexcept;
 /// "(0, inf)", "[0, 1]", "one of: a, b" — the allowed values as text.
 [[nodiscard]] std::string allowed_text(const KeySpec& spec);
 /// "a|b" as "a, b".
 [[nodiscard]] std::string bar_list(std::string_view choices);
 [[nodiscard]] std::string default_as_text(const KeySpec& spec);
+/// Interns text for the table's string_views (the edge, at start-up).
+[[nodiscard]] std::string_view keep_text(std::string text);
 /// The schema as a Markdown reference (one table per section).
 [[nodiscard]] std::string schema_markdown();
 
