@@ -1,5 +1,5 @@
-// Loader tests for the issue-4 keys: estimator method "robust" and its tuning
-// keys, [[sensor.fault]], [sensor] jitter; errors name file, line and key.
+// Loader tests for the robust estimator's keys (method "robust" and its tuning
+// keys), [[sensor.fault]] and [sensor] jitter; errors name file, line and key.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -42,7 +42,7 @@ TEST(RobustKeys, DefaultsAndValues) {
   EXPECT_TRUE(e.load_in_self_tuning);
 
   const auto s = load(smc("method = \"robust\"\nfilter_bandwidth_rad_per_s = 25.0\ndirectional_forgetting = 0.99\n"
-                          "prior_covariance = [10.0, 1000.0]\nload_prior_covariance = 50.0\na_bounds = [1.0, 500.0]\n"
+                          "prior_covariance = [10.0, 1000.0]\nload_prior_covariance = 50.0\na_min = 1.0\na_max = 500.0\n"
                           "load_in_self_tuning = false\ninitial_load_estimate = 3.0\nb_min = 2.0\n"));
   const auto& r = s.controllers[0].smc.estimator;
   EXPECT_EQ(r.robust.filter_bandwidth_rad_per_s, 25.0);
@@ -51,7 +51,8 @@ TEST(RobustKeys, DefaultsAndValues) {
   EXPECT_EQ(r.robust.a_min, 1.0);
   EXPECT_EQ(r.robust.a_max, 500.0);
   EXPECT_EQ(r.robust.initial_estimate[2], 3.0);
-  EXPECT_EQ(r.robust.b_min, 2.0);
+  EXPECT_EQ(r.b_min, 2.0);
+  EXPECT_EQ(robust_with_b_bounds(r).b_min, 2.0);  // the robust estimator projects to the same bounds
   EXPECT_FALSE(r.load_in_self_tuning);
   // the paper method keeps its defaults
   EXPECT_EQ(load(smc("")).controllers[0].smc.estimator.method, EstimatorMethod::paper);
@@ -59,15 +60,15 @@ TEST(RobustKeys, DefaultsAndValues) {
 
 TEST(RobustKeys, MethodSpecificKeysAreRefused) {
   EXPECT_EQ(error_of(smc("filter_bandwidth_rad_per_s = 20.0\n")),
-            "t.toml:4:1: key 'controller.estimator.filter_bandwidth_rad_per_s': does not apply to method 'paper' (applies to: robust)");
+            "t.toml:4:1: key 'controller.estimator.filter_bandwidth_rad_per_s': does not apply to estimator method 'paper' (applies to: robust)");
   EXPECT_EQ(error_of(smc("method = \"robust\"\nforgetting = [0.99, 0.99]\n")),
-            "t.toml:5:1: key 'controller.estimator.forgetting': does not apply to method 'robust' (applies to: paper)");
+            "t.toml:5:1: key 'controller.estimator.forgetting': does not apply to estimator method 'robust' (applies to: paper)");
   EXPECT_NE(error_of(smc("method = \"kalman\"\n")).find("one of: paper, robust"), std::string::npos);
   EXPECT_NE(error_of(smc("method = \"robust\"\ndirectional_forgetting = 1.5\n")).find("out of range"), std::string::npos);
-  EXPECT_NE(error_of(smc("method = \"robust\"\na_bounds = [5.0, 1.0]\n")).find("a_max must be"), std::string::npos);
+  EXPECT_NE(error_of(smc("method = \"robust\"\na_min = 5.0\na_max = 1.0\n")).find("a_max must be"), std::string::npos);
   EXPECT_NE(error_of(smc("method = \"robust\"\nfilter_bandwidth_rad_per_s = 5000.0\n")).find("too large"), std::string::npos);
   EXPECT_NE(error_of("[[controller]]\ntype = \"smc-fixed\"\n[controller.estimator]\nmethod = \"robust\"\nload_in_self_tuning = true\n")
-                .find("does not apply to controller type 'smc-fixed'"), std::string::npos);
+                .find("does not apply to switching gain 'fixed' (applies to: adaptive)"), std::string::npos);
 }
 
 TEST(RobustKeys, SensorFaultsAndJitter) {
@@ -90,7 +91,17 @@ TEST(RobustKeys, SensorFaultsAndJitter) {
   EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\n" + smc("")).find("key 'sensor.fault.kind': missing"), std::string::npos);
   EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\nkind = \"smoke\"\n" + smc("")).find("one of: nan, inf, -inf, stuck, glitch"), std::string::npos);
   EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 11.0\nkind = \"nan\"\n" + smc("")).find("not before duration_s"), std::string::npos);
-  EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\nkind = \"nan\"\nglitch_counts = 3\n" + smc("")).find("applies to kind 'glitch' only"), std::string::npos);
+  EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\nkind = \"nan\"\nglitch_counts = 3\n" + smc("")).find("does not apply to fault kind 'nan' (applies to: glitch)"), std::string::npos);
+  // Keys that do not apply are refused, not ignored: `signal` on a stuck fault, encoder keys on an ideal sensor.
+  EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\nkind = \"stuck\"\nsignal = \"angle\"\n" + smc(""))
+                .find("t.toml:4:1: key 'sensor.fault.signal': does not apply to fault kind 'stuck' (applies to: nan, inf, -inf)"),
+            std::string::npos);
+  EXPECT_NE(error_of("[sensor]\nmodel = \"ideal\"\ncounts_per_rev = 1000\n" + smc(""))
+                .find("t.toml:3:1: key 'sensor.counts_per_rev': does not apply to sensor model 'ideal' (applies to: encoder)"),
+            std::string::npos);
+  EXPECT_NE(error_of("[reference]\ntype = \"sine\"\nslope_rad_per_s = 1.0\n" + smc(""))
+                .find("t.toml:3:1: key 'reference.slope_rad_per_s': does not apply to reference type 'sine' (applies to: ramp)"),
+            std::string::npos);
   EXPECT_NE(error_of("[[sensor.fault]]\nat_s = 1.0\nkind = \"stuck\"\ncolour = 3\n" + smc("")).find("unknown key"), std::string::npos);
 }
 

@@ -1,0 +1,186 @@
+// python/bind_controllers.cpp — step-level RLS estimator and the PID, LQR and
+// sliding mode controllers (double precision). Arguments are checked by the
+// parameter structs' check() (parameter_fields.hpp), with the same ranges as
+// the scenario keys.
+#include <array>
+#include <optional>
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bind.hpp"
+#include "bind_common.hpp"
+
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/lqr_controller.hpp"
+#include "dcservo/pid.hpp"
+#include "dcservo/rls_multi_forgetting.hpp"
+#include "dcservo/sliding_mode.hpp"
+
+namespace dcservo::python {
+namespace {
+
+using namespace pybind11::literals;
+using Pair = std::array<double, 2>;
+// Keyword defaults are the structs' member initialisers.
+const SlidingModeParameters<double> kSmc{};
+const RlsParameters<double> kRls{};
+const PidParameters<double> kPid{};
+const LqrWeights<double> kLqr{};
+
+RlsParameters<double> rls_parameters(Pair forgetting, Pair initial_estimate, Pair initial_covariance,
+                                     std::optional<Pair> covariance_max) {
+  RlsParameters<double> p;
+  p.forgetting = forgetting;
+  p.initial_estimate = initial_estimate;
+  p.initial_covariance = initial_covariance;
+  p.covariance_max = covariance_max ? *covariance_max
+                                    : Pair{std::max(1e4, initial_covariance[0]), std::max(1e8, initial_covariance[1])};
+  require(check(p));
+  return p;
+}
+
+template <typename C>
+py::dict signals_dict(const C& c) {
+  const auto& s = c.signals();
+  return py::dict("e1_rad"_a = s.angle_error_rad, "e2_rad_per_s"_a = s.velocity_error_rad_per_s,
+                  "sigma"_a = s.sliding_variable, "rho"_a = s.switching_gain, "a_hat_per_s"_a = s.estimate_a_per_s,
+                  "b_hat"_a = s.estimate_b);
+}
+
+template <typename C, typename Cls>
+void bind_update(Cls& cls) {
+  const char* doc =
+      "One sample k: v_cmd(k) [V] from the measurement θ_m, ω_m, the reference at t_k, the voltage v(k−1)\n"
+      "actually applied over the last period (0 at k = 0) and Ts. Clamp the result yourself (limit_voltage).";
+  auto fn = [](C& c, const dcservo::Measurement<double>& m, const dcservo::ReferenceSample<double>& r,
+               double previous_voltage_v, double sample_time_s) {
+    return c.update(dcservo::ControlInput<double>{m, r, previous_voltage_v, sample_time_s});
+  };
+  cls.def("update", fn, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3, doc);
+  cls.def("step", fn, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3,
+          "Same as update.");
+  cls.def("reset", &C::reset, "Back to the initial state (parameters kept).");
+  cls.def("signals", [](const C& c) { return signals_dict(c); },
+          "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho, a_hat_per_s, b_hat} (NaN: n/a).");
+  cls.def_property_readonly("e1", [](const C& c) { return c.signals().angle_error_rad; }, "e₁ = θ_d − θ_m [rad]");
+  cls.def_property_readonly("e2", [](const C& c) { return c.signals().velocity_error_rad_per_s; },
+                            "e₂ = ω_d − ω_m [rad/s]");
+}
+
+}  // namespace
+
+void bind_controllers(py::module_& m) {
+  // ---------------------------------------------------------------- estimator
+  py::class_<RlsMultiForgetting<double>>(m, "RlsEstimator",
+                                         "RLS with one forgetting factor per parameter (Eqs. 5–15, docs/model.md §5): "
+                                         "θ̂ = [Â, B̂] of ω̇ + Aω = Bv.")
+      .def(py::init([](Pair forgetting, Pair initial_estimate, Pair initial_covariance, std::optional<Pair> cov_max) {
+             return RlsMultiForgetting<double>(rls_parameters(forgetting, initial_estimate, initial_covariance, cov_max));
+           }),
+           "forgetting"_a = kRls.forgetting, "initial_estimate"_a = kRls.initial_estimate,
+           "initial_covariance"_a = kRls.initial_covariance, "covariance_max"_a = py::none())
+      .def("update", &RlsMultiForgetting<double>::update, "velocity_rad_per_s"_a, "previous_voltage_v"_a,
+           "sample_time_s"_a,
+           "Sample k with ω_m(k), the applied v(k−1) and Ts (ω_m(k−1) is stored). False if skipped or first.")
+      .def("update_regression", &RlsMultiForgetting<double>::update_regression, "phi"_a, "y"_a,
+           "The Eq. 12–14 update for a regressor φ and output y.")
+      .def("reset", &RlsMultiForgetting<double>::reset)
+      .def_property_readonly("estimate",
+                             [](const RlsMultiForgetting<double>& r) {
+                               const auto e = r.estimate();
+                               return py::make_tuple(e.a_per_s, e.b);
+                             },
+                             "(Â [1/s], B̂ [rad/s² per V])")
+      .def_property_readonly("a_hat", [](const RlsMultiForgetting<double>& r) { return r.estimate().a_per_s; })
+      .def_property_readonly("b_hat", [](const RlsMultiForgetting<double>& r) { return r.estimate().b; })
+      .def_property_readonly("covariance", &RlsMultiForgetting<double>::covariance)
+      .def_property_readonly("last_determinant", &RlsMultiForgetting<double>::last_determinant)
+      .def_property_readonly("skipped_updates", &RlsMultiForgetting<double>::skipped_updates);
+
+  // ---------------------------------------------------------------- controllers
+  py::class_<PidController<double>> pid(m, "PidController",
+                                        "v = k_p e₁ + k_d e₂ + k_i ∫e₁ dt (Eq. 33); optional conditional-integration "
+                                        "anti-windup at ±voltage_limit_v.");
+  pid.def(py::init([](double kp, double ki, double kd, bool anti_windup, double limit) {
+            const PidParameters<double> p{kp, ki, kd, anti_windup, limit};
+            require(check(p));
+            return PidController<double>(p);
+          }),
+          "kp"_a = kPid.kp, "ki"_a = kPid.ki, "kd"_a = kPid.kd, "anti_windup"_a = kPid.anti_windup,
+          "voltage_limit_v"_a = kPid.voltage_limit_v)
+      .def_property_readonly("integral", &PidController<double>::integral, "∫e₁ dt [rad·s]");
+  bind_update<PidController<double>>(pid);
+
+  py::class_<LqrController<double>> lqr(m, "LqrController",
+                                        "v = −K e + (A_n ω_d + ω̇_d)/B_n on the nominal error model (docs/model.md §8). "
+                                        "K from the Riccati equation for Q = diag(q), R = r_weight, or given.");
+  lqr.def(py::init([](Pair q, double r_weight, std::optional<Pair> gain) {
+            const LqrWeights<double> w{q, r_weight};
+            require(check(w));
+            LqrParameters<double> p = io::nominal_lqr(w, "LqrController");
+            if (gain) p.gain = *gain;
+            return LqrController<double>(p);
+          }),
+          "q"_a = kLqr.q, "r_weight"_a = kLqr.r_weight, "gain"_a = py::none())
+      .def_property_readonly("gain", [](const LqrController<double>& c) { return c.parameters().gain; }, "K = [k₁, k₂]")
+      .def_property_readonly("nominal_a_per_s", [](const LqrController<double>& c) { return c.parameters().nominal_a_per_s; })
+      .def_property_readonly("nominal_b", [](const LqrController<double>& c) { return c.parameters().nominal_b; });
+  bind_update<LqrController<double>>(lqr);
+  m.def("nominal_lqr_gain",
+        [](Pair q, double r_weight) {
+          const LqrWeights<double> w{q, r_weight};
+          require(check(w));
+          return io::nominal_lqr(w, "nominal_lqr_gain").gain;
+        },
+        "q"_a = kLqr.q, "r_weight"_a = kLqr.r_weight, "K of docs/model.md §8 for the nominal plant.");
+
+  py::class_<SlidingModeController<double>> smc(
+      m, "SlidingModeController",
+      "σ = e₂ + c e₁, v = (c e₂ + ρ sign σ)/B̂ (Eq. 30) with live RLS estimates; mode 'fixed' (ρ = rho) or "
+      "'adaptive' (ρ = max((1 + r)|ω̇_d + Â ω_m| + α/2, ρ_min), Table 1).");
+  smc.def(py::init([](const std::string& mode, double c, double rho, double r, double alpha, double rho_min,
+                      Pair forgetting, Pair initial_estimate, Pair initial_covariance, std::optional<Pair> cov_max,
+                      double b_min, double b_max) {
+            SlidingModeParameters<double> p;
+            p.mode = enum_argument<SwitchingGainMode>("mode", mode);
+            p.c = c;
+            p.rho = rho;
+            p.self_tuning = {r, alpha, rho_min};
+            p.estimator.rls = rls_parameters(forgetting, initial_estimate, initial_covariance, cov_max);
+            p.estimator.b_min = b_min;
+            p.estimator.b_max = b_max;
+            require(check(p));
+            return SlidingModeController<double>(p);
+          }),
+          "mode"_a = std::string(enum_text(kSmc.mode)), "c"_a = kSmc.c, "rho"_a = kSmc.rho,
+          "r"_a = kSmc.self_tuning.increase_ratio, "alpha"_a = kSmc.self_tuning.reduction,
+          "rho_min"_a = kSmc.self_tuning.rho_min, "forgetting"_a = kRls.forgetting,
+          "initial_estimate"_a = kRls.initial_estimate, "initial_covariance"_a = kRls.initial_covariance,
+          "covariance_max"_a = py::none(), "b_min"_a = kSmc.estimator.b_min, "b_max"_a = kSmc.estimator.b_max)
+      .def_property_readonly("mode",
+                             [](const SlidingModeController<double>& s) {
+                               return std::string(enum_text(s.parameters().mode));
+                             })
+      .def_property_readonly("sigma", [](const SlidingModeController<double>& s) { return s.signals().sliding_variable; },
+                             "σ of the last update")
+      .def_property_readonly("rho", [](const SlidingModeController<double>& s) { return s.signals().switching_gain; },
+                             "ρ of the last update [rad/s²]")
+      .def_property_readonly("estimate",
+                             [](const SlidingModeController<double>& s) {
+                               const auto e = s.estimator().estimate();
+                               return py::make_tuple(e.a_per_s, e.b);
+                             },
+                             "(Â, B̂) now (B̂ before projection)")
+      .def_property_readonly("a_hat", [](const SlidingModeController<double>& s) { return s.estimator().estimate().a_per_s; })
+      .def_property_readonly("b_hat", [](const SlidingModeController<double>& s) { return s.estimator().estimate().b; })
+      .def_property_readonly("b_for_control",
+                             [](const SlidingModeController<double>& s) { return s.estimator().b_for_control(); },
+                             "B̂ projected to [b_min, b_max], the value the law divides by")
+      .def_property_readonly("covariance", [](const SlidingModeController<double>& s) { return s.estimator().covariance(); });
+  bind_update<SlidingModeController<double>>(smc);
+}
+
+}  // namespace dcservo::python

@@ -1,0 +1,235 @@
+// python/bind_plant.cpp — step-level plant, sensors, references and the
+// voltage limit (double precision), for writing one's own loop.
+#include <cmath>
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bind.hpp"
+#include "bind_common.hpp"
+
+#include "dcservo/dc_motor.hpp"
+#include "dcservo/encoder_sensor.hpp"
+#include "dcservo/ideal_sensor.hpp"
+#include "dcservo/reference.hpp"
+#include "dcservo/voltage_limiter.hpp"
+
+namespace dcservo::python {
+
+using namespace pybind11::literals;
+
+namespace {
+// Keyword defaults are the structs' member initialisers.
+const EncoderParameters<double> kEncoder{};
+const ReferenceComponent<double> kComponent{};
+}  // namespace
+
+void bind_plant(py::module_& m) {
+  // ---------------------------------------------------------------- plant
+  py::class_<MotorParameters<double>>(m, "MotorParameters",
+                                      "Physical parameters of the motor (docs/model.md §1); defaults: qube-servo-2, "
+                                      "no attachment. Keyword arguments set fields.")
+      .def(py::init([](const py::kwargs& kw) {
+        auto p = std::make_unique<MotorParameters<double>>();
+        py::object self = py::cast(p.get(), py::return_value_policy::reference);
+        for (auto item : kw) {
+          const std::string key = py::str(item.first);
+          if (!py::hasattr(self, key.c_str()) || key == "first_order_a_per_s" || key == "first_order_b")
+            throw py::type_error("MotorParameters has no field '" + key + "'");
+          py::setattr(self, key.c_str(), item.second);
+        }
+        return p;
+      }))
+      .def_readwrite("resistance_ohm", &MotorParameters<double>::resistance_ohm)
+      .def_readwrite("inductance_h", &MotorParameters<double>::inductance_h)
+      .def_readwrite("torque_constant_nm_per_a", &MotorParameters<double>::torque_constant_nm_per_a)
+      .def_readwrite("backemf_constant_v_s_per_rad", &MotorParameters<double>::backemf_constant_v_s_per_rad)
+      .def_readwrite("inertia_kgm2", &MotorParameters<double>::inertia_kgm2)
+      .def_readwrite("viscous_friction_nm_s_per_rad", &MotorParameters<double>::viscous_friction_nm_s_per_rad)
+      .def_readwrite("coulomb_friction_nm", &MotorParameters<double>::coulomb_friction_nm)
+      .def_readwrite("coulomb_smoothing_rad_per_s", &MotorParameters<double>::coulomb_smoothing_rad_per_s)
+      .def_readwrite("load_torque_nm", &MotorParameters<double>::load_torque_nm)
+      .def_readwrite("voltage_limit_v", &MotorParameters<double>::voltage_limit_v)
+      .def_property_readonly("first_order_a_per_s", &MotorParameters<double>::first_order_a_per_s,
+                             "A of Eq. 4 [1/s]")
+      .def_property_readonly("first_order_b", &MotorParameters<double>::first_order_b_rad_per_s2_per_v,
+                             "B of Eq. 4 [rad/s² per V]")
+      .def("is_valid", &MotorParameters<double>::is_valid)
+      .def("__repr__", [](const MotorParameters<double>& p) {
+        return "MotorParameters(R=" + num(p.resistance_ohm) + ", L=" + num(p.inductance_h) + ", J=" +
+               num(p.inertia_kgm2) + ", A=" + num(p.first_order_a_per_s()) +
+               ", B=" + num(p.first_order_b_rad_per_s2_per_v()) + ")";
+      });
+  m.def("qube_servo_2",
+        [](const std::string& attachment) {
+          return qube_servo_2<double>(enum_argument<Attachment>("attachment", attachment));
+        },
+        "attachment"_a = "none", "The qube-servo-2 preset (docs/model.md §1) with attachment 'none' or 'disk'.");
+
+  py::class_<MotorState<double>>(m, "MotorState", "θ [rad], ω [rad/s], i [A].")
+      .def(py::init([](double a, double w, double i) { return MotorState<double>{a, w, i}; }),
+           "angle_rad"_a = 0.0, "velocity_rad_per_s"_a = 0.0, "current_a"_a = 0.0)
+      .def_readwrite("angle_rad", &MotorState<double>::angle_rad)
+      .def_readwrite("velocity_rad_per_s", &MotorState<double>::velocity_rad_per_s)
+      .def_readwrite("current_a", &MotorState<double>::current_a)
+      .def("__repr__", [](const MotorState<double>& s) {
+        return "MotorState(angle_rad=" + num(s.angle_rad) + ", velocity_rad_per_s=" + num(s.velocity_rad_per_s) +
+               ", current_a=" + num(s.current_a) + ")";
+      });
+  py::class_<MotorEnergy<double>>(m, "MotorEnergy", "Energy integrals since reset [J].")
+      .def_readonly("electrical_j", &MotorEnergy<double>::electrical_j)
+      .def_readonly("resistive_j", &MotorEnergy<double>::resistive_j)
+      .def_readonly("friction_j", &MotorEnergy<double>::friction_j)
+      .def_readonly("load_j", &MotorEnergy<double>::load_j);
+
+  py::class_<DcMotor<double>>(m, "DcMotor",
+                              "The simulated motor (plant truth): L di/dt = v − R i − k_m ω, J dω/dt = k_t i − ..., "
+                              "RK4 with `substeps` steps per period.")
+      .def(py::init([](const MotorParameters<double>& p, int substeps) {
+             require(check(p));
+             if (substeps < 1) bad("substeps = " + std::to_string(substeps) + " (allowed: ≥ 1)");
+             return DcMotor<double>(p, substeps);
+           }),
+           "parameters"_a = MotorParameters<double>{}, "substeps"_a = 10)
+      .def("step", &DcMotor<double>::step, "voltage_v"_a, "period_s"_a,
+           "Integrates one period with v held constant (zero-order hold).")
+      .def("reset", &DcMotor<double>::reset, "state"_a = MotorState<double>{}, "Sets the state, zeroes the energies.")
+      .def("set_parameters", &DcMotor<double>::set_parameters, "parameters"_a,
+           "New parameters from now on (state continuous).")
+      .def("is_step_stable",
+           [](const DcMotor<double>& d, double period_s) {
+             return DcMotor<double>::is_step_stable(d.parameters(), period_s, d.substeps());
+           },
+           "period_s"_a)
+      .def_property_readonly("state", &DcMotor<double>::state)
+      .def_property_readonly("energy", &DcMotor<double>::energy)
+      .def_property_readonly("parameters", &DcMotor<double>::parameters)
+      .def_property_readonly("substeps", &DcMotor<double>::substeps)
+      .def_property_readonly("angle_rad", [](const DcMotor<double>& d) { return d.state().angle_rad; })
+      .def_property_readonly("velocity_rad_per_s", [](const DcMotor<double>& d) { return d.state().velocity_rad_per_s; })
+      .def_property_readonly("current_a", [](const DcMotor<double>& d) { return d.state().current_a; })
+      .def("stored_energy_j", &DcMotor<double>::stored_energy_j);
+
+  // ---------------------------------------------------------------- sensors
+  py::class_<Measurement<double>>(m, "Measurement", "What a controller sees: θ_m [rad], ω_m [rad/s].")
+      .def(py::init([](double a, double w) { return Measurement<double>{a, w}; }), "angle_rad"_a = 0.0,
+           "velocity_rad_per_s"_a = 0.0)
+      .def_readwrite("angle_rad", &Measurement<double>::angle_rad)
+      .def_readwrite("velocity_rad_per_s", &Measurement<double>::velocity_rad_per_s)
+      .def("__repr__", [](const Measurement<double>& s) {
+        return "Measurement(angle_rad=" + num(s.angle_rad) + ", velocity_rad_per_s=" + num(s.velocity_rad_per_s) + ")";
+      });
+
+  py::class_<IdealSensor<double>>(m, "IdealSensor", "θ_m = θ, ω_m = ω exactly.")
+      .def(py::init<>())
+      .def("reset", &IdealSensor<double>::reset)
+      .def("sample", [](IdealSensor<double>& s, const MotorState<double>& x, double ts) { return s.sample(x, ts); },
+           "truth"_a, "period_s"_a = 1e-3)
+      .def("sample", [](IdealSensor<double>& s, const DcMotor<double>& d, double ts) { return s.sample(d.state(), ts); },
+           "motor"_a, "period_s"_a = 1e-3);
+
+  py::class_<EncoderSensor<double>>(m, "EncoderSensor",
+                                    "Quantised angle (2π/counts_per_rev) and the filtered derivative "
+                                    "ω_c s/(s+ω_c) (Tustin) for the velocity; optional seeded angle noise.")
+      .def(py::init([](int counts, double cutoff, double noise, std::uint64_t seed) {
+             const EncoderParameters<double> p{counts, cutoff, noise, seed};
+             require(check(p));
+             return EncoderSensor<double>(p);
+           }),
+           "counts_per_rev"_a = kEncoder.counts_per_rev, "cutoff_rad_per_s"_a = kEncoder.cutoff_rad_per_s,
+           "noise_std_rad"_a = kEncoder.noise_std_rad, "noise_seed"_a = kEncoder.noise_seed)
+      .def("reset", &EncoderSensor<double>::reset)
+      .def("sample", [](EncoderSensor<double>& s, const MotorState<double>& x, double ts) { return s.sample(x, ts); },
+           "truth"_a, "period_s"_a = 1e-3)
+      .def("sample", [](EncoderSensor<double>& s, const DcMotor<double>& d, double ts) { return s.sample(d.state(), ts); },
+           "motor"_a, "period_s"_a = 1e-3)
+      .def("quantise", &EncoderSensor<double>::quantise, "angle_rad"_a)
+      .def_property_readonly("count_size_rad", &EncoderSensor<double>::count_size_rad);
+
+  // ---------------------------------------------------------------- references
+  py::class_<ReferenceSample<double>>(m, "ReferenceSample", "θ_d [rad], ω_d [rad/s], ω̇_d [rad/s²] at one instant.")
+      .def(py::init([](double a, double w, double dw) { return ReferenceSample<double>{a, w, dw}; }),
+           "angle_rad"_a = 0.0, "velocity_rad_per_s"_a = 0.0, "acceleration_rad_per_s2"_a = 0.0)
+      .def_readwrite("angle_rad", &ReferenceSample<double>::angle_rad)
+      .def_readwrite("velocity_rad_per_s", &ReferenceSample<double>::velocity_rad_per_s)
+      .def_readwrite("acceleration_rad_per_s2", &ReferenceSample<double>::acceleration_rad_per_s2)
+      .def("__repr__", [](const ReferenceSample<double>& s) {
+        return "ReferenceSample(angle_rad=" + num(s.angle_rad) + ", velocity_rad_per_s=" + num(s.velocity_rad_per_s) +
+               ", acceleration_rad_per_s2=" + num(s.acceleration_rad_per_s2) + ")";
+      });
+
+  auto component = [](ReferenceKind kind, double start) {
+    ReferenceComponent<double> c;
+    c.kind = kind;
+    c.start_s = start;
+    return c;
+  };
+  py::class_<Reference<double>>(m, "Reference",
+                                "A sum of ramp/sine/step components with analytic derivatives (docs/model.md §3); "
+                                "combine with +.")
+      .def(py::init([](double offset) {
+             Reference<double> r;
+             r.set_offset_rad(offset);
+             return r;
+           }),
+           "offset_rad"_a = 0.0, "A constant reference (offset only).")
+      .def_static("ramp",
+                  [component](double slope, double start) {
+                    auto c = component(ReferenceKind::ramp, start);
+                    c.slope_rad_per_s = slope;
+                    require(check(c));
+                    return Reference<double>(c);
+                  },
+                  "slope_rad_per_s"_a = kComponent.slope_rad_per_s, "start_s"_a = 0.0)
+      .def_static("sine",
+                  [component](double amplitude, double frequency, double phase, double start) {
+                    auto c = component(ReferenceKind::sine, start);
+                    c.amplitude_rad = amplitude;
+                    c.frequency_hz = frequency;
+                    c.phase_rad = phase;
+                    require(check(c));
+                    return Reference<double>(c);
+                  },
+                  "amplitude_rad"_a = kComponent.amplitude_rad, "frequency_hz"_a = kComponent.frequency_hz,
+                  "phase_rad"_a = kComponent.phase_rad,
+                  "start_s"_a = 0.0)
+      .def_static("step",
+                  [component](double amplitude, double rise_time, double start) {
+                    auto c = component(ReferenceKind::step, start);
+                    c.height_rad = amplitude;
+                    c.rise_time_s = rise_time;
+                    require(check(c));
+                    return Reference<double>(c);
+                  },
+                  "amplitude_rad"_a = kComponent.height_rad, "rise_time_s"_a = kComponent.rise_time_s, "start_s"_a = 0.0)
+      .def("__add__",
+           [](const Reference<double>& a, const Reference<double>& b) {
+             Reference<double> out = a;
+             out.set_offset_rad(a.offset_rad() + b.offset_rad());
+             for (int n = 0; n < b.size(); ++n)
+               if (!out.add(b.component(n)))
+                 bad("too many components (allowed: at most " + std::to_string(Reference<double>::kMaxComponents) + ")");
+             return out;
+           })
+      .def("evaluate", &Reference<double>::evaluate, "t_s"_a)
+      .def("__call__", &Reference<double>::evaluate, "t_s"_a)
+      .def_property_readonly("offset_rad", &Reference<double>::offset_rad)
+      .def_property_readonly("size", &Reference<double>::size);
+
+  // ---------------------------------------------------------------- voltage limit
+  py::class_<LimitedVoltage<double>>(m, "LimitedVoltage", "The applied voltage and what the limiter did.")
+      .def_readonly("voltage_v", &LimitedVoltage<double>::voltage_v)
+      .def_readonly("saturated", &LimitedVoltage<double>::saturated)
+      .def_readonly("non_finite_command", &LimitedVoltage<double>::non_finite_command)
+      .def_readonly("bad_limit", &LimitedVoltage<double>::bad_limit)
+      .def("__float__", [](const LimitedVoltage<double>& v) { return v.voltage_v; })
+      .def("__repr__", [](const LimitedVoltage<double>& v) {
+        return "LimitedVoltage(voltage_v=" + num(v.voltage_v) + ", saturated=" + (v.saturated ? "True" : "False") + ")";
+      });
+  m.def("limit_voltage", &limit_voltage<double>, "command_v"_a, "limit_v"_a = 5.0,
+        "v = clamp(v_cmd, ±V_max); a non-finite command gives 0 V and non_finite_command (docs/model.md §4).");
+}
+
+}  // namespace dcservo::python

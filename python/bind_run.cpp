@@ -1,0 +1,122 @@
+// python/bind_run.cpp — the scenario runner behind dcservo.run / dcservo.load:
+// the same C++ as the CLI (load_scenario_*, run_scenario, controller_json), so
+// the figures are identical to summary.json's.
+#include <cstring>
+#include <optional>
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bind.hpp"
+#include "bind_common.hpp"
+
+#include "dcservo/io/paper.hpp"
+#include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+#include "dcservo/sample_record.hpp"
+
+namespace dcservo::python {
+namespace {
+
+using namespace pybind11::literals;
+
+// ---------------------------------------------------------------- JSON → Python
+py::object to_python(const nlohmann::json& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null: return py::none();
+    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
+    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
+    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::array: {
+      py::list l;
+      for (const auto& x : j) l.append(to_python(x));
+      return l;
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = to_python(it.value());
+      return d;
+    }
+    default: return py::none();
+  }
+}
+
+py::array_t<double> to_array(const std::vector<double>& v) {
+  py::array_t<double> a(py::ssize_t(v.size()));
+  if (!v.empty()) std::memcpy(a.mutable_data(), v.data(), v.size() * sizeof(double));
+  return a;
+}
+
+py::dict result_to_python(const dcservo::io::ScenarioResult& r) {
+  py::list controllers;
+  for (const auto& c : r.controllers) {
+    py::dict signals;
+    for (std::size_t n = 0; n < dcservo::kSignalNames.size(); ++n)
+      signals[py::str(std::string(dcservo::kSignalNames[n]))] = to_array(c.trace.columns[n]);
+    controllers.append(py::dict("summary"_a = to_python(dcservo::io::controller_json(c)), "signals"_a = signals));
+  }
+  return py::dict("scenario"_a = to_python(dcservo::io::scenario_json(r.scenario)), "controllers"_a = controllers);
+}
+
+dcservo::io::ScenarioResult run_loaded(const dcservo::io::Scenario& sc) {
+  py::gil_scoped_release release;
+  return dcservo::io::run_scenario(sc);
+}
+
+}  // namespace
+
+void bind_run(py::module_& m) {
+  py::tuple names(kSignalNames.size());
+  for (std::size_t n = 0; n < kSignalNames.size(); ++n) names[n] = py::str(std::string(kSignalNames[n]));
+  m.attr("SIGNAL_NAMES") = names;
+
+  // ---------------------------------------------------------------- runner
+  m.def("_run_file", [](const std::string& path) { return result_to_python(run_loaded(io::load_scenario_file(path))); },
+        "path"_a);
+  m.def("_run_string",
+        [](const std::string& text, const std::string& source) {
+          return result_to_python(run_loaded(io::load_scenario_string(text, source)));
+        },
+        "text"_a, "source"_a);
+  m.def("_check_file", [](const std::string& path) { return to_python(io::scenario_json(io::load_scenario_file(path))); },
+        "path"_a);
+  m.def("_check_string",
+        [](const std::string& text, const std::string& source) {
+          return to_python(io::scenario_json(io::load_scenario_string(text, source)));
+        },
+        "text"_a, "source"_a);
+  m.def("_run_to_dir",
+        [](const std::string& path, const std::string& out_dir) {
+          const io::Scenario sc = io::load_scenario_file(path);
+          const io::ScenarioResult result = run_loaded(sc);
+          io::OutputDirectory out(out_dir);
+          io::write_scenario_result(out, result);
+          out.commit();
+          return result_to_python(result);
+        },
+        "path"_a, "out"_a, "`dcservo run FILE --out DIR`: runs and writes summary.json and the CSVs.");
+  m.def("_paper",
+        [](const std::string& out, std::optional<double> duration_s, bool plots, bool html, const std::string& python) {
+          io::PaperOptions o;
+          o.out = out;
+          o.duration_s = duration_s;
+          o.plots = plots;
+          o.html = html;
+          o.python = python;
+          io::PaperReport r;
+          {
+            py::gil_scoped_release release;
+            r = io::run_paper(o);
+          }
+          return py::dict("summary"_a = to_python(r.summary), "tables_markdown"_a = r.tables_markdown);
+        },
+        "out"_a, "duration_s"_a = py::none(), "plots"_a = true, "html"_a = true, "python"_a = "/usr/bin/python3",
+        "`dcservo paper`: every case, profile and controller; writes the folder (plots through `python`).");
+}
+
+}  // namespace dcservo::python
