@@ -47,7 +47,7 @@ py::dict signals_dict(const C& c) {
   const auto& s = c.signals();
   return py::dict("e1_rad"_a = s.angle_error_rad, "e2_rad_per_s"_a = s.velocity_error_rad_per_s,
                   "sigma"_a = s.sliding_variable, "rho"_a = s.switching_gain, "a_hat_per_s"_a = s.estimate_a_per_s,
-                  "b_hat"_a = s.estimate_b);
+                  "b_hat"_a = s.estimate_b, "d_hat_rad_per_s2"_a = s.load_estimate_rad_per_s2);
 }
 
 template <typename C, typename Cls>
@@ -64,7 +64,7 @@ void bind_update(Cls& cls) {
           "Same as update.");
   cls.def("reset", &C::reset, "Back to the initial state (parameters kept).");
   cls.def("signals", [](const C& c) { return signals_dict(c); },
-          "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho, a_hat_per_s, b_hat} (NaN: n/a).");
+          "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho, a_hat_per_s, b_hat, d_hat_rad_per_s2} (NaN: n/a).");
   cls.def_property_readonly("e1", [](const C& c) { return c.signals().angle_error_rad; }, "e₁ = θ_d − θ_m [rad]");
   cls.def_property_readonly("e2", [](const C& c) { return c.signals().velocity_error_rad_per_s; },
                             "e₂ = ω_d − ω_m [rad/s]");

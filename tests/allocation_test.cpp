@@ -134,6 +134,16 @@ void controllers_and_estimators() {
   AnyController<Scalar> any(smc_adaptive);
   RlsMultiForgetting<Scalar> rls{RlsParameters<Scalar>{}};
   Estimator<Scalar> estimator{EstimatorParameters<Scalar>{}};
+  // The robust estimator with every optional part on (load filter, load-step
+  // guard, change restart), inside an SMC and on its own.
+  SlidingModeParameters<Scalar> robust_smc;
+  robust_smc.estimator.method = EstimatorMethod::robust;
+  robust_smc.estimator.load_feedforward = true;
+  robust_smc.estimator.robust.load_filter_bandwidth_rad_per_s = Scalar(50);
+  robust_smc.estimator.robust.load_step_threshold = Scalar(4);
+  robust_smc.estimator.robust.restart_filters_on_change = true;
+  SlidingModeController<Scalar> smc_robust(robust_smc);
+  RobustEstimator<Scalar> robust{robust_smc.estimator.robust};
   DcMotor<Scalar> motor(qube_servo_2<Scalar>(), 1, Integrator::exact_zoh);
   motor.prepare(double(Scalar(1e-3)));
   Scalar v = 0, sink = 0;
@@ -144,11 +154,14 @@ void controllers_and_estimators() {
       v = limit_voltage(smc_adaptive.update(in), Scalar(5)).voltage_v;
       (void)rls.update(in.measurement.velocity_rad_per_s, v, Scalar(1e-3));
       estimator.update(in.measurement, v, Scalar(1e-3));
+      sink += smc_robust.update(in);
+      (void)robust.update(in.measurement, v, Scalar(1e-3));
       motor.step(v, Scalar(1e-3));
     }
   });
   EXPECT_EQ(n, 0);
   EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_GT(robust.counters().updates, 0u) << "the robust estimator must actually run its update";
 }
 TEST(Allocation, ControllersAndEstimatorsDouble) { DCSERVO_REQUIRE_HOOKS(); controllers_and_estimators<double>(); }
 TEST(Allocation, ControllersAndEstimatorsFloat) { DCSERVO_REQUIRE_HOOKS(); controllers_and_estimators<float>(); }

@@ -72,11 +72,14 @@ TEST(RobustEstimator, ConvergesOnEncoderDataWithLoad) {
   }
 }
 
+// The same data (open loop, so the inputs do not depend on the estimate) in
+// float and in double: the estimates agree to a few per cent of their size.
 TEST(RobustEstimator, FloatAgreesWithDouble) {
   const auto f = run_open_loop<float>(0.004, 10.0, true, 13);
-  EXPECT_NEAR(f.a, f.a_true, 0.08 * f.a_true);
-  EXPECT_NEAR(f.b, f.b_true, 0.08 * f.b_true);
-  EXPECT_NEAR(f.d, f.d_true, 0.15 * f.d_true);
+  const auto d = run_open_loop<double>(0.004, 10.0, true, 13);
+  EXPECT_NEAR(f.a, d.a, 0.02 * std::abs(d.a));
+  EXPECT_NEAR(f.b, d.b, 0.02 * std::abs(d.b));
+  EXPECT_NEAR(f.d, d.d, 0.05 * std::abs(d.d));
 }
 
 TEST(RobustEstimator, RejectsNonFiniteHeldAndGlitchSamples) {

@@ -57,13 +57,21 @@ void check_run(const std::string& text, const Check& expect, const char* label) 
   for (std::size_t n = 0; n < res.controllers.size(); ++n) {
     const auto& c = res.controllers[n];
     const auto& v = c.trace.column("voltage_v");
-    const auto& limit_col = c.trace.column("faults");
-    (void)limit_col;
+    const auto& flags = c.trace.column("faults");
+    const auto& t = c.trace.column("t_s");
     for (std::size_t k = 0; k < v.size(); ++k) {
       ASSERT_TRUE(std::isfinite(v[k])) << label << " " << c.spec.name << " k " << k;
       ASSERT_LE(std::abs(v[k]), 5.0) << label << " " << c.spec.name << " k " << k;
     }
     EXPECT_EQ(c.figures.fault_count, expect.faulty_samples) << label << " " << c.spec.name;
+    // the flagged samples are the fault's own: none after it ends, and as many before as it lasts
+    std::uint64_t flagged_before_end = 0;
+    for (std::size_t k = 0; k < flags.size(); ++k) {
+      if (flags[k] == 0.0) continue;
+      ASSERT_LT(t[k], expect.fault_end_s - 1e-9) << label << " " << c.spec.name << ": flag after the fault at k " << k;
+      ++flagged_before_end;
+    }
+    EXPECT_EQ(flagged_before_end, expect.faulty_samples) << label << " " << c.spec.name;
     // recovery: over the last second the error is close to the fault-free run's
     const auto& e = c.trace.column("true_error_deg");
     const auto& e0 = clean.controllers[n].trace.column("true_error_deg");
@@ -71,7 +79,6 @@ void check_run(const std::string& text, const Check& expect, const char* label) 
     for (std::size_t k = e.size() - 1000; k < e.size(); ++k) { sum += e[k] * e[k]; sum0 += e0[k] * e0[k]; }
     const double rms = std::sqrt(sum / 1000), rms0 = std::sqrt(sum0 / 1000);
     EXPECT_LT(rms, 2.0 * rms0 + 1.0) << label << " " << c.spec.name << " rms " << rms << " clean " << rms0;
-    ASSERT_GT(expect.fault_end_s, 0.0);
   }
 }
 

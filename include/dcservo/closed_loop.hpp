@@ -91,7 +91,6 @@ class ClosedLoop {
     k_ = 0;
     next_change_ = 0;
     previous_voltage_ = Scalar(0);
-    energy_paper_ = 0.0;
   }
 
   [[nodiscard]] bool done() const noexcept { return k_ >= settings_.sample_count(); }
@@ -144,18 +143,14 @@ class ClosedLoop {
                (std::isfinite(injected.measurement.angle_rad) && std::isfinite(injected.measurement.velocity_rad_per_s)
                     ? 0u : kFaultNonFiniteMeasurement) |
                (offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
-    const auto* smc = controller_.sliding_mode();
-    r.load_estimate_rad_per_s2 = smc != nullptr && smc->estimator().parameters().method == EstimatorMethod::robust
-                                     ? smc->estimator().load_estimate()
-                                     : std::numeric_limits<Scalar>::quiet_NaN();
+    r.load_estimate_rad_per_s2 = s.load_estimate_rad_per_s2;
     r.period_s = Scalar(period);
 
     motor_.step(applied.voltage_v, Scalar(period));
     offset_s_ = next_offset;
-    energy_paper_ += metrics_.paper_power_w(double(applied.voltage_v), double(measured.velocity_rad_per_s)) * ts;
-    r.energy_paper_j = Scalar(energy_paper_);
     r.energy_electrical_j = motor_.energy().electrical_j;
     metrics_.add(r, applied.saturated, ts);
+    r.energy_paper_j = Scalar(metrics_.energy_paper_j());
     metrics_.set_electrical_energy_j(double(motor_.energy().electrical_j));
     previous_voltage_ = applied.voltage_v;
     ++k_;
@@ -192,7 +187,6 @@ class ClosedLoop {
   std::uint64_t k_ = 0;
   std::size_t next_change_ = 0;
   Scalar previous_voltage_ = Scalar(0);
-  double energy_paper_ = 0.0;
 };
 
 }  // namespace dcservo

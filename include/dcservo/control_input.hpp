@@ -31,6 +31,7 @@ struct ControllerSignals {
   Scalar switching_gain = kUndefined;         // ρ
   Scalar estimate_a_per_s = kUndefined;       // Â
   Scalar estimate_b = kUndefined;             // B̂ as estimated (before projection)
+  Scalar load_estimate_rad_per_s2 = kUndefined;  // d̂ (robust estimator only)
 };
 
 }  // namespace dcservo

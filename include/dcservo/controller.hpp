@@ -2,8 +2,8 @@
 // (PID, LQR, SMC fixed ρ, SMC adaptive ρ), held by value without heap.
 //
 // `update` forwards to the held controller (see pid.hpp, lqr_controller.hpp,
-// sliding_mode.hpp); `signals` exposes its internal signals. A new controller
-// kind is one alternative here and one `case` in the loader.
+// sliding_mode.hpp); `signals` exposes its internal signals (e, σ, ρ, Â, B̂, d̂),
+// which is all the loop reads of a controller.
 #pragma once
 
 #include <variant>
@@ -31,9 +31,6 @@ class AnyController {
   }
   [[nodiscard]] const ControllerSignals<Scalar>& signals() const noexcept {
     return std::visit([](const auto& c) -> const ControllerSignals<Scalar>& { return c.signals(); }, held_);
-  }
-  [[nodiscard]] const SlidingModeController<Scalar>* sliding_mode() const noexcept {
-    return std::get_if<SlidingModeController<Scalar>>(&held_);
   }
   [[nodiscard]] const Variant& variant() const noexcept { return held_; }
 

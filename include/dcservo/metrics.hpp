@@ -71,6 +71,8 @@ class MetricsAccumulator {
     ++k_;
   }
   void set_electrical_energy_j(double e) noexcept { energy_electrical_ = e; }
+  /// Eq. 40 summed over the samples added so far [J] (the loop's running total).
+  [[nodiscard]] double energy_paper_j() const noexcept { return energy_paper_; }
 
   [[nodiscard]] Figures figures() const noexcept {
     Figures f;

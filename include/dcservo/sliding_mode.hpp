@@ -93,6 +93,9 @@ class SlidingModeController {
     signals_.switching_gain = rho;
     signals_.estimate_a_per_s = theta_hat.a_per_s;
     signals_.estimate_b = theta_hat.b;
+    signals_.load_estimate_rad_per_s2 = p.estimator.method == EstimatorMethod::robust
+                                            ? estimator_.load_estimate()
+                                            : ControllerSignals<Scalar>::kUndefined;
     return (p.c * e2 + estimator_.load_feedforward() + rho * sign_of(sigma)) / b_hat;
   }
 

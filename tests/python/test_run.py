@@ -102,7 +102,9 @@ def test_dict_keys_change_the_run():
     assert a.figures["samples"] == 500
     assert a.figures["rms_error_deg"] != b.figures["rms_error_deg"]
     disk = dict(base, plant={"attachment": "disk"})
-    assert dcservo.run(disk).scenario["plant"]["true_b"] == pytest.approx(238.6455661348196)
+    # B = k_t/(J R), J = J_m + ½ m_h r_h² + ½ m_d r_d² with the QUBE-Servo 2 values (docs/model.md §1)
+    inertia = 4.0e-6 + 0.5 * 0.0106 * 0.0111 ** 2 + 0.5 * 0.053 * 0.0248 ** 2
+    assert dcservo.run(disk).scenario["plant"]["true_b"] == pytest.approx(0.042 / (inertia * 8.4), rel=1e-12)
     assert dcservo.load(base)["duration_s"] == 0.5
 
 
