@@ -1,5 +1,5 @@
 // `dcservo paper` end to end on a shortened duration: every file, every table
-// row, every claim (issue 3).
+// row, every claim.
 #include "dcservo/io/paper.hpp"
 
 #include <gtest/gtest.h>

@@ -17,7 +17,7 @@
 
 namespace dcservo::io {
 
-/// Every figure of docs/model.md §9 (and issue 4's) under its key; estimates are null without an estimator.
+/// Every figure of docs/model.md §9 (and the robust estimator's counters) under its key; estimates are null without an estimator.
 [[nodiscard]] nlohmann::json figures_json(const Figures& f);
 /// {"type", "name", ...figures}.
 [[nodiscard]] nlohmann::json controller_json(const ControllerResult& r);
