@@ -1,0 +1,4 @@
+# The repository stands on its own: no pointers outside it, every cited
+# section of docs/model.md exists, LICENSE/CITATION/CHANGELOG agree with VERSION.
+add_test(NAME repository.stands_alone
+  COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/check_repository.py" "${PROJECT_SOURCE_DIR}")
