@@ -48,7 +48,10 @@ py::object to_python(const nlohmann::json& j) {
     case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
     case nlohmann::json::value_t::number_integer: return py::int_(j.get<std::int64_t>());
     case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<std::uint64_t>());
-    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
+    case nlohmann::json::value_t::number_float: {  // a figure that is not a number: None, as null in summary.json
+      const double x = j.get<double>();
+      return std::isfinite(x) ? py::object(py::float_(x)) : py::object(py::none());
+    }
     case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
     case nlohmann::json::value_t::array: {
       py::list l;
@@ -81,9 +84,19 @@ py::dict result_to_python(const dcservo::io::ScenarioResult& r) {
   return py::dict("scenario"_a = to_python(dcservo::io::scenario_json(r.scenario)), "controllers"_a = controllers);
 }
 
+// Runs without the GIL; every kPollSamples samples the poll takes the GIL and
+// runs Python's signal handlers, so Ctrl-C stops the run with KeyboardInterrupt.
 dcservo::io::ScenarioResult run_loaded(const dcservo::io::Scenario& sc) {
-  py::gil_scoped_release release;
-  return dcservo::io::run_scenario(sc);
+  struct Stop {};
+  try {
+    py::gil_scoped_release release;
+    return dcservo::io::run_scenario(sc, true, [] {
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) throw Stop{};
+    });
+  } catch (const Stop&) {
+    throw py::error_already_set();  // the exception the signal handler raised
+  }
 }
 
 // ---------------------------------------------------------------- validation helpers

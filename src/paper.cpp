@@ -4,7 +4,10 @@
 #include <map>
 #include <sstream>
 
+#include "dcservo/io/interrupt.hpp"
+#include "dcservo/io/process.hpp"
 #include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/text_table.hpp"
 
@@ -156,7 +159,7 @@ PaperReport compute_paper(const PaperOptions& options) {
       sc.sensor.model = std::string(profile) == "encoder" ? SensorModel::encoder : SensorModel::ideal;
       if (options.duration_s) sc.duration_s = *options.duration_s;
       validate(sc);
-      report.cases.push_back({e.id, profile, run_scenario(sc)});
+      report.cases.push_back({e.id, profile, run_scenario(sc, true, [] { throw_if_interrupted(); })});
     }
   }
   evaluate_claims(report);
@@ -190,17 +193,17 @@ fs::path python_package_dir() {
 }
 
 PaperReport run_paper(const PaperOptions& options) {
+  OutputDirectory out(options.out, {options.wait});  // refuses before the work
   PaperReport report = compute_paper(options);
-  OutputDirectory out(options.out);
   for (const auto& c : report.cases) write_scenario_result(out, c.result, fs::path(c.profile) / c.case_id);
   out.write_text("tables.md", report.tables_markdown);
   out.write_text("summary.json", report.summary.dump(2) + "\n");
   if (options.plots) {
-    const std::string cmd = "PYTHONPATH='" + python_package_dir().string() + "' '" + options.python +
-                            "' -m dcservo.plot paper '" + out.staging().string() + "'" +
-                            (options.html ? " --html" : "");
-    if (std::system(cmd.c_str()) != 0)
-      throw std::runtime_error("plotting failed (" + cmd + "); install python3-matplotlib or pass --no-plots");
+    std::vector<std::string> argv{options.python, "-m", "dcservo.plot", "paper", out.staging().string()};
+    if (options.html) argv.push_back("--html");
+    if (run_process(argv, {"PYTHONPATH=" + python_package_dir().string()}) != 0)
+      throw std::runtime_error("plotting failed (" + safe_text(options.python) +
+                               " -m dcservo.plot); install python3-matplotlib or pass --no-plots");
   }
   out.commit();
   return report;

@@ -40,6 +40,8 @@ nlohmann::json controller_json(const ControllerResult& r) {
   j["type"] = std::string(to_string(r.spec.type));
   j["name"] = r.spec.name;
   j.update(figures_json(r.figures));
+  j["diverged"] = r.diverged_at_s.has_value();  // divergence.hpp
+  j["diverged_at_s"] = r.diverged_at_s ? nlohmann::json(*r.diverged_at_s) : nlohmann::json(nullptr);
   if (const auto& c = r.robust_estimator_counters) {
     j["robust_estimator"] = {{"updates", c->updates},           {"unexcited", c->unexcited},
                              {"settling", c->settling},         {"rejected", c->rejected},
@@ -73,6 +75,7 @@ nlohmann::json summary_json(const ScenarioResult& r) {
   j["scenario"] = scenario_json(r.scenario);
   j["controllers"] = nlohmann::json::array();
   for (const auto& c : r.controllers) j["controllers"].push_back(controller_json(c));
+  j["diverged"] = r.diverged();
   return j;
 }
 
@@ -105,57 +108,11 @@ std::string file_slug(std::string_view name) {
   return s;
 }
 
-OutputDirectory::OutputDirectory(fs::path target) : target_(std::move(target)) {
-  fs::path parent = fs::absolute(target_).parent_path();
-  fs::create_directories(parent);
-  const std::string base = "." + target_.filename().string() + ".partial-" + std::to_string(::getpid());
-  staging_ = parent / base;
-  fs::remove_all(staging_);
-  fs::create_directories(staging_);
-}
-
-OutputDirectory::~OutputDirectory() {
-  if (!committed_) {
-    std::error_code ec;
-    fs::remove_all(staging_, ec);
-  }
-}
-
-fs::path OutputDirectory::stage(const fs::path& relative) {
-  const fs::path p = staging_ / relative;
-  fs::create_directories(p.parent_path());
-  return p;
-}
-
-void OutputDirectory::write_text(const fs::path& relative, const std::string& text) {
-  std::ofstream out(stage(relative), std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + (staging_ / relative).string());
-}
-
-void OutputDirectory::commit() {
-  if (!fs::exists(target_)) {
-    fs::rename(staging_, target_);
-    committed_ = true;
-    return;
-  }
-  // Merge: every file but summary.json first, then summary.json, each by an atomic rename.
-  std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(staging_))
-    if (e.is_regular_file()) files.push_back(fs::relative(e.path(), staging_));
-  std::stable_partition(files.begin(), files.end(), [](const fs::path& p) { return p.filename() != "summary.json"; });
-  for (const auto& rel : files) {
-    fs::create_directories((target_ / rel).parent_path());
-    fs::rename(staging_ / rel, target_ / rel);
-  }
-  fs::remove_all(staging_);
-  committed_ = true;
-}
-
 void write_scenario_result(OutputDirectory& out, const ScenarioResult& r, const fs::path& prefix) {
   for (const auto& c : r.controllers) {
     std::ofstream csv(out.stage(prefix / (file_slug(c.spec.name) + ".csv")), std::ios::binary);
     write_csv(csv, c.trace);
+    csv.close();
     if (!csv) throw std::runtime_error("cannot write the CSV of " + c.spec.name);
   }
   out.write_text(prefix / "summary.json", summary_json(r).dump(2) + "\n");

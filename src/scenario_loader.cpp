@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -11,7 +12,9 @@
 
 #include "dcservo/continuous_riccati.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/io/scenario_limits.hpp"
 #include "dcservo/io/scenario_schema.hpp"
 
 namespace dcservo::io {
@@ -284,7 +287,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
     ev.check_keys();
     if (!ev.has("at_s")) ev.fail_at(t->source(), "at_s", "missing (allowed: " + allowed_text(ev.spec("at_s")) + ")");
     const double at = ev.number("at_s");
-    if (at > sc.duration_s) ev.fail("at_s", "beyond duration_s = " + number_text(sc.duration_s));
+    if (at >= sc.duration_s) ev.fail("at_s", "at or after the end (allowed: < duration_s = " + number_text(sc.duration_s) + ")");
     pending.push_back({at, t});
   }
   std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) { return a.at < b.at; });
@@ -364,6 +367,8 @@ Scenario parse(const toml::table& root, const std::string& file) {
   const auto controllers = table_array(top, "controller");
   if (controllers.empty()) top.fail_at(root.source(), "controller", "no [[controller]] table (allowed: one or more)");
   std::set<std::string> names;
+  std::map<std::string, int> next_suffix;  // per type: default names stay linear in the count
+  ControllerFileNames files;               // scenario_limits.hpp: names map one-to-one to CSVs
   for (const toml::table* t : controllers) {
     SectionReader probe(file, *t, "controller");
     const std::string type = probe.string("type");
@@ -379,9 +384,12 @@ Scenario parse(const toml::table& root, const std::string& file) {
       if (names.count(spec.name)) c.fail("name", "'" + spec.name + "' is used by another controller (names must be unique)");
     } else {
       spec.name = type;
-      for (int n = 2; names.count(spec.name); ++n) spec.name = type + "-" + std::to_string(n);
+      int& n = next_suffix.try_emplace(type, 2).first->second;
+      for (; names.count(spec.name); ++n) spec.name = type + "-" + std::to_string(n);
     }
     names.insert(spec.name);
+    if (const auto clash = files.add(spec.name, int(t->source().begin.line)))
+      c.fail("name", *clash);
     switch (spec.type) {
       case ControllerType::pid:
         spec.pid.kp = c.number("kp");
@@ -507,15 +515,18 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
     throw ConfigError(source_name, int(e.source().begin.line), int(e.source().begin.column), "",
                       "TOML syntax error: " + std::string(e.description()));
   }
-  return parse(root, source_name);
+  Scenario sc = parse(root, source_name);
+  validate(sc);
+  return sc;
 }
 
 Scenario load_scenario_file(const std::string& path) {
+  check_scenario_file(path);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, 0, 0, "", "cannot open the scenario file");
+  if (!in) throw ConfigError(display_path(path), 0, 0, "", "cannot open the scenario file");
   std::ostringstream text;
   text << in.rdbuf();
-  return load_scenario_string(text.str(), path);
+  return load_scenario_string(text.str(), display_path(path));
 }
 
 void validate(const Scenario& s) {
@@ -528,6 +539,7 @@ void validate(const Scenario& s) {
                       "RK4 would be unstable (allowed: substeps ≥ " +
                           std::to_string(DcMotor<double>::min_stable_substeps(s.motor, s.sample_time_s)) + ")");
   if (s.controllers.empty()) throw ConfigError(s.source, 0, 0, "controller", "no controller");
+  check_scenario_limits(s);
 }
 
 }  // namespace dcservo::io

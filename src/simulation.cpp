@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <variant>
 
+#include "dcservo/divergence.hpp"
+
 namespace dcservo::io {
 
 const std::vector<double>& Trace::column(std::string_view name) const {
@@ -135,7 +137,7 @@ AnySensor<Scalar> make_sensor(const SensorSpec& spec) {
 }
 
 template <typename Scalar>
-ControllerResult run_controller(const Scenario& sc, std::size_t index, bool record) {
+ControllerResult run_controller(const Scenario& sc, std::size_t index, bool record, const RunPoll& poll) {
   const ControllerSpec& spec = sc.controllers.at(index);
   LoopSettings<Scalar> settings;
   settings.duration_s = sc.duration_s;
@@ -151,16 +153,20 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, bool reco
                           make_controller<Scalar>(spec), schedule, sc.sensor.faults);
   ControllerResult result;
   result.spec = spec;
-  if (record) {
-    const std::size_t n = settings.sample_count();
-    for (auto& c : result.trace.columns) c.reserve(n);
-    result.figures = loop.run([&](const SampleRecord<Scalar>& r) {
+  if (record)
+    for (auto& c : result.trace.columns) c.reserve(settings.sample_count());
+  while (!loop.done()) {
+    if (poll && loop.sample_index() % kPollSamples == 0) poll();
+    const SampleRecord<Scalar> r = loop.step();
+    if (record) {
       const auto values = signal_values(r);
       for (std::size_t j = 0; j < values.size(); ++j) result.trace.columns[j].push_back(values[j]);
-    });
-  } else {
-    result.figures = loop.run();
+    }
+    const Divergence d = divergence(r, loop.motor().state());
+    if (d != Divergence::none && !result.diverged_at_s) result.diverged_at_s = double(r.time_s);
+    if (d == Divergence::non_finite) break;
   }
+  result.figures = loop.figures();
   if (const auto* smc = std::get_if<SlidingModeController<Scalar>>(&loop.controller().variant()))
     if (spec.smc.estimator.method == EstimatorMethod::robust)
       result.robust_estimator_counters = smc->estimator().robust().counters();
@@ -171,14 +177,14 @@ template AnyController<double> make_controller<double>(const ControllerSpec&);
 template AnyController<float> make_controller<float>(const ControllerSpec&);
 template AnySensor<double> make_sensor<double>(const SensorSpec&);
 template AnySensor<float> make_sensor<float>(const SensorSpec&);
-template ControllerResult run_controller<double>(const Scenario&, std::size_t, bool);
-template ControllerResult run_controller<float>(const Scenario&, std::size_t, bool);
+template ControllerResult run_controller<double>(const Scenario&, std::size_t, bool, const RunPoll&);
+template ControllerResult run_controller<float>(const Scenario&, std::size_t, bool, const RunPoll&);
 
-ScenarioResult run_scenario(const Scenario& scenario, bool record) {
+ScenarioResult run_scenario(const Scenario& scenario, bool record, const RunPoll& poll) {
   ScenarioResult out;
   out.scenario = scenario;
   for (std::size_t n = 0; n < scenario.controllers.size(); ++n)
-    out.controllers.push_back(run_controller<double>(scenario, n, record));
+    out.controllers.push_back(run_controller<double>(scenario, n, record, poll));
   return out;
 }
 

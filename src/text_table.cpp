@@ -1,6 +1,7 @@
 #include "dcservo/io/text_table.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace dcservo::io {
@@ -49,8 +50,14 @@ std::string TextTable::markdown() const {
 }
 
 std::string fixed(double value, int decimals) {
+  if (std::isnan(value)) return "nan";  // never "-nan"
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
+  if (std::abs(value) >= 1e15) {
+    std::snprintf(buf, sizeof buf, "%.6e", value);  // a fixed-point text would not fit
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.*f", decimals < 0 ? 0 : decimals > 20 ? 20 : decimals, value);
   return buf;
 }
 

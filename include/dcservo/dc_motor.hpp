@@ -28,9 +28,10 @@
 //   accumulators are then exact too, and the balance holds to rounding. The
 //   coefficients are computed in double (matrix_exponential.hpp) when the
 //   parameters or Ts change (`prepare`, `set_parameters`, or the first `step`
-//   with a new Ts), not per sample. No stability limit on Ts.
+//   with a new Ts), not per sample. No stability limit on Ts, and no overflow
+//   for any R/L·Ts (the Gramians are doubled up from Ts/2^s when needed).
 //   Coulomb friction (tanh) is nonlinear: with τ_c ≠ 0 (or coefficients that
-//   cannot be computed) `exact_zoh` falls back to RK4 with `substeps` and
+//   are not finite; the loader refuses those) `exact_zoh` falls back to RK4 with `substeps` and
 //   `uses_exact_zoh()` reports false; then the RK4 precondition applies.
 // A parameter change (inertia, load) keeps θ, ω, i continuous in both modes.
 // All member functions are noexcept and allocation-free.
@@ -107,22 +108,48 @@ template <typename Scalar>
     out.angle[m] = Scalar(e6.value[4][m]);
     out.charge[m] = Scalar(e6.value[5][m]);
   }
-  // Van Loan: e^{[−F₄ᵀ, Q; 0, F₄]Ts} = [·, G; 0, e^{F₄Ts}],  ∫₀^Ts e^{F₄ᵀt} Q e^{F₄t} dt = (e^{F₄Ts})ᵀ G.
-  auto gramian = [&](std::size_t index, double weight, std::array<typename ZohCoefficients<Scalar>::Row, 4>& w) {
+  // Van Loan: e^{[−F₄ᵀ, Q; 0, F₄]h} = [·, G; 0, e^{F₄h}],  ∫₀^h e^{F₄ᵀt} Q e^{F₄t} dt = (e^{F₄h})ᵀ G.
+  // The −F₄ᵀ block grows like e^{(R/L)h}: when it overflows at h = Ts, the
+  // Gramian is computed at h = Ts/2^s and doubled s times,
+  //   W(2h) = W(h) + e^{F₄ᵀh} W(h) e^{F₄h},
+  // which stays finite for any R/L·Ts (the plant is stable).
+  auto van_loan = [&](std::size_t index, double h, SquareMatrix<4>& w, SquareMatrix<4>& phi) {
     SquareMatrix<8> c{};
     for (std::size_t n = 0; n < 4; ++n)
       for (std::size_t m = 0; m < 4; ++m) {
-        c[n][m] = -f4[m][n] * ts;
-        c[4 + n][4 + m] = f4[n][m] * ts;
+        c[n][m] = -f4[m][n] * h;
+        c[4 + n][4 + m] = f4[n][m] * h;
       }
-    c[index][4 + index] = ts;
+    c[index][4 + index] = h;
     const auto e8 = matrix_exponential(c);
     if (!e8.ok) return false;
     for (std::size_t n = 0; n < 4; ++n)
       for (std::size_t m = 0; m < 4; ++m) {
         double sum = 0.0;
         for (std::size_t k = 0; k < 4; ++k) sum += e8.value[4 + k][4 + n] * e8.value[k][4 + m];
-        w[n][m] = Scalar(weight * sum);
+        w[n][m] = sum;
+        phi[n][m] = e8.value[4 + n][4 + m];
+      }
+    return true;
+  };
+  auto gramian = [&](std::size_t index, double weight, std::array<typename ZohCoefficients<Scalar>::Row, 4>& w) {
+    SquareMatrix<4> g{}, phi{};
+    bool ok = van_loan(index, ts, g, phi);
+    for (int halvings = 1; !ok && halvings <= kMaxSquarings; ++halvings) {
+      if (!van_loan(index, std::ldexp(ts, -halvings), g, phi)) continue;
+      for (int n = 0; n < halvings; ++n) {
+        const SquareMatrix<4> grown = detail::multiply(detail::transpose(phi), detail::multiply(g, phi));
+        for (std::size_t a = 0; a < 4; ++a)
+          for (std::size_t c = 0; c < 4; ++c) g[a][c] += grown[a][c];
+        phi = detail::multiply(phi, phi);
+      }
+      ok = true;
+    }
+    if (!ok) return false;
+    for (std::size_t n = 0; n < 4; ++n)
+      for (std::size_t m = 0; m < 4; ++m) {
+        if (!std::isfinite(g[n][m])) return false;
+        w[n][m] = Scalar(weight * g[n][m]);
       }
     return true;
   };
@@ -150,7 +177,8 @@ class DcMotor {
   /// Smallest substep count that `is_step_stable` accepts.
   [[nodiscard]] static int min_stable_substeps(const MotorParameters<Scalar>& p,
                                                double period_s) noexcept {
-    return int(std::ceil(double(p.stiffest_rate_per_s()) * period_s / kMaxStableElectricalStep));
+    const double n = std::ceil(double(p.stiffest_rate_per_s()) * period_s / kMaxStableElectricalStep);
+    return n < 2147483647.0 ? int(n) : 2147483647;  // saturates instead of overflowing
   }
   /// True when `exact_zoh` integrates these parameters exactly (τ_c = 0, valid set);
   /// otherwise it falls back to RK4.

@@ -42,6 +42,14 @@ constexpr SquareMatrix<N> multiply(const SquareMatrix<N>& a, const SquareMatrix<
   return c;
 }
 
+template <std::size_t N>
+constexpr SquareMatrix<N> transpose(const SquareMatrix<N>& a) noexcept {
+  SquareMatrix<N> t{};
+  for (std::size_t r = 0; r < N; ++r)
+    for (std::size_t j = 0; j < N; ++j) t[j][r] = a[r][j];
+  return t;
+}
+
 /// Solves D X = B in place (B becomes X). Returns false if D is singular.
 template <std::size_t N>
 bool solve_in_place(SquareMatrix<N> d, SquareMatrix<N>& b) noexcept {

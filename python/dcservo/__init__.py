@@ -119,7 +119,8 @@ class RunResult:
 
     def summary(self) -> dict:
         """The same object as the CLI's summary.json."""
-        return {"scenario": self.scenario, "controllers": [c.summary() for c in self.controllers]}
+        return {"scenario": self.scenario, "controllers": [c.summary() for c in self.controllers],
+                "diverged": any(c.figures.get("diverged") for c in self.controllers)}
 
     def __repr__(self) -> str:
         return f"RunResult({self.scenario.get('name')!r}, controllers={self.names})"
@@ -128,7 +129,7 @@ class RunResult:
 def _source(scenario: Any, source: str | None) -> tuple[str, str]:
     """(TOML text or path, kind) for a path or a dict."""
     if is_scenario_path(scenario):
-        return os.fsdecode(scenario), "file"
+        return os.fsencode(scenario), "file"  # any OS path: bytes reach C++ unchanged
     if isinstance(scenario, Mapping):
         return to_toml(scenario), "text"
     raise TypeError(f"scenario must be a path or a dict, got {type(scenario).__name__}")

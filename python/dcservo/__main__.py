@@ -48,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     ext = extension()
     try:
         if args.command == "run":
-            raw = ext._run_to_dir(args.file, args.out)
+            raw = ext._run_to_dir(os.fsencode(args.file), os.fsencode(args.out))
             if args.plots:
                 from . import plot
                 plot.plot_run_dir(args.out)

@@ -2,6 +2,7 @@
 // Exit status: 0 success, 2 bad configuration or usage (nothing written),
 // 3 a run diverged, 1 any other failure. Each subcommand is one file
 // (<name>_command.cpp); this file lists them and maps errors to statuses.
+#include <filesystem>
 #include <iostream>
 #include <vector>
 
@@ -9,6 +10,7 @@
 
 #include "command.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/safe_text.hpp"
 
 int main(int argc, char** argv) {
   using namespace dcservo::cli;
@@ -33,10 +35,13 @@ int main(int argc, char** argv) {
     for (const Command& c : commands)
       if (c.app->parsed()) return c.action();
   } catch (const dcservo::io::ConfigError& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << dcservo::io::safe_text(e.what()) << "\n";
     return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "error: " << dcservo::io::display_path(e.path1()) << ": " << e.code().message() << "\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << dcservo::io::safe_text(e.what()) << "\n";
     return 1;
   }
   return 0;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/paper.hpp"
 
 namespace dcservo::cli {
@@ -26,15 +27,19 @@ Command add_paper_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   paper->add_flag("--no-plots", o->no_plots, "Skip the figures (no Python needed)");
   paper->add_flag("--no-html", o->no_html, "Skip report.html");
-  paper->add_option("--python", o->paper.python, "Python interpreter with matplotlib")->capture_default_str();
+  paper->add_option("--python", o->paper.python, "Python interpreter with matplotlib (started without a shell)")
+      ->capture_default_str();
+  paper->add_flag("--wait", o->paper.wait, "Wait while another run writes the same --out (default: refuse, status 2)");
   return {paper, [o] {
             if (o->duration_s > 0) o->paper.duration_s = o->duration_s;
             o->paper.plots = !o->no_plots;
             o->paper.html = !o->no_html;
-            const io::PaperReport report = io::run_paper(o->paper);
-            std::cout << report.tables_markdown << "\nwrote " << o->paper.out.string() << "/ (tables.md, summary.json, "
-                      << (o->paper.plots ? "figures, " : "") << "CSVs)\n";
-            return 0;
+            return io::run_interruptible([&] {
+              const io::PaperReport report = io::run_paper(o->paper);
+              std::cout << report.tables_markdown << "\nwrote " << o->paper.out.string()
+                        << "/ (tables.md, summary.json, " << (o->paper.plots ? "figures, " : "") << "CSVs)\n";
+              return 0;
+            });
           }};
 }
 

@@ -6,8 +6,11 @@
 #include <string>
 
 #include "command.hpp"
+#include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/io/scenario_limits.hpp"
 #include "dcservo/io/simulation.hpp"
 #include "dcservo/io/text_table.hpp"
 
@@ -22,7 +25,7 @@ std::string figures_table(const ScenarioResult& r) {
               "saturation_%", "faults"};
   for (const auto& c : r.controllers) {
     const auto& f = c.figures;
-    t.rows.push_back({c.spec.name, std::string(to_string(c.spec.type)), fixed(f.rms_error_deg, 3),
+    t.rows.push_back({safe_text(c.spec.name), std::string(to_string(c.spec.type)), fixed(f.rms_error_deg, 3),
                       fixed(f.max_abs_error_deg, 3), fixed(f.energy_paper_j, 3), fixed(f.energy_electrical_j, 3),
                       fixed(100.0 * f.saturation_fraction, 1), std::to_string(f.fault_count)});
   }
@@ -33,6 +36,9 @@ struct RunOptions {
   std::string scenario_path;
   std::filesystem::path out_dir = "results/run";
   bool quiet = false;
+  bool wait = false;
+  bool allow_divergence = false;
+  std::uint64_t max_samples = kDefaultMaxSamples;
 };
 
 }  // namespace
@@ -41,20 +47,34 @@ Command add_run_command(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
   auto* run = app.add_subcommand("run", "Run a scenario file; write summary.json and one CSV per controller");
   run->add_option("FILE", options->scenario_path, "Scenario TOML file (see docs/scenario-keys.md)")->required();
-  run->add_option("--out", options->out_dir, "Output folder (created or updated atomically)")->capture_default_str();
+  run->add_option("--out", options->out_dir, "Output folder, replaced as a whole (docs/scenario.md)")
+      ->capture_default_str();
   run->add_flag("--quiet", options->quiet, "Print nothing on success");
+  run->add_flag("--wait", options->wait, "Wait while another run writes the same --out (default: refuse, status 2)");
+  run->add_flag("--allow-divergence", options->allow_divergence, "Exit 0 even when a run diverges (default: status 3)");
+  run->add_option("--max-samples", options->max_samples, "Refuse runs with more samples × controllers than this")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   return {run, [options] {
-            const Scenario sc = load_scenario_file(options->scenario_path);
-            const ScenarioResult result = run_scenario(sc);
-            OutputDirectory out(options->out_dir);
-            write_scenario_result(out, result);
-            out.commit();
-            if (!options->quiet)
-              std::cout << sc.name << "  (" << sc.duration_s << " s, Ts = " << sc.sample_time_s * 1e3
-                        << " ms, sensor " << to_string(sc.sensor.model) << ")\n\n"
-                        << figures_table(result) << "\nwrote " << (options->out_dir / "summary.json").string()
-                        << " and " << result.controllers.size() << " CSV file(s)\n";
-            return 0;
+            return run_interruptible([&] {
+              set_max_samples(options->max_samples);
+              const Scenario sc = load_scenario_file(options->scenario_path);
+              OutputDirectory out(options->out_dir, {options->wait});  // refuses before the work
+              const ScenarioResult result = run_scenario(sc, true, [] { throw_if_interrupted(); });
+              write_scenario_result(out, result);
+              out.commit();
+              if (!options->quiet)
+                std::cout << safe_text(sc.name) << "  (" << sc.duration_s << " s, Ts = " << sc.sample_time_s * 1e3
+                          << " ms, sensor " << to_string(sc.sensor.model) << ")\n\n"
+                          << figures_table(result) << "\nwrote " << display_path(options->out_dir / "summary.json")
+                          << " and " << result.controllers.size() << " CSV file(s)\n";
+              if (!result.diverged()) return 0;
+              for (const auto& c : result.controllers)
+                if (c.diverged_at_s)
+                  std::cerr << "warning: controller '" << safe_text(c.spec.name) << "' diverged at t = "
+                            << *c.diverged_at_s << " s (docs/scenario.md, \"Divergence\"); its data is kept\n";
+              return options->allow_divergence ? 0 : 3;
+            });
           }};
 }
 

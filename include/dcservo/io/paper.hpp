@@ -34,6 +34,7 @@ struct PaperOptions {
   bool plots = true;
   bool html = true;
   std::string python = "/usr/bin/python3";
+  bool wait = false;  // wait for another run's lock on `out` (output_folder.hpp)
 };
 
 struct PaperCaseResult {

@@ -1,10 +1,7 @@
 // dcservo/io/results_writer.hpp — summary.json, CSV time series, and the
 // all-or-nothing output directory (docs/model.md §10).
 //
-// OutputDirectory stages every file in a sibling temporary folder; commit()
-// renames the files into place (summary.json last), or the whole folder when
-// the target does not exist yet. Until commit() nothing in the target changes;
-// a killed run leaves at most the hidden staging folder behind.
+// The folder itself is written as one whole by OutputDirectory (output_folder.hpp).
 #pragma once
 
 #include <filesystem>
@@ -13,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dcservo/io/output_folder.hpp"
 #include "dcservo/io/simulation.hpp"
 
 namespace dcservo::io {
@@ -30,24 +28,6 @@ void write_csv(std::ostream& out, const Trace& trace);
 /// A file-system-safe version of a controller name.
 [[nodiscard]] std::string file_slug(std::string_view name);
 
-class OutputDirectory {
- public:
-  explicit OutputDirectory(std::filesystem::path target);
-  ~OutputDirectory();
-  OutputDirectory(const OutputDirectory&) = delete;
-  OutputDirectory& operator=(const OutputDirectory&) = delete;
-
-  /// Path inside the staging folder for a relative name (parents created).
-  [[nodiscard]] std::filesystem::path stage(const std::filesystem::path& relative);
-  void write_text(const std::filesystem::path& relative, const std::string& text);
-  [[nodiscard]] const std::filesystem::path& staging() const noexcept { return staging_; }
-  [[nodiscard]] const std::filesystem::path& target() const noexcept { return target_; }
-  void commit();
-
- private:
-  std::filesystem::path target_, staging_;
-  bool committed_ = false;
-};
 
 /// Writes summary.json and one CSV per controller for a `dcservo run`.
 void write_scenario_result(OutputDirectory& out, const ScenarioResult& r, const std::filesystem::path& prefix = {});

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -26,12 +27,24 @@ struct ControllerResult {
   Trace trace;
   /// What the robust estimator did with its samples (SMC with method = "robust" only).
   std::optional<RobustEstimatorCounters> robust_estimator_counters;
+  /// Time of the first diverged sample (divergence.hpp), if the run diverged.
+  std::optional<double> diverged_at_s;
 };
 
 struct ScenarioResult {
   Scenario scenario;
   std::vector<ControllerResult> controllers;
+  /// True when any controller's run diverged (divergence.hpp).
+  [[nodiscard]] bool diverged() const noexcept {
+    for (const auto& c : controllers)
+      if (c.diverged_at_s) return true;
+    return false;
+  }
 };
+
+/// Called every kPollSamples samples of a run (e.g. to check for Ctrl-C); may throw to stop the run.
+using RunPoll = std::function<void()>;
+inline constexpr std::uint64_t kPollSamples = 4096;
 
 /// The core controller for a spec, in the given scalar type.
 template <typename Scalar>
@@ -42,9 +55,10 @@ template <typename Scalar>
 
 /// Runs controller `index` of the scenario (Scalar = double or float).
 template <typename Scalar>
-[[nodiscard]] ControllerResult run_controller(const Scenario& scenario, std::size_t index, bool record = true);
+[[nodiscard]] ControllerResult run_controller(const Scenario& scenario, std::size_t index, bool record = true,
+                                              const RunPoll& poll = {});
 
 /// Runs every controller of the scenario in double.
-[[nodiscard]] ScenarioResult run_scenario(const Scenario& scenario, bool record = true);
+[[nodiscard]] ScenarioResult run_scenario(const Scenario& scenario, bool record = true, const RunPoll& poll = {});
 
 }  // namespace dcservo::io

@@ -13,7 +13,7 @@ struct TextTable {
   [[nodiscard]] std::string markdown() const;  // GitHub-flavoured pipe table
 };
 
-/// Fixed-point text with `decimals` digits.
+/// Fixed-point text with `decimals` digits (0–20); "nan", "inf", "-inf"; |value| ≥ 1e15 in %.6e.
 [[nodiscard]] std::string fixed(double value, int decimals);
 
 }  // namespace dcservo::io

@@ -1,0 +1,162 @@
+#include "dcservo/io/scenario_limits.hpp"
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <complex>
+#include <cstring>
+#include <sstream>
+
+#include <sys/stat.h>
+
+#include "dcservo/dc_motor.hpp"
+#include "dcservo/io/config_error.hpp"
+#include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/safe_text.hpp"
+
+namespace dcservo::io {
+
+namespace {
+
+std::atomic<std::uint64_t> g_max_samples{kDefaultMaxSamples};
+
+std::string num(double x) {
+  std::ostringstream os;
+  os.precision(6);
+  os << x;
+  return os.str();
+}
+
+/// Largest |R(hλ)| over the eigenvalues λ of the ω–i block, R the RK4 amplification.
+double rk4_spectral_radius(const MotorParameters<double>& p, double h) {
+  const double b = p.viscous_friction_nm_s_per_rad + p.coulomb_friction_nm / p.coulomb_smoothing_rad_per_s;
+  const double a11 = -b / p.inertia_kgm2, a12 = p.torque_constant_nm_per_a / p.inertia_kgm2;
+  const double a21 = -p.backemf_constant_v_s_per_rad / p.inductance_h, a22 = -p.resistance_ohm / p.inductance_h;
+  const double half_trace = 0.5 * (a11 + a22);
+  const double det = a11 * a22 - a12 * a21;
+  const std::complex<double> root = std::sqrt(std::complex<double>(half_trace * half_trace - det, 0.0));
+  double worst = 0.0;
+  for (const std::complex<double> lambda : {half_trace + root, half_trace - root}) {
+    const std::complex<double> z = h * lambda;
+    const std::complex<double> r = 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)));
+    worst = std::max(worst, std::abs(r));
+  }
+  return worst;
+}
+
+bool rk4_stable(const MotorParameters<double>& p, double ts, long long substeps) {
+  const double r = rk4_spectral_radius(p, ts / double(substeps));
+  return r <= 1.0 + 1e-12;
+}
+
+/// Smallest substep count with a stable RK4 step (saturates at INT_MAX).
+long long min_rk4_substeps(const MotorParameters<double>& p, double ts) {
+  long long hi = 1;
+  while (!rk4_stable(p, ts, hi) && hi < 2147483647LL) hi = std::min(2 * hi, 2147483647LL);
+  if (!rk4_stable(p, ts, hi)) return 2147483647LL;
+  long long lo = hi / 2;  // unstable (or 0)
+  while (hi - lo > 1) {
+    const long long mid = lo + (hi - lo) / 2;
+    (rk4_stable(p, ts, mid) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+void check_parameters(const Scenario& s, const MotorParameters<double>& m, const std::string& when) {
+  auto fail = [&](const std::string& key, const std::string& problem) {
+    throw ConfigError(s.source, 0, 0, key, problem + when);
+  };
+  auto positive = [&](const char* key, double v) {
+    if (!(std::isfinite(v) && v > 0.0)) fail(key, "= " + num(v) + " (allowed: finite and > 0)");
+  };
+  auto nonnegative = [&](const char* key, double v) {
+    if (!(std::isfinite(v) && v >= 0.0)) fail(key, "= " + num(v) + " (allowed: finite and ≥ 0)");
+  };
+  positive("plant.resistance_ohm", m.resistance_ohm);
+  positive("plant.inductance_h", m.inductance_h);
+  positive("plant.torque_constant_nm_per_a", m.torque_constant_nm_per_a);
+  positive("plant.backemf_constant_v_s_per_rad", m.backemf_constant_v_s_per_rad);
+  if (!(std::isfinite(m.inertia_kgm2) && m.inertia_kgm2 > 0.0))
+    fail("plant", "the total inertia J = " + num(m.inertia_kgm2) +
+                      " kg·m² (rotor + hub + disk + added) is not finite and > 0");
+  nonnegative("plant.viscous_friction_nm_s_per_rad", m.viscous_friction_nm_s_per_rad);
+  nonnegative("plant.coulomb_friction_nm", m.coulomb_friction_nm);
+  positive("plant.coulomb_smoothing_rad_per_s", m.coulomb_smoothing_rad_per_s);
+  positive("plant.voltage_limit_v", m.voltage_limit_v);
+  if (!std::isfinite(m.load_torque_nm)) fail("plant.load_torque_nm", "is not finite");
+  const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
+  if (!(std::isfinite(a) && a > 0.0) || !(std::isfinite(b) && b > 0.0))
+    fail("plant", "the derived a = (k_t k_m/R + b)/J = " + num(a) + " 1/s and b = k_t/(J R) = " + num(b) +
+                      " must be finite and > 0");
+
+  if (s.integrator == Integrator::exact_zoh && DcMotor<double>::is_linear(m)) {
+    if (!exact_zoh_coefficients(m, s.sample_time_s).ok)
+      fail("integrator", "the exact-zoh coefficients are not finite for these parameters");
+    return;
+  }
+  if (!rk4_stable(m, s.sample_time_s, s.substeps)) {
+    const double r = rk4_spectral_radius(m, s.sample_time_s / s.substeps);
+    const long long need = min_rk4_substeps(m, s.sample_time_s);
+    fail("substeps", "RK4 would be unstable: the discretised plant has an eigenvalue of modulus " + num(r) +
+                         " > 1 at h = sample_time_s/substeps = " + num(s.sample_time_s / s.substeps) +
+                         " s (allowed: substeps ≥ " + std::to_string(need) +
+                         (m.coulomb_friction_nm == 0.0 ? ", or integrator = \"exact-zoh\")" : ")"));
+  }
+}
+
+}  // namespace
+
+std::uint64_t max_samples() noexcept { return g_max_samples.load(); }
+void set_max_samples(std::uint64_t n) noexcept { g_max_samples.store(n); }
+
+void check_scenario_file(const std::string& path) {
+  const std::string shown = display_path(path);
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw ConfigError(shown, 0, 0, "", std::string("cannot open the scenario file: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw ConfigError(shown, 0, 0, "", "is a folder, not a scenario file");
+  if (!S_ISREG(st.st_mode))
+    throw ConfigError(shown, 0, 0, "", "is not a regular file (a device, pipe or socket); give a TOML file");
+  if (std::uintmax_t(st.st_size) > kMaxScenarioFileBytes)
+    throw ConfigError(shown, 0, 0, "", "is " + std::to_string(st.st_size) + " bytes (allowed: at most " +
+                                           std::to_string(kMaxScenarioFileBytes) + ")");
+}
+
+void check_scenario_limits(const Scenario& s) {
+  const double n = s.duration_s / s.sample_time_s + 0.5;
+  if (!(n >= 1.0))
+    throw ConfigError(s.source, 0, 0, "duration_s", "gives no sample (duration_s/sample_time_s < 0.5)");
+  const double total = std::floor(n) * double(s.controllers.size());
+  const std::uint64_t limit = max_samples();
+  if (!(total <= double(limit)))
+    throw ConfigError(s.source, 0, 0, "duration_s",
+                      "the run would hold " + num(std::floor(n)) + " samples × " + std::to_string(s.controllers.size()) +
+                          " controller(s) = " + num(total) + " samples in memory (allowed: at most " +
+                          std::to_string(limit) + ", --max-samples)");
+  check_parameters(s, s.motor, "");
+  for (const auto& change : s.schedule) {
+    if (!(change.at_s < s.duration_s))
+      throw ConfigError(s.source, 0, 0, "plant.schedule.at_s",
+                        "= " + num(change.at_s) + " is at or after the end (allowed: < duration_s = " +
+                            num(s.duration_s) + ")");
+    check_parameters(s, change.parameters, " (after the change at " + num(change.at_s) + " s)");
+  }
+}
+
+std::optional<std::string> ControllerFileNames::add(const std::string& name, int line) {
+  const std::string file = file_slug(name) + ".csv";
+  if (file.size() > kMaxFileNameBytes)
+    return "is " + std::to_string(name.size()) + " bytes long; its file name would exceed " +
+           std::to_string(kMaxFileNameBytes) + " bytes (allowed: at most " + std::to_string(kMaxFileNameBytes - 4) +
+           " file-name bytes)";
+  std::string folded = file;
+  for (char& c : folded)
+    if (c >= 'A' && c <= 'Z') c = char(c - 'A' + 'a');
+  const auto [it, inserted] = seen_.emplace(folded, std::make_pair(name, line));
+  if (inserted) return std::nullopt;
+  return "'" + safe_text(name) + "' (line " + std::to_string(line) + ") and '" + safe_text(it->second.first) +
+         "' (line " + std::to_string(it->second.second) + ") would both write " + safe_text(file) +
+         " (allowed: names that differ after mapping to file names: letters, digits, '-', '_', '.'; others become '_'; case is ignored)";
+}
+
+}  // namespace dcservo::io
