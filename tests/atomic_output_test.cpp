@@ -86,7 +86,8 @@ TEST(AtomicOutput, KilledRunKeepsEarlierResults) {
     EXPECT_NO_THROW({ const auto parsed = nlohmann::json::parse(after.at("summary.json")); (void)parsed; });
     for (const auto& e : fs::directory_iterator(base)) {
       const std::string name = e.path().filename().string();
-      EXPECT_TRUE(name == "out" || name == "short.toml" || name == "long.toml" || name.rfind(".out.partial-", 0) == 0)
+      EXPECT_TRUE(name == "out" || name == "short.toml" || name == "long.toml" || name == ".out.lock" ||
+                  name.rfind(".out.partial-", 0) == 0)
           << "unexpected " << name;
     }
   }
