@@ -388,7 +388,8 @@ Scenario parse(const toml::table& root, const std::string& file) {
       for (; names.count(spec.name); ++n) spec.name = type + "-" + std::to_string(n);
     }
     names.insert(spec.name);
-    if (const auto clash = files.add(spec.name, int(t->source().begin.line)))
+    const toml::node* name_node = t->get("name");
+    if (const auto clash = files.add(spec.name, int((name_node ? name_node->source() : t->source()).begin.line)))
       c.fail("name", *clash);
     switch (spec.type) {
       case ControllerType::pid:
@@ -530,6 +531,7 @@ Scenario load_scenario_file(const std::string& path) {
 }
 
 void validate(const Scenario& s) {
+  check_scenario_limits(s);  // scenario_limits.hpp: sizes, derived quantities, schedule, stability
   if (!(s.sample_time_s > 0) || !(s.duration_s >= s.sample_time_s))
     throw ConfigError(s.source, 0, 0, "duration_s", "must be at least one sample_time_s");
   if (!s.motor.is_valid()) throw ConfigError(s.source, 0, 0, "plant", "invalid motor parameters");
@@ -539,7 +541,6 @@ void validate(const Scenario& s) {
                       "RK4 would be unstable (allowed: substeps ≥ " +
                           std::to_string(DcMotor<double>::min_stable_substeps(s.motor, s.sample_time_s)) + ")");
   if (s.controllers.empty()) throw ConfigError(s.source, 0, 0, "controller", "no controller");
-  check_scenario_limits(s);
 }
 
 }  // namespace dcservo::io

@@ -49,6 +49,9 @@ namespace dcservo {
 /// real-axis stability limit is ≈ 2.785; 2.5 keeps a margin (docs/model.md §1).
 inline constexpr double kMaxStableElectricalStep = 2.5;
 
+/// Up to this ‖F₄‖₁·Ts the exact-ZOH Gramians come from one Van Loan exponential.
+inline constexpr double kDirectGramianNorm = 16.0;
+
 /// How DcMotor::step integrates one period.
 enum class Integrator { rk4, exact_zoh };
 
@@ -109,10 +112,11 @@ template <typename Scalar>
     out.charge[m] = Scalar(e6.value[5][m]);
   }
   // Van Loan: e^{[−F₄ᵀ, Q; 0, F₄]h} = [·, G; 0, e^{F₄h}],  ∫₀^h e^{F₄ᵀt} Q e^{F₄t} dt = (e^{F₄h})ᵀ G.
-  // The −F₄ᵀ block grows like e^{(R/L)h}: when it overflows at h = Ts, the
-  // Gramian is computed at h = Ts/2^s and doubled s times,
+  // The −F₄ᵀ block grows like e^{(R/L)h} (overflow beyond R/L·h ≈ 709, lost
+  // digits long before): for ‖F₄‖₁·Ts > kDirectGramianNorm the Gramian is
+  // computed at h = Ts/2^s with ‖F₄‖₁·h ≤ 1 and doubled s times,
   //   W(2h) = W(h) + e^{F₄ᵀh} W(h) e^{F₄h},
-  // which stays finite for any R/L·Ts (the plant is stable).
+  // which stays accurate and finite for any R/L·Ts (the plant is stable).
   auto van_loan = [&](std::size_t index, double h, SquareMatrix<4>& w, SquareMatrix<4>& phi) {
     SquareMatrix<8> c{};
     for (std::size_t n = 0; n < 4; ++n)
@@ -134,18 +138,24 @@ template <typename Scalar>
   };
   auto gramian = [&](std::size_t index, double weight, std::array<typename ZohCoefficients<Scalar>::Row, 4>& w) {
     SquareMatrix<4> g{}, phi{};
-    bool ok = van_loan(index, ts, g, phi);
-    for (int halvings = 1; !ok && halvings <= kMaxSquarings; ++halvings) {
-      if (!van_loan(index, std::ldexp(ts, -halvings), g, phi)) continue;
+    double norm = 0.0;  // ‖F₄‖₁·Ts
+    for (std::size_t m = 0; m < 4; ++m) {
+      double sum = 0.0;
+      for (std::size_t n = 0; n < 4; ++n) sum += std::abs(f4[n][m]) * ts;
+      norm = sum > norm ? sum : norm;
+    }
+    bool ok = norm <= kDirectGramianNorm && van_loan(index, ts, g, phi);
+    if (!ok) {
+      int halvings = 0;  // ‖F₄‖₁·h ≤ 1: no growth, no cancellation in the Van Loan blocks
+      while (std::ldexp(norm, -halvings) > 1.0 && halvings < kMaxSquarings) ++halvings;
+      if (!van_loan(index, std::ldexp(ts, -halvings), g, phi)) return false;
       for (int n = 0; n < halvings; ++n) {
         const SquareMatrix<4> grown = detail::multiply(detail::transpose(phi), detail::multiply(g, phi));
         for (std::size_t a = 0; a < 4; ++a)
           for (std::size_t c = 0; c < 4; ++c) g[a][c] += grown[a][c];
         phi = detail::multiply(phi, phi);
       }
-      ok = true;
     }
-    if (!ok) return false;
     for (std::size_t n = 0; n < 4; ++n)
       for (std::size_t m = 0; m < 4; ++m) {
         if (!std::isfinite(g[n][m])) return false;
