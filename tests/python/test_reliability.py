@@ -1,0 +1,84 @@
+"""Python side of docs/scenario.md's reliability rules: Ctrl-C stops dcservo.run
+(KeyboardInterrupt from inside the run), any OS path works (str, bytes,
+os.PathLike, undecodable bytes), and a diverged run's summary() equals the
+CLI's summary.json (a figure that is not a number is None there and null here)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import dcservo
+
+SCENARIO = 'duration_s = 0.2\n[[controller]]\ntype = "pid"\nname = "p"\n'
+DIVERGING = ('duration_s = 0.5\n[reference]\ntype = "ramp"\nslope_rad_per_s = 1000.0\n'
+             '[[controller]]\ntype = "pid"\n[[controller]]\ntype = "smc-adaptive"\n')
+
+
+def test_ctrl_c_stops_a_run(tmp_path):
+    # 250 000 samples at 2000 RK4 substeps each: over a minute of work; a poll every
+    # 4096 samples makes the interrupt take effect long before the end.
+    slow = tmp_path / "slow.toml"
+    slow.write_text('duration_s = 250.0\nsubsteps = 2000\n[[controller]]\ntype = "pid"\n')
+    code = ("import sys, dcservo\nprint('running', flush=True)\n"
+            "try:\n    dcservo.run(sys.argv[1])\nexcept KeyboardInterrupt:\n    print('interrupted', flush=True)\n"
+            "    sys.exit(7)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(slow)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    assert proc.stdout.readline().strip() == "running"
+    import time
+    time.sleep(0.5)  # inside dcservo.run by now (loading takes milliseconds)
+    proc.send_signal(signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("SIGINT did not stop dcservo.run")
+    assert proc.returncode == 7, err
+    assert "interrupted" in out
+
+
+@pytest.mark.parametrize("kind", ["str", "bytes", "pathlike", "undecodable-bytes", "surrogate-str"])
+def test_any_os_path(tmp_path, kind):
+    raw = os.fsencode(tmp_path) + (b"/sc\xff\xfe.toml" if kind in ("undecodable-bytes", "surrogate-str") else b"/sc.toml")
+    with open(raw, "w") as f:
+        f.write(SCENARIO)
+    arg = {"str": os.fsdecode(raw), "bytes": raw, "pathlike": Path(os.fsdecode(raw)),
+           "undecodable-bytes": raw, "surrogate-str": os.fsdecode(raw)}[kind]
+    r = dcservo.run(arg)
+    assert r.names == ["p"] and r["p"].figures["samples"] == 200
+    json.dumps(r.summary())  # the source name is valid text
+
+
+def test_errors_show_an_undecodable_path_safely(tmp_path):
+    raw = os.fsencode(tmp_path) + b"/bad\xff.toml"
+    with open(raw, "w") as f:
+        f.write('[[controller]]\ntype = "pid"\nrho = 1.0\n')
+    with pytest.raises(dcservo.ConfigError) as e:
+        dcservo.run(raw)
+    assert "bad\\xFF.toml:3:" in str(e.value)
+
+
+def test_diverged_summary_equals_the_json(tmp_path, cli):
+    sc = tmp_path / "div.toml"
+    sc.write_text(DIVERGING)
+    out = tmp_path / "out"
+    done = subprocess.run([str(cli), "run", str(sc), "--out", str(out), "--quiet"], capture_output=True, text=True)
+    assert done.returncode == 3, done.stderr
+    assert "diverged" in done.stderr
+    on_disk = json.loads((out / "summary.json").read_text())
+    assert on_disk["diverged"] is True
+    r = dcservo.run(str(sc))
+    assert r.summary() == on_disk
+    for c in r:
+        assert c.figures["diverged"] is True and c.figures["diverged_at_s"] > 0
+        for v in c.figures.values():
+            assert not (isinstance(v, float) and math.isnan(v)), "NaN is None, as null in the JSON"
+    allowed = subprocess.run([str(cli), "run", str(sc), "--out", str(out), "--quiet", "--allow-divergence"])
+    assert allowed.returncode == 0
