@@ -11,6 +11,7 @@
 
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/paper.hpp"
+#include "dcservo/io/process.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -45,10 +46,10 @@ int main(int argc, char** argv) {
     std::printf("wrote %s/ (summary.json, CSVs)\n", out.c_str());
 
     if (plots) {  // the same plotting module `dcservo paper` uses
-      const std::string cmd = "PYTHONPATH='" + dcservo::io::python_package_dir().string() +
-                              "' /usr/bin/python3 -m dcservo.plot run '" + out + "'";
-      if (std::system(cmd.c_str()) != 0) {
-        std::cerr << "error: plotting failed (" << cmd << "); install python3-matplotlib or pass --no-plots\n";
+      // An argument vector, no shell: `out` may hold any character.
+      if (dcservo::io::run_process({"/usr/bin/python3", "-m", "dcservo.plot", "run", out},
+                                   {"PYTHONPATH=" + dcservo::io::python_package_dir().string()}) != 0) {
+        std::cerr << "error: plotting failed (/usr/bin/python3 -m dcservo.plot); install python3-matplotlib or pass --no-plots\n";
         return 1;
       }
       std::printf("wrote %s/fig_*.png\n", out.c_str());
