@@ -196,8 +196,8 @@ PYBIND11_MODULE(_dcservo, m) {
   m.def("_run_to_dir",
         [](const std::string& path, const std::string& out_dir) {
           const io::Scenario sc = io::load_scenario_file(path);
+          io::OutputDirectory out(out_dir);  // refuses (locked, not ours, not writable) before the work
           const io::ScenarioResult result = run_loaded(sc);
-          io::OutputDirectory out(out_dir);
           io::write_scenario_result(out, result);
           out.commit();
           return result_to_python(result);
