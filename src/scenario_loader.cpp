@@ -462,6 +462,14 @@ Scenario parse(const toml::table& root, const std::string& file) {
         rb.restart_filters_on_change = est.boolean("restart_filters_on_change");
         rb.load_step_ratio = est.number("load_step_ratio");
         rb.glitch_threshold_rad = est.number("glitch_threshold_rad");
+        rb.max_glitch_run_s = est.number("max_glitch_run_s");
+        rb.settle_time_constants = est.number("settle_time_constants");
+        rb.change_threshold = est.number("change_threshold");
+        rb.change_memory_s = est.number("change_memory_s");
+        rb.change_holdoff_s = est.number("change_holdoff_s");
+        rb.restart_settle_level = est.number("restart_settle_level");
+        if (p.estimator.method == EstimatorMethod::robust && !(rb.change_memory_s >= sc.sample_time_s))
+          est.fail("change_memory_s", "must be ≥ sample_time_s = " + number_text(sc.sample_time_s));
         p.estimator.load_in_self_tuning =
             spec.type == ControllerType::smc_adaptive ? est.boolean("load_in_self_tuning") : false;
         p.estimator.load_feedforward = est.boolean("load_feedforward");

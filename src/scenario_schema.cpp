@@ -158,6 +158,12 @@ const std::array kSchema = {
     num("controller.estimator", "load_step_ratio", 0, kInf, false, false, 0.1, "robust: a detected change with |d̂ − d̄| > this·(|Â ω_f| + |B̂ v_f|) (d̂ from the λ_f filters) is taken for a load step (information reset outside the load-step guard, no filter restart).", kSmc),
     num("controller.estimator", "outlier_threshold", 0, kInf, true, false, 4.0, "robust: prediction errors are clipped to ± this many running RMS.", kSmc),
     num("controller.estimator", "glitch_threshold_rad", 0, kInf, true, false, 0.05, "robust: an angle this far from its prediction is rejected.", kSmc),
+    num("controller.estimator", "max_glitch_run_s", 0, kInf, false, false, 0.003, "robust: a run of rejected glitches longer than this [s] is a real jump of the angle: the filters restart there.", kSmc),
+    num("controller.estimator", "settle_time_constants", 0, kInf, false, false, 6.0, "robust: after a fault restart or a glitch, no update for this many 1/λ_f.", kSmc),
+    num("controller.estimator", "change_threshold", 1, kInf, true, false, 6.0, "robust: a change is detected when the running mean of ε̃²/s² exceeds this.", kSmc),
+    num("controller.estimator", "change_memory_s", 0, kInf, true, false, 0.05, "robust: time constant [s] of the change detector's running mean (≥ sample_time_s).", kSmc),
+    num("controller.estimator", "change_holdoff_s", 0, kInf, false, false, 0.3, "robust: no second detection within this time [s] of samples the detector sees; also the load-step guard's pause after the start and a change restart.", kSmc),
+    num("controller.estimator", "restart_settle_level", 0, 1, true, true, 0.5, "robust: after a change restart, no update until c_f has risen to this level.", kSmc),
     boolean("controller.estimator", "load_feedforward", false, "robust: d̂ as equivalent control, v = (c e₂ + d̂ + ρ sgn σ)/B̂ (extension of Eq. 30); D then leaves d̂ out.", kSmc),
     boolean("controller.estimator", "load_in_self_tuning", true, "robust: the self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "smc-adaptive"),
 };

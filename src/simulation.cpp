@@ -115,8 +115,12 @@ AnyController<Scalar> make_controller(const ControllerSpec& spec) {
       q.restart_filters_on_change = r.restart_filters_on_change;
       q.load_step_ratio = Scalar(r.load_step_ratio);
       q.glitch_threshold_rad = Scalar(r.glitch_threshold_rad);
-      q.max_rejected = r.max_rejected;
+      q.max_glitch_run_s = Scalar(r.max_glitch_run_s);
       q.settle_time_constants = Scalar(r.settle_time_constants);
+      q.change_threshold = Scalar(r.change_threshold);
+      q.change_memory_s = Scalar(r.change_memory_s);
+      q.change_holdoff_s = Scalar(r.change_holdoff_s);
+      q.restart_settle_level = Scalar(r.restart_settle_level);
       return SlidingModeController<Scalar>(p);
     }
   }

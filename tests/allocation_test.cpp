@@ -134,6 +134,16 @@ void controllers_and_estimators() {
   AnyController<Scalar> any(smc_adaptive);
   RlsMultiForgetting<Scalar> rls{RlsParameters<Scalar>{}};
   Estimator<Scalar> estimator{EstimatorParameters<Scalar>{}};
+  // the robust estimator with every optional part on (load filter, guard, restart), alone and in an SMC
+  EstimatorParameters<Scalar> rp;
+  rp.method = EstimatorMethod::robust;
+  rp.robust.load_filter_bandwidth_rad_per_s = Scalar(50);
+  rp.robust.load_step_threshold = Scalar(4);
+  rp.robust.restart_filters_on_change = true;
+  Estimator<Scalar> robust{rp};
+  SlidingModeParameters<Scalar> sp;
+  sp.estimator = rp;
+  SlidingModeController<Scalar> smc_robust(sp);
   DcMotor<Scalar> motor(qube_servo_2<Scalar>(), 1, Integrator::exact_zoh);
   motor.prepare(double(Scalar(1e-3)));
   Scalar v = 0, sink = 0;
@@ -144,11 +154,15 @@ void controllers_and_estimators() {
       v = limit_voltage(smc_adaptive.update(in), Scalar(5)).voltage_v;
       (void)rls.update(in.measurement.velocity_rad_per_s, v, Scalar(1e-3));
       estimator.update(in.measurement, v, Scalar(1e-3));
+      robust.update(in.measurement, v, Scalar(1e-3));
+      sink += smc_robust.update(in);
       motor.step(v, Scalar(1e-3));
     }
   });
   EXPECT_EQ(n, 0);
   EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_GT(robust.robust().counters().updates, 0u);  // the robust estimator did run
+  EXPECT_GT(smc_robust.estimator().robust().counters().updates, 0u);
 }
 TEST(Allocation, ControllersAndEstimatorsDouble) { DCSERVO_REQUIRE_HOOKS(); controllers_and_estimators<double>(); }
 TEST(Allocation, ControllersAndEstimatorsFloat) { DCSERVO_REQUIRE_HOOKS(); controllers_and_estimators<float>(); }

@@ -1,7 +1,11 @@
-// RobustEstimator (robust_estimator.hpp): convergence on encoder data with and
-// without load, in double and float; outlier/glitch/held-sample rejection;
-// bounded covariance over 10^6 samples without excitation (both methods);
-// the restart on an inertia change, and why ramp data cannot show the disk.
+// RobustEstimator (robust_estimator.hpp), the parts composed: convergence on
+// encoder data with and without load, float against double; its phases on
+// faults and glitches; bounded covariance over 10^6 samples without excitation
+// (both methods); the load-step guard and the restart on an inertia change in
+// open and closed loop, and why ramp data cannot show the disk.
+// Each part has its own tests (state_variable_filter_test.cpp, least_squares_test.cpp,
+// measurement_screen_test.cpp, outlier_clip_test.cpp, change_detector_test.cpp,
+// load_observer_test.cpp, load_step_guard_test.cpp, sample_time_test.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -72,11 +76,17 @@ TEST(RobustEstimator, ConvergesOnEncoderDataWithLoad) {
   }
 }
 
+// The microcontroller's scalar: float and double on the same data (the plant
+// runs in double, open loop, so both see the same samples) end within 0.5 %
+// of each other for Â and B̂ and 1 % for d̂, and both near the truth.
 TEST(RobustEstimator, FloatAgreesWithDouble) {
   const auto f = run_open_loop<float>(0.004, 10.0, true, 13);
-  EXPECT_NEAR(f.a, f.a_true, 0.08 * f.a_true);
-  EXPECT_NEAR(f.b, f.b_true, 0.08 * f.b_true);
-  EXPECT_NEAR(f.d, f.d_true, 0.15 * f.d_true);
+  const auto d = run_open_loop<double>(0.004, 10.0, true, 13);
+  EXPECT_NEAR(f.a, d.a, 0.005 * d.a);
+  EXPECT_NEAR(f.b, d.b, 0.005 * d.b);
+  EXPECT_NEAR(f.d, d.d, 0.01 * std::abs(d.d));
+  EXPECT_NEAR(d.a, d.a_true, 0.05 * d.a_true);
+  EXPECT_NEAR(d.b, d.b_true, 0.05 * d.b_true);
 }
 
 TEST(RobustEstimator, RejectsNonFiniteHeldAndGlitchSamples) {
@@ -102,23 +112,43 @@ TEST(RobustEstimator, RejectsNonFiniteHeldAndGlitchSamples) {
   EXPECT_EQ(g.parameters_estimate(), theta);
 }
 
-TEST(RobustEstimator, ProjectionKeepsEstimatesInBounds) {
-  RobustEstimatorParameters<double> p;
-  p.b_min = 5;
-  p.b_max = 5000;
-  p.a_max = 100;
-  p.d_max = 50;
-  RobustEstimator<double> est(p);
-  GaussianNoise rng(5);
-  for (int k = 0; k < 10000; ++k) {
-    const std::array<double, 3> phi{rng.normal() * 10, rng.normal(), -1.0};
-    est.regress(phi, rng.normal() * 1e5);
-    const auto t = est.parameters_estimate();
-    ASSERT_GE(t[0], p.a_min);
-    ASSERT_LE(t[0], p.a_max);
-    ASSERT_GE(t[1], p.b_min);
-    ASSERT_LE(t[1], p.b_max);
-    ASSERT_LE(std::abs(t[2]), p.d_max);
+// The phases (RobustPhase): the first sample starts the filters; an unusable
+// sample faults them, the next usable one restarts them, and they settle for
+// settle_time_constants/λ_f = 0.6 s, i.e. int(0.6/Ts) + 1 samples whatever Ts
+// is; a glitch settles them as well, without a restart.
+TEST(RobustEstimator, PhasesOnFaultsAndGlitches) {
+  for (double ts : {1e-3, 2e-3}) {
+    RobustEstimator<double> est;
+    EXPECT_EQ(est.phase(), RobustPhase::idle);
+    double angle = 0.0;
+    auto good = [&] { angle += 1.0 * ts; return est.update({angle, 1.0}, 0.5, ts); };
+    EXPECT_FALSE(good());
+    EXPECT_EQ(est.phase(), RobustPhase::running);
+    for (int k = 0; k < 10; ++k) good();
+    EXPECT_FALSE(est.update({NAN, 1.0}, 0.5, ts));
+    EXPECT_EQ(est.phase(), RobustPhase::faulted);
+    good();
+    EXPECT_EQ(est.phase(), RobustPhase::settling);
+    EXPECT_EQ(est.counters().restarts, 1u);
+    const auto settling = est.counters().settling;
+    int n = 0;
+    while (est.phase() == RobustPhase::settling && n < 100000) { good(); ++n; }
+    EXPECT_EQ(n, int(0.6 / ts + 1e-9) + 1) << ts;
+    EXPECT_EQ(est.counters().settling - settling, std::uint64_t(n));
+    EXPECT_EQ(est.phase(), RobustPhase::running);
+    for (int k = 0; k < 5; ++k) good();
+    angle += 0.2;  // a glitch of 0.2 rad
+    EXPECT_FALSE(est.update({angle, 1.0}, 0.5, ts));
+    angle -= 0.2;
+    EXPECT_EQ(est.phase(), RobustPhase::settling);
+    EXPECT_EQ(est.counters().restarts, 1u);
+    // before the first sample, a fault has nothing to restart
+    RobustEstimator<double> fresh;
+    fresh.update({NAN, 0.0}, 0.0, ts);
+    EXPECT_EQ(fresh.phase(), RobustPhase::idle);
+    fresh.update({0.0, 0.0}, 0.0, ts);
+    EXPECT_EQ(fresh.phase(), RobustPhase::running);
+    EXPECT_EQ(fresh.counters().restarts, 0u);
   }
 }
 
@@ -151,23 +181,6 @@ void no_excitation_run(EstimatorMethod method) {
 TEST(Estimator, NoExcitationMillionStepsCovarianceBoundedPaper) { no_excitation_run<double>(EstimatorMethod::paper); }
 TEST(Estimator, NoExcitationMillionStepsCovarianceBoundedRobust) { no_excitation_run<double>(EstimatorMethod::robust); }
 TEST(Estimator, NoExcitationMillionStepsCovarianceBoundedRobustFloat) { no_excitation_run<float>(EstimatorMethod::robust); }
-
-TEST(RobustEstimator, OneDirectionForMillionStepsStaysBounded) {
-  for (double lambda : {0.995, 0.9}) {
-    RobustEstimatorParameters<double> p;
-    p.forgetting = lambda;
-    RobustEstimator<double> est(p);
-    for (int k = 0; k < 1000000; ++k) {
-      est.regress({-1.57, 0.066, -1.0}, 0.0);  // a ramp at constant speed: one direction only
-      const auto& c = est.covariance_diagonal();
-      for (int n = 0; n < 3; ++n) {
-        ASSERT_TRUE(std::isfinite(c[n])) << k;
-        ASSERT_GT(c[n], 0.0) << k;
-        ASSERT_LE(c[n], 10.0 * p.initial_covariance[n]) << k;
-      }
-    }
-  }
-}
 
 TEST(Estimator, PaperMethodIsTheLiteralRls) {
   EstimatorParameters<double> p;
@@ -302,6 +315,7 @@ namespace {
 struct ChangeRun {
   double last_out_s;
   RobustEstimatorCounters counters;
+  std::uint64_t rising = 0;  // samples in RobustPhase::rising
 };
 ChangeRun inertia_change_run(bool add_disk, bool restart) {
   MotorParameters<double> m;
@@ -312,6 +326,7 @@ ChangeRun inertia_change_run(bool add_disk, bool restart) {
   RobustEstimator<double> est(p);
   const double ts = 1e-3, pi = 3.14159265358979323846;
   double previous = 0.0, last_out = 5.0;
+  std::uint64_t rising = 0;
   for (int k = 0; k < 10000; ++k) {
     if (k == 5000) {
       m.inertia_kgm2 += (add_disk ? 1.0 : -1.0) * QubeServo2::disk_inertia_kgm2;
@@ -319,6 +334,7 @@ ChangeRun inertia_change_run(bool add_disk, bool restart) {
     }
     const double t = k * ts;
     est.update({motor.state().angle_rad, motor.state().velocity_rad_per_s}, previous, ts);
+    if (est.phase() == RobustPhase::rising) ++rising;
     const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
     if (k >= 5000 && (std::abs(est.estimate().a_per_s / a - 1.0) > 0.15 || std::abs(est.estimate().b / b - 1.0) > 0.15))
       last_out = t;
@@ -327,7 +343,7 @@ ChangeRun inertia_change_run(bool add_disk, bool restart) {
     motor.step(v, ts);
     previous = v;
   }
-  return {last_out, est.counters()};
+  return {last_out, est.counters(), rising};
 }
 
 }  // namespace
@@ -342,6 +358,9 @@ TEST(RobustEstimator, RestartOnChangeRelearnsAnInertiaChangeWithinOneSecond) {
     const auto with = inertia_change_run(add, true);
     EXPECT_LT(with.last_out_s, 6.0) << (add ? "disk added" : "disk removed");
     EXPECT_GE(with.counters.change_restarts, 1u);
+    // after each restart no update until c_f = 1 − e^(−λt)(1 + λt) ≥ 0.5 (λt = 1.678, the
+    // 168th sample at λ = 10 rad/s): rising at the restart's own sample and the 167 after it
+    EXPECT_EQ(with.rising, 168u * with.counters.change_restarts);
     const auto without = inertia_change_run(add, false);
     EXPECT_EQ(without.counters.change_restarts, 0u);
     EXPECT_GT(without.last_out_s, with.last_out_s + 0.3) << (add ? "disk added" : "disk removed");
@@ -400,9 +419,9 @@ double reentry_s(const dcservo::io::ControllerResult& r, double change_s) {
 // The restart with the load-rejection keys, closed loop on the sine cases with
 // the encoder: the disk added or removed early and late in the run, both SMC
 // types back inside ±15 % within 1 s. Without the restart the same rows take
-// longer; in float as well within 1 s. (Late in case 2-1, the guard used to hold (A, B) for good: the
-// fast d̂ had absorbed the model error, the detection was taken for a load
-// step, and the holdoff, counted in updates, never ran out.)
+// longer; in float as well within 1 s. (Late in case 2-1 this needs the
+// classifier to use the λ_f d̂, which has not yet absorbed the model error,
+// and the holdoff to count the samples the detector sees, not the updates.)
 TEST(RobustEstimator, RestartWithTheLoadRejectionRelearnsAnInertiaChangeWithinOneSecond) {
   for (const char* name : {"case-2-1-encoder-added", "case-2-2-encoder-removed"}) {
     auto sc = dcservo::io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + name + ".toml");
@@ -433,55 +452,6 @@ TEST(RobustEstimator, RestartWithTheLoadRejectionRelearnsAnInertiaChangeWithinOn
   }
 }
 
-// forget_scale (the restart's reset of the information): R − R₀ forgets what it
-// knew along θ̂ and keeps the rest. So (R − R₀) θ̂ = 0, R − R₀ stays positive
-// semidefinite, and along a direction w ⊥ θ̂ the information is the Schur
-// complement wᵀEw − (wᵀEθ̂)²/θ̂ᵀEθ̂, between 0 and what it was.
-TEST(RobustEstimator, ForgettingTheScaleKeepsWhatIsKnownOfTheRatio) {
-  RobustEstimator<double> est;
-  MotorParameters<double> m;
-  DcMotor<double> motor(m, 10);
-  GaussianNoise rng(11);
-  const double ts = 1e-3;
-  double previous = 0.0, v = 0.0;
-  int hold = 0;
-  for (int k = 0; k < 2000; ++k) {
-    est.update({motor.state().angle_rad, motor.state().velocity_rad_per_s}, previous, ts);
-    if (hold-- <= 0) {
-      v = 1.0 + (2.0 * rng.uniform() - 1.0);
-      hold = 20 + int(60 * rng.uniform());
-    }
-    motor.step(v, ts);
-    previous = v;
-  }
-  const auto theta = est.parameters_estimate();
-  const auto prior = est.parameters().initial_covariance;
-  auto data_information = [&](int i, int j) {
-    return est.information()[i][j] - (i == j ? 1.0 / prior[i] : 0.0);
-  };
-  const double e00 = data_information(0, 0), e01 = data_information(0, 1), e11 = data_information(1, 1);
-  const double w0 = theta[1], w1 = -theta[0];  // ⊥ θ̂ in the (A, B) plane
-  const double wew = w0 * w0 * e00 + 2 * w0 * w1 * e01 + w1 * w1 * e11;
-  const double weu = w0 * (e00 * theta[0] + e01 * theta[1]) + w1 * (e01 * theta[0] + e11 * theta[1]);
-  const double ueu = theta[0] * (e00 * theta[0] + e01 * theta[1]) + theta[1] * (e01 * theta[0] + e11 * theta[1]);
-  ASSERT_GT(ueu, 0.0);
-  const auto resets = est.counters().resets;
-  est.forget_scale();
-  EXPECT_EQ(est.counters().resets, resets + 1);
-  const double f00 = data_information(0, 0), f01 = data_information(0, 1), f11 = data_information(1, 1);
-  const double scale = e00 + e11;
-  EXPECT_NEAR(f00 * theta[0] + f01 * theta[1], 0.0, 1e-9 * scale * std::abs(theta[1]));
-  EXPECT_NEAR(f01 * theta[0] + f11 * theta[1], 0.0, 1e-9 * scale * std::abs(theta[1]));
-  EXPECT_GE(f00, -1e-9 * scale);
-  EXPECT_GE(f11, -1e-9 * scale);
-  EXPECT_GE(f00 * f11 - f01 * f01, -1e-9 * scale * scale);
-  const double kept = w0 * w0 * f00 + 2 * w0 * w1 * f01 + w1 * w1 * f11;
-  EXPECT_NEAR(kept, wew - weu * weu / ueu, 1e-9 * wew);
-  EXPECT_GT(kept, 0.0);
-  EXPECT_LE(kept, wew * (1.0 + 1e-12));
-  EXPECT_EQ(est.parameters_estimate(), theta);  // θ̂ itself is kept
-}
-
 // Why no estimator can re-enter the band on the ramp cases: with b = τ_c = 0,
 // A/B = k_m for every J, so at a constant voltage the motor with and without
 // the disk settles to the same speed v/k_m; once the transients have died out
@@ -508,13 +478,14 @@ TEST(RobustEstimator, ConstantSpeedDataDoNotTellTheDisk) {
   EXPECT_GT(bare.first_order_b_rad_per_s2_per_v(), 4.0 * disk.first_order_b_rad_per_s2_per_v());
 }
 
-// The load-step guard is paused for change_holdoff_samples after the start,
+// The load-step guard is paused for change_holdoff_s after the start,
 // counted in samples that carry information: d̂, computed with the prior's Â
 // and B̂, moves with the motion and would hold back the first informative
 // samples. On the encoder ramp of case 1-1 (where they are nearly all the
 // information there is) the load-rejection rows meet the 15 % target whether
 // the ramp starts at once or after the motor has rested for 1 s. (Without the
-// pause 18.9 %; with a pause counted in all samples, 46–65 % after a rest.)
+// pause 18.9 %; with a pause counted in all samples, 46–65 % after a rest:
+// docs/robust-estimation.md.)
 TEST(RobustEstimator, LoadStepGuardLetsTheFirstMotionTeach) {
   const std::string path = std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/case-1-1-encoder.toml";
   std::ifstream file(path);
@@ -542,7 +513,7 @@ TEST(RobustEstimator, LoadStepGuardLetsTheFirstMotionTeach) {
 // A guard that holds longer than 10/λ_h is not watching a load step's transient
 // (it has decayed to e⁻¹⁰ by then): it lets go. Open loop, the disk added at 2 s
 // with the guard on and no restart: d̂, computed with the old Â and B̂, moves
-// with the motion, and without the limit the guard held (A, B) to the end.
+// with the motion, and without the limit the guard would hold (A, B) to the end.
 TEST(RobustEstimator, LoadStepGuardLetsGoAfterTenHighPassTimeConstants) {
   RobustEstimatorParameters<double> p;
   p.load_step_threshold = 4.0;

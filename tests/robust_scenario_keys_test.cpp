@@ -1,11 +1,13 @@
-// Loader tests for the issue-4 keys: estimator method "robust" and its tuning
-// keys, [[sensor.fault]], [sensor] jitter; errors name file, line and key.
+// Loader tests for the robust estimator's keys: estimator method "robust" and
+// its tuning keys (each reaches the core RobustEstimatorParameters through
+// make_controller), [[sensor.fault]], [sensor] jitter; errors name file, line and key.
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
 
 using namespace dcservo;
 using dcservo::io::ConfigError;
@@ -97,4 +99,49 @@ TEST(RobustKeys, SensorFaultsAndJitter) {
 TEST(RobustKeys, RobustScenariosLoad) {
   for (const char* f : {"case-1-1-encoder", "case-2-2-encoder-removed", "load-step-encoder", "faults-encoder", "faults-jitter-encoder"})
     EXPECT_NO_THROW((void)io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + f + ".toml")) << f;
+}
+
+// Every robust tunable set in the file reaches the core estimator, in both scalar types.
+template <typename Scalar>
+void keys_reach_the_core() {
+  const auto sc = load(smc("method = \"robust\"\nchange_threshold = 7.5\nchange_memory_s = 0.08\n"
+                           "change_holdoff_s = 0.45\nrestart_settle_level = 0.7\nsettle_time_constants = 4.0\n"
+                           "max_glitch_run_s = 0.005\nrestart_filters_on_change = true\nload_step_ratio = 0.2\n"
+                           "load_step_threshold = 3.0\nload_filter_bandwidth_rad_per_s = 40.0\n"
+                           "load_highpass_rad_per_s = 3.0\nglitch_threshold_rad = 0.07\noutlier_threshold = 5.0\n"));
+  const auto controller = io::make_controller<Scalar>(sc.controllers[0]);
+  ASSERT_NE(controller.sliding_mode(), nullptr);
+  const auto& q = controller.sliding_mode()->estimator().robust().parameters();
+  EXPECT_EQ(q.change_threshold, Scalar(7.5));
+  EXPECT_EQ(q.change_memory_s, Scalar(0.08));
+  EXPECT_EQ(q.change_holdoff_s, Scalar(0.45));
+  EXPECT_EQ(q.restart_settle_level, Scalar(0.7));
+  EXPECT_EQ(q.settle_time_constants, Scalar(4.0));
+  EXPECT_EQ(q.max_glitch_run_s, Scalar(0.005));
+  EXPECT_TRUE(q.restart_filters_on_change);
+  EXPECT_EQ(q.load_step_ratio, Scalar(0.2));
+  EXPECT_EQ(q.load_step_threshold, Scalar(3.0));
+  EXPECT_EQ(q.load_filter_bandwidth_rad_per_s, Scalar(40.0));
+  EXPECT_EQ(q.load_highpass_rad_per_s, Scalar(3.0));
+  EXPECT_EQ(q.glitch_threshold_rad, Scalar(0.07));
+  EXPECT_EQ(q.outlier_threshold, Scalar(5.0));
+  // and a file that sets none of them gives the core's defaults
+  const auto d = io::make_controller<Scalar>(load(smc("method = \"robust\"\n")).controllers[0]);
+  const auto& r = d.sliding_mode()->estimator().robust().parameters();
+  const RobustEstimatorParameters<Scalar> core;
+  EXPECT_EQ(r.change_threshold, core.change_threshold);
+  EXPECT_EQ(r.change_memory_s, core.change_memory_s);
+  EXPECT_EQ(r.change_holdoff_s, core.change_holdoff_s);
+  EXPECT_EQ(r.restart_settle_level, core.restart_settle_level);
+  EXPECT_EQ(r.settle_time_constants, core.settle_time_constants);
+  EXPECT_EQ(r.max_glitch_run_s, core.max_glitch_run_s);
+}
+TEST(RobustKeys, EveryTunableReachesTheCoreDouble) { keys_reach_the_core<double>(); }
+TEST(RobustKeys, EveryTunableReachesTheCoreFloat) { keys_reach_the_core<float>(); }
+
+TEST(RobustKeys, TimesAreCheckedAgainstTheSampleTime) {
+  EXPECT_NE(error_of("sample_time_s = 0.01\n" + smc("method = \"robust\"\nchange_memory_s = 0.005\n"))
+                .find("key 'controller.estimator.change_memory_s': must be ≥ sample_time_s"), std::string::npos);
+  EXPECT_NE(error_of(smc("method = \"robust\"\nrestart_settle_level = 1.0\n")).find("out of range"), std::string::npos);
+  EXPECT_NE(error_of(smc("change_holdoff_s = 0.1\n")).find("does not apply to method 'paper'"), std::string::npos);
 }
