@@ -54,7 +54,9 @@ TEST(LeastSquares, ForgettingActsAlongTheDataOnly) {
         ASSERT_LE(c[n], 10.0 * settings().initial_covariance[n]) << k;
       }
     }
-    EXPECT_NEAR(quadratic(ls.information(), w), before, 1e-9 * before) << lambda;
+    // unchanged up to the rounding of 10⁶ updates of the much larger information along φ
+    const auto& r = ls.information();
+    EXPECT_NEAR(quadratic(r, w), before, 1e-12 * (r[0][0] + r[1][1] + r[2][2])) << lambda;
     // along φ the information stays bounded (forgetting balances the data)
     EXPECT_LT(quadratic(ls.information(), phi), 1e3 * (phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2]));
   }

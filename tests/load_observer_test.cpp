@@ -42,7 +42,9 @@ TEST(LoadObserver, ClosesTheModelWithTheTrueParameters) {
       plant_step(theta, omega, v, d);
       bank.advance(v, from, theta, kTs);
       if (obs.observe(bank, kA, kB, theta)) ++observed;
-      if (k > 1000) ASSERT_NEAR(obs.load(), d, 1e-3 * d) << lambda << " " << k;
+      if (k > 1000) {
+        ASSERT_NEAR(obs.load(), d, 1e-3 * d) << lambda << " " << k;
+      }
     }
     EXPECT_GT(observed, 2500);  // from c_f > 0.5 on
   }

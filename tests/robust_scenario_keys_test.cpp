@@ -140,7 +140,7 @@ TEST(RobustKeys, EveryTunableReachesTheCoreDouble) { keys_reach_the_core<double>
 TEST(RobustKeys, EveryTunableReachesTheCoreFloat) { keys_reach_the_core<float>(); }
 
 TEST(RobustKeys, TimesAreCheckedAgainstTheSampleTime) {
-  EXPECT_NE(error_of("sample_time_s = 0.01\n" + smc("method = \"robust\"\nchange_memory_s = 0.005\n"))
+  EXPECT_NE(error_of("sample_time_s = 0.01\nsubsteps = 40\n" + smc("method = \"robust\"\nchange_memory_s = 0.005\n"))
                 .find("key 'controller.estimator.change_memory_s': must be ≥ sample_time_s"), std::string::npos);
   EXPECT_NE(error_of(smc("method = \"robust\"\nrestart_settle_level = 1.0\n")).find("out of range"), std::string::npos);
   EXPECT_NE(error_of(smc("change_holdoff_s = 0.1\n")).find("does not apply to method 'paper'"), std::string::npos);

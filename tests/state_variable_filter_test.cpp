@@ -63,7 +63,7 @@ TEST(StateVariableFilter, NonFiniteRestartVelocityIsTakenAsZero) {
 }
 
 TEST(StateVariableFilter, FloatFollowsTheSameClosedForm) {
-  StateVariableFilterBank<float> f(float(kLambda));
+  StateVariableFilterBank<float> f{float(kLambda)};
   f.restart(0.0f, 0.0f);
   for (int k = 1; k <= 1000; ++k) f.advance(0.0f, 0.0f, 0.0f, float(kTs));
   EXPECT_NEAR(f.constant(), 1.0 - std::exp(-kLambda) * (1.0 + kLambda), 1e-5);
