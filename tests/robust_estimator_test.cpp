@@ -77,14 +77,15 @@ TEST(RobustEstimator, ConvergesOnEncoderDataWithLoad) {
 }
 
 // The microcontroller's scalar: float and double on the same data (the plant
-// runs in double, open loop, so both see the same samples) end within 0.5 %
-// of each other for Â and B̂ and 1 % for d̂, and both near the truth.
+// runs in double, open loop, so both see the same samples) end within 0.2 %
+// of each other for Â and B̂ and 0.5 % for d̂ (they differ by 1–2·10⁻⁴ here:
+// float rounding, not a different algorithm), and both near the truth.
 TEST(RobustEstimator, FloatAgreesWithDouble) {
   const auto f = run_open_loop<float>(0.004, 10.0, true, 13);
   const auto d = run_open_loop<double>(0.004, 10.0, true, 13);
-  EXPECT_NEAR(f.a, d.a, 0.005 * d.a);
-  EXPECT_NEAR(f.b, d.b, 0.005 * d.b);
-  EXPECT_NEAR(f.d, d.d, 0.01 * std::abs(d.d));
+  EXPECT_NEAR(f.a, d.a, 0.002 * d.a);
+  EXPECT_NEAR(f.b, d.b, 0.002 * d.b);
+  EXPECT_NEAR(f.d, d.d, 0.005 * std::abs(d.d));
   EXPECT_NEAR(d.a, d.a_true, 0.05 * d.a_true);
   EXPECT_NEAR(d.b, d.b_true, 0.05 * d.b_true);
 }
