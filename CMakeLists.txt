@@ -25,28 +25,46 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+if(DCSERVO_BUILD_APPS)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+else()
+  find_package(Eigen3 3.3 NO_MODULE)
+endif()
+include(cmake/dcservoPythonDir.cmake)
 
-# --- numeric core: header-only, no I/O -------------------------------------
+# --- numeric core: header-only, no I/O, the C++ standard library only -------
 add_library(dcservo_core INTERFACE)
 add_library(dcservo::core ALIAS dcservo_core)
 target_include_directories(dcservo_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(dcservo_core INTERFACE cxx_std_20)
-target_link_libraries(dcservo_core INTERFACE Eigen3::Eigen)
 set_target_properties(dcservo_core PROPERTIES EXPORT_NAME core)
+install(TARGETS dcservo_core EXPORT dcservoCoreTargets)
+
+# --- the LQR gain design (continuous_riccati.hpp, config time): core + Eigen --
+if(TARGET Eigen3::Eigen)
+  add_library(dcservo_riccati INTERFACE)
+  add_library(dcservo::riccati ALIAS dcservo_riccati)
+  target_link_libraries(dcservo_riccati INTERFACE dcservo_core Eigen3::Eigen)
+  set_target_properties(dcservo_riccati PROPERTIES EXPORT_NAME riccati)
+  install(TARGETS dcservo_riccati EXPORT dcservoRiccatiTargets)
+endif()
 
 set(DCSERVO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-restrict)
 
 install(DIRECTORY include/dcservo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS dcservo_core EXPORT dcservoTargets)
 
 if(DCSERVO_BUILD_APPS)
   add_subdirectory(src)
 endif()
 
-install(EXPORT dcservoTargets NAMESPACE dcservo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo)
+foreach(export IN ITEMS dcservoCoreTargets dcservoRiccatiTargets dcservoTargets)
+  if(export STREQUAL "dcservoCoreTargets" OR (export STREQUAL "dcservoRiccatiTargets" AND TARGET dcservo_riccati)
+     OR (export STREQUAL "dcservoTargets" AND DCSERVO_BUILD_APPS))
+    install(EXPORT ${export} NAMESPACE dcservo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo)
+  endif()
+endforeach()
 configure_package_config_file(cmake/dcservoConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/dcservoConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo)
@@ -74,3 +92,4 @@ endif()
 if(DCSERVO_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+include(cmake/dcservoPackaging.cmake)

@@ -16,7 +16,7 @@ pybind11_add_module(dcservo_python MODULE NO_EXTRAS ${_bind_sources})
 set_target_properties(dcservo_python PROPERTIES
   OUTPUT_NAME _dcservo
   LIBRARY_OUTPUT_DIRECTORY "${_pkg_out}")
-target_link_libraries(dcservo_python PRIVATE dcservo::dcservo)
+target_link_libraries(dcservo_python PRIVATE dcservo::dcservo dcservo_commands)
 target_compile_options(dcservo_python PRIVATE -Wall -Wextra)
 target_compile_definitions(dcservo_python PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
 
@@ -33,4 +33,4 @@ endforeach()
 add_custom_target(dcservo_python_files ALL DEPENDS ${_py_outputs})
 add_dependencies(dcservo_python dcservo_python_files)
 
-install(TARGETS dcservo_python LIBRARY DESTINATION ${CMAKE_INSTALL_DATADIR}/dcservo/python/dcservo)
+install(TARGETS dcservo_python LIBRARY DESTINATION ${DCSERVO_INSTALL_PYTHONDIR}/dcservo)

@@ -5,4 +5,8 @@
 
 #include <pybind11/pybind11.h>
 
-namespace dcservo::python {}  // namespace dcservo::python
+namespace dcservo::python {
+
+void bind_cli(pybind11::module_& m);  // bind_cli.cpp: `python3 -m dcservo`
+
+}  // namespace dcservo::python

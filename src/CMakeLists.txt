@@ -23,24 +23,33 @@ add_library(dcservo STATIC
   paper.cpp
   text_table.cpp
   progress.cpp
+  did_you_mean.cpp
+  install_paths.cpp
   "${_paper_cpp}")
 add_library(dcservo::dcservo ALIAS dcservo)
-target_link_libraries(dcservo PUBLIC dcservo_core nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo PRIVATE
   DCSERVO_VERSION="${PROJECT_VERSION}"
   DCSERVO_SOURCE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
-  DCSERVO_INSTALL_PYTHON_DIR="${CMAKE_INSTALL_FULL_DATADIR}/dcservo/python")
+  DCSERVO_INSTALL_BINDIR="${CMAKE_INSTALL_BINDIR}"
+  DCSERVO_INSTALL_PYTHONDIR="${DCSERVO_INSTALL_PYTHONDIR}")
 
+# The commands (dcservo_commands: run_cli and the subcommands) are linked into
+# the program and into the Python module (`python3 -m dcservo`, the same CLI).
 file(GLOB DCSERVO_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
-add_executable(dcservo_cli ${DCSERVO_CLI_SOURCES})
+list(REMOVE_ITEM DCSERVO_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/cli/process_main.cpp")
+add_library(dcservo_commands STATIC ${DCSERVO_CLI_SOURCES})
+target_link_libraries(dcservo_commands PUBLIC dcservo CLI11::CLI11)
+target_compile_options(dcservo_commands PRIVATE ${DCSERVO_WARNINGS})
+target_compile_definitions(dcservo_commands PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
+add_executable(dcservo_cli cli/process_main.cpp)
 set_target_properties(dcservo_cli PROPERTIES OUTPUT_NAME dcservo RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
-target_link_libraries(dcservo_cli PRIVATE dcservo CLI11::CLI11)
+target_link_libraries(dcservo_cli PRIVATE dcservo_commands)
 target_compile_options(dcservo_cli PRIVATE ${DCSERVO_WARNINGS})
-target_compile_definitions(dcservo_cli PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
 
 install(TARGETS dcservo EXPORT dcservoTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS dcservo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/python/dcservo" DESTINATION ${CMAKE_INSTALL_DATADIR}/dcservo/python
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/python/dcservo" DESTINATION ${DCSERVO_INSTALL_PYTHONDIR}
   PATTERN "__pycache__" EXCLUDE)
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/scenarios" DESTINATION ${CMAKE_INSTALL_DATADIR}/dcservo)

@@ -150,6 +150,7 @@ std::string make_tables(const PaperReport& r) {
 
 PaperReport compute_paper(const PaperOptions& options) {
   PaperReport report;
+  if (options.progress) options.progress->set_total(std::size(kProfiles) * paper_scenarios().size());
   for (const char* profile : kProfiles) {
     for (const auto& e : paper_scenarios()) {
       Scenario sc = load_scenario_string(e.text, e.path);
@@ -157,6 +158,7 @@ PaperReport compute_paper(const PaperOptions& options) {
       if (options.duration_s) sc.duration_s = *options.duration_s;
       validate(sc);
       report.cases.push_back({e.id, profile, run_scenario(sc)});
+      if (options.progress) options.progress->advance(std::string(e.id) + " " + profile);
     }
   }
   evaluate_claims(report);
@@ -183,12 +185,6 @@ PaperReport compute_paper(const PaperOptions& options) {
   return report;
 }
 
-fs::path python_package_dir() {
-  if (const char* env = std::getenv("DCSERVO_PYTHON_PATH")) return env;
-  if (fs::exists(fs::path(DCSERVO_SOURCE_PYTHON_DIR) / "dcservo" / "plot.py")) return DCSERVO_SOURCE_PYTHON_DIR;
-  return DCSERVO_INSTALL_PYTHON_DIR;
-}
-
 PaperReport run_paper(const PaperOptions& options) {
   PaperReport report = compute_paper(options);
   OutputDirectory out(options.out);
@@ -196,6 +192,7 @@ PaperReport run_paper(const PaperOptions& options) {
   out.write_text("tables.md", report.tables_markdown);
   out.write_text("summary.json", report.summary.dump(2) + "\n");
   if (options.plots) {
+    if (options.progress) options.progress->status("drawing figures");
     const std::string cmd = "PYTHONPATH='" + python_package_dir().string() + "' '" + options.python +
                             "' -m dcservo.plot paper '" + out.staging().string() + "'" +
                             (options.html ? " --html" : "");

@@ -64,6 +64,11 @@ void ProgressLine::status(std::string_view what) {
   draw_locked(true);
 }
 
+void ProgressLine::set_total(std::size_t total) {
+  const std::lock_guard lock(mutex_);
+  total_ = total;
+}
+
 void ProgressLine::finish() {
   if (!enabled_) return;
   const std::lock_guard lock(mutex_);

@@ -3,6 +3,7 @@
 // line, key and the allowed values.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -11,6 +12,7 @@
 
 #include "dcservo/continuous_riccati.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/did_you_mean.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_schema.hpp"
 
@@ -84,11 +86,15 @@ class SectionReader {
       const KeySpec* spec = find_key(section_, key);
       if (spec == nullptr) {
         std::string known;
+        std::vector<std::string_view> names(subtables);
         for (const auto& s : scenario_schema())
-          if (s.section == section_) known += (known.empty() ? "" : ", ") + std::string(s.key);
+          if (s.section == section_) {
+            known += (known.empty() ? "" : ", ") + std::string(s.key);
+            names.push_back(s.key);
+          }
         for (auto sub : subtables) known += ", " + std::string(sub);
         throw ConfigError(file_, int(k.source().begin.line), int(k.source().begin.column), path(key),
-                          "unknown key (known here: " + known + ")");
+                          "unknown key" + did_you_mean(key, names) + " (known here: " + known + ")");
       }
       if (!spec->applies_to.empty() && !controller_type_.empty() && !in_bar_list(spec->applies_to, controller_type_))
         throw ConfigError(file_, int(k.source().begin.line), int(k.source().begin.column), path(key),
@@ -511,6 +517,8 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
 }
 
 Scenario load_scenario_file(const std::string& path) {
+  if (std::filesystem::is_directory(path))
+    throw ConfigError(path, 0, 0, "", "is a folder; give a scenario file (.toml) inside it");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path, 0, 0, "", "cannot open the scenario file");
   std::ostringstream text;

@@ -26,4 +26,13 @@ Command add_run_command(CLI::App& app);
 Command add_paper_command(CLI::App& app);
 Command add_keys_command(CLI::App& app);
 
+/// The whole `dcservo` command line (src/cli/main.cpp): parses argv, runs the
+/// subcommand, returns the exit status.
+int run_cli(int argc, char** argv);
+
+/// 0 if the first word of the command line is a subcommand of `app` (or only
+/// flags are given); else prints "unknown subcommand 'x' (did you mean 'y'?)"
+/// or the list of subcommands on stderr and returns 2.
+int check_subcommand(CLI::App& app, int argc, char** argv);
+
 }  // namespace dcservo::cli

@@ -2,6 +2,8 @@
 // Exit status: 0 success, 2 bad configuration or usage (nothing written),
 // 3 a run diverged, 1 any other failure. Each subcommand is one file
 // (<name>_command.cpp); this file lists them and maps errors to statuses.
+// process_main.cpp is the program's main(); the Python module calls run_cli
+// for `python3 -m dcservo`.
 #include <iostream>
 #include <vector>
 
@@ -10,7 +12,7 @@
 #include "command.hpp"
 #include "dcservo/io/config_error.hpp"
 
-int main(int argc, char** argv) {
+int dcservo::cli::run_cli(int argc, char** argv) {
   using namespace dcservo::cli;
   CLI::App app{"dcservo: adaptive position control of DC motors (RLS + self-tuning sliding mode), simulated"};
   app.set_version_flag("--version", DCSERVO_VERSION);
@@ -22,6 +24,7 @@ int main(int argc, char** argv) {
       add_keys_command(app),
   };
 
+  if (const int refused = check_subcommand(app, argc, argv); refused != 0) return refused;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,10 +1,17 @@
 // `dcservo paper --out DIR`: reproduces the paper (Tables 7–8, the claims,
-// Figs. 8–35) for both sensor profiles.
+// Figs. 8–35) for both sensor profiles. The terminal gets the headline
+// (Tables 7 and 8 per profile, one line per claim) and where the files are;
+// the full tables are in DIR/tables.md and DIR/report.html.
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include "command.hpp"
 #include "dcservo/io/paper.hpp"
+#include "dcservo/io/progress.hpp"
+#include "dcservo/io/text_table.hpp"
 
 namespace dcservo::cli {
 namespace {
@@ -14,7 +21,59 @@ struct PaperCommandOptions {
   double duration_s = 0.0;
   bool no_plots = false;
   bool no_html = false;
+  bool quiet = false;
 };
+
+// Three significant digits ("0.00412", "31.6", "1.23e+03").
+std::string sig3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+/// One compact table per profile and figure: controllers down, cases across.
+std::string headline(const io::PaperReport& r) {
+  std::string out;
+  std::vector<std::string> profiles, cases, controllers;
+  const auto add_unique = [](std::vector<std::string>& v, const std::string& s) {
+    for (const auto& x : v)
+      if (x == s) return;
+    v.push_back(s);
+  };
+  for (const auto& c : r.cases) {
+    add_unique(profiles, c.profile);
+    add_unique(cases, c.case_id);
+    for (const auto& k : c.result.controllers) add_unique(controllers, k.spec.name);
+  }
+  const auto table = [&](const std::string& profile, const char* title, double (*value)(const Figures&)) {
+    io::TextTable t;
+    t.header = {title};
+    for (const auto& id : cases) t.header.push_back(id.substr(0, 5) == "case-" ? id.substr(5) : id);
+    for (const auto& name : controllers) {
+      std::vector<std::string> row{name};
+      for (const auto& id : cases) {
+        std::string cell = "-";
+        for (const auto& c : r.cases)
+          if (c.profile == profile && c.case_id == id)
+            for (const auto& k : c.result.controllers)
+              if (k.spec.name == name) cell = sig3(value(k.figures));
+        row.push_back(cell);
+      }
+      t.rows.push_back(row);
+    }
+    return t.plain();
+  };
+  for (const auto& p : profiles) {
+    out += "sensor " + p + "\n";
+    out += table(p, "RMS error [deg]", [](const Figures& f) { return f.rms_error_deg; });
+    out += table(p, "energy Eq. 40 [J]", [](const Figures& f) { return f.energy_paper_j; });
+    out += "\n";
+  }
+  out += "claims (docs/model.md §9)\n";
+  for (const auto& c : r.claims)
+    out += std::string(c.holds ? "  holds          " : "  does not hold  ") + c.profile + "  " + c.statement + "\n";
+  return out;
+}
 
 }  // namespace
 
@@ -27,13 +86,23 @@ Command add_paper_command(CLI::App& app) {
   paper->add_flag("--no-plots", o->no_plots, "Skip the figures (no Python needed)");
   paper->add_flag("--no-html", o->no_html, "Skip report.html");
   paper->add_option("--python", o->paper.python, "Python interpreter with matplotlib")->capture_default_str();
+  paper->add_flag("--quiet", o->quiet, "Print nothing on success, no progress line");
   return {paper, [o] {
             if (o->duration_s > 0) o->paper.duration_s = o->duration_s;
             o->paper.plots = !o->no_plots;
             o->paper.html = !o->no_html;
+            io::ProgressLine progress("paper", 0, io::progress_wanted(o->quiet));
+            o->paper.progress = &progress;
             const io::PaperReport report = io::run_paper(o->paper);
-            std::cout << report.tables_markdown << "\nwrote " << o->paper.out.string() << "/ (tables.md, summary.json, "
-                      << (o->paper.plots ? "figures, " : "") << "CSVs)\n";
+            progress.finish();
+            if (o->quiet) return 0;
+            const std::filesystem::path& dir = o->paper.out;
+            std::cout << headline(report) << "\nfull tables: " << (dir / "tables.md").string()
+                      << "\nsummary:     " << (dir / "summary.json").string() << "\n";
+            if (std::filesystem::exists(dir / "report.html"))
+              std::cout << "report:      " << (dir / "report.html").string() << "\n";
+            std::cout << "per case:    " << dir.string() << "/<profile>/<case>/ (CSVs"
+                      << (o->paper.plots ? ", figures" : "") << ")\n";
             return 0;
           }};
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "dcservo/io/progress.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -42,13 +43,22 @@ Command add_run_command(CLI::App& app) {
   auto* run = app.add_subcommand("run", "Run a scenario file; write summary.json and one CSV per controller");
   run->add_option("FILE", options->scenario_path, "Scenario TOML file (see docs/scenario-keys.md)")->required();
   run->add_option("--out", options->out_dir, "Output folder (created or updated atomically)")->capture_default_str();
-  run->add_flag("--quiet", options->quiet, "Print nothing on success");
+  run->add_flag("--quiet", options->quiet, "Print nothing on success, no progress line");
   return {run, [options] {
             const Scenario sc = load_scenario_file(options->scenario_path);
-            const ScenarioResult result = run_scenario(sc);
+            ProgressLine progress("run", sc.controllers.size(), progress_wanted(options->quiet));
+            ScenarioResult result;  // run_scenario, one controller at a time for the progress line
+            result.scenario = sc;
+            for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+              progress.status(sc.controllers[n].name);
+              result.controllers.push_back(run_controller<double>(sc, n));
+              progress.advance();
+            }
+            progress.status("writing " + options->out_dir.string());
             OutputDirectory out(options->out_dir);
             write_scenario_result(out, result);
             out.commit();
+            progress.finish();
             if (!options->quiet)
               std::cout << sc.name << "  (" << sc.duration_s << " s, Ts = " << sc.sample_time_s * 1e3
                         << " ms, sensor " << to_string(sc.sensor.model) << ")\n\n"

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dcservo/io/progress.hpp"
 #include "dcservo/io/simulation.hpp"
 
 namespace dcservo::io {
@@ -34,6 +35,7 @@ struct PaperOptions {
   bool plots = true;
   bool html = true;
   std::string python = "/usr/bin/python3";
+  ProgressLine* progress = nullptr;  // if set: one step per case run, then "drawing figures"
 };
 
 struct PaperCaseResult {
@@ -60,7 +62,10 @@ struct PaperReport {
 /// compute_paper, then writes every file into options.out (plots via Python).
 PaperReport run_paper(const PaperOptions& options);
 
-/// Locates python/dcservo for the plotting module (env DCSERVO_PYTHON_PATH, source tree, install).
+/// The folder holding the Python package dcservo (for `-m dcservo.plot`), in
+/// this order: env DCSERVO_PYTHON_PATH; beside the running binary's install
+/// prefix (<prefix>/<python dir>, found from /proc/self/exe); the build tree
+/// (<binary dir>/python); the source tree. src/install_paths.cpp.
 [[nodiscard]] std::filesystem::path python_package_dir();
 
 }  // namespace dcservo::io

@@ -42,6 +42,8 @@ class ProgressLine {
   void advance(std::string_view what = {}, std::size_t steps = 1);
   /// Names what is running now without counting a step ("drawing figures").
   void status(std::string_view what);
+  /// Sets the number of steps when it is known only once the work starts.
+  void set_total(std::size_t total);
   /// Erases the line (once; later calls do nothing).
   void finish();
 
