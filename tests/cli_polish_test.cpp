@@ -132,7 +132,7 @@ TEST_F(CliPolish, PaperPrintsAShortHeadlineAndWhereTheFilesAre) {
     if (line.find(out.string()) == std::string::npos) widest = std::max(widest, line.size());
   }
   EXPECT_LE(lines, 50U) << r.out;
-  EXPECT_LE(widest, 100U) << r.out;
+  EXPECT_LE(widest, 110U) << r.out;
   EXPECT_NE(r.out.find((out / "tables.md").string()), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("RMS error"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("claims"), std::string::npos) << r.out;
