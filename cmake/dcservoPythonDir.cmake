@@ -13,8 +13,9 @@ if(NOT DEFINED DCSERVO_INSTALL_PYTHONDIR)
 import os, sys, sysconfig
 prefix = os.path.realpath(sys.argv[1])
 for d in sys.path:
-    if d and d.endswith(("dist-packages", "site-packages")) and os.path.realpath(d).startswith(prefix + os.sep):
-        print(os.path.relpath(os.path.realpath(d), prefix)); break
+    rel = os.path.relpath(os.path.realpath(d), prefix) if d else ".."
+    if rel.startswith("lib") and rel.endswith(("dist-packages", "site-packages")):
+        print(rel); break
 else:
     print("!" + os.path.relpath(sysconfig.get_path("platlib", "posix_prefix", vars={"platbase": prefix, "base": prefix}), prefix))
 ]=])

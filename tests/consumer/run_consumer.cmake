@@ -1,6 +1,10 @@
 # Installs the current build into a fresh prefix, then configures, builds and
-# runs tests/consumer against it with find_package(dcservo).
-# Inputs (-D): BUILD_DIR, SOURCE_DIR (tests/consumer), WORK_DIR, GENERATOR.
+# runs tests/consumer against it with find_package(dcservo): the core alone
+# (COMPONENTS core, no Eigen) and the library; checks that a component that
+# cannot be loaded says what is missing, that pkg-config's dcservo.pc builds
+# the umbrella header alone, and that the installed Python package imports.
+# Inputs (-D): BUILD_DIR, SOURCE_DIR (tests/consumer), WORK_DIR, GENERATOR,
+# PYTHON, PYTHONDIR (relative to the prefix; empty: no Python module).
 foreach(var BUILD_DIR SOURCE_DIR WORK_DIR)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run_consumer.cmake needs -D${var}=...")
@@ -37,5 +41,45 @@ step(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${consumer_build}" ${generator_args
      -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}"
      "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}")
 step(${CMAKE_COMMAND} --build "${consumer_build}")
+step("${consumer_build}/core_only")
 step("${consumer_build}/consumer")
 step("${prefix}/bin/dcservo" --version)
+
+# A component that cannot be loaded: the message names it and what it needs.
+function(expect_missing components extra expected)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S "${SOURCE_DIR}/missing" -B "${WORK_DIR}/missing"
+                  "-DCMAKE_PREFIX_PATH=${prefix}" "-DDCSERVO_COMPONENTS=${components}" ${extra}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  file(REMOVE_RECURSE "${WORK_DIR}/missing")
+  if(rc EQUAL 0 OR NOT "${out}${err}" MATCHES "${expected}")
+    message(FATAL_ERROR "find_package(dcservo COMPONENTS ${components}) should fail with '${expected}':\n${out}\n${err}")
+  endif()
+endfunction()
+expect_missing("riccati" "-DCMAKE_DISABLE_FIND_PACKAGE_Eigen3=TRUE" "riccati: needs Eigen3 \\(Debian: libeigen3-dev\\)")
+expect_missing("io" "-DCMAKE_DISABLE_FIND_PACKAGE_tomlplusplus=TRUE" "io: needs tomlplusplus")
+expect_missing("gui" "" "gui: unknown component")
+
+# pkg-config: the core's flags alone build the umbrella header.
+find_program(PKG_CONFIG pkg-config)
+if(PKG_CONFIG)
+  set(ENV{PKG_CONFIG_PATH} "${prefix}/lib/pkgconfig")
+  execute_process(COMMAND ${PKG_CONFIG} --cflags dcservo OUTPUT_VARIABLE cflags OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0 OR NOT cflags MATCHES "-I${prefix}/include")
+    message(FATAL_ERROR "pkg-config --cflags dcservo gave '${cflags}'")
+  endif()
+  separate_arguments(cflags UNIX_COMMAND "${cflags}")
+  step(${CXX_COMPILER} ${cflags} "${SOURCE_DIR}/core_only.cpp" -o "${WORK_DIR}/core_only_pc")
+  step("${WORK_DIR}/core_only_pc")
+  step(${PKG_CONFIG} --exists --print-errors dcservo-io)
+endif()
+
+# The Python package: under <prefix>/PYTHONDIR, importable from another folder.
+if(PYTHONDIR)
+  set(ENV{PYTHONPATH} "${prefix}/${PYTHONDIR}")
+  execute_process(COMMAND "${PYTHON}" -c "import dcservo, os; print(dcservo.__file__, dcservo.__version__)"
+                  WORKING_DIRECTORY "${WORK_DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "^${prefix}/${PYTHONDIR}/dcservo/__init__.py")
+    message(FATAL_ERROR "installed Python package not imported from ${prefix}/${PYTHONDIR}:\n${out}\n${err}")
+  endif()
+endif()
