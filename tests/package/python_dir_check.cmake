@@ -1,3 +1,4 @@
+cmake_minimum_required(VERSION 3.25)
 # cmake/dcservoPythonDir.cmake picks, for the prefixes Debian's interpreter
 # searches (/usr, /usr/local), a folder that is on its sys.path, so an
 # installed package imports without PYTHONPATH. Input (-D): PYTHON.
