@@ -153,6 +153,7 @@ std::string make_tables(const PaperReport& r) {
 
 PaperReport compute_paper(const PaperOptions& options) {
   PaperReport report;
+  if (options.progress) options.progress->set_total(std::size(kProfiles) * paper_scenarios().size());
   for (const char* profile : kProfiles) {
     for (const auto& e : paper_scenarios()) {
       Scenario sc = load_scenario_string(e.text, e.path);
@@ -160,6 +161,7 @@ PaperReport compute_paper(const PaperOptions& options) {
       if (options.duration_s) sc.duration_s = *options.duration_s;
       validate(sc);
       report.cases.push_back({e.id, profile, run_scenario(sc, true, [] { throw_if_interrupted(); })});
+      if (options.progress) options.progress->advance(std::string(e.id) + " " + profile);
     }
   }
   evaluate_claims(report);
@@ -186,12 +188,6 @@ PaperReport compute_paper(const PaperOptions& options) {
   return report;
 }
 
-fs::path python_package_dir() {
-  if (const char* env = std::getenv("DCSERVO_PYTHON_PATH")) return env;
-  if (fs::exists(fs::path(DCSERVO_SOURCE_PYTHON_DIR) / "dcservo" / "plot.py")) return DCSERVO_SOURCE_PYTHON_DIR;
-  return DCSERVO_INSTALL_PYTHON_DIR;
-}
-
 PaperReport run_paper(const PaperOptions& options) {
   OutputDirectory out(options.out, {options.wait});  // refuses before the work
   PaperReport report = compute_paper(options);
@@ -199,6 +195,7 @@ PaperReport run_paper(const PaperOptions& options) {
   out.write_text("tables.md", report.tables_markdown);
   out.write_text("summary.json", report.summary.dump(2) + "\n");
   if (options.plots) {
+    if (options.progress) options.progress->status("drawing figures");
     std::vector<std::string> argv{options.python, "-m", "dcservo.plot", "paper", out.staging().string()};
     if (options.html) argv.push_back("--html");
     if (run_process(argv, {"PYTHONPATH=" + python_package_dir().string()}) != 0)

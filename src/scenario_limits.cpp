@@ -114,7 +114,7 @@ void check_scenario_file(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
     throw ConfigError(shown, 0, 0, "", std::string("cannot open the scenario file: ") + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw ConfigError(shown, 0, 0, "", "is a folder, not a scenario file");
+  if (S_ISDIR(st.st_mode)) throw ConfigError(shown, 0, 0, "", "is a folder; give a scenario file (.toml) inside it");
   if (!S_ISREG(st.st_mode))
     throw ConfigError(shown, 0, 0, "", "is not a regular file (a device, pipe or socket); give a TOML file");
   if (std::uintmax_t(st.st_size) > kMaxScenarioFileBytes)

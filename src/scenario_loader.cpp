@@ -3,6 +3,7 @@
 // line, key and the allowed values.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -13,6 +14,7 @@
 #include "dcservo/continuous_riccati.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/safe_text.hpp"
+#include "dcservo/io/did_you_mean.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_limits.hpp"
 #include "dcservo/io/scenario_schema.hpp"
@@ -87,11 +89,15 @@ class SectionReader {
       const KeySpec* spec = find_key(section_, key);
       if (spec == nullptr) {
         std::string known;
+        std::vector<std::string_view> names(subtables);
         for (const auto& s : scenario_schema())
-          if (s.section == section_) known += (known.empty() ? "" : ", ") + std::string(s.key);
+          if (s.section == section_) {
+            known += (known.empty() ? "" : ", ") + std::string(s.key);
+            names.push_back(s.key);
+          }
         for (auto sub : subtables) known += ", " + std::string(sub);
         throw ConfigError(file_, int(k.source().begin.line), int(k.source().begin.column), path(key),
-                          "unknown key (known here: " + known + ")");
+                          "unknown key" + did_you_mean(key, names) + " (known here: " + known + ")");
       }
       if (!spec->applies_to.empty() && !controller_type_.empty() && !in_bar_list(spec->applies_to, controller_type_))
         throw ConfigError(file_, int(k.source().begin.line), int(k.source().begin.column), path(key),

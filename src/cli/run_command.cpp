@@ -7,6 +7,7 @@
 
 #include "command.hpp"
 #include "dcservo/io/interrupt.hpp"
+#include "dcservo/io/progress.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
@@ -49,7 +50,7 @@ Command add_run_command(CLI::App& app) {
   run->add_option("FILE", options->scenario_path, "Scenario TOML file (see docs/scenario-keys.md)")->required();
   run->add_option("--out", options->out_dir, "Output folder, replaced as a whole (docs/scenario.md)")
       ->capture_default_str();
-  run->add_flag("--quiet", options->quiet, "Print nothing on success");
+  run->add_flag("--quiet", options->quiet, "Print nothing on success, no progress line");
   run->add_flag("--wait", options->wait, "Wait while another run writes the same --out (default: refuse, status 2)");
   run->add_flag("--allow-divergence", options->allow_divergence, "Exit 0 even when a run diverges (default: status 3)");
   run->add_option("--max-samples", options->max_samples, "Refuse runs with more samples × controllers than this")
@@ -60,9 +61,18 @@ Command add_run_command(CLI::App& app) {
               set_max_samples(options->max_samples);
               const Scenario sc = load_scenario_file(options->scenario_path);
               OutputDirectory out(options->out_dir, {options->wait});  // refuses before the work
-              const ScenarioResult result = run_scenario(sc, true, [] { throw_if_interrupted(); });
+              ProgressLine progress("run", sc.controllers.size(), progress_wanted(options->quiet));
+              ScenarioResult result;  // one controller at a time for the progress line
+              result.scenario = sc;
+              for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+                progress.status(sc.controllers[n].name);
+                result.controllers.push_back(run_controller<double>(sc, n, true, [] { throw_if_interrupted(); }));
+                progress.advance();
+              }
+              progress.status("writing " + options->out_dir.string());
               write_scenario_result(out, result);
               out.commit();
+              progress.finish();
               if (!options->quiet)
                 std::cout << safe_text(sc.name) << "  (" << sc.duration_s << " s, Ts = " << sc.sample_time_s * 1e3
                           << " ms, sensor " << to_string(sc.sensor.model) << ")\n\n"
