@@ -14,4 +14,5 @@ void bind_run(pybind11::module_& m);
 void bind_plant(pybind11::module_& m);
 /// Step-level estimator and controllers.
 void bind_controllers(pybind11::module_& m);
+void bind_cli(pybind11::module_& m);  // bind_cli.cpp: `python3 -m dcservo`
 }  // namespace dcservo::python

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -13,7 +14,9 @@
 
 #include "dcservo/continuous_riccati.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/io/scenario_limits.hpp"
 #include "dcservo/io/scenario_sections.hpp"
 #include "table_reader.hpp"
 
@@ -76,7 +79,8 @@ void read_plant(const TableReader& top, Scenario& sc) {
     TableReader ev(sc.source, *e, "plant.schedule");
     ScheduleTime when;
     ev.read(when, fields_of<ScheduleTime>(), {kScheduleKeys.begin(), kScheduleKeys.end()}, {"at_s"}, kNothing);  // the changes: below, in time order
-    if (when.at_s > sc.duration_s) ev.fail("at_s", "beyond duration_s = " + number_text(sc.duration_s));
+    if (when.at_s >= sc.duration_s)
+      ev.fail("at_s", "at or after the end (allowed: < duration_s = " + number_text(sc.duration_s) + ")");
     pending.push_back({when.at_s, e});
   }
   std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) { return a.at < b.at; });
@@ -140,6 +144,8 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
   const auto tables = top.table_array("controller");
   if (tables.empty()) top.fail_at(root.source(), "controller", "no [[controller]] table (allowed: one or more)");
   std::set<std::string> names;
+  std::map<std::string, int> next_suffix;  // per type: default names stay linear in the count
+  ControllerFileNames files;               // scenario_limits.hpp: names map one-to-one to CSVs
   for (const toml::table* t : tables) {
     TableReader& c = places.controllers.emplace_back(sc.source, *t, "controller");
     ControllerSpec spec;
@@ -152,9 +158,13 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
       if (names.count(spec.name)) c.fail("name", "'" + spec.name + "' is used by another controller (names must be unique)");
     } else {
       spec.name = type;
-      for (int n = 2; names.count(spec.name); ++n) spec.name = type + "-" + std::to_string(n);
+      int& n = next_suffix.try_emplace(type, 2).first->second;
+      for (; names.count(spec.name); ++n) spec.name = type + "-" + std::to_string(n);
     }
     names.insert(spec.name);
+    const toml::node* name_node = t->get("name");
+    if (const auto clash = files.add(spec.name, int((name_node ? name_node->source() : t->source()).begin.line)))
+      c.fail("name", *clash);
     spec.pid.voltage_limit_v = sc.motor.voltage_limit_v;
     const toml::table* est = c.subtable("estimator");
     places.estimators.emplace_back(sc.source, est ? *est : kEmpty, "controller.estimator", c.selectors());
@@ -213,6 +223,8 @@ void check_relations(Scenario& sc, const Places& at, const Fail& fail) {
       fail(e, "load_filter_bandwidth_rad_per_s",
            "λ_d·Ts = " + number_text(rb.load_filter_bandwidth_rad_per_s * ts) +
                " is too large (allowed: λ_d ≤ 1/sample_time_s = " + number_text(1.0 / ts) + ")");
+    if (!(rb.change_memory_s >= ts))
+      fail(e, "change_memory_s", "must be ≥ sample_time_s = " + number_text(ts));
     if (!(rb.filter_bandwidth_rad_per_s * ts <= 1.0))
       fail(e, "filter_bandwidth_rad_per_s",
            "λ_f·Ts = " + number_text(rb.filter_bandwidth_rad_per_s * ts) +
@@ -269,18 +281,22 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
     throw ConfigError(source_name, int(e.source().begin.line), int(e.source().begin.column), "",
                       "TOML syntax error: " + std::string(e.description()));
   }
-  return parse(root, source_name);
+  Scenario sc = parse(root, source_name);
+  validate(sc);
+  return sc;
 }
 
 Scenario load_scenario_file(const std::string& path) {
+  check_scenario_file(path);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, 0, 0, "", "cannot open the scenario file");
+  if (!in) throw ConfigError(display_path(path), 0, 0, "", "cannot open the scenario file");
   std::ostringstream text;
   text << in.rdbuf();
-  return load_scenario_string(text.str(), path);
+  return load_scenario_string(text.str(), display_path(path));
 }
 
 void validate(const Scenario& s) {
+  check_scenario_limits(s);  // scenario_limits.hpp: sizes, derived quantities, schedule, stability
   if (!(s.sample_time_s > 0)) throw ConfigError(s.source, 0, 0, "sample_time_s", "must be > 0");
   if (s.controllers.empty()) throw ConfigError(s.source, 0, 0, "controller", "no controller");
   Scenario copy = s;

@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/did_you_mean.hpp"
 #include "dcservo/io/scenario_sections.hpp"
 
 namespace dcservo::io::detail {
@@ -217,9 +218,13 @@ class TableReader {
     for (auto&& [k, node] : table_) {
       if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
       std::string list;
-      for (const auto& name : known) list += (list.empty() ? "" : ", ") + name;
+      std::vector<std::string_view> names;
+      for (const auto& name : known) {
+        list += (list.empty() ? "" : ", ") + name;
+        names.push_back(name);
+      }
       throw ConfigError(file_, int(k.source().begin.line), int(k.source().begin.column), path(k.str()),
-                        "unknown key (known here: " + list + ")");
+                        "unknown key" + did_you_mean(k.str(), names) + " (known here: " + list + ")");
     }
   }
 

@@ -32,6 +32,10 @@ class AnyController {
   [[nodiscard]] const ControllerSignals<Scalar>& signals() const noexcept {
     return std::visit([](const auto& c) -> const ControllerSignals<Scalar>& { return c.signals(); }, held_);
   }
+  /// The held sliding mode controller, or nullptr (for inspection; the loop uses signals()).
+  [[nodiscard]] const SlidingModeController<Scalar>* sliding_mode() const noexcept {
+    return std::get_if<SlidingModeController<Scalar>>(&held_);
+  }
   [[nodiscard]] const Variant& variant() const noexcept { return held_; }
 
  private:

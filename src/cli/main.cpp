@@ -2,6 +2,9 @@
 // Exit status: 0 success, 2 bad configuration or usage (nothing written),
 // 3 a run diverged, 1 any other failure. Each subcommand is one file
 // (<name>_command.cpp); this file lists them and maps errors to statuses.
+// process_main.cpp is the program's main(); the Python module calls run_cli
+// for `python3 -m dcservo`.
+#include <filesystem>
 #include <iostream>
 #include <vector>
 
@@ -9,8 +12,9 @@
 
 #include "command.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/safe_text.hpp"
 
-int main(int argc, char** argv) {
+int dcservo::cli::run_cli(int argc, char** argv) {
   using namespace dcservo::cli;
   CLI::App app{"dcservo: adaptive position control of DC motors (RLS + self-tuning sliding mode), simulated"};
   app.set_version_flag("--version", DCSERVO_VERSION);
@@ -22,6 +26,7 @@ int main(int argc, char** argv) {
       add_keys_command(app),
   };
 
+  if (const int refused = check_subcommand(app, argc, argv); refused != 0) return refused;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -33,10 +38,13 @@ int main(int argc, char** argv) {
     for (const Command& c : commands)
       if (c.app->parsed()) return c.action();
   } catch (const dcservo::io::ConfigError& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << dcservo::io::safe_text(e.what()) << "\n";
     return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "error: " << dcservo::io::display_path(e.path1()) << ": " << e.code().message() << "\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << dcservo::io::safe_text(e.what()) << "\n";
     return 1;
   }
   return 0;
