@@ -14,11 +14,11 @@
 
 #include <cmath>
 
+#include "dcservo/control_step.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/ideal_sensor.hpp"
 #include "dcservo/reference.hpp"
 #include "dcservo/sliding_mode.hpp"
-#include "dcservo/voltage_limiter.hpp"
 
 namespace servo_example {
 
@@ -44,8 +44,9 @@ RunFigures<Scalar> run_case_1_1(dcservo::Integrator integrator, int samples = 10
   Scalar previous_v = 0, sum_sq = 0, max_abs = 0, energy_paper = 0;
   for (int k = 0; k < samples; ++k) {
     const Measurement<Scalar> m = sensor.sample(motor.state(), ts);
-    const ReferenceSample<Scalar> ref = reference.evaluate(Scalar(k) * ts);
-    const Scalar v = limit_voltage(controller.update({m, ref, previous_v, ts}), Scalar(5)).voltage_v;
+    const ControlStep<Scalar> control = control_step(controller, reference, m, Scalar(k) * ts, previous_v, ts, Scalar(5));
+    const ReferenceSample<Scalar>& ref = control.reference;
+    const Scalar v = control.applied.voltage_v;
     const Scalar e = ref.angle_rad - motor.state().angle_rad;
     sum_sq += e * e;
     max_abs = std::abs(e) > max_abs ? std::abs(e) : max_abs;

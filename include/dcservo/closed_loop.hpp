@@ -8,6 +8,7 @@
 //   2. (inside the controller, k ≥ 1) update the estimator with ω_m(k−1), v(k−1), ω_m(k)
 //   3. evaluate the reference at t_k
 //   4. v_cmd(k) from the controller; v(k) = clamp(v_cmd, ±V_max), non-finite → 0 + fault
+//      (steps 3–4 are control_step.hpp, shared with the hardware loop)
 //   5. hold v(k) over [t_k, t_{k+1}) and integrate the plant (over
 //      Ts + δ_{k+1} − δ_k when sample-time jitter is configured)
 // Every sample with an injected fault, jitter, a non-finite or bad-limit
@@ -22,6 +23,7 @@
 #include <span>
 
 #include "dcservo/any_sensor.hpp"
+#include "dcservo/control_step.hpp"
 #include "dcservo/controller.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/metrics.hpp"
@@ -110,11 +112,12 @@ class ClosedLoop {
     const MotorState<Scalar> truth = motor_.state();
     const InjectedMeasurement<Scalar> injected = injector_.apply(k_, sensor_.sample(truth, Scalar(ts)));
     const Measurement<Scalar> measured = guard_.apply(injected.measurement);
-    const ReferenceSample<Scalar> ref = reference_.evaluate(Scalar(t));
-    ControlInput<Scalar> in{measured, ref, previous_voltage_, Scalar(ts)};
-    const Scalar command = controller_.update(in);
     const auto& plant = motor_.parameters();
-    const LimitedVoltage<Scalar> applied = limit_voltage(command, plant.voltage_limit_v);
+    const ControlStep<Scalar> control =
+        control_step(controller_, reference_, measured, Scalar(t), previous_voltage_, Scalar(ts), plant.voltage_limit_v);
+    const ReferenceSample<Scalar>& ref = control.reference;
+    const Scalar command = control.command_v;
+    const LimitedVoltage<Scalar>& applied = control.applied;
     const double next_offset = jitter_.next();
     const double period = ts + next_offset - offset_s_;
 

@@ -28,16 +28,47 @@ struct EncoderParameters {
   std::uint64_t noise_seed = 1;
 };
 
+/// ω_m from a quantised angle: the Tustin-discretised ω_c s/(s + ω_c) above,
+/// over the period since the previous angle. Also used where the counts come
+/// from hardware (hardware_loop.hpp).
+template <typename Scalar>
+class FilteredDerivative {
+ public:
+  FilteredDerivative() = default;
+  explicit FilteredDerivative(Scalar cutoff_rad_per_s) noexcept : cutoff_(cutoff_rad_per_s) {}
+  void reset() noexcept {
+    has_previous_ = false;
+    velocity_ = Scalar(0);
+  }
+  /// ω_m(k) for θ_q(k), `period_s` after θ_q(k−1); the first call gives 0.
+  [[nodiscard]] Scalar update(Scalar quantised_rad, Scalar period_s) noexcept {
+    if (has_previous_) {
+      const Scalar wc_ts = cutoff_ * period_s;
+      const Scalar a = (Scalar(2) - wc_ts) / (Scalar(2) + wc_ts);
+      const Scalar g = Scalar(2) * cutoff_ / (Scalar(2) + wc_ts);
+      velocity_ = a * velocity_ + g * (quantised_rad - previous_angle_);
+    }
+    previous_angle_ = quantised_rad;
+    has_previous_ = true;
+    return velocity_;
+  }
+
+ private:
+  Scalar cutoff_ = Scalar(50);
+  Scalar previous_angle_ = Scalar(0);
+  Scalar velocity_ = Scalar(0);
+  bool has_previous_ = false;
+};
+
 template <typename Scalar>
 class EncoderSensor {
  public:
   EncoderSensor() = default;
   explicit EncoderSensor(const EncoderParameters<Scalar>& p) noexcept
-      : parameters_(p), noise_(p.noise_seed) {}
+      : parameters_(p), derivative_(p.cutoff_rad_per_s), noise_(p.noise_seed) {}
 
   void reset() noexcept {
-    has_previous_ = false;
-    velocity_ = Scalar(0);
+    derivative_.reset();
     noise_.reset(parameters_.noise_seed);
   }
   [[nodiscard]] Scalar count_size_rad() const noexcept {
@@ -54,24 +85,14 @@ class EncoderSensor {
     if (parameters_.noise_std_rad > Scalar(0))
       angle += parameters_.noise_std_rad * Scalar(noise_.normal());
     const Scalar quantised = quantise(angle);
-    if (has_previous_) {
-      const Scalar wc_ts = parameters_.cutoff_rad_per_s * period_s;
-      const Scalar a = (Scalar(2) - wc_ts) / (Scalar(2) + wc_ts);
-      const Scalar g = Scalar(2) * parameters_.cutoff_rad_per_s / (Scalar(2) + wc_ts);
-      velocity_ = a * velocity_ + g * (quantised - previous_angle_);
-    }
-    previous_angle_ = quantised;
-    has_previous_ = true;
-    return {quantised, velocity_};
+    return {quantised, derivative_.update(quantised, period_s)};
   }
   [[nodiscard]] const EncoderParameters<Scalar>& parameters() const noexcept { return parameters_; }
 
  private:
   EncoderParameters<Scalar> parameters_{};
+  FilteredDerivative<Scalar> derivative_{parameters_.cutoff_rad_per_s};
   GaussianNoise noise_{1};
-  Scalar previous_angle_ = Scalar(0);
-  Scalar velocity_ = Scalar(0);
-  bool has_previous_ = false;
 };
 
 }  // namespace dcservo
