@@ -23,6 +23,10 @@ add_library(dcservo STATIC
   paper.cpp
   text_table.cpp
   "${_paper_cpp}")
+# The real-time edge (docs/hardware.md): links, runner, virtual motor.
+file(GLOB DCSERVO_RT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp")
+target_sources(dcservo PRIVATE ${DCSERVO_RT_SOURCES})
+target_include_directories(dcservo PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>")
 add_library(dcservo::dcservo ALIAS dcservo)
 target_link_libraries(dcservo PUBLIC dcservo_core nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})

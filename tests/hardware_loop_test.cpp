@@ -113,7 +113,7 @@ TEST(HardwareLoop, SilentBoardStopsWithZeroVoltsAfterTheLimit) {
     EXPECT_EQ(loop.stop(), LoopStop::running);
   }
   EXPECT_EQ(board.writes.size(), 100u);
-  loop.step(board, 0);  // the 5th silent sample trips the watchdog
+  EXPECT_EQ(loop.step(board, 0).voltage_v, 0.0);  // the 5th silent sample trips the watchdog
   EXPECT_EQ(loop.stop(), LoopStop::hardware_silent);
   ASSERT_EQ(board.writes.size(), 101u);
   EXPECT_EQ(board.writes.back(), 0.0);

@@ -109,7 +109,6 @@ class HardwareLoop {
       s.command_v = previous_voltage_;
     }
     s.measured = measured_;
-    s.voltage_v = previous_voltage_;
     s.signals = controller_.signals();
     if (silent_ >= settings_.silent_samples_max) stop_ = LoopStop::hardware_silent;
     if (faulted_ >= settings_.fault_samples_max) stop_ = LoopStop::hardware_fault;
@@ -117,6 +116,7 @@ class HardwareLoop {
       previous_voltage_ = Scalar(0);
       hardware.write_voltage(Scalar(0));
     }
+    s.voltage_v = previous_voltage_;  // what the board holds over this sample
     ++k_;
     return s;
   }

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
       add_run_command(app),
       add_paper_command(app),
       add_keys_command(app),
+      add_rt_command(app),
+      add_virtual_motor_command(app),
   };
 
   try {

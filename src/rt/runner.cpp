@@ -1,0 +1,337 @@
+#include "rt/runner.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cinttypes>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dcservo/hardware_loop.hpp"
+#include "rt/refusal.hpp"
+#include "dcservo/io/paper.hpp"
+#include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+#include "dcservo/metrics.hpp"
+#include "rt/clock.hpp"
+#include "rt/link.hpp"
+#include "rt/protocol.hpp"
+#include "rt/realtime.hpp"
+#include "rt/ring_buffer.hpp"
+
+namespace dcservo::rt {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Loop = HardwareLoop<double, AnyController<double>>;
+
+std::atomic<int> g_signal{0};
+extern "C" void on_signal(int sig) { g_signal.store(sig, std::memory_order_relaxed); }
+
+/// One row of log.csv: a HardwareLoop sample and when it ran.
+struct Row {
+  HardwareSample<double> sample;
+  std::int64_t wake_ns = 0;     // when the period's sleep ended
+  std::int64_t deadline_ns = 0; // t₀ + k·Ts
+  std::int64_t done_ns = 0;     // when read, compute and write were done
+};
+
+/// log.csv columns: §11 first (t_s, voltage_v, encoder_counts, angle_rad), then the rest.
+constexpr const char* kLogHeader =
+    "t_s,voltage_v,encoder_counts,angle_rad,omega_meas_rad_per_s,theta_ref_rad,omega_ref_rad_per_s,"
+    "error_rad,voltage_cmd_v,sigma,rho,a_hat_per_s,b_hat,hw_time_s,wake_latency_us,period_us,work_us,link_status,"
+    "hw_faults,faults\n";
+
+/// Median cost of one controller update [ns] over n updates on a sine input.
+double measure_step_cost_ns(AnyController<double> c, const Reference<double>& ref, double ts, int n) {
+  std::vector<std::int64_t> cost(static_cast<std::size_t>(n));
+  double v = 0;
+  for (int k = 0; k < n; ++k) {
+    const ReferenceSample<double> r = ref.evaluate(double(k) * ts);
+    const Measurement<double> m{r.angle_rad * 0.99, r.velocity_rad_per_s * 0.99};
+    const std::int64_t t0 = now_ns();
+    v = limit_voltage(c.update({m, r, v, ts}), 5.0).voltage_v;
+    cost[std::size_t(k)] = now_ns() - t0;
+  }
+  std::nth_element(cost.begin(), cost.begin() + n / 2, cost.end());
+  return double(cost[std::size_t(n / 2)]);
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * double(v.size() - 1);
+  const std::size_t lo = std::size_t(pos);
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - double(lo)) * (v[hi] - v[lo]);
+}
+
+/// Drains the ring into log.csv and the figures; runs on its own thread.
+class LogWriter {
+ public:
+  LogWriter(const fs::path& file, std::uint64_t samples, double ts)
+      : ring_(16384), metrics_(samples, QubeServo2::resistance_ohm, QubeServo2::backemf_constant_v_s_per_rad), ts_(ts) {
+    out_ = std::fopen(file.c_str(), "w");
+    if (out_ == nullptr) throw std::runtime_error("cannot write " + file.string());
+    std::fputs(kLogHeader, out_);
+    period_us_.reserve(std::size_t(samples));
+    latency_us_.reserve(std::size_t(samples));
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~LogWriter() { finish(); }
+  bool push(const Row& r) noexcept { return ring_.push(r); }
+  void finish() {
+    if (thread_.joinable()) {
+      done_.store(true, std::memory_order_release);
+      thread_.join();
+      std::fclose(out_);
+    }
+  }
+  [[nodiscard]] Figures figures() const { return metrics_.figures(); }
+  std::vector<double> period_us_, latency_us_;
+  std::uint64_t rows = 0;
+
+ private:
+  void loop() {
+    Row r;
+    for (;;) {
+      const bool last = done_.load(std::memory_order_acquire);
+      while (ring_.pop(r)) write(r);
+      if (last) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  void write(const Row& r) {
+    const auto& s = r.sample;
+    const double latency_us = double(r.wake_ns - r.deadline_ns) * 1e-3;
+    const double period_us = rows > 0 ? double(r.wake_ns - previous_wake_ns_) * 1e-3 : ts_ * 1e6;
+    previous_wake_ns_ = r.wake_ns;
+    if (rows > 0) period_us_.push_back(period_us);
+    latency_us_.push_back(latency_us);
+    const bool answered = s.reading.status == HardwareStatus::ok;
+    std::fprintf(out_,
+                 "%.10g,%.9g,%" PRId64 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.3f,%.3f,%.3f,%d,%u,%u\n",
+                 s.time_s, s.voltage_v, last_counts(s), s.measured.angle_rad, s.measured.velocity_rad_per_s,
+                 s.reference.angle_rad, s.reference.velocity_rad_per_s, s.reference.angle_rad - s.measured.angle_rad,
+                 s.command_v, s.signals.sliding_variable, s.signals.switching_gain, s.signals.estimate_a_per_s,
+                 s.signals.estimate_b, answered ? double(s.reading.time_ns) * 1e-9 : NAN, latency_us, period_us,
+                 double(r.done_ns - r.wake_ns) * 1e-3, int(s.reading.status), s.reading.faults, s.faults);
+    SampleRecord<double> m{};
+    m.reference_angle_rad = s.reference.angle_rad;
+    m.angle_rad = s.measured.angle_rad;
+    m.measured_velocity_rad_per_s = s.measured.velocity_rad_per_s;
+    m.voltage_v = s.voltage_v;
+    m.estimate_a_per_s = s.signals.estimate_a_per_s;
+    m.estimate_b = s.signals.estimate_b;
+    m.true_a_per_s = m.true_b = NAN;
+    m.faults = s.faults | (s.reading.faults != 0 || !answered ? 1u << 31 : 0u);
+    metrics_.add(m, s.saturated, ts_);
+    ++rows;
+  }
+  std::int64_t last_counts(const HardwareSample<double>& s) {
+    if (s.reading.status == HardwareStatus::ok) counts_ = s.reading.counts;
+    return counts_;
+  }
+  SpscRing<Row> ring_;
+  MetricsAccumulator metrics_;
+  double ts_;
+  std::FILE* out_ = nullptr;
+  std::thread thread_;
+  std::atomic<bool> done_{false};
+  std::int64_t previous_wake_ns_ = 0, counts_ = 0;
+};
+
+const char* status_name(LoopStop s) {
+  switch (s) {
+    case LoopStop::hardware_silent: return "hardware_silent";
+    case LoopStop::hardware_fault: return "hardware_fault";
+    case LoopStop::running: break;
+  }
+  return "completed";
+}
+
+}  // namespace
+
+int run_rt(const RtOptions& o) {
+  // Everything that can refuse comes first: nothing is sent or written before it passes.
+  const io::Scenario sc = io::load_scenario_file(o.scenario_path);
+  if (sc.controllers.empty()) throw refusal(sc.source + ": no [[controller]] to run");
+  const Endpoint endpoint = parse_endpoint(o.hardware, "--hardware");
+  if (o.silent_periods < 1 || o.fault_periods < 1 || o.lag_periods_max < 1)
+    throw refusal("--silent-periods, --fault-periods and --lag-periods must be ≥ 1");
+  if (!(o.answer_timeout_periods > 0 && o.answer_timeout_periods < 1))
+    throw refusal("--answer-timeout " + std::to_string(o.answer_timeout_periods) +
+                          ": allowed range (0, 1) periods");
+  const io::ControllerSpec& spec = sc.controllers.front();
+  const double ts = sc.sample_time_s;
+  const auto ts_ns = std::int64_t(std::llround(ts * 1e9));
+  const AnyController<double> controller = io::make_controller<double>(spec);
+  const double cost_ns = measure_step_cost_ns(controller, sc.reference, ts, 2000);
+  if (cost_ns > double(ts_ns))
+    throw refusal(sc.source + ": controller '" + spec.name + "' (" + std::string(io::to_string(spec.type)) +
+                          ") costs " + std::to_string(cost_ns * 1e-3) + " µs per step (median of 2000), more than " +
+                          "sample_time_s = " + std::to_string(ts * 1e6) + " µs: it cannot run in real time here");
+  std::unique_ptr<Link> link = open_link(endpoint);
+  const BoardInfo board = link->hello(std::uint64_t(ts_ns), o.hello_timeout_s);
+
+  HardwareLoopSettings<double> settings;
+  settings.sample_time_s = ts;
+  settings.counts_per_rev = board.counts_per_rev;
+  settings.cutoff_rad_per_s = sc.sensor.encoder.cutoff_rad_per_s;
+  settings.voltage_limit_v = std::min(sc.motor.voltage_limit_v, board.voltage_limit_v);
+  settings.silent_samples_max = o.silent_periods;
+  settings.fault_samples_max = o.fault_periods;
+  Loop loop(settings, sc.reference, controller);
+  const std::uint64_t samples = sc.loop_settings().sample_count();
+
+  // Warm-up: a few reads at the period (no voltage written, not logged), so
+  // the first samples of the run do not pay for cold caches and page faults.
+  for (int n = 0; n < 20; ++n) {
+    const std::int64_t t = now_ns();
+    (void)link->read_encoder(t + ts_ns);
+    sleep_until_ns(t + ts_ns);
+  }
+  const LinkCounters before = link->counters();
+
+  io::OutputDirectory out(o.out_dir);
+  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts);
+  const RealtimeSetup realtime = enter_realtime(o.priority, o.realtime);
+  if (!realtime.notice.empty() && !o.quiet) std::cerr << realtime.notice << "\n";
+
+  struct sigaction action{}, old_int{}, old_term{};
+  action.sa_handler = on_signal;
+  sigemptyset(&action.sa_mask);
+  g_signal.store(0);
+  sigaction(SIGINT, &action, &old_int);
+  sigaction(SIGTERM, &action, &old_term);
+
+  // The periodic part: no allocation, no file I/O.
+  std::uint64_t overruns = 0, log_dropped = 0;
+  std::int64_t last_answer_ns = 0, stop_ns = 0;
+  std::string reason = "completed";
+  const std::int64_t t0 = now_ns() + 2 * ts_ns;
+  const auto timeout_ns = std::int64_t(o.answer_timeout_periods * double(ts_ns));
+  std::uint64_t k = 0;
+  int signal = 0;
+  for (; k < samples; ++k) {
+    const std::int64_t deadline = t0 + std::int64_t(k) * ts_ns;
+    sleep_until_ns(deadline, [] { return g_signal.load(std::memory_order_relaxed) != 0; });
+    if ((signal = g_signal.load(std::memory_order_relaxed)) != 0) break;
+    const std::int64_t wake = now_ns();
+    if (wake - deadline > std::int64_t(o.lag_periods_max) * ts_ns) {
+      reason = "lag";
+      break;
+    }
+    Row row;
+    row.sample = loop.step(*link, std::max(deadline, wake) + timeout_ns);
+    row.wake_ns = wake;
+    row.deadline_ns = deadline;
+    row.done_ns = now_ns();
+    if (row.sample.reading.status == HardwareStatus::ok) last_answer_ns = row.done_ns;
+    if (!writer->push(row)) ++log_dropped;
+    if (row.done_ns > deadline + ts_ns) ++overruns;
+    if (loop.stop() != LoopStop::running) {
+      reason = status_name(loop.stop());
+      ++k;
+      break;
+    }
+  }
+  if (signal != 0) reason = signal == SIGINT ? "SIGINT" : "SIGTERM";
+  link->write_voltage(0.0);
+  stop_ns = now_ns();
+  link->bye();
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  writer->finish();
+
+  // Summary (docs/model.md §14): §9 figures from the measured angle, timing, link, stop.
+  const Figures f = writer->figures();
+  json j = io::figures_json(f);
+  for (const char* key : {"energy_electrical_j", "final_a_error_pct", "final_b_error_pct", "mean_a_error_pct",
+                          "mean_b_error_pct", "estimate_error_a_pct", "estimate_error_b_pct"})
+    j.erase(key);
+  json summary;
+  summary["scenario"] = {{"name", sc.name}, {"source", sc.source}, {"sample_time_s", ts}, {"duration_s", sc.duration_s}};
+  summary["controller"] = {{"type", std::string(io::to_string(spec.type))}, {"name", spec.name},
+                           {"step_cost_us", cost_ns * 1e-3}};
+  summary["hardware"] = {{"endpoint", o.hardware}, {"protocol_version", board.version},
+                         {"counts_per_rev", board.counts_per_rev}, {"voltage_limit_v", settings.voltage_limit_v}};
+  summary["figures"] = j;
+  auto jitter = writer->period_us_;
+  for (double& p : jitter) p = std::abs(p - ts * 1e6);
+  summary["timing"] = {{"samples", writer->rows},
+                       {"overruns", overruns},
+                       {"period_jitter_p50_us", percentile(jitter, 0.50)},
+                       {"period_jitter_p99_us", percentile(jitter, 0.99)},
+                       {"period_jitter_max_us", jitter.empty() ? 0.0 : *std::max_element(jitter.begin(), jitter.end())},
+                       {"wake_latency_p50_us", percentile(writer->latency_us_, 0.50)},
+                       {"wake_latency_p99_us", percentile(writer->latency_us_, 0.99)},
+                       {"wake_latency_max_us", writer->latency_us_.empty() ? 0.0
+                                               : *std::max_element(writer->latency_us_.begin(), writer->latency_us_.end())},
+                       {"log_rows_dropped", log_dropped},
+                       {"sched_fifo", realtime.sched_fifo},
+                       {"memory_locked", realtime.memory_locked}};
+  LinkCounters c = link->counters();
+  c.requests -= before.requests;
+  c.answers -= before.answers;
+  c.lost -= before.lost;
+  c.late -= before.late;
+  c.duplicate -= before.duplicate;
+  c.refused -= before.refused;
+  c.ignored -= before.ignored;
+  summary["link"] = {{"requests", c.requests}, {"answers", c.answers}, {"lost", c.lost}, {"late", c.late},
+                     {"duplicate", c.duplicate}, {"refused", c.refused}, {"ignored", c.ignored}};
+  const bool completed = reason == "completed" && k == samples;
+  std::string message;
+  if (reason == "hardware_silent")
+    message = "the hardware stopped answering (" + std::to_string(o.silent_periods) + " periods without an answer)";
+  else if (reason == "hardware_fault")
+    message = "the hardware reported a fault for " + std::to_string(o.fault_periods) + " periods in a row";
+  else if (reason == "SIGINT" || reason == "SIGTERM")
+    message = "stopped by " + reason;
+  else if (reason == "lag")
+    message = "the loop fell more than " + std::to_string(o.lag_periods_max) + " periods behind schedule";
+  summary["stop"] = {{"reason", reason},
+                     {"completed", completed},
+                     {"message", message},
+                     {"samples_run", k},
+                     {"last_answer_to_zero_volt_ms",
+                      last_answer_ns > 0 ? json(double(stop_ns - last_answer_ns) * 1e-6) : json(nullptr)}};
+
+  std::string figure = "fig_jitter.png";
+  if (o.plots) {
+    const std::string cmd = "PYTHONPATH='" + io::python_package_dir().string() + "' '" + o.python +
+                            "' -m dcservo.plot_rt '" + out.staging().string() + "' > /dev/null 2>&1";
+    if (std::system(cmd.c_str()) != 0) {
+      figure.clear();
+      std::cerr << "notice: the jitter figure was not drawn (" << o.python
+                << " with matplotlib failed); the timing data is in log.csv (wake_latency_us, period_us)\n";
+    }
+  } else {
+    figure.clear();
+  }
+  summary["timing"]["figure"] = figure.empty() ? json(nullptr) : json(figure);
+  out.write_text("summary.json", summary.dump(2) + "\n");
+  out.commit();
+
+  if (!o.quiet) {
+    std::cout << sc.name << ": " << spec.name << " on " << o.hardware << ", " << writer->rows << " samples, rms error "
+              << f.rms_error_deg << " deg (measured angle), overruns " << overruns << ", period jitter p99 "
+              << percentile(jitter, 0.99) << " us, lost " << c.lost << "\nwrote "
+              << (o.out_dir / "log.csv").string() << " and " << (o.out_dir / "summary.json").string() << "\n";
+  }
+  if (!completed) {
+    std::cerr << "error: " << message << "; 0 V commanded after " << k << " of " << samples << " samples\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace dcservo::rt

@@ -1,0 +1,44 @@
+// src/rt/runner.hpp — `dcservo rt`: the scenario's first controller against
+// hardware in real time (docs/model.md §14, docs/hardware.md).
+//
+// Before anything reaches the hardware: the scenario loads, the endpoint
+// parses, the controller's step cost (median of 2000 updates) is below Ts,
+// and the board's hello matches protocol version and sample time; otherwise
+// ConfigError (exit 2) and nothing is written. Then 20 warm-up reads (no
+// voltage), and each period k:
+// clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) until t₀ + k·Ts, one
+// HardwareLoop step (hardware_loop.hpp: read, compute, write), the row into
+// a preallocated ring read by a writer thread (log.csv); no allocation and
+// no file I/O in the periodic thread. SCHED_FIFO + mlockall when permitted.
+// Overrun policy: a sample whose work ends after the next period's start is
+// an overrun; the next sample starts at once (no sample is skipped, t_k stays
+// k·Ts); more than `lag_periods_max` periods behind schedule stops the run.
+// Stops (0 V written, bye sent, log and summary written, exit 1): the
+// watchdog (hardware silent or faulted for a few periods), SIGINT/SIGTERM,
+// the lag limit. A completed run exits 0.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace dcservo::rt {
+
+struct RtOptions {
+  std::string scenario_path;
+  std::string hardware;
+  std::filesystem::path out_dir = "results/rt";
+  int silent_periods = 20;
+  int fault_periods = 10;
+  int lag_periods_max = 50;
+  double answer_timeout_periods = 0.8;
+  double hello_timeout_s = 2.0;
+  int priority = 80;
+  bool realtime = true;
+  bool plots = true;
+  std::string python = "/usr/bin/python3";
+  bool quiet = false;
+};
+
+int run_rt(const RtOptions& options);
+
+}  // namespace dcservo::rt

@@ -1,0 +1,148 @@
+#include "rt/udp_hardware.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "rt/refusal.hpp"
+#include "rt/clock.hpp"
+
+namespace dcservo::rt {
+
+UdpHardware::UdpHardware(const Endpoint& endpoint) : text_(endpoint.text) {
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(endpoint.port);
+  inet_pton(AF_INET, endpoint.host.c_str(), &a.sin_addr);
+  if (::connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    const int e = errno;
+    ::close(fd_);
+    throw refusal("--hardware '" + text_ + "': " + std::strerror(e));
+  }
+}
+
+UdpHardware::~UdpHardware() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool UdpHardware::send(const Message& m) noexcept {
+  unsigned char buffer[kMaxMessageBytes];
+  const std::size_t n = encode(m, buffer);
+  return ::send(fd_, buffer, n, MSG_DONTWAIT) == ssize_t(n);
+}
+
+BoardInfo UdpHardware::hello(std::uint64_t sample_time_ns, double timeout_s) {
+  Message h;
+  h.type = MessageType::hello;
+  h.sample_time_ns = sample_time_ns;
+  const std::int64_t give_up = now_ns() + std::int64_t(timeout_s * 1e9);
+  while (now_ns() < give_up) {
+    send(h);
+    const std::int64_t retry = std::min(give_up, now_ns() + 100'000'000);
+    for (;;) {
+      const std::int64_t left = retry - now_ns();
+      if (left <= 0) break;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, int(left / 1'000'000) + 1) <= 0) continue;
+      unsigned char buffer[64];
+      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+      if (n < 0) continue;  // ECONNREFUSED: nothing listens yet
+      const auto m = decode(buffer, std::size_t(n));
+      if (!m || m->type != MessageType::hello_reply) continue;
+      if (m->version != kProtocolVersion)
+        throw refusal("--hardware '" + text_ + "': the board speaks protocol version " +
+                              std::to_string(m->version) + ", this dcservo speaks version " +
+                              std::to_string(kProtocolVersion) + " (docs/hardware.md)");
+      if (m->sample_time_ns != sample_time_ns)
+        throw refusal("--hardware '" + text_ + "': the board runs sample_time_s = " +
+                              std::to_string(double(m->sample_time_ns) * 1e-9) + ", the scenario " +
+                              std::to_string(double(sample_time_ns) * 1e-9));
+      if (m->counts_per_rev < 1 || !(m->voltage_limit_v > 0))
+        throw refusal("--hardware '" + text_ + "': the board reports counts_per_rev = " +
+                              std::to_string(m->counts_per_rev) + " and voltage limit " +
+                              std::to_string(m->voltage_limit_v) + " V (need ≥ 1 and > 0)");
+      return {m->version, m->sample_time_ns, int(m->counts_per_rev), double(m->voltage_limit_v)};
+    }
+  }
+  throw refusal("--hardware '" + text_ + "': no board answered the hello within " +
+                        std::to_string(timeout_s) + " s");
+}
+
+EncoderReading UdpHardware::read_encoder(std::int64_t deadline_ns) noexcept {
+  ++sequence_;
+  answered_ <<= 1;
+  Message request;
+  request.type = MessageType::sample_request;
+  request.sequence = sequence_;
+  ++counters_.requests;
+  EncoderReading reading;
+  reading.status = send(request) ? HardwareStatus::no_answer : HardwareStatus::disconnected;
+  for (;;) {
+    const std::int64_t left = deadline_ns - now_ns();
+    if (left <= 0) break;
+    pollfd p{fd_, POLLIN, 0};
+    timespec t{left / 1'000'000'000, left % 1'000'000'000};
+    if (::ppoll(&p, 1, &t, nullptr) <= 0) continue;
+    unsigned char buffer[64];
+    const ssize_t n = ::recv(fd_, buffer, sizeof buffer, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == ECONNREFUSED) {
+        ++counters_.refused;
+        reading.status = HardwareStatus::disconnected;
+      }
+      continue;
+    }
+    const auto m = decode(buffer, std::size_t(n));
+    if (!m || m->type != MessageType::sample) {
+      ++counters_.ignored;
+      continue;
+    }
+    const std::uint32_t age = sequence_ - m->sequence;  // 0: this request
+    if (age >= 64 || (answered_ >> age) & 1u) {
+      ++(age < 64 ? counters_.duplicate : counters_.ignored);
+      continue;
+    }
+    answered_ |= std::uint64_t(1) << age;
+    if (age != 0) {
+      ++counters_.late;
+      continue;
+    }
+    ++counters_.answers;
+    reading.counts = m->counts;
+    reading.time_ns = m->time_ns;
+    reading.faults = m->faults;
+    reading.status = HardwareStatus::ok;
+    return reading;
+  }
+  ++counters_.lost;
+  return reading;
+}
+
+HardwareStatus UdpHardware::write_voltage(double voltage_v) noexcept {
+  Message m;
+  m.type = MessageType::voltage;
+  m.sequence = sequence_;
+  m.voltage_v = float(voltage_v);
+  return send(m) ? HardwareStatus::ok : HardwareStatus::disconnected;
+}
+
+void UdpHardware::bye() noexcept {
+  Message m;
+  m.type = MessageType::bye;
+  m.sequence = sequence_;
+  for (int n = 0; n < 3; ++n) {
+    write_voltage(0.0);
+    send(m);
+  }
+}
+
+}  // namespace dcservo::rt

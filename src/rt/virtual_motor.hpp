@@ -1,0 +1,38 @@
+// src/rt/virtual_motor.hpp — `dcservo virtual-motor`: a scenario's plant and
+// encoder in real time, answering the UDP protocol (docs/hardware.md).
+//
+// Every Ts (clock_nanosleep, absolute deadlines) the plant advances one
+// period with the voltage last received (the scenario's integrator: exact
+// ZOH when the plant is linear, docs/model.md §1; plant changes at their
+// at_s from the hello), then the encoder latches θ_q = Δ·floor((θ + n)/Δ)
+// (docs/model.md §2, the scenario's counts_per_rev and noise; an `ideal`
+// scenario is read through the default encoder). A sample request is
+// answered with the latest latched counts and their time. Fault injection:
+// drop a fraction of incoming datagrams, delay answers, stop answering or
+// die (SIGKILL) after N requests, report a driver fault after N requests.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace dcservo::rt {
+
+struct VirtualMotorOptions {
+  std::string scenario_path;
+  std::string listen;
+  double drop_fraction = 0.0;
+  double delay_s = 0.0;
+  long long stop_after = -1;   // requests answered before going silent (−1: never)
+  long long die_after = -1;    // requests answered before SIGKILL (−1: never)
+  long long fault_after = -1;  // requests answered before reporting kHardwareFaultDriver
+  double idle_timeout_s = 5.0;
+  std::uint64_t seed = 1;
+  int protocol_version = 0;    // 0: this build's version (tests set another)
+  bool realtime = true;
+  bool quiet = false;
+};
+
+/// Runs until a bye or idle_timeout_s without a datagram. Returns the exit status.
+int run_virtual_motor(const VirtualMotorOptions& options);
+
+}  // namespace dcservo::rt

@@ -1,0 +1,326 @@
+// Tests of `dcservo rt` against `dcservo virtual-motor` in another process
+// (docs/model.md §14, docs/hardware.md), 1–2 s runs at Ts = 1 ms:
+// PID and adaptive SMC track the paper sine close to the simulation of the
+// same scenario; the log is a docs/model.md §11 log (columns, even spacing);
+// the watchdog commands 0 V and exits non-zero with log and summary intact
+// when the motor dies, stops answering or keeps reporting a fault; 1 %
+// packet loss is counted and the run completes; SIGINT stops the run the
+// same way; bad input (endpoint, port in use, protocol version, sample time,
+// a controller too slow for its period) exits 2, writes nothing and sends
+// nothing beyond the hello.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+namespace io = dcservo::io;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A free UDP port on 127.0.0.1 (bound, read, released).
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+/// A child process running the CLI with stdout and stderr in files.
+struct Child {
+  pid_t pid = -1;
+  fs::path err;
+  int wait() {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    pid = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  ~Child() {
+    if (pid > 0) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+class RtTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = info->name();
+    for (char& c : name)
+      if (c == '/') c = '_';
+    dir_ = fs::path(DCSERVO_BINARY_DIR) / "rt_test" / name;
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    port_ = free_port();
+  }
+  void spawn(Child& c, const std::string& tag, std::vector<std::string> args) const {
+    args.insert(args.begin(), DCSERVO_CLI);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    c.err = dir_ / (tag + ".err");
+    posix_spawn_file_actions_addopen(&fa, 1, (dir_ / (tag + ".out")).c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ASSERT_EQ(posix_spawn(&c.pid, DCSERVO_CLI, &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  fs::path scenario(const std::string& controller, double duration_s = 1.5, double ts = 0.001,
+                    const std::string& file = "scenario.toml") const {
+    const fs::path p = dir_ / file;
+    std::ofstream(p) << "name = \"paper sine\"\nduration_s = " << duration_s << "\nsample_time_s = " << ts
+                     << "\n[plant]\npreset = \"qube-servo-2\"\n[sensor]\nmodel = \"encoder\"\n"
+                     << "[reference]\ntype = \"sine\"\namplitude_rad = 1.5707963267948966\nfrequency_hz = 0.5\n"
+                     << "[[controller]]\n" << controller;
+    return p;
+  }
+  std::string endpoint() const { return "udp://127.0.0.1:" + std::to_string(port_); }
+  /// Starts the virtual motor with extra options.
+  void motor(Child& c, const fs::path& sc, std::vector<std::string> extra = {}) const {
+    std::vector<std::string> args = {"virtual-motor", sc.string(), "--listen", endpoint()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    if (std::find(args.begin(), args.end(), "--idle-timeout") == args.end()) args.insert(args.end(), {"--idle-timeout", "3"});
+    spawn(c, "motor", args);
+  }
+  int rt(const fs::path& sc, std::vector<std::string> extra = {}) const {
+    Child c;
+    std::vector<std::string> args = {"rt", sc.string(), "--hardware", endpoint(), "--out", out().string(), "--no-plots"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    spawn(c, "rt", args);
+    return c.wait();
+  }
+  fs::path out() const { return dir_ / "out"; }
+  json summary() const { return json::parse(read(out() / "summary.json")); }
+  std::string rt_err() const { return read(dir_ / "rt.err"); }
+
+  /// log.csv as a docs/model.md §11 log: the columns, one row per sample, t_s = k·Ts.
+  std::vector<std::vector<double>> check_log(std::size_t rows, double ts) const {
+    std::ifstream in(out() / "log.csv");
+    std::string header;
+    std::getline(in, header);
+    EXPECT_EQ(header.rfind("t_s,voltage_v,encoder_counts,angle_rad,", 0), 0u) << header;
+    std::vector<std::vector<double>> data;
+    for (std::string line; std::getline(in, line);) {
+      std::vector<double> row;
+      std::stringstream s(line);
+      for (std::string cell; std::getline(s, cell, ',');) row.push_back(std::strtod(cell.c_str(), nullptr));
+      data.push_back(row);
+    }
+    EXPECT_EQ(data.size(), rows);
+    for (std::size_t k = 0; k < data.size(); ++k) {
+      EXPECT_NEAR(data[k][0], double(k) * ts, 1e-9) << "row " << k;
+      EXPECT_EQ(data[k][2], std::round(data[k][2])) << "row " << k;  // integer counts
+      EXPECT_NEAR(data[k][3], data[k][2] * 2 * M_PI / 2048, 1e-6) << "row " << k;
+      if (::testing::Test::HasFailure()) break;
+    }
+    return data;
+  }
+
+  fs::path dir_;
+  int port_ = 0;
+};
+
+class Tracking : public RtTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(Tracking, AgainstTheVirtualMotorNearTheSimulation) {
+  const fs::path sc = scenario(GetParam());
+  Child m;
+  motor(m, sc);
+  // A shared, loaded test machine can stall a process for tens of ms: a long watchdog here.
+  ASSERT_EQ(rt(sc, {"--silent-periods", "200"}), 0) << rt_err();
+  EXPECT_EQ(m.wait(), 0);  // the bye ends the motor
+  const json s = summary();
+  const io::Scenario loaded = io::load_scenario_file(sc.string());
+  const double simulated = io::run_controller<double>(loaded, 0, false).figures.rms_error_deg;
+  const double real = s["figures"]["rms_error_deg"];
+  EXPECT_LT(real, 3.0 * simulated + 0.2) << "simulated " << simulated;
+  EXPECT_GT(real, 0.3 * simulated);
+  for (const char* key : {"samples", "overruns", "period_jitter_p50_us", "period_jitter_p99_us", "period_jitter_max_us"})
+    EXPECT_TRUE(s["timing"].contains(key)) << key;
+  EXPECT_EQ(s["timing"]["samples"], 1500);
+  EXPECT_TRUE(s["stop"]["completed"]);
+  check_log(1500, 0.001);
+}
+
+INSTANTIATE_TEST_SUITE_P(Controllers, Tracking,
+                         ::testing::Values("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n",
+                                           "type = \"smc-adaptive\"\nname = \"smc\"\n"));
+
+TEST_F(RtTest, KilledMotorGivesZeroVoltsAndANonZeroExit) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  Child m;
+  motor(m, sc, {"--die-after", "400"});
+  EXPECT_EQ(rt(sc), 1);
+  EXPECT_EQ(m.wait(), 128 + SIGKILL);
+  EXPECT_NE(rt_err().find("stopped answering"), std::string::npos) << rt_err();
+  const json s = summary();
+  EXPECT_EQ(s["stop"]["reason"], "hardware_silent");
+  EXPECT_FALSE(s["stop"]["completed"]);
+  EXPECT_LT(s["stop"]["last_answer_to_zero_volt_ms"].get<double>(), 100.0);
+  const std::size_t rows = s["timing"]["samples"];
+  EXPECT_GE(rows, 400u);
+  EXPECT_LT(rows, 1500u);
+  const auto log = check_log(rows, 0.001);
+  ASSERT_FALSE(log.empty());
+  EXPECT_EQ(log.back()[1], 0.0);  // the last row holds 0 V
+}
+
+TEST_F(RtTest, SilentMotorTripsTheWatchdog) {
+  const fs::path sc = scenario("type = \"smc-adaptive\"\n");
+  Child m;
+  motor(m, sc, {"--stop-after", "300"});  // rt's 20 warm-up reads are requests too
+  EXPECT_EQ(rt(sc, {"--silent-periods", "5"}), 1);
+  EXPECT_EQ(m.wait(), 0);  // still alive: it got the bye
+  const json s = summary();
+  EXPECT_EQ(s["stop"]["reason"], "hardware_silent");
+  const std::size_t rows = s["timing"]["samples"];
+  EXPECT_LE(rows, 285u);
+  EXPECT_EQ(s["link"]["answers"].get<std::size_t>() + 5, std::min<std::size_t>(rows, 285));
+  EXPECT_GE(s["link"]["lost"], 5);
+  check_log(rows, 0.001);
+}
+
+TEST_F(RtTest, PersistentFaultStops) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  Child m;
+  motor(m, sc, {"--fault-after", "200"});  // counted from the 20 warm-up reads
+  EXPECT_EQ(rt(sc, {"--fault-periods", "3", "--silent-periods", "200"}), 1);
+  m.wait();
+  const json s = summary();
+  EXPECT_EQ(s["stop"]["reason"], "hardware_fault");
+  EXPECT_NE(rt_err().find("fault"), std::string::npos) << rt_err();
+  EXPECT_GE(s["timing"]["samples"].get<int>(), 183);
+  EXPECT_LE(s["timing"]["samples"].get<int>(), 200);
+}
+
+TEST_F(RtTest, OnePercentLossIsCountedAndTheRunCompletes) {
+  const fs::path sc = scenario("type = \"pid\"\n", 2.0);
+  Child m;
+  motor(m, sc, {"--drop", "0.01", "--seed", "7"});
+  ASSERT_EQ(rt(sc, {"--silent-periods", "200"}), 0) << rt_err();
+  m.wait();
+  const json s = summary();
+  EXPECT_TRUE(s["stop"]["completed"]);
+  EXPECT_GE(s["link"]["lost"].get<int>(), 5);   // ≈ 20 of 2000 requests dropped, plus late answers
+  EXPECT_LE(s["link"]["lost"].get<int>(), 200);
+  check_log(2000, 0.001);
+}
+
+TEST_F(RtTest, SigintStopsWithLogAndSummary) {
+  const fs::path sc = scenario("type = \"pid\"\n", 20.0);
+  Child m;
+  motor(m, sc);
+  Child r;
+  spawn(r, "rt", {"rt", sc.string(), "--hardware", endpoint(), "--out", out().string(), "--no-plots"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  ::kill(r.pid, SIGINT);
+  EXPECT_EQ(r.wait(), 1);
+  m.wait();
+  const json s = summary();
+  EXPECT_EQ(s["stop"]["reason"], "SIGINT");
+  const std::size_t rows = s["timing"]["samples"];
+  EXPECT_GT(rows, 0u);
+  EXPECT_LT(rows, 20000u);
+  const auto log = check_log(rows, 0.001);
+}
+
+/// A UDP socket on the test's port that records whether anything arrived.
+struct Listener {
+  explicit Listener(int port) {
+    fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(std::uint16_t(port));
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  }
+  ~Listener() { ::close(fd); }
+  bool received() const {
+    pollfd p{fd, POLLIN, 0};
+    return ::poll(&p, 1, 0) > 0;
+  }
+  int fd = -1;
+};
+
+TEST_F(RtTest, BadInputExitsTwoAndWritesNothing) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  // Malformed endpoints.
+  for (const char* e : {"udp://127.0.0.1", "udp://127.0.0.1:70000", "udp://host:1", "tcp://127.0.0.1:5"}) {
+    Child c;
+    spawn(c, "rt", {"rt", sc.string(), "--hardware", e, "--out", out().string()});
+    EXPECT_EQ(c.wait(), 2) << e;
+    EXPECT_NE(rt_err().find("--hardware"), std::string::npos) << rt_err();
+  }
+  EXPECT_FALSE(fs::exists(out()));
+  {  // A controller that cannot run at its period: nothing reaches the hardware.
+    Listener l(port_);
+    EXPECT_EQ(rt(scenario("type = \"smc-adaptive\"\n", 0.001, 1e-8, "fast.toml")), 2);
+    EXPECT_NE(rt_err().find("cannot run in real time"), std::string::npos) << rt_err();
+    EXPECT_FALSE(l.received());
+  }
+  {  // Port in use.
+    Listener l(port_);
+    Child m;
+    motor(m, sc);
+    EXPECT_EQ(m.wait(), 2);
+    EXPECT_NE(read(m.err).find("in use"), std::string::npos) << read(m.err);
+  }
+  {  // Another protocol version.
+    Child m;
+    motor(m, sc, {"--protocol-version", "9", "--idle-timeout", "1"});
+    EXPECT_EQ(rt(sc), 2);
+    EXPECT_NE(rt_err().find("protocol version 9"), std::string::npos) << rt_err();
+  }
+  {  // Another sample time.
+    const fs::path other = dir_ / "other.toml";
+    scenario("type = \"pid\"\n", 1.0, 0.002, "other.toml");
+    Child m;
+    motor(m, other, {"--idle-timeout", "1"});
+    EXPECT_EQ(rt(sc), 2);
+    EXPECT_NE(rt_err().find("sample_time_s"), std::string::npos) << rt_err();
+  }
+  EXPECT_FALSE(fs::exists(out()));
+}
+
+}  // namespace
