@@ -206,6 +206,29 @@ TEST_F(RtTest, KilledMotorGivesZeroVoltsAndANonZeroExit) {
   EXPECT_EQ(log.back()[1], 0.0);  // the last row holds 0 V
 }
 
+TEST_F(RtTest, JitterFigureOrANoticeWithTheDataKept) {
+  const fs::path sc = scenario("type = \"pid\"\n", 0.3);
+  {
+    Child m;
+    motor(m, sc);
+    Child r;
+    spawn(r, "rt", {"rt", sc.string(), "--hardware", endpoint(), "--out", out().string(), "--silent-periods", "200"});
+    ASSERT_EQ(r.wait(), 0) << rt_err();
+  }
+  EXPECT_EQ(summary()["timing"]["figure"], "fig_jitter.png");
+  EXPECT_TRUE(fs::exists(out() / "fig_jitter.png"));
+  fs::remove_all(out());
+  Child m;
+  motor(m, sc);
+  Child r;
+  spawn(r, "rt", {"rt", sc.string(), "--hardware", endpoint(), "--out", out().string(), "--silent-periods", "200",
+                  "--python", "/nonexistent/python3"});
+  ASSERT_EQ(r.wait(), 0) << rt_err();
+  EXPECT_TRUE(summary()["timing"]["figure"].is_null());
+  EXPECT_NE(rt_err().find("jitter figure was not drawn"), std::string::npos) << rt_err();
+  check_log(300, 0.001);
+}
+
 TEST_F(RtTest, SilentMotorTripsTheWatchdog) {
   const fs::path sc = scenario("type = \"smc-adaptive\"\n");
   Child m;
