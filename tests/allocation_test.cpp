@@ -23,6 +23,15 @@
 #include "dcservo/reference.hpp"
 #include "dcservo/rls_multi_forgetting.hpp"
 #include "dcservo/sliding_mode.hpp"
+#include "dcservo/hardware_loop.hpp"
+#include "rt/clock.hpp"
+#include "rt/protocol.hpp"
+#include "rt/udp_hardware.hpp"
+
+#include <arpa/inet.h>
+#include <sys/socket.h>
+#include <unistd.h>
+#include <thread>
 
 // Sanitizers own malloc: under ASan/TSan/MSan the hooks are left out and the tests skip.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
@@ -207,6 +216,66 @@ void whole_closed_loop() {
 }
 TEST(Allocation, WholeClosedLoopDouble) { DCSERVO_REQUIRE_HOOKS(); whole_closed_loop<double>(); }
 TEST(Allocation, WholeClosedLoopFloat) { DCSERVO_REQUIRE_HOOKS(); whole_closed_loop<float>(); }
+
+// The periodic path of `dcservo rt`: HardwareLoop over the UDP link (send,
+// ppoll, recv) with every controller. A board socket in this thread puts
+// each sample's answer in the link's receive buffer before the request.
+TEST(Allocation, HardwareLoopOverUdp) {
+  DCSERVO_REQUIRE_HOOKS();
+  const int board = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+  ASSERT_EQ(::bind(board, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  socklen_t len = sizeof a;
+  ::getsockname(board, reinterpret_cast<sockaddr*>(&a), &len);
+  rt::Endpoint e;
+  e.text = "udp://127.0.0.1";
+  e.host = "127.0.0.1";
+  e.port = ntohs(a.sin_port);
+  rt::UdpHardware link(e);
+  sockaddr_in host{};
+  std::thread hello([&] {  // answer the handshake, learn the link's address
+    unsigned char in[64], out[rt::kMaxMessageBytes];
+    socklen_t n = sizeof host;
+    ::recvfrom(board, in, sizeof in, 0, reinterpret_cast<sockaddr*>(&host), &n);
+    rt::Message r;
+    r.type = rt::MessageType::hello_reply;
+    r.sample_time_ns = 1'000'000;
+    r.counts_per_rev = 2048;
+    r.voltage_limit_v = 5;
+    ::sendto(board, out, rt::encode(r, out), 0, reinterpret_cast<sockaddr*>(&host), sizeof host);
+  });
+  (void)link.hello(1'000'000, 2.0);
+  hello.join();
+  for (int c = 0; c < 3; ++c) {
+    AnyController<double> controller = c == 0 ? AnyController<double>(SlidingModeController<double>(SlidingModeParameters<double>{}))
+                                       : c == 1 ? AnyController<double>(PidController<double>())
+                                                : AnyController<double>(LqrController<double>());
+    HardwareLoop<double, AnyController<double>> loop(HardwareLoopSettings<double>{}, paper_sine<double>(), controller);
+    DcMotor<double> motor(qube_servo_2<double>(), 1, Integrator::exact_zoh);
+    motor.prepare(1e-3);
+    std::uint32_t sequence = std::uint32_t(link.counters().requests);
+    int answered = 0;
+    const long n = allocations_during([&] {
+      unsigned char out[rt::kMaxMessageBytes], in[64];
+      for (int k = 0; k < 2000; ++k) {
+        rt::Message m;
+        m.type = rt::MessageType::sample;
+        m.sequence = ++sequence;
+        m.counts = std::int64_t(std::floor(motor.state().angle_rad / (6.283185307179586 / 2048)));
+        ::sendto(board, out, rt::encode(m, out), 0, reinterpret_cast<sockaddr*>(&host), sizeof host);
+        const HardwareSample<double> s = loop.step(link, rt::now_ns() + 100'000'000);
+        answered += s.reading.status == HardwareStatus::ok;
+        while (::recv(board, in, sizeof in, MSG_DONTWAIT) > 0) {}  // the request and the voltage
+        motor.step(s.voltage_v, 1e-3);
+      }
+    });
+    EXPECT_EQ(n, 0) << "controller " << c;
+    EXPECT_EQ(answered, 2000) << "controller " << c;
+  }
+  ::close(board);
+}
 
 }  // namespace
 }  // namespace dcservo
