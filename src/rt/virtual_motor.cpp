@@ -61,6 +61,7 @@ class Server {
     for (;;) {
       const std::int64_t now = now_ns();
       if (session_) {
+        if (have_voltage_ && now - last_voltage_ns_ > kCommandTimeoutNs) voltage_ = 0.0;  // host gone: safe state
         if (now >= next_tick_ + ts_ns_) overruns_ += std::uint64_t((now - next_tick_) / ts_ns_);  // periods caught up
         while (now >= next_tick_) tick();
       }
@@ -144,6 +145,7 @@ class Server {
         }
         if (have_voltage_ && m.sequence > last_voltage_seq_ + 1) lost_commands_ += m.sequence - last_voltage_seq_ - 1;
         last_voltage_seq_ = m.sequence;
+        last_voltage_ns_ = now_ns();
         have_voltage_ = true;
         ++commands_;
         const double limit = sc_.motor.voltage_limit_v;
@@ -241,6 +243,8 @@ class Server {
   double voltage_ = 0.0;
   bool have_voltage_ = false;
   std::uint32_t last_voltage_seq_ = 0;
+  std::int64_t last_voltage_ns_ = 0;
+  static constexpr std::int64_t kCommandTimeoutNs = 50'000'000;
   std::array<PendingReply, 256> pending_{};
   std::size_t pending_head_ = 0, pending_count_ = 0;
   long long requests_ = 0;

@@ -7,7 +7,9 @@
 // at_s from the hello), then the encoder latches θ_q = Δ·floor((θ + n)/Δ)
 // (docs/model.md §2, the scenario's counts_per_rev and noise; an `ideal`
 // scenario is read through the default encoder). A sample request is
-// answered with the latest latched counts and their time. Fault injection:
+// answered with the latest latched counts and their time. Without a voltage
+// command for 50 ms the motor holds 0 V (a board's safe state when the host
+// is gone). Fault injection:
 // drop a fraction of incoming datagrams, delay answers, stop answering or
 // die (SIGKILL) after N requests, report a driver fault after N requests.
 #pragma once
