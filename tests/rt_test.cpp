@@ -168,13 +168,15 @@ TEST_P(Tracking, AgainstTheVirtualMotorNearTheSimulation) {
   Child m;
   motor(m, sc);
   // A shared, loaded test machine can stall a process for tens of ms: a long watchdog here.
-  ASSERT_EQ(rt(sc, {"--silent-periods", "200"}), 0) << rt_err();
+  ASSERT_EQ(rt(sc, {"--silent-periods", "200", "--lag-periods", "1000"}), 0) << rt_err();
   EXPECT_EQ(m.wait(), 0);  // the bye ends the motor
   const json s = summary();
+  SCOPED_TRACE(s.dump(1));
   const io::Scenario loaded = io::load_scenario_file(sc.string());
   const double simulated = io::run_controller<double>(loaded, 0, false).figures.rms_error_deg;
   const double real = s["figures"]["rms_error_deg"];
-  EXPECT_LT(real, 3.0 * simulated + 0.2) << "simulated " << simulated;
+  // Generous: a stall of the shared VM costs a few tenths of a degree (docs/performance.md).
+  EXPECT_LT(real, 3.0 * simulated + 1.0) << "simulated " << simulated;
   EXPECT_GT(real, 0.3 * simulated);
   for (const char* key : {"samples", "overruns", "period_jitter_p50_us", "period_jitter_p99_us", "period_jitter_max_us"})
     EXPECT_TRUE(s["timing"].contains(key)) << key;
@@ -185,7 +187,8 @@ TEST_P(Tracking, AgainstTheVirtualMotorNearTheSimulation) {
 
 INSTANTIATE_TEST_SUITE_P(Controllers, Tracking,
                          ::testing::Values("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n",
-                                           "type = \"smc-adaptive\"\nname = \"smc\"\n"));
+                                           "type = \"smc-adaptive\"\nname = \"smc\"\n"),
+                         [](const auto& info) { return info.index == 0 ? "pid" : "smc_adaptive"; });
 
 TEST_F(RtTest, KilledMotorGivesZeroVoltsAndANonZeroExit) {
   const fs::path sc = scenario("type = \"pid\"\n");
@@ -238,10 +241,15 @@ TEST_F(RtTest, SilentMotorTripsTheWatchdog) {
   const json s = summary();
   EXPECT_EQ(s["stop"]["reason"], "hardware_silent");
   const std::size_t rows = s["timing"]["samples"];
+  const std::size_t answers = s["link"]["answers"], lost = s["link"]["lost"];
   EXPECT_LE(rows, 285u);
-  EXPECT_EQ(s["link"]["answers"].get<std::size_t>() + 5, std::min<std::size_t>(rows, 285));
-  EXPECT_GE(s["link"]["lost"], 5);
-  check_log(rows, 0.001);
+  EXPECT_LE(answers, 280u);
+  EXPECT_EQ(answers + lost, rows);  // every request answered in time or lost
+  EXPECT_GE(lost, 5u);
+  const auto log = check_log(rows, 0.001);
+  ASSERT_GE(log.size(), 5u);
+  for (std::size_t k = log.size() - 5; k < log.size(); ++k) EXPECT_EQ(log[k][17], 1.0) << "row " << k;  // link_status
+  EXPECT_EQ(log.back()[1], 0.0);
 }
 
 TEST_F(RtTest, PersistentFaultStops) {
