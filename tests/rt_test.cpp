@@ -194,7 +194,7 @@ TEST_F(RtTest, KilledMotorGivesZeroVoltsAndANonZeroExit) {
   const fs::path sc = scenario("type = \"pid\"\n");
   Child m;
   motor(m, sc, {"--die-after", "400"});
-  EXPECT_EQ(rt(sc), 1);
+  EXPECT_EQ(rt(sc, {"--silent-periods", "60"}), 1);  // 60 ms: longer than the VM's usual stalls, within 100 ms
   EXPECT_EQ(m.wait(), 128 + SIGKILL);
   EXPECT_NE(rt_err().find("stopped answering"), std::string::npos) << rt_err();
   const json s = summary();
