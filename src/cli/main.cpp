@@ -24,6 +24,8 @@ int dcservo::cli::run_cli(int argc, char** argv) {
       add_run_command(app),
       add_paper_command(app),
       add_keys_command(app),
+      add_rt_command(app),
+      add_virtual_motor_command(app),
   };
 
   if (const int refused = check_subcommand(app, argc, argv); refused != 0) return refused;
