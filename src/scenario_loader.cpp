@@ -287,7 +287,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
     ev.check_keys();
     if (!ev.has("at_s")) ev.fail_at(t->source(), "at_s", "missing (allowed: " + allowed_text(ev.spec("at_s")) + ")");
     const double at = ev.number("at_s");
-    if (at >= sc.duration_s) ev.fail("at_s", "at or after the end (allowed: < duration_s = " + number_text(sc.duration_s) + ")");
+    if (at >= sc.duration_s) ev.fail("at_s", "at or beyond duration_s = " + number_text(sc.duration_s) + ": never applied (allowed: at_s < duration_s)");
     pending.push_back({at, t});
   }
   std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) { return a.at < b.at; });

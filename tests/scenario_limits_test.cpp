@@ -108,7 +108,7 @@ TEST(ScenarioLimits, DerivedQuantitiesMustBeFiniteAndPositive) {
 
 TEST(ScenarioLimits, ScheduleEntryAtTheEndIsRefused) {
   const std::string m = refusal("duration_s = 2.0\n[[plant.schedule]]\nat_s = 2.0\nload_torque_nm = 0.01\n[[controller]]\ntype = \"pid\"\n");
-  EXPECT_TRUE(has(m, "t.toml:3:") && has(m, "at or after the end")) << m;
+  EXPECT_TRUE(has(m, "t.toml:3:") && has(m, "at or beyond duration_s")) << m;
   EXPECT_EQ(refusal("duration_s = 2.0\n[[plant.schedule]]\nat_s = 1.999\nload_torque_nm = 0.01\n[[controller]]\ntype = \"pid\"\n"), "");
 }
 
