@@ -1,9 +1,10 @@
 """setuptools hook of pyproject.toml: builds dcservo._dcservo with CMake.
 
-Everything built goes under DCSERVO_PIP_BUILD_DIR (default .pip-build in the
-source tree): the CMake build in cmake/, kept between installs so a second
-`pip install` only relinks, and setuptools' own folders. ccache is used when
-installed; CMAKE_ARGS adds configure options.
+The CMake build folder is DCSERVO_PIP_BUILD_DIR (default build-pip in the
+source tree), kept between installs so a second `pip install` only relinks;
+setuptools' own folders go inside it. ccache is used when installed (a build
+folder at the same depth as the developer's build/ shares its cache entries);
+CMAKE_ARGS adds configure options.
 """
 import os
 import shlex
@@ -16,13 +17,13 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 ROOT = Path(__file__).resolve().parent
-BUILD = Path(os.environ.get("DCSERVO_PIP_BUILD_DIR", ROOT / ".pip-build")).resolve()
+BUILD = Path(os.environ.get("DCSERVO_PIP_BUILD_DIR", ROOT / "build-pip")).resolve()
 
 
 class CMakeBuild(build_ext):
     def build_extension(self, ext):
         target = Path(self.get_ext_fullpath(ext.name)).resolve()
-        build = BUILD / "cmake"
+        build = BUILD
         configure = ["cmake", "-S", str(ROOT), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
                      f"-DPython_EXECUTABLE={sys.executable}", "-DDCSERVO_BUILD_PYTHON=ON",
                      "-DDCSERVO_BUILD_TESTS=OFF", "-DDCSERVO_BUILD_BENCHMARKS=OFF", "-DDCSERVO_BUILD_EXAMPLES=OFF"]
@@ -41,4 +42,4 @@ class CMakeBuild(build_ext):
 
 setup(ext_modules=[Extension("dcservo._dcservo", sources=[])],
       cmdclass={"build_ext": CMakeBuild},
-      options={"build": {"build_base": str(BUILD / "setuptools")}, "egg_info": {"egg_base": str(BUILD)}})
+      options={"build": {"build_base": str(BUILD / "setuptools")}, "egg_info": {"egg_base": str(BUILD / "setuptools")}})

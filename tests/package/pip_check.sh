@@ -2,11 +2,12 @@
 # `pip install --no-build-isolation` of the source tree into a scratch target
 # (offline, Debian's setuptools driving CMake), then `import dcservo` and the
 # console command `dcservo` from another folder.
-# Usage: pip_check.sh PYTHON SOURCE WORK (WORK/cmake is kept: the next run only relinks)
+# Usage: pip_check.sh PYTHON SOURCE WORK CMAKE_BUILD (CMAKE_BUILD is kept: the next
+# run only relinks; at the depth of the main build folder it shares its ccache entries)
 set -eu
 python=$1 source=$2 work=$3
-rm -rf "$work/target" "$work/elsewhere" && mkdir -p "$work/elsewhere"
-export DCSERVO_PIP_BUILD_DIR="$work/build"
+rm -rf "$work" && mkdir -p "$work/elsewhere"
+export DCSERVO_PIP_BUILD_DIR="$4"
 "$python" -m pip install --no-build-isolation --no-deps --no-index --no-cache-dir --disable-pip-version-check \
   --quiet --target "$work/target" "$source" > "$work/pip.log" 2>&1 || { tail -40 "$work/pip.log"; exit 1; }
 cd "$work/elsewhere"
