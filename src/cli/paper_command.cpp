@@ -65,8 +65,8 @@ std::string headline(const io::PaperReport& r) {
   };
   for (const auto& p : profiles) {
     out += "sensor " + p + "\n";
-    out += table(p, "RMS error [deg]", [](const Figures& f) { return f.rms_error_deg; });
-    out += table(p, "energy Eq. 40 [J]", [](const Figures& f) { return f.energy_paper_j; });
+    out += table(p, "Table 7: RMS error [deg]", [](const Figures& f) { return f.rms_error_deg; });
+    out += table(p, "Table 8: energy, Eq. 40 [J]", [](const Figures& f) { return f.energy_paper_j; });
     out += "\n";
   }
   out += "claims (docs/model.md §9)\n";
