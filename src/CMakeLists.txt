@@ -21,9 +21,16 @@ add_library(dcservo STATIC
   simulation.cpp
   results_writer.cpp
   paper.cpp
+  paper_report.cpp
   text_table.cpp
+  provenance.cpp
   "${_paper_cpp}")
 add_library(dcservo::dcservo ALIAS dcservo)
+# The git revision in summary.json's provenance (src/provenance.cpp), refreshed at every build.
+add_custom_target(dcservo_git_revision BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/generated/dcservo_git_revision.hpp"
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/dcservo_git_revision.hpp -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake)
+add_dependencies(dcservo dcservo_git_revision)
+target_include_directories(dcservo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_link_libraries(dcservo PUBLIC dcservo_core nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo PRIVATE

@@ -1,5 +1,7 @@
 #include "dcservo/io/results_writer.hpp"
 
+#include "dcservo/io/provenance.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -73,6 +75,7 @@ nlohmann::json summary_json(const ScenarioResult& r) {
   j["scenario"] = scenario_json(r.scenario);
   j["controllers"] = nlohmann::json::array();
   for (const auto& c : r.controllers) j["controllers"].push_back(controller_json(c));
+  j["provenance"] = provenance_json(r);
   return j;
 }
 

@@ -507,7 +507,9 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
     throw ConfigError(source_name, int(e.source().begin.line), int(e.source().begin.column), "",
                       "TOML syntax error: " + std::string(e.description()));
   }
-  return parse(root, source_name);
+  Scenario sc = parse(root, source_name);
+  sc.toml_text = std::string(text);
+  return sc;
 }
 
 Scenario load_scenario_file(const std::string& path) {

@@ -9,9 +9,11 @@
 
 #include "command.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/provenance.hpp"
 
 int main(int argc, char** argv) {
   using namespace dcservo::cli;
+  dcservo::io::set_command_line(argc, argv);  // recorded in every summary.json's provenance
   CLI::App app{"dcservo: adaptive position control of DC motors (RLS + self-tuning sliding mode), simulated"};
   app.set_version_flag("--version", DCSERVO_VERSION);
   app.require_subcommand(1);

@@ -34,6 +34,11 @@ Command add_paper_command(CLI::App& app) {
             const io::PaperReport report = io::run_paper(o->paper);
             std::cout << report.tables_markdown << "\nwrote " << o->paper.out.string() << "/ (tables.md, summary.json, "
                       << (o->paper.plots ? "figures, " : "") << "CSVs)\n";
+            if (!report.plot_error.empty()) {
+              std::cerr << "error: plotting failed: " << report.plot_error << "\n  the tables, summary.json and CSVs are in "
+                        << o->paper.out.string() << "/\n";
+              return 1;
+            }
             return 0;
           }};
 }

@@ -22,9 +22,10 @@ std::string figures_table(const ScenarioResult& r) {
               "saturation_%", "faults"};
   for (const auto& c : r.controllers) {
     const auto& f = c.figures;
-    t.rows.push_back({c.spec.name, std::string(to_string(c.spec.type)), fixed(f.rms_error_deg, 3),
-                      fixed(f.max_abs_error_deg, 3), fixed(f.energy_paper_j, 3), fixed(f.energy_electrical_j, 3),
-                      fixed(100.0 * f.saturation_fraction, 1), std::to_string(f.fault_count)});
+    t.rows.push_back({c.spec.name, std::string(to_string(c.spec.type)), significant(f.rms_error_deg),
+                      significant(f.max_abs_error_deg), significant(f.energy_paper_j),
+                      significant(f.energy_electrical_j), significant(100.0 * f.saturation_fraction),
+                      std::to_string(f.fault_count)});
   }
   return t.plain();
 }

@@ -50,6 +50,7 @@ struct SensorSpec {
 struct Scenario {
   std::string name;
   std::string source;  // file name or label, for messages
+  std::string toml_text;  // the TOML it was loaded from (provenance.hpp resolves every key from it)
   double duration_s = 10.0;
   double sample_time_s = 1e-3;
   int substeps = 10;

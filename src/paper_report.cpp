@@ -1,0 +1,428 @@
+// The paper reproduction's verdicts and tables (paper.hpp): the claims of
+// docs/model.md §9 with the estimator's health beside each verdict and the
+// paper's stated numbers beside ours; Tables 7–8 per sensor profile; all
+// rendered once as Markdown (tables.md) and once as HTML (report.html) from
+// the same TextTable cells.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "dcservo/io/paper.hpp"
+#include "dcservo/io/text_table.hpp"
+
+namespace dcservo::io {
+
+namespace {
+
+constexpr double kPaperSavingPct = PaperStated::average_saving_pct;
+constexpr double kRampBoundDeg = PaperStated::ramp_rms_bound_deg;
+constexpr double kSineBoundDeg = PaperStated::sine_rms_bound_deg;
+const char* const kProfiles[] = {"ideal", "encoder"};
+const char* const kControllerOrder[] = {"smc-fixed", "smc-adaptive", "lqr", "pid"};
+const char* const kSmcs[] = {"smc-fixed", "smc-adaptive"};
+
+const ControllerResult* find_run(const PaperReport& r, const std::string& profile, const std::string& case_id,
+                                 const std::string& controller) {
+  for (const auto& c : r.cases)
+    if (c.profile == profile && c.case_id == case_id)
+      for (const auto& k : c.result.controllers)
+        if (k.spec.name == controller) return &k;
+  return nullptr;
+}
+const Figures* find(const PaperReport& r, const std::string& profile, const std::string& case_id,
+                    const std::string& controller) {
+  const ControllerResult* k = find_run(r, profile, case_id, controller);
+  return k ? &k->figures : nullptr;
+}
+
+std::string trim_separator(std::string s) {
+  while (!s.empty() && (s.back() == ' ' || s.back() == ';')) s.pop_back();
+  return s;
+}
+
+std::string case_label(const std::string& id) { return id.substr(5); }  // "case-1-1" -> "1-1"
+std::string sig(double x) { return significant(x); }
+/// A number as stated, without padding: 18.72, 2, 10.
+std::string plain(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+/// Worst estimator figures of the given SMCs over the given cases.
+EstimatorHealth health_of(const PaperReport& r, const std::string& profile, const std::vector<std::string>& cases,
+                          const std::vector<std::string>& controllers) {
+  EstimatorHealth h;
+  h.a_error_pct = h.b_error_pct = h.saturation_pct = -1;
+  for (const auto& case_id : cases) {
+    const PaperCaseResult* pc = nullptr;
+    for (const auto& c : r.cases)
+      if (c.profile == profile && c.case_id == case_id) pc = &c;
+    for (const auto& k : controllers) {
+      const ControllerResult* run = find_run(r, profile, case_id, k);
+      if (!run || !pc) continue;
+      const Figures& f = run->figures;
+      const std::string where = k + " " + case_label(case_id);
+      if (100.0 * f.saturation_fraction > h.saturation_pct) {
+        h.saturation_pct = 100.0 * f.saturation_fraction;
+        h.saturation_where = where;
+      }
+      if (!f.has_estimates) continue;
+      h.a_error_pct = std::max(h.a_error_pct, std::fabs(f.final_a_error_pct));
+      if (std::fabs(f.final_b_error_pct) > h.b_error_pct) {
+        h.b_error_pct = std::fabs(f.final_b_error_pct);
+        h.b_where = where;
+        h.b_hat = f.final_b_hat;
+        h.b_true = pc->result.scenario.motor.first_order_b_rad_per_s2_per_v();
+      }
+    }
+  }
+  h.a_error_pct = std::max(h.a_error_pct, 0.0);
+  h.b_error_pct = std::max(h.b_error_pct, 0.0);
+  h.saturation_pct = std::max(h.saturation_pct, 0.0);
+  return h;
+}
+
+std::string health_text(const EstimatorHealth& h) {
+  return "final Â off by ≤ " + sig(h.a_error_pct) + " %, B̂ off by ≤ " + sig(h.b_error_pct) +
+         " %; saturated ≤ " + sig(h.saturation_pct) + " % of samples" +
+         (h.saturation_where.empty() || h.saturation_pct == 0 ? "" : " (" + h.saturation_where + ")");
+}
+
+std::string caveat_of(const EstimatorHealth& h) {
+  std::vector<std::string> parts;
+  if (!h.estimates_ok())
+    parts.push_back("the estimator is off (B̂ " + sig(h.b_hat) + " against a true " + sig(h.b_true) + ", " +
+                    h.b_where + "; bound " + plain(HealthBounds::estimate_error_pct) + " %)");
+  if (!h.saturation_ok())
+    parts.push_back("the SMC saturates " + sig(h.saturation_pct) + " % of the time (" + h.saturation_where +
+                    "; bound " + plain(HealthBounds::saturation_pct) + " %)");
+  std::string s;
+  for (std::size_t n = 0; n < parts.size(); ++n) s += (n ? " and " : "") + parts[n];
+  return s;
+}
+
+void finish(Claim& c, const PaperReport& r, const std::vector<std::string>& cases,
+            const std::vector<std::string>& controllers) {
+  c.health = health_of(r, c.profile, cases, controllers);
+  c.caveat = (c.health.estimates_ok() && c.health.saturation_ok()) ? "" : caveat_of(c.health);
+  c.verdict = !c.holds ? Verdict::fails : c.caveat.empty() ? Verdict::holds : Verdict::holds_but;
+  if (c.verdict != Verdict::holds_but) c.caveat.clear();
+}
+
+std::vector<std::string> all_cases() {
+  std::vector<std::string> out;
+  for (const auto& e : paper_scenarios()) out.push_back(e.id);
+  return out;
+}
+const std::vector<std::string> kSmcList(std::begin(kSmcs), std::end(kSmcs));
+
+/// A shortened run's mark for titles ("" for a full run).
+std::string shortened_mark(const PaperReport& r) {
+  if (!r.shortened()) return "";
+  return " — shortened run: " + plain(r.duration_s) + " s of " + plain(r.scenario_duration_s) + " s";
+}
+
+}  // namespace
+
+std::string_view to_string(Verdict v) noexcept {
+  switch (v) {
+    case Verdict::holds: return "holds";
+    case Verdict::holds_but: return "holds, but";
+    case Verdict::fails: break;
+  }
+  return "does not hold";
+}
+
+void evaluate_paper_claims(PaperReport& r) {
+  for (const char* profile_c : kProfiles) {
+    const std::string profile = profile_c;
+    // 1. adaptive uses less energy than fixed in every case; average saving.
+    {
+      Claim c;
+      c.id = "adaptive_saves_energy";
+      c.statement = "adaptive-ρ SMC uses less energy (Eq. 40) than fixed-ρ SMC in every case";
+      c.profile = profile;
+      bool all = true;
+      double sum = 0;
+      int n = 0;
+      std::ostringstream ev;
+      for (const auto& e : paper_scenarios()) {
+        const Figures* fx = find(r, profile, e.id, "smc-fixed");
+        const Figures* ad = find(r, profile, e.id, "smc-adaptive");
+        if (!fx || !ad) continue;
+        const double saving = 100.0 * (fx->energy_paper_j - ad->energy_paper_j) / fx->energy_paper_j;
+        all = all && ad->energy_paper_j < fx->energy_paper_j;
+        sum += saving;
+        ++n;
+        ev << case_label(e.id) << ": " << sig(ad->energy_paper_j) << " J vs " << sig(fx->energy_paper_j) << " J ("
+           << sig(saving) << " % saved); ";
+      }
+      c.holds = all && n > 0;
+      ev << "average saving " << sig(n ? sum / n : 0.0) << " %";
+      c.evidence = trim_separator(ev.str());
+      c.stated_quantity = "average energy saving";
+      c.paper_value = kPaperSavingPct;
+      c.our_value = n ? sum / n : std::nan("");
+      c.unit = "%";
+      finish(c, r, all_cases(), kSmcList);
+      r.claims.push_back(c);
+    }
+    // 2. adaptive RMS error within about 2° (ramp) and 5° (sine).
+    {
+      Claim c;
+      c.id = "adaptive_accuracy";
+      c.statement = "adaptive-ρ SMC RMS error within 2° on the ramp cases and 5° on the sine cases";
+      c.profile = profile;
+      bool all = true;
+      std::ostringstream ev;
+      double worst_margin = -1e300, worst_rms = 0, worst_bound = 0;
+      for (const auto& e : paper_scenarios()) {
+        const Figures* ad = find(r, profile, e.id, "smc-adaptive");
+        if (!ad) continue;
+        const double bound = std::string(e.id).substr(5, 1) == "1" ? kRampBoundDeg : kSineBoundDeg;
+        all = all && ad->rms_error_deg <= bound;
+        if (ad->rms_error_deg - bound > worst_margin) {
+          worst_margin = ad->rms_error_deg - bound;
+          worst_rms = ad->rms_error_deg;
+          worst_bound = bound;
+        }
+        ev << case_label(e.id) << ": " << sig(ad->rms_error_deg) << "° (bound " << fixed(bound, 0) << "°); ";
+      }
+      c.holds = all;
+      c.evidence = trim_separator(ev.str());
+      c.stated_quantity = "RMS error bound, closest case";
+      c.paper_value = worst_bound;
+      c.our_value = worst_rms;
+      c.unit = "°";
+      finish(c, r, all_cases(), {"smc-adaptive"});
+      r.claims.push_back(c);
+    }
+    // 3. PID and LQR more accurate than both SMCs on the ramp cases.
+    {
+      Claim c;
+      c.id = "baselines_more_accurate_on_ramp";
+      c.statement = "PID and LQR have lower RMS error than both SMCs on cases 1-1 and 1-2";
+      c.profile = profile;
+      bool all = true;
+      std::ostringstream ev;
+      for (const char* id : {"case-1-1", "case-1-2"}) {
+        const Figures *pid = find(r, profile, id, "pid"), *lqr = find(r, profile, id, "lqr"),
+                      *fx = find(r, profile, id, "smc-fixed"), *ad = find(r, profile, id, "smc-adaptive");
+        if (!pid || !lqr || !fx || !ad) continue;
+        const double best_smc = std::min(fx->rms_error_deg, ad->rms_error_deg);
+        all = all && pid->rms_error_deg < best_smc && lqr->rms_error_deg < best_smc;
+        ev << case_label(id) << ": PID " << sig(pid->rms_error_deg) << "°, LQR " << sig(lqr->rms_error_deg)
+           << "°, best SMC " << sig(best_smc) << "°; ";
+      }
+      c.holds = all;
+      c.evidence = trim_separator(ev.str());
+      finish(c, r, {"case-1-1", "case-1-2"}, kSmcList);
+      r.claims.push_back(c);
+    }
+    // 4. Energy rises with the attachment on the sine cases (every controller).
+    {
+      Claim c;
+      c.id = "energy_rises_with_disk_on_sine";
+      c.statement = "every controller uses more energy in case 2-2 (disk) than in case 2-1";
+      c.profile = profile;
+      bool all = true;
+      std::ostringstream ev;
+      for (const char* k : kControllerOrder) {
+        const Figures *no = find(r, profile, "case-2-1", k), *disk = find(r, profile, "case-2-2", k);
+        if (!no || !disk) continue;
+        all = all && disk->energy_paper_j > no->energy_paper_j;
+        ev << k << ": " << sig(no->energy_paper_j) << " → " << sig(disk->energy_paper_j) << " J; ";
+      }
+      c.holds = all;
+      c.evidence = trim_separator(ev.str());
+      finish(c, r, {"case-2-1", "case-2-2"}, kSmcList);
+      r.claims.push_back(c);
+    }
+  }
+}
+
+namespace {
+
+/// A page as headings, paragraphs and tables, rendered to Markdown or to HTML.
+struct Block {
+  int level = 0;  // 0: table or paragraph; 1–3: heading
+  std::string text, id;
+  TextTable table;
+  std::string css;
+  bool is_table = false;
+};
+
+std::string to_markdown(const std::vector<Block>& blocks) {
+  std::string out;
+  for (const auto& b : blocks) {
+    if (b.level > 0) out += (out.empty() ? "" : "\n") + std::string(std::size_t(b.level), '#') + " " + b.text + "\n";
+    else if (b.is_table) out += "\n" + b.table.markdown();
+    else out += "\n" + b.text + "\n";
+  }
+  return out;
+}
+
+std::string to_html(const std::vector<Block>& blocks) {
+  std::string out;
+  for (const auto& b : blocks) {
+    const std::string id = b.id.empty() ? "" : " id=\"" + html_escape(b.id) + "\"";
+    if (b.level > 0) {
+      const std::string h = "h" + std::to_string(b.level);
+      out += "<" + h + id + ">" + html_escape(b.text) + "</" + h + ">\n";
+    } else if (b.is_table) {
+      out += b.table.html(b.css);
+    } else {
+      out += "<p" + id + (b.css.empty() ? "" : " class=\"" + b.css + "\"") + ">" + html_escape(b.text) + "</p>\n";
+    }
+  }
+  return out;
+}
+
+Block heading(int level, std::string text, std::string id = {}) {
+  Block b;
+  b.level = level;
+  b.text = std::move(text);
+  b.id = std::move(id);
+  return b;
+}
+Block paragraph(std::string text, std::string css = {}, std::string id = {}) {
+  Block b;
+  b.text = std::move(text);
+  b.id = std::move(id);
+  b.css = std::move(css);
+  return b;
+}
+Block table_block(TextTable t, std::string css = {}) {
+  Block b;
+  b.table = std::move(t);
+  b.css = std::move(css);
+  b.is_table = true;
+  return b;
+}
+
+std::string difference(double ours, double paper) {
+  return std::isfinite(ours) && std::isfinite(paper) ? (ours >= paper ? "+" : "") + sig(ours - paper) : "—";
+}
+
+}  // namespace
+
+void render_paper_tables(PaperReport& r) {
+  std::vector<Block> page;
+  const std::string mark = shortened_mark(r);
+  page.push_back(heading(1, "dcservo paper reproduction" + mark));
+  page.push_back(paragraph("Simulated QUBE-Servo 2 (docs/model.md defaults, Ts = 1 ms), four controllers, the four cases "
+                           "of Table 5. The paper's numbers come from hardware; these come from simulation."));
+  if (r.shortened())
+    page.push_back(paragraph("Shortened run: every case ran " + plain(r.duration_s) + " s instead of the scenario's " +
+                                 plain(r.scenario_duration_s) + " s (--duration); the figures are not the paper's.",
+                             "shortened", "shortened"));
+  if (!r.plot_error.empty()) page.push_back(paragraph("Plotting failed: " + r.plot_error, "plot-error"));
+
+  // Provenance.
+  {
+    page.push_back(heading(2, "Provenance", "provenance"));
+    const auto& p = r.summary.value("provenance", nlohmann::json::object());
+    TextTable t;
+    t.header = {"item", "value"};
+    for (auto it = p.begin(); it != p.end(); ++it)
+      t.rows.push_back({it.key(), it->is_string() ? it->get<std::string>() : it->is_number() ? sig(it->get<double>())
+                                                                                          : it->dump()});
+    page.push_back(table_block(t, "provenance"));
+  }
+
+  // The paper's stated numbers beside ours.
+  {
+    page.push_back(heading(2, "The paper's stated numbers beside ours" + mark, "stated"));
+    TextTable t;
+    t.header = {"quantity", "paper"};
+    for (const char* p : kProfiles) {
+      t.header.push_back(std::string("ours (") + p + ")");
+      t.header.push_back(std::string("difference (") + p + ")");
+    }
+    auto row = [&](const std::string& label, const std::string& claim_id, const std::string& unit,
+                   auto value_of) {
+      std::vector<std::string> cells{label, ""};
+      double paper = std::nan("");
+      for (const char* p : kProfiles) {
+        double ours = std::nan("");
+        for (const auto& c : r.claims)
+          if (c.id == claim_id && c.profile == p) std::tie(paper, ours) = value_of(c);
+        cells.push_back(std::isfinite(ours) ? sig(ours) + " " + unit : "—");
+        cells.push_back(difference(ours, paper));
+      }
+      cells[1] = std::isfinite(paper) ? plain(paper) + " " + unit : "—";
+      t.rows.push_back(cells);
+    };
+    row("average energy saving, adaptive over fixed ρ", "adaptive_saves_energy", "%",
+        [](const Claim& c) { return std::pair{c.paper_value, c.our_value}; });
+    // The two accuracy bounds, each against our worst case of its kind.
+    for (const auto& [label, first, bound] : {std::tuple{"adaptive-ρ RMS error, ramp cases (worst) ≤", '1', kRampBoundDeg},
+                                              std::tuple{"adaptive-ρ RMS error, sine cases (worst) ≤", '2', kSineBoundDeg}}) {
+      std::vector<std::string> cells{std::string(label) + " " + fixed(bound, 0) + "°", fixed(bound, 0) + " °"};
+      for (const char* p : kProfiles) {
+        double worst = std::nan("");
+        for (const auto& e : paper_scenarios())
+          if (e.id[5] == first)
+            if (const Figures* f = find(r, p, e.id, "smc-adaptive"))
+              worst = std::isnan(worst) ? f->rms_error_deg : std::max(worst, f->rms_error_deg);
+        cells.push_back(std::isfinite(worst) ? sig(worst) + " °" : "—");
+        cells.push_back(difference(worst, bound));
+      }
+      t.rows.push_back(cells);
+    }
+    page.push_back(paragraph("The paper's Tables 7–8 cells are not in the text we have; these are the numbers it states. "
+                             "difference = ours − paper."));
+    page.push_back(table_block(t, "stated"));
+  }
+
+  page.push_back(heading(2, "Tables 7 and 8" + mark, "tables"));
+  for (const char* profile : kProfiles) {
+    page.push_back(heading(2, std::string("Sensor profile `") + profile + "`"));
+    const auto table = [&](const std::string& title, auto value) {
+      TextTable t;
+      t.header = {"controller"};
+      for (const auto& e : paper_scenarios()) t.header.push_back("case " + case_label(e.id));
+      for (const char* k : kControllerOrder) {
+        std::vector<std::string> row{k};
+        for (const auto& e : paper_scenarios()) {
+          const Figures* f = find(r, profile, e.id, k);
+          row.push_back(f ? sig(value(*f)) : "—");
+        }
+        t.rows.push_back(row);
+      }
+      page.push_back(heading(3, title + " — `" + profile + "` sensor" + mark));
+      page.push_back(table_block(t, "figures"));
+    };
+    table("Table 7: RMS error [deg]", [](const Figures& f) { return f.rms_error_deg; });
+    table("Table 8: energy by Eq. 40 [J]", [](const Figures& f) { return f.energy_paper_j; });
+    table("Table 8b: electrical energy ∫v·i dt [J]", [](const Figures& f) { return f.energy_electrical_j; });
+    table("Max |error| [deg]", [](const Figures& f) { return f.max_abs_error_deg; });
+    table("Samples in saturation [%]", [](const Figures& f) { return 100.0 * f.saturation_fraction; });
+    table("Final B̂ error against the true B [%] (sliding mode only)",
+          [](const Figures& f) { return f.has_estimates ? f.final_b_error_pct : std::nan(""); });
+  }
+
+  page.push_back(heading(2, "The paper's claims (docs/model.md §9)" + mark, "claims"));
+  page.push_back(paragraph("\"holds, but\": the numbers agree with the claim while the method it is about does not work "
+                           "as the paper describes: a final estimate of Â or B̂ more than " +
+                           plain(HealthBounds::estimate_error_pct) + " % from the truth, or a sliding mode controller "
+                           "saturating on more than " + plain(HealthBounds::saturation_pct) +
+                           " % of its samples (docs/reproduction.md, \"Estimator health\")."));
+  TextTable t;
+  t.header = {"claim", "profile", "verdict", "paper", "ours", "difference", "estimator health", "numbers"};
+  for (const auto& c : r.claims) {
+    const std::string verdict =
+        c.verdict == Verdict::holds_but ? "holds, but " + c.caveat : std::string(to_string(c.verdict));
+    const bool stated = std::isfinite(c.paper_value);
+    t.rows.push_back({c.statement, c.profile, verdict, stated ? plain(c.paper_value) + " " + c.unit : "—",
+                      stated ? sig(c.our_value) + " " + c.unit : "—",
+                      stated ? difference(c.our_value, c.paper_value) : "—", health_text(c.health), c.evidence});
+    t.row_class.push_back(c.verdict == Verdict::holds ? "holds" : c.verdict == Verdict::holds_but ? "holds-but" : "fails");
+  }
+  page.push_back(table_block(t, "claims"));
+  r.tables_markdown = to_markdown(page);
+  r.tables_html = to_html(page);
+}
+
+}  // namespace dcservo::io
