@@ -46,7 +46,7 @@ TEST(Paper, ComputesEveryCaseProfileAndClaim) {
     std::size_t count = 0;
     for (std::size_t pos = r.tables_markdown.find(row); pos != std::string::npos; pos = r.tables_markdown.find(row, pos + 1))
       ++count;
-    EXPECT_EQ(count, 10u) << row << " must appear in 5 tables × 2 profiles";
+    EXPECT_EQ(count, 12u) << row << " must appear in 6 tables × 2 profiles";
   }
   EXPECT_NE(r.tables_markdown.find("Table 7"), std::string::npos);
   EXPECT_NE(r.tables_markdown.find("Table 8"), std::string::npos);

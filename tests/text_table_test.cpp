@@ -26,7 +26,7 @@ TEST(Significant, ScientificOutsideAndNeverZeroForNonZero) {
   EXPECT_EQ(significant(4.36e-05), "4.36e-5");
   EXPECT_EQ(significant(0.000319), "3.19e-4");
   EXPECT_EQ(significant(2.5e59), "2.50e59");
-  EXPECT_EQ(significant(-1.8e308), "-1.80e308");
+  EXPECT_EQ(significant(-1.7e308), "-1.70e308");
   EXPECT_EQ(significant(0.0), "0");
   EXPECT_EQ(significant(-0.0), "0");
   // Every non-zero magnitude keeps its digits and parses back to within half a unit of the 3rd figure.
@@ -60,8 +60,8 @@ TextTable sample() {
 
 TEST(TextTable, PlainAlignsNumbersRight) {
   const std::string p = sample().plain();
-  EXPECT_NE(p.find("lqr         3.19e-4\n"), std::string::npos) << p;
-  EXPECT_NE(p.find("a|b <x>        30.2\n"), std::string::npos) << p;
+  EXPECT_NE(p.find("lqr            3.19e-4\n"), std::string::npos) << p;
+  EXPECT_NE(p.find("a|b <x>           30.2\n"), std::string::npos) << p;
 }
 
 TEST(TextTable, MarkdownEscapesPipes) {

@@ -1,0 +1,117 @@
+// Provenance (provenance.hpp): every schema key resolved with the value that
+// ran, the integrator that ran, the duration actually run, version and revision.
+#include "dcservo/io/provenance.hpp"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/scenario_schema.hpp"
+
+namespace {
+
+using namespace dcservo::io;
+
+constexpr const char* kScenario = R"(
+name = "provenance test"
+duration_s = 0.05
+substeps = 40
+[plant]
+attachment = "disk"
+coulomb_friction_nm = 0.001
+[[plant.schedule]]
+at_s = 0.02
+load_torque_nm = 0.01
+[reference]
+type = "sine"
+amplitude_rad = 0.5
+[[controller]]
+type = "pid"
+kp = 7.0
+[[controller]]
+type = "smc-adaptive"
+[controller.estimator]
+method = "robust"
+)";
+
+std::size_t keys_in(std::string_view section) {
+  std::size_t n = 0;
+  for (const auto& s : scenario_schema()) n += s.section == section;
+  return n;
+}
+
+TEST(Provenance, ResolvedScenarioHasEverySchemaKeyWithTheValueThatRan) {
+  const Scenario sc = load_scenario_string(kScenario, "test.toml");
+  const auto j = resolved_scenario_json(sc);
+  // Every key of the plain sections, the file's value where given, else the schema default.
+  for (const auto& s : scenario_schema()) {
+    if (s.section == "" || s.section == "plant" || s.section == "sensor" || s.section == "reference") {
+      const auto& sec = s.section.empty() ? j : j.at(std::string(s.section));
+      EXPECT_TRUE(sec.contains(std::string(s.key))) << s.section << "." << s.key;
+    }
+  }
+  EXPECT_EQ(j["plant"]["attachment"], "disk");
+  EXPECT_EQ(j["plant"]["resistance_ohm"], sc.motor.resistance_ohm);
+  EXPECT_EQ(j["plant"]["coulomb_friction_nm"], 0.001);
+  EXPECT_EQ(j["duration_s"], sc.duration_s);
+  EXPECT_EQ(j["substeps"], sc.substeps);
+  EXPECT_EQ(j["reference"]["amplitude_rad"], 0.5);
+  EXPECT_EQ(j["sensor"]["model"], "ideal");
+  ASSERT_EQ(j["plant"]["schedule"].size(), 1u);
+  EXPECT_EQ(j["plant"]["schedule"][0]["load_torque_nm"], 0.01);
+  EXPECT_TRUE(j["plant"]["schedule"][0]["voltage_limit_v"].is_null()) << "unset schedule keys stay unchanged (null)";
+  EXPECT_EQ(j["reference"]["add"].size(), 0u);
+  // Controllers: their own keys only, the loader's names, the estimator per method.
+  ASSERT_EQ(j["controller"].size(), 2u);
+  const auto& pid = j["controller"][0];
+  EXPECT_EQ(pid["name"], "pid");
+  EXPECT_EQ(pid["kp"], 7.0);
+  EXPECT_EQ(pid["ki"], sc.controllers[0].pid.ki);
+  EXPECT_FALSE(pid.contains("rho")) << "a key that does not apply to PID";
+  EXPECT_FALSE(pid.contains("estimator"));
+  const auto& smc = j["controller"][1];
+  EXPECT_EQ(smc["c"], sc.controllers[1].smc.c);
+  EXPECT_EQ(smc["estimator"]["method"], "robust");
+  EXPECT_EQ(smc["estimator"]["directional_forgetting"], sc.controllers[1].smc.estimator.robust.forgetting);
+  EXPECT_EQ(smc["estimator"]["b_max"], "inf");
+  std::size_t applicable = 0;
+  for (const auto& s : scenario_schema())
+    if (s.section == "controller" && (s.applies_to.empty() || s.applies_to.find("smc-adaptive") != std::string_view::npos))
+      ++applicable;
+  EXPECT_EQ(smc.size(), applicable + 1) << "every applicable controller key, plus the estimator";
+  EXPECT_LE(smc["estimator"].size(), keys_in("controller.estimator"));
+}
+
+TEST(Provenance, IntegratorThatRan) {
+  Scenario sc = load_scenario_string(kScenario, "test.toml");
+  EXPECT_EQ(integrator_run(sc), "rk4");
+  sc.integrator = dcservo::Integrator::exact_zoh;
+  EXPECT_NE(integrator_run(sc).find("RK4 while coulomb_friction_nm > 0"), std::string::npos);
+  sc.motor.coulomb_friction_nm = 0;
+  for (auto& c : sc.schedule) c.parameters.coulomb_friction_nm = 0;
+  EXPECT_EQ(integrator_run(sc), "exact-zoh");
+}
+
+TEST(Provenance, SummaryJsonCarriesIt) {
+  set_command_line(3, std::array<const char*, 3>{"dcservo", "run", "my file.toml"}.data());
+  const Scenario sc = load_scenario_string(kScenario, "test.toml");
+  const auto j = summary_json(run_scenario(sc, false));
+  const auto& p = j.at("provenance");
+  std::ifstream in(std::string(DCSERVO_SOURCE_DIR) + "/VERSION");
+  std::string version;
+  in >> version;
+  EXPECT_EQ(p["dcservo_version"], version);
+  EXPECT_FALSE(p["git_revision"].get<std::string>().empty());
+  EXPECT_EQ(p["command_line"], "dcservo run 'my file.toml'");
+  EXPECT_NEAR(p["duration_run_s"].get<double>(), 0.05, 1e-12);
+  EXPECT_EQ(p["duration_requested_s"], 0.05);
+  EXPECT_EQ(p["integrator"], "rk4");
+  EXPECT_EQ(p["resolved_scenario"]["name"], "provenance test");
+  set_command_line("");
+  EXPECT_TRUE(summary_json(run_scenario(sc, false))["provenance"]["command_line"].is_null());
+}
+
+}  // namespace
