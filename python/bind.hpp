@@ -5,4 +5,6 @@
 
 #include <pybind11/pybind11.h>
 
-namespace dcservo::python {}  // namespace dcservo::python
+namespace dcservo::python {
+void bind_notebook(pybind11::module_& m);  // python/bind_notebook.cpp: table formatter, dcservo.controller
+}  // namespace dcservo::python

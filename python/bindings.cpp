@@ -17,11 +17,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "bind.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/encoder_sensor.hpp"
 #include "dcservo/ideal_sensor.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/paper.hpp"
+#include "dcservo/io/provenance.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -78,7 +80,7 @@ py::dict result_to_python(const dcservo::io::ScenarioResult& r) {
       signals[py::str(std::string(dcservo::kSignalNames[n]))] = to_array(c.trace.columns[n]);
     controllers.append(py::dict("summary"_a = to_python(dcservo::io::controller_json(c)), "signals"_a = signals));
   }
-  return py::dict("scenario"_a = to_python(dcservo::io::scenario_json(r.scenario)), "controllers"_a = controllers);
+  return py::dict("scenario"_a = to_python(dcservo::io::scenario_json(r.scenario)), "controllers"_a = controllers, "provenance"_a = to_python(dcservo::io::provenance_json(r)));
 }
 
 dcservo::io::ScenarioResult run_loaded(const dcservo::io::Scenario& sc) {
@@ -522,4 +524,5 @@ PYBIND11_MODULE(_dcservo, m) {
       });
   m.def("limit_voltage", &limit_voltage<double>, "command_v"_a, "limit_v"_a = 5.0,
         "v = clamp(v_cmd, ±V_max); a non-finite command gives 0 V and non_finite_command (docs/model.md §4).");
+  dcservo::python::bind_notebook(m);
 }

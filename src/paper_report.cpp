@@ -376,6 +376,27 @@ void render_paper_tables(PaperReport& r) {
     page.push_back(table_block(t, "stated"));
   }
 
+  {
+  page.push_back(heading(2, "The paper's claims (docs/model.md §9)" + mark, "claims"));
+  page.push_back(paragraph("\"holds, but\": the numbers agree with the claim while the method it is about does not work "
+                           "as the paper describes: a final estimate of Â or B̂ more than " +
+                           plain(HealthBounds::estimate_error_pct) + " % from the truth, or a sliding mode controller "
+                           "saturating on more than " + plain(HealthBounds::saturation_pct) +
+                           " % of its samples (docs/reproduction.md, \"Estimator health\")."));
+  TextTable t;
+  t.header = {"claim", "profile", "verdict", "paper", "ours", "difference", "estimator health", "numbers"};
+  for (const auto& c : r.claims) {
+    const std::string verdict =
+        c.verdict == Verdict::holds_but ? "holds, but " + c.caveat : std::string(to_string(c.verdict));
+    const bool stated = std::isfinite(c.paper_value);
+    t.rows.push_back({c.statement, c.profile, verdict, stated ? plain(c.paper_value) + " " + c.unit : "—",
+                      stated ? sig(c.our_value) + " " + c.unit : "—",
+                      stated ? difference(c.our_value, c.paper_value) : "—", health_text(c.health), c.evidence});
+    t.row_class.push_back(c.verdict == Verdict::holds ? "holds" : c.verdict == Verdict::holds_but ? "holds-but" : "fails");
+  }
+  page.push_back(table_block(t, "claims"));
+  }
+
   page.push_back(heading(2, "Tables 7 and 8" + mark, "tables"));
   for (const char* profile : kProfiles) {
     page.push_back(heading(2, std::string("Sensor profile `") + profile + "`"));
@@ -403,24 +424,6 @@ void render_paper_tables(PaperReport& r) {
           [](const Figures& f) { return f.has_estimates ? f.final_b_error_pct : std::nan(""); });
   }
 
-  page.push_back(heading(2, "The paper's claims (docs/model.md §9)" + mark, "claims"));
-  page.push_back(paragraph("\"holds, but\": the numbers agree with the claim while the method it is about does not work "
-                           "as the paper describes: a final estimate of Â or B̂ more than " +
-                           plain(HealthBounds::estimate_error_pct) + " % from the truth, or a sliding mode controller "
-                           "saturating on more than " + plain(HealthBounds::saturation_pct) +
-                           " % of its samples (docs/reproduction.md, \"Estimator health\")."));
-  TextTable t;
-  t.header = {"claim", "profile", "verdict", "paper", "ours", "difference", "estimator health", "numbers"};
-  for (const auto& c : r.claims) {
-    const std::string verdict =
-        c.verdict == Verdict::holds_but ? "holds, but " + c.caveat : std::string(to_string(c.verdict));
-    const bool stated = std::isfinite(c.paper_value);
-    t.rows.push_back({c.statement, c.profile, verdict, stated ? plain(c.paper_value) + " " + c.unit : "—",
-                      stated ? sig(c.our_value) + " " + c.unit : "—",
-                      stated ? difference(c.our_value, c.paper_value) : "—", health_text(c.health), c.evidence});
-    t.row_class.push_back(c.verdict == Verdict::holds ? "holds" : c.verdict == Verdict::holds_but ? "holds-but" : "fails");
-  }
-  page.push_back(table_block(t, "claims"));
   r.tables_markdown = to_markdown(page);
   r.tables_html = to_html(page);
 }

@@ -24,17 +24,21 @@ import os
 from typing import Any, Iterator, Mapping
 
 from .errors import ConfigError
+from .linear import state_space
+from .results import ControllerResult, RunResult
 from .scenario import is_scenario_path, to_toml
+from .steps import controller
 
 # Names served by the compiled extension (loaded lazily, PEP 562).
 _EXTENSION_NAMES = frozenset({
     "SIGNAL_NAMES", "MotorParameters", "MotorState", "MotorEnergy", "DcMotor", "Measurement",
     "IdealSensor", "EncoderSensor", "ReferenceSample", "Reference", "RlsEstimator",
-    "PidController", "LqrController", "SlidingModeController", "LimitedVoltage", "limit_voltage",
+    "PidController", "LqrController", "SlidingModeController", "LimitedVoltage", "limit_voltage", "Controller",
     "qube_servo_2", "nominal_lqr_gain", "version",
 })
 
-__all__ = sorted({"run", "load", "ConfigError", "ControllerResult", "RunResult", "to_toml", "extension"}
+__all__ = sorted({"run", "load", "ConfigError", "ControllerResult", "RunResult", "to_toml", "extension",
+                  "controller", "state_space"}
                  | _EXTENSION_NAMES)
 
 _ext = None
@@ -46,6 +50,8 @@ def extension():
     if _ext is None:
         try:
             _ext = importlib.import_module("._dcservo", __name__)
+            from .steps import install_reprs
+            install_reprs(_ext)
         except ImportError as e:  # pragma: no cover - message only
             raise ImportError(
                 "dcservo's compiled part (dcservo._dcservo) is not importable: build it with CMake "
@@ -64,65 +70,6 @@ def __getattr__(name: str) -> Any:
 
 def __dir__():
     return sorted(set(globals()) | _EXTENSION_NAMES)
-
-
-class ControllerResult:
-    """One controller's run: ``name``, ``type``, ``figures`` (docs/model.md §9, the
-    keys of summary.json) and ``signals`` ({name: NumPy array}, the CSV columns)."""
-
-    __slots__ = ("name", "type", "figures", "signals")
-
-    def __init__(self, name: str, type: str, figures: dict, signals: dict):
-        self.name, self.type, self.figures, self.signals = name, type, figures, signals
-
-    def summary(self) -> dict:
-        """The object summary.json holds for this controller: {"type", "name", ...figures}."""
-        return {"type": self.type, "name": self.name, **self.figures}
-
-    def __getitem__(self, key: str):
-        if key in self.signals:
-            return self.signals[key]
-        return self.figures[key]
-
-    def __repr__(self) -> str:
-        f = self.figures
-        return (f"ControllerResult(name={self.name!r}, type={self.type!r}, "
-                f"rms_error_deg={f.get('rms_error_deg')!r}, energy_paper_j={f.get('energy_paper_j')!r}, "
-                f"samples={f.get('samples')!r})")
-
-
-class RunResult:
-    """The results of :func:`run`: a sequence of ControllerResult (scenario order),
-    also indexable by controller name; ``scenario`` is summary.json's "scenario"."""
-
-    def __init__(self, scenario: dict, controllers: list[ControllerResult]):
-        self.scenario = scenario
-        self.controllers = controllers
-
-    def __iter__(self) -> Iterator[ControllerResult]:
-        return iter(self.controllers)
-
-    def __len__(self) -> int:
-        return len(self.controllers)
-
-    def __getitem__(self, key):
-        if isinstance(key, str):
-            for c in self.controllers:
-                if c.name == key:
-                    return c
-            raise KeyError(f"no controller named {key!r} (have: {', '.join(self.names)})")
-        return self.controllers[key]
-
-    @property
-    def names(self) -> list[str]:
-        return [c.name for c in self.controllers]
-
-    def summary(self) -> dict:
-        """The same object as the CLI's summary.json."""
-        return {"scenario": self.scenario, "controllers": [c.summary() for c in self.controllers]}
-
-    def __repr__(self) -> str:
-        return f"RunResult({self.scenario.get('name')!r}, controllers={self.names})"
 
 
 def _source(scenario: Any, source: str | None) -> tuple[str, str]:
@@ -161,4 +108,4 @@ def run(scenario: Any, *, source: str | None = None) -> RunResult:
         summary = dict(c["summary"])
         name, typ = summary.pop("name"), summary.pop("type")
         controllers.append(ControllerResult(name, typ, summary, c["signals"]))
-    return RunResult(raw["scenario"], controllers)
+    return RunResult(raw["scenario"], controllers, raw.get("provenance"))

@@ -17,6 +17,11 @@ Command line (used by the C++ ``dcservo paper``)::
     python3 -m dcservo.plot paper DIR [--html]   # DIR/<profile>/<case>/fig_*.png, DIR/report.html
     python3 -m dcservo.plot run DIR              # DIR/fig_*.png for a `dcservo run` folder
 
+Every ``plot_<figure>`` function takes any log with the columns it needs
+(REQUIRED_COLUMNS: a dict of arrays, a pandas DataFrame, {name: log}, or a
+RunResult), draws into ``ax``/``fig`` when given, returns the matplotlib
+Figure, and raises MissingColumnsError naming the columns a log lacks.
+
 This module needs numpy and matplotlib only, never the compiled extension.
 """
 from __future__ import annotations
@@ -32,15 +37,19 @@ import time
 from pathlib import Path
 from typing import Iterable, Mapping
 
+import warnings
+
 import numpy as np
 import matplotlib
+import matplotlib.pyplot as plt
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+# No backend is chosen on import (notebooks keep inline plots); the command line
+# below selects Agg itself, and matplotlib picks Agg on its own without a display.
 
 __all__ = [
-    "FIGURES", "PROFILES", "CASES", "CONTROLLER_ORDER",
-    "load_run_dir", "plot_figures", "plot_run_dir", "plot_paper_dir", "write_report",
+    "FIGURES", "PROFILES", "CASES", "CONTROLLER_ORDER", "REQUIRED_COLUMNS", "MissingColumnsError",
+    "load_run_dir", "plot", "plot_angle", "plot_error", "plot_estimates", "plot_rho", "plot_voltage",
+    "plot_phase", "plot_energy", "plot_figures", "plot_run_dir", "plot_paper_dir", "write_report",
 ]
 
 #: File stem and caption of every figure, in report order.
@@ -117,10 +126,29 @@ def _slug(name: str) -> str:
     return "_" + s if (not s or s[0] == ".") else s
 
 
+def _columns(log) -> dict:
+    """{column: array} of one log (a mapping of arrays or a pandas DataFrame)."""
+    if hasattr(log, "columns") and hasattr(log, "to_numpy"):  # pandas DataFrame
+        return {str(c): log[c].to_numpy(dtype=float) for c in log.columns}
+    return {k: np.asarray(v, dtype=float) for k, v in dict(log).items()}
+
+
+def _is_log(obj) -> bool:
+    """True for one log (columns → arrays), False for {name: log}."""
+    if hasattr(obj, "columns") and hasattr(obj, "to_numpy"):
+        return True
+    if isinstance(obj, Mapping):
+        return bool(obj) and all(not isinstance(v, Mapping) and not hasattr(v, "columns") and np.ndim(v) == 1
+                                 for v in obj.values())
+    return False
+
+
 def _as_signals(results) -> dict[str, Signals]:
-    """Accepts {name: signals}, or a sequence of results of dcservo.run."""
+    """Accepts one log, {name: log}, or a sequence of results of dcservo.run."""
+    if _is_log(results):
+        return {"log": _columns(results)}
     if isinstance(results, Mapping):
-        return dict(results)
+        return {name: _columns(log) for name, log in results.items()}
     out: dict[str, Signals] = {}
     for r in results:
         out[r.name] = r.signals
@@ -128,6 +156,50 @@ def _as_signals(results) -> dict[str, Signals]:
 
 
 # --------------------------------------------------------------------------- figures
+#: The columns each figure needs (the CSV names of sample_record.hpp).
+REQUIRED_COLUMNS = {
+    "angle": ("t_s", "theta_rad"),
+    "error": ("t_s", "true_error_deg"),
+    "estimates": ("t_s", "a_hat_per_s", "b_hat"),
+    "rho": ("t_s", "rho"),
+    "voltage": ("t_s", "voltage_v"),
+    "phase": ("e1_rad", "e2_rad_per_s"),
+    "energy": ("t_s", "energy_paper_j"),
+}
+
+
+class MissingColumnsError(ValueError):
+    """A log lacks columns a figure needs; ``missing`` maps log name → missing columns."""
+
+    def __init__(self, figure: str, missing: dict[str, list[str]], have: dict[str, list[str]]):
+        self.figure, self.missing = figure, missing
+        parts = [f"{name!r} lacks {', '.join(cols)} (has: {', '.join(have[name]) or 'nothing'})"
+                 for name, cols in missing.items()]
+        super().__init__(f"figure {figure!r} needs columns {', '.join(REQUIRED_COLUMNS[figure])}: " + "; ".join(parts))
+
+
+def _derive(sig: Signals) -> Signals:
+    """Columns that follow from others (a user's log may have θ_d and θ but no error)."""
+    sig = dict(sig)
+    if "true_error_deg" not in sig and "theta_ref_rad" in sig and "theta_rad" in sig:
+        sig["true_error_deg"] = (np.asarray(sig["theta_ref_rad"]) - np.asarray(sig["theta_rad"])) * _RAD2DEG
+    if "e1_rad" not in sig and "theta_ref_rad" in sig and "theta_rad" in sig:
+        sig["e1_rad"] = np.asarray(sig["theta_ref_rad"]) - np.asarray(sig["theta_rad"])
+    return sig
+
+
+def _prepare(figure: str, results, optional: bool = False) -> tuple[dict[str, Signals], list[str]]:
+    """(data, names) for a figure; MissingColumnsError when no log (or, unless optional, any log) has the columns."""
+    data = {k: _derive(v) for k, v in _as_signals(results).items()}
+    need = REQUIRED_COLUMNS[figure]
+    missing = {name: [c for c in need if c not in sig] for name, sig in data.items()}
+    missing = {k: v for k, v in missing.items() if v}
+    if missing and (not optional or len(missing) == len(data)):
+        raise MissingColumnsError(figure, missing, {k: sorted(v) for k, v in data.items()})
+    names = [n for n in _ordered(data) if n not in missing]
+    return data, names
+
+
 def _color(name: str, n: int) -> str:
     return _COLORS.get(name, _FALLBACK[n % len(_FALLBACK)])
 
@@ -137,9 +209,15 @@ def _has(sig: Signals, key: str) -> bool:
     return v is not None and len(v) > 0 and bool(np.isfinite(v).any())
 
 
-def _new(title: str, ylabel: str, xlabel: str = "time [s]"):
-    fig, ax = plt.subplots(figsize=_SIZE, dpi=_DPI)
-    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.14, top=0.9)
+def _axes(ax, fig, title: str, ylabel: str, xlabel: str = "time [s]"):
+    """(fig, ax): the given axes, a new axes on the given figure, or a new figure."""
+    if ax is None:
+        if fig is None:
+            fig, ax = plt.subplots(figsize=_SIZE, dpi=_DPI)
+            fig.subplots_adjust(left=0.12, right=0.97, bottom=0.14, top=0.9)
+        else:
+            ax = fig.add_subplot(1, 1, 1)
+    fig = ax.figure
     ax.set_title(title, fontsize=10)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
@@ -147,56 +225,51 @@ def _new(title: str, ylabel: str, xlabel: str = "time [s]"):
     return fig, ax
 
 
-def _save(fig, path: Path, legend_axes=(), legend_loc="upper right") -> None:
-    # Fixed legend place and margins: "best" and tight_layout each cost a full
-    # extra pass over 10⁴-point lines.
-    for ax in legend_axes:
+def _legend(*axes) -> None:
+    # Fixed legend place: "best" costs a full extra pass over 10⁴-point lines.
+    for ax in axes:
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8, loc=legend_loc, framealpha=0.85)
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
+            ax.legend(fontsize=8, loc="upper right", framealpha=0.85)
 
 
-def plot_figures(results, out_dir: str | os.PathLike, title: str = "") -> list[Path]:
-    """Writes the seven figures of the paper's set into out_dir; returns their paths.
-
-    results: {controller name: {signal name: array}} or the list returned by
-    dcservo.run. Controllers without a signal (e.g. ρ for PID) are left out
-    of that figure; a figure with no data at all says so on its axes.
-    """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    data = _as_signals(results)
-    names = _ordered(data)
-    prefix = f"{title}: " if title else ""
-    written: list[Path] = []
-
-    def done(fig, stem, axes):
-        path = out / f"{stem}.png"
-        _save(fig, path, axes)
-        written.append(path)
-
-    # angle
-    fig, ax = _new(prefix + "angle", "angle [deg]")
+def plot_angle(results, ax=None, fig=None, title: str = "angle"):
+    """Desired θ_d and actual θ [deg] against time [s]; returns the Figure."""
+    data, names = _prepare("angle", results)
+    fig, ax = _axes(ax, fig, title, "angle [deg]")
     for n, name in enumerate(names):
         s = data[name]
-        if n == 0:
+        if n == 0 and "theta_ref_rad" in s:
             ax.plot(s["t_s"], s["theta_ref_rad"] * _RAD2DEG, color="black", lw=1.6, ls="--", label="desired")
         ax.plot(s["t_s"], s["theta_rad"] * _RAD2DEG, color=_color(name, n), lw=1.0, label=name)
-    done(fig, "fig_angle", [ax])
+    _legend(ax)
+    return fig
 
-    # error
-    fig, ax = _new(prefix + "angle error", "θ_d − θ [deg]")
+
+def plot_error(results, ax=None, fig=None, title: str = "angle error"):
+    """Angle error θ_d − θ [deg] against time [s] (true_error_deg, or derived from θ_d and θ); returns the Figure."""
+    data, names = _prepare("error", results)
+    fig, ax = _axes(ax, fig, title, "θ_d − θ [deg]")
     for n, name in enumerate(names):
         s = data[name]
         ax.plot(s["t_s"], s["true_error_deg"], color=_color(name, n), lw=0.9, label=name)
     ax.axhline(0.0, color="black", lw=0.6)
-    done(fig, "fig_error", [ax])
+    _legend(ax)
+    return fig
 
-    # estimates: two subplots
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(_SIZE[0] * 1.5, _SIZE[1]), dpi=_DPI)
-    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.14, top=0.88, wspace=0.25)
-    fig.suptitle(prefix + "RLS estimates", fontsize=10)
+
+def plot_estimates(results, ax=None, fig=None, title: str = "RLS estimates"):
+    """Â [1/s] and B̂ [rad/s² per V] of the estimating controllers beside the true A and B
+    (a_true_per_s, b_true when present), two axes; ``ax`` may be a pair of axes. Returns the Figure."""
+    data, names = _prepare("estimates", results, optional=True)
+    if ax is not None:
+        ax_a, ax_b = ax
+        fig = ax_a.figure
+    else:
+        if fig is None:
+            fig = plt.figure(figsize=(_SIZE[0] * 1.5, _SIZE[1]), dpi=_DPI)
+            fig.subplots_adjust(left=0.08, right=0.98, bottom=0.14, top=0.88, wspace=0.25)
+        ax_a, ax_b = fig.subplots(1, 2)
+    fig.suptitle(title, fontsize=10)
     truth_drawn = False
     any_est = False
     for n, name in enumerate(names):
@@ -204,28 +277,32 @@ def plot_figures(results, out_dir: str | os.PathLike, title: str = "") -> list[P
         if not _has(s, "a_hat_per_s"):
             continue
         any_est = True
-        if not truth_drawn:
+        if not truth_drawn and "a_true_per_s" in s and "b_true" in s:
             ax_a.plot(s["t_s"], s["a_true_per_s"], color="black", lw=1.6, ls="--", label="true A")
             ax_b.plot(s["t_s"], s["b_true"], color="black", lw=1.6, ls="--", label="true B")
             truth_drawn = True
         ax_a.plot(s["t_s"], s["a_hat_per_s"], color=_color(name, n), lw=1.0, label=f"Â {name}")
         ax_b.plot(s["t_s"], s["b_hat"], color=_color(name, n), lw=1.0, label=f"B̂ {name}")
-    for ax, lab in ((ax_a, "Â [1/s]"), (ax_b, "B̂ [rad/s² per V]")):
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(lab)
-        ax.grid(True, alpha=0.3)
+    for a, lab in ((ax_a, "Â [1/s]"), (ax_b, "B̂ [rad/s² per V]")):
+        a.set_xlabel("time [s]")
+        a.set_ylabel(lab)
+        a.grid(True, alpha=0.3)
         if not any_est:
-            ax.text(0.5, 0.5, "no estimator in this run", ha="center", va="center", transform=ax.transAxes)
+            a.text(0.5, 0.5, "no estimator in this run", ha="center", va="center", transform=a.transAxes)
     if truth_drawn:
         # Zoom on the truth: the first samples of an RLS start far away.
-        for ax, key in ((ax_a, "a_true_per_s"), (ax_b, "b_true")):
-            ref = np.nanmax(np.abs(next(data[n][key] for n in names if _has(data[n], "a_hat_per_s"))))
+        for a, key in ((ax_a, "a_true_per_s"), (ax_b, "b_true")):
+            ref = np.nanmax(np.abs(next(data[n][key] for n in names if _has(data[n], "a_hat_per_s") and key in data[n])))
             if np.isfinite(ref) and ref > 0:
-                ax.set_ylim(-0.5 * ref, 2.5 * ref)
-    done(fig, "fig_estimates", [ax_a, ax_b])
+                a.set_ylim(-0.5 * ref, 2.5 * ref)
+    _legend(ax_a, ax_b)
+    return fig
 
-    # rho
-    fig, ax = _new(prefix + "switching gain ρ", "ρ [rad/s²]")
+
+def plot_rho(results, ax=None, fig=None, title: str = "switching gain ρ"):
+    """Switching gain ρ [rad/s²] of the sliding mode controllers against time [s]; returns the Figure."""
+    data, names = _prepare("rho", results, optional=True)
+    fig, ax = _axes(ax, fig, title, "ρ [rad/s²]")
     drawn = False
     for n, name in enumerate(names):
         s = data[name]
@@ -234,43 +311,106 @@ def plot_figures(results, out_dir: str | os.PathLike, title: str = "") -> list[P
             drawn = True
     if not drawn:
         ax.text(0.5, 0.5, "no sliding mode controller in this run", ha="center", va="center", transform=ax.transAxes)
-    done(fig, "fig_rho", [ax])
+    _legend(ax)
+    return fig
 
-    # voltage
-    # voltage: the whole run, and a zoom on 5 % of it where chattering shows
-    fig, (ax, ax_z) = plt.subplots(1, 2, figsize=(_SIZE[0] * 1.5, _SIZE[1]), dpi=_DPI,
-                                   gridspec_kw={"width_ratios": [3, 2]})
-    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.14, top=0.88, wspace=0.2)
-    fig.suptitle(prefix + "input voltage", fontsize=10)
+
+def plot_voltage(results, ax=None, fig=None, title: str = "input voltage"):
+    """Applied voltage v [V] against time [s]: the whole run and a zoom on 5 % of it where
+    chattering shows (``ax`` may be one axes: no zoom, or a pair). Returns the Figure."""
+    data, names = _prepare("voltage", results)
+    if ax is not None and not isinstance(ax, (tuple, list, np.ndarray)):
+        fig, ax = _axes(ax, None, title, "v [V]")
+        ax_z = None
+    else:
+        if ax is not None:
+            ax, ax_z = ax
+            fig = ax.figure
+        else:
+            if fig is None:
+                fig = plt.figure(figsize=(_SIZE[0] * 1.5, _SIZE[1]), dpi=_DPI)
+                fig.subplots_adjust(left=0.08, right=0.98, bottom=0.14, top=0.88, wspace=0.2)
+            ax, ax_z = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
+        fig.suptitle(title, fontsize=10)
     t_end = max((float(data[nm]["t_s"][-1]) for nm in names if len(data[nm]["t_s"])), default=1.0)
     z0, z1 = 0.5 * t_end, 0.55 * t_end
     for n, name in enumerate(names):
         s = data[name]
         ax.plot(s["t_s"], s["voltage_v"], color=_color(name, n), lw=0.6, alpha=0.85, label=name)
-        sel = (s["t_s"] >= z0) & (s["t_s"] <= z1)
-        ax_z.plot(s["t_s"][sel], s["voltage_v"][sel], color=_color(name, n), lw=0.8, alpha=0.9)
+        if ax_z is not None:
+            sel = (s["t_s"] >= z0) & (s["t_s"] <= z1)
+            ax_z.plot(s["t_s"][sel], s["voltage_v"][sel], color=_color(name, n), lw=0.8, alpha=0.9)
     ax.set_ylabel("v [V]")
-    ax_z.set_title(f"zoom {z0:.2f}–{z1:.2f} s", fontsize=9)
     for a in (ax, ax_z):
-        a.set_xlabel("time [s]")
-        a.grid(True, alpha=0.3)
-    done(fig, "fig_voltage", [ax])
+        if a is not None:
+            a.set_xlabel("time [s]")
+            a.grid(True, alpha=0.3)
+    if ax_z is not None:
+        ax_z.set_title(f"zoom {z0:.2f}–{z1:.2f} s", fontsize=9)
+    _legend(ax)
+    return fig
 
-    # phase portrait
-    fig, ax = _new(prefix + "phase portrait", "e₂ [rad/s]", xlabel="e₁ [rad]")
+
+def plot_phase(results, ax=None, fig=None, title: str = "phase portrait"):
+    """Phase portrait e₂ [rad/s] against e₁ [rad] (start marked); returns the Figure."""
+    data, names = _prepare("phase", results)
+    fig, ax = _axes(ax, fig, title, "e₂ [rad/s]", xlabel="e₁ [rad]")
     for n, name in enumerate(names):
         s = data[name]
         ax.plot(s["e1_rad"], s["e2_rad_per_s"], color=_color(name, n), lw=0.7, label=name)
         if len(s["e1_rad"]):
             ax.plot(s["e1_rad"][:1], s["e2_rad_per_s"][:1], "o", color=_color(name, n), ms=3)
-    done(fig, "fig_phase", [ax])
+    _legend(ax)
+    return fig
 
-    # energy
-    fig, ax = _new(prefix + "cumulative energy (Eq. 40)", "energy [J]")
+
+def plot_energy(results, ax=None, fig=None, title: str = "cumulative energy (Eq. 40)"):
+    """Cumulative energy by Eq. 40 [J] against time [s]; returns the Figure."""
+    data, names = _prepare("energy", results)
+    fig, ax = _axes(ax, fig, title, "energy [J]")
     for n, name in enumerate(names):
         s = data[name]
         ax.plot(s["t_s"], s["energy_paper_j"], color=_color(name, n), lw=1.0, label=name)
-    done(fig, "fig_energy", [ax])
+    _legend(ax)
+    return fig
+
+
+_PLOTTERS = {"angle": plot_angle, "error": plot_error, "estimates": plot_estimates, "rho": plot_rho,
+             "voltage": plot_voltage, "phase": plot_phase, "energy": plot_energy}
+
+
+def plot(figure: str, results, ax=None, fig=None, title: str | None = None):
+    """One figure of the set by name ('angle', 'error', 'estimates', 'rho', 'voltage',
+    'phase', 'energy'; a 'fig_' prefix is accepted); returns the matplotlib Figure."""
+    key = figure[4:] if figure.startswith("fig_") else figure
+    if key not in _PLOTTERS:
+        raise ValueError(f"unknown figure {figure!r} (allowed: {', '.join(_PLOTTERS)})")
+    kw = {} if title is None else {"title": title}
+    return _PLOTTERS[key](results, ax=ax, fig=fig, **kw)
+
+
+def plot_figures(results, out_dir: str | os.PathLike, title: str = "") -> list[Path]:
+    """Writes the seven figures of the paper's set into out_dir as PNG; returns their paths.
+
+    results: any log(s) accepted by the plot_* functions. A figure whose
+    columns no log has is skipped with a warning naming the missing columns.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    data = _as_signals(results)
+    prefix = f"{title}: " if title else ""
+    written: list[Path] = []
+    for stem, _caption in FIGURES:
+        key = stem[4:]
+        try:
+            fig = plot(key, data, title=prefix + _PLOTTERS[key].__defaults__[-1])
+        except MissingColumnsError as e:
+            warnings.warn(f"{stem} skipped: {e}", stacklevel=2)
+            continue
+        path = out / f"{stem}.png"
+        fig.savefig(path, dpi=_DPI)
+        plt.close(fig)
+        written.append(path)
     return written
 
 
@@ -310,7 +450,7 @@ def plot_paper_dir(folder: str | os.PathLike, jobs: int | None = None) -> list[P
 
 # --------------------------------------------------------------------------- report
 _CSS = """
-:root { --fg:#1d2330; --muted:#5b6475; --line:#d8dde6; --ok:#1a7f37; --bad:#b42318; }
+:root { --fg:#1d2330; --muted:#5b6475; --line:#d8dde6; --ok:#1a7f37; --bad:#b42318; --warn:#b54708; }
 * { box-sizing: border-box; }
 body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif;
        color: var(--fg); margin: 0 auto; padding: 1.2rem 1.5rem 3rem; max-width: 1400px; }
@@ -326,9 +466,14 @@ th, td { border: 1px solid var(--line); padding: .25rem .6rem; text-align: right
 th:first-child, td:first-child { text-align: left; }
 thead th { background: #f3f5f9; }
 table.claims td, table.claims th { text-align: left; vertical-align: top; }
-table.claims td.evidence { font-size: .85rem; color: var(--muted); }
-.verdict { font-weight: 600; white-space: nowrap; }
-.holds { color: var(--ok); } .fails { color: var(--bad); }
+table.claims td:nth-child(7), table.claims td:nth-child(8) { font-size: .85rem; color: var(--muted); }
+table.claims td:nth-child(3) { font-weight: 600; }
+table.claims tr.holds td:nth-child(3) { color: var(--ok); }
+table.claims tr.holds-but td:nth-child(3) { color: var(--warn); }
+table.claims tr.fails td:nth-child(3), .fails { color: var(--bad); }
+table.provenance td, table.stated td:first-child { text-align: left; font-size: .9rem; }
+table.figures { display: inline-table; margin-right: 1.5rem; vertical-align: top; }
+p.shortened, p.plot-error { background: #fff4e5; border-left: 4px solid var(--warn); padding: .4rem .7rem; font-weight: 600; }
 .figs { display: grid; grid-template-columns: repeat(auto-fill, minmax(440px, 1fr)); gap: .8rem; }
 figure { margin: 0; border: 1px solid var(--line); border-radius: 6px; padding: .3rem; background: #fff; }
 figure.wide { grid-column: span 2; }
@@ -350,26 +495,6 @@ window.addEventListener('load', function () {
 """
 
 
-def _fmt(x, decimals=3) -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "—"
-    return f"{x:.{decimals}f}"
-
-
-def _table(summary: dict, profile: str, key: str, decimals: int = 3) -> str:
-    rows = {}
-    for c in summary.get("controllers", []):
-        if c.get("profile") == profile:
-            rows.setdefault(c["name"], {})[c["case"]] = c.get(key)
-    cases = [c for c in summary.get("scenario", {}).get("cases", CASES)]
-    head = "".join(f"<th>case {html.escape(c[5:] if c.startswith('case-') else c)}</th>" for c in cases)
-    body = []
-    for name in _ordered(rows):
-        cells = "".join(f"<td>{_fmt(rows[name].get(c), decimals)}</td>" for c in cases)
-        body.append(f"<tr><td>{html.escape(name)}</td>{cells}</tr>")
-    return f"<table><thead><tr><th>controller</th>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
-
-
 def _img(path: Path, caption: str, wide: bool = False) -> str:
     data = base64.b64encode(path.read_bytes()).decode("ascii")
     cls = ' class="wide"' if wide else ""
@@ -388,50 +513,38 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
         summary = json.load(f)
     profiles = [p for p in summary.get("scenario", {}).get("profiles", PROFILES)]
     cases = [c for c in summary.get("scenario", {}).get("cases", CASES)]
+    prov = summary.get("provenance", {})
+    mark = (f" — shortened run: {prov.get('duration_run_s'):g} s of {prov.get('duration_scenario_s'):g} s"
+            if prov.get("shortened") else "")
+    tables = folder / "tables.html"
     parts = ['<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
              '<meta name="viewport" content="width=device-width, initial-scale=1">',
-             "<title>dcservo — paper reproduction report</title>",
+             f"<title>dcservo — paper reproduction report{html.escape(mark)}</title>",
              f"<style>{_CSS}</style></head><body>",
-             "<h1>dcservo — paper reproduction report</h1>",
+             "" if tables.exists() else f"<h1>dcservo — paper reproduction report{html.escape(mark)}</h1>",
              '<p class="note">RLS-based sliding mode position control of a DC motor with a self-tuning rule '
              "(J. Mech. Sci. Technol. 2020), simulated on the QUBE-Servo 2 model with the defaults of docs/model.md. "
              "The paper's numbers come from hardware; these come from simulation.</p>",
              '<p class="muted" id="render-check">figures not checked (JavaScript off)</p>',
-             '<nav><a href="#tables">Tables 7–8</a><a href="#claims">Claims</a>']
+             '<nav><a href="#provenance">Provenance</a><a href="#stated">Paper vs ours</a>'
+             '<a href="#tables">Tables 7–8</a><a href="#claims">Claims</a>']
     for p in profiles:
         for c in cases:
             parts.append(f'<a href="#{p}-{c}">{html.escape(p)} {html.escape(c[5:])}</a>')
     parts.append("</nav>")
 
-    parts.append('<h2 id="tables">Tables 7 and 8</h2>')
-    for p in profiles:
-        parts.append(f"<h3>Sensor profile <code>{html.escape(p)}</code></h3><div class=\"tables\">")
-        for title, key, decimals in (("Table 7: RMS error [deg]", "rms_error_deg", 3),
-                                     ("Table 8: energy by Eq. 40 [J]", "energy_paper_j", 4),
-                                     ("Table 8b: electrical energy ∫v·i dt [J]", "energy_electrical_j", 4),
-                                     ("Max |error| [deg]", "max_abs_error_deg", 3)):
-            parts.append(f'<div><p><b>{html.escape(title)}</b></p>{_table(summary, p, key, decimals)}</div>')
-        parts.append("</div>")
-
-    parts.append('<h2 id="claims">The paper\'s claims</h2>')
-    if "paper_average_saving_pct" in summary:
-        parts.append(f'<p class="muted">Paper: adaptive ρ saves {summary["paper_average_saving_pct"]:.2f} % '
-                     "energy on average over fixed ρ.</p>")
-    parts.append('<table class="claims"><thead><tr><th>claim</th><th>profile</th><th>verdict</th>'
-                 "<th>numbers</th></tr></thead><tbody>")
-    for c in summary.get("claims", []):
-        verdict = ('<span class="verdict holds">holds</span>' if c.get("holds")
-                   else '<span class="verdict fails">does not hold</span>')
-        parts.append(f"<tr><td>{html.escape(c.get('statement', c.get('id', '')))}</td>"
-                     f"<td>{html.escape(c.get('profile', ''))}</td><td>{verdict}</td>"
-                     f"<td class=\"evidence\">{html.escape(c.get('evidence', ''))}</td></tr>")
-    parts.append("</tbody></table>")
+    # Every table (provenance, the paper's stated numbers, Tables 7-8, the claims with
+    # the estimator's health) comes formatted from the C++ side: one formatter.
+    if tables.exists():
+        parts.append('<div class="tables-fragment">' + tables.read_text(encoding="utf-8") + "</div>")
+    else:
+        parts.append('<p class="fails">tables.html missing: this folder was not written by `dcservo paper`.</p>')
 
     for p in profiles:
         for c in cases:
             d = folder / p / c
             parts.append(f'<h2 id="{p}-{c}">{html.escape(CASE_TITLES.get(c, c))} — '
-                         f"<code>{html.escape(p)}</code> sensor</h2><div class=\"figs\">")
+                         f"<code>{html.escape(p)}</code> sensor{html.escape(mark)}</h2><div class=\"figs\">")
             for stem, caption in FIGURES:
                 png = d / f"{stem}.png"
                 if png.exists():
@@ -457,6 +570,7 @@ def main(argv: list[str] | None = None) -> int:
     pr.add_argument("dir")
     pr.add_argument("--title", default="")
     args = ap.parse_args(argv)
+    matplotlib.use("Agg")  # files only, from the command line
     start = time.perf_counter()
     if not Path(args.dir).is_dir():
         print(f"error: {args.dir} is not a folder", file=sys.stderr)

@@ -44,13 +44,15 @@ def test_report_is_self_contained(paper_dir):
     assert "<link" not in text and "@import" not in text and "url(" not in text
     for c in summary["claims"]:
         assert c["statement"].replace("'", "&#x27;") in text or c["statement"] in text
-    verdicts = text.count('class="verdict holds"') + text.count('class="verdict fails"')
+    verdicts = sum(text.count(f'<tr class="{v}">') for v in ("holds", "holds-but", "fails"))
     assert verdicts == len(summary["claims"])
-    # Tables 7-8 hold the summary's numbers
+    # Tables 7-8 hold the summary's numbers, formatted by the one C++ rule (3 significant figures)
+    fmt = dcservo.extension()._format_number
     first = next(c for c in summary["controllers"] if c["profile"] == "ideal" and c["name"] == "lqr")
-    assert f"<td>{first['rms_error_deg']:.3f}</td>" in text
-    assert f"<td>{first['energy_paper_j']:.4f}</td>" in text
-    assert text.count("<table") == 2 * 4 + 1
+    assert f"<td>{fmt(first['rms_error_deg'])}</td>" in text
+    assert f"<td>{fmt(first['energy_paper_j'])}</td>" in text
+    # provenance, the paper's stated numbers, the claims, and 6 figure tables per profile
+    assert text.count("<table") == 3 + 2 * 6
 
 
 def test_plot_module_imports_without_the_extension(tmp_path):

@@ -1,0 +1,119 @@
+// dcservo._dcservo: the pieces notebooks and the report need from the edge —
+// the one table formatter (text_table.hpp) and any controller of the scenario
+// schema as a step-level object (every type, both estimator methods).
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <pybind11/stl.h>
+
+#include "bind.hpp"
+#include "dcservo/controller.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+#include "dcservo/io/text_table.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace dcservo::python {
+
+namespace {
+
+/// A controller built from scenario keys, with the spec it came from.
+struct StepController {
+  io::ControllerSpec spec;
+  AnyController<double> controller;
+};
+
+py::dict signal_dict(const ControllerSignals<double>& s) {
+  return py::dict("e1_rad"_a = s.angle_error_rad, "e2_rad_per_s"_a = s.velocity_error_rad_per_s,
+                  "sigma"_a = s.sliding_variable, "rho"_a = s.switching_gain, "a_hat_per_s"_a = s.estimate_a_per_s,
+                  "b_hat"_a = s.estimate_b);
+}
+
+const SlidingModeController<double>* smc_of(const StepController& c) {
+  return std::get_if<SlidingModeController<double>>(&c.controller.variant());
+}
+
+}  // namespace
+
+void bind_notebook(py::module_& m) {
+  m.def("_format_number", &io::significant, "value"_a, "digits"_a = 3,
+        "value with `digits` significant figures, the rule of every dcservo table (text_table.hpp).");
+  m.def(
+      "_table",
+      [](std::vector<std::string> header, std::vector<std::vector<std::string>> rows, const std::string& format,
+         const std::string& css_class) {
+        io::TextTable t;
+        t.header = std::move(header);
+        t.rows = std::move(rows);
+        if (format == "html") return t.html(css_class);
+        if (format == "markdown") return t.markdown();
+        if (format == "text") return t.plain();
+        throw py::value_error("format '" + format + "' (allowed: text, markdown, html)");
+      },
+      "header"_a, "rows"_a, "format"_a = "text", "css_class"_a = "",
+      "The cells as an aligned text, Markdown or HTML table (the C++ formatter of the CLI and report).");
+
+  py::class_<StepController>(m, "Controller",
+                             "Any controller of the scenario schema (PID, LQR, fixed/adaptive-ρ SMC with the paper's or "
+                             "the robust estimator), stepped one sample at a time. Build it with dcservo.controller().")
+      .def("update",
+           [](StepController& c, const Measurement<double>& meas, const ReferenceSample<double>& ref,
+              double previous_voltage_v, double sample_time_s) {
+             return c.controller.update(ControlInput<double>{meas, ref, previous_voltage_v, sample_time_s});
+           },
+           "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3,
+           "One sample k: v_cmd(k) [V] from θ_m [rad], ω_m [rad/s], the reference at t_k, the voltage v(k−1) [V] "
+           "applied over the last period and Ts [s]. Clamp the result yourself (limit_voltage).")
+      .def("reset", [](StepController& c) { c.controller.reset(); }, "Back to the initial state.")
+      .def("signals", [](const StepController& c) { return signal_dict(c.controller.signals()); },
+           "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho [rad/s²], a_hat_per_s [1/s], "
+           "b_hat [rad/s² per V]} (NaN: not defined for this controller).")
+      .def_property_readonly("type", [](const StepController& c) { return std::string(io::to_string(c.spec.type)); },
+                             "smc-fixed, smc-adaptive, pid or lqr")
+      .def_property_readonly("name", [](const StepController& c) { return c.spec.name; })
+      .def_property_readonly("estimator_method",
+                             [](const StepController& c) -> py::object {
+                               if (!smc_of(c)) return py::none();
+                               return py::str(c.spec.smc.estimator.method == EstimatorMethod::robust ? "robust" : "paper");
+                             },
+                             "'paper' or 'robust' for a sliding mode controller, None otherwise")
+      .def_property_readonly("estimate",
+                             [](const StepController& c) -> py::object {
+                               const auto* s = smc_of(c);
+                               if (!s) return py::none();
+                               const auto e = s->estimator().estimate();
+                               return py::make_tuple(e.a_per_s, e.b);
+                             },
+                             "(Â [1/s], B̂ [rad/s² per V]) of a sliding mode controller's estimator now, else None")
+      .def_property_readonly("load_estimate",
+                             [](const StepController& c) -> py::object {
+                               const auto* s = smc_of(c);
+                               if (!s) return py::none();
+                               return py::float_(s->estimator().load_estimate());
+                             },
+                             "d̂ [rad/s²] of the robust estimator (0 for the paper's), None without an estimator")
+      .def_property_readonly("robust_counters",
+                             [](const StepController& c) -> py::object {
+                               const auto* s = smc_of(c);
+                               if (!s || c.spec.smc.estimator.method != EstimatorMethod::robust) return py::none();
+                               const auto k = s->estimator().robust().counters();
+                               return py::dict("updates"_a = k.updates, "unexcited"_a = k.unexcited,
+                                               "settling"_a = k.settling, "rejected"_a = k.rejected,
+                                               "clipped"_a = k.clipped, "filter_restarts"_a = k.restarts,
+                                               "information_resets"_a = k.resets, "load_guarded"_a = k.load_guarded);
+                             },
+                             "What the robust estimator did with its samples (None for other controllers)");
+  m.def(
+      "_controller_from_scenario",
+      [](const std::string& toml_text, const std::string& source) {
+        const io::Scenario sc = io::load_scenario_string(toml_text, source);
+        return StepController{sc.controllers.at(0), io::make_controller<double>(sc.controllers.at(0))};
+      },
+      "text"_a, "source"_a, "The first [[controller]] of a scenario text as a step-level Controller.");
+}
+
+}  // namespace dcservo::python
