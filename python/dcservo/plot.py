@@ -470,7 +470,7 @@ table.claims td:nth-child(7), table.claims td:nth-child(8) { font-size: .85rem; 
 table.claims td:nth-child(3) { font-weight: 600; }
 table.claims tr.holds td:nth-child(3) { color: var(--ok); }
 table.claims tr.holds-but td:nth-child(3) { color: var(--warn); }
-table.claims tr.fails td:nth-child(3), .fails { color: var(--bad); }
+table.claims tr.fails td:nth-child(3), p.fails { color: var(--bad); }
 table.provenance td, table.stated td:first-child { text-align: left; font-size: .9rem; }
 table.figures { display: inline-table; margin-right: 1.5rem; vertical-align: top; }
 p.shortened, p.plot-error { background: #fff4e5; border-left: 4px solid var(--warn); padding: .4rem .7rem; font-weight: 600; }

@@ -1,0 +1,17 @@
+# The example notebooks (examples/*.ipynb) executed top to bottom with nbconvert
+# on shortened runs; a failing cell fails the test. Needs python3-nbconvert and
+# python3-ipykernel (scripts/install-deps.sh).
+if(TARGET dcservo_python)
+  file(GLOB DCSERVO_NOTEBOOKS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/examples/*.ipynb")
+  foreach(nb IN LISTS DCSERVO_NOTEBOOKS)
+    get_filename_component(name "${nb}" NAME_WE)
+    add_test(NAME notebook.${name}
+      COMMAND ${DCSERVO_PYTHON_EXECUTABLE} -m nbconvert --to notebook --execute --ExecutePreprocessor.timeout=300
+              --output-dir "${CMAKE_CURRENT_BINARY_DIR}/notebooks" --output "${name}" "${nb}"
+      WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}/examples")
+    set_tests_properties(notebook.${name} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${DCSERVO_PYTHON_BUILD_DIR};PYTHONDONTWRITEBYTECODE=1;DCSERVO_SOURCE_DIR=${PROJECT_SOURCE_DIR};DCSERVO_NOTEBOOK_DURATION_S=1;MPLBACKEND=Agg"
+      TIMEOUT 600
+      LABELS python)
+  endforeach()
+endif()
