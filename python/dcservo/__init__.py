@@ -8,8 +8,16 @@ Quick start::
         print(r.name, r.figures["rms_error_deg"], r.figures["energy_paper_j"])
     t, theta = results["smc-adaptive"].signals["t_s"], results["smc-adaptive"].signals["theta_rad"]
 
+    results                     # in Jupyter: a table of figures (3 significant figures)
+    results.to_pandas()         # figures as a DataFrame; to_pandas(signals=True): every time series
+    results.plot("angle")       # one figure, returns the matplotlib Figure (ax= to draw into yours)
+    results.provenance          # version, git revision, integrator, duration run, resolved scenario
+
     import dcservo.plot
-    dcservo.plot.plot_figures(results, "out/")                 # the paper's figure set
+    dcservo.plot.plot_figures(results, "out/")                 # the paper's figure set as PNG files
+
+    ctrl = dcservo.controller(type="smc-adaptive", estimator={"method": "robust"})  # any controller, step-level
+    A, B, C, D = dcservo.state_space(dcservo.qube_servo_2())     # the linear plant (θ, ω, i), input v
 
 Step-level pieces for your own loop (``DcMotor``, ``IdealSensor``,
 ``EncoderSensor``, ``RlsEstimator``, ``PidController``, ``LqrController``,
@@ -21,7 +29,7 @@ from __future__ import annotations
 
 import importlib
 import os
-from typing import Any, Iterator, Mapping
+from typing import Any, Mapping
 
 from .errors import ConfigError
 from .linear import state_space
