@@ -35,7 +35,8 @@ def test_report_dom_tables_and_images(chromium, paper_dir, tmp_path):
     assert m, "the page's load check did not run"
     total, decoded = int(m.group(1)), int(m.group(2))
     assert total == 56 and decoded == 56, f"{decoded} of {total} images decoded"
-    assert dom.count("<table") == 9
+    assert dom.count("<table") == 3 + 2 * 6  # provenance, paper vs ours, claims; 6 figure tables per profile
+    assert "Provenance" in dom and "The paper's stated numbers beside ours" in dom and "estimator health" in dom
     assert "Table 7: RMS error [deg]" in dom and "Table 8: energy by Eq. 40 [J]" in dom
     for name in ("smc-fixed", "smc-adaptive", "lqr", "pid"):
         assert f"<td>{name}</td>" in dom

@@ -49,7 +49,11 @@ def test_run_file_equals_cli_summary_and_csv(cli, source_dir, tmp_path, case):
     run_cli(cli, "run", str(path), "--out", str(out), "--quiet")
     expected = load_json(out / "summary.json")
     results = dcservo.run(str(path))
-    assert results.summary() == expected  # scenario block and every figure, exactly
+    got = results.summary()
+    # provenance: the same but for the command line, which only the CLI has
+    assert got["provenance"].pop("command_line") is None
+    assert expected["provenance"].pop("command_line").endswith(f"{case}.toml --out {out} --quiet")
+    assert got == expected  # scenario block, provenance and every figure, exactly
     for r in results:
         with open(out / f"{r.name}.csv", encoding="utf-8") as f:
             header = f.readline().strip().split(",")
@@ -68,8 +72,11 @@ def test_python_main_run_writes_the_cli_files(cli, source_dir, tmp_path):
     proc = run_module("dcservo", "run", str(path), "--out", str(tmp_path / "py"))
     assert proc.returncode == 0, proc.stderr
     assert "smc-adaptive" in proc.stdout and "rms_error_deg" in proc.stdout
-    for name in ("summary.json", "smc-fixed.csv", "smc-adaptive.csv", "lqr.csv", "pid.csv"):
+    for name in ("smc-fixed.csv", "smc-adaptive.csv", "lqr.csv", "pid.csv"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    py, cli_summary = load_json(tmp_path / "py" / "summary.json"), load_json(tmp_path / "cli" / "summary.json")
+    py["provenance"].pop("command_line"), cli_summary["provenance"].pop("command_line")
+    assert py == cli_summary
 
 
 def test_signals_agree_with_figures(source_dir):
@@ -122,7 +129,12 @@ def test_python_main_paper_equals_cli(cli, tmp_path):
     proc = run_module("dcservo", "paper", "--duration", "0.2", "--no-plots", "--out", str(tmp_path / "py"))
     assert proc.returncode == 0, proc.stderr
     assert "Table 7" in proc.stdout
-    assert load_json(tmp_path / "py" / "summary.json") == load_json(tmp_path / "cli" / "summary.json")
-    assert (tmp_path / "py" / "tables.md").read_text() == (tmp_path / "cli" / "tables.md").read_text()
+    py, cli_summary = load_json(tmp_path / "py" / "summary.json"), load_json(tmp_path / "cli" / "summary.json")
+    py["provenance"].pop("command_line"), cli_summary["provenance"].pop("command_line")  # only the CLI has one
+    assert py == cli_summary
+
+    def tables(folder):
+        return [line for line in (folder / "tables.md").read_text().splitlines() if "command_line" not in line]
+    assert tables(tmp_path / "py") == tables(tmp_path / "cli")
     bad = run_module("dcservo", "paper", "--duration", "-1", "--out", str(tmp_path / "bad"))
     assert bad.returncode == 2
