@@ -531,6 +531,7 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
                       "TOML syntax error: " + std::string(e.description()));
   }
   Scenario sc = parse(root, source_name);
+  sc.toml_text = std::string(text);
   validate(sc);
   return sc;
 }

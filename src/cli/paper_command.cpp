@@ -99,6 +99,11 @@ Command add_paper_command(CLI::App& app) {
               o->paper.progress = &progress;
               const io::PaperReport report = io::run_paper(o->paper);
               progress.finish();
+              if (!report.plot_error.empty()) {
+                std::cerr << "error: plotting failed: " << report.plot_error << "\n  the tables, summary.json and CSVs are in "
+                          << o->paper.out.string() << "/\n";
+                return 1;
+              }
               if (o->quiet) return 0;
               const std::filesystem::path& dir = o->paper.out;
               std::cout << headline(report) << "\nfull tables: " << (dir / "tables.md").string()
