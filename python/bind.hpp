@@ -15,4 +15,5 @@ void bind_plant(pybind11::module_& m);
 /// Step-level estimator and controllers.
 void bind_controllers(pybind11::module_& m);
 void bind_cli(pybind11::module_& m);  // bind_cli.cpp: `python3 -m dcservo`
+void bind_notebook(pybind11::module_& m);  // python/bind_notebook.cpp: table formatter, dcservo.controller
 }  // namespace dcservo::python

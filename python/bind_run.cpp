@@ -14,6 +14,7 @@
 #include "bind_common.hpp"
 
 #include "dcservo/io/paper.hpp"
+#include "dcservo/io/provenance.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -64,7 +65,8 @@ py::dict result_to_python(const dcservo::io::ScenarioResult& r) {
       signals[py::str(std::string(dcservo::kSignalNames[n]))] = to_array(c.trace.columns[n]);
     controllers.append(py::dict("summary"_a = to_python(dcservo::io::controller_json(c)), "signals"_a = signals));
   }
-  return py::dict("scenario"_a = to_python(dcservo::io::scenario_json(r.scenario)), "controllers"_a = controllers);
+  return py::dict("scenario"_a = to_python(dcservo::io::scenario_json(r.scenario)), "controllers"_a = controllers,
+                  "provenance"_a = to_python(dcservo::io::provenance_json(r)));
 }
 
 // Runs without the GIL; every kPollSamples samples the poll takes the GIL and

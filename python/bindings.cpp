@@ -10,6 +10,7 @@ PYBIND11_MODULE(_dcservo, m) {
   m.doc() = "dcservo compiled core (double precision): plant, sensors, RLS, controllers, scenario runner";
   m.attr("version") = DCSERVO_VERSION;
   dcservo::python::bind_cli(m);
+  dcservo::python::bind_notebook(m);
   dcservo::python::bind_errors(m);
   dcservo::python::bind_run(m);
   dcservo::python::bind_plant(m);

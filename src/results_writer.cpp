@@ -1,5 +1,7 @@
 #include "dcservo/io/results_writer.hpp"
 
+#include "dcservo/io/provenance.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -76,6 +78,7 @@ nlohmann::json summary_json(const ScenarioResult& r) {
   j["controllers"] = nlohmann::json::array();
   for (const auto& c : r.controllers) j["controllers"].push_back(controller_json(c));
   j["diverged"] = r.diverged();
+  j["provenance"] = provenance_json(r);
   return j;
 }
 

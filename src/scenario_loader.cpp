@@ -80,7 +80,7 @@ void read_plant(const TableReader& top, Scenario& sc) {
     ScheduleTime when;
     ev.read(when, fields_of<ScheduleTime>(), {kScheduleKeys.begin(), kScheduleKeys.end()}, {"at_s"}, kNothing);  // the changes: below, in time order
     if (when.at_s >= sc.duration_s)
-      ev.fail("at_s", "at or after the end (allowed: < duration_s = " + number_text(sc.duration_s) + ")");
+      ev.fail("at_s", "at or beyond duration_s = " + number_text(sc.duration_s) + ": never applied (allowed: at_s < duration_s)");
     pending.push_back({when.at_s, e});
   }
   std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) { return a.at < b.at; });
@@ -282,6 +282,7 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
                       "TOML syntax error: " + std::string(e.description()));
   }
   Scenario sc = parse(root, source_name);
+  sc.toml_text = std::string(text);
   validate(sc);
   return sc;
 }

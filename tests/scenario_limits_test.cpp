@@ -108,7 +108,7 @@ TEST(ScenarioLimits, DerivedQuantitiesMustBeFiniteAndPositive) {
 
 TEST(ScenarioLimits, ScheduleEntryAtTheEndIsRefused) {
   const std::string m = refusal("duration_s = 2.0\n[[plant.schedule]]\nat_s = 2.0\nload_torque_nm = 0.01\n[[controller]]\ntype = \"pid\"\n");
-  EXPECT_TRUE(has(m, "t.toml:3:") && has(m, "at or after the end")) << m;
+  EXPECT_TRUE(has(m, "t.toml:3:") && has(m, "at or beyond duration_s")) << m;
   EXPECT_EQ(refusal("duration_s = 2.0\n[[plant.schedule]]\nat_s = 1.999\nload_torque_nm = 0.01\n[[controller]]\ntype = \"pid\"\n"), "");
 }
 
@@ -182,8 +182,8 @@ TEST(SmallOnes, MessagesAndTables) {
   MotorParameters<double> p;
   p.inductance_h = 1e-300;
   EXPECT_GT(DcMotor<double>::min_stable_substeps(p, 1e-3), 0) << "no integer overflow in the message";
-  EXPECT_EQ(fixed(std::nan(""), 3), "nan");
-  EXPECT_EQ(fixed(-std::nan(""), 3), "nan");
+  EXPECT_EQ(fixed(std::nan(""), 3), "—");
+  EXPECT_EQ(fixed(-std::nan(""), 3), "—");
   EXPECT_DOUBLE_EQ(std::stod(fixed(1e60, 3)), 1e60);
   EXPECT_DOUBLE_EQ(std::stod(fixed(-3.5e200, 3)), -3.5e200);
   EXPECT_EQ(fixed(1.23456, 3), "1.235");

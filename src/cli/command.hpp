@@ -25,6 +25,8 @@ struct Command {
 Command add_run_command(CLI::App& app);
 Command add_paper_command(CLI::App& app);
 Command add_keys_command(CLI::App& app);
+Command add_rt_command(CLI::App& app);
+Command add_virtual_motor_command(CLI::App& app);
 
 /// The whole `dcservo` command line (src/cli/main.cpp): parses argv, runs the
 /// subcommand, returns the exit status.

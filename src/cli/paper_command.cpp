@@ -66,8 +66,8 @@ std::string headline(const io::PaperReport& r) {
   };
   for (const auto& p : profiles) {
     out += "sensor " + p + "\n";
-    out += table(p, "RMS error [deg]", [](const Figures& f) { return f.rms_error_deg; });
-    out += table(p, "energy Eq. 40 [J]", [](const Figures& f) { return f.energy_paper_j; });
+    out += table(p, "Table 7: RMS error [deg]", [](const Figures& f) { return f.rms_error_deg; });
+    out += table(p, "Table 8: energy, Eq. 40 [J]", [](const Figures& f) { return f.energy_paper_j; });
     out += "\n";
   }
   out += "claims (docs/model.md §9)\n";
@@ -99,6 +99,11 @@ Command add_paper_command(CLI::App& app) {
               o->paper.progress = &progress;
               const io::PaperReport report = io::run_paper(o->paper);
               progress.finish();
+              if (!report.plot_error.empty()) {
+                std::cerr << "error: plotting failed: " << report.plot_error << "\n  the tables, summary.json and CSVs are in "
+                          << o->paper.out.string() << "/\n";
+                return 1;
+              }
               if (o->quiet) return 0;
               const std::filesystem::path& dir = o->paper.out;
               std::cout << headline(report) << "\nfull tables: " << (dir / "tables.md").string()
