@@ -129,6 +129,8 @@ class TableReader {
             const std::vector<std::string_view>& required, After&& after_selectors,
             const std::string& applies = {}) {
     check_known(obj, fields, arrays, applies);
+    for (auto key : required)
+      if (!has(key)) fail_at(table_.source(), key, "missing (allowed: " + allowed_for(obj, fields, key) + ")");
     walk_fields(obj, fields, applies, [&](const KeyView& v, auto& m) {  // the selectors first
       if constexpr (std::is_enum_v<std::decay_t<decltype(m)>>)
         if (v.count == 0 && !v.key.empty() && has(v.key)) read_value(v, m);
@@ -145,8 +147,6 @@ class TableReader {
       TableReader inner(file_, *t, path(name), selectors_);
       inner.read(sub, fields_of<std::decay_t<decltype(sub)>>(), {}, {}, [](auto&) {}, a);
     });
-    for (auto key : required)
-      if (!has(key)) fail_at(table_.source(), key, "missing (allowed: " + allowed_for(obj, fields, key) + ")");
   }
 
   /// Reads one value into m: type, finiteness and range from the key's view.

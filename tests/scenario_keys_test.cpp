@@ -155,7 +155,7 @@ TEST(ScenarioKeys, EveryKeyChangesExactlyTheParametersItNames) {
   for (const KeySpec& s : scenario_schema()) {
     const std::string id = std::string(s.section) + "." + std::string(s.key) + " (" + std::string(s.applies_to) + ")";
     SCOPED_TRACE(id);
-    const Values base = values_of(load_scenario_string(scenario_for(s, ""), "base.toml"));
+    const Values base = values_of(load_scenario_string(scenario_for(s, ""), "key.toml"));
     bool done = false;
     std::string last_error;
     for (const std::string& value : other_values(s)) {

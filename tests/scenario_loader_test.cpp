@@ -60,7 +60,7 @@ TEST(ScenarioLoader, KeyThatDoesNotApplyToTheControllerType) {
 
 TEST(ScenarioLoader, WrongType) {
   expect_error("duration_s = \"long\"\n" + kPid, {1, "duration_s", "expected a number, got a string"});
-  expect_error("[sensor]\ncounts_per_rev = 2.5\n" + kPid, {2, "sensor.counts_per_rev", "expected an integer, got a float"});
+  expect_error("[sensor]\nmodel = \"encoder\"\ncounts_per_rev = 2.5\n" + kPid, {3, "sensor.counts_per_rev", "expected an integer, got a float"});
   expect_error("[plant]\nattachment = 1\n" + kPid, {2, "plant.attachment", "expected a string, got an integer"});
   expect_error(kPid + "anti_windup = 1\n", {3, "controller.anti_windup", "expected true or false"});
   expect_error("[[controller]]\ntype = \"lqr\"\nq = 1000.0\n", {3, "controller.q", "expected an array of two numbers"});
@@ -78,7 +78,7 @@ TEST(ScenarioLoader, OutOfRangeNamesTheAllowedRange) {
   expect_error("duration_s = 0\n" + kPid, {1, "duration_s", "out of range"});
   expect_error("[plant]\ninductance_h = 0.0\n" + kPid, {2, "plant.inductance_h", "out of range (allowed: number in (0, inf))"});
   expect_error("[plant]\nresistance_ohm = -8.4\n" + kPid, {2, "plant.resistance_ohm", "out of range"});
-  expect_error("[sensor]\ncounts_per_rev = 0\n" + kPid, {2, "sensor.counts_per_rev", "out of range"});
+  expect_error("[sensor]\nmodel = \"encoder\"\ncounts_per_rev = 0\n" + kPid, {3, "sensor.counts_per_rev", "out of range"});
   expect_error("[plant]\nattachment = \"flywheel\"\n" + kPid, {2, "plant.attachment", "'flywheel' is not allowed (allowed: one of: none, disk)"});
   expect_error("[[controller]]\ntype = \"fuzzy\"\n", {2, "controller.type", "one of: smc-fixed, smc-adaptive, pid, lqr"});
   expect_error("[[controller]]\ntype = \"lqr\"\nr_weight = 0.0\n", {3, "controller.r_weight", "out of range"});

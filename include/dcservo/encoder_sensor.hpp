@@ -66,7 +66,7 @@ template <typename Scalar>
 constexpr auto fields(FieldsOf<EncoderParameters<Scalar>>) noexcept {
   using P = EncoderParameters<Scalar>;
   return std::tuple{
-      field("counts_per_rev", &P::counts_per_rev, "1", ranges::closed(1, 1e9),
+      field("counts_per_rev", &P::counts_per_rev, "1", ranges::closed(1, 2147483647),
             "Encoder counts per revolution (quadrature)."),
       field("velocity_cutoff_rad_per_s", &P::cutoff_rad_per_s, "rad/s", ranges::positive,
             "ω_c of the velocity filter ω_c s/(s+ω_c)."),
