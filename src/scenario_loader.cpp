@@ -13,6 +13,7 @@
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_schema.hpp"
+#include "scenario_toml.hpp"
 
 namespace dcservo::io {
 
@@ -497,6 +498,10 @@ LqrParameters<double> nominal_lqr(const std::array<double, 2>& q, double r_weigh
   p.nominal_a_per_s = an;
   p.nominal_b = bn;
   return p;
+}
+
+Scenario load_scenario_table(const toml::table& root, const std::string& source_name) {
+  return parse(root, source_name);
 }
 
 Scenario load_scenario_string(std::string_view text, const std::string& source_name) {

@@ -25,5 +25,6 @@ struct Command {
 Command add_run_command(CLI::App& app);
 Command add_paper_command(CLI::App& app);
 Command add_keys_command(CLI::App& app);
+Command add_sweep_command(CLI::App& app);
 
 }  // namespace dcservo::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
       add_run_command(app),
       add_paper_command(app),
       add_keys_command(app),
+      add_sweep_command(app),
   };
 
   try {

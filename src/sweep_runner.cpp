@@ -1,0 +1,504 @@
+// Sweeps (docs/model.md §13): runs.csv rows, the threaded runner, the
+// statistics of summary.json (from runs.csv, so a whole sweep and a merge of
+// its shards give the same file), and the merge of shards.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "dcservo/io/config_error.hpp"
+#include "dcservo/io/parallel_for.hpp"
+#include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/simulation.hpp"
+#include "dcservo/io/sweep.hpp"
+
+namespace dcservo::io {
+
+namespace {
+
+enum class FigureKind { real, estimate, count };
+struct FigureColumn {
+  std::string_view name;
+  FigureKind kind;
+  double Figures::*real = nullptr;
+  std::uint64_t Figures::*count = nullptr;
+};
+
+// The keys of figures_json, in its order (tests/sweep_test.cpp checks they agree).
+constexpr FigureColumn kFigureColumns[] = {
+    {"rms_error_deg", FigureKind::real, &Figures::rms_error_deg},
+    {"max_abs_error_deg", FigureKind::real, &Figures::max_abs_error_deg},
+    {"energy_paper_j", FigureKind::real, &Figures::energy_paper_j},
+    {"energy_electrical_j", FigureKind::real, &Figures::energy_electrical_j},
+    {"mean_abs_voltage_v", FigureKind::real, &Figures::mean_abs_voltage_v},
+    {"chattering_v", FigureKind::real, &Figures::chattering_v},
+    {"saturation_fraction", FigureKind::real, &Figures::saturation_fraction},
+    {"final_a_hat_per_s", FigureKind::estimate, &Figures::final_a_hat_per_s},
+    {"final_b_hat", FigureKind::estimate, &Figures::final_b_hat},
+    {"mean_a_hat_per_s", FigureKind::estimate, &Figures::mean_a_hat_per_s},
+    {"mean_b_hat", FigureKind::estimate, &Figures::mean_b_hat},
+    {"final_a_error_pct", FigureKind::estimate, &Figures::final_a_error_pct},
+    {"final_b_error_pct", FigureKind::estimate, &Figures::final_b_error_pct},
+    {"mean_a_error_pct", FigureKind::estimate, &Figures::mean_a_error_pct},
+    {"mean_b_error_pct", FigureKind::estimate, &Figures::mean_b_error_pct},
+    {"estimate_error_a_pct", FigureKind::estimate, &Figures::estimate_error_a_pct},
+    {"estimate_error_b_pct", FigureKind::estimate, &Figures::estimate_error_b_pct},
+    {"fault_count", FigureKind::count, nullptr, &Figures::fault_count},
+    {"samples", FigureKind::count, nullptr, &Figures::samples},
+};
+
+constexpr auto kFigureNames = [] {
+  std::array<std::string_view, std::size(kFigureColumns)> a{};
+  for (std::size_t n = 0; n < a.size(); ++n) a[n] = kFigureColumns[n].name;
+  return a;
+}();
+
+void append_number(std::string& s, double x) {
+  if (std::isnan(x)) { s += "nan"; return; }
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);  // shortest text that reads back to x
+  s.append(buf, r.ptr);
+}
+void append_integer(std::string& s, std::uint64_t x) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  s.append(buf, r.ptr);
+}
+void append_field(std::string& s, std::string_view text) {
+  if (text.find_first_of(",\"\n\r") == std::string_view::npos) { s += text; return; }
+  s += '"';
+  for (char c : text) {
+    if (c == '"') s += '"';
+    s += c;
+  }
+  s += '"';
+}
+
+/// Splits one CSV line (RFC 4180 quoting) into fields.
+void split_csv(std::string_view line, std::vector<std::string>& fields) {
+  fields.clear();
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t n = 0; n < line.size(); ++n) {
+    const char c = line[n];
+    if (quoted) {
+      if (c == '"' && n + 1 < line.size() && line[n + 1] == '"') { cur += '"'; ++n; }
+      else if (c == '"') quoted = false;
+      else cur += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields.push_back(std::move(cur));
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  fields.push_back(std::move(cur));
+}
+
+bool diverged(const Figures& f) {
+  return !std::isfinite(f.rms_error_deg) || !std::isfinite(f.max_abs_error_deg) || !std::isfinite(f.energy_paper_j) ||
+         !std::isfinite(f.energy_electrical_j);
+}
+
+std::uint64_t shard_size(std::uint64_t runs, SweepShard s) {
+  return s.index >= runs ? 0 : (runs - 1 - s.index) / s.count + 1;
+}
+
+}  // namespace
+
+std::span<const std::string_view> sweep_figure_names() noexcept { return kFigureNames; }
+
+std::string sweep_csv_header(const Sweep& sw) {
+  std::string s = "run,controller";
+  for (const auto& k : sw.vary) {
+    s += ',';
+    append_field(s, k.key);
+  }
+  for (auto name : kFigureNames) {
+    s += ',';
+    s += name;
+  }
+  return s + ",diverged\n";
+}
+
+std::string sweep_run_rows(const Sweep& sw, std::uint64_t run, std::size_t* diverged_rows) {
+  const std::vector<double> values = sweep_draw(sw, run);
+  const Scenario sc = sweep_scenario(sw, run);
+  std::string s;
+  std::size_t flagged = 0;
+  for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+    const Figures f = run_controller<double>(sc, n, false).figures;
+    append_integer(s, run);
+    s += ',';
+    append_field(s, sc.controllers[n].name);
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      s += ',';
+      append_number(s, values[k]);
+    }
+    for (const auto& c : kFigureColumns) {
+      s += ',';
+      if (c.kind == FigureKind::count) append_integer(s, f.*c.count);
+      else if (c.kind == FigureKind::real || f.has_estimates) append_number(s, f.*c.real);
+    }
+    const bool d = diverged(f);
+    flagged += d ? 1 : 0;
+    s += d ? ",1\n" : ",0\n";
+  }
+  if (diverged_rows) *diverged_rows = flagged;
+  return s;
+}
+
+std::uint64_t run_sweep(const Sweep& sw, SweepShard shard, unsigned jobs, std::ostream& out,
+                        const std::function<void(const SweepProgress&)>& progress) {
+  const std::uint64_t total = shard_size(sw.runs, shard);
+  const std::size_t threads = resolve_jobs(jobs);
+  const std::uint64_t block = std::max<std::uint64_t>(64, 256 * threads);
+  std::vector<std::string> rows;
+  std::vector<std::size_t> flagged;
+  std::uint64_t diverged_rows = 0;
+  for (std::uint64_t start = 0; start < total; start += block) {
+    const std::size_t b = std::size_t(std::min(block, total - start));
+    rows.assign(b, {});
+    flagged.assign(b, 0);
+    parallel_for(b, jobs, [&](std::size_t j) {
+      rows[j] = sweep_run_rows(sw, shard.index + (start + j) * shard.count, &flagged[j]);
+    });
+    for (std::size_t j = 0; j < b; ++j) {
+      out << rows[j];
+      diverged_rows += flagged[j];
+    }
+    if (!out) throw std::runtime_error("cannot write runs.csv");
+    if (progress) progress({start + b, total});
+  }
+  return diverged_rows;
+}
+
+nlohmann::json sweep_metadata(const Sweep& sw, SweepShard shard) {
+  nlohmann::json j;
+  j["file"] = sw.source;
+  j["scenario"] = sw.scenario_source;
+  j["hash"] = sw.hash;
+  j["runs"] = sw.runs;
+  j["seed"] = sw.seed;
+  j["vary"] = nlohmann::json::array();
+  for (const auto& k : sw.vary) j["vary"].push_back(k.key);
+  j["controllers"] = nlohmann::json::array();
+  for (const auto& c : sw.base.controllers)
+    j["controllers"].push_back({{"name", c.name}, {"type", std::string(to_string(c.type))}});
+  j["integrator"] = sw.base.integrator == Integrator::exact_zoh ? "exact-zoh" : "rk4";
+  j["shard"] = shard.count > 1 ? nlohmann::json{{"index", shard.index}, {"count", shard.count}} : nlohmann::json(nullptr);
+  return j;
+}
+
+namespace {
+
+/// The statistics of one (controller, figure) column.
+struct ColumnStats {
+  std::uint64_t n = 0;
+  double sum = 0, min = std::numeric_limits<double>::infinity(), max = -std::numeric_limits<double>::infinity();
+  std::uint64_t worst_run = 0;
+  double sum_sq_dev = 0;
+  // Order statistics for p5, p50, p95 (linear interpolation, ranks h = (n−1)q): target ranks and values.
+  struct Target {
+    std::uint64_t rank = 0;
+    double lo = 0, hi = 0;        // values of rank `rank` lie in [lo, hi]
+    std::uint64_t below = 0;      // values < lo
+    bool collect = false, done = false;
+    double value = 0;
+    std::vector<std::uint64_t> bins;
+    std::vector<double> bin_min, bin_max;
+    std::vector<double> collected;
+  };
+  std::vector<Target> targets;
+};
+
+constexpr std::size_t kBins = 4096;
+constexpr std::size_t kCollectMax = 1 << 16;
+constexpr double kQuantiles[] = {0.05, 0.50, 0.95};
+
+struct RunsFile {
+  std::vector<std::string> header;
+  std::size_t figure_begin = 0;  // index of the first figure column
+  std::vector<std::size_t> figure_columns;  // header positions of kFigureNames
+};
+
+RunsFile read_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!in || !std::getline(in, line)) throw ConfigError(path, 0, 0, "", "cannot read runs.csv");
+  RunsFile f;
+  split_csv(line, f.header);
+  for (auto name : kFigureNames) {
+    const auto it = std::find(f.header.begin(), f.header.end(), name);
+    if (it == f.header.end()) throw ConfigError(path, 1, 0, "", "no column '" + std::string(name) + "' in runs.csv");
+    f.figure_columns.push_back(std::size_t(it - f.header.begin()));
+  }
+  if (f.header.size() < 2 || f.header[0] != "run" || f.header[1] != "controller")
+    throw ConfigError(path, 1, 0, "", "runs.csv must start with the columns run,controller");
+  return f;
+}
+
+/// Calls row(controller index, run, fields) for every data row.
+template <typename Row>
+void for_each_row(const std::string& path, const std::map<std::string, std::size_t>& controllers, Row&& row) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> fields;
+  std::uint64_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    split_csv(line, fields);
+    const auto it = controllers.find(fields.size() > 1 ? fields[1] : std::string());
+    std::uint64_t run = 0;
+    const auto r = std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), run);
+    if (it == controllers.end() || r.ec != std::errc())
+      throw ConfigError(path, int(std::min<std::uint64_t>(line_no, std::numeric_limits<int>::max())), 0, "",
+                        "not a row of this sweep");
+    row(it->second, run, fields);
+  }
+}
+
+bool parse_value(const std::string& text, double& x) {
+  if (text.empty()) return false;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), x);
+  return r.ec == std::errc() && std::isfinite(x);
+}
+
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+nlohmann::json sweep_summary(const nlohmann::json& metadata, const std::string& runs_csv_path) {
+  const RunsFile file = read_header(runs_csv_path);
+  std::map<std::string, std::size_t> index;
+  const auto& list = metadata.at("controllers");
+  for (std::size_t n = 0; n < list.size(); ++n) index[list[n].at("name").get<std::string>()] = n;
+  const std::size_t nc = list.size(), nf = kFigureNames.size();
+  std::vector<ColumnStats> stats(nc * nf);
+  std::vector<std::uint64_t> rows(nc, 0), diverged_rows(nc, 0);
+  const std::size_t diverged_col = file.header.size() - 1;
+
+  // Pass 1: counts, sums, extremes and the worst (largest) run.
+  double x = 0;
+  for_each_row(runs_csv_path, index, [&](std::size_t c, std::uint64_t run, const std::vector<std::string>& f) {
+    ++rows[c];
+    if (diverged_col < f.size() && f[diverged_col] == "1") ++diverged_rows[c];
+    for (std::size_t j = 0; j < nf; ++j) {
+      if (file.figure_columns[j] >= f.size() || !parse_value(f[file.figure_columns[j]], x)) continue;
+      ColumnStats& s = stats[c * nf + j];
+      ++s.n;
+      s.sum += x;
+      s.min = std::min(s.min, x);
+      if (x > s.max) { s.max = x; s.worst_run = run; }
+    }
+  });
+  for (auto& s : stats) {
+    if (s.n == 0) continue;
+    for (double q : kQuantiles) {
+      const double h = double(s.n - 1) * q;
+      const auto r0 = std::uint64_t(std::floor(h));
+      for (std::uint64_t r : {r0, std::min(r0 + 1, s.n - 1)}) {
+        ColumnStats::Target t;
+        t.rank = r;
+        t.lo = s.min;
+        t.hi = s.max;
+        if (s.min == s.max) { t.done = true; t.value = s.min; }
+        s.targets.push_back(std::move(t));
+      }
+    }
+  }
+  // Passes 2…: the sum of squared deviations, then refine each rank's interval by histograms until few values
+  // remain in it, collect those, and select. Each pass reads the file once; memory stays per column, not per row.
+  bool first = true;
+  for (int pass = 0; pass < 64; ++pass) {
+    bool active = first;
+    for (auto& s : stats)
+      for (auto& t : s.targets)
+        if (!t.done) {
+          active = true;
+          if (t.collect) t.collected.clear();
+          else { t.bins.assign(kBins, 0); t.bin_min.assign(kBins, std::numeric_limits<double>::infinity()); t.bin_max.assign(kBins, -std::numeric_limits<double>::infinity()); }
+        }
+    if (!active) break;
+    for_each_row(runs_csv_path, index, [&](std::size_t c, std::uint64_t, const std::vector<std::string>& f) {
+      for (std::size_t j = 0; j < nf; ++j) {
+        ColumnStats& s = stats[c * nf + j];
+        if (s.n == 0 || file.figure_columns[j] >= f.size() || !parse_value(f[file.figure_columns[j]], x)) continue;
+        if (first) {
+          const double d = x - s.sum / double(s.n);
+          s.sum_sq_dev += d * d;
+        }
+        for (auto& t : s.targets) {
+          if (t.done || x < t.lo || x > t.hi) continue;
+          if (t.collect) { t.collected.push_back(x); continue; }
+          const double width = t.hi - t.lo;
+          auto b = std::size_t((x - t.lo) / width * double(kBins));
+          if (b >= kBins) b = kBins - 1;
+          ++t.bins[b];
+          t.bin_min[b] = std::min(t.bin_min[b], x);
+          t.bin_max[b] = std::max(t.bin_max[b], x);
+        }
+      }
+    });
+    first = false;
+    for (auto& s : stats)
+      for (auto& t : s.targets) {
+        if (t.done) continue;
+        if (t.collect) {
+          const std::size_t k = std::size_t(t.rank - t.below);
+          std::nth_element(t.collected.begin(), t.collected.begin() + std::ptrdiff_t(k), t.collected.end());
+          t.value = t.collected[k];
+          t.done = true;
+          t.collected = {};
+          continue;
+        }
+        std::uint64_t cum = t.below;
+        for (std::size_t b = 0; b < kBins; ++b) {
+          if (t.rank < cum + t.bins[b]) {
+            t.below = cum;
+            t.lo = t.bin_min[b];
+            t.hi = t.bin_max[b];
+            if (t.lo == t.hi) { t.done = true; t.value = t.lo; }
+            else if (t.bins[b] <= kCollectMax) t.collect = true;
+            break;
+          }
+          cum += t.bins[b];
+        }
+        t.bins = {}; t.bin_min = {}; t.bin_max = {};
+      }
+  }
+
+  nlohmann::json out;
+  out["dcservo_version"] = DCSERVO_VERSION;
+  out["sweep"] = metadata;
+  std::uint64_t all_rows = 0;
+  for (auto r : rows) all_rows += r;
+  out["rows"] = all_rows;
+  out["controllers"] = nlohmann::json::array();
+  for (std::size_t c = 0; c < nc; ++c) {
+    nlohmann::json cj;
+    cj["name"] = list[c].at("name");
+    cj["type"] = list[c].at("type");
+    cj["rows"] = rows[c];
+    cj["diverged"] = diverged_rows[c];
+    nlohmann::json figs = nlohmann::json::object();
+    for (std::size_t j = 0; j < nf; ++j) {
+      const ColumnStats& s = stats[c * nf + j];
+      nlohmann::json fj;
+      fj["count"] = s.n;
+      if (s.n == 0) {
+        for (const char* k : {"mean", "std", "min", "p5", "p50", "p95", "max", "worst_run"}) fj[k] = nullptr;
+      } else {
+        fj["mean"] = number_or_null(s.sum / double(s.n));
+        fj["std"] = number_or_null(s.n > 1 ? std::sqrt(s.sum_sq_dev / double(s.n - 1)) : 0.0);
+        fj["min"] = s.min;
+        const char* names[] = {"p5", "p50", "p95"};
+        const double qs[] = {0.05, 0.50, 0.95};
+        for (int q = 0; q < 3; ++q) {
+          const auto& lo = s.targets[std::size_t(2 * q)];
+          const auto& hi = s.targets[std::size_t(2 * q + 1)];
+          const double h = double(s.n - 1) * qs[q];
+          const double frac = h - std::floor(h);
+          fj[names[q]] = number_or_null(lo.value + frac * (hi.value - lo.value));
+        }
+        fj["max"] = s.max;
+        fj["worst_run"] = s.worst_run;
+      }
+      figs[std::string(kFigureNames[j])] = fj;
+    }
+    cj["figures"] = figs;
+    out["controllers"].push_back(cj);
+  }
+  return out;
+}
+
+void merge_sweep_shards(std::span<const std::string> dirs, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  if (dirs.empty()) throw ConfigError("sweep merge", 0, 0, "", "no shard directories given");
+  std::vector<nlohmann::json> meta;
+  for (const auto& d : dirs) {
+    const fs::path p = fs::path(d) / "summary.json";
+    std::ifstream in(p);
+    if (!in) throw ConfigError(p.string(), 0, 0, "", "cannot open (is '" + d + "' a sweep shard's output folder?)");
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      throw ConfigError(p.string(), 0, 0, "", std::string("not JSON: ") + e.what());
+    }
+    if (!j.contains("sweep") || !j["sweep"].is_object() || !j["sweep"].contains("hash"))
+      throw ConfigError(p.string(), 0, 0, "", "not a sweep summary (no \"sweep\" object)");
+    meta.push_back(j["sweep"]);
+  }
+  const std::string hash = meta[0]["hash"];
+  std::uint64_t count = 1;
+  if (!meta[0]["shard"].is_null()) count = meta[0]["shard"]["count"];
+  std::vector<int> seen(count, -1);
+  for (std::size_t n = 0; n < dirs.size(); ++n) {
+    const auto& m = meta[n];
+    if (m["hash"] != hash)
+      throw ConfigError(dirs[n], 0, 0, "", "a shard of another sweep (" + m["hash"].get<std::string>() + ", not " + hash +
+                                               " of " + dirs[0] + ")");
+    const std::uint64_t c = m["shard"].is_null() ? 1 : m["shard"]["count"].get<std::uint64_t>();
+    const std::uint64_t i = m["shard"].is_null() ? 0 : m["shard"]["index"].get<std::uint64_t>();
+    if (c != count)
+      throw ConfigError(dirs[n], 0, 0, "", "shard of " + std::to_string(c) + ", not of " + std::to_string(count) +
+                                               " like " + dirs[0]);
+    if (seen[i] >= 0)
+      throw ConfigError(dirs[n], 0, 0, "", "shard " + std::to_string(i) + "/" + std::to_string(count) +
+                                               " given twice (also " + dirs[std::size_t(seen[i])] + ")");
+    seen[i] = int(n);
+  }
+  for (std::uint64_t i = 0; i < count; ++i)
+    if (seen[i] < 0)
+      throw ConfigError("sweep merge", 0, 0, "", "shard " + std::to_string(i) + "/" + std::to_string(count) + " is missing");
+
+  const std::uint64_t runs = meta[0]["runs"];
+  const std::size_t per_run = meta[0]["controllers"].size();
+  std::vector<std::ifstream> in(count);
+  std::string header;
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const fs::path p = fs::path(dirs[std::size_t(seen[i])]) / "runs.csv";
+    in[i].open(p, std::ios::binary);
+    std::string h;
+    if (!in[i] || !std::getline(in[i], h)) throw ConfigError(p.string(), 0, 0, "", "cannot read runs.csv");
+    if (i == 0) header = h;
+    else if (h != header) throw ConfigError(p.string(), 1, 0, "", "header differs from the other shards'");
+  }
+  OutputDirectory out(out_dir);
+  const fs::path csv_path = out.stage("runs.csv");
+  {
+    std::ofstream csv(csv_path, std::ios::binary);
+    csv << header << '\n';
+    std::string line, text;
+    for (std::uint64_t r = 0; r < runs; ++r) {
+      const std::uint64_t i = r % count;
+      for (std::size_t c = 0; c < per_run; ++c) {
+        if (!std::getline(in[i], line))
+          throw ConfigError(dirs[std::size_t(seen[i])], 0, 0, "", "runs.csv ends before run " + std::to_string(r));
+        std::uint64_t run = 0;
+        const auto res = std::from_chars(line.data(), line.data() + line.size(), run);
+        if (res.ec != std::errc() || run != r)
+          throw ConfigError(dirs[std::size_t(seen[i])], 0, 0, "", "runs.csv: expected a row of run " + std::to_string(r));
+        text += line;
+        text += '\n';
+      }
+      if (text.size() > (1u << 20)) { csv << text; text.clear(); }
+    }
+    csv << text;
+    if (!csv) throw std::runtime_error("cannot write " + csv_path.string());
+  }
+  nlohmann::json whole = meta[0];
+  whole["shard"] = nullptr;
+  out.write_text("summary.json", sweep_summary(whole, csv_path.string()).dump(2) + "\n");
+  out.commit();
+}
+
+}  // namespace dcservo::io
