@@ -1,0 +1,358 @@
+// Sweeps (src/sweep_spec.cpp, src/sweep_runner.cpp, src/cli/sweep_command.cpp):
+// draws follow their distributions and depend on (seed, run, key) only; rows
+// do not depend on jobs or shards; merge gives the whole sweep's files; the
+// statistics equal a direct sort; a replayed run gives its row; bad input is
+// refused with the sweep file's line, exit status 2 and nothing written.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <charconv>
+#include <iomanip>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "dcservo/gaussian_noise.hpp"
+#include "dcservo/io/config_error.hpp"
+#include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+#include "dcservo/io/sweep.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace dcservo;
+using namespace dcservo::io;
+
+const char* kBase = R"(name = "sweep base"
+duration_s = 0.2
+integrator = "exact-zoh"
+[plant]
+attachment = "disk"
+[reference]
+type = "sine"
+[[controller]]
+type = "smc-adaptive"
+[[controller]]
+type = "pid"
+name = "my pid"
+)";
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Sweep load(const std::string& body, const std::string& base = kBase) {
+  return load_sweep_string("scenario = \"base.toml\"\n" + body, "sweep.toml", base, "base.toml");
+}
+
+TEST(Sweep, FigureColumnsAreTheKeysOfSummaryJson) {
+  Figures f;
+  f.has_estimates = true;
+  std::set<std::string> keys, columns;
+  const nlohmann::json j = figures_json(f);
+  for (auto it = j.begin(); it != j.end(); ++it) keys.insert(it.key());
+  for (auto n : sweep_figure_names()) columns.insert(std::string(n));
+  EXPECT_EQ(keys, columns);
+}
+
+TEST(Sweep, UniformAndRelativeDrawsStayInTheirRange) {
+  const Sweep sw = load(R"(runs = 2000
+[[vary]]
+key = "plant.resistance_ohm"
+distribution = "uniform"
+relative = [-0.1, 0.1]
+[[vary]]
+key = "controller.my pid.kp"
+distribution = "uniform"
+low = 2.0
+high = 3.0
+)");
+  double lo = 1e9, hi = -1e9, sum = 0;
+  for (std::uint64_t i = 0; i < sw.runs; ++i) {
+    const auto v = sweep_draw(sw, i);
+    ASSERT_GE(v[0], 8.4 * 0.9);
+    ASSERT_LE(v[0], 8.4 * 1.1);
+    ASSERT_GE(v[1], 2.0);
+    ASSERT_LE(v[1], 3.0);
+    lo = std::min(lo, v[0]);
+    hi = std::max(hi, v[0]);
+    sum += v[1];
+  }
+  EXPECT_LT(lo, 8.4 * 0.9 + 0.01);  // the whole range is used
+  EXPECT_GT(hi, 8.4 * 1.1 - 0.01);
+  EXPECT_NEAR(sum / 2000.0, 2.5, 0.03);  // 5σ of the mean of U(2, 3)
+}
+
+TEST(Sweep, NormalAndLognormalHaveTheirMoments) {
+  const Sweep sw = load(R"(runs = 4000
+seed = 3
+[[vary]]
+key = "plant.rotor_inertia_kgm2"
+distribution = "normal"
+relative_std = 0.1
+[[vary]]
+key = "plant.viscous_friction_nm_s_per_rad"
+distribution = "lognormal"
+median = 1e-3
+sigma = 0.5
+)");
+  double s = 0, s2 = 0, l = 0, l2 = 0;
+  for (std::uint64_t i = 0; i < sw.runs; ++i) {
+    const auto v = sweep_draw(sw, i);
+    s += v[0]; s2 += v[0] * v[0];
+    const double y = std::log(v[1] / 1e-3);
+    l += y; l2 += y * y;
+  }
+  const double n = 4000, mean = s / n, sd = std::sqrt(s2 / n - mean * mean);
+  EXPECT_NEAR(mean, 4e-6, 5 * 0.4e-6 / std::sqrt(n));
+  EXPECT_NEAR(sd, 0.4e-6, 0.4e-6 * 0.06);
+  EXPECT_NEAR(l / n, 0.0, 5 * 0.5 / std::sqrt(n));
+  EXPECT_NEAR(std::sqrt(l2 / n - (l / n) * (l / n)), 0.5, 0.03);
+}
+
+TEST(Sweep, GridsFormTheirProductAndDrawsDependOnlyOnSeedRunAndKey) {
+  const Sweep sw = load(R"(runs = 6
+[[vary]]
+key = "sensor.counts_per_rev"
+distribution = "grid"
+values = [512, 1024, 2048]
+[[vary]]
+key = "controller.1.ki"
+distribution = "grid"
+relative = [0.0, 1.0]
+)");
+  std::set<std::pair<double, double>> seen;
+  for (std::uint64_t i = 0; i < 6; ++i) {
+    const auto v = sweep_draw(sw, i);
+    seen.insert({v[0], v[1]});
+  }
+  EXPECT_EQ(seen.size(), 6U);
+  EXPECT_TRUE(seen.count({2048, 20.0}));
+  // The same key draws the same values whatever is varied next to it.
+  const Sweep a = load("runs = 10\n[[vary]]\nkey = \"duration_s\"\ndistribution = \"uniform\"\nlow = 0.1\nhigh = 0.2\n");
+  const Sweep b = load("runs = 10\n[[vary]]\nkey = \"duration_s\"\ndistribution = \"uniform\"\nlow = 0.1\nhigh = 0.2\n"
+                       "[[vary]]\nkey = \"plant.inductance_h\"\ndistribution = \"uniform\"\nrelative = [0, 0.5]\n");
+  for (std::uint64_t i = 0; i < 10; ++i) EXPECT_EQ(sweep_draw(a, i)[0], sweep_draw(b, i)[0]);
+  EXPECT_NE(sweep_draw(a, 0)[0], sweep_draw(a, 1)[0]);
+}
+
+TEST(Sweep, RowsDoNotDependOnJobsOrShardsAndMergeGivesTheWhole) {
+  const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "merge";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const Sweep sw = load(R"(runs = 23
+[[vary]]
+key = "plant.resistance_ohm"
+distribution = "normal"
+relative_std = 0.05
+)");
+  auto whole = [&](unsigned jobs) {
+    std::ostringstream s;
+    run_sweep(sw, {}, jobs, s);
+    return s.str();
+  };
+  const std::string one = whole(1), two = whole(2);
+  EXPECT_EQ(one, two);
+  // Shards written as the CLI writes them, then merged in any order.
+  std::vector<std::string> dirs;
+  for (std::uint64_t k : {2, 0, 1}) {
+    const fs::path d = dir / ("shard" + std::to_string(k));
+    fs::create_directories(d);
+    {
+      std::ofstream csv(d / "runs.csv", std::ios::binary);
+      csv << sweep_csv_header(sw);
+      run_sweep(sw, {k, 3}, 2, csv);
+    }
+    std::ofstream(d / "summary.json") << sweep_summary(sweep_metadata(sw, {k, 3}), (d / "runs.csv").string()).dump(2);
+    dirs.push_back(d.string());
+  }
+  merge_sweep_shards(dirs, (dir / "merged").string());
+  EXPECT_EQ(read(dir / "merged" / "runs.csv"), sweep_csv_header(sw) + one);
+  std::ofstream(dir / "whole.csv", std::ios::binary) << sweep_csv_header(sw) + one;
+  const auto expected = sweep_summary(sweep_metadata(sw, {}), (dir / "whole.csv").string());
+  EXPECT_EQ(nlohmann::json::parse(read(dir / "merged" / "summary.json")), expected);
+  // A missing shard, a repeated one, or one of another sweep: refused, nothing written.
+  EXPECT_THROW(merge_sweep_shards(std::vector<std::string>{dirs[0], dirs[1]}, (dir / "m2").string()), ConfigError);
+  EXPECT_THROW(merge_sweep_shards(std::vector<std::string>{dirs[0], dirs[1], dirs[1], dirs[2]}, (dir / "m2").string()),
+               ConfigError);
+  const Sweep other = load("runs = 23\nseed = 2\n");
+  const fs::path od = dir / "other";
+  fs::create_directories(od);
+  std::ofstream(od / "summary.json") << sweep_summary(sweep_metadata(other, {1, 3}), (dir / "whole.csv").string()).dump();
+  EXPECT_THROW(merge_sweep_shards(std::vector<std::string>{dirs[0], od.string(), dirs[2]}, (dir / "m2").string()),
+               ConfigError);
+  EXPECT_FALSE(fs::exists(dir / "m2"));
+}
+
+TEST(Sweep, StatisticsEqualADirectSortOfTheColumn) {
+  // A synthetic runs.csv, heavy-tailed (exp(8z)) with ties, large enough for the histogram refinement.
+  const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "stats";
+  fs::create_directories(dir);
+  const Sweep sw = load("runs = 1\n");
+  const std::size_t n = 150001;
+  std::vector<double> values;
+  {
+    std::ofstream csv(dir / "runs.csv", std::ios::binary);
+    csv << sweep_csv_header(sw);
+    GaussianNoise g(5);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = i % 7 == 0 ? 1.0 : std::exp(8.0 * g.normal());
+      values.push_back(x);
+      csv << i << ",smc-adaptive," << std::setprecision(17) << x;
+      for (std::size_t j = 1; j < sweep_figure_names().size(); ++j) csv << ",0";
+      csv << ",0\n";
+    }
+  }
+  auto meta = sweep_metadata(sw, {});
+  const auto s = sweep_summary(meta, (dir / "runs.csv").string());
+  const auto& rms = s["controllers"][0]["figures"]["rms_error_deg"];
+  std::vector<double> sorted = values;
+  std::sort(sorted.begin(), sorted.end());
+  auto pct = [&](double q) {
+    const double h = double(n - 1) * q;
+    const std::size_t k = std::size_t(std::floor(h));
+    return sorted[k] + (h - std::floor(h)) * (sorted[std::min(k + 1, n - 1)] - sorted[k]);
+  };
+  EXPECT_EQ(rms["count"].get<std::size_t>(), n);
+  EXPECT_EQ(rms["p5"].get<double>(), pct(0.05));
+  EXPECT_EQ(rms["p50"].get<double>(), pct(0.50));
+  EXPECT_EQ(rms["p95"].get<double>(), pct(0.95));
+  EXPECT_EQ(rms["min"].get<double>(), sorted.front());
+  EXPECT_EQ(rms["max"].get<double>(), sorted.back());
+  EXPECT_EQ(values[rms["worst_run"].get<std::size_t>()], sorted.back());
+  double mean = 0;
+  for (double x : values) mean += x;
+  mean /= double(n);
+  EXPECT_DOUBLE_EQ(rms["mean"].get<double>(), mean);
+  EXPECT_EQ(s["controllers"][1]["rows"].get<std::size_t>(), 0U);
+}
+
+TEST(Sweep, AReplayedRunGivesItsRow) {
+  const Sweep sw = load(R"(runs = 5
+[[vary]]
+key = "plant.resistance_ohm"
+distribution = "uniform"
+relative = [-0.2, 0.2]
+[[vary]]
+key = "controller.smc-adaptive.estimator.forgetting[1]"
+distribution = "uniform"
+low = 0.98
+high = 0.999
+)");
+  const std::string rows = sweep_run_rows(sw, 3);
+  const Scenario replay = load_scenario_string(sweep_scenario_toml(sw, 3), "replay.toml");
+  EXPECT_EQ(replay.motor.resistance_ohm, sweep_draw(sw, 3)[0]);
+  EXPECT_EQ(replay.controllers[0].smc.estimator.rls.forgetting[1], sweep_draw(sw, 3)[1]);
+  const ScenarioResult r = run_scenario(replay, false);
+  std::ostringstream rms;
+  char buf[32];
+  *std::to_chars(buf, buf + 32, r.controllers[1].figures.rms_error_deg).ptr = 0;
+  EXPECT_NE(rows.find(",my pid,"), std::string::npos);
+  EXPECT_NE(rows.find(std::string(",") + buf + ","), std::string::npos) << rows;
+}
+
+TEST(Sweep, ADivergingRunIsAFlaggedRow) {
+  const Sweep sw = load(R"(runs = 2
+[[vary]]
+key = "controller.my pid.kp"
+distribution = "grid"
+values = [5.5, 1e300]
+[[vary]]
+key = "plant.voltage_limit_v"
+distribution = "grid"
+values = [1e308]
+)");
+  std::size_t flagged = 0;
+  EXPECT_NO_THROW((void)sweep_run_rows(sw, 0, &flagged));
+  EXPECT_EQ(flagged, 0U);
+  const std::string rows = sweep_run_rows(sw, 1, &flagged);
+  EXPECT_EQ(flagged, 1U);
+  EXPECT_NE(rows.find(",1\n"), std::string::npos);
+}
+
+TEST(Sweep, BadInputIsRefusedWithTheSweepFilesLine) {
+  auto message = [](const std::string& body, const std::string& base = kBase) {
+    try {
+      (void)load(body, base);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string v = "runs = 3\n[[vary]]\n";
+  EXPECT_NE(message("runs = 0\n").find("sweep.toml:2"), std::string::npos);
+  EXPECT_NE(message("runs = 1000000001\n").find("out of range"), std::string::npos);
+  EXPECT_NE(message(v + "key = \"plant.resistence_ohm\"\ndistribution = \"grid\"\nvalues = [1.0]\n").find("unknown key"),
+            std::string::npos);
+  EXPECT_NE(message(v + "key = \"plant.attachment\"\ndistribution = \"grid\"\nvalues = [1.0]\n").find("not a numeric"),
+            std::string::npos);
+  EXPECT_NE(message(v + "key = \"controller.pid.kp\"\ndistribution = \"grid\"\nvalues = [1.0]\n").find("no controller"),
+            std::string::npos);
+  EXPECT_NE(message(v + "key = \"plant.resistance_ohm\"\ndistribution = \"uniform\"\nlow = 3.0\nhigh = 2.0\n")
+                .find("sweep.toml:6"),
+            std::string::npos);
+  EXPECT_NE(message(v + "key = \"plant.resistance_ohm\"\ndistribution = \"normal\"\nstd = -1.0\n").find("< 0"),
+            std::string::npos);
+  EXPECT_NE(message(v + "key = \"plant.resistance_ohm\"\ndistribution = \"grid\"\nvalues = []\n").find("empty grid"),
+            std::string::npos);
+  EXPECT_NE(message(v + "key = \"plant.resistance_ohm\"\ndistribution = \"triangle\"\n").find("allowed: one of"),
+            std::string::npos);
+  // The base scenario's own file:line message, after the sweep file's.
+  EXPECT_NE(message("runs = 2\n", "duration_s = -1.0\n[[controller]]\ntype = \"pid\"\n")
+                .find("sweep.toml:1: key 'scenario': the base scenario does not load: base.toml:1:14"),
+            std::string::npos);
+}
+
+struct CliResult {
+  int status;
+  std::string err;
+};
+
+CliResult cli(const std::string& args, const fs::path& dir) {
+  const std::string cmd = std::string("\"") + DCSERVO_CLI + "\" " + args + " > /dev/null 2> \"" + (dir / "err").string() + "\"";
+  const int raw = std::system(cmd.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read(dir / "err")};
+}
+
+TEST(Sweep, CliShardsMergeAndRefusals) {
+  const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.toml") << kBase;
+  std::ofstream(dir / "sweep.toml") << "scenario = \"base.toml\"\nruns = 7\n[[vary]]\nkey = \"plant.resistance_ohm\"\n"
+                                       "distribution = \"uniform\"\nrelative = [-0.1, 0.1]\n";
+  const std::string f = "\"" + (dir / "sweep.toml").string() + "\"";
+  auto d = [&](const std::string& name) { return "\"" + (dir / name).string() + "\""; };
+  ASSERT_EQ(cli("sweep " + f + " --out " + d("whole") + " --jobs 2", dir).status, 0);
+  ASSERT_EQ(cli("sweep " + f + " --out " + d("s0") + " --shard 0/2", dir).status, 0);
+  ASSERT_EQ(cli("sweep " + f + " --out " + d("s1") + " --shard 1/2", dir).status, 0);
+  ASSERT_EQ(cli("sweep merge " + d("s1") + " " + d("s0") + " --out " + d("merged"), dir).status, 0);
+  EXPECT_EQ(read(dir / "merged" / "runs.csv"), read(dir / "whole" / "runs.csv"));
+  EXPECT_EQ(read(dir / "merged" / "summary.json"), read(dir / "whole" / "summary.json"));
+  ASSERT_EQ(cli("sweep " + f + " --run 4 --out " + d("r4"), dir).status, 0);
+  EXPECT_TRUE(fs::exists(dir / "r4" / "my_pid.csv"));
+  EXPECT_TRUE(fs::exists(dir / "r4" / "scenario.toml"));
+  for (const std::string& args : {"sweep " + f + " --out " + d("x") + " --shard 2/2",
+                                 "sweep " + f + " --out " + d("x") + " --shard 1",
+                                 "sweep merge " + d("s0") + " --out " + d("x"),
+                                 "sweep merge " + d("s0") + " " + d("s0") + " " + d("s1") + " --out " + d("x")}) {
+    const CliResult r = cli(args, dir);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("error: "), std::string::npos) << args;
+    EXPECT_FALSE(fs::exists(dir / "x")) << args;
+  }
+}
+
+}  // namespace
