@@ -201,7 +201,7 @@ TEST(Sweep, StatisticsEqualADirectSortOfTheColumn) {
   const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "stats";
   fs::create_directories(dir);
   const Sweep sw = load("runs = 1\n");
-  const std::size_t n = 150001;
+  const std::size_t n = 150012;  // (n − 1)·q not an integer: interpolation matters
   std::vector<double> values;
   {
     std::ofstream csv(dir / "runs.csv", std::ios::binary);
