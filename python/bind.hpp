@@ -5,4 +5,6 @@
 
 #include <pybind11/pybind11.h>
 
-namespace dcservo::python {}  // namespace dcservo::python
+namespace dcservo::python {
+void bind_sweep(pybind11::module_& m);
+}  // namespace dcservo::python

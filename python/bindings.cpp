@@ -17,6 +17,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "bind.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/encoder_sensor.hpp"
 #include "dcservo/ideal_sensor.hpp"
@@ -150,6 +151,7 @@ PYBIND11_MODULE(_dcservo, m) {
   using namespace dcservo;
   m.doc() = "dcservo compiled core (double precision): plant, sensors, RLS, controllers, scenario runner";
   m.attr("version") = DCSERVO_VERSION;
+  dcservo::python::bind_sweep(m);
 
   py::register_exception_translator([](std::exception_ptr p) {
     try {

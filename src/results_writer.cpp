@@ -50,6 +50,14 @@ nlohmann::json controller_json(const ControllerResult& r) {
   return j;
 }
 
+std::string integrator_ran(const Scenario& s) {
+  if (s.integrator == Integrator::rk4) return "rk4";
+  bool linear = DcMotor<double>::is_linear(s.motor), nonlinear = !linear;
+  for (const auto& ev : s.schedule) (DcMotor<double>::is_linear(ev.parameters) ? linear : nonlinear) = true;
+  if (!linear) return "rk4";
+  return nonlinear ? "exact-zoh (rk4 while coulomb_friction_nm > 0)" : "exact-zoh";
+}
+
 nlohmann::json scenario_json(const Scenario& s) {
   nlohmann::json j;
   j["name"] = s.name;
@@ -57,6 +65,7 @@ nlohmann::json scenario_json(const Scenario& s) {
   j["duration_s"] = s.duration_s;
   j["sample_time_s"] = s.sample_time_s;
   j["substeps"] = s.substeps;
+  j["integrator"] = integrator_ran(s);
   j["plant"] = {{"preset", s.preset},
                 {"attachment", s.attachment == Attachment::disk ? "disk" : "none"},
                 {"inertia_kgm2", s.motor.inertia_kgm2},
@@ -77,22 +86,31 @@ nlohmann::json summary_json(const ScenarioResult& r) {
 }
 
 void write_csv(std::ostream& out, const Trace& trace) {
-  for (std::size_t j = 0; j < kSignalNames.size(); ++j) out << (j ? "," : "") << kSignalNames[j];
-  out << '\n';
-  std::string line;
-  char buf[64];
-  for (std::size_t k = 0; k < trace.size(); ++k) {
-    line.clear();
-    for (std::size_t j = 0; j < kSignalNames.size(); ++j) {
-      if (j) line += ',';
-      const double v = trace.columns[j][k];
-      if (std::isnan(v)) { line += "nan"; continue; }
-      const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10);
-      line.append(buf, res.ptr);
-    }
-    line += '\n';
-    out << line;
+  // One buffer for the whole file, written in blocks of about 1 MiB; numbers by std::to_chars.
+  std::string buffer;
+  buffer.reserve(std::size_t(1) << 20);
+  for (std::size_t j = 0; j < kSignalNames.size(); ++j) {
+    if (j) buffer += ',';
+    buffer += kSignalNames[j];
   }
+  buffer += '\n';
+  char buf[64];
+  const std::size_t columns = kSignalNames.size();
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    for (std::size_t j = 0; j < columns; ++j) {
+      if (j) buffer += ',';
+      const double v = trace.columns[j][k];
+      if (std::isnan(v)) { buffer += "nan"; continue; }
+      const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10);
+      buffer.append(buf, res.ptr);
+    }
+    buffer += '\n';
+    if (buffer.size() >= (std::size_t(1) << 20) - 1024) {
+      out.write(buffer.data(), std::streamsize(buffer.size()));
+      buffer.clear();
+    }
+  }
+  out.write(buffer.data(), std::streamsize(buffer.size()));
 }
 
 std::string file_slug(std::string_view name) {

@@ -247,7 +247,8 @@ Scenario parse(const toml::table& root, const std::string& file) {
   sc.duration_s = top.number("duration_s");
   sc.sample_time_s = top.number("sample_time_s");
   sc.substeps = int(top.integer("substeps"));
-  sc.integrator = top.string("integrator") == "exact-zoh" ? Integrator::exact_zoh : Integrator::rk4;
+  const std::string integrator = top.string("integrator");
+  sc.integrator = integrator == "rk4" ? Integrator::rk4 : Integrator::exact_zoh;  // auto: settled after [sensor]
   if (sc.duration_s < sc.sample_time_s)
     top.fail("duration_s", "shorter than one sample (sample_time_s = " + number_text(sc.sample_time_s) + ")");
 
@@ -319,6 +320,17 @@ Scenario parse(const toml::table& root, const std::string& file) {
                                 " out of range (allowed: number in [0, " + number_text(0.5 * sc.sample_time_s) +
                                 "), below sample_time_s/2)");
   sc.sensor.jitter_seed = std::uint64_t(sensor.integer("jitter_seed"));
+  if (integrator == "auto") {  // exact ZOH where the plant is linear over the sample (docs/model.md §1)
+    bool linear_somewhere = DcMotor<double>::is_linear(m);
+    for (const auto& ev : sc.schedule) linear_somewhere = linear_somewhere || DcMotor<double>::is_linear(ev.parameters);
+    if (sc.sensor.jitter_max_s > 0.0 || !linear_somewhere) {
+      sc.integrator = Integrator::rk4;
+      check_stability(file, top, m, sc.sample_time_s, sc.substeps, sc.integrator, "");
+      for (const auto& ev : sc.schedule)
+        check_stability(file, top, ev.parameters, sc.sample_time_s, sc.substeps, sc.integrator,
+                        " after the change at " + number_text(ev.at_s) + " s");
+    }
+  }
 
   // [[sensor.fault]]
   const double count_rad = 6.283185307179586 / double(sc.sensor.encoder.counts_per_rev);

@@ -61,7 +61,7 @@ const std::array kSchema = {
     num("", "duration_s", 0, 1e6, true, false, 10.0, "Simulated time."),
     num("", "sample_time_s", 0, 1, true, false, 1e-3, "Controller period Ts."),
     integer("", "substeps", 1, 100000, 10, "RK4 steps per controller period; r·Ts/substeps must be ≤ 2.5, r = max(R/L, (b + τ_c/ω_ε)/J)."),
-    str("", "integrator", "rk4|exact-zoh", "rk4", "Plant integration: RK4 with substeps, or the exact zero-order-hold solution (linear plant; falls back to RK4 while coulomb_friction_nm > 0)."),
+    str("", "integrator", "auto|exact-zoh|rk4", "auto", "Plant integration: the exact zero-order-hold solution (linear plant; falls back to RK4 while coulomb_friction_nm > 0), RK4 with substeps, or auto: exact ZOH unless coulomb_friction_nm > 0 throughout or jitter_s > 0, then RK4. summary.json names the one that ran."),
     // plant
     str("plant", "preset", "qube-servo-2", "qube-servo-2", "Motor preset (docs/model.md §1)."),
     str("plant", "attachment", "none|disk", "none", "Attachment on the hub."),

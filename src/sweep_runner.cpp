@@ -190,7 +190,7 @@ nlohmann::json sweep_metadata(const Sweep& sw, SweepShard shard) {
   j["controllers"] = nlohmann::json::array();
   for (const auto& c : sw.base.controllers)
     j["controllers"].push_back({{"name", c.name}, {"type", std::string(to_string(c.type))}});
-  j["integrator"] = sw.base.integrator == Integrator::exact_zoh ? "exact-zoh" : "rk4";
+  j["integrator"] = integrator_ran(sw.base);
   j["shard"] = shard.count > 1 ? nlohmann::json{{"index", shard.index}, {"count", shard.count}} : nlohmann::json(nullptr);
   return j;
 }

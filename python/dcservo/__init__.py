@@ -34,7 +34,7 @@ _EXTENSION_NAMES = frozenset({
     "qube_servo_2", "nominal_lqr_gain", "version",
 })
 
-__all__ = sorted({"run", "load", "ConfigError", "ControllerResult", "RunResult", "to_toml", "extension"}
+__all__ = sorted({"run", "load", "sweep", "ConfigError", "ControllerResult", "RunResult", "to_toml", "extension"}
                  | _EXTENSION_NAMES)
 
 _ext = None
@@ -162,3 +162,11 @@ def run(scenario: Any, *, source: str | None = None) -> RunResult:
         name, typ = summary.pop("name"), summary.pop("type")
         controllers.append(ControllerResult(name, typ, summary, c["signals"]))
     return RunResult(raw["scenario"], controllers)
+
+
+def sweep(spec: Any, client: Any = None, **options):
+    """Monte Carlo sweep (docs/sweeps.md): a pandas DataFrame with the rows of
+    ``dcservo sweep``'s runs.csv; with a dask.distributed ``client``, run on
+    the cluster in shards. See dcservo.sweeps.sweep for the options."""
+    from .sweeps import sweep as _sweep
+    return _sweep(spec, client, **options)

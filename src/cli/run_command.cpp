@@ -33,6 +33,7 @@ struct RunOptions {
   std::string scenario_path;
   std::filesystem::path out_dir = "results/run";
   bool quiet = false;
+  std::string series = "csv";
 };
 
 }  // namespace
@@ -43,17 +44,22 @@ Command add_run_command(CLI::App& app) {
   run->add_option("FILE", options->scenario_path, "Scenario TOML file (see docs/scenario-keys.md)")->required();
   run->add_option("--out", options->out_dir, "Output folder (created or updated atomically)")->capture_default_str();
   run->add_flag("--quiet", options->quiet, "Print nothing on success");
+  run->add_option("--series", options->series, "Time series: csv (one CSV per controller) or none (summary.json only)")
+      ->check(CLI::IsMember({"csv", "none"}))
+      ->capture_default_str();
   return {run, [options] {
             const Scenario sc = load_scenario_file(options->scenario_path);
-            const ScenarioResult result = run_scenario(sc);
+            const bool series = options->series == "csv";
+            const ScenarioResult result = run_scenario(sc, series);
             OutputDirectory out(options->out_dir);
-            write_scenario_result(out, result);
+            if (series) write_scenario_result(out, result);
+            else out.write_text("summary.json", summary_json(result).dump(2) + "\n");
             out.commit();
             if (!options->quiet)
               std::cout << sc.name << "  (" << sc.duration_s << " s, Ts = " << sc.sample_time_s * 1e3
                         << " ms, sensor " << to_string(sc.sensor.model) << ")\n\n"
                         << figures_table(result) << "\nwrote " << (options->out_dir / "summary.json").string()
-                        << " and " << result.controllers.size() << " CSV file(s)\n";
+                        << (series ? " and " + std::to_string(result.controllers.size()) + " CSV file(s)" : std::string()) << "\n";
             return 0;
           }};
 }

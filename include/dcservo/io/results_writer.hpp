@@ -22,6 +22,8 @@ namespace dcservo::io {
 /// {"type", "name", ...figures}.
 [[nodiscard]] nlohmann::json controller_json(const ControllerResult& r);
 [[nodiscard]] nlohmann::json scenario_json(const Scenario& s);
+/// The plant integration that runs: "exact-zoh", "rk4", or exact ZOH with RK4 while τ_c > 0 (docs/model.md §1).
+[[nodiscard]] std::string integrator_ran(const Scenario& s);
 /// {"scenario": ..., "controllers": [...]}.
 [[nodiscard]] nlohmann::json summary_json(const ScenarioResult& r);
 
