@@ -155,7 +155,7 @@ TEST_F(CliTest, BadInputExitsWithTwoAndWritesNothing) {
       {"duration_s = 1.0\n[plant]\ninductance_h = 0.0\n[[controller]]\ntype = \"pid\"\n", "plant.inductance_h", 3},
       {"duration_s = 1.0\nspeed = 3\n[[controller]]\ntype = \"pid\"\n", "speed", 2},
       {"duration_s = nan\n[[controller]]\ntype = \"pid\"\n", "duration_s", 1},
-      {"substeps = 1\n[[controller]]\ntype = \"lqr\"\n", "substeps", 1},
+      {"substeps = 1\nintegrator = \"rk4\"\n[[controller]]\ntype = \"lqr\"\n", "substeps", 1},
       {"[[controller]]\ntype = \"pid\"\nrho = 3.0\n", "controller.rho", 3},
   };
   const fs::path out = dir_ / "out";

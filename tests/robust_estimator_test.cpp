@@ -406,6 +406,7 @@ double reentry_s(const dcservo::io::ControllerResult& r, double change_s) {
 TEST(RobustEstimator, RestartWithTheLoadRejectionRelearnsAnInertiaChangeWithinOneSecond) {
   for (const char* name : {"case-2-1-encoder-added", "case-2-2-encoder-removed"}) {
     auto sc = dcservo::io::load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/" + name + ".toml");
+    sc.integrator = dcservo::Integrator::rk4;  // the integrator docs/robust-estimation.md measured with
     ASSERT_EQ(sc.schedule.size(), 1u) << name;
     int found = 0;
     for (double change_s : {4.0, 7.7}) {

@@ -87,12 +87,13 @@ TEST(ScenarioLoader, OutOfRangeNamesTheAllowedRange) {
 
 // (R/L)·Ts/substeps above 2.5 is refused, and the message says which substeps would work.
 TEST(ScenarioLoader, UnstableSubstepsSayWhichWouldWork) {
-  expect_error("substeps = 2\n" + kPid, {1, "substeps", "RK4 would be unstable: r·Ts/substeps = 3.62"});
-  expect_error("substeps = 2\n" + kPid, {1, "substeps", "(allowed: substeps ≥ 3)"});
+  const std::string rk4 = "integrator = \"rk4\"\n";
+  expect_error("substeps = 2\n" + rk4 + kPid, {1, "substeps", "RK4 would be unstable: r·Ts/substeps = 3.62"});
+  expect_error("substeps = 2\n" + rk4 + kPid, {1, "substeps", "(allowed: substeps ≥ 3)"});
   // A small inductance needs many substeps: R/L = 8.4e6, Ts = 1 ms → ≥ 3360.
-  expect_error("substeps = 10\n[plant]\ninductance_h = 1e-6\n" + kPid, {1, "substeps", "substeps ≥ 3360"});
+  expect_error("substeps = 10\n" + rk4 + "[plant]\ninductance_h = 1e-6\n" + kPid, {1, "substeps", "substeps ≥ 3360"});
   // A schedule that changes nothing electrical keeps a valid file valid.
-  EXPECT_NO_THROW((void)load_scenario_string("substeps = 3\n[[plant.schedule]]\nat_s = 1.0\nattachment = \"disk\"\n" + kPid, kFile));
+  EXPECT_NO_THROW((void)load_scenario_string("substeps = 3\n" + rk4 + "[[plant.schedule]]\nat_s = 1.0\nattachment = \"disk\"\n" + kPid, kFile));
 }
 
 // Smooth Coulomb friction is stiff at rest: its rate τ_c/(J ω_ε) counts too.
@@ -103,7 +104,24 @@ TEST(ScenarioLoader, StabilityCheckFollowsTheIntegrator) {
   expect_error("substeps = 10\n" + coulomb + kPid, {1, "substeps", "substeps ≥ 86"});
   EXPECT_NO_THROW((void)load_scenario_string("substeps = 1\nintegrator = \"exact-zoh\"\n" + kPid, kFile));
   expect_error("substeps = 1\nintegrator = \"exact-zoh\"\n" + coulomb + kPid, {1, "substeps", "RK4 would be unstable"});
-  expect_error("integrator = \"euler\"\n" + kPid, {1, "integrator", "one of: rk4, exact-zoh"});
+  expect_error("integrator = \"euler\"\n" + kPid, {1, "integrator", "one of: auto, exact-zoh, rk4"});
+}
+
+// The default "auto" takes exact ZOH where the plant is linear over the sample
+// (τ_c = 0, no jitter), RK4 elsewhere, and checks RK4's step limit then only.
+TEST(ScenarioLoader, AutoIntegratorIsExactZohWhereThePlantIsLinear) {
+  using dcservo::Integrator;
+  const std::string coulomb = "[plant]\ncoulomb_friction_nm = 1e-3\n";
+  EXPECT_EQ(load_scenario_string(kPid, kFile).integrator, Integrator::exact_zoh);
+  EXPECT_EQ(load_scenario_string("substeps = 1\n" + kPid, kFile).integrator, Integrator::exact_zoh);
+  EXPECT_EQ(load_scenario_string("substeps = 100\n" + coulomb + kPid, kFile).integrator, Integrator::rk4);
+  EXPECT_EQ(load_scenario_string("[sensor]\njitter_s = 1e-5\n" + kPid, kFile).integrator, Integrator::rk4);
+  expect_error("substeps = 1\n[sensor]\njitter_s = 1e-5\n" + kPid, {1, "substeps", "RK4 would be unstable"});
+  // τ_c only after a change: exact ZOH, RK4 (and its limit) while τ_c > 0.
+  const auto later = load_scenario_string(
+      "substeps = 100\n[[plant.schedule]]\nat_s = 0.5\ncoulomb_friction_nm = 1e-3\n" + kPid, kFile);
+  EXPECT_EQ(later.integrator, Integrator::exact_zoh);
+  EXPECT_EQ(load_scenario_string("integrator = \"rk4\"\n" + kPid, kFile).integrator, Integrator::rk4);
 }
 
 TEST(ScenarioLoader, MissingControllerTypeOrController) {

@@ -32,7 +32,8 @@ def hand_loop(controller, sensor, reference, seconds, ts=1e-3, attachment="none"
 
 @pytest.mark.parametrize("sensor_model", ["ideal", "encoder"])
 def test_hand_written_loop_reproduces_run_exactly(sensor_model):
-    scenario = {"duration_s": 1.0, "plant": {"attachment": "disk"}, "sensor": {"model": sensor_model},
+    scenario = {"duration_s": 1.0, "integrator": "rk4",  # DcMotor(substeps=10) below is RK4
+                "plant": {"attachment": "disk"}, "sensor": {"model": sensor_model},
                 "reference": {"type": "sine"},
                 "controller": [{"type": "smc-adaptive"}, {"type": "smc-fixed"}, {"type": "pid"}, {"type": "lqr"}]}
     results = dcservo.run(scenario)

@@ -1,0 +1,51 @@
+"""End to end, side by side: `dcservo run --series none` on the four paper
+scenarios (process start, TOML parsing, the sixteen runs, summary.json
+written) against the plain NumPy per-sample loop of the same sixteen runs
+(numpy_loop.py, 10 s each), in one script. Prints both wall times and the ratio.
+
+    /usr/bin/python3 bench/reference/series_none.py --cli build/dcservo [--numpy-duration S] [--repeat N]
+
+`--numpy-duration` shortens the NumPy runs (its time is scaled to 10 s, the
+loop's cost being linear in the samples); dcservo always runs the scenarios
+as they are (10 s).
+"""
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import numpy_loop  # noqa: E402
+
+CASES = ("case-1-1", "case-1-2", "case-2-1", "case-2-2")
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--cli", required=True)
+    p.add_argument("--numpy-duration", type=float, default=10.0)
+    p.add_argument("--repeat", type=int, default=5)
+    a = p.parse_args()
+    scenarios = HERE.parent.parent / "scenarios" / "paper"
+    best = float("inf")
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(a.repeat):
+            start = time.perf_counter()
+            for c in CASES:
+                subprocess.run([a.cli, "run", str(scenarios / f"{c}.toml"), "--series", "none", "--quiet",
+                                "--out", f"{tmp}/{c}-{r}"], check=True)
+            best = min(best, time.perf_counter() - start)
+    start = time.perf_counter()
+    numpy_loop.run_all(a.numpy_duration)
+    numpy_wall = (time.perf_counter() - start) * 10.0 / a.numpy_duration
+    print(f"dcservo run --series none, 4 scenarios (16 runs x 10 s), best of {a.repeat}: {best * 1e3:.1f} ms")
+    print(f"NumPy loop, 16 runs x 10 s{' (scaled from %g s)' % a.numpy_duration if a.numpy_duration != 10 else ''}: "
+          f"{numpy_wall:.1f} s")
+    print(f"ratio: {numpy_wall / best:.0f}x")
+
+
+if __name__ == "__main__":
+    main()
