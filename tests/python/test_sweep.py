@@ -112,6 +112,7 @@ def test_rows_match_dcservo_run_of_the_replayed_scenario(sweep_dir, cli, tmp_pat
                         "--out", str(tmp_path / f"run{run}"), "--quiet"], check=True)
         summary = json.loads((tmp_path / f"run{run}" / "summary.json").read_text())
         assert not list((tmp_path / f"run{run}").glob("*.csv"))  # --series none: summary.json only
+        assert summary["scenario"]["integrator"] == "exact-zoh"  # auto, on a linear plant
         for c in summary["controllers"]:
             row = df[(df["run"] == run) & (df["controller"] == c["name"])].iloc[0]
             for figure in ("rms_error_deg", "max_abs_error_deg", "energy_paper_j", "energy_electrical_j"):
