@@ -10,4 +10,5 @@ namespace dcservo::python {
 void bind_cli(pybind11::module_& m);  // bind_cli.cpp: `python3 -m dcservo`
 
 void bind_notebook(pybind11::module_& m);  // python/bind_notebook.cpp: table formatter, dcservo.controller
+void bind_sweep(pybind11::module_& m);
 }  // namespace dcservo::python

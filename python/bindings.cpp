@@ -166,6 +166,7 @@ PYBIND11_MODULE(_dcservo, m) {
   m.doc() = "dcservo compiled core (double precision): plant, sensors, RLS, controllers, scenario runner";
   m.attr("version") = DCSERVO_VERSION;
   dcservo::python::bind_cli(m);
+  dcservo::python::bind_sweep(m);
 
   py::register_exception_translator([](std::exception_ptr p) {
     try {
