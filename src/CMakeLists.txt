@@ -28,6 +28,8 @@ add_library(dcservo STATIC
   did_you_mean.cpp
   install_paths.cpp
   provenance.cpp
+  sweep_spec.cpp
+  sweep_runner.cpp
   "${_paper_cpp}")
 # The real-time edge (docs/hardware.md): links, runner, virtual motor.
 file(GLOB DCSERVO_RT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp")

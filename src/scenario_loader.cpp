@@ -18,6 +18,7 @@
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_limits.hpp"
 #include "dcservo/io/scenario_sections.hpp"
+#include "scenario_toml.hpp"
 #include "table_reader.hpp"
 
 namespace dcservo::io {
@@ -172,6 +173,18 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
   }
 }
 
+/// integrator = "auto": exact ZOH where the plant is linear over the sample somewhere and there is no jitter.
+void resolve_integrator(Scenario& sc) {
+  switch (sc.integrator_choice) {
+    case IntegratorChoice::rk4: sc.integrator = Integrator::rk4; return;
+    case IntegratorChoice::exact_zoh: sc.integrator = Integrator::exact_zoh; return;
+    case IntegratorChoice::automatic: break;
+  }
+  bool linear_somewhere = DcMotor<double>::is_linear(sc.motor);
+  for (const auto& ev : sc.schedule) linear_somewhere = linear_somewhere || DcMotor<double>::is_linear(ev.parameters);
+  sc.integrator = sc.sensor.jitter_max_s > 0.0 || !linear_somewhere ? Integrator::rk4 : Integrator::exact_zoh;
+}
+
 // ---------------------------------------------------------------- rules between keys
 
 void check_stability(const Scenario& sc, const MotorParameters<double>& m, const std::string& when,
@@ -242,6 +255,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
   places.top = &top;
   read_plant(top, sc);
   read_sensor(top, sc, places);
+  resolve_integrator(sc);
   read_reference(top, sc);
   read_controllers(top, root, sc, places);
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
@@ -271,6 +285,10 @@ LqrParameters<double> nominal_lqr(const LqrWeights<double>& w, const std::string
   p.nominal_a_per_s = an;
   p.nominal_b = bn;
   return p;
+}
+
+Scenario load_scenario_table(const toml::table& root, const std::string& source_name) {
+  return parse(root, source_name);
 }
 
 Scenario load_scenario_string(std::string_view text, const std::string& source_name) {

@@ -36,5 +36,6 @@ int run_cli(int argc, char** argv);
 /// flags are given); else prints "unknown subcommand 'x' (did you mean 'y'?)"
 /// or the list of subcommands on stderr and returns 2.
 int check_subcommand(CLI::App& app, int argc, char** argv);
+Command add_sweep_command(CLI::App& app);
 
 }  // namespace dcservo::cli

@@ -41,6 +41,7 @@ struct RunOptions {
   bool wait = false;
   bool allow_divergence = false;
   std::uint64_t max_samples = kDefaultMaxSamples;
+  std::string series = "csv";
 };
 
 }  // namespace
@@ -57,28 +58,34 @@ Command add_run_command(CLI::App& app) {
   run->add_option("--max-samples", options->max_samples, "Refuse runs with more samples × controllers than this")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  run->add_option("--series", options->series, "Time series: csv (one CSV per controller) or none (summary.json only)")
+      ->check(CLI::IsMember({"csv", "none"}))
+      ->capture_default_str();
   return {run, [options] {
             return run_interruptible([&] {
               set_max_samples(options->max_samples);
               const Scenario sc = load_scenario_file(options->scenario_path);
+              const bool series = options->series == "csv";
               OutputDirectory out(options->out_dir, {options->wait});  // refuses before the work
               ProgressLine progress("run", sc.controllers.size(), progress_wanted(options->quiet));
               ScenarioResult result;  // one controller at a time for the progress line
               result.scenario = sc;
               for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
                 progress.status(sc.controllers[n].name);
-                result.controllers.push_back(run_controller<double>(sc, n, true, [] { throw_if_interrupted(); }));
+                result.controllers.push_back(run_controller<double>(sc, n, series, [] { throw_if_interrupted(); }));
                 progress.advance();
               }
               progress.status("writing " + options->out_dir.string());
-              write_scenario_result(out, result);
+              if (series) write_scenario_result(out, result);
+              else out.write_text("summary.json", summary_json(result).dump(2) + "\n");
               out.commit();
               progress.finish();
               if (!options->quiet)
                 std::cout << safe_text(sc.name) << "  (" << sc.duration_s << " s, Ts = " << sc.sample_time_s * 1e3
                           << " ms, sensor " << to_string(sc.sensor.model) << ")\n\n"
                           << figures_table(result) << "\nwrote " << display_path(options->out_dir / "summary.json")
-                          << " and " << result.controllers.size() << " CSV file(s)\n";
+                          << (series ? " and " + std::to_string(result.controllers.size()) + " CSV file(s)" : std::string())
+                          << "\n";
               if (!result.diverged()) return 0;
               for (const auto& c : result.controllers)
                 if (c.diverged_at_s)

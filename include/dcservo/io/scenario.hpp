@@ -40,6 +40,13 @@ constexpr std::array<EnumText<PlantPreset>, 1> enum_table(EnumTag<PlantPreset>) 
   return {{{"qube-servo-2", PlantPreset::qube_servo_2}}};
 }
 
+/// The `integrator` key: a core Integrator, or auto (exact ZOH where the plant
+/// is linear over the sample and there is no jitter, else RK4; docs/model.md §1).
+enum class IntegratorChoice { automatic, exact_zoh, rk4 };
+constexpr std::array<EnumText<IntegratorChoice>, 3> enum_table(EnumTag<IntegratorChoice>) noexcept {
+  return {{{"auto", IntegratorChoice::automatic}, {"exact-zoh", IntegratorChoice::exact_zoh}, {"rk4", IntegratorChoice::rk4}}};
+}
+
 [[nodiscard]] constexpr std::string_view to_string(ControllerType t) noexcept { return enum_text(t); }
 [[nodiscard]] constexpr std::string_view to_string(SensorModel m) noexcept { return enum_text(m); }
 
@@ -95,7 +102,8 @@ struct Scenario {
   double duration_s = 10.0;
   double sample_time_s = 1e-3;
   int substeps = 10;
-  Integrator integrator = Integrator::rk4;
+  IntegratorChoice integrator_choice = IntegratorChoice::automatic;
+  Integrator integrator = Integrator::exact_zoh;  // what runs: integrator_choice resolved at load time
   PlantPreset preset = PlantPreset::qube_servo_2;
   Attachment attachment = Attachment::none;
   PlantInertia inertia{};

@@ -103,9 +103,10 @@ constexpr auto section_fields(TopSection) noexcept {
       field("sample_time_s", &P::sample_time_s, "s", Range{0.0, 1.0, true, false}, "Controller period Ts."),
       field("substeps", &P::substeps, "1", r::closed(1, 100000),
             "RK4 steps per controller period; r·Ts/substeps must be ≤ 2.5, r = max(R/L, (b + τ_c/ω_ε)/J)."),
-      field("integrator", &P::integrator, "", r::real,
-            "Plant integration: RK4 with substeps, or the exact zero-order-hold solution (linear plant; falls "
-            "back to RK4 while coulomb_friction_nm > 0)."),
+      field("integrator", &P::integrator_choice, "", r::real,
+            "Plant integration: the exact zero-order-hold solution (linear plant; falls back to RK4 while "
+            "coulomb_friction_nm > 0), RK4 with substeps, or auto: exact ZOH unless coulomb_friction_nm > 0 "
+            "throughout or jitter_s > 0, then RK4. summary.json names the one that ran."),
   };
 }
 
