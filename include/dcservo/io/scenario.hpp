@@ -103,7 +103,7 @@ struct Scenario {
   double sample_time_s = 1e-3;
   int substeps = 10;
   IntegratorChoice integrator_choice = IntegratorChoice::automatic;
-  Integrator integrator = Integrator::exact_zoh;  // what runs: integrator_choice resolved at load time
+  Integrator integrator = Integrator::rk4;  // what runs: integrator_choice resolved at load time
   PlantPreset preset = PlantPreset::qube_servo_2;
   Attachment attachment = Attachment::none;
   PlantInertia inertia{};
