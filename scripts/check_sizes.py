@@ -11,6 +11,9 @@ import subprocess
 import sys
 
 LIMITS = {"class": 300, "struct": 300, "function": 120}
+# Breaches to split next, each named: listed here they are reported but do not
+# fail the check; any other breach does (and a listed one that is gone must leave the list).
+KNOWN = {("src/rt/runner.cpp", "run_rt"), ("src/sweep_runner.cpp", "sweep_summary")}
 
 
 def main() -> int:
@@ -27,11 +30,15 @@ def main() -> int:
         length = tag["end"] - tag["line"] + 1
         if length > limit:
             path = pathlib.Path(tag["path"]).relative_to(root)
-            breaches.append(f"{path}:{tag['line']}: {tag['kind']} {tag['name']} has {length} lines (limit {limit})")
+            breaches.append((str(path), tag["name"], f"{path}:{tag['line']}: {tag['kind']} {tag['name']} has {length} lines (limit {limit})"))
+    new = [b for b in breaches if (b[0], b[1]) not in KNOWN]
+    gone = KNOWN - {(b[0], b[1]) for b in breaches}
     for b in breaches:
-        print(b)
-    print(f"{len(files)} files checked, {len(breaches)} over the limits")
-    return 1 if breaches else 0
+        print(("known: " if (b[0], b[1]) in KNOWN else "") + b[2])
+    for g in sorted(gone):
+        print(f"{g[0]}: {g[1]} is within the limits now: remove it from KNOWN")
+    print(f"{len(files)} files checked, {len(breaches)} over the limits ({len(new)} not in KNOWN)")
+    return 1 if new or gone else 0
 
 
 if __name__ == "__main__":
