@@ -22,6 +22,9 @@ add_library(dcservo STATIC
   results_writer.cpp
   paper.cpp
   text_table.cpp
+  motor_log.cpp
+  excitation.cpp
+  identification.cpp
   "${_paper_cpp}")
 add_library(dcservo::dcservo ALIAS dcservo)
 target_link_libraries(dcservo PUBLIC dcservo_core nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)

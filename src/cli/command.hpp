@@ -25,5 +25,7 @@ struct Command {
 Command add_run_command(CLI::App& app);
 Command add_paper_command(CLI::App& app);
 Command add_keys_command(CLI::App& app);
+Command add_excite_command(CLI::App& app);
+Command add_identify_command(CLI::App& app);
 
 }  // namespace dcservo::cli

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
       add_run_command(app),
       add_paper_command(app),
       add_keys_command(app),
+      add_excite_command(app),
+      add_identify_command(app),
   };
 
   try {

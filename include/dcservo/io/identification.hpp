@@ -1,0 +1,109 @@
+// dcservo/io/identification.hpp — fits the control model of docs/model.md §11,
+//   ω̇ = −A ω + B v − C·sign(ω) − d,   θ̇ = ω,
+// (A = (k_t k_m/R + b)/J, B = k_t/(J R), C = τ_c/J, d = τ_load/J) to a log,
+// without differentiating the raw angle.
+//
+// 1. Equation error (the start): θ, v, sign(ω̂) and 1 pass through the state
+//    variable filter F(s) = λ²/(s + λ)²; s²Fθ + A·sFθ = B·Fv − C·F sign(ω̂) − d·F1
+//    is linear in (A, B, C, d) and solved by least squares. ω̂ (for the sign
+//    only) is sFθ averaged over a forward and a backward pass (zero phase).
+// 2. Output error (the estimate): the model is simulated open loop on the
+//    logged voltage, exactly per sample (v held, the sign of ω constant
+//    between zero crossings, sticking at ω = 0 while |B v − d| ≤ C), and
+//    p = (A, B, C, d, ω(0), θ offset) minimises Σ (θ_log − θ_sim)² over the
+//    first (1 − holdout) of the log by Levenberg–Marquardt (Eigen, central
+//    difference Jacobian).
+//    The armature's inductance (τ_e = L/R, given with k_m) is not neglected:
+//    eliminating i from Eqs. 1–2 gives, to first order in τ_e,
+//      (1 − τ_e k_m B) ω̇ = −A ω + B v(t − τ_e) − C sign ω − d,
+//    so the simulation delays the voltage by τ_e and the fitted (A', B', C', d')
+//    are the model's divided by κ = 1 − τ_e k_m B; the estimates are κ·fitted
+//    with κ = 1/(1 + τ_e k_m B'). τ_e = 0 fits the first-order model as it is.
+// 3. Intervals: the sandwich covariance (JᵀJ)⁻¹ S (JᵀJ)⁻¹ with S the
+//    Newey–West (Bartlett) estimate of the score's long-run covariance, its
+//    bandwidth from the residual autocorrelation, so that correlated
+//    residuals (quantisation while slow, unmodelled inductance) widen the
+//    intervals; ci95 = 1.96·σ.
+// 4. fit_percent = 100·(1 − ‖θ − θ̂‖/‖θ − mean θ‖) on the held-out tail, θ̂
+//    simulated from t = 0 with the estimate.
+// Warnings name what the data cannot separate (|correlation| of A and B, or
+// of C and d, near 1; a run that never reverses fixes C = 0).
+// Precondition: a validated MotorLog (motor_log.hpp).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dcservo/io/motor_log.hpp"
+#include "dcservo/motor_parameters.hpp"
+
+namespace dcservo::io {
+
+struct IdentificationOptions {
+  /// Fraction of the log, at its end, kept out of the fit for fit_percent.
+  double holdout_fraction = 0.3;
+  /// λ of the state variable filter [rad/s].
+  double filter_bandwidth_rad_per_s = 100.0;
+  int max_iterations = 100;
+  /// τ_e = L/R of the armature [s] (0: the first-order model as it is) and k_m,
+  /// for the lag correction (see the header comment).
+  double electrical_time_constant_s = QubeServo2::inductance_h / QubeServo2::resistance_ohm;
+  double backemf_constant_v_s_per_rad = QubeServo2::backemf_constant_v_s_per_rad;
+};
+
+/// One identified parameter: value and half-width of its 95 % interval (NaN if not identifiable).
+struct IdentifiedValue {
+  double value = 0.0;
+  double ci95 = 0.0;
+  bool identified = true;
+};
+
+struct Identification {
+  IdentifiedValue a_per_s, b_rad_per_s2_per_v, coulomb_rad_per_s2, load_rad_per_s2;
+  double initial_velocity_rad_per_s = 0.0;
+  double angle_offset_rad = 0.0;
+  /// The equation-error start (A, B, C, d).
+  std::array<double, 4> equation_error{};
+  double fit_percent = 0.0;
+  double residual_rms_rad = 0.0;
+  std::size_t samples = 0, fit_samples = 0;
+  int iterations = 0;
+  int newey_west_lags = 0;
+  int reversals = 0;
+  double sample_time_s = 0.0;
+  double electrical_time_constant_s = 0.0;
+  /// κ = 1/(1 + τ_e k_m B'): the estimates are κ times the fitted first-order model's.
+  double inductance_scale = 1.0;
+  std::vector<std::string> warnings;
+  /// For fit.png: the logged angle, the model simulated from t = 0, its velocity,
+  /// the zero-phase filtered velocity of the log.
+  std::vector<double> time_s, angle_rad, simulated_angle_rad, simulated_velocity_rad_per_s, filtered_velocity_rad_per_s;
+};
+
+[[nodiscard]] Identification identify(const MotorLog& log, const IdentificationOptions& options = {});
+
+/// Motor constants used to turn (A, B, C, d) into a [plant] table.
+struct PlantConstants {
+  double resistance_ohm = QubeServo2::resistance_ohm;
+  double inductance_h = QubeServo2::inductance_h;
+  double torque_constant_nm_per_a = QubeServo2::torque_constant_nm_per_a;
+  double backemf_constant_v_s_per_rad = QubeServo2::backemf_constant_v_s_per_rad;
+  double voltage_limit_v = QubeServo2::voltage_limit_v;
+};
+
+/// Physical parameters from an identification: J = k_t/(B R), b = A J − k_t k_m/R,
+/// τ_c = C J, τ_load = d J (b and τ_c clipped at 0, with a warning added).
+[[nodiscard]] MotorParameters<double> identified_motor(const Identification& id, const PlantConstants& k,
+                                                       std::vector<std::string>* warnings = nullptr);
+
+/// identification.json (docs/model.md §11 keys).
+[[nodiscard]] nlohmann::json identification_json(const Identification& id);
+/// plant.toml: a [plant] table a scenario can use as it is.
+[[nodiscard]] std::string plant_toml(const MotorParameters<double>& m);
+/// fit.csv: t_s, angle_rad, simulated_angle_rad, residual_rad, simulated_velocity_rad_per_s, filtered_velocity_rad_per_s.
+[[nodiscard]] std::string fit_csv(const Identification& id);
+
+}  // namespace dcservo::io

@@ -1,0 +1,153 @@
+#include "dcservo/io/motor_log.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <numbers>
+#include <ostream>
+#include <sstream>
+
+namespace dcservo::io {
+
+namespace {
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::istringstream s(line);
+  while (std::getline(s, cell, ',')) {
+    const auto first = cell.find_first_not_of(" \t\r\"");
+    const auto last = cell.find_last_not_of(" \t\r\"");
+    cells.push_back(first == std::string::npos ? std::string() : cell.substr(first, last - first + 1));
+  }
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+std::string where(const std::string& source, std::size_t row, const std::string& column) {
+  std::string s = source + ": row " + std::to_string(row);
+  if (!column.empty()) s += ", column '" + column + "'";
+  return s + ": ";
+}
+
+}  // namespace
+
+MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogReadOptions& options) {
+  std::string line;
+  if (!std::getline(in, line)) throw LogError(source + ": row 1: empty file (expected a header row t_s,voltage_v,encoder_counts|angle_rad[,current_a])");
+  const std::vector<std::string> header = split_csv_line(line);
+  auto find = [&](std::string_view name) -> int {
+    for (std::size_t n = 0; n < header.size(); ++n)
+      if (header[n] == name) return int(n);
+    return -1;
+  };
+  const int ct = find("t_s"), cv = find("voltage_v"), cc = find("encoder_counts"), ca = find("angle_rad"),
+            ci = find("current_a");
+  if (ct < 0) throw LogError(where(source, 1, "t_s") + "missing column (the header must name t_s, voltage_v and encoder_counts or angle_rad)");
+  if (cv < 0) throw LogError(where(source, 1, "voltage_v") + "missing column (the header must name t_s, voltage_v and encoder_counts or angle_rad)");
+  if (cc < 0 && ca < 0) throw LogError(where(source, 1, "encoder_counts") + "missing column: neither encoder_counts nor angle_rad");
+  if (options.counts_per_rev < 1) throw LogError(source + ": counts_per_rev must be ≥ 1");
+  const bool counts = cc >= 0;
+  const int cangle = counts ? cc : ca;
+  const double count_rad = 2.0 * std::numbers::pi / options.counts_per_rev;
+
+  MotorLog log;
+  if (counts) log.counts_per_rev = options.counts_per_rev;
+  std::size_t row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> cells = split_csv_line(line);
+    auto number = [&](int column) {
+      const std::string name = header[std::size_t(column)];
+      if (std::size_t(column) >= cells.size() || cells[std::size_t(column)].empty())
+        throw LogError(where(source, row, name) + "empty cell");
+      const std::string& text = cells[std::size_t(column)];
+      char* end = nullptr;
+      errno = 0;
+      const double x = std::strtod(text.c_str(), &end);
+      if (end != text.c_str() + text.size() || errno == ERANGE)
+        throw LogError(where(source, row, name) + "not a number: '" + text + "'");
+      if (!std::isfinite(x)) throw LogError(where(source, row, name) + "not finite: '" + text + "'");
+      if (counts && column == cc && x != std::floor(x))
+        throw LogError(where(source, row, name) + "encoder counts must be integers: '" + text + "'");
+      return x;
+    };
+    log.time_s.push_back(number(ct));
+    log.voltage_v.push_back(number(cv));
+    const double a = number(cangle);
+    log.angle_rad.push_back(counts ? (a + 0.5) * count_rad : a);
+    if (ci >= 0) log.current_a.push_back(number(ci));
+  }
+  validate_motor_log(log, source, options.voltage_limit_v);
+  log.sample_time_s = (log.time_s.back() - log.time_s.front()) / double(log.size() - 1);
+  return log;
+}
+
+MotorLog read_motor_log(const std::filesystem::path& path, const LogReadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LogError(path.string() + ": cannot open the log");
+  return parse_motor_log(in, path.string(), options);
+}
+
+
+void validate_motor_log(const MotorLog& log, const std::string& source, double voltage_limit_v) {
+  const std::size_t n = log.size();
+  if (log.voltage_v.size() != n || log.angle_rad.size() != n || (!log.current_a.empty() && log.current_a.size() != n))
+    throw LogError(source + ": columns of different lengths");
+  if (n < kMinLogRows)
+    throw LogError(source + ": " + std::to_string(n) + " data rows; identification needs at least " +
+                   std::to_string(kMinLogRows));
+  for (std::size_t k = 0; k < n; ++k) {
+    auto check = [&](double x, const char* column) {
+      if (!std::isfinite(x)) throw LogError(where(source, k + 2, column) + "not finite");
+    };
+    check(log.time_s[k], "t_s");
+    check(log.voltage_v[k], "voltage_v");
+    check(log.angle_rad[k], log.counts_per_rev ? "encoder_counts" : "angle_rad");
+    if (!log.current_a.empty()) check(log.current_a[k], "current_a");
+  }
+  const double ts = (log.time_s[n - 1] - log.time_s[0]) / double(n - 1);
+  if (!(ts > 0.0)) throw LogError(where(source, 3, "t_s") + "time does not increase");
+  for (std::size_t k = 1; k < n; ++k) {
+    const double dt = log.time_s[k] - log.time_s[k - 1];
+    if (!(dt > 0.0))
+      throw LogError(where(source, k + 2, "t_s") + "time not increasing (" + std::to_string(log.time_s[k]) +
+                     " after " + std::to_string(log.time_s[k - 1]) + ")");
+    if (std::abs(dt - ts) > 1e-3 * ts + 1e-12 * std::abs(log.time_s[k]))
+      throw LogError(where(source, k + 2, "t_s") + "uneven time step " + std::to_string(dt) + " s (the log's mean step is " +
+                     std::to_string(ts) + " s; allowed: within 0.1 %)");
+  }
+  const auto [vmin, vmax] = std::minmax_element(log.voltage_v.begin(), log.voltage_v.end());
+  if (*vmin == *vmax)
+    throw LogError(source + ": column 'voltage_v': the voltage never changes (" + std::to_string(*vmin) +
+                   " V in every row); nothing to identify");
+  const bool all_saturated = std::all_of(log.voltage_v.begin(), log.voltage_v.end(),
+                                         [&](double v) { return std::abs(v) >= voltage_limit_v * (1.0 - 1e-9); });
+  if (all_saturated)
+    throw LogError(source + ": column 'voltage_v': every sample is saturated (|v| ≥ " + std::to_string(voltage_limit_v) +
+                   " V); the log holds no unsaturated data");
+}
+
+void write_motor_log(std::ostream& out, const MotorLog& log) {
+  const bool counts = log.counts_per_rev.has_value();
+  const bool current = !log.current_a.empty();
+  out << "t_s,voltage_v," << (counts ? "encoder_counts" : "angle_rad") << (current ? ",current_a" : "") << "\n";
+  const double count_rad = counts ? 2.0 * std::numbers::pi / *log.counts_per_rev : 1.0;
+  out << std::setprecision(17);
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    out << log.time_s[k] << ',' << log.voltage_v[k] << ',';
+    if (counts)
+      out << static_cast<long long>(std::floor(log.angle_rad[k] / count_rad + 1e-6));
+    else
+      out << log.angle_rad[k];
+    if (current) out << ',' << log.current_a[k];
+    out << '\n';
+  }
+}
+
+}  // namespace dcservo::io

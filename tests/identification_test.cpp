@@ -1,0 +1,167 @@
+// Tests of identification.hpp against known truth: the round trip
+// identify(excite(plant)) on a lab motor (disk, Coulomb friction, load,
+// 2048-count encoder with 1-count noise, inductance, current noise); the
+// coverage of the 95 % intervals over seeded logs; a closed-loop PID log;
+// the warnings for data that cannot separate parameters; plant.toml loads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+
+#include "dcservo/io/excitation.hpp"
+#include "dcservo/io/identification.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+
+namespace {
+
+using namespace dcservo;
+using namespace dcservo::io;
+
+constexpr double kCount = 2.0 * std::numbers::pi / 2048.0;
+
+std::string lab_motor(const std::string& attachment, double coulomb_nm, double load_nm, std::uint64_t noise_seed,
+                      double duration_s = 10.0, int substeps = 10) {
+  return "substeps = " + std::to_string(substeps) + "\nname = \"lab motor\"\nduration_s = " + std::to_string(duration_s) +
+         "\n[plant]\nattachment = \"" + attachment + "\"\ncoulomb_friction_nm = " + std::to_string(coulomb_nm) +
+         "\nload_torque_nm = " + std::to_string(load_nm) +
+         "\n[sensor]\nmodel = \"encoder\"\ncounts_per_rev = 2048\nnoise_std_rad = " + std::to_string(kCount) +
+         "\nnoise_seed = " + std::to_string(noise_seed) + "\n[reference]\ntype = \"sine\"\n[[controller]]\ntype = \"pid\"\n";
+}
+
+/// Writes the log as CSV and reads it back, as the CLI sees it (counts, not angles).
+MotorLog through_csv(const MotorLog& log) {
+  std::stringstream s;
+  write_motor_log(s, log);
+  return parse_motor_log(s, "log");
+}
+
+double rel(double estimate, double truth) { return std::abs(estimate - truth) / std::abs(truth); }
+
+TEST(Identification, RoundTripOnAPrbsLogWithFrictionLoadAndNoise) {
+  const Scenario sc = load_scenario_string(lab_motor("disk", 4e-4, 2e-4, 7), "lab");
+  ExcitationOptions ex;
+  ex.duration_s = 10.0;
+  ex.current_noise_a = 0.01;
+  ex.seed = 3;
+  const MotorLog log = through_csv(excite(sc, ex));
+  const Identification id = identify(log);
+  const FirstOrderTruth truth = first_order_truth(sc.motor);
+  EXPECT_LT(rel(id.a_per_s.value, truth.a_per_s), 0.005) << id.a_per_s.value << " vs " << truth.a_per_s;
+  EXPECT_LT(rel(id.b_rad_per_s2_per_v.value, truth.b_rad_per_s2_per_v), 0.005);
+  EXPECT_LT(rel(id.coulomb_rad_per_s2.value, truth.coulomb_rad_per_s2), 0.05);
+  EXPECT_LT(rel(id.load_rad_per_s2.value, truth.load_rad_per_s2), 0.05);
+  EXPECT_GE(id.fit_percent, 98.0);
+  EXPECT_GT(id.reversals, 20);
+  EXPECT_TRUE(id.warnings.empty()) << id.warnings.front();
+  // The equation-error start alone is much rougher: the output-error stage does the work.
+  EXPECT_GT(id.iterations, 1);
+}
+
+TEST(Identification, PlantTomlLoadsAsAScenarioPlantWithTheTrueInertiaAndFriction) {
+  const Scenario sc = load_scenario_string(lab_motor("disk", 4e-4, 2e-4, 7), "lab");
+  ExcitationOptions ex;
+  ex.seed = 5;
+  const Identification id = identify(through_csv(excite(sc, ex)));
+  std::vector<std::string> warnings;
+  const MotorParameters<double> m = identified_motor(id, PlantConstants{}, &warnings);
+  const std::string text = "name = \"identified\"\n" + plant_toml(m) +
+                           "[reference]\ntype = \"sine\"\n[[controller]]\ntype = \"pid\"\n";
+  const Scenario loaded = load_scenario_string(text, "plant.toml");
+  EXPECT_LT(rel(loaded.motor.inertia_kgm2, sc.motor.inertia_kgm2), 0.005);
+  EXPECT_LT(rel(loaded.motor.coulomb_friction_nm, sc.motor.coulomb_friction_nm), 0.05);
+  EXPECT_LT(rel(loaded.motor.load_torque_nm, sc.motor.load_torque_nm), 0.05);
+  EXPECT_LT(rel(loaded.motor.first_order_a_per_s(), sc.motor.first_order_a_per_s()), 0.005);
+}
+
+// 95 % intervals contain the truth in at least 90 % of 100 seeded logs (each
+// parameter counted on its own). Short (4 s) logs keep the test fast. The
+// truth is integrated with 40 RK4 substeps: at 10 the step is too coarse for
+// the tanh friction near ω = 0 (h·τ_c/(ω_ε J) ≈ 1.9), and that integration
+// error, not noise, then dominates the estimates' spread.
+TEST(Identification, IntervalsCoverTheTruth) {
+  const int runs = 100;
+  const double kCoverageSeconds = 4.0;
+  int covered[4] = {0, 0, 0, 0};
+  for (int n = 0; n < runs; ++n) {
+    const Scenario sc = load_scenario_string(lab_motor("disk", 4e-4, 2e-4, 100 + n, kCoverageSeconds, 40), "lab");
+    ExcitationOptions ex;
+    ex.duration_s = kCoverageSeconds;
+    ex.seed = 1000 + n;
+    const Identification id = identify(through_csv(excite(sc, ex)));
+    const FirstOrderTruth t = first_order_truth(sc.motor);
+    const IdentifiedValue* v[4] = {&id.a_per_s, &id.b_rad_per_s2_per_v, &id.coulomb_rad_per_s2, &id.load_rad_per_s2};
+    const double truth[4] = {t.a_per_s, t.b_rad_per_s2_per_v, t.coulomb_rad_per_s2, t.load_rad_per_s2};
+    for (int i = 0; i < 4; ++i) covered[i] += std::abs(v[i]->value - truth[i]) <= v[i]->ci95 ? 1 : 0;
+    if (std::getenv("DCSERVO_TEST_VERBOSE")) std::printf("z %8.3f %8.3f %8.3f %8.3f lags %d\n", (v[0]->value - truth[0]) / v[0]->ci95 * 1.96, (v[1]->value - truth[1]) / v[1]->ci95 * 1.96, (v[2]->value - truth[2]) / v[2]->ci95 * 1.96, (v[3]->value - truth[3]) / v[3]->ci95 * 1.96, id.newey_west_lags);
+  }
+  std::printf("coverage over %d logs: A %d, B %d, C %d, d %d\n", runs, covered[0], covered[1], covered[2], covered[3]);
+  for (int i = 0; i < 4; ++i) EXPECT_GE(covered[i], int(std::ceil(0.9 * runs))) << "parameter " << i;
+}
+
+TEST(Identification, ClosedLoopPidOnThePaperSineGivesAAndBWithinTenPercent) {
+  std::string text = lab_motor("disk", 0.0, 0.0, 1);
+  Scenario sc = load_scenario_string(text, "pid");
+  const ControllerResult run = run_controller<double>(sc, 0);
+  MotorLog log;
+  log.time_s = run.trace.column("t_s");
+  log.voltage_v = run.trace.column("voltage_v");
+  log.angle_rad = run.trace.column("theta_meas_rad");
+  for (double& a : log.angle_rad) a += 0.5 * kCount;  // middle of the count, as the CSV reader does
+  log.sample_time_s = sc.sample_time_s;
+  validate_motor_log(log, "pid");
+  const Identification id = identify(log);
+  const FirstOrderTruth truth = first_order_truth(sc.motor);
+  EXPECT_LT(rel(id.a_per_s.value, truth.a_per_s), 0.10) << id.a_per_s.value << " vs " << truth.a_per_s;
+  EXPECT_LT(rel(id.b_rad_per_s2_per_v.value, truth.b_rad_per_s2_per_v), 0.10)
+      << id.b_rad_per_s2_per_v.value << " vs " << truth.b_rad_per_s2_per_v;
+}
+
+TEST(Identification, ARunThatNeverReversesFixesCoulombAndSaysSo) {
+  const Scenario sc = load_scenario_string(lab_motor("disk", 4e-4, 0.0, 1, 3.0), "lab");
+  MotorLog log;
+  log.sample_time_s = sc.sample_time_s;
+  DcMotor<double> motor(sc.motor, sc.substeps);
+  for (int k = 0; k < 3000; ++k) {
+    const double v = 2.0 + (k / 200 % 2 == 0 ? 1.0 : 0.0);  // always forwards, speed steps up and down
+    log.time_s.push_back(k * 1e-3);
+    log.voltage_v.push_back(v);
+    log.angle_rad.push_back(motor.state().angle_rad);
+    motor.step(v, 1e-3);
+  }
+  const Identification id = identify(log);
+  EXPECT_FALSE(id.coulomb_rad_per_s2.identified);
+  ASSERT_FALSE(id.warnings.empty());
+  EXPECT_NE(id.warnings.front().find("never reverses"), std::string::npos) << id.warnings.front();
+  // C + d together is still the truth's.
+  const FirstOrderTruth t = first_order_truth(sc.motor);
+  EXPECT_LT(rel(id.load_rad_per_s2.value, t.coulomb_rad_per_s2 + t.load_rad_per_s2), 0.05);
+}
+
+TEST(Identification, ConstantSpeedCannotTellTheInertia) {
+  const Scenario sc = load_scenario_string(lab_motor("disk", 0.0, 0.0, 1, 3.0), "lab");
+  MotorLog log;
+  log.sample_time_s = sc.sample_time_s;
+  MotorParameters<double> p = sc.motor;
+  DcMotor<double> motor(p, sc.substeps);
+  MotorState<double> steady;
+  steady.velocity_rad_per_s = 2.0 * p.first_order_b_rad_per_s2_per_v() / p.first_order_a_per_s();
+  steady.current_a = (2.0 - p.backemf_constant_v_s_per_rad * steady.velocity_rad_per_s) / p.resistance_ohm;
+  motor.reset(steady);
+  for (int k = 0; k < 3000; ++k) {
+    const double v = 2.0 + (k % 2 == 0 ? 1e-3 : -1e-3);  // constant speed, a voltage that barely changes
+    log.time_s.push_back(k * 1e-3);
+    log.voltage_v.push_back(v);
+    log.angle_rad.push_back(motor.state().angle_rad);
+    motor.step(v, 1e-3);
+  }
+  const Identification id = identify(log);
+  bool said = false;
+  for (const auto& w : id.warnings) said = said || w.find("separate A and B") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+}  // namespace

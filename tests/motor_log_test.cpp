@@ -1,0 +1,107 @@
+// Tests of motor_log.hpp: a log round-trips through CSV (counts → the middle
+// of the count); every bad input of docs/model.md §11 is refused with a
+// message naming its row or column.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "dcservo/io/motor_log.hpp"
+
+namespace {
+
+using namespace dcservo::io;
+
+std::string good_log(std::size_t rows = 200) {
+  std::ostringstream s;
+  s << "t_s,voltage_v,encoder_counts,current_a\n";
+  for (std::size_t k = 0; k < rows; ++k) s << k * 0.001 << ',' << (k / 10 % 2 == 0 ? 1.5 : -1.5) << ',' << k / 3 << ",0.1\n";
+  return s.str();
+}
+
+std::string refusal(const std::string& text) {
+  std::istringstream in(text);
+  try {
+    (void)parse_motor_log(in, "log.csv");
+  } catch (const LogError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace_line(std::string text, int line, const std::string& with) {
+  std::size_t start = 0;
+  for (int n = 1; n < line; ++n) start = text.find('\n', start) + 1;
+  const std::size_t end = text.find('\n', start);
+  return text.replace(start, end - start, with);
+}
+
+TEST(MotorLog, CountsBecomeTheMiddleOfTheCountAndRoundTrip) {
+  std::istringstream in(good_log());
+  const MotorLog log = parse_motor_log(in, "log.csv");
+  ASSERT_EQ(log.size(), 200u);
+  EXPECT_NEAR(log.sample_time_s > 0 ? log.sample_time_s : 0.001, 0.001, 1e-12);
+  EXPECT_NEAR(log.angle_rad[9], (3 + 0.5) * 2 * std::numbers::pi / 2048, 1e-15);
+  EXPECT_EQ(log.current_a.size(), 200u);
+  std::stringstream out;
+  write_motor_log(out, log);
+  EXPECT_EQ(out.str().substr(0, out.str().find('\n')), "t_s,voltage_v,encoder_counts,current_a");
+  const MotorLog again = parse_motor_log(out, "again");
+  for (std::size_t k = 0; k < log.size(); ++k) EXPECT_DOUBLE_EQ(again.angle_rad[k], log.angle_rad[k]);
+}
+
+TEST(MotorLog, AnglesInRadiansAreTakenAsTheyAre) {
+  std::string text = "t_s,angle_rad,voltage_v,extra\n";
+  for (int k = 0; k < 150; ++k) text += std::to_string(k * 0.002) + "," + std::to_string(0.01 * k) + "," + (k % 7 ? "1" : "-1") + ",x\n";
+  std::istringstream in(text);
+  const MotorLog log = parse_motor_log(in, "log.csv");
+  EXPECT_FALSE(log.counts_per_rev.has_value());
+  EXPECT_DOUBLE_EQ(log.angle_rad[100], 1.0);
+  EXPECT_TRUE(log.current_a.empty());
+}
+
+TEST(MotorLog, MissingColumnsAreNamed) {
+  EXPECT_NE(refusal(replace_line(good_log(), 1, "t_s,encoder_counts,current_a")).find("'voltage_v'"), std::string::npos);
+  EXPECT_NE(refusal(replace_line(good_log(), 1, "time,voltage_v,encoder_counts")).find("'t_s'"), std::string::npos);
+  EXPECT_NE(refusal(replace_line(good_log(), 1, "t_s,voltage_v,angle")).find("neither encoder_counts nor angle_rad"),
+            std::string::npos);
+}
+
+TEST(MotorLog, NonNumericAndNonFiniteCellsNameRowAndColumn) {
+  const std::string a = refusal(replace_line(good_log(), 51, "0.049,abc,16,0.1"));
+  EXPECT_NE(a.find("row 51"), std::string::npos) << a;
+  EXPECT_NE(a.find("'voltage_v'"), std::string::npos) << a;
+  const std::string b = refusal(replace_line(good_log(), 8, "0.006,1.5,nan,0.1"));
+  EXPECT_NE(b.find("row 8"), std::string::npos) << b;
+  EXPECT_NE(b.find("'encoder_counts'"), std::string::npos) << b;
+  const std::string c = refusal(replace_line(good_log(), 9, "0.007,1.5,2,inf"));
+  EXPECT_NE(c.find("'current_a'"), std::string::npos) << c;
+  EXPECT_NE(refusal(replace_line(good_log(), 9, "0.007,1.5,2.5,0.1")).find("integers"), std::string::npos);
+  EXPECT_NE(refusal(replace_line(good_log(), 9, "0.007,1.5,,0.1")).find("empty cell"), std::string::npos);
+}
+
+TEST(MotorLog, NonMonotonicOrUnevenTimeNamesTheRow) {
+  const std::string a = refusal(replace_line(good_log(), 31, "0.028,1.5,9,0.1"));  // t repeats 0.028
+  EXPECT_NE(a.find("row 31"), std::string::npos) << a;
+  EXPECT_NE(a.find("not increasing"), std::string::npos) << a;
+  const std::string b = refusal(replace_line(good_log(), 41, "0.0395,1.5,13,0.1"));
+  EXPECT_NE(b.find("row 41"), std::string::npos) << b;
+  EXPECT_NE(b.find("uneven"), std::string::npos) << b;
+}
+
+TEST(MotorLog, TooShortConstantVoltageOrOnlySaturatedIsRefused) {
+  EXPECT_NE(refusal(good_log(99)).find("at least 100"), std::string::npos);
+  EXPECT_EQ(refusal(good_log(100)), "");
+  std::string constant = "t_s,voltage_v,angle_rad\n", saturated = constant;
+  for (int k = 0; k < 200; ++k) {
+    constant += std::to_string(k * 0.001) + ",2.0," + std::to_string(k * 0.01) + "\n";
+    saturated += std::to_string(k * 0.001) + "," + (k % 20 < 10 ? "5.0" : "-5.0") + "," + std::to_string(k * 0.01) + "\n";
+  }
+  EXPECT_NE(refusal(constant).find("never changes"), std::string::npos);
+  EXPECT_NE(refusal(saturated).find("saturated"), std::string::npos);
+  EXPECT_NE(refusal("").find("empty"), std::string::npos);
+}
+
+}  // namespace
