@@ -1,6 +1,7 @@
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(NLopt REQUIRED)  # Debian libnlopt-cxx-dev (nlopt.hpp), for dcservo tune
 
 # Paper scenarios compiled into the binary so `dcservo paper` works from anywhere.
 set(DCSERVO_PAPER_CASES case-1-1 case-1-2 case-2-1 case-2-2)
@@ -25,9 +26,10 @@ add_library(dcservo STATIC
   motor_log.cpp
   excitation.cpp
   identification.cpp
+  tuning.cpp
   "${_paper_cpp}")
 add_library(dcservo::dcservo ALIAS dcservo)
-target_link_libraries(dcservo PUBLIC dcservo_core nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(dcservo PUBLIC dcservo_core nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo PRIVATE
   DCSERVO_VERSION="${PROJECT_VERSION}"

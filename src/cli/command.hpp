@@ -27,5 +27,6 @@ Command add_paper_command(CLI::App& app);
 Command add_keys_command(CLI::App& app);
 Command add_excite_command(CLI::App& app);
 Command add_identify_command(CLI::App& app);
+Command add_tune_command(CLI::App& app);
 
 }  // namespace dcservo::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       add_keys_command(app),
       add_excite_command(app),
       add_identify_command(app),
+      add_tune_command(app),
   };
 
   try {

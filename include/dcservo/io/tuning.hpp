@@ -1,0 +1,104 @@
+// dcservo/io/tuning.hpp — chooses every controller's gains (docs/model.md §12).
+//
+// For each controller of the scenario, with gains g:
+//   J(g) = mean over the scenario set of (rms_error_deg + W·energy_paper_j),
+// the set being the scenario and the `against` scenarios (each runs this
+// controller on its own plant, sensor and reference), subject to
+// saturation_fraction ≤ max_saturation and finite figures in every run; a
+// violation costs kInfeasible + (excess saturation), so the optimiser sees a
+// plateau it can leave. Gains: pid kp, ki, kd; lqr q[0], q[1] (r_weight is
+// held: K depends on Q/R only); smc-fixed c, rho; smc-adaptive c, r, alpha,
+// rho_min. Search in log(g) within documented bounds (gain_bounds; widened
+// to hold the input's gains), by NLopt: a global stage GN_DIRECT_L
+// (deterministic, global_evaluations_per_gain × dim evaluations) from which
+// LN_BOBYQA polishes the best point found, the input's gains included
+// (local_evaluations_per_gain × dim). Deterministic: both stages are; the
+// seed is passed to nlopt::srand for any randomised variant. Controllers are
+// tuned in parallel (parallel_for over controllers), each evaluation runs
+// its scenarios in turn. The result never is worse than the input: if no
+// point beats the input's J, the input's gains are kept.
+// Pareto: every feasible evaluation is archived; for each W in pareto_weights
+// the archive's best (mean rms, mean energy) is reported.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dcservo/io/scenario.hpp"
+
+namespace dcservo::io {
+
+inline constexpr double kInfeasible = 1e6;
+
+struct TuningOptions {
+  double energy_weight = 1.0;  // W [deg/J]
+  double max_saturation = 0.5;
+  int global_evaluations_per_gain = 40;
+  int local_evaluations_per_gain = 25;
+  std::uint64_t seed = 1;
+  unsigned jobs = 0;  // 0: every hardware thread
+  std::vector<double> pareto_weights{0.0, 0.1, 0.3, 1.0, 3.0, 10.0};
+  /// Called after each evaluation (from any thread, serialised): evaluations so far, total planned.
+  std::function<void(int, int)> progress;
+};
+
+struct GainBound {
+  std::string name;
+  double lower, upper;
+};
+/// The search bounds of a controller type's gains (log-space search).
+[[nodiscard]] std::vector<GainBound> gain_bounds(ControllerType type);
+[[nodiscard]] std::vector<double> get_gains(const ControllerSpec& spec);
+/// Sets the gains (in gain_bounds order); LQR's K is solved again. Throws ConfigError.
+void set_gains(ControllerSpec& spec, const std::vector<double>& gains, const std::string& source);
+
+struct Evaluation {
+  std::vector<double> gains;
+  double objective = 0.0, rms_error_deg = 0.0, energy_paper_j = 0.0, saturation_fraction = 0.0;
+  bool feasible = false;
+};
+
+struct ParetoPoint {
+  double energy_weight, rms_error_deg, energy_paper_j;
+  std::vector<double> gains;
+};
+
+struct ControllerTuning {
+  std::string name;
+  ControllerType type{};
+  std::vector<GainBound> bounds;
+  Evaluation initial, tuned;
+  bool kept_input = false;
+  int evaluations = 0, global_evaluations = 0, local_evaluations = 0;
+  std::vector<ParetoPoint> pareto;
+  std::vector<Evaluation> tried;  // every evaluation (for the report of a diverging scenario)
+};
+
+struct TuningResult {
+  std::vector<std::string> scenarios;
+  TuningOptions options;
+  std::vector<ControllerTuning> controllers;
+  double wall_time_s = 0.0;
+  unsigned threads = 1;
+  [[nodiscard]] bool any_infeasible() const;
+};
+
+/// J for one controller spec over the scenario set.
+[[nodiscard]] Evaluation evaluate(const ControllerSpec& spec, const std::vector<Scenario>& set, const TuningOptions& o);
+
+/// Tunes every controller of set[0] over set (set[0] = the scenario, the rest `against`).
+[[nodiscard]] TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options);
+
+/// tuned.toml: the scenario's TOML text with each controller's gains replaced
+/// (edited through toml++); the caller reloads it through the normal loader.
+[[nodiscard]] std::string tuned_toml(const std::string& scenario_toml, const TuningResult& result);
+[[nodiscard]] nlohmann::json tuning_json(const TuningResult& result);
+/// pareto.csv: controller, type, energy_weight, rms_error_deg, energy_paper_j, gains.
+[[nodiscard]] std::string pareto_csv(const TuningResult& result);
+
+}  // namespace dcservo::io

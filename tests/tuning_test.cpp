@@ -1,0 +1,107 @@
+// Tests of tuning.hpp and `dcservo tune`: the same seed gives the same tuned
+// gains (also on a different thread count); the result is never worse than the
+// input (with a budget too small to improve, the input's gains are kept), and
+// tuned.toml, reloaded through the loader, reproduces the reported objective;
+// a scenario no gains can run within the saturation limit exits with 3 and
+// writes nothing.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/tuning.hpp"
+
+namespace {
+
+using namespace dcservo::io;
+namespace fs = std::filesystem;
+
+const std::string kScenario = R"(name = "short sine"
+duration_s = 0.6
+[plant]
+attachment = "disk"
+[reference]
+type = "sine"
+[[controller]]
+type = "pid"
+name = "pid"
+[[controller]]
+type = "smc-adaptive"
+name = "smc-adaptive"
+[[controller]]
+type = "lqr"
+name = "lqr"
+)";
+
+TuningOptions small_budget() {
+  TuningOptions o;
+  o.global_evaluations_per_gain = 8;
+  o.local_evaluations_per_gain = 4;
+  return o;
+}
+
+TEST(Tuning, SameSeedSameGainsOnAnyThreadCount) {
+  const std::vector<Scenario> set{load_scenario_string(kScenario, "s.toml")};
+  TuningOptions o = small_budget();
+  o.jobs = 2;
+  const TuningResult a = tune(set, o);
+  o.jobs = 1;
+  const TuningResult b = tune(set, o);
+  ASSERT_EQ(a.controllers.size(), 3u);
+  for (std::size_t i = 0; i < a.controllers.size(); ++i) {
+    EXPECT_EQ(a.controllers[i].tuned.gains, b.controllers[i].tuned.gains) << a.controllers[i].name;
+    EXPECT_EQ(a.controllers[i].evaluations, b.controllers[i].evaluations);
+  }
+}
+
+TEST(Tuning, NeverWorseThanTheInputAndTunedTomlReproducesTheObjective) {
+  const std::vector<Scenario> set{load_scenario_string(kScenario, "s.toml")};
+  const TuningResult r = tune(set, small_budget());
+  const Scenario reloaded = load_scenario_string(tuned_toml(kScenario, r), "tuned.toml");
+  ASSERT_EQ(reloaded.controllers.size(), 3u);
+  for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+    const auto& c = r.controllers[i];
+    EXPECT_LE(c.tuned.objective, c.initial.objective) << c.name;
+    EXPECT_EQ(reloaded.controllers[i].name, c.name);
+    EXPECT_EQ(reloaded.controllers[i].type, c.type);
+    const Evaluation again = evaluate(reloaded.controllers[i], set, r.options);
+    EXPECT_NEAR(again.objective, c.tuned.objective, 1e-9 * c.tuned.objective) << c.name;
+  }
+}
+
+TEST(Tuning, ABudgetTooSmallToImproveKeepsTheInputGains) {
+  const std::vector<Scenario> set{load_scenario_string(kScenario, "s.toml")};
+  TuningOptions o;
+  o.global_evaluations_per_gain = 1;  // DIRECT-L's first sample: the centre of the box
+  o.local_evaluations_per_gain = 0;
+  const TuningResult r = tune(set, o);
+  for (const auto& c : r.controllers) {
+    EXPECT_LE(c.tuned.objective, c.initial.objective);
+    if (c.kept_input) EXPECT_EQ(c.tuned.gains, c.initial.gains) << c.name;
+  }
+}
+
+TEST(Tuning, NoFeasibleGainsExitsWithThreeAndWritesNothing) {
+  const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "tuning_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A 0.01 V supply cannot follow a 90°/s ramp: every run saturates throughout.
+  std::ofstream(dir / "s.toml") << "name = \"starved\"\nduration_s = 0.3\n[plant]\nvoltage_limit_v = 0.01\n"
+                                   "[reference]\ntype = \"ramp\"\n[[controller]]\ntype = \"pid\"\n";
+  const std::string cmd = std::string("\"") + DCSERVO_CLI + "\" tune \"" + (dir / "s.toml").string() +
+                          "\" --global-evaluations 4 --local-evaluations 2 --no-plots --out \"" + (dir / "out").string() +
+                          "\" 2> \"" + (dir / "err.txt").string() + "\"";
+  const int raw = std::system(cmd.c_str());
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 3);
+  std::ifstream err(dir / "err.txt");
+  const std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("kp = "), std::string::npos) << text;  // the gains it tried
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace
