@@ -5,4 +5,8 @@
 
 #include <pybind11/pybind11.h>
 
-namespace dcservo::python {}  // namespace dcservo::python
+namespace dcservo::python {
+
+void bind_identify(pybind11::module_& m);
+
+}  // namespace dcservo::python

@@ -17,6 +17,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "bind.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/encoder_sensor.hpp"
 #include "dcservo/ideal_sensor.hpp"
@@ -164,6 +165,7 @@ PYBIND11_MODULE(_dcservo, m) {
   py::tuple names(kSignalNames.size());
   for (std::size_t n = 0; n < kSignalNames.size(); ++n) names[n] = py::str(std::string(kSignalNames[n]));
   m.attr("SIGNAL_NAMES") = names;
+  python::bind_identify(m);
 
   // ---------------------------------------------------------------- runner
   m.def("_run_file", [](const std::string& path) { return result_to_python(run_loaded(io::load_scenario_file(path))); },

@@ -25,6 +25,7 @@ from typing import Any, Iterator, Mapping
 
 from .errors import ConfigError
 from .scenario import is_scenario_path, to_toml
+from .identify import excite, identify, tune
 
 # Names served by the compiled extension (loaded lazily, PEP 562).
 _EXTENSION_NAMES = frozenset({
@@ -34,7 +35,7 @@ _EXTENSION_NAMES = frozenset({
     "qube_servo_2", "nominal_lqr_gain", "version",
 })
 
-__all__ = sorted({"run", "load", "ConfigError", "ControllerResult", "RunResult", "to_toml", "extension"}
+__all__ = sorted({"run", "load", "excite", "identify", "tune", "ConfigError", "ControllerResult", "RunResult", "to_toml", "extension"}
                  | _EXTENSION_NAMES)
 
 _ext = None

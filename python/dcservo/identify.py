@@ -1,0 +1,124 @@
+"""dcservo.identify — excitation, identification and tuning (docs/identify-and-tune.md).
+
+::
+
+    import dcservo
+    ex = dcservo.excite("my_motor.toml", duration_s=10, seed=3)   # log columns + the plant's truth
+    ident = dcservo.identify(ex["log"])                            # or a path to a log CSV, or a DataFrame
+    print(ident["a_per_s"], "±", ident["a_per_s_ci95"], ident["fit_percent"])
+    tuned = dcservo.tune("my_motor.toml", energy_weight=1.0)
+    print(tuned["controllers"][0]["tuned_gains"]); open("tuned.toml", "w").write(tuned["tuned_toml"])
+
+Same C++ code as ``dcservo excite``, ``dcservo identify`` and ``dcservo tune``:
+``identify`` returns identification.json's object plus ``plant_toml`` (the
+text of plant.toml) and ``fit`` (fit.csv's columns as NumPy arrays);
+``excite`` returns ``log`` (log.csv's columns) and ``truth`` (truth.json's
+A, B, C, d); ``tune`` returns tuning.json's object plus ``tuned_toml``
+(None when no feasible gains were found, where the CLI exits with 3).
+"""
+from __future__ import annotations
+
+import io
+import os
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+from .scenario import is_scenario_path, to_toml
+
+_LOG_COLUMNS = ("t_s", "voltage_v", "encoder_counts", "angle_rad", "current_a")
+
+
+def _ext():
+    from . import extension
+
+    return extension()
+
+
+def _scenario_arg(scenario: Any, source: str | None) -> tuple[str, bool, str]:
+    if is_scenario_path(scenario):
+        return os.fsdecode(scenario), True, os.fsdecode(scenario)
+    if isinstance(scenario, Mapping):
+        return to_toml(scenario), False, source or "<scenario dict>"
+    raise TypeError(f"scenario must be a path or a dict, got {type(scenario).__name__}")
+
+
+def _options(**kw) -> dict:
+    return {k: v for k, v in kw.items() if v is not None}
+
+
+def _log_csv(columns: Mapping[str, Any]) -> str:
+    names = [c for c in _LOG_COLUMNS if c in columns]
+    data = [np.asarray(columns[c]) for c in names]
+    out = io.StringIO()
+    out.write(",".join(names) + "\n")
+    for row in zip(*data):
+        out.write(",".join(str(int(x)) if n == "encoder_counts" else repr(float(x)) for n, x in zip(names, row)) + "\n")
+    return out.getvalue()
+
+
+def _parse_log_csv(text: str) -> dict[str, np.ndarray]:
+    lines = text.splitlines()
+    names = lines[0].split(",")
+    data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+    return {n: (data[:, i].astype(np.int64) if n == "encoder_counts" else data[:, i]) for i, n in enumerate(names)}
+
+
+def excite(scenario: Any, *, signal: str = "prbs", duration_s: float | None = None, amplitude_v: float | None = None,
+           bit_period_s: float | None = None, angle_range_rad: float | None = None,
+           multisine_min_hz: float | None = None, multisine_max_hz: float | None = None,
+           current_noise_a: float | None = None, seed: int | None = None, source: str | None = None) -> dict:
+    """An open-loop PRBS or multisine excitation of the scenario's plant and sensor (like ``dcservo excite``).
+
+    Returns ``{"log": {column: array}, "truth": {a_per_s, b_rad_per_s2_per_v, coulomb_rad_per_s2, load_rad_per_s2},
+    "csv": log.csv's text}``. Raises ConfigError for a bad scenario or option."""
+    arg, is_file, src = _scenario_arg(scenario, source)
+    raw = _ext()._excite(arg, is_file, src, _options(
+        signal=signal, duration_s=duration_s, amplitude_v=amplitude_v, bit_period_s=bit_period_s,
+        angle_range_rad=angle_range_rad, multisine_min_hz=multisine_min_hz, multisine_max_hz=multisine_max_hz,
+        current_noise_a=current_noise_a, seed=seed))
+    return {"log": _parse_log_csv(raw["csv"]), "truth": dict(raw["truth"]), "csv": raw["csv"]}
+
+
+def identify(log_or_path: Any, *, counts_per_rev: int | None = None, holdout_fraction: float | None = None,
+             resistance_ohm: float | None = None, inductance_h: float | None = None,
+             torque_constant_nm_per_a: float | None = None, backemf_constant_v_s_per_rad: float | None = None,
+             voltage_limit_v: float | None = None) -> dict:
+    """Fits A, B, Coulomb C and load d to a log (like ``dcservo identify``).
+
+    ``log_or_path``: a path to a log CSV, or columns (a dict or a pandas
+    DataFrame) named t_s, voltage_v, encoder_counts or angle_rad [, current_a].
+    Returns identification.json's object plus ``plant_toml`` and ``fit``.
+    Raises ValueError naming the row or column of a bad log."""
+    opts = _options(counts_per_rev=counts_per_rev, holdout_fraction=holdout_fraction, resistance_ohm=resistance_ohm,
+                    inductance_h=inductance_h, torque_constant_nm_per_a=torque_constant_nm_per_a,
+                    backemf_constant_v_s_per_rad=backemf_constant_v_s_per_rad, voltage_limit_v=voltage_limit_v)
+    if is_scenario_path(log_or_path) or (isinstance(log_or_path, (str, os.PathLike)) and os.path.exists(log_or_path)):
+        raw = _ext()._identify_file(os.fsdecode(log_or_path), opts)
+    elif hasattr(log_or_path, "columns") or isinstance(log_or_path, Mapping):
+        columns = {c: log_or_path[c] for c in log_or_path.keys()} if isinstance(log_or_path, Mapping) else \
+            {c: log_or_path[c].to_numpy() for c in log_or_path.columns}
+        raw = _ext()._identify_csv(_log_csv(columns), "<log columns>", opts)
+    else:
+        raise TypeError(f"log_or_path must be a path, a dict of columns or a DataFrame, got {type(log_or_path).__name__}")
+    out = dict(raw["identification"])
+    out["plant_toml"] = raw["plant_toml"]
+    out["fit"] = {k: np.asarray(v) for k, v in raw["fit"].items()}
+    return out
+
+
+def tune(scenario: Any, *, energy_weight: float | None = None, against: Iterable[Any] = (), seed: int | None = None,
+         jobs: int | None = None, max_saturation: float | None = None, global_evaluations: int | None = None,
+         local_evaluations: int | None = None, source: str | None = None) -> dict:
+    """Tunes every controller's gains (like ``dcservo tune``); ``against``: more scenario paths.
+
+    Returns tuning.json's object plus ``tuned_toml`` (None if a controller
+    found no feasible gains) and ``feasible``."""
+    arg, is_file, src = _scenario_arg(scenario, source)
+    raw = _ext()._tune(arg, is_file, src, [os.fsdecode(a) for a in against], _options(
+        energy_weight=energy_weight, seed=seed, jobs=jobs, max_saturation=max_saturation,
+        global_evaluations=global_evaluations, local_evaluations=local_evaluations))
+    out = dict(raw["tuning"])
+    out["tuned_toml"] = raw["tuned_toml"]
+    out["feasible"] = raw["feasible"]
+    return out
