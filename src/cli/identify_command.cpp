@@ -60,6 +60,8 @@ Command add_identify_command(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
   return {cmd, [o] {
             o->read.voltage_limit_v = o->constants.voltage_limit_v;
+            o->identification.electrical_time_constant_s = o->constants.inductance_h / o->constants.resistance_ohm;
+            o->identification.backemf_constant_v_s_per_rad = o->constants.backemf_constant_v_s_per_rad;
             MotorLog log;
             try {
               log = read_motor_log(o->log_path, o->read);

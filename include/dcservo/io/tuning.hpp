@@ -38,8 +38,8 @@ inline constexpr double kInfeasible = 1e6;
 struct TuningOptions {
   double energy_weight = 1.0;  // W [deg/J]
   double max_saturation = 0.5;
-  int global_evaluations_per_gain = 40;
-  int local_evaluations_per_gain = 25;
+  int global_evaluations_per_gain = 150;
+  int local_evaluations_per_gain = 50;
   std::uint64_t seed = 1;
   unsigned jobs = 0;  // 0: every hardware thread
   std::vector<double> pareto_weights{0.0, 0.1, 0.3, 1.0, 3.0, 10.0};
