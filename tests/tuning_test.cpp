@@ -1,6 +1,6 @@
 // Tests of tuning.hpp and `dcservo tune`: the same seed gives the same tuned
 // gains (also on a different thread count); the result is never worse than the
-// input (with a budget too small to improve, the input's gains are kept), and
+// input (gains no search point beats are kept as they are), and
 // tuned.toml, reloaded through the loader, reproduces the reported objective;
 // a scenario no gains can run within the saturation limit exits with 3 and
 // writes nothing.
@@ -74,16 +74,26 @@ TEST(Tuning, NeverWorseThanTheInputAndTunedTomlReproducesTheObjective) {
   }
 }
 
-TEST(Tuning, ABudgetTooSmallToImproveKeepsTheInputGains) {
+TEST(Tuning, InputGainsNoSearchPointBeatsAreKept) {
+  // Tune once; then start from those gains with only DIRECT-L's first batch
+  // (the same points the first run started from, before its polish): nothing
+  // in it beats the polished gains, so the input's gains come back unchanged.
   const std::vector<Scenario> set{load_scenario_string(kScenario, "s.toml")};
+  const TuningResult first = tune(set, small_budget());
+  const std::vector<Scenario> again{load_scenario_string(tuned_toml(kScenario, first), "tuned.toml")};
   TuningOptions o;
-  o.global_evaluations_per_gain = 1;  // DIRECT-L's first sample: the centre of the box
+  o.global_evaluations_per_gain = 1;
   o.local_evaluations_per_gain = 0;
-  const TuningResult r = tune(set, o);
+  const TuningResult r = tune(again, o);
+  int kept = 0;
   for (const auto& c : r.controllers) {
-    EXPECT_LE(c.tuned.objective, c.initial.objective);
-    if (c.kept_input) EXPECT_EQ(c.tuned.gains, c.initial.gains) << c.name;
+    EXPECT_LE(c.tuned.objective, c.initial.objective) << c.name;
+    if (c.kept_input) {
+      ++kept;
+      EXPECT_EQ(c.tuned.gains, c.initial.gains) << c.name;
+    }
   }
+  EXPECT_GE(kept, 1);
 }
 
 TEST(Tuning, NoFeasibleGainsExitsWithThreeAndWritesNothing) {
