@@ -190,7 +190,7 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
     for (std::size_t i = 0; i < dim; ++i) step[i] = 0.05 * (hi[i] - lo[i]);
     local.set_initial_step(step);
     const int before_local = ct.evaluations;
-    if (search.best.feasible) {
+    if (search.best.feasible && options.local_evaluations_per_gain > 0) {  // NLopt reads maxeval 0 as "no limit"
       try {
         local.optimize(xb, fx);
       } catch (const std::exception&) {
