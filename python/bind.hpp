@@ -11,4 +11,6 @@ void bind_cli(pybind11::module_& m);  // bind_cli.cpp: `python3 -m dcservo`
 
 void bind_notebook(pybind11::module_& m);  // python/bind_notebook.cpp: table formatter, dcservo.controller
 void bind_sweep(pybind11::module_& m);
+void bind_identify(pybind11::module_& m);
+
 }  // namespace dcservo::python

@@ -36,6 +36,7 @@ from .linear import state_space
 from .results import ControllerResult, RunResult
 from .scenario import is_scenario_path, to_toml
 from .steps import controller
+from .identify import excite, identify, tune
 
 # Names served by the compiled extension (loaded lazily, PEP 562).
 _EXTENSION_NAMES = frozenset({
@@ -45,8 +46,8 @@ _EXTENSION_NAMES = frozenset({
     "qube_servo_2", "nominal_lqr_gain", "version",
 })
 
-__all__ = sorted({"run", "load", "sweep", "ConfigError", "ControllerResult", "RunResult", "to_toml", "extension",
-                  "controller", "state_space"}
+__all__ = sorted({"run", "load", "sweep", "excite", "identify", "tune", "ConfigError", "ControllerResult", "RunResult",
+                  "to_toml", "extension", "controller", "state_space"}
                  | _EXTENSION_NAMES)
 
 _ext = None

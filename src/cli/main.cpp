@@ -29,6 +29,9 @@ int dcservo::cli::run_cli(int argc, char** argv) {
       add_rt_command(app),
       add_virtual_motor_command(app),
       add_sweep_command(app),
+      add_excite_command(app),
+      add_identify_command(app),
+      add_tune_command(app),
   };
 
   if (const int refused = check_subcommand(app, argc, argv); refused != 0) return refused;
