@@ -11,6 +11,7 @@ PYBIND11_MODULE(_dcservo, m) {
   m.attr("version") = DCSERVO_VERSION;
   dcservo::python::bind_cli(m);
   dcservo::python::bind_sweep(m);
+  dcservo::python::bind_identify(m);
   dcservo::python::bind_notebook(m);
   dcservo::python::bind_errors(m);
   dcservo::python::bind_run(m);

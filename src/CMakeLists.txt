@@ -1,6 +1,7 @@
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(NLopt REQUIRED)  # Debian libnlopt-cxx-dev (nlopt.hpp), for dcservo tune
 
 # Paper scenarios compiled into the binary so `dcservo paper` works from anywhere.
 set(DCSERVO_PAPER_CASES case-1-1 case-1-2 case-2-1 case-2-2)
@@ -30,6 +31,10 @@ add_library(dcservo STATIC
   provenance.cpp
   sweep_spec.cpp
   sweep_runner.cpp
+  motor_log.cpp
+  excitation.cpp
+  identification.cpp
+  tuning.cpp
   "${_paper_cpp}")
 # The real-time edge (docs/hardware.md): links, runner, virtual motor.
 file(GLOB DCSERVO_RT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp")
@@ -41,7 +46,7 @@ add_custom_target(dcservo_git_revision BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/g
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/dcservo_git_revision.hpp -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake)
 add_dependencies(dcservo dcservo_git_revision)
 target_include_directories(dcservo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
-target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo PRIVATE
   DCSERVO_VERSION="${PROJECT_VERSION}"

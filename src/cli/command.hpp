@@ -37,5 +37,8 @@ int run_cli(int argc, char** argv);
 /// or the list of subcommands on stderr and returns 2.
 int check_subcommand(CLI::App& app, int argc, char** argv);
 Command add_sweep_command(CLI::App& app);
+Command add_excite_command(CLI::App& app);
+Command add_identify_command(CLI::App& app);
+Command add_tune_command(CLI::App& app);
 
 }  // namespace dcservo::cli
