@@ -30,7 +30,7 @@ std::vector<GainBound> gain_bounds(ControllerType type) {
 std::vector<double> get_gains(const ControllerSpec& s) {
   switch (s.type) {
     case ControllerType::pid: return {s.pid.kp, s.pid.ki, s.pid.kd};
-    case ControllerType::lqr: return {s.lqr_q[0], s.lqr_q[1]};
+    case ControllerType::lqr: return {s.lqr_weights.q[0], s.lqr_weights.q[1]};
     case ControllerType::smc_fixed: return {s.smc.c, s.smc.rho};
     case ControllerType::smc_adaptive:
       return {s.smc.c, s.smc.self_tuning.increase_ratio, s.smc.self_tuning.reduction, s.smc.self_tuning.rho_min};
@@ -46,8 +46,8 @@ void set_gains(ControllerSpec& s, const std::vector<double>& g, const std::strin
       s.pid.kd = g[2];
       break;
     case ControllerType::lqr:
-      s.lqr_q = {g[0], g[1]};
-      s.lqr = nominal_lqr(s.lqr_q, s.lqr_r_weight, source);
+      s.lqr_weights.q = {g[0], g[1]};
+      s.lqr = nominal_lqr(s.lqr_weights, source);
       break;
     case ControllerType::smc_fixed:
       s.smc.c = g[0];
