@@ -114,7 +114,7 @@ TEST(ScenarioLimits, ScheduleEntryAtTheEndIsRefused) {
 
 // The coupled electrical–mechanical mode: r·h ≤ 2.5 holds, RK4 is still unstable.
 TEST(ScenarioLimits, StabilityFromTheEigenvaluesNamesTheSubstepsThatWork) {
-  const std::string plant = "duration_s = 0.2\n[plant]\nrotor_inertia_kgm2 = 1e-9\nhub_mass_kg = 0.0\n"
+  const std::string plant = "duration_s = 0.2\nintegrator = \"rk4\"\n[plant]\nrotor_inertia_kgm2 = 1e-9\nhub_mass_kg = 0.0\n"
                             "torque_constant_nm_per_a = 3.0\nbackemf_constant_v_s_per_rad = 3.0\n";
   const std::string m = refusal(plant + "[[controller]]\ntype = \"pid\"\n");
   ASSERT_TRUE(has(m, "eigenvalue of modulus")) << m;
@@ -148,7 +148,7 @@ TEST(ScenarioLimits, ExactZohStaysExactForLargeRoverLTimesTs) {
 }
 
 TEST(Divergence, NonFiniteStateStopsTheRunAndKeepsItsData) {
-  Scenario sc = load_scenario_string("duration_s = 1.0\n[[controller]]\ntype = \"pid\"\n", "d");
+  Scenario sc = load_scenario_string("duration_s = 1.0\nintegrator = \"rk4\"\n[[controller]]\ntype = \"pid\"\n", "d");
   sc.substeps = 1;  // RK4 at r·h = 7.2: validate() refuses this, the runner must still not report success
   const ScenarioResult r = run_scenario(sc);
   const ControllerResult& c = r.controllers[0];

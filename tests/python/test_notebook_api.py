@@ -91,7 +91,7 @@ def test_to_pandas_and_html(result):
     fmt = dcservo.extension()._format_number
     assert f"<td>{fmt(result['pid'].figures['energy_paper_j'])}</td>" in page
     assert "0.000<" not in page and "nan" not in page.lower().replace("dcservo", "")
-    assert "notebook test" in page and "rk4" in page
+    assert "notebook test" in page and result.provenance["integrator"] in page
     assert result["pid"]._repr_html_().count("<tr>") == 2
     assert "rms_error_deg" in result.table("text")
 

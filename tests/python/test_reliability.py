@@ -25,7 +25,7 @@ def test_ctrl_c_stops_a_run(tmp_path):
     # 250 000 samples at 2000 RK4 substeps each: over a minute of work; a poll every
     # 4096 samples makes the interrupt take effect long before the end.
     slow = tmp_path / "slow.toml"
-    slow.write_text('duration_s = 250.0\nsubsteps = 2000\n[[controller]]\ntype = "pid"\n')
+    slow.write_text('duration_s = 250.0\nintegrator = "rk4"\nsubsteps = 2000\n[[controller]]\ntype = "pid"\n')
     code = ("import sys, dcservo\nprint('running', flush=True)\n"
             "try:\n    dcservo.run(sys.argv[1])\nexcept KeyboardInterrupt:\n    print('interrupted', flush=True)\n"
             "    sys.exit(7)\n")
@@ -75,7 +75,10 @@ def test_diverged_summary_equals_the_json(tmp_path, cli):
     on_disk = json.loads((out / "summary.json").read_text())
     assert on_disk["diverged"] is True
     r = dcservo.run(str(sc))
-    assert r.summary() == on_disk
+    mine = r.summary()
+    for s in (mine, on_disk):  # the command line is the CLI's alone
+        s["provenance"].pop("command_line")
+    assert mine == on_disk
     for c in r:
         assert c.figures["diverged"] is True and c.figures["diverged_at_s"] > 0
         for v in c.figures.values():
