@@ -132,7 +132,7 @@ values = [512, 1024, 2048]
 key = "controller.1.ki"
 distribution = "grid"
 relative = [0.0, 1.0]
-)");
+)", std::string(kBase) + "[sensor]\nmodel = \"encoder\"\n");  // encoder keys apply to the encoder only
   std::set<std::pair<double, double>> seen;
   for (std::uint64_t i = 0; i < 6; ++i) {
     const auto v = sweep_draw(sw, i);
