@@ -183,6 +183,18 @@ TEST_P(Tracking, AgainstTheVirtualMotorNearTheSimulation) {
   EXPECT_EQ(s["timing"]["samples"], 1500);
   EXPECT_TRUE(s["stop"]["completed"]);
   check_log(1500, 0.001);
+
+  // The rt log is a docs/model.md §11 log: `dcservo identify` reads it and finds
+  // the plant's A and B within the closed-loop bound of 10 %.
+  Child id;
+  spawn(id, "identify", {"identify", (out() / "log.csv").string(), "--out", (dir_ / "id").string(), "--no-plots",
+                         "--quiet"});
+  ASSERT_EQ(id.wait(), 0) << read(dir_ / "identify.err");
+  const json ident = json::parse(read(dir_ / "id" / "identification.json"));
+  const double a_true = loaded.motor.first_order_a_per_s();
+  const double b_true = loaded.motor.first_order_b_rad_per_s2_per_v();
+  EXPECT_NEAR(ident["a_per_s"].get<double>(), a_true, 0.1 * a_true) << ident.dump(1);
+  EXPECT_NEAR(ident["b_rad_per_s2_per_v"].get<double>(), b_true, 0.1 * b_true) << ident.dump(1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Controllers, Tracking,
