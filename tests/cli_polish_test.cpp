@@ -16,6 +16,8 @@
 
 #include "dcservo/io/scenario_schema.hpp"
 
+#include "test_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -25,20 +27,12 @@ struct Result {
   std::string out, err;
 };
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dcservo::test::read;
 
 class CliPolish : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(DCSERVO_BINARY_DIR) / "cli_polish_test" / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = dcservo::test::fresh_test_folder("cli_polish_test");
   }
   // `env_prefix` goes before the program ("env -u CI").
   Result run(const std::string& args, const std::string& env_prefix = "env -u CI") const {

@@ -18,6 +18,8 @@
 
 #include "dcservo/sample_record.hpp"
 
+#include "test_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -27,20 +29,12 @@ struct Result {
   std::string out, err;
 };
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dcservo::test::read;
 
 class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(DCSERVO_BINARY_DIR) / "cli_test" / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = dcservo::test::fresh_test_folder("cli_test");
   }
   Result run(const std::string& args) const {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";

@@ -15,16 +15,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "test_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dcservo::test::read;
 
 class IdentifyCli : public ::testing::Test {
  protected:

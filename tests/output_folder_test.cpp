@@ -32,16 +32,13 @@
 
 extern char** environ;
 
+#include "test_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dcservo::test::read;
 void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 /// The CLI under test (DCSERVO_CLI_UNDER_TEST overrides it, to show a test fails on another build).

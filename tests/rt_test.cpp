@@ -37,18 +37,15 @@
 
 extern char** environ;
 
+#include "test_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 namespace io = dcservo::io;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dcservo::test::read;
 
 /// A free UDP port on 127.0.0.1 (bound, read, released).
 int free_port() {
@@ -84,13 +81,7 @@ struct Child {
 class RtTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = info->name();
-    for (char& c : name)
-      if (c == '/') c = '_';
-    dir_ = fs::path(DCSERVO_BINARY_DIR) / "rt_test" / name;
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = dcservo::test::fresh_test_folder("rt_test");
     port_ = free_port();
   }
   void spawn(Child& c, const std::string& tag, std::vector<std::string> args) const {
