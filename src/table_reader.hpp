@@ -231,7 +231,8 @@ class TableReader {
   /// Every written key must have a field that applies here (or be a sub-table that does).
   template <typename Obj, typename Tuple>
   void check_applies(Obj& obj, const Tuple& fields, const std::string& applies) {
-    for (auto&& [k, node] : table_) {
+    for (auto&& entry : table_) {
+      const auto& k = entry.first;  // a named reference: lambdas cannot capture a structured binding in clang 14
       bool found = false;
       std::string why;
       walk_fields(obj, fields, applies, [&](const KeyView& v, auto&) {
