@@ -3,6 +3,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+set(DCSERVO_REAL_TIME_TESTS rt_test)
 file(GLOB DCSERVO_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 foreach(source IN LISTS DCSERVO_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
@@ -20,7 +21,14 @@ foreach(source IN LISTS DCSERVO_TEST_SOURCES)
     DCSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     DCSERVO_BINARY_DIR="${PROJECT_BINARY_DIR}"
     DCSERVO_CLI="$<TARGET_FILE:dcservo_cli>")
-  gtest_discover_tests(${name} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" DISCOVERY_TIMEOUT 60)
+  # Tests that run against the wall clock run alone, so that the other tests
+  # do not load the two processes they time.
+  set(serial FALSE)
+  if(name IN_LIST DCSERVO_REAL_TIME_TESTS)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" DISCOVERY_TIMEOUT 60
+                       PROPERTIES RUN_SERIAL ${serial})
 endforeach()
 
 # Further test groups add themselves here (each in its own file under tests/cmake/).

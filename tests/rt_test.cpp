@@ -25,6 +25,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -174,9 +175,40 @@ TEST_P(Tracking, AgainstTheVirtualMotorNearTheSimulation) {
   EXPECT_EQ(s["timing"]["samples"], 1500);
   EXPECT_TRUE(s["stop"]["completed"]);
   check_log(1500, 0.001);
+}
 
-  // The rt log is a docs/model.md §11 log: `dcservo identify` reads it and finds
-  // the plant's A and B within the closed-loop bound of 10 %.
+INSTANTIATE_TEST_SUITE_P(Controllers, Tracking,
+                         ::testing::Values("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n",
+                                           "type = \"smc-adaptive\"\nname = \"smc\"\n"),
+                         [](const auto& info) { return info.index == 0 ? "pid" : "smc_adaptive"; });
+
+// In lockstep the motor advances one period per request, so the loop's
+// arithmetic is the simulation's whatever the two processes' timing: the
+// measured RMS error matches the simulated one (the voltage travels as a
+// 32-bit float), and `dcservo identify` reads the rt log (a docs/model.md §11
+// log) and finds the plant's A and B within the closed-loop bound of 10 %.
+TEST_F(RtTest, LockstepMatchesTheSimulationAndItsLogIdentifiesThePlant) {
+  const fs::path sc = scenario("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n");
+  Child m;
+  motor(m, sc, {"--lockstep"});
+  ASSERT_EQ(rt(sc, {"--silent-periods", "200", "--lag-periods", "1000"}), 0) << rt_err();
+  EXPECT_EQ(m.wait(), 0);
+  const json s = summary();
+  SCOPED_TRACE(s.dump(1));
+  check_log(1500, 0.001);
+  const io::Scenario loaded = io::load_scenario_file(sc.string());
+  // The runner's figures use the measured angle: so does this one.
+  const auto sim = io::run_controller<double>(loaded, 0, true);
+  const auto& ref = sim.trace.column("theta_ref_rad");
+  const auto& meas = sim.trace.column("theta_meas_rad");
+  double sum_sq = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) sum_sq += (ref[k] - meas[k]) * (ref[k] - meas[k]);
+  const double simulated = std::sqrt(sum_sq / double(ref.size())) * 180.0 / M_PI;
+  // A request answered after its deadline (the motor process descheduled) is
+  // lost: that period's controller has no new reading, so the bound widens.
+  const double bound = s["link"]["lost"] == 0 ? 0.001 : 0.1;
+  EXPECT_NEAR(s["figures"]["rms_error_deg"].get<double>(), simulated, bound * simulated);
+
   Child id;
   spawn(id, "identify", {"identify", (out() / "log.csv").string(), "--out", (dir_ / "id").string(), "--no-plots",
                          "--quiet"});
@@ -188,10 +220,6 @@ TEST_P(Tracking, AgainstTheVirtualMotorNearTheSimulation) {
   EXPECT_NEAR(ident["b_rad_per_s2_per_v"].get<double>(), b_true, 0.1 * b_true) << ident.dump(1);
 }
 
-INSTANTIATE_TEST_SUITE_P(Controllers, Tracking,
-                         ::testing::Values("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n",
-                                           "type = \"smc-adaptive\"\nname = \"smc\"\n"),
-                         [](const auto& info) { return info.index == 0 ? "pid" : "smc_adaptive"; });
 
 TEST_F(RtTest, KilledMotorGivesZeroVoltsAndANonZeroExit) {
   const fs::path sc = scenario("type = \"pid\"\n");

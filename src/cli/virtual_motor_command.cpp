@@ -26,6 +26,7 @@ Command add_virtual_motor_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Seed of the packet dropper")->capture_default_str();
   cmd->add_option("--protocol-version", o->protocol_version, "Answer the hello with this version (tests)")
       ->group("");
+  cmd->add_flag("--lockstep", o->lockstep, "Advance one period per sample request instead of per Ts of the clock");
   cmd->add_flag("!--no-realtime", o->realtime, "Do not ask for SCHED_FIFO");
   cmd->add_flag("--quiet", o->quiet, "Print nothing");
   return {cmd, [o] { return rt::run_virtual_motor(*o); }};

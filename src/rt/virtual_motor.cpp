@@ -60,7 +60,7 @@ class Server {
     const auto idle_ns = std::int64_t(o_.idle_timeout_s * 1e9);
     for (;;) {
       const std::int64_t now = now_ns();
-      if (session_) {
+      if (session_ && !o_.lockstep) {
         if (have_voltage_ && now - last_voltage_ns_ > kCommandTimeoutNs) voltage_ = 0.0;  // host gone: safe state
         if (now >= next_tick_ + ts_ns_) overruns_ += std::uint64_t((now - next_tick_) / ts_ns_);  // periods caught up
         while (now >= next_tick_) tick();
@@ -71,7 +71,7 @@ class Server {
         return 0;
       }
       std::int64_t wake = now + 100'000'000;
-      if (session_) wake = std::min(wake, next_tick_);
+      if (session_ && !o_.lockstep) wake = std::min(wake, next_tick_);
       if (pending_count_ > 0) wake = std::min(wake, pending_[pending_head_].due_ns);
       const std::int64_t left = std::max<std::int64_t>(0, wake - now_ns());
       pollfd p{fd_, POLLIN, 0};
@@ -124,6 +124,7 @@ class Server {
           ++unanswered_;
           return false;
         }
+        if (o_.lockstep) advance_to_request(m.sequence);
         Message r;
         r.type = MessageType::sample;
         r.sequence = m.sequence;
@@ -174,9 +175,25 @@ class Server {
     ticks_ = 0;
     voltage_ = 0.0;
     have_voltage_ = false;
+    have_first_request_ = false;
     start_ns_ = now_ns();
     latch();
     next_tick_ = start_ns_ + ts_ns_;
+  }
+
+  /// Lockstep: request n of the session (its first is n = 0) is answered with
+  /// the latch of period n, the plant advanced with the voltage held since the
+  /// previous request. Earlier or repeated sequences are answered with the
+  /// latest latch.
+  void advance_to_request(std::uint32_t sequence) {
+    if (!have_first_request_) {
+      first_request_ = sequence;
+      have_first_request_ = true;
+    }
+    const std::uint64_t period = std::uint32_t(sequence - first_request_);
+    if (period > ticks_ && period - ticks_ < kLockstepMaxJump) {
+      while (ticks_ < period) tick();
+    }
   }
 
   /// One period of the plant with the held voltage, then the encoder latches.
@@ -242,6 +259,10 @@ class Server {
   std::size_t next_change_ = 0;
   double voltage_ = 0.0;
   bool have_voltage_ = false;
+  bool have_first_request_ = false;
+  std::uint32_t first_request_ = 0;
+  /// A jump of more periods than this is a stray sequence, not a gap.
+  static constexpr std::uint64_t kLockstepMaxJump = 1u << 20;
   std::uint32_t last_voltage_seq_ = 0;
   std::int64_t last_voltage_ns_ = 0;
   static constexpr std::int64_t kCommandTimeoutNs = 50'000'000;

@@ -12,6 +12,13 @@
 // is gone). Fault injection:
 // drop a fraction of incoming datagrams, delay answers, stop answering or
 // die (SIGKILL) after N requests, report a driver fault after N requests.
+//
+// With `lockstep` the plant does not follow the clock: request n of the
+// session (sequence numbers counted from the first request) is answered with
+// the latch of period n, the plant advanced period by period with the voltage
+// held at each. A run then matches the simulation of the scenario whatever
+// the two processes' timing, which is what a test of the loop's arithmetic,
+// or a log for identification on a loaded machine, needs.
 #pragma once
 
 #include <cstdint>
@@ -31,6 +38,7 @@ struct VirtualMotorOptions {
   std::uint64_t seed = 1;
   int protocol_version = 0;    // 0: this build's version (tests set another)
   bool realtime = true;
+  bool lockstep = false;       // advance one period per sample request, not per Ts of the clock
   bool quiet = false;
 };
 
