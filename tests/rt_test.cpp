@@ -5,7 +5,8 @@
 // the watchdog commands 0 V and exits non-zero with log and summary intact
 // when the motor dies, stops answering or keeps reporting a fault; 1 %
 // packet loss is counted and the run completes; SIGINT stops the run the
-// same way; bad input (endpoint, port in use, protocol version, sample time,
+// same way; in lockstep the loop matches the simulation and its log
+// identifies the plant; bad input (endpoint, port in use, protocol version, sample time,
 // a controller too slow for its period) exits 2, writes nothing and sends
 // nothing beyond the hello.
 #include <gtest/gtest.h>
