@@ -31,6 +31,7 @@ add_library(dcservo STATIC
   provenance.cpp
   sweep_spec.cpp
   sweep_runner.cpp
+  sweep_report.cpp
   motor_log.cpp
   excitation.cpp
   identification.cpp

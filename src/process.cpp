@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "dcservo/io/interrupt.hpp"
+#include "dcservo/io/paper.hpp"
 #include "dcservo/io/safe_text.hpp"
 
 extern char** environ;
@@ -51,6 +52,16 @@ int run_process(const std::vector<std::string>& argv, const std::vector<std::str
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return 1;
+}
+
+int run_python_module(const std::string& python, const std::string& module, const std::vector<std::string>& args) {
+  std::vector<std::string> argv{python, "-m", module};
+  argv.insert(argv.end(), args.begin(), args.end());
+  try {
+    return run_process(argv, {"PYTHONPATH=" + python_package_dir().string()});
+  } catch (const std::runtime_error&) {
+    return 127;  // could not start: the caller reports the figures as not drawn
+  }
 }
 
 }  // namespace dcservo::io

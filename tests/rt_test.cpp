@@ -181,7 +181,7 @@ TEST_P(Tracking, AgainstTheVirtualMotorNearTheSimulation) {
 INSTANTIATE_TEST_SUITE_P(Controllers, Tracking,
                          ::testing::Values("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n",
                                            "type = \"smc-adaptive\"\nname = \"smc\"\n"),
-                         [](const auto& info) { return info.index == 0 ? "pid" : "smc_adaptive"; });
+                         [](const auto& p) { return p.index == 0 ? "pid" : "smc_adaptive"; });
 
 // In lockstep the motor advances one period per request, so the loop's
 // arithmetic is the simulation's whatever the two processes' timing: the

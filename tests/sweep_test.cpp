@@ -335,7 +335,7 @@ TEST(Sweep, CliShardsMergeAndRefusals) {
                                        "distribution = \"uniform\"\nrelative = [-0.1, 0.1]\n";
   const std::string f = "\"" + (dir / "sweep.toml").string() + "\"";
   auto d = [&](const std::string& name) { return "\"" + (dir / name).string() + "\""; };
-  ASSERT_EQ(cli("sweep " + f + " --out " + d("whole") + " --jobs 2", dir).status, 0);
+  ASSERT_EQ(cli("sweep " + f + " --out " + d("whole") + " --jobs 2 --no-plots", dir).status, 0);
   ASSERT_EQ(cli("sweep " + f + " --out " + d("s0") + " --shard 0/2", dir).status, 0);
   ASSERT_EQ(cli("sweep " + f + " --out " + d("s1") + " --shard 1/2", dir).status, 0);
   ASSERT_EQ(cli("sweep merge " + d("s1") + " " + d("s0") + " --out " + d("merged"), dir).status, 0);

@@ -16,6 +16,12 @@ Command line (used by the C++ ``dcservo paper``)::
 
     python3 -m dcservo.plot paper DIR [--html]   # DIR/<profile>/<case>/fig_*.png, DIR/report.html
     python3 -m dcservo.plot run DIR              # DIR/fig_*.png for a `dcservo run` folder
+    python3 -m dcservo.plot sweep DIR [--html]   # DIR/fig_sweep_*.png, DIR/report.html of a sweep
+
+A sweep's figures (histograms per figure and controller, each figure against
+each varied key, the worst runs marked) are :mod:`dcservo.plot_sweep`'s,
+re-exported here: ``plot_sweep_histograms``, ``plot_sweep_scatter``,
+``plot_sweep_dir``, ``write_sweep_report``.
 
 Every ``plot_<figure>`` function takes any log with the columns it needs
 (REQUIRED_COLUMNS: a dict of arrays, a pandas DataFrame, {name: log}, or a
@@ -50,6 +56,7 @@ __all__ = [
     "FIGURES", "PROFILES", "CASES", "CONTROLLER_ORDER", "REQUIRED_COLUMNS", "MissingColumnsError",
     "load_run_dir", "plot", "plot_angle", "plot_error", "plot_estimates", "plot_rho", "plot_voltage",
     "plot_phase", "plot_energy", "plot_figures", "plot_run_dir", "plot_paper_dir", "write_report",
+    "plot_sweep_histograms", "plot_sweep_scatter", "plot_sweep_dir", "write_sweep_report",
 ]
 
 #: File stem and caption of every figure, in report order.
@@ -558,6 +565,9 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
     return target
 
 
+from .plot_sweep import plot_sweep_dir, plot_sweep_histograms, plot_sweep_scatter, write_sweep_report  # noqa: E402
+
+
 # --------------------------------------------------------------------------- CLI
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python3 -m dcservo.plot", description=__doc__.split("\n")[0])
@@ -566,6 +576,9 @@ def main(argv: list[str] | None = None) -> int:
     pp.add_argument("dir")
     pp.add_argument("--html", action="store_true", help="also write DIR/report.html")
     pp.add_argument("--jobs", type=int, default=None, help="parallel worker processes (default: CPUs, at most 4)")
+    ps = sub.add_parser("sweep", help="figures for a `dcservo sweep` folder")
+    ps.add_argument("dir")
+    ps.add_argument("--html", action="store_true", help="also write DIR/report.html")
     pr = sub.add_parser("run", help="figures for a `dcservo run` folder")
     pr.add_argument("dir")
     pr.add_argument("--title", default="")
@@ -582,6 +595,10 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         if args.html:
             write_report(args.dir)
+    elif args.command == "sweep":
+        written = plot_sweep_dir(args.dir)
+        if args.html:
+            write_sweep_report(args.dir)
     else:
         written = plot_run_dir(args.dir, args.title)
     print(f"dcservo.plot: {len(written)} figures in {time.perf_counter() - start:.1f} s", file=sys.stderr)

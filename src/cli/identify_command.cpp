@@ -11,6 +11,8 @@
 #include <string>
 
 #include "command.hpp"
+#include "dcservo/io/process.hpp"
+#include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/identification.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/results_writer.hpp"
@@ -27,7 +29,7 @@ struct IdentifyCliOptions {
   PlantConstants constants;
   IdentificationOptions identification;
   bool plots = true;
-  std::string python = "/usr/bin/python3";
+  std::string python = kDefaultPython;
   bool quiet = false;
 };
 
@@ -77,11 +79,9 @@ Command add_identify_command(CLI::App& app) {
             out.write_text("fit.csv", fit_csv(id));
             bool plotted = false;
             if (o->plots) {
-              const std::string cmdline = "PYTHONPATH='" + python_package_dir().string() + "' '" + o->python +
-                                          "' -m dcservo.plot_identify fit '" + out.staging().string() + "'";
-              plotted = std::system(cmdline.c_str()) == 0;
+              plotted = run_python_module(o->python, "dcservo.plot_identify", {"fit", out.staging().string()}) == 0;
               if (!plotted)
-                std::cerr << "warning: plotting failed (" << cmdline
+                std::cerr << "warning: plotting failed (" << safe_text(o->python) << " -m dcservo.plot_identify fit"
                           << "); fit.csv holds the data, install python3-matplotlib for fit.png\n";
             }
             out.commit();

@@ -17,8 +17,10 @@
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/simulation.hpp"
+#include "dcservo/io/process.hpp"
+#include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/sweep.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/io/sweep_report.hpp"
 
 namespace dcservo::cli {
 namespace {
@@ -32,6 +34,8 @@ struct SweepOptions {
   std::string shard;
   long long run = -1;
   bool quiet = false;
+  bool plots = true;
+  std::string python = kDefaultPython;
   std::vector<std::string> merge_dirs;
   std::filesystem::path merge_out;
 };
@@ -67,21 +71,6 @@ void print_progress(const SweepProgress& p, std::chrono::steady_clock::time_poin
                static_cast<unsigned long long>(p.done), static_cast<unsigned long long>(p.total), per_run, rate, eta);
   if (p.done == p.total) std::fputc('\n', stderr);
   std::fflush(stderr);
-}
-
-std::string summary_table(const nlohmann::json& summary) {
-  TextTable t;
-  t.header = {"controller", "rows", "diverged", "rms_error_deg p50", "p95", "max (run)", "energy_paper_j p50", "p95"};
-  auto f3 = [](const nlohmann::json& v) { return v.is_number() ? fixed(v.get<double>(), 3) : std::string("-"); };
-  for (const auto& c : summary["controllers"]) {
-    const auto& rms = c["figures"]["rms_error_deg"];
-    const auto& e = c["figures"]["energy_paper_j"];
-    const std::string worst = rms["worst_run"].is_number() ? " (" + std::to_string(rms["worst_run"].get<std::uint64_t>()) + ")" : "";
-    t.rows.push_back({c["name"].get<std::string>(), std::to_string(c["rows"].get<std::uint64_t>()),
-                      std::to_string(c["diverged"].get<std::uint64_t>()), f3(rms["p50"]), f3(rms["p95"]),
-                      f3(rms["max"]) + worst, f3(e["p50"]), f3(e["p95"])});
-  }
-  return t.plain();
 }
 
 int run_sweep_command(const SweepOptions& o) {
@@ -124,12 +113,23 @@ int run_sweep_command(const SweepOptions& o) {
   }
   const nlohmann::json summary = sweep_summary(sweep_metadata(sw, shard), csv_path.string());
   out.write_text("summary.json", summary.dump(2) + "\n");
+  // Figures and report.html for a whole sweep; a shard's are drawn after the merge.
+  bool plotted = false;
+  if (o.plots && shard.count == 1) {
+    out.write_text("tables.html", sweep_tables_html(summary));
+    plotted = run_python_module(o.python, "dcservo.plot", {"sweep", out.staging().string(), "--html"}) == 0;
+    if (!plotted)
+      std::cerr << "notice: the sweep figures were not drawn (" << safe_text(o.python)
+                << " -m dcservo.plot sweep failed; install python3-matplotlib and python3-pandas, or pass --no-plots); "
+                   "runs.csv and summary.json are complete\n";
+  }
   out.commit();
   if (!o.quiet) {
     std::cout << o.file << ": " << sw.runs << " runs"
               << (shard.count > 1 ? " (shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) + ")" : "")
               << " of " << sw.scenario_source << "\n\n"
-              << summary_table(summary) << "\nwrote " << (o.out_dir / "runs.csv").string() << " and summary.json";
+              << sweep_terminal_table(summary) << "\nwrote " << (o.out_dir / "runs.csv").string() << " and summary.json"
+              << (plotted ? ", report.html and the sweep figures" : "");
     if (diverged > 0) std::cout << "; " << diverged << " row(s) diverged (flagged)";
     std::cout << "\n";
   }
@@ -147,6 +147,9 @@ Command add_sweep_command(CLI::App& app) {
   sweep->add_option("--shard", o->shard, "Run only shard I of N: the runs i with i mod N = I (e.g. 3/8)");
   sweep->add_option("--run", o->run, "Replay run i: its scenario.toml, summary.json and full CSVs");
   sweep->add_flag("--quiet", o->quiet, "Print nothing on success");
+  sweep->add_flag("!--no-plots", o->plots, "Skip the figures and report.html (no Python needed)");
+  sweep->add_option("--python", o->python, "Python interpreter with matplotlib and pandas (started without a shell)")
+      ->capture_default_str();
   auto* merge = sweep->add_subcommand("merge", "Join the output folders of every shard into one sweep result");
   merge->add_option("DIRS", o->merge_dirs, "Shard output folders")->required();
   merge->add_option("--out", o->merge_out, "Output folder of the merged sweep")->required();

@@ -19,6 +19,8 @@
 #include <string>
 
 #include "command.hpp"
+#include "dcservo/io/process.hpp"
+#include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/results_writer.hpp"
@@ -36,7 +38,7 @@ struct TuneCliOptions {
   std::filesystem::path out_dir = "results/tune";
   TuningOptions tuning;
   bool plots = true;
-  std::string python = "/usr/bin/python3";
+  std::string python = kDefaultPython;
   bool quiet = false;
 };
 
@@ -112,11 +114,9 @@ Command add_tune_command(CLI::App& app) {
             out.write_text("pareto.csv", pareto_csv(result));
             bool plotted = false;
             if (o->plots) {
-              const std::string cmdline = "PYTHONPATH='" + python_package_dir().string() + "' '" + o->python +
-                                          "' -m dcservo.plot_identify pareto '" + out.staging().string() + "'";
-              plotted = std::system(cmdline.c_str()) == 0;
+              plotted = run_python_module(o->python, "dcservo.plot_identify", {"pareto", out.staging().string()}) == 0;
               if (!plotted)
-                std::cerr << "warning: plotting failed (" << cmdline << "); pareto.csv holds the data\n";
+                std::cerr << "warning: plotting failed (" << safe_text(o->python) << " -m dcservo.plot_identify pareto); pareto.csv holds the data\n";
             }
             out.commit();
             if (!o->quiet) {

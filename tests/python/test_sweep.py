@@ -52,7 +52,8 @@ def sweep_dir(tmp_path_factory, cli) -> Path:
     d = tmp_path_factory.mktemp("sweep")
     (d / "base.toml").write_text(BASE)
     (d / "sweep.toml").write_text(SWEEP)
-    subprocess.run([str(cli), "sweep", str(d / "sweep.toml"), "--out", str(d / "whole"), "--jobs", "2", "--quiet"],
+    subprocess.run([str(cli), "sweep", str(d / "sweep.toml"), "--out", str(d / "whole"), "--jobs", "2", "--quiet",
+                    "--no-plots"],
                    check=True)
     return d
 
