@@ -81,6 +81,7 @@ class ClosedLoop {
 
   void reset() noexcept {
     motor_.set_parameters(settings_.motor);
+    derive_first_order();
     motor_.reset(settings_.initial_state);
     sensor_.reset();
     controller_.reset();
@@ -105,6 +106,7 @@ class ClosedLoop {
     const Scalar limit_before = motor_.parameters().voltage_limit_v;
     while (next_change_ < schedule_.size() && schedule_[next_change_].at_s <= t + 1e-9 * ts) {
       motor_.set_parameters(schedule_[next_change_].parameters);
+      derive_first_order();
       ++next_change_;
     }
     const bool limit_dropped = motor_.parameters().voltage_limit_v < limit_before;
@@ -139,8 +141,8 @@ class ClosedLoop {
     r.switching_gain = s.switching_gain;
     r.estimate_a_per_s = s.estimate_a_per_s;
     r.estimate_b = s.estimate_b;
-    r.true_a_per_s = plant.first_order_a_per_s();
-    r.true_b = plant.first_order_b_rad_per_s2_per_v();
+    r.true_a_per_s = true_a_per_s_;
+    r.true_b = true_b_;
     r.faults = (applied.non_finite_command ? kFaultNonFiniteCommand : 0u) |
                (applied.bad_limit ? kFaultBadVoltageLimit : 0u) | injected.faults |
                (std::isfinite(injected.measurement.angle_rad) && std::isfinite(injected.measurement.velocity_rad_per_s)
@@ -176,6 +178,12 @@ class ClosedLoop {
   [[nodiscard]] const LoopSettings<Scalar>& settings() const noexcept { return settings_; }
 
  private:
+  /// A and B of Eq. 4 for the parameters in force, computed when they change, not per sample.
+  void derive_first_order() noexcept {
+    true_a_per_s_ = motor_.parameters().first_order_a_per_s();
+    true_b_ = motor_.parameters().first_order_b_rad_per_s2_per_v();
+  }
+
   LoopSettings<Scalar> settings_;
   DcMotor<Scalar> motor_;
   AnySensor<Scalar> sensor_;
@@ -190,6 +198,7 @@ class ClosedLoop {
   std::uint64_t k_ = 0;
   std::size_t next_change_ = 0;
   Scalar previous_voltage_ = Scalar(0);
+  Scalar true_a_per_s_ = Scalar(0), true_b_ = Scalar(0);
 };
 
 }  // namespace dcservo
