@@ -7,7 +7,11 @@ written) against the plain NumPy per-sample loop of the same sixteen runs
 
 `--numpy-duration` shortens the NumPy runs (its time is scaled to 10 s, the
 loop's cost being linear in the samples); dcservo always runs the scenarios
-as they are (10 s).
+as they are (10 s). `--out-root` is where the result folders go (default:
+the system's temporary folder): dcservo fsyncs every file and folder of a
+result before it replaces the old one (docs/scenario.md), so on a disk the
+end-to-end time includes the disk's flush; /dev/shm shows the cost without
+it.
 """
 import argparse
 import subprocess
@@ -28,10 +32,11 @@ def main():
     p.add_argument("--cli", required=True)
     p.add_argument("--numpy-duration", type=float, default=10.0)
     p.add_argument("--repeat", type=int, default=5)
+    p.add_argument("--out-root", default=None, help="folder for the result folders (default: tempfile's)")
     a = p.parse_args()
     scenarios = HERE.parent.parent / "scenarios" / "paper"
     best = float("inf")
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory(dir=a.out_root) as tmp:
         for r in range(a.repeat):
             start = time.perf_counter()
             for c in CASES:
@@ -41,7 +46,8 @@ def main():
     start = time.perf_counter()
     numpy_loop.run_all(a.numpy_duration)
     numpy_wall = (time.perf_counter() - start) * 10.0 / a.numpy_duration
-    print(f"dcservo run --series none, 4 scenarios (16 runs x 10 s), best of {a.repeat}: {best * 1e3:.1f} ms")
+    print(f"dcservo run --series none, 4 scenarios (16 runs x 10 s), best of {a.repeat}, results in {tmp}: "
+          f"{best * 1e3:.1f} ms")
     print(f"NumPy loop, 16 runs x 10 s{' (scaled from %g s)' % a.numpy_duration if a.numpy_duration != 10 else ''}: "
           f"{numpy_wall:.1f} s")
     print(f"ratio: {numpy_wall / best:.0f}x")
