@@ -1,5 +1,7 @@
 #include "rt/runner.hpp"
 
+#include "dcservo/io/process.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cinttypes>
@@ -15,6 +17,7 @@
 #include "dcservo/hardware_loop.hpp"
 #include "rt/refusal.hpp"
 #include "dcservo/io/paper.hpp"
+#include "dcservo/io/process.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -307,9 +310,7 @@ int run_rt(const RtOptions& o) {
 
   std::string figure = "fig_jitter.png";
   if (o.plots) {
-    const std::string cmd = "PYTHONPATH='" + io::python_package_dir().string() + "' '" + o.python +
-                            "' -m dcservo.plot_rt '" + out.staging().string() + "' > /dev/null 2>&1";
-    if (std::system(cmd.c_str()) != 0) {
+    if (io::run_python_module(o.python, "dcservo.plot_rt", {out.staging().string()}) != 0) {
       figure.clear();
       std::cerr << "notice: the jitter figure was not drawn (" << o.python
                 << " with matplotlib failed); the timing data is in log.csv (wake_latency_us, period_us)\n";

@@ -21,6 +21,8 @@
 #include <filesystem>
 #include <string>
 
+#include "dcservo/io/process.hpp"
+
 namespace dcservo::rt {
 
 struct RtOptions {
@@ -35,7 +37,7 @@ struct RtOptions {
   int priority = 80;
   bool realtime = true;
   bool plots = true;
-  std::string python = "/usr/bin/python3";
+  std::string python = io::kDefaultPython;
   bool quiet = false;
 };
 

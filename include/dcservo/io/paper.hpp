@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "dcservo/io/process.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include "dcservo/io/progress.hpp"
@@ -36,7 +38,7 @@ struct PaperOptions {
   std::optional<double> duration_s;  // shorten every case (tests)
   bool plots = true;
   bool html = true;
-  std::string python = "/usr/bin/python3";
+  std::string python = kDefaultPython;
   bool wait = false;  // wait for another run's lock on `out` (output_folder.hpp)
   ProgressLine* progress = nullptr;  // if set: one step per case run, then "drawing figures"
 };
