@@ -8,7 +8,7 @@
 namespace dcservo::python {
 /// dcservo::io::ConfigError as dcservo.errors.ConfigError.
 void bind_errors(pybind11::module_& m);
-/// The scenario runner (_run_file, _run_string, _check_*, _run_to_dir, _paper) and SIGNAL_NAMES.
+/// The scenario runner (_run_file, _run_string, _check_*) and SIGNAL_NAMES.
 void bind_run(pybind11::module_& m);
 /// Step-level plant, sensors, references and the voltage limit.
 void bind_plant(pybind11::module_& m);

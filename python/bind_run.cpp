@@ -3,7 +3,6 @@
 // the figures are identical to summary.json's.
 #include <cmath>
 #include <cstring>
-#include <optional>
 #include <string>
 
 #include <pybind11/numpy.h>
@@ -13,7 +12,6 @@
 #include "bind.hpp"
 #include "bind_common.hpp"
 
-#include "dcservo/io/paper.hpp"
 #include "dcservo/io/provenance.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
@@ -106,33 +104,6 @@ void bind_run(py::module_& m) {
           return to_python(io::scenario_json(io::load_scenario_string(text, source)));
         },
         "text"_a, "source"_a);
-  m.def("_run_to_dir",
-        [](const std::string& path, const std::string& out_dir) {
-          const io::Scenario sc = io::load_scenario_file(path);
-          io::OutputDirectory out(out_dir);  // refuses (locked, not ours, not writable) before the work
-          const io::ScenarioResult result = run_loaded(sc);
-          io::write_scenario_result(out, result);
-          out.commit();
-          return result_to_python(result);
-        },
-        "path"_a, "out"_a, "`dcservo run FILE --out DIR`: runs and writes summary.json and the CSVs.");
-  m.def("_paper",
-        [](const std::string& out, std::optional<double> duration_s, bool plots, bool html, const std::string& python) {
-          io::PaperOptions o;
-          o.out = out;
-          o.duration_s = duration_s;
-          o.plots = plots;
-          o.html = html;
-          o.python = python;
-          io::PaperReport r;
-          {
-            py::gil_scoped_release release;
-            r = io::run_paper(o);
-          }
-          return py::dict("summary"_a = to_python(r.summary), "tables_markdown"_a = r.tables_markdown);
-        },
-        "out"_a, "duration_s"_a = py::none(), "plots"_a = true, "html"_a = true, "python"_a = "/usr/bin/python3",
-        "`dcservo paper`: every case, profile and controller; writes the folder (plots through `python`).");
 }
 
 }  // namespace dcservo::python

@@ -21,6 +21,8 @@ add_library(dcservo STATIC
   scenario_loader.cpp
   simulation.cpp
   results_writer.cpp
+  csv_series.cpp
+  divergence_report.cpp
   paper.cpp
   paper_report.cpp
   text_table.cpp

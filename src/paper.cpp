@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 
+#include "dcservo/io/csv_series.hpp"
 #include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/provenance.hpp"
@@ -49,15 +50,31 @@ nlohmann::json paper_provenance(const PaperReport& r) {
 
 }  // namespace
 
-PaperReport compute_paper(const PaperOptions& options) {
+std::vector<DivergedRun> diverged_runs(const PaperReport& r) {
+  std::vector<DivergedRun> out;
+  for (const auto& c : r.cases)
+    for (auto& d : diverged_runs(c.result, " in " + c.case_id + " (sensor " + c.profile + ")")) out.push_back(std::move(d));
+  return out;
+}
+
+PaperReport compute_paper(const PaperOptions& options, OutputDirectory* series) {
   PaperReport report;
+  const RunPoll poll = [] { throw_if_interrupted(); };
   if (options.progress) options.progress->set_total(std::size(kProfiles) * paper_scenarios().size());
   for (const char* profile : kProfiles) {
     for (const auto& e : paper_scenarios()) {
       report.scenario_duration_s = load_scenario_string(e.text, e.path).duration_s;
       const Scenario sc = load_scenario_string(case_text(e, profile, options.duration_s), e.path);
       report.duration_s = sc.duration_s;
-      report.cases.push_back({e.id, profile, run_scenario(sc, true, [] { throw_if_interrupted(); })});
+      if (series) {  // each controller's CSV streamed into <profile>/<case>/ as it runs
+        ScenarioResult result;
+        result.scenario = sc;
+        for (std::size_t n = 0; n < sc.controllers.size(); ++n)
+          result.controllers.push_back(run_controller_to_csv(*series, sc, n, fs::path(profile) / e.id, poll));
+        report.cases.push_back({e.id, profile, std::move(result)});
+      } else {
+        report.cases.push_back({e.id, profile, run_scenario(sc, true, poll)});
+      }
       if (options.progress) options.progress->advance(std::string(e.id) + " " + profile);
     }
   }
@@ -89,6 +106,7 @@ PaperReport compute_paper(const PaperOptions& options) {
          {"paper_value", number(c.paper_value)}, {"our_value", number(c.our_value)},
          {"difference", number(c.our_value - c.paper_value)}, {"unit", c.unit}});
   }
+  summary["diverged"] = !diverged_runs(report).empty();
   summary["paper_average_saving_pct"] = PaperStated::average_saving_pct;
   summary["provenance"] = paper_provenance(report);
   report.summary = summary;
@@ -98,15 +116,14 @@ PaperReport compute_paper(const PaperOptions& options) {
 
 PaperReport run_paper(const PaperOptions& options) {
   OutputDirectory out(options.out, {options.wait});  // refuses before the work
-  PaperReport report = compute_paper(options);
+  PaperReport report = compute_paper(options, &out);
   for (const auto& c : report.cases) {
-    write_scenario_result(out, c.result, fs::path(c.profile) / c.case_id);
+    nlohmann::json j = summary_json(c.result);
     if (report.shortened()) {  // the case's own summary.json says so too
-      nlohmann::json j = summary_json(c.result);
       j["provenance"]["shortened"] = true;
       j["provenance"]["duration_scenario_s"] = report.scenario_duration_s;
-      out.write_text(fs::path(c.profile) / c.case_id / "summary.json", j.dump(2) + "\n");
     }
+    out.write_text(fs::path(c.profile) / c.case_id / "summary.json", j.dump(2) + "\n");
   }
   const auto write_tables = [&] {
     out.write_text("tables.md", report.tables_markdown);

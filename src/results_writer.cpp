@@ -1,9 +1,8 @@
 #include "dcservo/io/results_writer.hpp"
 
+#include "dcservo/io/csv_series.hpp"
 #include "dcservo/io/provenance.hpp"
 
-#include <charconv>
-#include <cmath>
 #include <fstream>
 #include <system_error>
 #include <unistd.h>
@@ -92,31 +91,13 @@ nlohmann::json summary_json(const ScenarioResult& r) {
 }
 
 void write_csv(std::ostream& out, const Trace& trace) {
-  // One buffer for the whole file, written in blocks of about 1 MiB; numbers by std::to_chars.
-  std::string buffer;
-  buffer.reserve(std::size_t(1) << 20);
-  for (std::size_t j = 0; j < kSignalNames.size(); ++j) {
-    if (j) buffer += ',';
-    buffer += kSignalNames[j];
-  }
-  buffer += '\n';
-  char buf[64];
-  const std::size_t columns = kSignalNames.size();
+  CsvSeriesWriter csv([&out](const char* data, std::size_t size) { out.write(data, std::streamsize(size)); });
+  SignalValues row{};
   for (std::size_t k = 0; k < trace.size(); ++k) {
-    for (std::size_t j = 0; j < columns; ++j) {
-      if (j) buffer += ',';
-      const double v = trace.columns[j][k];
-      if (std::isnan(v)) { buffer += "nan"; continue; }
-      const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10);
-      buffer.append(buf, res.ptr);
-    }
-    buffer += '\n';
-    if (buffer.size() >= (std::size_t(1) << 20) - 1024) {
-      out.write(buffer.data(), std::streamsize(buffer.size()));
-      buffer.clear();
-    }
+    for (std::size_t j = 0; j < row.size(); ++j) row[j] = trace.columns[j][k];
+    csv.add(row);
   }
-  out.write(buffer.data(), std::streamsize(buffer.size()));
+  csv.finish();
 }
 
 std::string file_slug(std::string_view name) {

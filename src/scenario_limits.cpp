@@ -130,9 +130,10 @@ void check_scenario_limits(const Scenario& s) {
   const std::uint64_t limit = max_samples();
   if (!(total <= double(limit)))
     throw ConfigError(s.source, 0, 0, "duration_s",
-                      "the run would hold " + num(std::floor(n)) + " samples × " + std::to_string(s.controllers.size()) +
-                          " controller(s) = " + num(total) + " samples in memory (allowed: at most " +
-                          std::to_string(limit) + ", --max-samples)");
+                      "the run would record " + num(std::floor(n)) + " samples × " +
+                          std::to_string(s.controllers.size()) + " controller(s) = " + num(total) +
+                          " samples (allowed: at most " + std::to_string(limit) +
+                          ", --max-samples; a sample is about 300 bytes of CSV on disk, 420 bytes of memory in Python)");
   check_parameters(s, s.motor, "");
   for (const auto& change : s.schedule) {
     if (!(change.at_s < s.duration_s))

@@ -25,6 +25,19 @@ Reference<To> convert_reference(const Reference<double>& r) {
   return out;
 }
 
+template <typename Scalar>
+LoopSettings<Scalar> loop_settings(const Scenario& sc) {
+  LoopSettings<Scalar> settings;
+  settings.duration_s = sc.duration_s;
+  settings.sample_time_s = sc.sample_time_s;
+  settings.substeps = sc.substeps;
+  settings.integrator = sc.integrator;
+  settings.motor = convert<MotorParameters<Scalar>>(sc.motor);
+  settings.jitter_max_s = sc.sensor.jitter_max_s;
+  settings.jitter_seed = sc.sensor.jitter_seed;
+  return settings;
+}
+
 }  // namespace
 
 template <typename Scalar>
@@ -46,31 +59,19 @@ AnySensor<Scalar> make_sensor(const SensorSpec& spec) {
 }
 
 template <typename Scalar>
-ControllerResult run_controller(const Scenario& sc, std::size_t index, bool record, const RunPoll& poll) {
+ControllerResult run_controller(const Scenario& sc, std::size_t index, const SampleSink& sink, const RunPoll& poll) {
   const ControllerSpec& spec = sc.controllers.at(index);
-  LoopSettings<Scalar> settings;
-  settings.duration_s = sc.duration_s;
-  settings.sample_time_s = sc.sample_time_s;
-  settings.substeps = sc.substeps;
-  settings.integrator = sc.integrator;
-  settings.motor = convert<MotorParameters<Scalar>>(sc.motor);
-  settings.jitter_max_s = sc.sensor.jitter_max_s;
-  settings.jitter_seed = sc.sensor.jitter_seed;
+  const LoopSettings<Scalar> settings = loop_settings<Scalar>(sc);
   std::vector<PlantChange<Scalar>> schedule;
   for (const auto& ev : sc.schedule) schedule.push_back({ev.at_s, convert<MotorParameters<Scalar>>(ev.parameters)});
   ClosedLoop<Scalar> loop(settings, make_sensor<Scalar>(sc.sensor), convert_reference<Scalar>(sc.reference),
                           make_controller<Scalar>(spec), schedule, sc.sensor.faults);
   ControllerResult result;
   result.spec = spec;
-  if (record)
-    for (auto& c : result.trace.columns) c.reserve(settings.sample_count());
   while (!loop.done()) {
     if (poll && loop.sample_index() % kPollSamples == 0) poll();
     const SampleRecord<Scalar> r = loop.step();
-    if (record) {
-      const auto values = signal_values(r);
-      for (std::size_t j = 0; j < values.size(); ++j) result.trace.columns[j].push_back(values[j]);
-    }
+    if (sink) sink(signal_values(r));
     const Divergence d = divergence(r, loop.motor().state());
     if (d != Divergence::none && !result.diverged_at_s) result.diverged_at_s = double(r.time_s);
     if (d == Divergence::non_finite) break;
@@ -82,12 +83,26 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, bool reco
   return result;
 }
 
+template <typename Scalar>
+ControllerResult run_controller(const Scenario& sc, std::size_t index, bool record, const RunPoll& poll) {
+  if (!record) return run_controller<Scalar>(sc, index, SampleSink{}, poll);
+  Trace trace;
+  for (auto& c : trace.columns) c.reserve(loop_settings<Scalar>(sc).sample_count());
+  ControllerResult result = run_controller<Scalar>(sc, index, [&trace](const SignalValues& values) {
+    for (std::size_t j = 0; j < values.size(); ++j) trace.columns[j].push_back(values[j]);
+  }, poll);
+  result.trace = std::move(trace);
+  return result;
+}
+
 template AnyController<double> make_controller<double>(const ControllerSpec&);
 template AnyController<float> make_controller<float>(const ControllerSpec&);
 template AnySensor<double> make_sensor<double>(const SensorSpec&);
 template AnySensor<float> make_sensor<float>(const SensorSpec&);
 template ControllerResult run_controller<double>(const Scenario&, std::size_t, bool, const RunPoll&);
 template ControllerResult run_controller<float>(const Scenario&, std::size_t, bool, const RunPoll&);
+template ControllerResult run_controller<double>(const Scenario&, std::size_t, const SampleSink&, const RunPoll&);
+template ControllerResult run_controller<float>(const Scenario&, std::size_t, const SampleSink&, const RunPoll&);
 
 ScenarioResult run_scenario(const Scenario& scenario, bool record, const RunPoll& poll) {
   ScenarioResult out;

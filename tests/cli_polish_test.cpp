@@ -22,11 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out, err;
-};
-
+using Result = dcservo::test::CliResult;
 using dcservo::test::read;
 
 class CliPolish : public ::testing::Test {
@@ -36,11 +32,7 @@ class CliPolish : public ::testing::Test {
   }
   // `env_prefix` goes before the program ("env -u CI").
   Result run(const std::string& args, const std::string& env_prefix = "env -u CI") const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = env_prefix + " \"" + DCSERVO_CLI + "\" " + args + " > \"" + out.string() + "\" 2> \"" +
-                            err.string() + "\"";
-    const int raw = std::system(cmd.c_str());
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read(out), read(err)};
+    return dcservo::test::run_cli(args, dir_, env_prefix);
   }
   // Runs the CLI with stderr on a pseudo-terminal (script(1)); stdout goes to a file.
   // Returns what the terminal showed (the typescript).

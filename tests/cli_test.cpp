@@ -24,11 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out, err;
-};
-
+using Result = dcservo::test::CliResult;
 using dcservo::test::read;
 
 class CliTest : public ::testing::Test {
@@ -36,13 +32,7 @@ class CliTest : public ::testing::Test {
   void SetUp() override {
     dir_ = dcservo::test::fresh_test_folder("cli_test");
   }
-  Result run(const std::string& args) const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string("\"") + DCSERVO_CLI + "\" " + args + " > \"" + out.string() + "\" 2> \"" +
-                            err.string() + "\"";
-    const int raw = std::system(cmd.c_str());
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read(out), read(err)};
-  }
+  Result run(const std::string& args) const { return dcservo::test::run_cli(args, dir_); }
   fs::path write(const std::string& name, const std::string& text) const {
     const fs::path p = dir_ / name;
     std::ofstream(p, std::ios::binary) << text;

@@ -31,11 +31,9 @@ class IdentifyCli : public ::testing::Test {
     fs::create_directories(dir_);
   }
   int run(const std::string& args, std::string* err = nullptr) const {
-    const std::string cmd = std::string("\"") + DCSERVO_CLI + "\" " + args + " > \"" + (dir_ / "out.txt").string() +
-                            "\" 2> \"" + (dir_ / "err.txt").string() + "\"";
-    const int raw = std::system(cmd.c_str());
-    if (err) *err = read(dir_ / "err.txt");
-    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    const auto r = dcservo::test::run_cli(args, dir_);
+    if (err) *err = r.err;
+    return r.status;
   }
   fs::path dir_;
 };

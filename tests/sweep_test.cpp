@@ -26,6 +26,8 @@
 #include "dcservo/io/simulation.hpp"
 #include "dcservo/io/sweep.hpp"
 
+#include "test_files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -46,12 +48,7 @@ type = "pid"
 name = "my pid"
 )";
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using dcservo::test::read;
 
 Sweep load(const std::string& body, const std::string& base = kBase) {
   return load_sweep_string("scenario = \"base.toml\"\n" + body, "sweep.toml", base, "base.toml");
@@ -315,16 +312,7 @@ TEST(Sweep, BadInputIsRefusedWithTheSweepFilesLine) {
             std::string::npos);
 }
 
-struct CliResult {
-  int status;
-  std::string err;
-};
-
-CliResult cli(const std::string& args, const fs::path& dir) {
-  const std::string cmd = std::string("\"") + DCSERVO_CLI + "\" " + args + " > /dev/null 2> \"" + (dir / "err").string() + "\"";
-  const int raw = std::system(cmd.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read(dir / "err")};
-}
+dcservo::test::CliResult cli(const std::string& args, const fs::path& dir) { return dcservo::test::run_cli(args, dir); }
 
 TEST(Sweep, CliShardsMergeAndRefusals) {
   const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "cli";

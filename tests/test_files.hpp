@@ -1,7 +1,11 @@
-// Helpers the tests share for files: the whole content of a file, and a fresh
-// scratch folder per test under the build tree.
+// Helpers the tests share for files and the CLI: the whole content of a file,
+// a fresh scratch folder per test under the build tree, and one run of the
+// dcservo CLI (DCSERVO_CLI) with its status, stdout and stderr.
 #pragma once
 
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -29,6 +33,22 @@ inline std::filesystem::path fresh_test_folder(const std::string& suite) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// What a run of the CLI gave: the exit status (-1 if it did not exit), stdout and stderr.
+struct CliResult {
+  int status;
+  std::string out, err;
+};
+
+/// Runs `<env_prefix> DCSERVO_CLI <args>` through the shell (so `args` are
+/// shell words: quote paths), stdout and stderr into files in `dir`.
+inline CliResult run_cli(const std::string& args, const std::filesystem::path& dir, const std::string& env_prefix = "") {
+  const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = env_prefix + " \"" + DCSERVO_CLI + "\" " + args + " > \"" + out.string() + "\" 2> \"" +
+                          err.string() + "\"";
+  const int raw = std::system(cmd.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read(out), read(err)};
 }
 
 }  // namespace dcservo::test

@@ -16,6 +16,8 @@
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/tuning.hpp"
 
+#include "test_files.hpp"
+
 namespace {
 
 using namespace dcservo::io;
@@ -103,13 +105,11 @@ TEST(Tuning, NoFeasibleGainsExitsWithThreeAndWritesNothing) {
   // A 0.01 V supply cannot follow a 90°/s ramp: every run saturates throughout.
   std::ofstream(dir / "s.toml") << "name = \"starved\"\nduration_s = 0.3\n[plant]\nvoltage_limit_v = 0.01\n"
                                    "[reference]\ntype = \"ramp\"\n[[controller]]\ntype = \"pid\"\n";
-  const std::string cmd = std::string("\"") + DCSERVO_CLI + "\" tune \"" + (dir / "s.toml").string() +
-                          "\" --global-evaluations 4 --local-evaluations 2 --no-plots --out \"" + (dir / "out").string() +
-                          "\" 2> \"" + (dir / "err.txt").string() + "\"";
-  const int raw = std::system(cmd.c_str());
-  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 3);
-  std::ifstream err(dir / "err.txt");
-  const std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  const auto r = dcservo::test::run_cli("tune \"" + (dir / "s.toml").string() +
+                                            "\" --global-evaluations 4 --local-evaluations 2 --no-plots --out \"" +
+                                            (dir / "out").string() + "\"", dir);
+  EXPECT_EQ(r.status, 3);
+  const std::string& text = r.err;
   EXPECT_NE(text.find("kp = "), std::string::npos) << text;  // the gains it tried
   EXPECT_FALSE(fs::exists(dir / "out"));
 }

@@ -1,8 +1,8 @@
 // `dcservo paper --out DIR`: reproduces the paper (Tables 7–8, the claims,
 // Figs. 8–35) for both sensor profiles. The terminal gets the headline
 // (Tables 7 and 8 per profile, one line per claim) and where the files are;
-// the full tables are in DIR/tables.md and DIR/report.html.
-#include <cstdio>
+// the full tables are in DIR/tables.md and DIR/report.html. A diverged
+// controller gets a warning line and exit status 3 (divergence_report.hpp).
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -23,14 +23,8 @@ struct PaperCommandOptions {
   bool no_plots = false;
   bool no_html = false;
   bool quiet = false;
+  bool allow_divergence = false;
 };
-
-// Three significant digits ("0.00412", "31.6", "1.23e+03").
-std::string sig3(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 
 /// One compact table per profile and figure: controllers down, cases across.
 std::string headline(const io::PaperReport& r) {
@@ -57,7 +51,7 @@ std::string headline(const io::PaperReport& r) {
         for (const auto& c : r.cases)
           if (c.profile == profile && c.case_id == id)
             for (const auto& k : c.result.controllers)
-              if (k.spec.name == name) cell = sig3(value(k.figures));
+              if (k.spec.name == name) cell = io::significant(value(k.figures));
         row.push_back(cell);
       }
       t.rows.push_back(row);
@@ -90,6 +84,7 @@ Command add_paper_command(CLI::App& app) {
       ->capture_default_str();
   paper->add_flag("--wait", o->paper.wait, "Wait while another run writes the same --out (default: refuse, status 2)");
   paper->add_flag("--quiet", o->quiet, "Print nothing on success, no progress line");
+  paper->add_flag("--allow-divergence", o->allow_divergence, "Exit 0 even when a run diverges (default: status 3)");
   return {paper, [o] {
             if (o->duration_s > 0) o->paper.duration_s = o->duration_s;
             o->paper.plots = !o->no_plots;
@@ -99,12 +94,13 @@ Command add_paper_command(CLI::App& app) {
               o->paper.progress = &progress;
               const io::PaperReport report = io::run_paper(o->paper);
               progress.finish();
+              const int status = io::report_divergence(io::diverged_runs(report), o->allow_divergence, std::cerr);
               if (!report.plot_error.empty()) {
                 std::cerr << "error: plotting failed: " << report.plot_error << "\n  the tables, summary.json and CSVs are in "
                           << o->paper.out.string() << "/\n";
                 return 1;
               }
-              if (o->quiet) return 0;
+              if (o->quiet) return status;
               const std::filesystem::path& dir = o->paper.out;
               std::cout << headline(report) << "\nfull tables: " << (dir / "tables.md").string()
                         << "\nsummary:     " << (dir / "summary.json").string() << "\n";
@@ -112,7 +108,7 @@ Command add_paper_command(CLI::App& app) {
                 std::cout << "report:      " << (dir / "report.html").string() << "\n";
               std::cout << "per case:    " << dir.string() << "/<profile>/<case>/ (CSVs"
                         << (o->paper.plots ? ", figures" : "") << ")\n";
-              return 0;
+              return status;
             });
           }};
 }

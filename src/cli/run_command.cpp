@@ -1,11 +1,15 @@
 // `dcservo run FILE --out DIR`: runs every controller of a scenario, prints
-// the figures of merit, writes summary.json and one CSV per controller.
+// the figures of merit, writes summary.json and one CSV per controller. Each
+// CSV is streamed into the staging folder while its controller runs
+// (csv_series.hpp): memory does not grow with the duration.
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "command.hpp"
+#include "dcservo/io/csv_series.hpp"
+#include "dcservo/io/divergence_report.hpp"
 #include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/progress.hpp"
 #include "dcservo/io/results_writer.hpp"
@@ -55,7 +59,8 @@ Command add_run_command(CLI::App& app) {
   run->add_flag("--quiet", options->quiet, "Print nothing on success, no progress line");
   run->add_flag("--wait", options->wait, "Wait while another run writes the same --out (default: refuse, status 2)");
   run->add_flag("--allow-divergence", options->allow_divergence, "Exit 0 even when a run diverges (default: status 3)");
-  run->add_option("--max-samples", options->max_samples, "Refuse runs with more samples × controllers than this")
+  run->add_option("--max-samples", options->max_samples,
+                  "Refuse runs with more samples × controllers than this (bounds the CSVs on disk)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   run->add_option("--series", options->series, "Time series: csv (one CSV per controller) or none (summary.json only)")
@@ -70,14 +75,15 @@ Command add_run_command(CLI::App& app) {
               ProgressLine progress("run", sc.controllers.size(), progress_wanted(options->quiet));
               ScenarioResult result;  // one controller at a time for the progress line
               result.scenario = sc;
+              const RunPoll poll = [] { throw_if_interrupted(); };
               for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
                 progress.status(sc.controllers[n].name);
-                result.controllers.push_back(run_controller<double>(sc, n, series, [] { throw_if_interrupted(); }));
+                result.controllers.push_back(series ? run_controller_to_csv(out, sc, n, {}, poll)
+                                                    : run_controller<double>(sc, n, false, poll));
                 progress.advance();
               }
               progress.status("writing " + options->out_dir.string());
-              if (series) write_scenario_result(out, result);
-              else out.write_text("summary.json", summary_json(result).dump(2) + "\n");
+              out.write_text("summary.json", summary_json(result).dump(2) + "\n");
               out.commit();
               progress.finish();
               if (!options->quiet)
@@ -86,12 +92,7 @@ Command add_run_command(CLI::App& app) {
                           << figures_table(result) << "\nwrote " << display_path(options->out_dir / "summary.json")
                           << (series ? " and " + std::to_string(result.controllers.size()) + " CSV file(s)" : std::string())
                           << "\n";
-              if (!result.diverged()) return 0;
-              for (const auto& c : result.controllers)
-                if (c.diverged_at_s)
-                  std::cerr << "warning: controller '" << safe_text(c.spec.name) << "' diverged at t = "
-                            << *c.diverged_at_s << " s (docs/scenario.md, \"Divergence\"); its data is kept\n";
-              return options->allow_divergence ? 0 : 3;
+              return report_divergence(diverged_runs(result), options->allow_divergence, std::cerr);
             });
           }};
 }

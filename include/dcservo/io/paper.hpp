@@ -3,7 +3,7 @@
 // defaults), Tables 7–8, the claims of docs/model.md §9, and the figure set.
 //
 // Output folder layout (written atomically through OutputDirectory):
-//   summary.json   {"scenario": {...}, "controllers": [... with "case", "profile"], "claims": [...]}
+//   summary.json   {"scenario": {...}, "controllers": [... with "case", "profile"], "claims": [...], "diverged"}
 //   tables.md      Tables 7 and 8 per profile, the claims with their numbers
 //   tables.html    the same tables as an HTML fragment (embedded by report.html)
 //   <profile>/<case>/<controller>.csv, <profile>/<case>/summary.json
@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dcservo/io/divergence_report.hpp"
+#include "dcservo/io/output_folder.hpp"
 #include "dcservo/io/progress.hpp"
 #include "dcservo/io/simulation.hpp"
 
@@ -107,10 +109,14 @@ void evaluate_paper_claims(PaperReport& report);
 /// tables_markdown and tables_html from the cases and claims.
 void render_paper_tables(PaperReport& report);
 
-/// Runs everything and returns the report without writing files.
-[[nodiscard]] PaperReport compute_paper(const PaperOptions& options);
-/// compute_paper, then writes every file into options.out (plots via Python).
+/// Runs everything and returns the report. Without `series` nothing is
+/// written and every case keeps its traces; with it each controller's CSV is
+/// streamed into `series`/<profile>/<case>/ as it runs (csv_series.hpp) and no trace is kept.
+[[nodiscard]] PaperReport compute_paper(const PaperOptions& options, OutputDirectory* series = nullptr);
+/// compute_paper streaming into options.out, then writes every other file there (plots via Python).
 PaperReport run_paper(const PaperOptions& options);
+/// The diverged controllers of every case, each "in <case> (sensor <profile>)" (divergence_report.hpp).
+[[nodiscard]] std::vector<DivergedRun> diverged_runs(const PaperReport& r);
 
 /// The folder holding the Python package dcservo (for `-m dcservo.plot`), in
 /// this order: env DCSERVO_PYTHON_PATH; beside the running binary's install

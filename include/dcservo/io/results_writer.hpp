@@ -25,7 +25,7 @@ namespace dcservo::io {
 /// {"scenario": ..., "controllers": [...]}.
 [[nodiscard]] nlohmann::json summary_json(const ScenarioResult& r);
 
-/// CSV with a header of kSignalNames, one row per sample.
+/// CSV with a header of kSignalNames, one row per sample (the format of csv_series.hpp).
 void write_csv(std::ostream& out, const Trace& trace);
 /// A file-system-safe version of a controller name.
 [[nodiscard]] std::string file_slug(std::string_view name);

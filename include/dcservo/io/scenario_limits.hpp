@@ -29,7 +29,9 @@ namespace dcservo::io {
 
 inline constexpr std::uintmax_t kMaxScenarioFileBytes = 16u << 20;  // 16 MiB
 inline constexpr std::size_t kMaxFileNameBytes = 255;               // NAME_MAX on Linux and macOS
-inline constexpr std::uint64_t kDefaultMaxSamples = 20'000'000;     // ≈ 4 GB of series in memory
+// Series are streamed to disk by the CLI (csv_series.hpp), so this bounds the
+// CSVs (≈ 300 B per sample: 6 GB) and Python's in-memory results (≈ 420 B per sample).
+inline constexpr std::uint64_t kDefaultMaxSamples = 20'000'000;
 
 /// The process-wide bound on samples × controllers of one run (set by `--max-samples`).
 [[nodiscard]] std::uint64_t max_samples() noexcept;

@@ -2,7 +2,9 @@
 // controller, every sample recorded (the edge: this allocates the traces).
 //
 // Inputs: a validated Scenario. Output: per controller its spec, Figures and
-// the time series as columns named by kSignalNames (sample_record.hpp).
+// the time series as columns named by kSignalNames (sample_record.hpp), either
+// held in a Trace (memory grows with the duration: Python, tests) or handed
+// sample by sample to a SampleSink (csv_series.hpp streams them to a file).
 #pragma once
 
 #include <array>
@@ -42,6 +44,11 @@ struct ScenarioResult {
   }
 };
 
+/// One sample's signal values, in the order of kSignalNames.
+using SignalValues = std::array<double, kSignalNames.size()>;
+/// Receives every sample of a run as it is computed; may throw to stop the run.
+using SampleSink = std::function<void(const SignalValues&)>;
+
 /// Called every kPollSamples samples of a run (e.g. to check for Ctrl-C); may throw to stop the run.
 using RunPoll = std::function<void()>;
 inline constexpr std::uint64_t kPollSamples = 4096;
@@ -53,9 +60,14 @@ template <typename Scalar>
 template <typename Scalar>
 [[nodiscard]] AnySensor<Scalar> make_sensor(const SensorSpec& spec);
 
-/// Runs controller `index` of the scenario (Scalar = double or float).
+/// Runs controller `index` of the scenario (Scalar = double or float); with
+/// `record` every sample is kept in the result's trace.
 template <typename Scalar>
 [[nodiscard]] ControllerResult run_controller(const Scenario& scenario, std::size_t index, bool record = true,
+                                              const RunPoll& poll = {});
+/// The same run, every sample handed to `sink` instead (the result's trace stays empty).
+template <typename Scalar>
+[[nodiscard]] ControllerResult run_controller(const Scenario& scenario, std::size_t index, const SampleSink& sink,
                                               const RunPoll& poll = {});
 
 /// Runs every controller of the scenario in double.
