@@ -1,6 +1,7 @@
 // `dcservo paper` end to end on a shortened duration: every file, every table
 // row, every claim.
 #include "dcservo/io/paper.hpp"
+#include "dcservo/io/results_writer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -87,6 +88,17 @@ TEST(Paper, WritesEveryFile) {
   const std::string summary = read(out / "summary.json");
   EXPECT_NE(summary.find("\"claims\""), std::string::npos);
   EXPECT_NE(summary.find("\"energy_paper_j\""), std::string::npos);
+  EXPECT_NE(summary.find("\"diverged\": false"), std::string::npos) << "the top level says whether any run diverged";
+  {  // the CSVs streamed during the run equal those of the in-memory traces
+    const PaperReport memory = compute_paper(o);
+    for (const auto& c : memory.cases)
+      for (const auto& k : c.result.controllers) {
+        std::ostringstream csv;
+        write_csv(csv, k.trace);
+        EXPECT_TRUE(read(out / c.profile / c.case_id / (file_slug(k.spec.name) + ".csv")) == csv.str())
+            << c.profile << "/" << c.case_id << "/" << k.spec.name;
+      }
+  }
   for (const char* profile : {"ideal", "encoder"})
     for (const char* c : {"case-1-1", "case-1-2", "case-2-1", "case-2-2"}) {
       const fs::path dir = out / profile / c;
