@@ -1,6 +1,6 @@
 // dcservo_bench — nanoseconds per controller step (with its estimator), per
 // plant sample, closed-loop simulated seconds per wall second, and the
-// sixteen paper runs end to end. Run through scripts/bench.sh.
+// sixteen paper runs end to end, and CSV rows formatted per second. Run through scripts/bench.sh.
 #include <benchmark/benchmark.h>
 
 #include <cstddef>
@@ -9,6 +9,7 @@
 #include "paper_cases.hpp"
 
 #ifdef DCSERVO_BENCH_HAS_LOADER
+#include "dcservo/io/csv_series.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -200,6 +201,27 @@ void BM_PaperSixteenFromScenarios(benchmark::State& state) {
   state.counters["runs"] = double(runs);
 }
 BENCHMARK(BM_PaperSixteenFromScenarios)->Unit(benchmark::kMillisecond);
+
+/// CSV rows per second as `dcservo run` streams them (csv_series.hpp): the
+/// 10 000 samples of case 2-2 with the adaptive SMC (every column finite),
+/// formatted into the bounded buffer; the blocks are discarded (no disk).
+void BM_CsvRows(benchmark::State& state) {
+  const auto& cases = io::paper_scenarios();
+  const io::Scenario sc = io::load_scenario_string(cases.back().text, cases.back().path);
+  std::vector<io::SignalValues> rows;
+  std::size_t smc = 0;
+  while (sc.controllers[smc].type != io::ControllerType::smc_adaptive) ++smc;
+  (void)io::run_controller<double>(sc, smc, [&rows](const io::SignalValues& v) { rows.push_back(v); });
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    io::CsvSeriesWriter csv([&bytes](const char*, std::size_t size) { bytes += size; });
+    for (const auto& r : rows) csv.add(r);
+    csv.finish();
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations() * rows.size()));
+  state.SetBytesProcessed(std::int64_t(bytes));
+}
+BENCHMARK(BM_CsvRows)->Unit(benchmark::kMillisecond);
 #endif
 
 }  // namespace

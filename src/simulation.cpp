@@ -87,7 +87,7 @@ template <typename Scalar>
 ControllerResult run_controller(const Scenario& sc, std::size_t index, bool record, const RunPoll& poll) {
   if (!record) return run_controller<Scalar>(sc, index, SampleSink{}, poll);
   Trace trace;
-  for (auto& c : trace.columns) c.reserve(loop_settings<Scalar>(sc).sample_count());
+  for (auto& c : trace.columns) c.reserve(sc.loop_settings().sample_count());
   ControllerResult result = run_controller<Scalar>(sc, index, [&trace](const SignalValues& values) {
     for (std::size_t j = 0; j < values.size(); ++j) trace.columns[j].push_back(values[j]);
   }, poll);
