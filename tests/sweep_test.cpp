@@ -312,7 +312,8 @@ TEST(Sweep, BadInputIsRefusedWithTheSweepFilesLine) {
             std::string::npos);
 }
 
-dcservo::test::CliResult cli(const std::string& args, const fs::path& dir) { return dcservo::test::run_cli(args, dir); }
+using dcservo::test::CliResult;
+CliResult cli(const std::string& args, const fs::path& dir) { return dcservo::test::run_cli(args, dir); }
 
 TEST(Sweep, CliShardsMergeAndRefusals) {
   const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "cli";
