@@ -125,7 +125,10 @@ TEST_F(CliPolish, PaperPrintsAShortHeadlineAndWhereTheFilesAre) {
   const std::string full = read(out / "tables.md");
   EXPECT_GT(full.size(), r.out.size()) << "the full tables are in the file";
   EXPECT_TRUE(r.err.empty()) << "no progress line into a file:\n" << r.err;
-  EXPECT_TRUE(run("paper --quiet --duration 0.05 --no-plots --out '" + out.string() + "'").out.empty());
+  const Result quiet = run("paper --quiet --allow-divergence --duration 0.05 --no-plots --out '" + out.string() + "'");
+  EXPECT_EQ(quiet.status, 0) << quiet.err;
+  EXPECT_TRUE(quiet.out.empty());
+  EXPECT_TRUE(quiet.err.empty()) << "nothing diverged, nothing said:\n" << quiet.err;
 }
 
 TEST_F(CliPolish, ProgressLineOnlyOnATerminal) {
