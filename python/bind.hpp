@@ -5,7 +5,12 @@
 
 #include <pybind11/pybind11.h>
 
+#include <nlohmann/json.hpp>
+
 namespace dcservo::python {
+/// A JSON value as the Python object json.loads would give, except that a
+/// non-finite number is None (as null in summary.json). python/bind_run.cpp.
+pybind11::object to_python(const nlohmann::json& j);
 /// dcservo::io::ConfigError as dcservo.errors.ConfigError.
 void bind_errors(pybind11::module_& m);
 /// The scenario runner (_run_file, _run_string, _check_*) and SIGNAL_NAMES.

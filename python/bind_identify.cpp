@@ -25,7 +25,6 @@ using namespace pybind11::literals;
 namespace dcservo::python {
 namespace {
 
-py::object json_to_python(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
 py::array_t<double> array(const std::vector<double>& v) { return py::array_t<double>(py::ssize_t(v.size()), v.data()); }
 
@@ -63,7 +62,7 @@ py::dict identify_log(const io::MotorLog& log, const py::dict& o) {
                "simulated_angle_rad"_a = array(id.simulated_angle_rad),
                "simulated_velocity_rad_per_s"_a = array(id.simulated_velocity_rad_per_s),
                "filtered_velocity_rad_per_s"_a = array(id.filtered_velocity_rad_per_s));
-  return py::dict("identification"_a = json_to_python(io::identification_json(id)), "plant_toml"_a = io::plant_toml(motor),
+  return py::dict("identification"_a = to_python(io::identification_json(id)), "plant_toml"_a = io::plant_toml(motor),
                   "fit"_a = fit);
 }
 
@@ -143,7 +142,7 @@ void bind_identify(py::module_& m) {
           r = io::tune(set, t);
         }
         const bool ok = !r.any_infeasible();
-        return py::dict("tuning"_a = json_to_python(io::tuning_json(r)),
+        return py::dict("tuning"_a = to_python(io::tuning_json(r)),
                         "tuned_toml"_a = ok ? py::object(py::str(io::tuned_toml(text, r))) : py::object(py::none()),
                         "feasible"_a = ok);
       },

@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include "bind.hpp"
+#include "dcservo/io/results_writer.hpp"
 #include "dcservo/controller.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -100,11 +101,7 @@ void bind_notebook(py::module_& m) {
                              [](const StepController& c) -> py::object {
                                const auto* s = smc_of(c);
                                if (!s || c.spec.smc.estimator.method != EstimatorMethod::robust) return py::none();
-                               const auto k = s->estimator().robust().counters();
-                               return py::dict("updates"_a = k.updates, "unexcited"_a = k.unexcited,
-                                               "settling"_a = k.settling, "rejected"_a = k.rejected,
-                                               "clipped"_a = k.clipped, "filter_restarts"_a = k.restarts,
-                                               "information_resets"_a = k.resets, "load_guarded"_a = k.load_guarded);
+                               return to_python(io::robust_counters_json(s->estimator().robust().counters()));
                              },
                              "What the robust estimator did with its samples (None for other controllers)");
   m.def(

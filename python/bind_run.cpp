@@ -19,9 +19,6 @@
 #include "dcservo/sample_record.hpp"
 
 namespace dcservo::python {
-namespace {
-
-using namespace pybind11::literals;
 
 // ---------------------------------------------------------------- JSON → Python
 py::object to_python(const nlohmann::json& j) {
@@ -48,6 +45,11 @@ py::object to_python(const nlohmann::json& j) {
     default: return py::none();
   }
 }
+
+namespace {
+
+using namespace pybind11::literals;
+
 
 py::array_t<double> to_array(const std::vector<double>& v) {
   py::array_t<double> a(py::ssize_t(v.size()));

@@ -133,9 +133,10 @@ PaperReport run_paper(const PaperOptions& options) {
   write_tables();
   if (options.plots) {
     if (options.progress) options.progress->status("drawing figures");
-    std::vector<std::string> argv{options.python, "-m", "dcservo.plot", "paper", out.staging().string()};
-    if (options.html) argv.push_back("--html");
-    if (run_process(argv, {"PYTHONPATH=" + python_package_dir().string()}) != 0) {
+    std::vector<std::string> args{"paper", out.staging().string()};
+    if (options.html) args.push_back("--html");
+    if (options.quiet) args.push_back("--quiet");
+    if (run_python_module(options.python, "dcservo.plot", args) != 0) {
       // The data stays: the tables, summary.json and CSVs are written, the failure is recorded in them.
       report.plot_error = safe_text(options.python) + " -m dcservo.plot failed; install python3-matplotlib or pass --no-plots";
       report.summary["plot_error"] = report.plot_error;

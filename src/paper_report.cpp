@@ -117,13 +117,12 @@ std::vector<std::string> all_cases() {
 }
 const std::vector<std::string> kSmcList(std::begin(kSmcs), std::end(kSmcs));
 
-/// A shortened run's mark for titles ("" for a full run).
+}  // namespace
+
 std::string shortened_mark(const PaperReport& r) {
   if (!r.shortened()) return "";
   return " — shortened run: " + plain(r.duration_s) + " s of " + plain(r.scenario_duration_s) + " s";
 }
-
-}  // namespace
 
 std::string_view to_string(Verdict v) noexcept {
   switch (v) {

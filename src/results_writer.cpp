@@ -11,6 +11,14 @@ namespace dcservo::io {
 
 namespace fs = std::filesystem;
 
+nlohmann::json robust_counters_json(const RobustEstimatorCounters& c) {
+  return {{"updates", c.updates},           {"unexcited", c.unexcited},
+          {"settling", c.settling},         {"rejected", c.rejected},
+          {"clipped", c.clipped},           {"filter_restarts", c.restarts},
+          {"information_resets", c.resets}, {"load_guarded", c.load_guarded},
+          {"change_restarts", c.change_restarts}, {"load_steps", c.load_steps}};
+}
+
 nlohmann::json figures_json(const Figures& f) {
   nlohmann::json j;
   j["rms_error_deg"] = f.rms_error_deg;
@@ -43,13 +51,7 @@ nlohmann::json controller_json(const ControllerResult& r) {
   j.update(figures_json(r.figures));
   j["diverged"] = r.diverged_at_s.has_value();  // divergence.hpp
   j["diverged_at_s"] = r.diverged_at_s ? nlohmann::json(*r.diverged_at_s) : nlohmann::json(nullptr);
-  if (const auto& c = r.robust_estimator_counters) {
-    j["robust_estimator"] = {{"updates", c->updates},           {"unexcited", c->unexcited},
-                             {"settling", c->settling},         {"rejected", c->rejected},
-                             {"clipped", c->clipped},           {"filter_restarts", c->restarts},
-                             {"information_resets", c->resets}, {"load_guarded", c->load_guarded},
-                             {"change_restarts", c->change_restarts}, {"load_steps", c->load_steps}};
-  }
+  if (const auto& c = r.robust_estimator_counters) j["robust_estimator"] = robust_counters_json(*c);
   return j;
 }
 

@@ -419,7 +419,7 @@ nlohmann::json sweep_summary(const nlohmann::json& metadata, const std::string& 
   return out;
 }
 
-void merge_sweep_shards(std::span<const std::string> dirs, const std::string& out_dir) {
+void merge_sweep_shards(std::span<const std::string> dirs, const std::string& out_dir, const BeforeCommit& before_commit) {
   namespace fs = std::filesystem;
   if (dirs.empty()) throw ConfigError("sweep merge", 0, 0, "", "no shard directories given");
   std::vector<nlohmann::json> meta;
@@ -497,7 +497,9 @@ void merge_sweep_shards(std::span<const std::string> dirs, const std::string& ou
   }
   nlohmann::json whole = meta[0];
   whole["shard"] = nullptr;
-  out.write_text("summary.json", sweep_summary(whole, csv_path.string()).dump(2) + "\n");
+  const nlohmann::json summary = sweep_summary(whole, csv_path.string());
+  out.write_text("summary.json", summary.dump(2) + "\n");
+  if (before_commit) before_commit(out, summary);
   out.commit();
 }
 

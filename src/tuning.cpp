@@ -285,8 +285,7 @@ nlohmann::json tuning_json(const TuningResult& r) {
     o["tuned_gains"] = gains(c.bounds, c.tuned.gains);
     o["objective_before"] = c.initial.objective;
     o["objective_after"] = c.tuned.objective;
-    o["objective_reduction_pct"] =
-        c.initial.feasible ? 100.0 * (c.initial.objective - c.tuned.objective) / c.initial.objective : 0.0;
+    o["objective_reduction_pct"] = c.objective_reduction_pct();  // NaN is written as null
     o["before"] = figures(c.initial);
     o["after"] = figures(c.tuned);
     o["kept_input"] = c.kept_input;

@@ -582,6 +582,8 @@ def main(argv: list[str] | None = None) -> int:
     pr = sub.add_parser("run", help="figures for a `dcservo run` folder")
     pr.add_argument("dir")
     pr.add_argument("--title", default="")
+    for p in (pp, ps, pr):
+        p.add_argument("--quiet", action="store_true", help="print nothing on success")
     args = ap.parse_args(argv)
     matplotlib.use("Agg")  # files only, from the command line
     start = time.perf_counter()
@@ -601,7 +603,8 @@ def main(argv: list[str] | None = None) -> int:
             write_sweep_report(args.dir)
     else:
         written = plot_run_dir(args.dir, args.title)
-    print(f"dcservo.plot: {len(written)} figures in {time.perf_counter() - start:.1f} s", file=sys.stderr)
+    if not args.quiet:
+        print(f"dcservo.plot: {len(written)} figures in {time.perf_counter() - start:.1f} s", file=sys.stderr)
     return 0
 
 

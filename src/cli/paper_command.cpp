@@ -3,6 +3,7 @@
 // (Tables 7 and 8 per profile, one line per claim) and where the files are;
 // the full tables are in DIR/tables.md and DIR/report.html. A diverged
 // controller gets a warning line and exit status 3 (divergence_report.hpp).
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -58,15 +59,19 @@ std::string headline(const io::PaperReport& r) {
     }
     return t.plain();
   };
+  const std::string mark = io::shortened_mark(r);
   for (const auto& p : profiles) {
-    out += "sensor " + p + "\n";
+    out += "sensor " + p + mark + "\n";
     out += table(p, "Table 7: RMS error [deg]", [](const Figures& f) { return f.rms_error_deg; });
     out += table(p, "Table 8: energy, Eq. 40 [J]", [](const Figures& f) { return f.energy_paper_j; });
     out += "\n";
   }
-  out += "claims (docs/model.md §9)\n";
-  for (const auto& c : r.claims)
-    out += std::string(c.holds ? "  holds          " : "  does not hold  ") + c.profile + "  " + c.statement + "\n";
+  out += "claims (docs/model.md §9)" + mark + "\n";
+  for (const auto& c : r.claims) {
+    std::string verdict(io::to_string(c.verdict));
+    verdict.resize(std::max<std::size_t>(verdict.size(), 13), ' ');
+    out += "  " + verdict + "  " + c.profile + "  " + c.statement + "\n";
+  }
   return out;
 }
 
@@ -89,6 +94,7 @@ Command add_paper_command(CLI::App& app) {
             if (o->duration_s > 0) o->paper.duration_s = o->duration_s;
             o->paper.plots = !o->no_plots;
             o->paper.html = !o->no_html;
+            o->paper.quiet = o->quiet;
             return io::run_interruptible([&] {
               io::ProgressLine progress("paper", 0, io::progress_wanted(o->quiet));
               o->paper.progress = &progress;

@@ -73,6 +73,20 @@ void print_progress(const SweepProgress& p, std::chrono::steady_clock::time_poin
   std::fflush(stderr);
 }
 
+/// tables.html, the figures and report.html into the staged folder (unless --no-plots);
+/// false, with a notice, when the plotter fails: runs.csv and summary.json stay complete.
+bool draw_sweep_report(OutputDirectory& out, const nlohmann::json& summary, const SweepOptions& o) {
+  if (!o.plots) return false;
+  out.write_text("tables.html", sweep_tables_html(summary));
+  std::vector<std::string> args{"sweep", out.staging().string(), "--html"};
+  if (o.quiet) args.push_back("--quiet");
+  if (run_python_module(o.python, "dcservo.plot", args) == 0) return true;
+  std::cerr << "notice: the sweep figures were not drawn (" << safe_text(o.python)
+            << " -m dcservo.plot sweep failed; install python3-matplotlib and python3-pandas, or pass --no-plots); "
+               "runs.csv and summary.json are complete\n";
+  return false;
+}
+
 int run_sweep_command(const SweepOptions& o) {
   if (o.file.empty()) throw ConfigError("sweep", 0, 0, "", "missing FILE (usage: dcservo sweep FILE --out D)");
   if (o.out_dir.empty()) throw ConfigError(o.file, 0, 0, "", "missing --out D");
@@ -114,15 +128,7 @@ int run_sweep_command(const SweepOptions& o) {
   const nlohmann::json summary = sweep_summary(sweep_metadata(sw, shard), csv_path.string());
   out.write_text("summary.json", summary.dump(2) + "\n");
   // Figures and report.html for a whole sweep; a shard's are drawn after the merge.
-  bool plotted = false;
-  if (o.plots && shard.count == 1) {
-    out.write_text("tables.html", sweep_tables_html(summary));
-    plotted = run_python_module(o.python, "dcservo.plot", {"sweep", out.staging().string(), "--html"}) == 0;
-    if (!plotted)
-      std::cerr << "notice: the sweep figures were not drawn (" << safe_text(o.python)
-                << " -m dcservo.plot sweep failed; install python3-matplotlib and python3-pandas, or pass --no-plots); "
-                   "runs.csv and summary.json are complete\n";
-  }
+  const bool plotted = shard.count == 1 && draw_sweep_report(out, summary, o);
   out.commit();
   if (!o.quiet) {
     std::cout << o.file << ": " << sw.runs << " runs"
@@ -153,12 +159,21 @@ Command add_sweep_command(CLI::App& app) {
   auto* merge = sweep->add_subcommand("merge", "Join the output folders of every shard into one sweep result");
   merge->add_option("DIRS", o->merge_dirs, "Shard output folders")->required();
   merge->add_option("--out", o->merge_out, "Output folder of the merged sweep")->required();
+  merge->add_flag("!--no-plots", o->plots, "Skip the figures and report.html (no Python needed)");
+  merge->add_option("--python", o->python, "Python interpreter with matplotlib and pandas (started without a shell)")
+      ->capture_default_str();
+  merge->add_flag("--quiet", o->quiet, "Print nothing on success");
   sweep->require_subcommand(0, 1);
   return {sweep, [o, merge] {
             if (merge->parsed()) {
-              merge_sweep_shards(o->merge_dirs, o->merge_out.string());
+              bool plotted = false;
+              merge_sweep_shards(o->merge_dirs, o->merge_out.string(),
+                                 [&](OutputDirectory& out, const nlohmann::json& summary) {
+                                   plotted = draw_sweep_report(out, summary, *o);
+                                 });
               if (!o->quiet)
-                std::cout << "merged " << o->merge_dirs.size() << " shard(s) into " << o->merge_out.string() << "\n";
+                std::cout << "merged " << o->merge_dirs.size() << " shard(s) into " << o->merge_out.string()
+                          << (plotted ? " (with report.html and the sweep figures)" : "") << "\n";
               return 0;
             }
             return run_sweep_command(*o);

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -25,6 +26,7 @@
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/io/text_table.hpp"
 #include "dcservo/io/tuning.hpp"
 
 namespace dcservo::cli {
@@ -120,10 +122,16 @@ Command add_tune_command(CLI::App& app) {
             }
             out.commit();
             if (!o->quiet) {
-              for (const auto& c : result.controllers)
-                std::printf("%-14s J %.4g -> %.4g (%+.1f %%)%s  %s\n", c.name.c_str(), c.initial.objective, c.tuned.objective,
-                            -100.0 * (c.initial.objective - c.tuned.objective) / c.initial.objective,
+              for (const auto& c : result.controllers) {
+                const std::string before =
+                    c.initial.feasible ? significant(c.initial.objective, 4)
+                                       : "infeasible (saturation " + significant(100.0 * c.initial.saturation_fraction) + " %)";
+                const double reduction = c.objective_reduction_pct();
+                const std::string change = std::isfinite(reduction) ? " (" + significant(reduction) + " % lower)" : "";
+                std::printf("%-14s J %s -> %s%s%s  %s\n", c.name.c_str(), before.c_str(),
+                            significant(c.tuned.objective, 4).c_str(), change.c_str(),
                             c.kept_input ? " kept the input" : "", gains_text(c, c.tuned.gains).c_str());
+              }
               std::printf("%.1f s on %u thread(s); wrote %s, tuning.json, pareto.csv%s\n", result.wall_time_s,
                           result.threads, (o->out_dir / "tuned.toml").string().c_str(), plotted ? ", pareto.png" : "");
             }

@@ -288,7 +288,11 @@ int run_virtual_motor(const VirtualMotorOptions& o) {
               << " ms, " << sc.sensor.encoder.counts_per_rev << " counts/rev, integrator "
               << (DcMotor<double>::is_linear(sc.motor) ? "exact-zoh" : "rk4 (Coulomb friction)") << std::endl;
     if (!rt.notice.empty()) std::cerr << "virtual-motor: " << rt.notice << std::endl;
+    if (o.lockstep) std::cerr << "virtual-motor: lockstep: one period per sample request, not per Ts" << std::endl;
   }
+  if (listen.host.rfind("127.", 0) != 0)  // a notice even with --quiet: it is about who can drive the motor
+    std::cerr << "virtual-motor: warning: listening on " << listen.host
+              << ", not a loopback address: the protocol has no authentication (docs/hardware.md)" << std::endl;
   return server.run();
 }
 

@@ -125,7 +125,9 @@ def test_every_controller_and_the_robust_estimator_step_level():
         assert c.type == spec["type"]
     robust = dcservo.controller(type="smc-adaptive", estimator={"method": "robust"})
     assert robust.estimator_method == "robust"
-    assert set(robust.robust_counters) >= {"updates", "rejected"}
+    # the same counters, under the same keys, as summary.json's "robust_estimator"
+    run = dcservo.run({"duration_s": 0.05, "controller": [{"type": "smc-adaptive", "estimator": {"method": "robust"}}]})
+    assert set(robust.robust_counters) == set(run.summary()["controllers"][0]["robust_estimator"])
     assert dcservo.controller(type="pid").estimate is None
     with pytest.raises(dcservo.ConfigError, match="kp"):
         dcservo.controller(type="pid", kp="fast")

@@ -41,6 +41,7 @@ struct PaperOptions {
   bool plots = true;
   bool html = true;
   std::string python = kDefaultPython;
+  bool quiet = false;  // the plotter prints nothing on success either
   bool wait = false;  // wait for another run's lock on `out` (output_folder.hpp)
   ProgressLine* progress = nullptr;  // if set: one step per case run, then "drawing figures"
 };
@@ -105,6 +106,9 @@ struct PaperReport {
   [[nodiscard]] bool shortened() const noexcept { return duration_s < scenario_duration_s; }
   std::string plot_error;          // non-empty: plotting failed, every other file is written
 };
+
+/// A shortened run's mark for every title (" — shortened run: 1 s of 10 s"; "" for a full run).
+[[nodiscard]] std::string shortened_mark(const PaperReport& r);
 
 /// The claims of docs/model.md §9 with verdicts, estimator health and the paper's numbers.
 void evaluate_paper_claims(PaperReport& report);

@@ -17,6 +17,8 @@ namespace dcservo::io {
 
 /// Every figure of docs/model.md §9 (and the robust estimator's counters) under its key; estimates are null without an estimator.
 [[nodiscard]] nlohmann::json figures_json(const Figures& f);
+/// summary.json's "robust_estimator": what the robust estimator did with its samples.
+[[nodiscard]] nlohmann::json robust_counters_json(const RobustEstimatorCounters& c);
 /// {"type", "name", ...figures}.
 [[nodiscard]] nlohmann::json controller_json(const ControllerResult& r);
 [[nodiscard]] nlohmann::json scenario_json(const Scenario& s);

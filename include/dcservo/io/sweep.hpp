@@ -31,6 +31,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dcservo/io/output_folder.hpp"
 #include "dcservo/io/scenario.hpp"
 
 namespace dcservo::io {
@@ -109,8 +110,13 @@ std::uint64_t run_sweep(const Sweep& sweep, SweepShard shard, unsigned jobs, std
 /// as many times as memory needs (columns in groups), never all of it at once.
 [[nodiscard]] nlohmann::json sweep_summary(const nlohmann::json& metadata, const std::string& runs_csv_path);
 
+/// Called with the staged output folder and the summary before a merged sweep is committed
+/// (e.g. to draw its figures into the same folder).
+using BeforeCommit = std::function<void(OutputDirectory&, const nlohmann::json& summary)>;
+
 /// Joins shard directories (runs.csv + summary.json each) into `out_dir`: rows in run order and the
 /// summary of the whole. Throws ConfigError for shards of different sweeps, a missing or repeated shard.
-void merge_sweep_shards(std::span<const std::string> shard_dirs, const std::string& out_dir);
+void merge_sweep_shards(std::span<const std::string> shard_dirs, const std::string& out_dir,
+                        const BeforeCommit& before_commit = {});
 
 }  // namespace dcservo::io

@@ -24,6 +24,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,12 @@ struct ControllerTuning {
   int evaluations = 0, global_evaluations = 0, local_evaluations = 0;
   std::vector<ParetoPoint> pareto;
   std::vector<Evaluation> tried;  // every evaluation (for the report of a diverging scenario)
+  /// 100·(J_before − J_after)/J_before; NaN (null in tuning.json) when the input
+  /// gains are infeasible, whose J is a penalty, not an objective.
+  [[nodiscard]] double objective_reduction_pct() const noexcept {
+    return initial.feasible ? 100.0 * (initial.objective - tuned.objective) / initial.objective
+                            : std::numeric_limits<double>::quiet_NaN();
+  }
 };
 
 struct TuningResult {
