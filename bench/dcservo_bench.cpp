@@ -8,18 +8,18 @@
 
 #include "paper_cases.hpp"
 
-#ifdef DCSERVO_BENCH_HAS_LOADER
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
-#endif
-
 namespace {
 
 using namespace dcservo;
 using namespace dcservo::bench;
 
 constexpr std::size_t kInputCount = 4096;  // power of two: index & (n − 1)
+
+template <typename Scalar>
+SlidingModeController<Scalar> paper_smc(bool adaptive) {
+  return paper_controller_of<SlidingModeController<Scalar>, Scalar>(
+      busiest_case(), adaptive ? io::ControllerType::smc_adaptive : io::ControllerType::smc_fixed);
+}
 
 /// Controller inputs recorded from a closed-loop run of case 2-2 (sine, disk)
 /// with the adaptive SMC, so that every law and the RLS see realistic data.
@@ -28,8 +28,8 @@ const std::vector<ControlInput<Scalar>>& recorded_inputs() {
   static const std::vector<ControlInput<Scalar>> inputs = [] {
     std::vector<ControlInput<Scalar>> out;
     out.reserve(kInputCount);
-    const auto& c = kPaperCases[3];
-    DcMotor<Scalar> motor(qube_servo_2<Scalar>(c.attachment), 10);
+    const auto& c = busiest_case();
+    DcMotor<Scalar> motor(convert<MotorParameters<Scalar>>(c.scenario.motor), 10);
     auto smc = paper_smc<Scalar>(true);
     const auto ref = paper_reference<Scalar>(c);
     Scalar v = 0;
@@ -62,9 +62,15 @@ void BM_SmcAdaptive(benchmark::State& s) { run_controller_steps<SlidingModeContr
 template <typename Scalar>
 void BM_SmcFixed(benchmark::State& s) { run_controller_steps<SlidingModeController<Scalar>, Scalar>(s, paper_smc<Scalar>(false)); }
 template <typename Scalar>
-void BM_Pid(benchmark::State& s) { run_controller_steps<PidController<Scalar>, Scalar>(s, PidController<Scalar>()); }
+void BM_Pid(benchmark::State& s) {
+  run_controller_steps<PidController<Scalar>, Scalar>(
+      s, paper_controller_of<PidController<Scalar>, Scalar>(busiest_case(), io::ControllerType::pid));
+}
 template <typename Scalar>
-void BM_Lqr(benchmark::State& s) { run_controller_steps<LqrController<Scalar>, Scalar>(s, paper_lqr<Scalar>()); }
+void BM_Lqr(benchmark::State& s) {
+  run_controller_steps<LqrController<Scalar>, Scalar>(
+      s, paper_controller_of<LqrController<Scalar>, Scalar>(busiest_case(), io::ControllerType::lqr));
+}
 /// The same law behind the std::variant wrapper ClosedLoop uses.
 template <typename Scalar>
 void BM_AnyControllerSmcAdaptive(benchmark::State& s) {
@@ -121,18 +127,11 @@ BENCHMARK(BM_PlantSample<double>)->Arg(0)->Arg(1)->Arg(2);
 BENCHMARK(BM_PlantSample<float>)->Arg(0)->Arg(1)->Arg(2);
 
 /// Closed loop (ClosedLoop, case 2-2, adaptive SMC, 10 s), RK4 integrator:
-/// counter sim_s_per_wall_s. ZOH needs LoopSettings::integrator (see docs/performance.md).
+/// counter sim_s_per_wall_s.
 template <typename Scalar>
 void BM_ClosedLoop(benchmark::State& state) {
   const auto integrator = state.range(0) == 1 ? Integrator::exact_zoh : Integrator::rk4;
-  Figures f;
-  for (auto _ : state) {
-    if (!run_closed_loop<Scalar>(kPaperCases[3], 1, integrator, 10.0, f)) {
-      state.SkipWithError("ClosedLoop cannot select the integrator in this build");
-      return;
-    }
-    benchmark::DoNotOptimize(f);
-  }
+  for (auto _ : state) benchmark::DoNotOptimize(run_closed_loop<Scalar>(busiest_case(), 1, integrator, 10.0));
   state.counters["sim_s_per_wall_s"] = benchmark::Counter(10.0 * double(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(integrator == Integrator::rk4 ? "rk4x10" : "exact_zoh");
 }
@@ -143,7 +142,7 @@ BENCHMARK(BM_ClosedLoop<float>)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 template <typename Scalar>
 void BM_LeanLoop(benchmark::State& state) {
   const auto integrator = state.range(0) == 1 ? Integrator::exact_zoh : Integrator::rk4;
-  for (auto _ : state) benchmark::DoNotOptimize(run_lean_paper<Scalar>(kPaperCases[3], 1, integrator, 10.0));
+  for (auto _ : state) benchmark::DoNotOptimize(run_lean_paper<Scalar>(busiest_case(), 1, integrator, 10.0));
   state.counters["sim_s_per_wall_s"] = benchmark::Counter(10.0 * double(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(integrator == Integrator::rk4 ? "rk4x10" : "exact_zoh");
 }
@@ -154,17 +153,10 @@ BENCHMARK(BM_LeanLoop<float>)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 /// arg 0 = RK4 (the library default), 1 = exact ZOH. Through ClosedLoop.
 void BM_PaperSixteenClosedLoop(benchmark::State& state) {
   const auto integrator = state.range(0) == 1 ? Integrator::exact_zoh : Integrator::rk4;
-  for (auto _ : state) {
-    for (const auto& c : kPaperCases)
-      for (int k = 0; k < 4; ++k) {
-        Figures f;
-        if (!run_closed_loop<double>(c, k, integrator, 10.0, f)) {
-          state.SkipWithError("ClosedLoop cannot select the integrator in this build");
-          return;
-        }
-        benchmark::DoNotOptimize(f);
-      }
-  }
+  for (auto _ : state)
+    for (const auto& c : paper_cases())
+      for (std::size_t k = 0; k < c.scenario.controllers.size(); ++k)
+        benchmark::DoNotOptimize(run_closed_loop<double>(c, k, integrator, 10.0));
   state.SetLabel(integrator == Integrator::rk4 ? "rk4x10" : "exact_zoh");
 }
 BENCHMARK(BM_PaperSixteenClosedLoop)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
@@ -173,13 +165,13 @@ BENCHMARK(BM_PaperSixteenClosedLoop)->Arg(0)->Arg(1)->Unit(benchmark::kMilliseco
 void BM_PaperSixteenLean(benchmark::State& state) {
   const auto integrator = state.range(0) == 1 ? Integrator::exact_zoh : Integrator::rk4;
   for (auto _ : state)
-    for (const auto& c : kPaperCases)
-      for (int k = 0; k < 4; ++k) benchmark::DoNotOptimize(run_lean_paper<double>(c, k, integrator, 10.0));
+    for (const auto& c : paper_cases())
+      for (std::size_t k = 0; k < c.scenario.controllers.size(); ++k)
+        benchmark::DoNotOptimize(run_lean_paper<double>(c, k, integrator, 10.0));
   state.SetLabel(integrator == Integrator::rk4 ? "rk4x10" : "exact_zoh");
 }
 BENCHMARK(BM_PaperSixteenLean)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-#ifdef DCSERVO_BENCH_HAS_LOADER
 /// The sixteen runs as the CLI builds them: scenarios/paper/*.toml (compiled
 /// in) through the loader, then ClosedLoop without recording. Parsing is
 /// outside the timed region; building the loops is inside.
@@ -200,7 +192,6 @@ void BM_PaperSixteenFromScenarios(benchmark::State& state) {
   state.counters["runs"] = double(runs);
 }
 BENCHMARK(BM_PaperSixteenFromScenarios)->Unit(benchmark::kMillisecond);
-#endif
 
 }  // namespace
 

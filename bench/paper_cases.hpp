@@ -1,6 +1,7 @@
 // bench/paper_cases.hpp — the sixteen paper runs (Table 5 cases × four
-// controllers, docs/model.md §3 defaults, ideal sensor) built from the numeric
-// core directly, and a lean loop of docs/model.md §4 for either integrator.
+// controllers, ideal sensor) as scenarios/paper/*.toml define them (compiled
+// in, io::paper_scenarios(), read by the loader), and a lean loop of
+// docs/model.md §4 for either integrator.
 //
 // `run_closed_loop` uses dcservo::ClosedLoop (the library's loop, with its
 // SampleRecord and MetricsAccumulator); `run_lean` is the same five steps
@@ -9,91 +10,77 @@
 // machinery itself. Both give identical numbers for the same integrator.
 #pragma once
 
-#include <array>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
 
 #include "dcservo/closed_loop.hpp"
-#include "dcservo/continuous_riccati.hpp"
+#include "dcservo/io/paper.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
 
 namespace dcservo::bench {
 
 struct PaperCase {
-  const char* id;
-  Attachment attachment;
-  bool sine;
+  std::string id;         // "case-1-1"
+  io::Scenario scenario;  // as its file defines it
 };
-inline constexpr std::array<PaperCase, 4> kPaperCases{{{"case-1-1", Attachment::none, false},
-                                                       {"case-1-2", Attachment::disk, false},
-                                                       {"case-2-1", Attachment::none, true},
-                                                       {"case-2-2", Attachment::disk, true}}};
-inline constexpr std::array<const char*, 4> kControllerNames{"smc-fixed", "smc-adaptive", "lqr", "pid"};
+/// Every paper case, loaded once.
+inline const std::vector<PaperCase>& paper_cases() {
+  static const std::vector<PaperCase> cases = [] {
+    std::vector<PaperCase> out;
+    for (const auto& e : io::paper_scenarios()) out.push_back({e.id, io::load_scenario_string(e.text, e.path)});
+    return out;
+  }();
+  return cases;
+}
+/// The case the per-step and closed-loop benchmarks use: sine reference with the disk (case 2-2).
+inline const PaperCase& busiest_case() {
+  for (const auto& c : paper_cases())
+    if (c.scenario.reference_type == ReferenceKind::sine && c.scenario.attachment == Attachment::disk) return c;
+  return paper_cases().back();
+}
 
+/// The case's loop in `Scalar` with the given integrator and duration.
 template <typename Scalar>
-LoopSettings<Scalar> paper_settings(const PaperCase& c, double duration_s = 10.0) {
+LoopSettings<Scalar> paper_settings(const PaperCase& c, Integrator integrator, double duration_s) {
+  const LoopSettings<double> d = c.scenario.loop_settings();
   LoopSettings<Scalar> s;
   s.duration_s = duration_s;
-  s.sample_time_s = 1e-3;
-  s.substeps = 10;
-  s.motor = qube_servo_2<Scalar>(c.attachment);
+  s.sample_time_s = d.sample_time_s;
+  s.substeps = d.substeps;
+  s.integrator = integrator;
+  s.motor = convert<MotorParameters<Scalar>>(d.motor);
   return s;
 }
 
 template <typename Scalar>
 Reference<Scalar> paper_reference(const PaperCase& c) {
-  return c.sine ? paper_sine<Scalar>() : paper_ramp<Scalar>();
+  return io::convert_reference<Scalar>(c.scenario.reference);
 }
 
+/// Controller `index` of the case, as the library builds it.
 template <typename Scalar>
-SlidingModeController<Scalar> paper_smc(bool adaptive) {
-  SlidingModeParameters<Scalar> p;
-  p.mode = adaptive ? SwitchingGainMode::adaptive : SwitchingGainMode::fixed;
-  return SlidingModeController<Scalar>(p);
+AnyController<Scalar> paper_controller(const PaperCase& c, std::size_t index) {
+  return io::make_controller<Scalar>(c.scenario.controllers.at(index));
+}
+/// The case's first controller of the given type, as its concrete class.
+template <typename Controller, typename Scalar>
+Controller paper_controller_of(const PaperCase& c, io::ControllerType type) {
+  for (const auto& spec : c.scenario.controllers)
+    if (spec.type == type) return std::get<Controller>(io::make_controller<Scalar>(spec).variant());
+  throw std::logic_error("no such controller in " + c.id);
 }
 
+/// One run through dcservo::ClosedLoop.
 template <typename Scalar>
-LqrController<Scalar> paper_lqr() {
-  const double jn = qube_servo_2_inertia_kgm2(Attachment::none);
-  const double an = QubeServo2::torque_constant_nm_per_a * QubeServo2::backemf_constant_v_s_per_rad /
-                    (jn * QubeServo2::resistance_ohm);
-  const double bn = QubeServo2::torque_constant_nm_per_a / (jn * QubeServo2::resistance_ohm);
-  const auto sol = paper_error_model_lqr(an, bn, 1000.0, 1.0, 1.0);
-  LqrParameters<Scalar> p;
-  p.gain = {Scalar(sol.k(0, 0)), Scalar(sol.k(0, 1))};
-  p.nominal_a_per_s = Scalar(an);
-  p.nominal_b = Scalar(bn);
-  return LqrController<Scalar>(p);
-}
-
-/// Controller `index` of kControllerNames.
-template <typename Scalar>
-AnyController<Scalar> paper_controller(int index) {
-  switch (index) {
-    case 0: return paper_smc<Scalar>(false);
-    case 1: return paper_smc<Scalar>(true);
-    case 2: return paper_lqr<Scalar>();
-    default: return PidController<Scalar>(PidParameters<Scalar>{});
-  }
-}
-
-/// True when this build's LoopSettings can select the integrator.
-template <typename Scalar>
-inline constexpr bool kClosedLoopHasIntegrator = requires(LoopSettings<Scalar> s) { s.integrator; };
-
-/// One run through dcservo::ClosedLoop. Returns false (and leaves `out`
-/// alone) if the requested integrator cannot be selected in ClosedLoop.
-template <typename Scalar>
-bool run_closed_loop(const PaperCase& c, int controller, Integrator integrator, double duration_s,
-                     Figures& out) {
-  LoopSettings<Scalar> s = paper_settings<Scalar>(c, duration_s);
-  if constexpr (kClosedLoopHasIntegrator<Scalar>) {
-    s.integrator = integrator;
-  } else if (integrator != Integrator::rk4) {
-    return false;
-  }
-  ClosedLoop<Scalar> loop(s, IdealSensor<Scalar>(), paper_reference<Scalar>(c), paper_controller<Scalar>(controller));
-  out = loop.run();
-  return true;
+Figures run_closed_loop(const PaperCase& c, std::size_t controller, Integrator integrator, double duration_s) {
+  ClosedLoop<Scalar> loop(paper_settings<Scalar>(c, integrator, duration_s), IdealSensor<Scalar>(),
+                          paper_reference<Scalar>(c), paper_controller<Scalar>(c, controller));
+  return loop.run();
 }
 
 struct LeanFigures {
@@ -135,17 +122,13 @@ LeanFigures run_lean(const LoopSettings<Scalar>& s, const Reference<Scalar>& ref
   return f;
 }
 
-/// run_lean for paper controller `index`, dispatched to the concrete type.
+/// run_lean for controller `index` of the case, dispatched to the concrete type.
 template <typename Scalar>
-LeanFigures run_lean_paper(const PaperCase& c, int controller, Integrator integrator, double duration_s) {
-  const auto s = paper_settings<Scalar>(c, duration_s);
+LeanFigures run_lean_paper(const PaperCase& c, std::size_t controller, Integrator integrator, double duration_s) {
+  const auto s = paper_settings<Scalar>(c, integrator, duration_s);
   const auto ref = paper_reference<Scalar>(c);
-  switch (controller) {
-    case 0: return run_lean(s, ref, paper_smc<Scalar>(false), integrator);
-    case 1: return run_lean(s, ref, paper_smc<Scalar>(true), integrator);
-    case 2: return run_lean(s, ref, paper_lqr<Scalar>(), integrator);
-    default: return run_lean(s, ref, PidController<Scalar>(PidParameters<Scalar>{}), integrator);
-  }
+  return std::visit([&](const auto& law) { return run_lean(s, ref, law, integrator); },
+                    paper_controller<Scalar>(c, controller).variant());
 }
 
 }  // namespace dcservo::bench

@@ -3,14 +3,14 @@
 //
 //   dcservo_paper_runs [--duration S] [--integrator rk4|exact_zoh] [--loop closed|lean] [--repeat N]
 // --loop closed (default) runs dcservo::ClosedLoop; `lean` the minimal loop of
-// bench/paper_cases.hpp. exact_zoh through ClosedLoop needs
-// LoopSettings::integrator; without it the lean loop is used (reported as "loop").
+// bench/paper_cases.hpp. The cases are those of scenarios/paper/*.toml.
 // Used by bench/reference/compare.py for the side-by-side with NumPy.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "paper_cases.hpp"
 
@@ -36,34 +36,35 @@ int main(int argc, char** argv) {
     else { std::fprintf(stderr, "usage: %s [--duration S] [--integrator rk4|exact_zoh] [--loop closed|lean] [--repeat N]\n", argv[0]); return 2; }
   }
   if (!(duration > 0.0) || repeat < 1) { std::fprintf(stderr, "duration > 0 and repeat >= 1 required\n"); return 2; }
-  if (integrator != Integrator::rk4 && !kClosedLoopHasIntegrator<double>) lean = true;
-
-  LeanFigures figures[4][4];
+  const auto& cases = paper_cases();
+  std::vector<std::vector<LeanFigures>> figures(cases.size());
   double best = 1e300;
   for (int r = 0; r < repeat; ++r) {
     const auto start = std::chrono::steady_clock::now();
-    for (int c = 0; c < 4; ++c)
-      for (int k = 0; k < 4; ++k) {
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+      figures[c].resize(cases[c].scenario.controllers.size());
+      for (std::size_t k = 0; k < figures[c].size(); ++k) {
         if (lean) {
-          figures[c][k] = run_lean_paper<double>(kPaperCases[c], k, integrator, duration);
+          figures[c][k] = run_lean_paper<double>(cases[c], k, integrator, duration);
         } else {
-          Figures f;
-          (void)run_closed_loop<double>(kPaperCases[c], k, integrator, duration, f);
+          const Figures f = run_closed_loop<double>(cases[c], k, integrator, duration);
           figures[c][k] = {f.rms_error_deg, f.max_abs_error_deg, f.energy_paper_j, f.energy_electrical_j};
         }
       }
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     best = wall < best ? wall : best;
   }
   std::printf("{\"duration_s\": %.17g, \"integrator\": \"%s\", \"loop\": \"%s\", \"repeat\": %d, \"wall_s_best\": %.9g,\n \"runs\": [\n",
               duration, integrator == Integrator::rk4 ? "rk4" : "exact_zoh", lean ? "lean" : "closed", repeat, best);
-  for (int c = 0; c < 4; ++c)
-    for (int k = 0; k < 4; ++k) {
+  for (std::size_t c = 0; c < cases.size(); ++c)
+    for (std::size_t k = 0; k < figures[c].size(); ++k) {
       const auto& f = figures[c][k];
+      const bool last = c + 1 == cases.size() && k + 1 == figures[c].size();
       std::printf("  {\"case\": \"%s\", \"controller\": \"%s\", \"rms_error_deg\": %.17g, \"max_abs_error_deg\": %.17g, "
                   "\"energy_paper_j\": %.17g, \"energy_electrical_j\": %.17g}%s\n",
-                  kPaperCases[c].id, kControllerNames[k], f.rms_error_deg, f.max_abs_error_deg, f.energy_paper_j,
-                  f.energy_electrical_j, (c == 3 && k == 3) ? "" : ",");
+                  cases[c].id.c_str(), cases[c].scenario.controllers[k].name.c_str(), f.rms_error_deg,
+                  f.max_abs_error_deg, f.energy_paper_j, f.energy_electrical_j, last ? "" : ",");
     }
   std::printf(" ]}\n");
   return 0;

@@ -1,5 +1,6 @@
 # libFuzzer harnesses (clang only), added by the root with -DDCSERVO_BUILD_FUZZERS=ON.
-# Run: build/fuzz/fuzz_loader fuzz/corpus/loader -max_total_time=60 (see scripts/test.d/fuzz.sh).
+# Run: build/fuzz/fuzz_loader CORPUS fuzz/corpus/loader scenarios/paper -max_total_time=60 (see scripts/test.d/fuzz.sh;
+# the scenario files themselves seed the loader, fuzz/corpus/ holds only what they do not cover).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DCSERVO_BUILD_FUZZERS needs clang (libFuzzer); CMAKE_CXX_COMPILER is ${CMAKE_CXX_COMPILER_ID}")
 endif()

@@ -21,7 +21,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* const kProfiles[] = {"ideal", "encoder"};
 
 /// The case's TOML with the profile's sensor model and the shortened duration written in,
 /// so that the loaded Scenario and its provenance (the resolved keys) agree.
@@ -49,10 +48,17 @@ nlohmann::json paper_provenance(const PaperReport& r) {
 
 }  // namespace
 
+std::vector<std::string> paper_profiles() {
+  std::vector<std::string> out;
+  for (const auto& e : enum_table(EnumTag<SensorModel>{})) out.emplace_back(e.text);
+  return out;
+}
+
 PaperReport compute_paper(const PaperOptions& options) {
   PaperReport report;
-  if (options.progress) options.progress->set_total(std::size(kProfiles) * paper_scenarios().size());
-  for (const char* profile : kProfiles) {
+  const std::vector<std::string> profiles = paper_profiles();
+  if (options.progress) options.progress->set_total(profiles.size() * paper_scenarios().size());
+  for (const std::string& profile : profiles) {
     for (const auto& e : paper_scenarios()) {
       report.scenario_duration_s = load_scenario_string(e.text, e.path).duration_s;
       const Scenario sc = load_scenario_string(case_text(e, profile, options.duration_s), e.path);
@@ -65,7 +71,7 @@ PaperReport compute_paper(const PaperOptions& options) {
   nlohmann::json summary;
   summary["scenario"] = {{"name", "paper reproduction (Tables 7-8)"},
                          {"cases", nlohmann::json::array()},
-                         {"profiles", {"ideal", "encoder"}}};
+                         {"profiles", profiles}};
   for (const auto& e : paper_scenarios()) summary["scenario"]["cases"].push_back(e.id);
   summary["controllers"] = nlohmann::json::array();
   for (const auto& c : report.cases)

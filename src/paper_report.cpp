@@ -17,30 +17,64 @@ namespace {
 constexpr double kPaperSavingPct = PaperStated::average_saving_pct;
 constexpr double kRampBoundDeg = PaperStated::ramp_rms_bound_deg;
 constexpr double kSineBoundDeg = PaperStated::sine_rms_bound_deg;
-const char* const kProfiles[] = {"ideal", "encoder"};
-const char* const kControllerOrder[] = {"smc-fixed", "smc-adaptive", "lqr", "pid"};
-const char* const kSmcs[] = {"smc-fixed", "smc-adaptive"};
+// The cases, their plants, references and controllers are those of
+// scenarios/paper/*.toml (paper_scenarios()); a claim picks its cases by their
+// reference and attachment and its controllers by type.
+const std::vector<std::string> kProfiles = paper_profiles();
+constexpr ControllerType kSmcFixed = ControllerType::smc_fixed, kSmcAdaptive = ControllerType::smc_adaptive;
+const std::vector<ControllerType> kSmcList{kSmcFixed, kSmcAdaptive};
 
-const ControllerResult* find_run(const PaperReport& r, const std::string& profile, const std::string& case_id,
-                                 const std::string& controller) {
+const PaperCaseResult* find_case(const PaperReport& r, const std::string& profile, const std::string& case_id) {
   for (const auto& c : r.cases)
-    if (c.profile == profile && c.case_id == case_id)
-      for (const auto& k : c.result.controllers)
-        if (k.spec.name == controller) return &k;
+    if (c.profile == profile && c.case_id == case_id) return &c;
+  return nullptr;
+}
+const ControllerResult* find_run(const PaperReport& r, const std::string& profile, const std::string& case_id,
+                                 ControllerType controller) {
+  if (const PaperCaseResult* c = find_case(r, profile, case_id))
+    for (const auto& k : c->result.controllers)
+      if (k.spec.type == controller) return &k;
   return nullptr;
 }
 const Figures* find(const PaperReport& r, const std::string& profile, const std::string& case_id,
-                    const std::string& controller) {
+                    ControllerType controller) {
   const ControllerResult* k = find_run(r, profile, case_id, controller);
   return k ? &k->figures : nullptr;
 }
+std::string name_of(ControllerType t) { return std::string(to_string(t)); }
+
+/// The controller types of the first case, in its order (the rows of Tables 7–8).
+std::vector<ControllerType> controller_order(const PaperReport& r) {
+  std::vector<ControllerType> out;
+  if (!r.cases.empty())
+    for (const auto& k : r.cases.front().result.controllers) out.push_back(k.spec.type);
+  return out;
+}
+
+/// The ids of the cases (one profile's runs) whose scenario satisfies `keep`, in file order.
+template <typename Keep>
+std::vector<std::string> cases_where(const PaperReport& r, const std::string& profile, Keep keep) {
+  std::vector<std::string> out;
+  for (const auto& c : r.cases)
+    if (c.profile == profile && keep(c.result.scenario)) out.push_back(c.case_id);
+  return out;
+}
+bool is_ramp(const Scenario& s) { return s.reference_type == ReferenceKind::ramp; }
+bool is_sine(const Scenario& s) { return s.reference_type == ReferenceKind::sine; }
 
 std::string trim_separator(std::string s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == ';')) s.pop_back();
   return s;
 }
 
-std::string case_label(const std::string& id) { return id.substr(5); }  // "case-1-1" -> "1-1"
+std::string case_label(const std::string& id) { return id.substr(id.find('-') + 1); }  // "case-1-1" -> "1-1"
+/// "cases 1-1 and 1-2", "case 2-1".
+std::string case_list(const std::vector<std::string>& ids) {
+  std::string s = ids.size() == 1 ? "case " : "cases ";
+  for (std::size_t n = 0; n < ids.size(); ++n)
+    s += (n == 0 ? "" : n + 1 == ids.size() ? " and " : ", ") + case_label(ids[n]);
+  return s;
+}
 std::string sig(double x) { return significant(x); }
 /// A number as stated, without padding: 18.72, 2, 10.
 std::string plain(double x) {
@@ -51,18 +85,16 @@ std::string plain(double x) {
 
 /// Worst estimator figures of the given SMCs over the given cases.
 EstimatorHealth health_of(const PaperReport& r, const std::string& profile, const std::vector<std::string>& cases,
-                          const std::vector<std::string>& controllers) {
+                          const std::vector<ControllerType>& controllers) {
   EstimatorHealth h;
   h.a_error_pct = h.b_error_pct = h.saturation_pct = -1;
   for (const auto& case_id : cases) {
-    const PaperCaseResult* pc = nullptr;
-    for (const auto& c : r.cases)
-      if (c.profile == profile && c.case_id == case_id) pc = &c;
-    for (const auto& k : controllers) {
+    const PaperCaseResult* pc = find_case(r, profile, case_id);
+    for (const auto k : controllers) {
       const ControllerResult* run = find_run(r, profile, case_id, k);
       if (!run || !pc) continue;
       const Figures& f = run->figures;
-      const std::string where = k + " " + case_label(case_id);
+      const std::string where = name_of(k) + " " + case_label(case_id);
       if (100.0 * f.saturation_fraction > h.saturation_pct) {
         h.saturation_pct = 100.0 * f.saturation_fraction;
         h.saturation_where = where;
@@ -103,7 +135,7 @@ std::string caveat_of(const EstimatorHealth& h) {
 }
 
 void finish(Claim& c, const PaperReport& r, const std::vector<std::string>& cases,
-            const std::vector<std::string>& controllers) {
+            const std::vector<ControllerType>& controllers) {
   c.health = health_of(r, c.profile, cases, controllers);
   c.caveat = (c.health.estimates_ok() && c.health.saturation_ok()) ? "" : caveat_of(c.health);
   c.verdict = !c.holds ? Verdict::fails : c.caveat.empty() ? Verdict::holds : Verdict::holds_but;
@@ -115,7 +147,6 @@ std::vector<std::string> all_cases() {
   for (const auto& e : paper_scenarios()) out.push_back(e.id);
   return out;
 }
-const std::vector<std::string> kSmcList(std::begin(kSmcs), std::end(kSmcs));
 
 /// A shortened run's mark for titles ("" for a full run).
 std::string shortened_mark(const PaperReport& r) {
@@ -135,8 +166,12 @@ std::string_view to_string(Verdict v) noexcept {
 }
 
 void evaluate_paper_claims(PaperReport& r) {
-  for (const char* profile_c : kProfiles) {
-    const std::string profile = profile_c;
+  for (const std::string& profile : kProfiles) {
+    const std::vector<std::string> ramps = cases_where(r, profile, is_ramp);
+    const std::vector<std::string> sine_none =
+        cases_where(r, profile, [](const Scenario& s) { return is_sine(s) && s.attachment == Attachment::none; });
+    const std::vector<std::string> sine_disk =
+        cases_where(r, profile, [](const Scenario& s) { return is_sine(s) && s.attachment == Attachment::disk; });
     // 1. adaptive uses less energy than fixed in every case; average saving.
     {
       Claim c;
@@ -148,8 +183,8 @@ void evaluate_paper_claims(PaperReport& r) {
       int n = 0;
       std::ostringstream ev;
       for (const auto& e : paper_scenarios()) {
-        const Figures* fx = find(r, profile, e.id, "smc-fixed");
-        const Figures* ad = find(r, profile, e.id, "smc-adaptive");
+        const Figures* fx = find(r, profile, e.id, kSmcFixed);
+        const Figures* ad = find(r, profile, e.id, kSmcAdaptive);
         if (!fx || !ad) continue;
         const double saving = 100.0 * (fx->energy_paper_j - ad->energy_paper_j) / fx->energy_paper_j;
         all = all && ad->energy_paper_j < fx->energy_paper_j;
@@ -178,9 +213,10 @@ void evaluate_paper_claims(PaperReport& r) {
       std::ostringstream ev;
       double worst_margin = -1e300, worst_rms = 0, worst_bound = 0;
       for (const auto& e : paper_scenarios()) {
-        const Figures* ad = find(r, profile, e.id, "smc-adaptive");
-        if (!ad) continue;
-        const double bound = std::string(e.id).substr(5, 1) == "1" ? kRampBoundDeg : kSineBoundDeg;
+        const Figures* ad = find(r, profile, e.id, kSmcAdaptive);
+        const PaperCaseResult* pc = find_case(r, profile, e.id);
+        if (!ad || !pc) continue;
+        const double bound = is_ramp(pc->result.scenario) ? kRampBoundDeg : kSineBoundDeg;
         all = all && ad->rms_error_deg <= bound;
         if (ad->rms_error_deg - bound > worst_margin) {
           worst_margin = ad->rms_error_deg - bound;
@@ -195,48 +231,56 @@ void evaluate_paper_claims(PaperReport& r) {
       c.paper_value = worst_bound;
       c.our_value = worst_rms;
       c.unit = "°";
-      finish(c, r, all_cases(), {"smc-adaptive"});
+      finish(c, r, all_cases(), {kSmcAdaptive});
       r.claims.push_back(c);
     }
     // 3. PID and LQR more accurate than both SMCs on the ramp cases.
     {
       Claim c;
       c.id = "baselines_more_accurate_on_ramp";
-      c.statement = "PID and LQR have lower RMS error than both SMCs on cases 1-1 and 1-2";
+      c.statement = "PID and LQR have lower RMS error than both SMCs on " + case_list(ramps);
       c.profile = profile;
       bool all = true;
       std::ostringstream ev;
-      for (const char* id : {"case-1-1", "case-1-2"}) {
-        const Figures *pid = find(r, profile, id, "pid"), *lqr = find(r, profile, id, "lqr"),
-                      *fx = find(r, profile, id, "smc-fixed"), *ad = find(r, profile, id, "smc-adaptive");
+      for (const std::string& id : ramps) {
+        const Figures *pid = find(r, profile, id, ControllerType::pid), *lqr = find(r, profile, id, ControllerType::lqr),
+                      *fx = find(r, profile, id, kSmcFixed), *ad = find(r, profile, id, kSmcAdaptive);
         if (!pid || !lqr || !fx || !ad) continue;
         const double best_smc = std::min(fx->rms_error_deg, ad->rms_error_deg);
         all = all && pid->rms_error_deg < best_smc && lqr->rms_error_deg < best_smc;
         ev << case_label(id) << ": PID " << sig(pid->rms_error_deg) << "°, LQR " << sig(lqr->rms_error_deg)
            << "°, best SMC " << sig(best_smc) << "°; ";
       }
-      c.holds = all;
+      c.holds = all && !ramps.empty();
       c.evidence = trim_separator(ev.str());
-      finish(c, r, {"case-1-1", "case-1-2"}, kSmcList);
+      finish(c, r, ramps, kSmcList);
       r.claims.push_back(c);
     }
     // 4. Energy rises with the attachment on the sine cases (every controller).
     {
       Claim c;
       c.id = "energy_rises_with_disk_on_sine";
-      c.statement = "every controller uses more energy in case 2-2 (disk) than in case 2-1";
+      c.statement = "every controller uses more energy in " + case_list(sine_disk) + " (disk) than in " +
+                    case_list(sine_none);
       c.profile = profile;
       bool all = true;
       std::ostringstream ev;
-      for (const char* k : kControllerOrder) {
-        const Figures *no = find(r, profile, "case-2-1", k), *disk = find(r, profile, "case-2-2", k);
-        if (!no || !disk) continue;
-        all = all && disk->energy_paper_j > no->energy_paper_j;
-        ev << k << ": " << sig(no->energy_paper_j) << " → " << sig(disk->energy_paper_j) << " J; ";
+      // The sine cases in pairs: the n-th without the disk against the n-th with it.
+      const std::size_t pairs = std::min(sine_none.size(), sine_disk.size());
+      std::vector<std::string> used;
+      for (std::size_t n = 0; n < pairs; ++n) {
+        for (const auto k : controller_order(r)) {
+          const Figures *no = find(r, profile, sine_none[n], k), *disk = find(r, profile, sine_disk[n], k);
+          if (!no || !disk) continue;
+          all = all && disk->energy_paper_j > no->energy_paper_j;
+          ev << name_of(k) << ": " << sig(no->energy_paper_j) << " → " << sig(disk->energy_paper_j) << " J; ";
+        }
+        used.push_back(sine_none[n]);
+        used.push_back(sine_disk[n]);
       }
-      c.holds = all;
+      c.holds = all && pairs > 0;
       c.evidence = trim_separator(ev.str());
-      finish(c, r, {"case-2-1", "case-2-2"}, kSmcList);
+      finish(c, r, used, kSmcList);
       r.claims.push_back(c);
     }
   }
@@ -336,15 +380,15 @@ void render_paper_tables(PaperReport& r) {
     page.push_back(heading(2, "The paper's stated numbers beside ours" + mark, "stated"));
     TextTable t;
     t.header = {"quantity", "paper"};
-    for (const char* p : kProfiles) {
-      t.header.push_back(std::string("ours (") + p + ")");
-      t.header.push_back(std::string("difference (") + p + ")");
+    for (const std::string& p : kProfiles) {
+      t.header.push_back("ours (" + p + ")");
+      t.header.push_back("difference (" + p + ")");
     }
     auto row = [&](const std::string& label, const std::string& claim_id, const std::string& unit,
                    auto value_of) {
       std::vector<std::string> cells{label, ""};
       double paper = std::nan("");
-      for (const char* p : kProfiles) {
+      for (const std::string& p : kProfiles) {
         double ours = std::nan("");
         for (const auto& c : r.claims)
           if (c.id == claim_id && c.profile == p) std::tie(paper, ours) = value_of(c);
@@ -357,15 +401,14 @@ void render_paper_tables(PaperReport& r) {
     row("average energy saving, adaptive over fixed ρ", "adaptive_saves_energy", "%",
         [](const Claim& c) { return std::pair{c.paper_value, c.our_value}; });
     // The two accuracy bounds, each against our worst case of its kind.
-    for (const auto& [label, first, bound] : {std::tuple{"adaptive-ρ RMS error, ramp cases (worst) ≤", '1', kRampBoundDeg},
-                                              std::tuple{"adaptive-ρ RMS error, sine cases (worst) ≤", '2', kSineBoundDeg}}) {
+    for (const auto& [label, ramp, bound] : {std::tuple{"adaptive-ρ RMS error, ramp cases (worst) ≤", true, kRampBoundDeg},
+                                             std::tuple{"adaptive-ρ RMS error, sine cases (worst) ≤", false, kSineBoundDeg}}) {
       std::vector<std::string> cells{std::string(label) + " " + fixed(bound, 0) + "°", fixed(bound, 0) + " °"};
-      for (const char* p : kProfiles) {
+      for (const std::string& p : kProfiles) {
         double worst = std::nan("");
-        for (const auto& e : paper_scenarios())
-          if (e.id[5] == first)
-            if (const Figures* f = find(r, p, e.id, "smc-adaptive"))
-              worst = std::isnan(worst) ? f->rms_error_deg : std::max(worst, f->rms_error_deg);
+        for (const auto& id : cases_where(r, p, ramp ? is_ramp : is_sine))
+          if (const Figures* f = find(r, p, id, kSmcAdaptive))
+            worst = std::isnan(worst) ? f->rms_error_deg : std::max(worst, f->rms_error_deg);
         cells.push_back(std::isfinite(worst) ? sig(worst) + " °" : "—");
         cells.push_back(difference(worst, bound));
       }
@@ -398,14 +441,14 @@ void render_paper_tables(PaperReport& r) {
   }
 
   page.push_back(heading(2, "Tables 7 and 8" + mark, "tables"));
-  for (const char* profile : kProfiles) {
-    page.push_back(heading(2, std::string("Sensor profile `") + profile + "`"));
+  for (const std::string& profile : kProfiles) {
+    page.push_back(heading(2, "Sensor profile `" + profile + "`"));
     const auto table = [&](const std::string& title, auto value) {
       TextTable t;
       t.header = {"controller"};
       for (const auto& e : paper_scenarios()) t.header.push_back("case " + case_label(e.id));
-      for (const char* k : kControllerOrder) {
-        std::vector<std::string> row{k};
+      for (const auto k : controller_order(r)) {
+        std::vector<std::string> row{name_of(k)};
         for (const auto& e : paper_scenarios()) {
           const Figures* f = find(r, profile, e.id, k);
           row.push_back(f ? sig(value(*f)) : "—");

@@ -15,8 +15,6 @@ const std::vector<double>& Trace::column(std::string_view name) const {
   throw std::out_of_range("no signal named " + std::string(name));
 }
 
-namespace {
-
 template <typename To>
 Reference<To> convert_reference(const Reference<double>& r) {
   Reference<To> out;
@@ -24,8 +22,6 @@ Reference<To> convert_reference(const Reference<double>& r) {
   for (int n = 0; n < r.size(); ++n) out.add(convert<ReferenceComponent<To>>(r.component(n)));
   return out;
 }
-
-}  // namespace
 
 template <typename Scalar>
 AnyController<Scalar> make_controller(const ControllerSpec& spec) {
@@ -82,6 +78,8 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, bool reco
   return result;
 }
 
+template Reference<double> convert_reference<double>(const Reference<double>&);
+template Reference<float> convert_reference<float>(const Reference<double>&);
 template AnyController<double> make_controller<double>(const ControllerSpec&);
 template AnyController<float> make_controller<float>(const ControllerSpec&);
 template AnySensor<double> make_sensor<double>(const SensorSpec&);

@@ -2,9 +2,10 @@
 way a user would: one Python iteration per sample, the plant integrated by
 RK4 with 10 substeps on a NumPy state vector [θ, ω, i, ∫v·i dt].
 
-Sixteen paper runs: cases 1-1, 1-2, 2-1, 2-2 (Table 5) × smc-fixed,
-smc-adaptive, lqr, pid, ideal sensor, Ts = 1 ms, docs/model.md defaults. Figures:
-rms_error_deg, max_abs_error_deg, energy_paper_j (Eq. 40), energy_electrical_j.
+Sixteen paper runs: the cases of scenarios/paper/*.toml (Table 5: attachment,
+reference, each controller's gains, read from the files) × their four
+controllers, ideal sensor, Ts = 1 ms. Figures: rms_error_deg,
+max_abs_error_deg, energy_paper_j (Eq. 40), energy_electrical_j.
 
     /usr/bin/python3 bench/reference/numpy_loop.py [--duration S] [--json]
 """
@@ -12,6 +13,8 @@ import argparse
 import json
 import math
 import time
+import tomllib
+from pathlib import Path
 
 import numpy as np
 
@@ -24,9 +27,16 @@ V_MAX = 5.0
 TS = 1e-3
 SUBSTEPS = 10
 
-CASES = [("case-1-1", False, "ramp"), ("case-1-2", True, "ramp"),
-         ("case-2-1", False, "sine"), ("case-2-2", True, "sine")]
-CONTROLLERS = ["smc-fixed", "smc-adaptive", "lqr", "pid"]
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios" / "paper"
+
+
+def load_cases():
+    """(id, scenario as a dict) for every paper case file."""
+    out = []
+    for path in sorted(SCENARIOS.glob("*.toml")):
+        with open(path, "rb") as f:
+            out.append((path.stem, tomllib.load(f)))
+    return out
 
 
 def plant_derivative(x, v, J):
@@ -42,11 +52,11 @@ def rk4_step(x, v, J, h):
     return x + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
 
 
-def reference(kind, t):
-    if kind == "ramp":
-        s = math.pi / 2
+def reference(ref, t):
+    if ref["type"] == "ramp":
+        s = ref["slope_rad_per_s"]
         return s * t, s, 0.0
-    a, w = math.pi / 2, 2 * math.pi * 0.5
+    a, w = ref["amplitude_rad"], 2 * math.pi * ref["frequency_hz"]
     return a * math.sin(w * t), a * w * math.cos(w * t), -a * w * w * math.sin(w * t)
 
 
@@ -55,7 +65,7 @@ def nominal_model():
     return KT * KM / (jn * R), KT / (jn * R)
 
 
-def lqr_gain(q=(1000.0, 1.0), r=1.0):
+def lqr_gain(q, r):
     """K for A_e = [0 1; 0 −A_n], B_e = [0; −B_n] from the stable invariant subspace of the Hamiltonian."""
     an, bn = nominal_model()
     A = np.array([[0.0, 1.0], [0.0, -an]])
@@ -71,11 +81,11 @@ def lqr_gain(q=(1000.0, 1.0), r=1.0):
 class Rls:
     """Multiple forgetting factors, Eqs. 5–15 (docs/model.md §5) with its guards."""
 
-    def __init__(self):
-        self.lam = np.array([0.995, 0.995])
-        self.theta = np.array([1.0, 100.0])
-        self.P = np.array([1e4, 1e8])
-        self.P_max = np.array([1e4, 1e8])
+    def __init__(self, est):
+        self.lam = np.array(est["forgetting"], dtype=float)
+        self.theta = np.array(est["initial_estimate"], dtype=float)
+        self.P = np.array(est["initial_covariance"], dtype=float)
+        self.P_max = self.P.copy()
         self.prev_w = None
 
     def update(self, w, v_prev, ts):
@@ -96,43 +106,46 @@ class Rls:
         self.P = P_next
 
 
-def make_controller(name):
-    if name == "pid":
+def make_controller(spec):
+    """The control law of one [[controller]] table (its keys as written in the case file)."""
+    if spec["type"] == "pid":
         state = {"I": 0.0}
+        kp, ki, kd = spec["kp"], spec["ki"], spec["kd"]
 
         def pid(theta_m, w_m, ref, v_prev):
             e1, e2 = ref[0] - theta_m, ref[1] - w_m
             state["I"] += e1 * TS
-            return 5.5 * e1 + 0.25 * e2 + 10.0 * state["I"]
+            return kp * e1 + kd * e2 + ki * state["I"]
         return pid
-    if name == "lqr":
-        K = lqr_gain()
+    if spec["type"] == "lqr":
+        K = lqr_gain(spec["q"], spec["r_weight"])
         an, bn = nominal_model()
 
         def lqr(theta_m, w_m, ref, v_prev):
             e = np.array([ref[0] - theta_m, ref[1] - w_m])
             return -(K[0] * e[0] + K[1] * e[1]) + (an * ref[1] + ref[2]) / bn
         return lqr
-    rls = Rls()
-    adaptive = name == "smc-adaptive"
-    c = 20.0
+    rls = Rls(spec["estimator"])
+    adaptive = spec["type"] == "smc-adaptive"
+    c, b_min = spec["c"], spec["estimator"]["b_min"]
 
     def smc(theta_m, w_m, ref, v_prev):
         rls.update(w_m, v_prev, TS)
         a_hat, b_hat = rls.theta
-        b = max(b_hat, 1.0)
+        b = max(b_hat, b_min)
         e1, e2 = ref[0] - theta_m, ref[1] - w_m
         sigma = e2 + c * e1
         if adaptive:
-            rho = max((1.0 + 0.5) * abs(ref[2] + a_hat * w_m) + 20.0 / 2.0, 20.0)
+            rho = max((1.0 + spec["r"]) * abs(ref[2] + a_hat * w_m) + spec["alpha"] / 2.0, spec["rho_min"])
         else:
-            rho = 200.0
+            rho = spec["rho"]
         return (c * e2 + rho * np.sign(sigma)) / b
     return smc
 
 
-def run(case, controller, duration_s):
-    _, disk, ref_kind = case
+def run(scenario, controller, duration_s):
+    disk = scenario["plant"]["attachment"] == "disk"
+    ref_spec = scenario["reference"]
     J = J_ROTOR + J_HUB + (J_DISK if disk else 0.0)
     law = make_controller(controller)
     n = int(duration_s / TS + 0.5)
@@ -143,7 +156,7 @@ def run(case, controller, duration_s):
     for k in range(n):
         t = k * TS
         theta_m, w_m = x[0], x[1]                      # 1. ideal sensor
-        ref = reference(ref_kind, t)                   # 3. reference
+        ref = reference(ref_spec, t)                   # 3. reference
         v_cmd = law(theta_m, w_m, ref, v_prev)         # 2.+4. estimator inside, law
         v = float(np.clip(v_cmd, -V_MAX, V_MAX)) if np.isfinite(v_cmd) else 0.0
         err = ref[0] - x[0]
@@ -160,10 +173,10 @@ def run(case, controller, duration_s):
 
 def run_all(duration_s):
     out = []
-    for case in CASES:
-        for controller in CONTROLLERS:
-            figures = run(case, controller, duration_s)
-            out.append({"case": case[0], "controller": controller, **figures})
+    for case, scenario in load_cases():
+        for controller in scenario["controller"]:
+            figures = run(scenario, controller, duration_s)
+            out.append({"case": case, "controller": controller["name"], **figures})
     return out
 
 

@@ -20,7 +20,6 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import numpy_loop  # noqa: E402
 
-CASES = ("case-1-1", "case-1-2", "case-2-1", "case-2-2")
 
 
 def main():
@@ -34,7 +33,7 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(a.repeat):
             start = time.perf_counter()
-            for c in CASES:
+            for c in sorted(p.stem for p in scenarios.glob("*.toml")):
                 subprocess.run([a.cli, "run", str(scenarios / f"{c}.toml"), "--series", "none", "--quiet",
                                 "--out", f"{tmp}/{c}-{r}"], check=True)
             best = min(best, time.perf_counter() - start)

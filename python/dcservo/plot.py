@@ -47,7 +47,7 @@ import matplotlib.pyplot as plt
 # below selects Agg itself, and matplotlib picks Agg on its own without a display.
 
 __all__ = [
-    "FIGURES", "PROFILES", "CASES", "CONTROLLER_ORDER", "REQUIRED_COLUMNS", "MissingColumnsError",
+    "FIGURES", "CONTROLLER_ORDER", "REQUIRED_COLUMNS", "MissingColumnsError",
     "load_run_dir", "plot", "plot_angle", "plot_error", "plot_estimates", "plot_rho", "plot_voltage",
     "plot_phase", "plot_energy", "plot_figures", "plot_run_dir", "plot_paper_dir", "write_report",
 ]
@@ -62,15 +62,7 @@ FIGURES = (
     ("fig_phase", "Phase portrait e₁ against e₂"),
     ("fig_energy", "Cumulative energy (Eq. 40)"),
 )
-PROFILES = ("ideal", "encoder")
-CASES = ("case-1-1", "case-1-2", "case-2-1", "case-2-2")
 CONTROLLER_ORDER = ("smc-fixed", "smc-adaptive", "lqr", "pid")
-CASE_TITLES = {
-    "case-1-1": "case 1-1: ramp, no attachment",
-    "case-1-2": "case 1-2: ramp, disk",
-    "case-2-1": "case 2-1: sine, no attachment",
-    "case-2-2": "case 2-2: sine, disk",
-}
 _COLORS = {"smc-fixed": "tab:red", "smc-adaptive": "tab:blue", "lqr": "tab:green", "pid": "tab:orange"}
 _FALLBACK = ("tab:purple", "tab:brown", "tab:pink", "tab:gray", "tab:olive", "tab:cyan")
 _RAD2DEG = 180.0 / math.pi
@@ -428,15 +420,32 @@ def _plot_case(args) -> list[str]:
     return [str(p) for p in plot_run_dir(folder, title)]
 
 
+def _paper_layout(folder: Path) -> tuple[list[str], list[str]]:
+    """The profiles and case ids of a `dcservo paper` folder, as its summary.json lists them."""
+    with open(folder / "summary.json", encoding="utf-8") as f:
+        scenario = json.load(f).get("scenario", {})
+    return list(scenario.get("profiles", [])), list(scenario.get("cases", []))
+
+
+def _case_title(case_dir: Path, case: str) -> str:
+    """The case's scenario name ("case 1-1: ramp, no attachment"), from its summary.json."""
+    try:
+        with open(case_dir / "summary.json", encoding="utf-8") as f:
+            return str(json.load(f)["scenario"]["name"])
+    except (OSError, KeyError, TypeError, ValueError):
+        return case
+
+
 def plot_paper_dir(folder: str | os.PathLike, jobs: int | None = None) -> list[Path]:
     """Figures for every <profile>/<case> of a `dcservo paper` folder."""
     folder = Path(folder)
     work = []
-    for profile in PROFILES:
-        for case in CASES:
+    profiles, cases = _paper_layout(folder)
+    for profile in profiles:
+        for case in cases:
             d = folder / profile / case
             if d.is_dir():
-                work.append((str(d), f"{CASE_TITLES.get(case, case)} ({profile} sensor)"))
+                work.append((str(d), f"{_case_title(d, case)} ({profile} sensor)"))
     jobs = jobs if jobs is not None else min(len(work), os.cpu_count() or 1, 4)
     if jobs > 1 and len(work) > 1:
         import multiprocessing as mp
@@ -511,8 +520,7 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
     folder = Path(folder)
     with open(folder / "summary.json", encoding="utf-8") as f:
         summary = json.load(f)
-    profiles = [p for p in summary.get("scenario", {}).get("profiles", PROFILES)]
-    cases = [c for c in summary.get("scenario", {}).get("cases", CASES)]
+    profiles, cases = _paper_layout(folder)
     prov = summary.get("provenance", {})
     mark = (f" — shortened run: {prov.get('duration_run_s'):g} s of {prov.get('duration_scenario_s'):g} s"
             if prov.get("shortened") else "")
@@ -543,7 +551,7 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
     for p in profiles:
         for c in cases:
             d = folder / p / c
-            parts.append(f'<h2 id="{p}-{c}">{html.escape(CASE_TITLES.get(c, c))} — '
+            parts.append(f'<h2 id="{p}-{c}">{html.escape(_case_title(d, c))} — '
                          f"<code>{html.escape(p)}</code> sensor{html.escape(mark)}</h2><div class=\"figs\">")
             for stem, caption in FIGURES:
                 png = d / f"{stem}.png"

@@ -19,7 +19,8 @@ passed=0; failed=0
 for target in loader controller; do
   work="$build/corpus-$target"; rm -rf "$build/artifacts-$target"; mkdir -p "$work" "$build/artifacts-$target"
   log="$build/fuzz-$target.log"
-  "$build/fuzz/fuzz_$target" "$work" "fuzz/corpus/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  seeds=("fuzz/corpus/$target"); [[ $target == loader ]] && seeds+=(scenarios/paper scenarios/robust scenarios/sweeps)
+  "$build/fuzz/fuzz_$target" "$work" "${seeds[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$build/artifacts-$target/" -print_final_stats=1 > "$log" 2>&1
   rc=$?
   execs=$(grep -E "stat::number_of_executed_units" "$log" | awk '{print $2}')

@@ -19,8 +19,13 @@ import dcservo
 
 SOURCE_DIR = Path(os.environ.get("DCSERVO_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 PACKAGE_PARENT = Path(dcservo.__file__).resolve().parent.parent  # <build>/python
-PAPER_CASES = ("case-1-1", "case-1-2", "case-2-1", "case-2-2")
-PROFILES = ("ideal", "encoder")
+#: The paper cases: every scenarios/paper/*.toml (the one place they are defined), by file stem.
+PAPER_CASES = tuple(sorted(p.stem for p in (SOURCE_DIR / "scenarios" / "paper").glob("*.toml")))
+
+
+def paper_profiles(paper_folder: Path) -> list[str]:
+    """The sensor profiles a `dcservo paper` folder holds, as its summary.json lists them."""
+    return list(load_json(paper_folder / "summary.json")["scenario"]["profiles"])
 CHROMIUM = Path(os.environ.get("DCSERVO_CHROMIUM", "/usr/bin/chromium"))
 
 

@@ -13,7 +13,7 @@ from matplotlib import image as mpimg
 
 import dcservo
 import dcservo.plot as dplot
-from conftest import PAPER_CASES, PROFILES, SOURCE_DIR, load_json
+from conftest import PAPER_CASES, SOURCE_DIR, load_json, paper_profiles
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -28,7 +28,7 @@ def _check_png(path, wide=False):
 
 
 def test_paper_writes_every_figure(paper_dir):
-    for profile in PROFILES:
+    for profile in paper_profiles(paper_dir):
         for case in PAPER_CASES:
             d = paper_dir / profile / case
             for stem, _ in dplot.FIGURES:

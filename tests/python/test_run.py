@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 import dcservo
-from conftest import PAPER_CASES, PROFILES, load_json, run_cli, run_module
+import tomllib
+
+from conftest import PAPER_CASES, load_json, paper_profiles, run_cli, run_module
 
 
 def _paper_dict(source_dir, case, profile):
@@ -24,12 +26,14 @@ def test_paper_cases_equal_cli_exactly(cli, source_dir, tmp_path):
     run_cli(cli, "paper", "--no-plots", "--out", str(out))
     summary = load_json(out / "summary.json")
     cli_entries = {(c["profile"], c["case"], c["name"]): c for c in summary["controllers"]}
-    assert len(cli_entries) == 32
+    profiles = paper_profiles(out)
+    assert profiles == ["ideal", "encoder"]
     compared = 0
-    for profile in PROFILES:
+    for profile in profiles:
         for case in PAPER_CASES:
             results = dcservo.run(_paper_dict(source_dir, case, profile), source=f"{case}.toml")
-            assert results.names == ["smc-fixed", "smc-adaptive", "lqr", "pid"]
+            with open(source_dir / "scenarios" / "paper" / f"{case}.toml", "rb") as f:
+                assert results.names == [c["name"] for c in tomllib.load(f)["controller"]]
             for r in results:
                 expected = {k: v for k, v in cli_entries[(profile, case, r.name)].items()
                             if k not in ("case", "profile")}
@@ -39,7 +43,7 @@ def test_paper_cases_equal_cli_exactly(cli, source_dir, tmp_path):
                     # == on floats: exact, bit for bit (JSON keeps 17 significant digits)
                     assert got[key] == value, f"{profile}/{case}/{r.name}: {key} {got[key]!r} != {value!r}"
                 compared += 1
-    assert compared == 32
+    assert compared == len(cli_entries) == 32  # 4 cases × 2 profiles × 4 controllers
 
 
 @pytest.mark.parametrize("case", PAPER_CASES)

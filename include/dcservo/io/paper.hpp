@@ -28,8 +28,12 @@ struct EmbeddedScenario {
   const char* path;    // "scenarios/paper/case-1-1.toml"
   const char* text;    // the TOML
 };
-/// The four paper cases, compiled in from scenarios/paper/.
+/// The paper cases: every scenarios/paper/*.toml, compiled in (src/CMakeLists.txt), in file name order.
+/// Each file defines its case whole: plant and attachment, reference, controllers and their gains.
 const std::vector<EmbeddedScenario>& paper_scenarios();
+/// The sensor profiles every case runs under: each sensor model in turn ("ideal", "encoder"),
+/// written over the case's [sensor] model.
+[[nodiscard]] std::vector<std::string> paper_profiles();
 
 struct PaperOptions {
   std::filesystem::path out = "results/paper";

@@ -46,6 +46,9 @@ struct ScenarioResult {
 using RunPoll = std::function<void()>;
 inline constexpr std::uint64_t kPollSamples = 4096;
 
+/// A scenario's reference in the given scalar type.
+template <typename To>
+[[nodiscard]] Reference<To> convert_reference(const Reference<double>& reference);
 /// The core controller for a spec, in the given scalar type.
 template <typename Scalar>
 [[nodiscard]] AnyController<Scalar> make_controller(const ControllerSpec& spec);
