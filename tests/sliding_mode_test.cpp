@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "dcservo/dc_motor.hpp"
 
@@ -114,49 +115,65 @@ TEST(SlidingMode, AdaptiveModeUsesTheSelfTunedRho) {
 }
 
 // Why a constant load costs the paper law accuracy however good the estimates
-// are: with exact A, B and the exact load d = τ/J in D(k) (an oracle), ρ ≥ 1.5 d
+// are. SlidingModeController itself runs the QUBE-Servo 2 to θ_d = 1 rad with
+// exact estimates (θ̂(0) = (A, B), P(0) = 10⁻¹² and λ = 1, so the RLS does not
+// move them); a load τ acts from 2 s. The paper law with the exact load
+// d = τ/J in D(k) (an oracle): ω̇_d is the first term of D (Eq. 31) and enters
+// nothing else for a set point, so the input's ω̇_d carries d. ρ ≥ 1.5 d then
 // makes the discrete-time quasi-sliding motion asymmetric (σ moves by about
-// (ρ − d)Ts one way and (ρ + d)Ts the other), which leaves a mean σ ≠ 0, i.e. a
-// position offset that shrinks with Ts. The same law with d as equivalent
-// control (load_feedforward) needs no large ρ and has no such offset.
+// (ρ − d)Ts one way and (ρ + d)Ts the other), which leaves a mean σ ≠ 0, i.e.
+// a position offset that shrinks with Ts. The same law with the robust
+// estimator's d̂ as equivalent control (load_feedforward) needs no large ρ and
+// has no such offset.
 struct LoadRun {
-  double rms_deg;  // over 2–10 s, the load acting from 2 s
+  double rms_deg;  // over 4–10 s, the load acting from 2 s
 };
 
-LoadRun oracle_load_run(double ts, bool feedforward) {
+LoadRun load_run(double ts, bool feedforward) {
   MotorParameters<double> m;
   DcMotor<double> motor(m, 10);
-  const SelfTuningParameters<double> st;
-  const double c = 20.0, a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
-  const int n = int(10.0 / ts + 0.5), k_load = int(2.0 / ts + 0.5);
-  double sum = 0.0;
+  SlidingModeParameters<double> p;
+  p.mode = SwitchingGainMode::adaptive;
+  p.estimator.rls.initial_estimate = {m.first_order_a_per_s(), m.first_order_b_rad_per_s2_per_v()};
+  p.estimator.rls.initial_covariance = {1e-12, 1e-12};
+  p.estimator.rls.forgetting = {1.0, 1.0};
+  if (feedforward) {
+    p.estimator.method = EstimatorMethod::robust;
+    p.estimator.robust.initial_estimate = {m.first_order_a_per_s(), m.first_order_b_rad_per_s2_per_v(), 0.0};
+    p.estimator.robust.initial_covariance = {1e-9, 1e-9, 1e4};
+    p.estimator.load_feedforward = true;
+    p.estimator.load_in_self_tuning = false;
+  }
+  SlidingModeController<double> smc(p);
+  const int n = int(10.0 / ts + 0.5), k_load = int(2.0 / ts + 0.5), k_from = int(4.0 / ts + 0.5);
+  double sum = 0.0, v = 0.0;
   for (int k = 0; k < n; ++k) {
     if (k == k_load) {
       m.load_torque_nm = 0.004;
       motor.set_parameters(m);
     }
     const auto& x = motor.state();
-    const double e1 = 1.0 - x.angle_rad, e2 = -x.velocity_rad_per_s, sigma = e2 + c * e1;
-    const double d = k >= k_load ? m.load_torque_nm / m.inertia_kgm2 : 0.0;
-    const double rho = self_tuned_rho(st, disturbance_estimate(0.0, a, x.velocity_rad_per_s) + (feedforward ? 0.0 : d));
-    const double v = std::clamp((c * e2 + (feedforward ? d : 0.0) + rho * sign_of(sigma)) / b, -5.0, 5.0);
-    if (k >= k_load) sum += std::pow((1.0 - x.angle_rad) * 57.29577951308232, 2);
+    const double d = !feedforward && k >= k_load ? m.load_torque_nm / m.inertia_kgm2 : 0.0;
+    const ControlInput<double> in{{x.angle_rad, x.velocity_rad_per_s}, {1.0, 0.0, d}, v, ts};
+    v = std::clamp(smc.update(in), -m.voltage_limit_v, m.voltage_limit_v);
+    if (k >= k_from) sum += std::pow((1.0 - x.angle_rad) * 57.29577951308232, 2);
     motor.step(v, ts);
   }
-  return {std::sqrt(sum / double(n - k_load))};
+  return {std::sqrt(sum / double(n - k_from))};
 }
 
 TEST(SlidingMode, LoadOffsetOfThePaperLawShrinksWithTheSampleTime) {
-  const double at_1ms = oracle_load_run(1e-3, false).rms_deg;
-  const double at_half = oracle_load_run(5e-4, false).rms_deg;
-  const double at_quarter = oracle_load_run(2.5e-4, false).rms_deg;
+  const double at_1ms = load_run(1e-3, false).rms_deg;
+  const double at_half = load_run(5e-4, false).rms_deg;
+  const double at_quarter = load_run(2.5e-4, false).rms_deg;
   EXPECT_GT(at_1ms, 2.0) << "the paper law cannot meet 2° under this load at Ts = 1 ms, even with exact estimates";
   EXPECT_GT(at_1ms / at_half, 1.8) << "offset at least first order in Ts";
   EXPECT_GT(at_half / at_quarter, 1.8);
 }
 
 TEST(SlidingMode, LoadAsEquivalentControlRemovesTheOffset) {
-  EXPECT_LT(oracle_load_run(1e-3, true).rms_deg, 0.1);
+  const double rms = load_run(1e-3, true).rms_deg;
+  EXPECT_LT(rms, 0.1);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 import pytest
+import matplotlib.pyplot as plt
 from matplotlib import image as mpimg
 
 import dcservo
@@ -80,9 +81,34 @@ def test_plot_figures_from_results(tmp_path):
 
 
 def test_figures_without_estimator(tmp_path):
+    """An LQR-only run: the estimate and ρ figures say there is nothing to draw and draw no
+    line; the others draw exactly the run's series."""
     results = dcservo.run({"duration_s": 0.3, "controller": [{"type": "lqr"}]})
-    for p in dplot.plot_figures(results, tmp_path):
-        assert p.exists()
+    sig = results[0].signals
+    deg = 180.0 / np.pi
+    texts = lambda ax: [t.get_text() for t in ax.texts]
+    fig = dplot.plot("estimates", results)
+    assert len(fig.axes) == 2
+    for ax in fig.axes:
+        assert ax.get_lines() == [] and texts(ax) == ["no estimator in this run"]
+    fig = dplot.plot("rho", results)
+    assert fig.axes[0].get_lines() == [] and texts(fig.axes[0]) == ["no sliding mode controller in this run"]
+    expected = {"angle": {"desired": sig["theta_ref_rad"] * deg, "lqr": sig["theta_rad"] * deg},
+                "error": {"lqr": (sig["theta_ref_rad"] - sig["theta_rad"]) * deg},
+                "voltage": {"lqr": sig["voltage_v"]},
+                "energy": {"lqr": sig["energy_paper_j"]}}
+    for figure, lines in expected.items():
+        ax = dplot.plot(figure, results).axes[0]
+        drawn = {line.get_label(): line for line in ax.get_lines() if not line.get_label().startswith("_")}
+        assert set(lines) <= set(drawn), (figure, list(drawn))
+        for label, y in lines.items():
+            np.testing.assert_allclose(drawn[label].get_xdata(), sig["t_s"], rtol=0, atol=0, err_msg=figure)
+            np.testing.assert_allclose(drawn[label].get_ydata(), y, rtol=1e-12, atol=1e-12, err_msg=f"{figure} {label}")
+    phase = {l.get_label(): l for l in dplot.plot("phase", results).axes[0].get_lines()}["lqr"]
+    np.testing.assert_array_equal(phase.get_xdata(), sig["e1_rad"])
+    np.testing.assert_array_equal(phase.get_ydata(), sig["e2_rad_per_s"])
+    plt.close("all")
+    assert [p.name for p in dplot.plot_figures(results, tmp_path)] == [f"{stem}.png" for stem, _ in dplot.FIGURES]
 
 
 def test_run_dir_roundtrip(cli, tmp_path):
