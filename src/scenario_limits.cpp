@@ -13,6 +13,7 @@
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/safe_text.hpp"
+#include "table_reader.hpp"
 
 namespace dcservo::io {
 
@@ -62,32 +63,13 @@ long long min_rk4_substeps(const MotorParameters<double>& p, double ts) {
   return hi;
 }
 
+/// The plant set (initial, or after a change) in range (check(): every member, J and the derived
+/// A, B of Eq. 4), and stable under the scenario's integrator and Ts.
 void check_parameters(const Scenario& s, const MotorParameters<double>& m, const std::string& when) {
   auto fail = [&](const std::string& key, const std::string& problem) {
     throw ConfigError(s.source, 0, 0, key, problem + when);
   };
-  auto positive = [&](const char* key, double v) {
-    if (!(std::isfinite(v) && v > 0.0)) fail(key, "= " + num(v) + " (allowed: finite and > 0)");
-  };
-  auto nonnegative = [&](const char* key, double v) {
-    if (!(std::isfinite(v) && v >= 0.0)) fail(key, "= " + num(v) + " (allowed: finite and ≥ 0)");
-  };
-  positive("plant.resistance_ohm", m.resistance_ohm);
-  positive("plant.inductance_h", m.inductance_h);
-  positive("plant.torque_constant_nm_per_a", m.torque_constant_nm_per_a);
-  positive("plant.backemf_constant_v_s_per_rad", m.backemf_constant_v_s_per_rad);
-  if (!(std::isfinite(m.inertia_kgm2) && m.inertia_kgm2 > 0.0))
-    fail("plant", "the total inertia J = " + num(m.inertia_kgm2) +
-                      " kg·m² (rotor + hub + disk + added) is not finite and > 0");
-  nonnegative("plant.viscous_friction_nm_s_per_rad", m.viscous_friction_nm_s_per_rad);
-  nonnegative("plant.coulomb_friction_nm", m.coulomb_friction_nm);
-  positive("plant.coulomb_smoothing_rad_per_s", m.coulomb_smoothing_rad_per_s);
-  positive("plant.voltage_limit_v", m.voltage_limit_v);
-  if (!std::isfinite(m.load_torque_nm)) fail("plant.load_torque_nm", "is not finite");
-  const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
-  if (!(std::isfinite(a) && a > 0.0) || !(std::isfinite(b) && b > 0.0))
-    fail("plant", "the derived a = (k_t k_m/R + b)/J = " + num(a) + " 1/s and b = k_t/(J R) = " + num(b) +
-                      " must be finite and > 0");
+  if (const Violation v = check(m); !v.ok()) fail("plant", "plant." + std::string(v.key) + ": " + detail::violation_text(v));
 
   if (s.integrator == Integrator::exact_zoh && DcMotor<double>::is_linear(m)) {
     if (!exact_zoh_coefficients(m, s.sample_time_s).ok)

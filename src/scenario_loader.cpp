@@ -44,6 +44,7 @@ LoopSettings<double> Scenario::loop_settings() const noexcept {
 namespace {
 
 using detail::number_text;
+using detail::violation_text;
 using detail::TableReader;
 
 const toml::table kEmpty;
@@ -58,13 +59,6 @@ struct Places {
 /// A rule between keys broken: the section's reader (or none), the key, the problem.
 using Fail = std::function<void(const TableReader*, std::string_view key, const std::string& problem)>;
 
-/// A Violation from check() as a problem text.
-std::string violation_text(const Violation& v) {
-  std::string s = v.rule.empty() ? std::string("value ") + number_text(v.value) + " out of range"
-                                 : std::string(v.rule) + " (value " + number_text(v.value) + ")";
-  if (v.element >= 0) s += " (element " + std::to_string(v.element + 1) + ")";
-  return s;
-}
 
 // ---------------------------------------------------------------- one reader per section
 

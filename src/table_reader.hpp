@@ -27,6 +27,14 @@ inline std::string number_text(double x) {
   return os.str();
 }
 
+/// A Violation from check() as a problem text.
+inline std::string violation_text(const Violation& v) {
+  std::string s = v.rule.empty() ? std::string("value ") + number_text(v.value) + " out of range"
+                                 : std::string(v.rule) + " (value " + number_text(v.value) + ")";
+  if (v.element >= 0) s += " (element " + std::to_string(v.element + 1) + ")";
+  return s;
+}
+
 /// A selector of the tables being read: an enum member and its current text.
 struct Selector {
   std::string label;    // "controller type", "estimator method", ...

@@ -106,6 +106,14 @@ TEST(ScenarioLimits, DerivedQuantitiesMustBeFiniteAndPositive) {
   EXPECT_TRUE(has(m, "total inertia")) << m;
 }
 
+// Every member in its range, yet A of Eq. 4 overflows: relations() of MotorParameters refuses it,
+// through the same check() the loader and DcMotor's assertion use.
+TEST(ScenarioLimits, DerivedAOfEquation4MustBeFinite) {
+  const std::string m = refusal("[plant]\nresistance_ohm = 1e-307\n[[controller]]\ntype = \"pid\"\n");
+  EXPECT_TRUE(has(m, "derived A") && has(m, "value inf")) << m;
+  EXPECT_EQ(refusal("[plant]\nresistance_ohm = 1e-300\n[[controller]]\ntype = \"pid\"\nkp = 0.0\nki = 0.0\nkd = 0.0\n"), "");
+}
+
 TEST(ScenarioLimits, ScheduleEntryAtTheEndIsRefused) {
   const std::string m = refusal("duration_s = 2.0\n[[plant.schedule]]\nat_s = 2.0\nload_torque_nm = 0.01\n[[controller]]\ntype = \"pid\"\n");
   EXPECT_TRUE(has(m, "t.toml:3:") && has(m, "at or beyond duration_s")) << m;

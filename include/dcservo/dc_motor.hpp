@@ -38,6 +38,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 
 #include "dcservo/matrix_exponential.hpp"
@@ -179,7 +180,9 @@ class DcMotor {
  public:
   DcMotor() = default;
   DcMotor(const MotorParameters<Scalar>& parameters, int substeps, Integrator integrator = Integrator::rk4) noexcept
-      : parameters_(parameters), substeps_(substeps < 1 ? 1 : substeps), integrator_(integrator) {}
+      : parameters_(parameters), substeps_(substeps < 1 ? 1 : substeps), integrator_(integrator) {
+    assert(check(parameters).ok());
+  }
 
   /// True when RK4 with this many substeps is stable at period Ts.
   [[nodiscard]] static bool is_step_stable(const MotorParameters<Scalar>& p, double period_s,
@@ -206,6 +209,7 @@ class DcMotor {
   /// Change parameters from now on; the state stays continuous. With
   /// `exact_zoh` the coefficients are recomputed here once Ts is known.
   void set_parameters(const MotorParameters<Scalar>& parameters) noexcept {
+    assert(check(parameters).ok());
     parameters_ = parameters;
     zoh_.ok = false;
     if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -91,6 +92,7 @@ class Estimator {
   Estimator() = default;
   explicit Estimator(const EstimatorParameters<Scalar>& p) noexcept
       : parameters_(p), rls_(p.rls), robust_(robust_with_b_bounds(p)) {
+    assert(check(p).ok());
     reset();
   }
 

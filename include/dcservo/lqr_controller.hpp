@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 
 #include "dcservo/control_input.hpp"
@@ -51,7 +52,7 @@ template <typename Scalar>
 class LqrController {
  public:
   LqrController() = default;
-  explicit LqrController(const LqrParameters<Scalar>& p) noexcept : parameters_(p) {}
+  explicit LqrController(const LqrParameters<Scalar>& p) noexcept : parameters_(p) { assert(check(p).ok()); }
   void reset() noexcept { signals_ = {}; }
 
   [[nodiscard]] Scalar update(const ControlInput<Scalar>& in) noexcept {

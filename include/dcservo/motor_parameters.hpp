@@ -112,6 +112,13 @@ template <typename Scalar>
 constexpr Violation relations(const MotorParameters<Scalar>& p) noexcept {
   if (!ranges::positive.contains(double(p.inertia_kgm2)))
     return {"inertia_kgm2", double(p.inertia_kgm2), ranges::positive, "the total inertia J must be finite and > 0"};
+  // Each member in range can still overflow A and B of Eq. 4 (R = 1e-300, say).
+  if (!ranges::positive.contains(double(p.first_order_a_per_s())))
+    return {"first_order_a_per_s", double(p.first_order_a_per_s()), ranges::positive,
+            "the derived A = (k_t k_m/R + b)/J must be finite and > 0"};
+  if (!ranges::positive.contains(double(p.first_order_b_rad_per_s2_per_v())))
+    return {"first_order_b_rad_per_s2_per_v", double(p.first_order_b_rad_per_s2_per_v()), ranges::positive,
+            "the derived B = k_t/(J R) must be finite and > 0"};
   return {};
 }
 

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 
 #include "dcservo/parameter_fields.hpp"
@@ -98,6 +99,7 @@ class Reference {
   }
   /// Adds a component; returns false (and changes nothing) when full.
   bool add(const ReferenceComponent<Scalar>& c) noexcept {
+    assert(check(c).ok());
     if (count_ >= kMaxComponents) return false;
     components_[count_++] = c;
     return true;

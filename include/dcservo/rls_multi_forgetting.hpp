@@ -18,6 +18,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 
@@ -64,6 +65,7 @@ class RlsMultiForgetting {
   RlsMultiForgetting() { reset(); }
   explicit RlsMultiForgetting(const RlsParameters<Scalar>& p) noexcept
       : parameters_(p), inverse_forgetting_{Scalar(1) / p.forgetting[0], Scalar(1) / p.forgetting[1]} {
+    assert(check(p).ok());
     reset();
   }
 

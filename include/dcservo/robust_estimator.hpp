@@ -38,6 +38,7 @@
 #pragma once
 
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -129,7 +130,10 @@ class RobustEstimator {
   using Matrix = std::array<std::array<Scalar, 3>, 3>;
 
   RobustEstimator() noexcept { reset(); }
-  explicit RobustEstimator(const RobustEstimatorParameters<Scalar>& p) noexcept : p_(p) { reset(); }
+  explicit RobustEstimator(const RobustEstimatorParameters<Scalar>& p) noexcept : p_(p) {
+    assert(check(p).ok());
+    reset();
+  }
 
   void reset() noexcept {
     core_.reset();
@@ -419,3 +423,6 @@ class RobustEstimator {
 };
 
 }  // namespace dcservo
+
+// The field list (key, range, meaning) the constructor checks against.
+#include "dcservo/robust_estimator_fields.hpp"

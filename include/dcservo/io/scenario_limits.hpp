@@ -8,9 +8,9 @@
 //   systems), and "<file name>.csv" within kMaxFileNameBytes;
 // - run size: 1 ≤ round(duration_s/sample_time_s) and samples × controllers
 //   ≤ max_samples() (default kDefaultMaxSamples, `--max-samples`);
-// - every plant parameter set (initial and after each schedule entry):
-//   R, L, k_t, k_m, J, ω_ε, V_max finite and > 0; b, τ_c ≥ 0 and finite;
-//   τ_load finite; the derived a = k_t k_m/(J R) and b = k_t/(J R) finite and > 0;
+// - every plant parameter set (initial and after each schedule entry) passes
+//   check() (parameter_fields.hpp: each member's range from its field list,
+//   J and the derived A, B of Eq. 4 from relations() in motor_parameters.hpp);
 // - schedule entries strictly before duration_s;
 // - stability of the discretised plant: with RK4 every eigenvalue of the
 //   one-substep transition matrix R(hA) (A the ω–i block, b + τ_c/ω_ε for the
