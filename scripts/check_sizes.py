@@ -13,7 +13,7 @@ import sys
 LIMITS = {"class": 300, "struct": 300, "function": 120}
 # Breaches to split next, each named: listed here they are reported but do not
 # fail the check; any other breach does (and a listed one that is gone must leave the list).
-KNOWN = {("src/rt/runner.cpp", "run_rt"), ("src/sweep_runner.cpp", "sweep_summary"), ("src/identification.cpp", "identify")}
+KNOWN: set[tuple[str, str]] = set()
 
 
 def main() -> int:

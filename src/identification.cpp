@@ -135,33 +135,28 @@ int count_reversals(const std::vector<double>& w, std::size_t n, double threshol
   return reversals;
 }
 
-}  // namespace
-
-Identification identify(const MotorLog& log, const IdentificationOptions& options) {
-  Identification id;
-  const std::size_t n = log.size();
-  const double ts = log.sample_time_s > 0.0 ? log.sample_time_s : (log.time_s[n - 1] - log.time_s[0]) / double(n - 1);
-  MotorLog work = log;
-  work.sample_time_s = ts;
-  const auto n_fit = std::max<std::size_t>(kMinLogRows / 2, std::size_t(double(n) * (1.0 - options.holdout_fraction)));
-  id.samples = n;
-  id.fit_samples = n_fit;
-  id.sample_time_s = ts;
-  const double delay = std::max(options.electrical_time_constant_s, 0.0);
-  id.electrical_time_constant_s = delay;
-
-  // 1. Equation error on state-variable-filtered signals.
-  const Svf svf(options.filter_bandwidth_rad_per_s, ts);
-  const std::vector<double> w_hat = zero_phase_velocity(svf, work.angle_rad, ts);
+/// Step 1: equation error on state-variable-filtered signals (θ'' = −A θ' + B v − C sgn ω − d).
+struct EquationError {
+  std::vector<double> w_hat;  // zero-phase filtered velocity of the whole log
+  int reversals = 0;          // in the fit part
+  Eigen::Vector4d ee;         // A, B, C, d (C = 0 without reversals; non-finite → 0)
+};
+EquationError equation_error_fit(const MotorLog& work, std::size_t n_fit, double bandwidth_rad_per_s) {
+  EquationError out;
+  const std::size_t n = work.size();
+  const double ts = work.sample_time_s;
+  const Svf svf(bandwidth_rad_per_s, ts);
+  out.w_hat = zero_phase_velocity(svf, work.angle_rad, ts);
+  const std::vector<double>& w_hat = out.w_hat;
   double w_scale = 0.0;
   for (std::size_t k = 0; k < n_fit; ++k) w_scale = std::max(w_scale, std::abs(w_hat[k]));
-  id.reversals = count_reversals(w_hat, n_fit, 0.02 * w_scale);
-  const bool reverses = id.reversals > 0;
+  out.reversals = count_reversals(w_hat, n_fit, 0.02 * w_scale);
+  const bool reverses = out.reversals > 0;
   std::vector<double> sign_w(n), ones(n, 1.0);
   for (std::size_t k = 0; k < n; ++k) sign_w[k] = w_hat[k] > 0.0 ? 1.0 : (w_hat[k] < 0.0 ? -1.0 : 0.0);
   const Eigen::MatrixX3d ft = svf.run(work.angle_rad), fv = svf.run(work.voltage_v), fs = svf.run(sign_w),
                          f1 = svf.run(ones);
-  const auto skip = std::min<std::size_t>(n_fit / 4, std::size_t(8.0 / (options.filter_bandwidth_rad_per_s * ts)));
+  const auto skip = std::min<std::size_t>(n_fit / 4, std::size_t(8.0 / (bandwidth_rad_per_s * ts)));
   const auto rows = Eigen::Index(n_fit - skip);
   Eigen::MatrixXd phi(rows, 4);
   Eigen::VectorXd y(rows);
@@ -173,30 +168,39 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
     phi(r, 2) = reverses ? -fs(k, 0) : 0.0;
     phi(r, 3) = -f1(k, 0);
   }
-  Eigen::Vector4d ee = phi.colPivHouseholderQr().solve(y);
-  if (!reverses) ee[2] = 0.0;
+  out.ee = phi.colPivHouseholderQr().solve(y);
+  if (!reverses) out.ee[2] = 0.0;
   for (int i = 0; i < 4; ++i)
-    if (!std::isfinite(ee[i])) ee[i] = 0.0;
-  id.equation_error = {ee[0], ee[1], ee[2], ee[3]};
+    if (!std::isfinite(out.ee[i])) out.ee[i] = 0.0;
+  return out;
+}
 
-  // 2. Output error by Levenberg–Marquardt.
-  Params p;
-  p << std::max(ee[0], 0.1), ee[1], std::max(ee[2], 0.0), ee[3], w_hat[0], 0.0;
-  const std::vector<int> free = reverses ? std::vector<int>{kA, kB, kC, kD, kW0, kOffset}
-                                         : std::vector<int>{kA, kB, kD, kW0, kOffset};
-  const auto m = Eigen::Index(free.size());
-  std::vector<double> sim;
-  auto residuals = [&](const Params& q, Eigen::VectorXd& r) {
-    simulate(q, work, delay, n_fit, sim);
-    r.resize(Eigen::Index(n_fit));
-    for (std::size_t k = 0; k < n_fit; ++k) r[Eigen::Index(k)] = work.angle_rad[k] - sim[k];
+/// The output error θ_log − θ_sim over the fit part, and its Jacobian ∂θ_sim/∂p in the free parameters
+/// (central differences).
+class OutputError {
+ public:
+  OutputError(const MotorLog& work, double delay_s, std::size_t n_fit, std::vector<int> free)
+      : work_(work), delay_s_(delay_s), n_fit_(n_fit), free_(std::move(free)) {}
+  [[nodiscard]] Eigen::Index free_count() const { return Eigen::Index(free_.size()); }
+  [[nodiscard]] const std::vector<int>& free() const { return free_; }
+  /// The free parameter i's column, or −1.
+  [[nodiscard]] Eigen::Index column_of(int i) const {
+    for (Eigen::Index j = 0; j < free_count(); ++j)
+      if (free_[std::size_t(j)] == i) return j;
+    return -1;
+  }
+  double residuals(const Params& q, Eigen::VectorXd& r) {
+    simulate(q, work_, delay_s_, n_fit_, sim_);
+    r.resize(Eigen::Index(n_fit_));
+    for (std::size_t k = 0; k < n_fit_; ++k) r[Eigen::Index(k)] = work_.angle_rad[k] - sim_[k];
     return r.squaredNorm();
-  };
-  auto jacobian = [&](const Params& q, Eigen::MatrixXd& jac) {
-    jac.resize(Eigen::Index(n_fit), m);
+  }
+  void jacobian(const Params& q, Eigen::MatrixXd& jac) {
+    const Eigen::Index m = free_count();
+    jac.resize(Eigen::Index(n_fit_), m);
     Eigen::VectorXd rp, rm;
     for (Eigen::Index j = 0; j < m; ++j) {
-      const int i = free[std::size_t(j)];
+      const int i = free_[std::size_t(j)];
       const double scale = i == kOffset ? 1e-3 : (i == kW0 ? 1.0 : std::max(std::abs(q[i]), 1.0));
       const double h = 1e-6 * scale;
       Params qp = q, qm = q;
@@ -206,32 +210,50 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
       residuals(qm, rm);
       jac.col(j) = -(rp - rm) / (2.0 * h);  // ∂θ_sim/∂p
     }
-  };
+  }
+
+ private:
+  const MotorLog& work_;
+  double delay_s_;
+  std::size_t n_fit_;
+  std::vector<int> free_;
+  std::vector<double> sim_;
+};
+
+/// Step 2: Levenberg–Marquardt from p. On return p, r, jac and cost are those of the minimum.
+struct LmResult {
+  int iterations = 0;
+  bool converged = false;
+  double cost = 0;
   Eigen::VectorXd r;
-  double cost = residuals(p, r);
-  double mu = 1e-3;
   Eigen::MatrixXd jac;
+};
+LmResult levenberg_marquardt(OutputError& oe, Params& p, int max_iterations) {
+  LmResult out;
+  const Eigen::Index m = oe.free_count();
+  double cost = oe.residuals(p, out.r);
+  double mu = 1e-3;
   int it = 0;
   bool converged = false;
-  for (; it < options.max_iterations && !converged; ++it) {
-    jacobian(p, jac);
-    const Eigen::MatrixXd h = jac.transpose() * jac;
-    const Eigen::VectorXd g = jac.transpose() * r;
+  for (; it < max_iterations && !converged; ++it) {
+    oe.jacobian(p, out.jac);
+    const Eigen::MatrixXd h = out.jac.transpose() * out.jac;
+    const Eigen::VectorXd g = out.jac.transpose() * out.r;
     bool improved = false;
     for (int tries = 0; tries < 20 && !improved; ++tries) {
       Eigen::MatrixXd damped = h;
       damped.diagonal() += mu * h.diagonal().cwiseMax(1e-12);
       const Eigen::VectorXd step = damped.ldlt().solve(g);
       Params q = p;
-      for (Eigen::Index j = 0; j < m; ++j) q[free[std::size_t(j)]] += step[j];
+      for (Eigen::Index j = 0; j < m; ++j) q[oe.free()[std::size_t(j)]] += step[j];
       q[kA] = std::max(q[kA], 1e-6);
       q[kC] = std::max(q[kC], 0.0);
       Eigen::VectorXd rq;
-      const double c2 = residuals(q, rq);
+      const double c2 = oe.residuals(q, rq);
       if (std::isfinite(c2) && c2 < cost) {
         const double decrease = (cost - c2) / cost;
         p = q;
-        r = rq;
+        out.r = rq;
         cost = c2;
         mu = std::max(mu / 3.0, 1e-9);
         improved = true;
@@ -242,12 +264,19 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
     }
     if (!improved) converged = true;  // no step lowers the cost: at the minimum to rounding
   }
-  id.iterations = it;
-  residuals(p, r);
-  jacobian(p, jac);
+  out.iterations = it;
+  out.converged = converged;
+  out.cost = cost;
+  oe.residuals(p, out.r);
+  oe.jacobian(p, out.jac);
+  return out;
+}
 
-  // 3. Sandwich covariance with a Newey–West long-run score covariance.
-  const auto nf = Eigen::Index(n_fit);
+/// Step 3: sandwich covariance H⁻¹ S H⁻¹ of the free parameters, S the Newey–West long-run score
+/// covariance with `bandwidth` lags (4 × the residuals' correlation length + 1, at most n/4).
+Eigen::MatrixXd sandwich_covariance(const Eigen::VectorXd& r, const Eigen::MatrixXd& jac, int& bandwidth) {
+  const Eigen::Index nf = r.size();
+  const auto n_fit = std::size_t(nf);
   const double mean_r = r.mean();
   const double var_r = (r.array() - mean_r).square().mean();
   int lags = 1;
@@ -259,8 +288,7 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
       if (rho < 0.05) break;
     }
   }
-  const int bandwidth = std::min<int>(int(n_fit / 4), 4 * lags + 1);
-  id.newey_west_lags = bandwidth;
+  bandwidth = std::min<int>(int(n_fit / 4), 4 * lags + 1);
   const Eigen::MatrixXd scores = jac.array().colwise() * r.array();  // row k: g_kᵀ
   Eigen::MatrixXd s = scores.transpose() * scores;
   for (int l = 1; l <= bandwidth; ++l) {
@@ -268,21 +296,22 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
     const Eigen::MatrixXd gamma = scores.topRows(nf - l).transpose() * scores.bottomRows(nf - l);
     s += weight * (gamma + gamma.transpose());
   }
+  const Eigen::Index m = jac.cols();
   const Eigen::MatrixXd h = jac.transpose() * jac;
   const Eigen::MatrixXd h_inv = h.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
-  const Eigen::MatrixXd cov = h_inv * s * h_inv;
-  auto column_of = [&](int i) -> Eigen::Index {
-    for (Eigen::Index j = 0; j < m; ++j)
-      if (free[std::size_t(j)] == i) return j;
-    return -1;
-  };
-  // The fitted model is the motor's divided by κ = 1 − τ_e k_m B (the armature's
-  // lag slows the response as extra inertia would): true = κ·fitted, κ = 1/(1 + τ_e k_m B').
-  const double kappa = 1.0 / (1.0 + delay * options.backemf_constant_v_s_per_rad * p[kB]);
+  return h_inv * s * h_inv;
+}
+
+/// A, B, C, d with their 95 % intervals, corrected for the armature's lag: the fitted model is the
+/// motor's divided by κ = 1 − τ_e k_m B (the lag slows the response as extra inertia would):
+/// true = κ·fitted, κ = 1/(1 + τ_e k_m B').
+void report_parameters(Identification& id, const Params& p, const Eigen::MatrixXd& cov, const OutputError& oe,
+                       double delay_s, double backemf_constant_v_s_per_rad) {
+  const double kappa = 1.0 / (1.0 + delay_s * backemf_constant_v_s_per_rad * p[kB]);
   id.inductance_scale = kappa;
   auto set = [&](IdentifiedValue& out, int i) {
     out.value = kappa * p[i];
-    const Eigen::Index j = column_of(i);
+    const Eigen::Index j = oe.column_of(i);
     out.identified = j >= 0;
     // dB/dB' = κ²; the others scale by κ (their dependence on B' through κ is of order τ_e k_m B).
     out.ci95 = j >= 0 ? (i == kB ? kappa * kappa : kappa) * 1.96 * std::sqrt(std::max(cov(j, j), 0.0)) : kNaN;
@@ -293,9 +322,14 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
   set(id.load_rad_per_s2, kD);
   id.initial_velocity_rad_per_s = p[kW0];
   id.angle_offset_rad = p[kOffset];
-  id.residual_rms_rad = std::sqrt(cost / double(n_fit));
+}
+
+/// What the log cannot tell apart: C from d without reversals, A from B without speed changes, wide
+/// intervals, a fit stopped at the iteration limit.
+void identifiability_warnings(Identification& id, const Eigen::MatrixXd& cov, const OutputError& oe,
+                              const std::vector<double>& w_hat, std::size_t n_fit, bool reverses, bool converged) {
   auto correlation = [&](int i1, int i2) {
-    const Eigen::Index j1 = column_of(i1), j2 = column_of(i2);
+    const Eigen::Index j1 = oe.column_of(i1), j2 = oe.column_of(i2);
     if (j1 < 0 || j2 < 0) return 0.0;
     return cov(j1, j2) / std::sqrt(cov(j1, j1) * cov(j2, j2));
   };
@@ -325,10 +359,14 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
       id.warnings.push_back(std::string(name) + " is poorly determined (95 % interval wider than ±20 %)");
   if (!converged)
     id.warnings.emplace_back("the output-error fit stopped at the iteration limit");
+}
 
-  // 4. Open-loop simulation of the whole log; fit on the held-out tail.
-  std::vector<double> omega;
-  simulate(p, work, delay, n, sim, &omega);
+/// Step 4: open-loop simulation of the whole log, the fit on the held-out tail, and the series.
+void simulate_whole_log(Identification& id, const Params& p, const MotorLog& work, double delay_s,
+                        std::size_t n_fit, const std::vector<double>& w_hat) {
+  const std::size_t n = work.size();
+  std::vector<double> sim, omega;
+  simulate(p, work, delay_s, n, sim, &omega);
   double mean_tail = 0.0;
   for (std::size_t k = n_fit; k < n; ++k) mean_tail += work.angle_rad[k];
   mean_tail /= double(n - n_fit);
@@ -346,6 +384,43 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
   id.simulated_angle_rad = sim;
   id.simulated_velocity_rad_per_s = omega;
   id.filtered_velocity_rad_per_s = w_hat;
+}
+
+}  // namespace
+
+Identification identify(const MotorLog& log, const IdentificationOptions& options) {
+  Identification id;
+  const std::size_t n = log.size();
+  const double ts = log.sample_time_s > 0.0 ? log.sample_time_s : (log.time_s[n - 1] - log.time_s[0]) / double(n - 1);
+  MotorLog work = log;
+  work.sample_time_s = ts;
+  const auto n_fit = std::max<std::size_t>(kMinLogRows / 2, std::size_t(double(n) * (1.0 - options.holdout_fraction)));
+  id.samples = n;
+  id.fit_samples = n_fit;
+  id.sample_time_s = ts;
+  const double delay = std::max(options.electrical_time_constant_s, 0.0);
+  id.electrical_time_constant_s = delay;
+
+  const EquationError eq = equation_error_fit(work, n_fit, options.filter_bandwidth_rad_per_s);
+  id.reversals = eq.reversals;
+  const bool reverses = id.reversals > 0;
+  const Eigen::Vector4d& ee = eq.ee;
+  id.equation_error = {ee[0], ee[1], ee[2], ee[3]};
+
+  Params p;
+  p << std::max(ee[0], 0.1), ee[1], std::max(ee[2], 0.0), ee[3], eq.w_hat[0], 0.0;
+  OutputError oe(work, delay, n_fit,
+                 reverses ? std::vector<int>{kA, kB, kC, kD, kW0, kOffset} : std::vector<int>{kA, kB, kD, kW0, kOffset});
+  const LmResult lm = levenberg_marquardt(oe, p, options.max_iterations);
+  id.iterations = lm.iterations;
+
+  int bandwidth = 0;
+  const Eigen::MatrixXd cov = sandwich_covariance(lm.r, lm.jac, bandwidth);
+  id.newey_west_lags = bandwidth;
+  report_parameters(id, p, cov, oe, delay, options.backemf_constant_v_s_per_rad);
+  id.residual_rms_rad = std::sqrt(lm.cost / double(n_fit));
+  identifiability_warnings(id, cov, oe, eq.w_hat, n_fit, reverses, lm.converged);
+  simulate_whole_log(id, p, work, delay, n_fit, eq.w_hat);
   return id;
 }
 

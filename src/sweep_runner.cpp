@@ -273,146 +273,189 @@ bool parse_value(const std::string& text, double& x) {
 
 nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
-}  // namespace
+/// runs.csv read against the sweep's controllers: the file's columns, the row of each controller name.
+struct RunsTable {
+  RunsFile file;
+  std::string path;
+  std::map<std::string, std::size_t> index;  // controller name → position in the metadata
+  std::size_t controllers = 0;
+};
 
-nlohmann::json sweep_summary(const nlohmann::json& metadata, const std::string& runs_csv_path) {
-  const RunsFile file = read_header(runs_csv_path);
-  std::map<std::string, std::size_t> index;
-  const auto& list = metadata.at("controllers");
-  for (std::size_t n = 0; n < list.size(); ++n) index[list[n].at("name").get<std::string>()] = n;
-  const std::size_t nc = list.size(), nf = kFigureNames.size();
-  std::vector<ColumnStats> stats(nc * nf);
-  std::vector<std::uint64_t> rows(nc, 0), diverged_rows(nc, 0);
-  const std::size_t diverged_col = file.header.size() - 1;
+/// Every (controller, figure) column's statistics, controller-major ([c · nf + j]), and the row counts.
+struct SweepTally {
+  std::vector<ColumnStats> stats;
+  std::vector<std::uint64_t> rows, diverged_rows;
+};
 
-  // Pass 1: counts, sums, extremes and the worst (largest) run.
+/// Pass 1: counts, sums, extremes and the worst (largest) run of every column.
+SweepTally count_pass(const RunsTable& t) {
+  const std::size_t nf = kFigureNames.size();
+  SweepTally out{std::vector<ColumnStats>(t.controllers * nf), std::vector<std::uint64_t>(t.controllers, 0),
+                 std::vector<std::uint64_t>(t.controllers, 0)};
+  const std::size_t diverged_col = t.file.header.size() - 1;
   double x = 0;
-  for_each_row(runs_csv_path, index, [&](std::size_t c, std::uint64_t run, const std::vector<std::string>& f) {
-    ++rows[c];
-    if (diverged_col < f.size() && f[diverged_col] == "1") ++diverged_rows[c];
+  for_each_row(t.path, t.index, [&](std::size_t c, std::uint64_t run, const std::vector<std::string>& f) {
+    ++out.rows[c];
+    if (diverged_col < f.size() && f[diverged_col] == "1") ++out.diverged_rows[c];
     for (std::size_t j = 0; j < nf; ++j) {
-      if (file.figure_columns[j] >= f.size() || !parse_value(f[file.figure_columns[j]], x)) continue;
-      ColumnStats& s = stats[c * nf + j];
+      if (t.file.figure_columns[j] >= f.size() || !parse_value(f[t.file.figure_columns[j]], x)) continue;
+      ColumnStats& s = out.stats[c * nf + j];
       ++s.n;
       s.sum += x;
       s.min = std::min(s.min, x);
       if (x > s.max) { s.max = x; s.worst_run = run; }
     }
   });
-  for (auto& s : stats) {
-    if (s.n == 0) continue;
-    for (double q : kQuantiles) {
-      const double h = double(s.n - 1) * q;
-      const auto r0 = std::uint64_t(std::floor(h));
-      for (std::uint64_t r : {r0, std::min(r0 + 1, s.n - 1)}) {
-        ColumnStats::Target t;
-        t.rank = r;
-        t.lo = s.min;
-        t.hi = s.max;
-        if (s.min == s.max) { t.done = true; t.value = s.min; }
-        s.targets.push_back(std::move(t));
-      }
+  return out;
+}
+
+/// The two ranks each quantile of kQuantiles interpolates between, as targets within [min, max].
+void add_quantile_targets(ColumnStats& s) {
+  if (s.n == 0) return;
+  for (double q : kQuantiles) {
+    const double h = double(s.n - 1) * q;
+    const auto r0 = std::uint64_t(std::floor(h));
+    for (std::uint64_t r : {r0, std::min(r0 + 1, s.n - 1)}) {
+      ColumnStats::Target t;
+      t.rank = r;
+      t.lo = s.min;
+      t.hi = s.max;
+      if (s.min == s.max) { t.done = true; t.value = s.min; }
+      s.targets.push_back(std::move(t));
     }
   }
+}
+
+/// Readies every open target for a pass (an empty collection or empty histograms); false when none is open.
+bool prepare_targets(std::vector<ColumnStats>& stats) {
+  bool open = false;
+  for (auto& s : stats)
+    for (auto& t : s.targets)
+      if (!t.done) {
+        open = true;
+        if (t.collect) t.collected.clear();
+        else { t.bins.assign(kBins, 0); t.bin_min.assign(kBins, std::numeric_limits<double>::infinity()); t.bin_max.assign(kBins, -std::numeric_limits<double>::infinity()); }
+      }
+  return open;
+}
+
+/// One reading of the file: on the first, the sum of squared deviations; each value inside an open
+/// target's interval goes into its histogram or its collection.
+void scan_pass(const RunsTable& table, std::vector<ColumnStats>& stats, bool first) {
+  const std::size_t nf = kFigureNames.size();
+  double x = 0;
+  for_each_row(table.path, table.index, [&](std::size_t c, std::uint64_t, const std::vector<std::string>& f) {
+    for (std::size_t j = 0; j < nf; ++j) {
+      ColumnStats& s = stats[c * nf + j];
+      if (s.n == 0 || table.file.figure_columns[j] >= f.size() || !parse_value(f[table.file.figure_columns[j]], x)) continue;
+      if (first) {
+        const double d = x - s.sum / double(s.n);
+        s.sum_sq_dev += d * d;
+      }
+      for (auto& t : s.targets) {
+        if (t.done || x < t.lo || x > t.hi) continue;
+        if (t.collect) { t.collected.push_back(x); continue; }
+        const double width = t.hi - t.lo;
+        auto b = std::size_t((x - t.lo) / width * double(kBins));
+        if (b >= kBins) b = kBins - 1;
+        ++t.bins[b];
+        t.bin_min[b] = std::min(t.bin_min[b], x);
+        t.bin_max[b] = std::max(t.bin_max[b], x);
+      }
+    }
+  });
+}
+
+/// After a pass: a collected target selects its value; a histogram target narrows to the bin holding its rank
+/// (done when the bin holds one value, collected next when it holds few).
+void narrow_targets(std::vector<ColumnStats>& stats) {
+  for (auto& s : stats)
+    for (auto& t : s.targets) {
+      if (t.done) continue;
+      if (t.collect) {
+        const std::size_t k = std::size_t(t.rank - t.below);
+        std::nth_element(t.collected.begin(), t.collected.begin() + std::ptrdiff_t(k), t.collected.end());
+        t.value = t.collected[k];
+        t.done = true;
+        t.collected = {};
+        continue;
+      }
+      std::uint64_t cum = t.below;
+      for (std::size_t b = 0; b < kBins; ++b) {
+        if (t.rank < cum + t.bins[b]) {
+          t.below = cum;
+          t.lo = t.bin_min[b];
+          t.hi = t.bin_max[b];
+          if (t.lo == t.hi) { t.done = true; t.value = t.lo; }
+          else if (t.bins[b] <= kCollectMax) t.collect = true;
+          break;
+        }
+        cum += t.bins[b];
+      }
+      t.bins = {}; t.bin_min = {}; t.bin_max = {};
+    }
+}
+
+/// One figure's count, mean, std, min, p5, p50, p95, max and worst run (nulls without values).
+nlohmann::json figure_json(const ColumnStats& s) {
+  nlohmann::json fj;
+  fj["count"] = s.n;
+  if (s.n == 0) {
+    for (const char* k : {"mean", "std", "min", "p5", "p50", "p95", "max", "worst_run"}) fj[k] = nullptr;
+    return fj;
+  }
+  fj["mean"] = number_or_null(s.sum / double(s.n));
+  fj["std"] = number_or_null(s.n > 1 ? std::sqrt(s.sum_sq_dev / double(s.n - 1)) : 0.0);
+  fj["min"] = s.min;
+  const char* names[] = {"p5", "p50", "p95"};
+  const double qs[] = {0.05, 0.50, 0.95};
+  for (int q = 0; q < 3; ++q) {
+    const auto& lo = s.targets[std::size_t(2 * q)];
+    const auto& hi = s.targets[std::size_t(2 * q + 1)];
+    const double h = double(s.n - 1) * qs[q];
+    const double frac = h - std::floor(h);
+    fj[names[q]] = number_or_null(lo.value + frac * (hi.value - lo.value));
+  }
+  fj["max"] = s.max;
+  fj["worst_run"] = s.worst_run;
+  return fj;
+}
+
+}  // namespace
+
+nlohmann::json sweep_summary(const nlohmann::json& metadata, const std::string& runs_csv_path) {
+  RunsTable table{read_header(runs_csv_path), runs_csv_path, {}, 0};
+  const auto& list = metadata.at("controllers");
+  for (std::size_t n = 0; n < list.size(); ++n) table.index[list[n].at("name").get<std::string>()] = n;
+  table.controllers = list.size();
+  const std::size_t nf = kFigureNames.size();
+
+  SweepTally tally = count_pass(table);
+  for (auto& s : tally.stats) add_quantile_targets(s);
   // Passes 2…: the sum of squared deviations, then refine each rank's interval by histograms until few values
   // remain in it, collect those, and select. Each pass reads the file once; memory stays per column, not per row.
-  bool first = true;
   for (int pass = 0; pass < 64; ++pass) {
-    bool active = first;
-    for (auto& s : stats)
-      for (auto& t : s.targets)
-        if (!t.done) {
-          active = true;
-          if (t.collect) t.collected.clear();
-          else { t.bins.assign(kBins, 0); t.bin_min.assign(kBins, std::numeric_limits<double>::infinity()); t.bin_max.assign(kBins, -std::numeric_limits<double>::infinity()); }
-        }
-    if (!active) break;
-    for_each_row(runs_csv_path, index, [&](std::size_t c, std::uint64_t, const std::vector<std::string>& f) {
-      for (std::size_t j = 0; j < nf; ++j) {
-        ColumnStats& s = stats[c * nf + j];
-        if (s.n == 0 || file.figure_columns[j] >= f.size() || !parse_value(f[file.figure_columns[j]], x)) continue;
-        if (first) {
-          const double d = x - s.sum / double(s.n);
-          s.sum_sq_dev += d * d;
-        }
-        for (auto& t : s.targets) {
-          if (t.done || x < t.lo || x > t.hi) continue;
-          if (t.collect) { t.collected.push_back(x); continue; }
-          const double width = t.hi - t.lo;
-          auto b = std::size_t((x - t.lo) / width * double(kBins));
-          if (b >= kBins) b = kBins - 1;
-          ++t.bins[b];
-          t.bin_min[b] = std::min(t.bin_min[b], x);
-          t.bin_max[b] = std::max(t.bin_max[b], x);
-        }
-      }
-    });
-    first = false;
-    for (auto& s : stats)
-      for (auto& t : s.targets) {
-        if (t.done) continue;
-        if (t.collect) {
-          const std::size_t k = std::size_t(t.rank - t.below);
-          std::nth_element(t.collected.begin(), t.collected.begin() + std::ptrdiff_t(k), t.collected.end());
-          t.value = t.collected[k];
-          t.done = true;
-          t.collected = {};
-          continue;
-        }
-        std::uint64_t cum = t.below;
-        for (std::size_t b = 0; b < kBins; ++b) {
-          if (t.rank < cum + t.bins[b]) {
-            t.below = cum;
-            t.lo = t.bin_min[b];
-            t.hi = t.bin_max[b];
-            if (t.lo == t.hi) { t.done = true; t.value = t.lo; }
-            else if (t.bins[b] <= kCollectMax) t.collect = true;
-            break;
-          }
-          cum += t.bins[b];
-        }
-        t.bins = {}; t.bin_min = {}; t.bin_max = {};
-      }
+    const bool first = pass == 0;
+    if (!prepare_targets(tally.stats) && !first) break;
+    scan_pass(table, tally.stats, first);
+    narrow_targets(tally.stats);
   }
 
   nlohmann::json out;
   out["dcservo_version"] = DCSERVO_VERSION;
   out["sweep"] = metadata;
   std::uint64_t all_rows = 0;
-  for (auto r : rows) all_rows += r;
+  for (auto r : tally.rows) all_rows += r;
   out["rows"] = all_rows;
   out["controllers"] = nlohmann::json::array();
-  for (std::size_t c = 0; c < nc; ++c) {
+  for (std::size_t c = 0; c < table.controllers; ++c) {
     nlohmann::json cj;
     cj["name"] = list[c].at("name");
     cj["type"] = list[c].at("type");
-    cj["rows"] = rows[c];
-    cj["diverged"] = diverged_rows[c];
+    cj["rows"] = tally.rows[c];
+    cj["diverged"] = tally.diverged_rows[c];
     nlohmann::json figs = nlohmann::json::object();
-    for (std::size_t j = 0; j < nf; ++j) {
-      const ColumnStats& s = stats[c * nf + j];
-      nlohmann::json fj;
-      fj["count"] = s.n;
-      if (s.n == 0) {
-        for (const char* k : {"mean", "std", "min", "p5", "p50", "p95", "max", "worst_run"}) fj[k] = nullptr;
-      } else {
-        fj["mean"] = number_or_null(s.sum / double(s.n));
-        fj["std"] = number_or_null(s.n > 1 ? std::sqrt(s.sum_sq_dev / double(s.n - 1)) : 0.0);
-        fj["min"] = s.min;
-        const char* names[] = {"p5", "p50", "p95"};
-        const double qs[] = {0.05, 0.50, 0.95};
-        for (int q = 0; q < 3; ++q) {
-          const auto& lo = s.targets[std::size_t(2 * q)];
-          const auto& hi = s.targets[std::size_t(2 * q + 1)];
-          const double h = double(s.n - 1) * qs[q];
-          const double frac = h - std::floor(h);
-          fj[names[q]] = number_or_null(lo.value + frac * (hi.value - lo.value));
-        }
-        fj["max"] = s.max;
-        fj["worst_run"] = s.worst_run;
-      }
-      figs[std::string(kFigureNames[j])] = fj;
-    }
+    for (std::size_t j = 0; j < nf; ++j) figs[std::string(kFigureNames[j])] = figure_json(tally.stats[c * nf + j]);
     cj["figures"] = figs;
     out["controllers"].push_back(cj);
   }

@@ -157,65 +157,87 @@ const char* status_name(LoopStop s) {
   return "completed";
 }
 
-}  // namespace
-
-int run_rt(const RtOptions& o) {
-  // Everything that can refuse comes first: nothing is sent or written before it passes.
-  const io::Scenario sc = io::load_scenario_file(o.scenario_path);
-  if (sc.controllers.empty()) throw refusal(sc.source + ": no [[controller]] to run");
-  const Endpoint endpoint = parse_endpoint(o.hardware, "--hardware");
+/// Refuses options that make the run impossible: counts below one period, an answer timeout
+/// outside (0, 1) periods.
+void refuse_bad_options(const RtOptions& o) {
   if (o.silent_periods < 1 || o.fault_periods < 1 || o.lag_periods_max < 1)
     throw refusal("--silent-periods, --fault-periods and --lag-periods must be ≥ 1");
   if (!(o.answer_timeout_periods > 0 && o.answer_timeout_periods < 1))
     throw refusal("--answer-timeout " + std::to_string(o.answer_timeout_periods) +
                           ": allowed range (0, 1) periods");
+}
+
+/// The median step cost [ns] of the scenario's first controller; refused when it exceeds one period.
+double refuse_slow_controller(const io::Scenario& sc, const AnyController<double>& controller, std::int64_t ts_ns) {
   const io::ControllerSpec& spec = sc.controllers.front();
-  const double ts = sc.sample_time_s;
-  const auto ts_ns = std::int64_t(std::llround(ts * 1e9));
-  const AnyController<double> controller = io::make_controller<double>(spec);
-  const double cost_ns = measure_step_cost_ns(controller, sc.reference, ts, 2000);
+  const double cost_ns = measure_step_cost_ns(controller, sc.reference, sc.sample_time_s, 2000);
   if (cost_ns > double(ts_ns))
     throw refusal(sc.source + ": controller '" + spec.name + "' (" + std::string(io::to_string(spec.type)) +
                           ") costs " + std::to_string(cost_ns * 1e-3) + " µs per step (median of 2000), more than " +
-                          "sample_time_s = " + std::to_string(ts * 1e6) + " µs: it cannot run in real time here");
-  std::unique_ptr<Link> link = open_link(endpoint);
-  const BoardInfo board = link->hello(std::uint64_t(ts_ns), o.hello_timeout_s);
+                          "sample_time_s = " + std::to_string(sc.sample_time_s * 1e6) +
+                          " µs: it cannot run in real time here");
+  return cost_ns;
+}
 
+HardwareLoopSettings<double> loop_settings(const io::Scenario& sc, const BoardInfo& board, const RtOptions& o) {
   HardwareLoopSettings<double> settings;
-  settings.sample_time_s = ts;
+  settings.sample_time_s = sc.sample_time_s;
   settings.counts_per_rev = board.counts_per_rev;
   settings.cutoff_rad_per_s = sc.sensor.encoder.cutoff_rad_per_s;
   settings.voltage_limit_v = std::min(sc.motor.voltage_limit_v, board.voltage_limit_v);
   settings.silent_samples_max = o.silent_periods;
   settings.fault_samples_max = o.fault_periods;
-  Loop loop(settings, sc.reference, controller);
-  const std::uint64_t samples = sc.loop_settings().sample_count();
+  return settings;
+}
 
-  // Warm-up: a few reads at the period (no voltage written, not logged), so
-  // the first samples of the run do not pay for cold caches and page faults.
+/// A few reads at the period (no voltage written, not logged), so that the first samples of the run
+/// do not pay for cold caches and page faults.
+void warm_up(Link& link, std::int64_t ts_ns) {
   for (int n = 0; n < 20; ++n) {
     const std::int64_t t = now_ns();
-    (void)link->read_encoder(t + ts_ns);
+    (void)link.read_encoder(t + ts_ns);
     sleep_until_ns(t + ts_ns);
   }
-  const LinkCounters before = link->counters();
+}
 
-  io::OutputDirectory out(o.out_dir);
-  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts);
-  const RealtimeSetup realtime = enter_realtime(o.priority, o.realtime);
-  if (!realtime.notice.empty() && !o.quiet) std::cerr << realtime.notice << "\n";
+/// SIGINT and SIGTERM set g_signal while this lives; the previous handlers come back with release().
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction action{};
+    action.sa_handler = on_signal;
+    sigemptyset(&action.sa_mask);
+    g_signal.store(0);
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  void release() {
+    if (released_) return;
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+    released_ = true;
+  }
+  ~StopSignals() { release(); }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
 
-  struct sigaction action{}, old_int{}, old_term{};
-  action.sa_handler = on_signal;
-  sigemptyset(&action.sa_mask);
-  g_signal.store(0);
-  sigaction(SIGINT, &action, &old_int);
-  sigaction(SIGTERM, &action, &old_term);
+ private:
+  struct sigaction old_int_{}, old_term_{};
+  bool released_ = false;
+};
 
-  // The periodic part: no allocation, no file I/O.
-  std::uint64_t overruns = 0, log_dropped = 0;
-  std::int64_t last_answer_ns = 0, stop_ns = 0;
-  std::string reason = "completed";
+/// What the periodic part did.
+struct PeriodicRun {
+  std::uint64_t samples_run = 0, overruns = 0, log_dropped = 0;
+  std::int64_t last_answer_ns = 0;
+  std::string reason = "completed";  // completed | lag | hardware_silent | hardware_fault | SIGINT | SIGTERM
+};
+
+/// The periodic part (no allocation, no file I/O): one loop step per period from t₀ = now + 2 Ts until
+/// `samples`, a signal, a lag of more than --lag-periods, or the loop's own stop.
+PeriodicRun run_periodic(Loop& loop, Link& link, LogWriter& writer, const RtOptions& o, std::int64_t ts_ns,
+                         std::uint64_t samples) {
+  PeriodicRun run;
   const std::int64_t t0 = now_ns() + 2 * ts_ns;
   const auto timeout_ns = std::int64_t(o.answer_timeout_periods * double(ts_ns));
   std::uint64_t k = 0;
@@ -226,59 +248,54 @@ int run_rt(const RtOptions& o) {
     if ((signal = g_signal.load(std::memory_order_relaxed)) != 0) break;
     const std::int64_t wake = now_ns();
     if (wake - deadline > std::int64_t(o.lag_periods_max) * ts_ns) {
-      reason = "lag";
+      run.reason = "lag";
       break;
     }
     Row row;
-    row.sample = loop.step(*link, std::max(deadline, wake) + timeout_ns);
+    row.sample = loop.step(link, std::max(deadline, wake) + timeout_ns);
     row.wake_ns = wake;
     row.deadline_ns = deadline;
     row.done_ns = now_ns();
-    if (row.sample.reading.status == HardwareStatus::ok) last_answer_ns = row.done_ns;
-    if (!writer->push(row)) ++log_dropped;
-    if (row.done_ns > deadline + ts_ns) ++overruns;
+    if (row.sample.reading.status == HardwareStatus::ok) run.last_answer_ns = row.done_ns;
+    if (!writer.push(row)) ++run.log_dropped;
+    if (row.done_ns > deadline + ts_ns) ++run.overruns;
     if (loop.stop() != LoopStop::running) {
-      reason = status_name(loop.stop());
+      run.reason = status_name(loop.stop());
       ++k;
       break;
     }
   }
-  if (signal != 0) reason = signal == SIGINT ? "SIGINT" : "SIGTERM";
-  link->write_voltage(0.0);
-  stop_ns = now_ns();
-  link->bye();
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
-  writer->finish();
+  if (signal != 0) run.reason = signal == SIGINT ? "SIGINT" : "SIGTERM";
+  run.samples_run = k;
+  return run;
+}
 
-  // Summary (docs/model.md §14): §9 figures from the measured angle, timing, link, stop.
-  const Figures f = writer->figures();
-  json j = io::figures_json(f);
-  for (const char* key : {"energy_electrical_j", "final_a_error_pct", "final_b_error_pct", "mean_a_error_pct",
-                          "mean_b_error_pct", "estimate_error_a_pct", "estimate_error_b_pct"})
-    j.erase(key);
-  json summary;
-  summary["scenario"] = {{"name", sc.name}, {"source", sc.source}, {"sample_time_s", ts}, {"duration_s", sc.duration_s}};
-  summary["controller"] = {{"type", std::string(io::to_string(spec.type))}, {"name", spec.name},
-                           {"step_cost_us", cost_ns * 1e-3}};
-  summary["hardware"] = {{"endpoint", o.hardware}, {"protocol_version", board.version},
-                         {"counts_per_rev", board.counts_per_rev}, {"voltage_limit_v", settings.voltage_limit_v}};
-  summary["figures"] = j;
-  auto jitter = writer->period_us_;
+/// The period's jitter |period − Ts| [µs] of every logged sample after the first.
+std::vector<double> period_jitter_us(const LogWriter& writer, double ts) {
+  auto jitter = writer.period_us_;
   for (double& p : jitter) p = std::abs(p - ts * 1e6);
-  summary["timing"] = {{"samples", writer->rows},
-                       {"overruns", overruns},
-                       {"period_jitter_p50_us", percentile(jitter, 0.50)},
-                       {"period_jitter_p99_us", percentile(jitter, 0.99)},
-                       {"period_jitter_max_us", jitter.empty() ? 0.0 : *std::max_element(jitter.begin(), jitter.end())},
-                       {"wake_latency_p50_us", percentile(writer->latency_us_, 0.50)},
-                       {"wake_latency_p99_us", percentile(writer->latency_us_, 0.99)},
-                       {"wake_latency_max_us", writer->latency_us_.empty() ? 0.0
-                                               : *std::max_element(writer->latency_us_.begin(), writer->latency_us_.end())},
-                       {"log_rows_dropped", log_dropped},
-                       {"sched_fifo", realtime.sched_fifo},
-                       {"memory_locked", realtime.memory_locked}};
-  LinkCounters c = link->counters();
+  return jitter;
+}
+
+json timing_json(const LogWriter& writer, const std::vector<double>& jitter, const PeriodicRun& run,
+                 const RealtimeSetup& realtime) {
+  return {{"samples", writer.rows},
+          {"overruns", run.overruns},
+          {"period_jitter_p50_us", percentile(jitter, 0.50)},
+          {"period_jitter_p99_us", percentile(jitter, 0.99)},
+          {"period_jitter_max_us", jitter.empty() ? 0.0 : *std::max_element(jitter.begin(), jitter.end())},
+          {"wake_latency_p50_us", percentile(writer.latency_us_, 0.50)},
+          {"wake_latency_p99_us", percentile(writer.latency_us_, 0.99)},
+          {"wake_latency_max_us", writer.latency_us_.empty() ? 0.0
+                                  : *std::max_element(writer.latency_us_.begin(), writer.latency_us_.end())},
+          {"log_rows_dropped", run.log_dropped},
+          {"sched_fifo", realtime.sched_fifo},
+          {"memory_locked", realtime.memory_locked}};
+}
+
+/// The link's counters since `before` (the warm-up reads are not the run's).
+LinkCounters counters_since(const Link& link, const LinkCounters& before) {
+  LinkCounters c = link.counters();
   c.requests -= before.requests;
   c.answers -= before.answers;
   c.lost -= before.lost;
@@ -286,49 +303,112 @@ int run_rt(const RtOptions& o) {
   c.duplicate -= before.duplicate;
   c.refused -= before.refused;
   c.ignored -= before.ignored;
+  return c;
+}
+
+/// Why the run stopped, in words ("" when it completed).
+std::string stop_message(const std::string& reason, const RtOptions& o) {
+  if (reason == "hardware_silent")
+    return "the hardware stopped answering (" + std::to_string(o.silent_periods) + " periods without an answer)";
+  if (reason == "hardware_fault")
+    return "the hardware reported a fault for " + std::to_string(o.fault_periods) + " periods in a row";
+  if (reason == "SIGINT" || reason == "SIGTERM") return "stopped by " + reason;
+  if (reason == "lag")
+    return "the loop fell more than " + std::to_string(o.lag_periods_max) + " periods behind schedule";
+  return "";
+}
+
+/// fig_jitter.png drawn into the staging folder by dcservo.plot_rt; its name, or "" when not drawn.
+std::string draw_jitter_figure(const RtOptions& o, const io::OutputDirectory& out) {
+  if (!o.plots) return "";
+  const std::string cmd = "PYTHONPATH='" + io::python_package_dir().string() + "' '" + o.python +
+                          "' -m dcservo.plot_rt '" + out.staging().string() + "' > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    std::cerr << "notice: the jitter figure was not drawn (" << o.python
+              << " with matplotlib failed); the timing data is in log.csv (wake_latency_us, period_us)\n";
+    return "";
+  }
+  return "fig_jitter.png";
+}
+
+/// §9 figures from the measured angle, without those the measured run cannot give.
+json measured_figures_json(const Figures& f) {
+  json j = io::figures_json(f);
+  for (const char* key : {"energy_electrical_j", "final_a_error_pct", "final_b_error_pct", "mean_a_error_pct",
+                          "mean_b_error_pct", "estimate_error_a_pct", "estimate_error_b_pct"})
+    j.erase(key);
+  return j;
+}
+
+}  // namespace
+
+int run_rt(const RtOptions& o) {
+  // Everything that can refuse comes first: nothing is sent or written before it passes.
+  const io::Scenario sc = io::load_scenario_file(o.scenario_path);
+  if (sc.controllers.empty()) throw refusal(sc.source + ": no [[controller]] to run");
+  const Endpoint endpoint = parse_endpoint(o.hardware, "--hardware");
+  refuse_bad_options(o);
+  const io::ControllerSpec& spec = sc.controllers.front();
+  const double ts = sc.sample_time_s;
+  const auto ts_ns = std::int64_t(std::llround(ts * 1e9));
+  const AnyController<double> controller = io::make_controller<double>(spec);
+  const double cost_ns = refuse_slow_controller(sc, controller, ts_ns);
+  std::unique_ptr<Link> link = open_link(endpoint);
+  const BoardInfo board = link->hello(std::uint64_t(ts_ns), o.hello_timeout_s);
+  const HardwareLoopSettings<double> settings = loop_settings(sc, board, o);
+  Loop loop(settings, sc.reference, controller);
+  const std::uint64_t samples = sc.loop_settings().sample_count();
+  warm_up(*link, ts_ns);
+  const LinkCounters before = link->counters();
+
+  io::OutputDirectory out(o.out_dir);
+  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts);
+  const RealtimeSetup realtime = enter_realtime(o.priority, o.realtime);
+  if (!realtime.notice.empty() && !o.quiet) std::cerr << realtime.notice << "\n";
+  StopSignals signals;
+  const PeriodicRun run = run_periodic(loop, *link, *writer, o, ts_ns, samples);
+  link->write_voltage(0.0);
+  const std::int64_t stop_ns = now_ns();
+  link->bye();
+  signals.release();
+  writer->finish();
+
+  // Summary (docs/model.md §14): §9 figures from the measured angle, timing, link, stop.
+  const Figures f = writer->figures();
+  json summary;
+  summary["scenario"] = {{"name", sc.name}, {"source", sc.source}, {"sample_time_s", ts}, {"duration_s", sc.duration_s}};
+  summary["controller"] = {{"type", std::string(io::to_string(spec.type))}, {"name", spec.name},
+                           {"step_cost_us", cost_ns * 1e-3}};
+  summary["hardware"] = {{"endpoint", o.hardware}, {"protocol_version", board.version},
+                         {"counts_per_rev", board.counts_per_rev}, {"voltage_limit_v", settings.voltage_limit_v}};
+  summary["figures"] = measured_figures_json(f);
+  const std::vector<double> jitter = period_jitter_us(*writer, ts);
+  summary["timing"] = timing_json(*writer, jitter, run, realtime);
+  const LinkCounters c = counters_since(*link, before);
   summary["link"] = {{"requests", c.requests}, {"answers", c.answers}, {"lost", c.lost}, {"late", c.late},
                      {"duplicate", c.duplicate}, {"refused", c.refused}, {"ignored", c.ignored}};
-  const bool completed = reason == "completed" && k == samples;
-  std::string message;
-  if (reason == "hardware_silent")
-    message = "the hardware stopped answering (" + std::to_string(o.silent_periods) + " periods without an answer)";
-  else if (reason == "hardware_fault")
-    message = "the hardware reported a fault for " + std::to_string(o.fault_periods) + " periods in a row";
-  else if (reason == "SIGINT" || reason == "SIGTERM")
-    message = "stopped by " + reason;
-  else if (reason == "lag")
-    message = "the loop fell more than " + std::to_string(o.lag_periods_max) + " periods behind schedule";
-  summary["stop"] = {{"reason", reason},
+  const bool completed = run.reason == "completed" && run.samples_run == samples;
+  const std::string message = stop_message(run.reason, o);
+  summary["stop"] = {{"reason", run.reason},
                      {"completed", completed},
                      {"message", message},
-                     {"samples_run", k},
+                     {"samples_run", run.samples_run},
                      {"last_answer_to_zero_volt_ms",
-                      last_answer_ns > 0 ? json(double(stop_ns - last_answer_ns) * 1e-6) : json(nullptr)}};
-
-  std::string figure = "fig_jitter.png";
-  if (o.plots) {
-    const std::string cmd = "PYTHONPATH='" + io::python_package_dir().string() + "' '" + o.python +
-                            "' -m dcservo.plot_rt '" + out.staging().string() + "' > /dev/null 2>&1";
-    if (std::system(cmd.c_str()) != 0) {
-      figure.clear();
-      std::cerr << "notice: the jitter figure was not drawn (" << o.python
-                << " with matplotlib failed); the timing data is in log.csv (wake_latency_us, period_us)\n";
-    }
-  } else {
-    figure.clear();
-  }
+                      run.last_answer_ns > 0 ? json(double(stop_ns - run.last_answer_ns) * 1e-6) : json(nullptr)}};
+  const std::string figure = draw_jitter_figure(o, out);
   summary["timing"]["figure"] = figure.empty() ? json(nullptr) : json(figure);
   out.write_text("summary.json", summary.dump(2) + "\n");
   out.commit();
 
   if (!o.quiet) {
     std::cout << sc.name << ": " << spec.name << " on " << o.hardware << ", " << writer->rows << " samples, rms error "
-              << f.rms_error_deg << " deg (measured angle), overruns " << overruns << ", period jitter p99 "
+              << f.rms_error_deg << " deg (measured angle), overruns " << run.overruns << ", period jitter p99 "
               << percentile(jitter, 0.99) << " us, lost " << c.lost << "\nwrote "
               << (o.out_dir / "log.csv").string() << " and " << (o.out_dir / "summary.json").string() << "\n";
   }
   if (!completed) {
-    std::cerr << "error: " << message << "; 0 V commanded after " << k << " of " << samples << " samples\n";
+    std::cerr << "error: " << message << "; 0 V commanded after " << run.samples_run << " of " << samples
+              << " samples\n";
     return 1;
   }
   return 0;
