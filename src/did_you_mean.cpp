@@ -28,12 +28,21 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 
 std::string closest_match(std::string_view word, std::span<const std::string_view> candidates) {
   const std::size_t limit = std::max<std::size_t>(1, word.size() / 3);
+  const auto starts_with_word = [&](std::string_view c) {
+    if (c.size() < word.size()) return false;
+    for (std::size_t i = 0; i < word.size(); ++i)
+      if (lower(c[i]) != lower(word[i])) return false;
+    return true;
+  };
   std::string best;
   std::size_t best_distance = limit + 1;
+  bool best_is_completion = false;
   for (std::string_view c : candidates) {
     const std::size_t dist = edit_distance(word, c);
-    if (dist < best_distance) {
+    const bool completion = starts_with_word(c);
+    if (dist < best_distance || (dist == best_distance && completion && !best_is_completion)) {
       best_distance = dist;
+      best_is_completion = completion;
       best = std::string(c);
     }
   }

@@ -10,6 +10,7 @@
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/simulation.hpp"
+#include "dcservo/io/text_table.hpp"
 
 namespace dcservo::io {
 
@@ -20,8 +21,8 @@ FirstOrderTruth first_order_truth(const MotorParameters<double>& p) noexcept {
 
 namespace {
 
-void require(bool ok, const std::string& option, const std::string& problem) {
-  if (!ok) throw ConfigError("", 0, 0, option, problem);
+void require(bool ok, const std::string& source, const std::string& option, const std::string& problem) {
+  if (!ok) throw ConfigError(source, 0, 0, option, problem);
 }
 
 /// Peak-normalised Schroeder multisine on harmonics of 1/duration.
@@ -48,14 +49,19 @@ MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
   const double ts = scenario.sample_time_s;
   const double vmax = scenario.motor.voltage_limit_v;
   const double amplitude = o.amplitude_v > 0.0 ? o.amplitude_v : 0.6 * vmax;
-  require(amplitude <= vmax, "--amplitude-v", "must be ≤ the plant's voltage_limit_v (" + std::to_string(vmax) + " V)");
-  require(o.duration_s >= double(kMinLogRows) * ts, "--duration-s",
-          "must give at least " + std::to_string(kMinLogRows) + " samples (≥ " + std::to_string(kMinLogRows * ts) + " s)");
-  require(o.bit_period_s >= ts, "--bit-period-s", "must be ≥ the sample time " + std::to_string(ts) + " s");
-  require(o.angle_range_rad > 0.0, "--angle-range-rad", "must be > 0");
-  require(o.current_noise_a >= 0.0, "--current-noise-a", "must be ≥ 0");
-  require(o.multisine_max_hz > o.multisine_min_hz && o.multisine_min_hz > 0.0, "--multisine-max-hz",
-          "needs 0 < min < max");
+  const std::string& src = scenario.source;
+  require(amplitude <= vmax, src, "--amplitude-v",
+          "= " + general(amplitude) + " V (allowed: ≤ the plant's voltage_limit_v, " + general(vmax) + " V)");
+  require(o.duration_s >= double(kMinLogRows) * ts, src, "--duration-s",
+          "= " + general(o.duration_s) + " s (allowed: ≥ " + general(kMinLogRows * ts) + " s, at least " +
+              std::to_string(kMinLogRows) + " samples)");
+  require(o.bit_period_s >= ts, src, "--bit-period-s",
+          "= " + general(o.bit_period_s) + " s (allowed: ≥ the sample time " + general(ts) + " s)");
+  require(o.angle_range_rad > 0.0, src, "--angle-range-rad", "= " + general(o.angle_range_rad) + " (allowed: > 0)");
+  require(o.current_noise_a >= 0.0, src, "--current-noise-a", "= " + general(o.current_noise_a) + " (allowed: ≥ 0)");
+  require(o.multisine_max_hz > o.multisine_min_hz && o.multisine_min_hz > 0.0, src, "--multisine-max-hz",
+          "needs 0 < --multisine-min-hz < --multisine-max-hz (given " + general(o.multisine_min_hz) + " and " +
+              general(o.multisine_max_hz) + ")");
 
   const auto n = std::size_t(o.duration_s / ts + 0.5);
   const LoopSettings<double> settings = scenario.loop_settings();

@@ -9,6 +9,8 @@
 
 #include <Eigen/Dense>
 
+#include "dcservo/io/text_table.hpp"
+
 namespace dcservo::io {
 
 namespace {
@@ -304,7 +306,7 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
         "the run never reverses: Coulomb friction and the load act alike, so C is fixed at 0 and d holds both");
   else if (std::abs(correlation(kC, kD)) > 0.99)
     id.warnings.emplace_back("not enough reversals to separate Coulomb friction C from the load d (|correlation| " +
-                             std::to_string(std::abs(correlation(kC, kD))) + ")");
+                             general(std::abs(correlation(kC, kD)), 4) + ")");
   double w_mean = 0.0, w_sq = 0.0;
   for (std::size_t k = 0; k < n_fit; ++k) {
     w_mean += w_hat[k];
@@ -314,12 +316,12 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
   const double w_std = std::sqrt(std::max(w_sq / double(n_fit) - w_mean * w_mean, 0.0));
   if (w_std < 0.05 * std::abs(w_mean))
     id.warnings.emplace_back("not enough excitation to separate A and B: the speed hardly changes (std " +
-                             std::to_string(w_std) + " rad/s about " + std::to_string(w_mean) +
+                             general(w_std, 4) + " rad/s about " + general(w_mean, 4) +
                              " rad/s), so the inertia cannot be told");
   else if (std::abs(correlation(kA, kB)) > 0.995)
-    id.warnings.emplace_back("not enough excitation to separate A and B: the speed hardly changes, so the inertia is "
-                             "poorly determined (|correlation| " +
-                             std::to_string(std::abs(correlation(kA, kB))) + ")");
+    id.warnings.emplace_back("A and B are strongly correlated (|corr| = " + general(std::abs(correlation(kA, kB)), 4) +
+                             "): the log fixes their ratio B/A (the steady speed per volt) better than either, so the "
+                             "inertia is poorly determined; an excitation with faster speed changes separates them");
   for (auto [v, name] : {std::pair{&id.a_per_s, "A"}, std::pair{&id.b_rad_per_s2_per_v, "B"}})
     if (v->identified && !(v->ci95 < 0.2 * std::abs(v->value)))
       id.warnings.push_back(std::string(name) + " is poorly determined (95 % interval wider than ±20 %)");
@@ -339,7 +341,7 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
   }
   id.fit_percent = den > 0.0 ? 100.0 * (1.0 - std::sqrt(num / den)) : kNaN;
   if (!(id.fit_percent >= 90.0))
-    id.warnings.emplace_back("the model reproduces the held-out tail poorly (fit " + std::to_string(id.fit_percent) +
+    id.warnings.emplace_back("the model reproduces the held-out tail poorly (fit " + general(id.fit_percent, 4) +
                              " %): unmodelled dynamics or a changing plant");
   id.time_s = work.time_s;
   id.angle_rad = work.angle_rad;
@@ -361,7 +363,7 @@ MotorParameters<double> identified_motor(const Identification& id, const PlantCo
   m.inertia_kgm2 = k.torque_constant_nm_per_a / (b * k.resistance_ohm);
   const double viscous = id.a_per_s.value * m.inertia_kgm2 - k.torque_constant_nm_per_a * k.backemf_constant_v_s_per_rad / k.resistance_ohm;
   if (viscous < -0.02 * k.torque_constant_nm_per_a * k.backemf_constant_v_s_per_rad / k.resistance_ohm && warnings)
-    warnings->push_back("A is below k_t·k_m/(J·R) for these motor constants (viscous friction " + std::to_string(viscous) +
+    warnings->push_back("A is below k_t·k_m/(J·R) for these motor constants (viscous friction " + general(viscous, 4) +
                         " N·m·s/rad): viscous_friction_nm_s_per_rad set to 0; check R, k_t, k_m");
   m.viscous_friction_nm_s_per_rad = std::max(viscous, 0.0);
   m.coulomb_friction_nm = std::max(id.coulomb_rad_per_s2.value, 0.0) * m.inertia_kgm2;

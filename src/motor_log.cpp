@@ -4,12 +4,15 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <limits>
 #include <numbers>
 #include <ostream>
 #include <sstream>
+
+#include "dcservo/io/text_table.hpp"
 
 namespace dcservo::io {
 
@@ -45,11 +48,12 @@ MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogR
       if (header[n] == name) return int(n);
     return -1;
   };
-  const int ct = find("t_s"), cv = find("voltage_v"), cc = find("encoder_counts"), ca = find("angle_rad"),
-            ci = find("current_a");
-  if (ct < 0) throw LogError(where(source, 1, "t_s") + "missing column (the header must name t_s, voltage_v and encoder_counts or angle_rad)");
-  if (cv < 0) throw LogError(where(source, 1, "voltage_v") + "missing column (the header must name t_s, voltage_v and encoder_counts or angle_rad)");
-  if (cc < 0 && ca < 0) throw LogError(where(source, 1, "encoder_counts") + "missing column: neither encoder_counts nor angle_rad");
+  // The angle: encoder_counts, else angle_rad, else theta_meas_rad (a `dcservo run` CSV).
+  const int ct = find("t_s"), cv = find("voltage_v"), cc = find("encoder_counts"),
+            ca = find("angle_rad") >= 0 ? find("angle_rad") : find("theta_meas_rad"), ci = find("current_a");
+  if (ct < 0) throw LogError(where(source, 1, "t_s") + "missing column (the header must name t_s, voltage_v and encoder_counts, angle_rad or theta_meas_rad)");
+  if (cv < 0) throw LogError(where(source, 1, "voltage_v") + "missing column (the header must name t_s, voltage_v and encoder_counts, angle_rad or theta_meas_rad)");
+  if (cc < 0 && ca < 0) throw LogError(where(source, 1, "encoder_counts") + "missing column: none of encoder_counts, angle_rad, theta_meas_rad");
   if (options.counts_per_rev < 1) throw LogError(source + ": counts_per_rev must be ≥ 1");
   const bool counts = cc >= 0;
   const int cangle = counts ? cc : ca;
@@ -90,7 +94,7 @@ MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogR
 
 MotorLog read_motor_log(const std::filesystem::path& path, const LogReadOptions& options) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw LogError(path.string() + ": cannot open the log");
+  if (!in) throw LogError(path.string() + ": cannot open the log: " + std::strerror(errno));
   return parse_motor_log(in, path.string(), options);
 }
 
@@ -116,20 +120,20 @@ void validate_motor_log(const MotorLog& log, const std::string& source, double v
   for (std::size_t k = 1; k < n; ++k) {
     const double dt = log.time_s[k] - log.time_s[k - 1];
     if (!(dt > 0.0))
-      throw LogError(where(source, k + 2, "t_s") + "time not increasing (" + std::to_string(log.time_s[k]) +
-                     " after " + std::to_string(log.time_s[k - 1]) + ")");
+      throw LogError(where(source, k + 2, "t_s") + "time not increasing (" + general(log.time_s[k], 10) +
+                     " after " + general(log.time_s[k - 1], 10) + ")");
     if (std::abs(dt - ts) > 1e-3 * ts + 1e-12 * std::abs(log.time_s[k]))
-      throw LogError(where(source, k + 2, "t_s") + "uneven time step " + std::to_string(dt) + " s (the log's mean step is " +
-                     std::to_string(ts) + " s; allowed: within 0.1 %)");
+      throw LogError(where(source, k + 2, "t_s") + "uneven time step " + general(dt) + " s (the log's mean step is " +
+                     general(ts) + " s; allowed: within 0.1 %)");
   }
   const auto [vmin, vmax] = std::minmax_element(log.voltage_v.begin(), log.voltage_v.end());
   if (*vmin == *vmax)
-    throw LogError(source + ": column 'voltage_v': the voltage never changes (" + std::to_string(*vmin) +
+    throw LogError(source + ": column 'voltage_v': the voltage never changes (" + general(*vmin) +
                    " V in every row); nothing to identify");
   const bool all_saturated = std::all_of(log.voltage_v.begin(), log.voltage_v.end(),
                                          [&](double v) { return std::abs(v) >= voltage_limit_v * (1.0 - 1e-9); });
   if (all_saturated)
-    throw LogError(source + ": column 'voltage_v': every sample is saturated (|v| ≥ " + std::to_string(voltage_limit_v) +
+    throw LogError(source + ": column 'voltage_v': every sample is saturated (|v| ≥ " + general(voltage_limit_v) +
                    " V); the log holds no unsaturated data");
 }
 

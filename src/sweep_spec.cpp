@@ -372,6 +372,8 @@ SweepKey read_vary(const SweepReader& r, const toml::table& t, const std::string
       k.low = std::min(relative_of(rel[0]), relative_of(rel[1]));
       k.high = std::max(relative_of(rel[0]), relative_of(rel[1]));
     } else {
+      if (!r.has("low") && !r.has("high"))
+        r.fail("low", "missing: a uniform [[vary]] needs low and high, or relative = [lo, hi]");
       k.low = r.number("low");
       k.high = r.number("high");
       if (k.low > k.high) r.fail("low", "low = " + text_of(k.low) + " > high = " + text_of(k.high) + " (allowed: low ≤ high)");

@@ -48,6 +48,12 @@ std::string significant(double value, int digits) {
   return buf;
 }
 
+std::string general(double value, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", std::clamp(digits, 1, 17), value);
+  return buf;
+}
+
 std::string fixed(double value, int decimals) {
   if (std::isnan(value)) return "—";
   if (std::isinf(value)) return value > 0 ? "∞" : "−∞";
@@ -81,7 +87,8 @@ std::string TextTable::plain() const {
     for (std::size_t j = 0; j < width.size(); ++j) {
       const std::string cell = j < cells.size() ? cells[j] : "";
       const std::string pad(width[j] - display_width(cell), ' ');
-      s += (j ? "  " : "") + (j ? pad + cell : cell + pad);
+      const bool left = j < align.size() ? align[j] == 'l' : j == 0;
+      s += (j ? "  " : "") + (left ? cell + pad : pad + cell);
     }
     while (!s.empty() && s.back() == ' ') s.pop_back();
     return s + "\n";

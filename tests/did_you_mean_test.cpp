@@ -27,6 +27,11 @@ TEST(DidYouMean, SuggestsOnlyCloseCandidates) {
   EXPECT_EQ(did_you_mean("key", commands), " (did you mean 'keys'?)");
   EXPECT_EQ(did_you_mean("simulate", commands), "");
   EXPECT_EQ(did_you_mean("xyz", commands), "");
+  // Equally close: the candidate the word begins wins, wherever it is listed.
+  constexpr std::array<std::string_view, 3> subcommands{"run", "tune", "paper"};
+  EXPECT_EQ(did_you_mean("tun", subcommands), " (did you mean 'tune'?)");
+  EXPECT_EQ(did_you_mean("TUN", subcommands), " (did you mean 'tune'?)");
+  EXPECT_EQ(did_you_mean("rn", subcommands), " (did you mean 'run'?)");
   constexpr std::array<std::string_view, 3> keys{"duration_s", "sample_time_s", "name"};
   EXPECT_EQ(closest_match("duraton_s", keys), "duration_s");
   EXPECT_EQ(closest_match("sampletime", keys), "sample_time_s");  // three edits, limit 10 / 3 = 3

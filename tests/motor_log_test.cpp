@@ -4,11 +4,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <sstream>
 #include <string>
 
+#include "dcservo/io/excitation.hpp"
+#include "dcservo/io/identification.hpp"
 #include "dcservo/io/motor_log.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "test_files.hpp"
 
 namespace {
 
@@ -62,10 +67,38 @@ TEST(MotorLog, AnglesInRadiansAreTakenAsTheyAre) {
   EXPECT_TRUE(log.current_a.empty());
 }
 
+// A `dcservo run` CSV (t_s, voltage_v, theta_meas_rad, ...; no encoder_counts
+// or angle_rad) is a log: its measured angle is read and the closed-loop run
+// identifies the plant that produced it.
+TEST(MotorLog, ARunCsvIsALogThroughItsMeasuredAngle) {
+  const auto dir = dcservo::test::fresh_test_folder("motor_log_test");
+  std::ofstream(dir / "s.toml") << "name = \"closed loop\"\nduration_s = 2.0\n[plant]\nattachment = \"disk\"\n"
+                                   "[sensor]\nmodel = \"encoder\"\n[reference]\ntype = \"sine\"\n"
+                                   "[[controller]]\ntype = \"pid\"\nname = \"pid\"\n";
+  const auto r = dcservo::test::run_cli("run \"" + (dir / "s.toml").string() + "\" --quiet --out \"" + (dir / "run").string() + "\"", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const MotorLog log = read_motor_log(dir / "run" / "pid.csv");
+  ASSERT_EQ(log.size(), 2000u);
+  EXPECT_FALSE(log.counts_per_rev.has_value());
+  const Identification id = identify(log);
+  const FirstOrderTruth truth = first_order_truth(load_scenario_file((dir / "s.toml").string()).motor);
+  EXPECT_NEAR(id.a_per_s.value, truth.a_per_s, 0.01 * truth.a_per_s);
+  EXPECT_NEAR(id.b_rad_per_s2_per_v.value, truth.b_rad_per_s2_per_v, 0.01 * truth.b_rad_per_s2_per_v);
+}
+
+TEST(MotorLog, AnUnreadableFileGivesTheReason) {
+  try {
+    (void)read_motor_log(dcservo::test::fresh_test_folder("motor_log_test") / "absent.csv");
+    FAIL() << "no error";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open the log: No such file or directory"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MotorLog, MissingColumnsAreNamed) {
   EXPECT_NE(refusal(replace_line(good_log(), 1, "t_s,encoder_counts,current_a")).find("'voltage_v'"), std::string::npos);
   EXPECT_NE(refusal(replace_line(good_log(), 1, "time,voltage_v,encoder_counts")).find("'t_s'"), std::string::npos);
-  EXPECT_NE(refusal(replace_line(good_log(), 1, "t_s,voltage_v,angle")).find("neither encoder_counts nor angle_rad"),
+  EXPECT_NE(refusal(replace_line(good_log(), 1, "t_s,voltage_v,angle")).find("none of encoder_counts, angle_rad, theta_meas_rad"),
             std::string::npos);
 }
 

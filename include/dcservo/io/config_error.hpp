@@ -28,7 +28,7 @@ class ConfigError : public std::runtime_error {
     std::string s = file;
     if (line > 0) s += ":" + std::to_string(line);
     if (column > 0) s += ":" + std::to_string(column);
-    s += ": ";
+    if (!s.empty()) s += ": ";
     if (!key.empty()) s += "key '" + key + "': ";
     return s + problem;
   }

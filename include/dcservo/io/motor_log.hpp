@@ -4,7 +4,8 @@
 // Columns (header row, any order, extra columns ignored):
 //   t_s        sample instant [s], strictly increasing, evenly spaced
 //   voltage_v  voltage applied over [t_k, t_k+1) [V]
-//   encoder_counts (integer counts) or angle_rad [rad]
+//   encoder_counts (integer counts), else angle_rad [rad], else
+//              theta_meas_rad [rad] (the measured angle of a `dcservo run` CSV)
 //   current_a  optional armature current [A]
 // Counts become angles as (counts + ½)·2π/counts_per_rev: the middle of the
 // count, since an encoder reports floor(θ/Δ).

@@ -19,6 +19,9 @@ struct TextTable {
   std::vector<std::vector<std::string>> rows;
   /// Optional CSS class per row (HTML only; empty: none), e.g. a claim's verdict.
   std::vector<std::string> row_class;
+  /// Optional alignment per column for plain(): 'l' or 'r' (missing: the first
+  /// column left, the others right, for numbers).
+  std::string align;
   /// Optional caption: a Markdown/plain line above the table, <caption> in HTML.
   std::string caption;
 
@@ -29,6 +32,10 @@ struct TextTable {
 
 /// `value` with `digits` significant figures by the rule above.
 [[nodiscard]] std::string significant(double value, int digits = 3);
+
+/// `value` as printf's %.<digits>g (shortest text, no trailing zeros: 12, 0.001,
+/// 1.5e-07), for numbers quoted in messages rather than table cells.
+[[nodiscard]] std::string general(double value, int digits = 6);
 
 /// Fixed-point text with `decimals` digits (for quantities with a natural resolution, e.g. "2°").
 [[nodiscard]] std::string fixed(double value, int decimals);
