@@ -26,7 +26,7 @@ import numpy as np
 
 from .scenario import is_scenario_path, to_toml
 
-_LOG_COLUMNS = ("t_s", "voltage_v", "encoder_counts", "angle_rad", "current_a")
+_LOG_COLUMNS = ("t_s", "voltage_v", "encoder_counts", "angle_rad", "theta_meas_rad", "current_a")
 
 
 def _ext():
@@ -87,7 +87,7 @@ def identify(log_or_path: Any, *, counts_per_rev: int | None = None, holdout_fra
     """Fits A, B, Coulomb C and load d to a log (like ``dcservo identify``).
 
     ``log_or_path``: a path to a log CSV, or columns (a dict or a pandas
-    DataFrame) named t_s, voltage_v, encoder_counts or angle_rad [, current_a].
+    DataFrame) named t_s, voltage_v, encoder_counts, angle_rad or theta_meas_rad [, current_a].
     Returns identification.json's object plus ``plant_toml`` and ``fit``.
     Raises ValueError naming the row or column of a bad log."""
     opts = _options(counts_per_rev=counts_per_rev, holdout_fraction=holdout_fraction, resistance_ohm=resistance_ohm,
