@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "dcservo/io/config_error.hpp"
@@ -242,6 +244,29 @@ TEST(ScenarioLoader, PaperCasesLoad) {
     EXPECT_EQ(sc.sensor.model, SensorModel::ideal);
     EXPECT_EQ(sc.attachment, id[2] == '2' ? Attachment::disk : Attachment::none) << id;
   }
+}
+
+}  // namespace
+}  // namespace dcservo::io
+
+namespace dcservo::io {
+namespace {
+
+// Every scenario the repository ships loads (sweep files, which name a
+// `scenario =` of their own, are the sweep tests' concern).
+TEST(ShippedScenarios, EveryOneLoads) {
+  namespace fs = std::filesystem;
+  int loaded = 0;
+  for (const char* folder : {"scenarios/paper", "scenarios/robust", "scenarios/sweeps", "examples"})
+    for (const auto& e : fs::directory_iterator(fs::path(DCSERVO_SOURCE_DIR) / folder)) {
+      if (e.path().extension() != ".toml") continue;
+      std::ifstream in(e.path());
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (text.find("\nscenario = ") != std::string::npos || text.rfind("scenario = ", 0) == 0) continue;
+      EXPECT_NO_THROW((void)load_scenario_file(e.path().string())) << e.path();
+      ++loaded;
+    }
+  EXPECT_GE(loaded, 19);
 }
 
 }  // namespace

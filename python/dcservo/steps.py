@@ -1,4 +1,4 @@
-"""Step-level helpers: any controller of the scenario schema as an object you
+"""Step-level objects: any controller of the scenario schema as an object you
 step yourself, and readable ``repr()`` for every compiled step-level class.
 
 :func:`controller` builds PID, LQR, fixed- or adaptive-ρ sliding mode control

@@ -1,4 +1,4 @@
-// dcservo/io/process.hpp — starting a helper program without a shell.
+// dcservo/io/process.hpp — starting another program without a shell.
 //
 // run_process(argv, env) starts argv[0] (searched on PATH when it has no
 // '/') with posix_spawnp and the argument vector as given: no shell ever
