@@ -105,6 +105,19 @@ TEST_F(CliPolish, KeysNoMarkdownPrintsOnePlainTable) {
     EXPECT_NE(plain.out.find("\n" + key + " "), std::string::npos) << key;
   }
   EXPECT_EQ(run("keys --markdown").out, md.out);
+  // Long cells wrap: no line is wider than a wide terminal (code points).
+  std::size_t start = 0, widest = 0;
+  while (start < plain.out.size()) {
+    const std::size_t end = std::min(plain.out.find('\n', start), plain.out.size());
+    std::size_t width = 0;
+    for (std::size_t i = start; i < end; ++i) width += (static_cast<unsigned char>(plain.out[i]) & 0xC0) != 0x80;
+    widest = std::max(widest, width);
+    start = end + 1;
+  }
+  EXPECT_LE(widest, 200u);
+  const Result help = run("keys --help");
+  EXPECT_EQ(help.out.find("{false}"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--no-markdown"), std::string::npos) << help.out;
 }
 
 TEST_F(CliPolish, PaperPrintsAShortHeadlineAndWhereTheFilesAre) {

@@ -67,6 +67,11 @@ TEST(Excitation, OptionsOutOfRangeAreRefused) {
   ExcitationOptions o;
   o.amplitude_v = 6.0;  // above V_max = 5
   EXPECT_THROW((void)excite(lab(), o), ConfigError);
+  try {
+    (void)excite(lab(), o);
+  } catch (const ConfigError& e) {  // names the scenario, numbers as short text
+    EXPECT_EQ(std::string(e.what()), "lab: key '--amplitude-v': = 6 V (allowed: ≤ the plant's voltage_limit_v, 5 V)");
+  }
   o = {};
   o.duration_s = 0.05;
   EXPECT_THROW((void)excite(lab(), o), ConfigError);

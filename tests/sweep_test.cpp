@@ -300,6 +300,9 @@ TEST(Sweep, BadInputIsRefusedWithTheSweepFilesLine) {
   EXPECT_NE(message(v + "key = \"plant.resistance_ohm\"\ndistribution = \"uniform\"\nlow = 3.0\nhigh = 2.0\n")
                 .find("sweep.toml:6"),
             std::string::npos);
+  EXPECT_NE(message(v + "key = \"plant.resistance_ohm\"\ndistribution = \"uniform\"\n")
+                .find("needs low and high, or relative = [lo, hi]"),
+            std::string::npos);
   EXPECT_NE(message(v + "key = \"plant.resistance_ohm\"\ndistribution = \"normal\"\nstd = -1.0\n").find("< 0"),
             std::string::npos);
   EXPECT_NE(message(v + "key = \"plant.resistance_ohm\"\ndistribution = \"grid\"\nvalues = []\n").find("empty grid"),
