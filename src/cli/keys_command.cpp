@@ -54,8 +54,10 @@ std::string schema_plain() {
 Command add_keys_command(CLI::App& app) {
   auto markdown = std::make_shared<bool>(true);
   auto* keys = app.add_subcommand("keys", "Print every scenario key with its range and default");
-  keys->add_flag("--markdown", *markdown, "Print the Markdown reference of docs/scenario-keys.md (what runs without flags)");
-  keys->add_flag("!--no-markdown", *markdown, "Print one plain table for a terminal instead (long cells wrap)");
+  keys->add_flag_callback("--markdown", [markdown] { *markdown = true; },
+                          "Print the Markdown reference of docs/scenario-keys.md (what runs without flags)");
+  keys->add_flag_callback("--no-markdown", [markdown] { *markdown = false; },
+                          "Print one plain table for a terminal instead (long cells wrap)");
   return {keys, [markdown] {
             std::cout << (*markdown ? io::schema_markdown() : schema_plain());
             return 0;
