@@ -256,11 +256,13 @@ TEST_F(OutputFolder, NoShellForOutOrPython) {
   EXPECT_TRUE(fs::exists(out / "ideal" / "case-1-1" / "pid.csv"));
   EXPECT_FALSE(fs::exists(dir_ / "PWNED"));
   EXPECT_FALSE(fs::exists(fs::path(DCSERVO_BINARY_DIR) / "PWNED"));
-  // A --python with shell syntax is one program name that does not exist.
+  // A --python with shell syntax is one program name that does not exist: the
+  // figures are not drawn (exit 1, as any plot failure) and the results are kept.
   const Run r = run({"paper", "--duration", "0.02", "--out", dir_ / "p2", "--python", "/bin/true; touch " + (dir_ / "PWNED2").string()});
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "PWNED2"));
-  EXPECT_FALSE(fs::exists(dir_ / "p2"));
+  EXPECT_TRUE(fs::exists(dir_ / "p2" / "summary.json"));
+  EXPECT_NE(r.err.find("plotting failed"), std::string::npos) << r.err;
   // A name with a quote works end to end.
   EXPECT_EQ(run({"run", file("a.toml", scenario("a", 0.1, {"p"})), "--out", dir_ / "bob's results", "--quiet"}).status, 0);
   EXPECT_TRUE(complete(dir_ / "bob's results"));
