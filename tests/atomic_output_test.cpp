@@ -60,7 +60,9 @@ TEST(AtomicOutput, KilledRunKeepsEarlierResults) {
   fs::create_directories(base);
   const fs::path dir = base / "out";
   write(base / "short.toml", scenario("short", "1.0"));
-  write(base / "long.toml", scenario("long", "400.0"));
+  // About 30 s of work on an idle machine (16·10⁶ samples × controllers, under
+  // the default bound): long enough that both kills land mid-run.
+  write(base / "long.toml", scenario("long", "8000.0"));
   ASSERT_EQ(std::system((std::string(DCSERVO_CLI) + " run " + (base / "short.toml").string() + " --out " + dir.string() + " --quiet").c_str()), 0);
   const auto before = snapshot(dir);
   ASSERT_TRUE(before.count("summary.json"));
