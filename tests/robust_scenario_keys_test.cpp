@@ -70,7 +70,7 @@ TEST(RobustKeys, MethodSpecificKeysAreRefused) {
   EXPECT_NE(error_of(smc("method = \"robust\"\na_min = 5.0\na_max = 1.0\n")).find("a_max must be"), std::string::npos);
   EXPECT_NE(error_of(smc("method = \"robust\"\nfilter_bandwidth_rad_per_s = 5000.0\n")).find("too large"), std::string::npos);
   EXPECT_NE(error_of("[[controller]]\ntype = \"smc-fixed\"\n[controller.estimator]\nmethod = \"robust\"\nload_in_self_tuning = true\n")
-                .find("does not apply to switching gain 'fixed' (applies to: adaptive)"), std::string::npos);
+                .find("does not apply to controller type 'smc-fixed' (applies to: smc-adaptive)"), std::string::npos);
 }
 
 TEST(RobustKeys, SensorFaultsAndJitter) {

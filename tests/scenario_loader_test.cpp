@@ -54,7 +54,7 @@ TEST(ScenarioLoader, UnknownKeyListsTheKnownOnes) {
 }
 
 TEST(ScenarioLoader, KeyThatDoesNotApplyToTheControllerType) {
-  expect_error(kPid + "rho = 200.0\n", {3, "controller.rho", "does not apply to controller type 'pid' (applies to: smc-fixed, smc-adaptive)"});
+  expect_error(kPid + "rho = 200.0\n", {3, "controller.rho", "does not apply to controller type 'pid' (applies to: smc-fixed)"});
   expect_error("[[controller]]\ntype = \"lqr\"\nkp = 1.0\n", {3, "controller.kp", "does not apply to controller type 'lqr'"});
   expect_error("[[controller]]\ntype = \"smc-fixed\"\nq = [1.0, 2.0]\n", {3, "controller.q", "does not apply"});
   expect_error(kPid + "[controller.estimator]\nb_min = 1.0\n", {3, "controller.estimator", "does not apply to controller type 'pid'"});

@@ -62,7 +62,7 @@ constexpr auto fields(FieldsOf<EstimatorParameters<Scalar>>) noexcept {
       field("b_max", &P::b_max, "rad/(s²·V)", r::positive_or_inf,
             "B̂ used by the law is projected to ≤ b_max (robust: also B̂ itself)."),
       field("load_in_self_tuning", &P::load_in_self_tuning, "", r::real,
-            "The self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "robust|adaptive"),
+            "The self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "robust|smc-adaptive"),
       field("load_feedforward", &P::load_feedforward, "", r::real,
             "d̂ as equivalent control, v = (c e₂ + d̂ + ρ sgn σ)/B̂ (extension of Eq. 30); D then leaves d̂ out.",
             "robust"),

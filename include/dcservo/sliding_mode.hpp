@@ -46,8 +46,8 @@ constexpr auto fields(FieldsOf<SlidingModeParameters<Scalar>>) noexcept {
   return std::tuple{
       internal(&P::mode, "fixed or adaptive ρ, from the controller type."),
       field("c", &P::c, "1/s", ranges::positive, "Sliding surface slope c (σ = e₂ + c e₁)."),
-      field("rho", &P::rho, "rad/s²", ranges::nonnegative, "Fixed switching gain ρ.", "fixed"),
-      field("", &P::self_tuning, "", ranges::real, "Self-tuning rule of ρ.", "adaptive"),
+      field("rho", &P::rho, "rad/s²", ranges::nonnegative, "Fixed switching gain ρ.", "smc-fixed"),
+      field("", &P::self_tuning, "", ranges::real, "Self-tuning rule of ρ.", "smc-adaptive"),
       field("estimator", &P::estimator, "", ranges::real, "The estimator, sub-table [controller.estimator]."),
   };
 }

@@ -12,11 +12,13 @@
 // name, the selector's value is among them.
 #pragma once
 
+#include <algorithm>
 #include <span>
 #include <string>
 #include <string_view>
 #include <tuple>
 #include <type_traits>
+#include <vector>
 
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_schema.hpp"
@@ -146,10 +148,36 @@ struct KeyView {
   int count = 0;  // −1: an internal member (no key)
 };
 
+/// The words of a nested field's `applies` joined with its enclosing field's.
+/// Words of another selector add a condition (an SMC's estimator key that
+/// needs method "robust": "smc-fixed|smc-adaptive|robust"); words the outer
+/// list already has narrow it (the SMC's `rho`, "smc-fixed" inside
+/// "smc-fixed|smc-adaptive", applies to smc-fixed only).
 inline std::string join_applies(const std::string& outer, std::string_view inner) {
   if (outer.empty()) return std::string(inner);
   if (inner.empty()) return outer;
-  return outer + "|" + std::string(inner);
+  std::vector<std::string> outer_words, inner_words;
+  const auto split = [](std::string_view list, std::vector<std::string>& out) {
+    for (std::size_t start = 0; start <= list.size();) {
+      const std::size_t end = std::min(list.find('|', start), list.size());
+      out.emplace_back(list.substr(start, end - start));
+      start = end + 1;
+    }
+  };
+  split(outer, outer_words);
+  split(inner, inner_words);
+  const auto in = [](const std::vector<std::string>& words, const std::string& w) {
+    return std::find(words.begin(), words.end(), w) != words.end();
+  };
+  bool narrows = false;
+  for (const auto& w : inner_words) narrows = narrows || in(outer_words, w);
+  std::string out;
+  const auto add = [&out](const std::string& w) { out += (out.empty() ? "" : "|") + w; };
+  for (const auto& w : outer_words)
+    if (!narrows || in(inner_words, w)) add(w);
+  for (const auto& w : inner_words)
+    if (!in(outer_words, w)) add(w);
+  return out;
 }
 
 /// Calls on_key(view, member) for every key and internal member of the table
