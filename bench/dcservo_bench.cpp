@@ -206,7 +206,7 @@ void BM_CsvRows(benchmark::State& state) {
   const io::Scenario sc = io::load_scenario_string(cases.back().text, cases.back().path);
   std::vector<io::SignalValues> rows;
   std::size_t smc = 0;
-  while (sc.controllers[smc].type != io::ControllerType::smc_adaptive) ++smc;
+  while (sc.controllers[smc].type() != io::ControllerType::smc_adaptive) ++smc;
   (void)io::run_controller<double>(sc, smc, [&rows](const io::SignalValues& v) { rows.push_back(v); });
   std::size_t bytes = 0;
   for (auto _ : state) {

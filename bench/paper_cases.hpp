@@ -71,7 +71,7 @@ AnyController<Scalar> paper_controller(const PaperCase& c, std::size_t index) {
 template <typename Controller, typename Scalar>
 Controller paper_controller_of(const PaperCase& c, io::ControllerType type) {
   for (const auto& spec : c.scenario.controllers)
-    if (spec.type == type) return std::get<Controller>(io::make_controller<Scalar>(spec).variant());
+    if (spec.type() == type) return std::get<Controller>(io::make_controller<Scalar>(spec).variant());
   throw std::logic_error("no such controller in " + c.id);
 }
 

@@ -73,13 +73,13 @@ void bind_notebook(py::module_& m) {
       .def("signals", [](const StepController& c) { return signal_dict(c.controller.signals()); },
            "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho [rad/s²], a_hat_per_s [1/s], "
            "b_hat [rad/s² per V]} (NaN: not defined for this controller).")
-      .def_property_readonly("type", [](const StepController& c) { return std::string(io::to_string(c.spec.type)); },
+      .def_property_readonly("type", [](const StepController& c) { return std::string(io::to_string(c.spec.type())); },
                              "smc-fixed, smc-adaptive, pid or lqr")
       .def_property_readonly("name", [](const StepController& c) { return c.spec.name; })
       .def_property_readonly("estimator_method",
                              [](const StepController& c) -> py::object {
                                if (!smc_of(c)) return py::none();
-                               return py::str(c.spec.smc.estimator.method == EstimatorMethod::robust ? "robust" : "paper");
+                               return py::str(c.spec.smc()->estimator.method == EstimatorMethod::robust ? "robust" : "paper");
                              },
                              "'paper' or 'robust' for a sliding mode controller, None otherwise")
       .def_property_readonly("estimate",
@@ -100,7 +100,7 @@ void bind_notebook(py::module_& m) {
       .def_property_readonly("robust_counters",
                              [](const StepController& c) -> py::object {
                                const auto* s = smc_of(c);
-                               if (!s || c.spec.smc.estimator.method != EstimatorMethod::robust) return py::none();
+                               if (!s || c.spec.smc()->estimator.method != EstimatorMethod::robust) return py::none();
                                return to_python(io::robust_counters_json(s->estimator().robust().counters()));
                              },
                              "What the robust estimator did with its samples (None for other controllers)");

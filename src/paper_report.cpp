@@ -33,7 +33,7 @@ const ControllerResult* find_run(const PaperReport& r, const std::string& profil
                                  ControllerType controller) {
   if (const PaperCaseResult* c = find_case(r, profile, case_id))
     for (const auto& k : c->result.controllers)
-      if (k.spec.type == controller) return &k;
+      if (k.spec.type() == controller) return &k;
   return nullptr;
 }
 const Figures* find(const PaperReport& r, const std::string& profile, const std::string& case_id,
@@ -47,7 +47,7 @@ std::string name_of(ControllerType t) { return std::string(to_string(t)); }
 std::vector<ControllerType> controller_order(const PaperReport& r) {
   std::vector<ControllerType> out;
   if (!r.cases.empty())
-    for (const auto& k : r.cases.front().result.controllers) out.push_back(k.spec.type);
+    for (const auto& k : r.cases.front().result.controllers) out.push_back(k.spec.type());
   return out;
 }
 

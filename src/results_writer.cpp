@@ -46,7 +46,7 @@ nlohmann::json figures_json(const Figures& f) {
 
 nlohmann::json controller_json(const ControllerResult& r) {
   nlohmann::json j;
-  j["type"] = std::string(to_string(r.spec.type));
+  j["type"] = std::string(to_string(r.spec.type()));
   j["name"] = r.spec.name;
   j.update(figures_json(r.figures));
   j["diverged"] = r.diverged_at_s.has_value();  // divergence.hpp

@@ -143,11 +143,13 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
   ControllerFileNames files;               // scenario_limits.hpp: names map one-to-one to CSVs
   for (const toml::table* t : tables) {
     TableReader& c = places.controllers.emplace_back(sc.source, *t, "controller");
-    ControllerSpec spec;
-    c.read(spec, fields_of<ControllerSpec>(), {}, {"type"}, [](ControllerSpec& s) {
-      s.smc.mode = s.type == ControllerType::smc_fixed ? SwitchingGainMode::fixed : SwitchingGainMode::adaptive;
+    ControllerKeys keys;
+    c.read(keys, fields_of<ControllerKeys>(), {}, {"type"}, [](ControllerKeys& k) {
+      k.smc.mode = k.type == ControllerType::smc_fixed ? SwitchingGainMode::fixed : SwitchingGainMode::adaptive;
     });
-    const std::string type(enum_text(spec.type));
+    keys.pid.voltage_limit_v = sc.motor.voltage_limit_v;
+    ControllerSpec spec = controller_spec(keys);
+    const std::string type(enum_text(keys.type));
     if (c.has("name")) {
       if (spec.name.empty()) c.fail("name", "must not be empty");
       if (names.count(spec.name)) c.fail("name", "'" + spec.name + "' is used by another controller (names must be unique)");
@@ -160,7 +162,6 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
     const toml::node* name_node = t->get("name");
     if (const auto clash = files.add(spec.name, int((name_node ? name_node->source() : t->source()).begin.line)))
       c.fail("name", *clash);
-    spec.pid.voltage_limit_v = sc.motor.voltage_limit_v;
     const toml::table* est = c.subtable("estimator");
     places.estimators.emplace_back(sc.source, est ? *est : kEmpty, "controller.estimator", c.selectors());
     sc.controllers.push_back(std::move(spec));
@@ -208,21 +209,22 @@ void check_relations(Scenario& sc, const Places& at, const Fail& fail) {
     ControllerSpec& spec = sc.controllers[n];
     const TableReader* c = n < at.controllers.size() ? &at.controllers[n] : nullptr;
     const TableReader* e = n < at.estimators.size() ? &at.estimators[n] : nullptr;
-    if (spec.type == ControllerType::lqr) {
+    if (LqrSpec* lqr = spec.lqr()) {
       try {
-        spec.lqr = nominal_lqr(spec.lqr_weights, sc.source);
+        lqr->gains = nominal_lqr(lqr->weights, sc.source);
       } catch (const ConfigError& err) {
         fail(c, c && c->has("q") ? "q" : "r_weight", err.problem());
       }
       continue;
     }
-    if (spec.type == ControllerType::pid) {
-      if (const Violation v = check(spec.pid); !v.ok()) fail(c, v.key, violation_text(v));
+    if (const PidParameters<double>* pid = spec.pid()) {
+      if (const Violation v = check(*pid); !v.ok()) fail(c, v.key, violation_text(v));
       continue;
     }
-    const auto& est = spec.smc.estimator;
+    const SlidingModeParameters<double>& smc = *spec.smc();
+    const auto& est = smc.estimator;
     if (const Violation v = check(est); !v.ok()) fail(e, v.key, violation_text(v));
-    if (const Violation v = check(spec.smc); !v.ok()) fail(c, v.key, violation_text(v));
+    if (const Violation v = check(smc); !v.ok()) fail(c, v.key, violation_text(v));
     if (est.method != EstimatorMethod::robust) continue;
     const double ts = sc.sample_time_s;
     const auto& rb = est.robust;
@@ -253,9 +255,9 @@ Scenario parse(const toml::table& root, const std::string& file) {
   read_reference(top, sc);
   read_controllers(top, root, sc, places);
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-    ControllerSpec& spec = sc.controllers[n];
-    if (spec.type != ControllerType::smc_fixed && spec.type != ControllerType::smc_adaptive) continue;
-    places.estimators[n].read(spec.smc.estimator, fields_of<EstimatorParameters<double>>(), {}, {}, kNothing,
+    SlidingModeParameters<double>* smc = sc.controllers[n].smc();
+    if (smc == nullptr) continue;
+    places.estimators[n].read(smc->estimator, fields_of<EstimatorParameters<double>>(), {}, {}, kNothing,
                               "smc-fixed|smc-adaptive");
   }
   check_relations(sc, places, [](const TableReader* r, std::string_view key, const std::string& problem) {
@@ -266,6 +268,28 @@ Scenario parse(const toml::table& root, const std::string& file) {
 }
 
 }  // namespace
+
+ControllerSpec controller_spec(const ControllerKeys& keys) {
+  ControllerSpec spec;
+  spec.name = keys.name;
+  switch (keys.type) {
+    case ControllerType::pid: spec.parameters = keys.pid; break;
+    case ControllerType::lqr: spec.parameters = LqrSpec{keys.lqr_weights, {}}; break;
+    case ControllerType::smc_fixed:
+    case ControllerType::smc_adaptive: spec.parameters = keys.smc; break;
+  }
+  return spec;
+}
+
+ControllerKeys controller_keys(const ControllerSpec& spec) {
+  ControllerKeys keys;
+  keys.type = spec.type();
+  keys.name = spec.name;
+  if (const auto* p = spec.pid()) keys.pid = *p;
+  if (const auto* p = spec.lqr()) keys.lqr_weights = p->weights;
+  if (const auto* p = spec.smc()) keys.smc = *p;
+  return keys;
+}
 
 LqrParameters<double> nominal_lqr(const LqrWeights<double>& w, const std::string& source) {
   const double jn = qube_servo_2_inertia_kgm2(Attachment::none);

@@ -71,7 +71,7 @@ std::vector<KeySpec> build() {
   b.table("sensor.fault", FaultSpec{}, fields_of<FaultSpec>(), {"at_s", "kind"});
   b.table("reference", ReferenceSpec{}, fields_of<ReferenceSpec>(), {});
   b.table("reference.add", ReferenceComponent<double>{}, fields_of<ReferenceComponent<double>>(), {"type"});
-  b.table("controller", ControllerSpec{}, fields_of<ControllerSpec>(), {"type"});
+  b.table("controller", ControllerKeys{}, fields_of<ControllerKeys>(), {"type"});
   return b.rows;
 }
 

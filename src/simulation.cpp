@@ -42,14 +42,18 @@ LoopSettings<Scalar> loop_settings(const Scenario& sc) {
 
 template <typename Scalar>
 AnyController<Scalar> make_controller(const ControllerSpec& spec) {
-  switch (spec.type) {
-    case ControllerType::pid: return PidController<Scalar>(convert<PidParameters<Scalar>>(spec.pid));
-    case ControllerType::lqr: return LqrController<Scalar>(convert<LqrParameters<Scalar>>(spec.lqr));
-    case ControllerType::smc_fixed:
-    case ControllerType::smc_adaptive:
-      return SlidingModeController<Scalar>(convert<SlidingModeParameters<Scalar>>(spec.smc));
-  }
-  return PidController<Scalar>();
+  struct Make {
+    AnyController<Scalar> operator()(const PidParameters<double>& p) const {
+      return PidController<Scalar>(convert<PidParameters<Scalar>>(p));
+    }
+    AnyController<Scalar> operator()(const LqrSpec& p) const {
+      return LqrController<Scalar>(convert<LqrParameters<Scalar>>(p.gains));
+    }
+    AnyController<Scalar> operator()(const SlidingModeParameters<double>& p) const {
+      return SlidingModeController<Scalar>(convert<SlidingModeParameters<Scalar>>(p));
+    }
+  };
+  return std::visit(Make{}, spec.parameters);
 }
 
 template <typename Scalar>
@@ -78,7 +82,7 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, const Sam
   }
   result.figures = loop.figures();
   if (const auto* smc = std::get_if<SlidingModeController<Scalar>>(&loop.controller().variant()))
-    if (spec.smc.estimator.method == EstimatorMethod::robust)
+    if (spec.smc()->estimator.method == EstimatorMethod::robust)
       result.robust_estimator_counters = smc->estimator().robust().counters();
   return result;
 }

@@ -189,7 +189,7 @@ nlohmann::json sweep_metadata(const Sweep& sw, SweepShard shard) {
   for (const auto& k : sw.vary) j["vary"].push_back(k.key);
   j["controllers"] = nlohmann::json::array();
   for (const auto& c : sw.base.controllers)
-    j["controllers"].push_back({{"name", c.name}, {"type", std::string(to_string(c.type))}});
+    j["controllers"].push_back({{"name", c.name}, {"type", std::string(to_string(c.type()))}});
   j["integrator"] = integrator_ran(sw.base);
   j["shard"] = shard.count > 1 ? nlohmann::json{{"index", shard.index}, {"count", shard.count}} : nlohmann::json(nullptr);
   return j;

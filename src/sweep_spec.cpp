@@ -219,7 +219,7 @@ KeyPath resolve(std::string_view full, const toml::table& base, const Scenario& 
       section = "controller";
       key = tail;
     }
-    const std::string type(to_string(scenario.controllers[index].type));
+    const std::string type(to_string(scenario.controllers[index].type()));
     if (const KeySpec* s = find_key(section, key); s && !s->applies_to.empty()) {
       bool applies = false;
       std::string_view list = s->applies_to;

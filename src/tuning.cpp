@@ -1,6 +1,7 @@
 #include "dcservo/io/tuning.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -28,37 +29,30 @@ std::vector<GainBound> gain_bounds(ControllerType type) {
 }
 
 std::vector<double> get_gains(const ControllerSpec& s) {
-  switch (s.type) {
-    case ControllerType::pid: return {s.pid.kp, s.pid.ki, s.pid.kd};
-    case ControllerType::lqr: return {s.lqr_weights.q[0], s.lqr_weights.q[1]};
-    case ControllerType::smc_fixed: return {s.smc.c, s.smc.rho};
-    case ControllerType::smc_adaptive:
-      return {s.smc.c, s.smc.self_tuning.increase_ratio, s.smc.self_tuning.reduction, s.smc.self_tuning.rho_min};
-  }
-  return {};
+  if (const auto* p = s.pid()) return {p->kp, p->ki, p->kd};
+  if (const auto* p = s.lqr()) return {p->weights.q[0], p->weights.q[1]};
+  const auto& p = *s.smc();
+  if (p.mode == SwitchingGainMode::fixed) return {p.c, p.rho};
+  return {p.c, p.self_tuning.increase_ratio, p.self_tuning.reduction, p.self_tuning.rho_min};
 }
 
 void set_gains(ControllerSpec& s, const std::vector<double>& g, const std::string& source) {
-  switch (s.type) {
-    case ControllerType::pid:
-      s.pid.kp = g[0];
-      s.pid.ki = g[1];
-      s.pid.kd = g[2];
-      break;
-    case ControllerType::lqr:
-      s.lqr_weights.q = {g[0], g[1]};
-      s.lqr = nominal_lqr(s.lqr_weights, source);
-      break;
-    case ControllerType::smc_fixed:
-      s.smc.c = g[0];
-      s.smc.rho = g[1];
-      break;
-    case ControllerType::smc_adaptive:
-      s.smc.c = g[0];
-      s.smc.self_tuning.increase_ratio = g[1];
-      s.smc.self_tuning.reduction = g[2];
-      s.smc.self_tuning.rho_min = g[3];
-      break;
+  assert(g.size() == gain_bounds(s.type()).size());
+  if (auto* p = s.pid()) {
+    p->kp = g[0];
+    p->ki = g[1];
+    p->kd = g[2];
+  } else if (auto* p = s.lqr()) {
+    p->weights.q = {g[0], g[1]};
+    p->gains = nominal_lqr(p->weights, source);
+  } else if (auto* p = s.smc(); p->mode == SwitchingGainMode::fixed) {
+    p->c = g[0];
+    p->rho = g[1];
+  } else {
+    p->c = g[0];
+    p->self_tuning.increase_ratio = g[1];
+    p->self_tuning.reduction = g[2];
+    p->self_tuning.rho_min = g[3];
   }
 }
 
@@ -131,7 +125,7 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
   result.controllers.resize(main.controllers.size());
   int planned = 0;
   for (const auto& c : main.controllers) {
-    const int dim = int(gain_bounds(c.type).size());
+    const int dim = int(gain_bounds(c.type()).size());
     planned += 1 + dim * (options.global_evaluations_per_gain + options.local_evaluations_per_gain);
   }
   std::mutex progress_mutex;
@@ -147,8 +141,8 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
     const ControllerSpec& spec = main.controllers[index];
     ControllerTuning& ct = result.controllers[index];
     ct.name = spec.name;
-    ct.type = spec.type;
-    ct.bounds = gain_bounds(spec.type);
+    ct.type = spec.type();
+    ct.bounds = gain_bounds(ct.type);
     const std::vector<double> g0 = get_gains(spec);
     const std::size_t dim = g0.size();
     std::vector<double> lo(dim), hi(dim), x0(dim);

@@ -29,7 +29,7 @@ TEST_P(PaperCase, PidAndLqrTrackWithinTheLimit) {
   const double vmax = sc.motor.voltage_limit_v;
   int checked = 0;
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-    const auto type = sc.controllers[n].type;
+    const auto type = sc.controllers[n].type();
     if (type != ControllerType::pid && type != ControllerType::lqr) continue;
     ++checked;
     SCOPED_TRACE(sc.name + " / " + sc.controllers[n].name);
@@ -86,7 +86,7 @@ TEST(PaperCases, DiskSlowsTheResponse) {
   const io::Scenario light = io::load_scenario_file(paper_case("2-1"));
   const io::Scenario heavy = io::load_scenario_file(paper_case("2-2"));
   for (std::size_t n = 0; n < light.controllers.size(); ++n) {
-    if (light.controllers[n].type != ControllerType::lqr) continue;
+    if (light.controllers[n].type() != ControllerType::lqr) continue;
     const auto a = io::run_controller<double>(light, n, false).figures;
     const auto b = io::run_controller<double>(heavy, n, false).figures;
     EXPECT_GT(b.max_abs_error_deg, a.max_abs_error_deg);

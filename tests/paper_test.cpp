@@ -139,8 +139,8 @@ TEST(Paper, ClaimVerdictsFollowTheNumbers) {
       if (c.profile != claim.profile) continue;
       double fixed = 0, adaptive = 0;
       for (const auto& k : c.result.controllers) {
-        if (k.spec.type == ControllerType::smc_fixed) fixed = k.figures.energy_paper_j;
-        if (k.spec.type == ControllerType::smc_adaptive) adaptive = k.figures.energy_paper_j;
+        if (k.spec.type() == ControllerType::smc_fixed) fixed = k.figures.energy_paper_j;
+        if (k.spec.type() == ControllerType::smc_adaptive) adaptive = k.figures.energy_paper_j;
       }
       all_lower = all_lower && adaptive < fixed;
     }

@@ -69,13 +69,13 @@ TEST(Provenance, ResolvedScenarioHasEverySchemaKeyWithTheValueThatRan) {
   const auto& pid = j["controller"][0];
   EXPECT_EQ(pid["name"], "pid");
   EXPECT_EQ(pid["kp"], 7.0);
-  EXPECT_EQ(pid["ki"], sc.controllers[0].pid.ki);
+  EXPECT_EQ(pid["ki"], sc.controllers[0].pid()->ki);
   EXPECT_FALSE(pid.contains("rho")) << "a key that does not apply to PID";
   EXPECT_FALSE(pid.contains("estimator"));
   const auto& smc = j["controller"][1];
-  EXPECT_EQ(smc["c"], sc.controllers[1].smc.c);
+  EXPECT_EQ(smc["c"], sc.controllers[1].smc()->c);
   EXPECT_EQ(smc["estimator"]["method"], "robust");
-  EXPECT_EQ(smc["estimator"]["directional_forgetting"], sc.controllers[1].smc.estimator.robust.forgetting);
+  EXPECT_EQ(smc["estimator"]["directional_forgetting"], sc.controllers[1].smc()->estimator.robust.forgetting);
   EXPECT_EQ(smc["estimator"]["b_max"], "inf");
   std::size_t applicable = 0;
   for (const auto& s : scenario_schema())

@@ -246,7 +246,7 @@ TEST(RobustEstimator, LoadRejectionConfigurationHoldsTheLoad) {
     for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
       if (sc.controllers[n].name != "smc-adaptive-robust-ff") continue;
       found = true;
-      EXPECT_TRUE(sc.controllers[n].smc.estimator.load_feedforward);
+      EXPECT_TRUE(sc.controllers[n].smc()->estimator.load_feedforward);
       const auto r = dcservo::io::run_controller<double>(sc, n);
       EXPECT_LT(rms_from(r, 2.0), 2.0) << name;
       const auto& d_hat = r.trace.column("d_hat_rad_per_s2");
@@ -385,16 +385,16 @@ TEST(RobustEstimator, RestartOnChangeLeavesALoadStepToTheLoadEstimate) {
           sc.controllers[n].name != "smc-adaptive-robust-ff-restart")
         continue;
       ++found;
-      ASSERT_TRUE(sc.controllers[n].smc.estimator.robust.restart_filters_on_change);
+      ASSERT_TRUE(sc.controllers[n].smc()->estimator.robust.restart_filters_on_change);
       const auto with = dcservo::io::run_controller<double>(sc, n);
       ASSERT_TRUE(with.robust_estimator_counters.has_value());
       EXPECT_EQ(with.robust_estimator_counters->change_restarts, 0u) << name << " " << sc.controllers[n].name;
       EXPECT_GE(with.robust_estimator_counters->load_steps, 1u) << name << " " << sc.controllers[n].name;
-      if (sc.controllers[n].smc.estimator.load_feedforward) {
+      if (sc.controllers[n].smc()->estimator.load_feedforward) {
         EXPECT_GE(with.robust_estimator_counters->load_guarded, 1u) << name;
         EXPECT_LT(rms_from(with, 2.0), 2.0) << name;
       } else {
-        sc.controllers[n].smc.estimator.robust.restart_filters_on_change = false;
+        sc.controllers[n].smc()->estimator.robust.restart_filters_on_change = false;
         const auto without = dcservo::io::run_controller<double>(sc, n);
         EXPECT_EQ(with.trace.column("a_hat_per_s"), without.trace.column("a_hat_per_s")) << name;
         EXPECT_EQ(with.trace.column("b_hat"), without.trace.column("b_hat")) << name;
@@ -434,7 +434,7 @@ TEST(RobustEstimator, RestartWithTheLoadRejectionRelearnsAnInertiaChangeWithinOn
       for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
         if (sc.controllers[n].name.find("-robust-ff-restart") == std::string::npos) continue;
         ++found;
-        auto& robust = sc.controllers[n].smc.estimator.robust;
+        auto& robust = sc.controllers[n].smc()->estimator.robust;
         ASSERT_TRUE(robust.restart_filters_on_change);
         const auto run = dcservo::io::run_controller<double>(sc, n);
         ASSERT_TRUE(run.robust_estimator_counters.has_value());
@@ -502,7 +502,7 @@ TEST(RobustEstimator, LoadStepGuardLetsTheFirstMotionTeach) {
     const auto sc = dcservo::io::load_scenario_string(toml, path);
     int found = 0;
     for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-      if (sc.controllers[n].smc.estimator.robust.load_step_threshold <= 0.0) continue;
+      if (sc.controllers[n].smc()->estimator.robust.load_step_threshold <= 0.0) continue;
       ++found;
       const auto r = dcservo::io::run_controller<double>(sc, n);
       EXPECT_LE(r.figures.estimate_error_a_pct, 15.0) << sc.controllers[n].name << " start " << start;

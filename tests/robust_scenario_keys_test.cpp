@@ -29,7 +29,7 @@ std::string error_of(const std::string& text) {
 
 TEST(RobustKeys, DefaultsAndValues) {
   const auto d = load(smc("method = \"robust\"\n"));
-  const auto& e = d.controllers[0].smc.estimator;
+  const auto& e = d.controllers[0].smc()->estimator;
   EXPECT_EQ(e.method, EstimatorMethod::robust);
   const RobustEstimatorParameters<double> core;
   EXPECT_EQ(e.robust.filter_bandwidth_rad_per_s, core.filter_bandwidth_rad_per_s);
@@ -46,7 +46,7 @@ TEST(RobustKeys, DefaultsAndValues) {
   const auto s = load(smc("method = \"robust\"\nfilter_bandwidth_rad_per_s = 25.0\ndirectional_forgetting = 0.99\n"
                           "prior_covariance = [10.0, 1000.0]\nload_prior_covariance = 50.0\na_min = 1.0\na_max = 500.0\n"
                           "load_in_self_tuning = false\ninitial_load_estimate = 3.0\nb_min = 2.0\n"));
-  const auto& r = s.controllers[0].smc.estimator;
+  const auto& r = s.controllers[0].smc()->estimator;
   EXPECT_EQ(r.robust.filter_bandwidth_rad_per_s, 25.0);
   EXPECT_EQ(r.robust.forgetting, 0.99);
   EXPECT_EQ(r.robust.initial_covariance, (std::array<double, 3>{10.0, 1000.0, 50.0}));
@@ -57,7 +57,7 @@ TEST(RobustKeys, DefaultsAndValues) {
   EXPECT_EQ(robust_with_b_bounds(r).b_min, 2.0);  // the robust estimator projects to the same bounds
   EXPECT_FALSE(r.load_in_self_tuning);
   // the paper method keeps its defaults
-  EXPECT_EQ(load(smc("")).controllers[0].smc.estimator.method, EstimatorMethod::paper);
+  EXPECT_EQ(load(smc("")).controllers[0].smc()->estimator.method, EstimatorMethod::paper);
 }
 
 TEST(RobustKeys, MethodSpecificKeysAreRefused) {

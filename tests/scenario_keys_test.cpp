@@ -61,7 +61,7 @@ Values values_of(const Scenario& sc) {
   const ReferenceSpec ref{sc.reference.component(0), sc.reference.offset_rad()};
   collect(v, "reference", ref, fields_of<ReferenceSpec>());
   if (sc.reference.size() > 1) collect(v, "reference.add", sc.reference.component(1), fields_of<ReferenceComponent<double>>());
-  collect(v, "controller", sc.controllers.at(0), fields_of<ControllerSpec>());
+  collect(v, "controller", controller_keys(sc.controllers.at(0)), fields_of<ControllerKeys>());
   for (const auto& change : sc.schedule) collect(v, "plant.schedule", change.parameters, fields_of<MotorParameters<double>>());
   for (const auto& f : sc.sensor.faults)
     v["sensor.fault"] = {double(f.first_sample), double(f.sample_count), double(f.kind), double(f.signal), f.angle_offset_rad};
@@ -124,8 +124,6 @@ std::vector<std::string> other_values(const KeySpec& s) {
 std::string scenario_for(const KeySpec& s, const std::string& line) {
   const std::string_view a = s.applies_to, sec = s.section;
   std::string type = first_of(a, {"pid", "lqr", "smc-fixed", "smc-adaptive"}, "smc-adaptive");
-  if (has_word(a, "fixed")) type = "smc-fixed";
-  if (has_word(a, "adaptive")) type = "smc-adaptive";
   const std::string method = first_of(a, {"paper", "robust"}, "paper");
   const std::string model = first_of(a, {"encoder"}, "ideal");
   const std::string shape = first_of(a, {"ramp", "sine", "step"}, "ramp");

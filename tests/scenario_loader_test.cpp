@@ -221,16 +221,16 @@ name = "lqr-default"
   const auto r = sc.reference.evaluate(0.25);  // sin(π/2) = 1
   EXPECT_NEAR(r.angle_rad, 0.5 + 0.25 * 0.25, 1e-12);
   ASSERT_EQ(sc.controllers.size(), 2u);
-  EXPECT_EQ(sc.controllers[0].type, ControllerType::pid);
-  EXPECT_DOUBLE_EQ(sc.controllers[0].pid.kp, 4.0);
-  EXPECT_DOUBLE_EQ(sc.controllers[0].pid.ki, 10.0);
-  EXPECT_TRUE(sc.controllers[0].pid.anti_windup);
-  EXPECT_DOUBLE_EQ(sc.controllers[0].pid.voltage_limit_v, 5.0);
+  EXPECT_EQ(sc.controllers[0].type(), ControllerType::pid);
+  EXPECT_DOUBLE_EQ(sc.controllers[0].pid()->kp, 4.0);
+  EXPECT_DOUBLE_EQ(sc.controllers[0].pid()->ki, 10.0);
+  EXPECT_TRUE(sc.controllers[0].pid()->anti_windup);
+  EXPECT_DOUBLE_EQ(sc.controllers[0].pid()->voltage_limit_v, 5.0);
   EXPECT_EQ(sc.controllers[1].name, "lqr-default");
   // LQR with the preset's nominal plant (no attachment), whatever the scenario's plant is.
-  EXPECT_NEAR(sc.controllers[1].lqr.gain[0], -31.62, 0.005);
-  EXPECT_NEAR(sc.controllers[1].lqr.gain[1], -0.988, 0.0005);
-  EXPECT_NEAR(sc.controllers[1].lqr.nominal_a_per_s, qube_servo_2<double>().first_order_a_per_s(), 1e-9);
+  EXPECT_NEAR(sc.controllers[1].lqr()->gains.gain[0], -31.62, 0.005);
+  EXPECT_NEAR(sc.controllers[1].lqr()->gains.gain[1], -0.988, 0.0005);
+  EXPECT_NEAR(sc.controllers[1].lqr()->gains.nominal_a_per_s, qube_servo_2<double>().first_order_a_per_s(), 1e-9);
   EXPECT_NO_THROW(validate(sc));
 }
 

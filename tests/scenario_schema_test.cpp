@@ -36,10 +36,10 @@ TEST(ScenarioSchema, EmptyFileLoadsTheCoreDefaults) {
   EXPECT_EQ(sc.duration_s, 10.0);
   EXPECT_EQ(sc.substeps, 10);
   EXPECT_EQ(sc.sensor.encoder.counts_per_rev, 2048);
-  EXPECT_EQ(sc.controllers[0].pid.kp, PidParameters<double>{}.kp);
-  EXPECT_EQ(sc.controllers[0].pid.ki, PidParameters<double>{}.ki);
-  EXPECT_EQ(sc.controllers[0].pid.kd, PidParameters<double>{}.kd);
-  const auto& smc = sc.controllers[1].smc;
+  EXPECT_EQ(sc.controllers[0].pid()->kp, PidParameters<double>{}.kp);
+  EXPECT_EQ(sc.controllers[0].pid()->ki, PidParameters<double>{}.ki);
+  EXPECT_EQ(sc.controllers[0].pid()->kd, PidParameters<double>{}.kd);
+  const auto& smc = *sc.controllers[1].smc();
   EXPECT_EQ(smc.c, SlidingModeParameters<double>{}.c);
   EXPECT_EQ(smc.estimator.rls.forgetting, RlsParameters<double>{}.forgetting);
   EXPECT_EQ(smc.estimator.rls.initial_covariance, RlsParameters<double>{}.initial_covariance);

@@ -124,7 +124,7 @@ TEST(SensorFaults, SampleTimeJitter) {
     EXPECT_GT(hi - lo, 2e-4) << "jitter must actually vary the period";
     EXPECT_NEAR(sum, 4.0, 4e-4) << "jitter, not drift";
     EXPECT_EQ(c.figures.fault_count, period.size() - 1) << "every jittered sample is flagged";
-    if (c.spec.type != io::ControllerType::lqr) {
+    if (c.spec.type() != io::ControllerType::lqr) {
       EXPECT_LT(c.figures.rms_error_deg, 5.0) << c.spec.name;
     }
   }

@@ -251,7 +251,7 @@ high = 0.999
   const std::string rows = sweep_run_rows(sw, 3);
   const Scenario replay = load_scenario_string(sweep_scenario_toml(sw, 3), "replay.toml");
   EXPECT_EQ(replay.motor.resistance_ohm, sweep_draw(sw, 3)[0]);
-  EXPECT_EQ(replay.controllers[0].smc.estimator.rls.forgetting[1], sweep_draw(sw, 3)[1]);
+  EXPECT_EQ(replay.controllers[0].smc()->estimator.rls.forgetting[1], sweep_draw(sw, 3)[1]);
   const ScenarioResult r = run_scenario(replay, false);
   std::ostringstream rms;
   char buf[32];

@@ -70,7 +70,7 @@ TEST(Tuning, NeverWorseThanTheInputAndTunedTomlReproducesTheObjective) {
     const auto& c = r.controllers[i];
     EXPECT_LE(c.tuned.objective, c.initial.objective) << c.name;
     EXPECT_EQ(reloaded.controllers[i].name, c.name);
-    EXPECT_EQ(reloaded.controllers[i].type, c.type);
+    EXPECT_EQ(reloaded.controllers[i].type(), c.type);
     const Evaluation again = evaluate(reloaded.controllers[i], set, r.options);
     EXPECT_NEAR(again.objective, c.tuned.objective, 1e-9 * c.tuned.objective) << c.name;
   }

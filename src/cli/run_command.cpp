@@ -30,7 +30,7 @@ std::string figures_table(const ScenarioResult& r) {
               "saturation_%", "faults"};
   for (const auto& c : r.controllers) {
     const auto& f = c.figures;
-    t.rows.push_back({safe_text(c.spec.name), std::string(to_string(c.spec.type)), significant(f.rms_error_deg),
+    t.rows.push_back({safe_text(c.spec.name), std::string(to_string(c.spec.type())), significant(f.rms_error_deg),
                       significant(f.max_abs_error_deg), significant(f.energy_paper_j),
                       significant(f.energy_electrical_j), significant(100.0 * f.saturation_fraction),
                       std::to_string(f.fault_count)});

@@ -176,7 +176,7 @@ double refuse_slow_controller(const io::Scenario& sc, const AnyController<double
   const io::ControllerSpec& spec = sc.controllers.front();
   const double cost_ns = measure_step_cost_ns(controller, sc.reference, sc.sample_time_s, 2000);
   if (cost_ns > double(ts_ns))
-    throw refusal(sc.source + ": controller '" + spec.name + "' (" + std::string(io::to_string(spec.type)) +
+    throw refusal(sc.source + ": controller '" + spec.name + "' (" + std::string(io::to_string(spec.type())) +
                           ") costs " + std::to_string(cost_ns * 1e-3) + " µs per step (median of 2000), more than " +
                           "sample_time_s = " + std::to_string(sc.sample_time_s * 1e6) +
                           " µs: it cannot run in real time here");
@@ -379,7 +379,7 @@ int run_rt(const RtOptions& o) {
   const Figures f = writer->figures();
   json summary;
   summary["scenario"] = {{"name", sc.name}, {"source", sc.source}, {"sample_time_s", ts}, {"duration_s", sc.duration_s}};
-  summary["controller"] = {{"type", std::string(io::to_string(spec.type))}, {"name", spec.name},
+  summary["controller"] = {{"type", std::string(io::to_string(spec.type()))}, {"name", spec.name},
                            {"step_cost_us", cost_ns * 1e-3}};
   summary["hardware"] = {{"endpoint", o.hardware}, {"protocol_version", board.version},
                          {"counts_per_rev", board.counts_per_rev}, {"voltage_limit_v", settings.voltage_limit_v}};

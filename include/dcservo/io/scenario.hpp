@@ -12,6 +12,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "dcservo/closed_loop.hpp"
@@ -50,14 +51,54 @@ constexpr std::array<EnumText<IntegratorChoice>, 3> enum_table(EnumTag<Integrato
 [[nodiscard]] constexpr std::string_view to_string(ControllerType t) noexcept { return enum_text(t); }
 [[nodiscard]] constexpr std::string_view to_string(SensorModel m) noexcept { return enum_text(m); }
 
-struct ControllerSpec {
+/// A [[controller]] table as written: the keys of every type, which is the
+/// section's schema (scenario_sections.hpp). The loader reads it and keeps
+/// the parameters its `type` selects in a ControllerSpec.
+struct ControllerKeys {
   ControllerType type = ControllerType::smc_adaptive;
   std::string name;
   PidParameters<double> pid{};
   LqrWeights<double> lqr_weights{};
-  LqrParameters<double> lqr{};  // gain solved at load time
   SlidingModeParameters<double> smc{};
 };
+
+/// An LQR: the weights as written and K solved from them at load time (nominal_lqr).
+struct LqrSpec {
+  LqrWeights<double> weights{};
+  LqrParameters<double> gains{};
+};
+
+/// The parameters of one controller type; smc-fixed and smc-adaptive are one
+/// alternative, told apart by SlidingModeParameters::mode.
+using ControllerParameters = std::variant<PidParameters<double>, LqrSpec, SlidingModeParameters<double>>;
+
+/// One controller of a scenario: its name and the parameters of its type.
+struct ControllerSpec {
+  std::string name;
+  ControllerParameters parameters{SlidingModeParameters<double>{}};
+
+  [[nodiscard]] ControllerType type() const noexcept {
+    if (std::holds_alternative<PidParameters<double>>(parameters)) return ControllerType::pid;
+    if (std::holds_alternative<LqrSpec>(parameters)) return ControllerType::lqr;
+    return std::get<SlidingModeParameters<double>>(parameters).mode == SwitchingGainMode::fixed
+               ? ControllerType::smc_fixed
+               : ControllerType::smc_adaptive;
+  }
+  /// The parameters of the type, or nullptr for another type.
+  [[nodiscard]] PidParameters<double>* pid() noexcept { return std::get_if<PidParameters<double>>(&parameters); }
+  [[nodiscard]] const PidParameters<double>* pid() const noexcept { return std::get_if<PidParameters<double>>(&parameters); }
+  [[nodiscard]] LqrSpec* lqr() noexcept { return std::get_if<LqrSpec>(&parameters); }
+  [[nodiscard]] const LqrSpec* lqr() const noexcept { return std::get_if<LqrSpec>(&parameters); }
+  [[nodiscard]] SlidingModeParameters<double>* smc() noexcept { return std::get_if<SlidingModeParameters<double>>(&parameters); }
+  [[nodiscard]] const SlidingModeParameters<double>* smc() const noexcept {
+    return std::get_if<SlidingModeParameters<double>>(&parameters);
+  }
+};
+
+/// The spec a [[controller]] table describes (the LQR gain not yet solved).
+[[nodiscard]] ControllerSpec controller_spec(const ControllerKeys& keys);
+/// The table that describes a spec: its type's keys, every other key at its default.
+[[nodiscard]] ControllerKeys controller_keys(const ControllerSpec& spec);
 
 /// The geometry [plant] derives J from: J = J_m + ½ m_h r_h² + ½ m_d r_d² (disk attached) + J_added.
 struct PlantInertia {

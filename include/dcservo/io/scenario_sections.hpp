@@ -78,19 +78,18 @@ constexpr auto fields(FieldsOf<ReferenceSpec>) noexcept {
 }
 static_assert(lists_every_member<ReferenceSpec>());
 
-constexpr auto fields(FieldsOf<ControllerSpec>) noexcept {
-  using P = ControllerSpec;
+constexpr auto fields(FieldsOf<ControllerKeys>) noexcept {
+  using P = ControllerKeys;
   return std::tuple{
       field("type", &P::type, "", ranges::real, "Controller kind."),
       field("name", &P::name, "", ranges::real,
             "Label in tables, summary.json and the CSV file name; default: the type (type-2, … when taken)."),
       field("", &P::pid, "", ranges::real, "PID gains.", "pid"),
       field("", &P::lqr_weights, "", ranges::real, "LQR weights.", "lqr"),
-      internal(&P::lqr, "K, solved at load time."),
       field("", &P::smc, "", ranges::real, "Sliding mode control.", "smc-fixed|smc-adaptive"),
   };
 }
-static_assert(lists_every_member<ControllerSpec>());
+static_assert(lists_every_member<ControllerKeys>());
 
 /// The top level and [plant]: keys over Scenario itself.
 struct TopSection {};
