@@ -143,7 +143,7 @@ void bind_identify(py::module_& m) {
         }
         const bool ok = !r.any_infeasible();
         return py::dict("tuning"_a = to_python(io::tuning_json(r)),
-                        "tuned_toml"_a = ok ? py::object(py::str(io::tuned_toml(text, r))) : py::object(py::none()),
+                        "tuned_toml"_a = ok ? py::object(py::str(io::tuned_toml(set.front().toml_text, r))) : py::object(py::none()),
                         "feasible"_a = ok);
       },
       "scenario"_a, "is_file"_a, "source"_a, "against"_a, "options"_a, "tuning.json's object and tuned.toml's text.");

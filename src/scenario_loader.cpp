@@ -310,15 +310,9 @@ Scenario load_scenario_table(const toml::table& root, const std::string& source_
 }
 
 Scenario load_scenario_string(std::string_view text, const std::string& source_name) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(source_name, int(e.source().begin.line), int(e.source().begin.column), "",
-                      "TOML syntax error: " + std::string(e.description()));
-  }
-  Scenario sc = parse(root, source_name);
-  sc.toml_text = std::string(text);
+  const ScenarioDocument doc = parse_scenario_toml(text, source_name);
+  Scenario sc = parse(doc.root, source_name);
+  sc.toml_text = scenario_text(doc, text);
   validate(sc);
   return sc;
 }

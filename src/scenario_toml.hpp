@@ -4,12 +4,30 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include <toml++/toml.h>
 
 #include "dcservo/io/scenario.hpp"
 
 namespace dcservo::io {
+
+/// A scenario document as read: the table with `extends` resolved
+/// (scenario_extends.cpp) and whether it extended a base.
+struct ScenarioDocument {
+  toml::table root;
+  bool extended = false;
+};
+
+/// Parses a scenario's TOML and resolves `extends` (a base file relative to
+/// source_name's folder, this document's keys written over it). Throws
+/// ConfigError with the file and line of a syntax error or of the `extends` key.
+[[nodiscard]] ScenarioDocument parse_scenario_toml(std::string_view text, const std::string& source_name);
+
+/// The text a loaded scenario records for its provenance: the text as written,
+/// or the resolved document when it extends a base (so a result, a sweep run
+/// and tuned.toml stand alone).
+[[nodiscard]] std::string scenario_text(const ScenarioDocument& d, std::string_view written);
 
 /// Loads and validates a scenario from a parsed table; `source_name` stands
 /// for the file in messages (lines are the table's source regions). Throws ConfigError.

@@ -441,16 +441,16 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
   sw.source = sweep_source;
   const std::string scenario_key = top.string("scenario");
   const int scenario_line = line_of(*root.get("scenario"));
-  std::string scenario_text;
+  std::string base_text;
   if (scenario_text_in != nullptr) {
-    scenario_text = *scenario_text_in;
+    base_text = *scenario_text_in;
     sw.scenario_source = scenario_source_in.empty() ? scenario_key : scenario_source_in;
   } else {
     namespace fs = std::filesystem;
     const fs::path p = fs::path(scenario_key).is_absolute() ? fs::path(scenario_key)
                                                              : fs::path(sweep_source).parent_path() / scenario_key;
     sw.scenario_source = p.lexically_normal().string();
-    scenario_text = read_file(sw.scenario_source, sweep_source, scenario_line, "scenario");
+    base_text = read_file(sw.scenario_source, sweep_source, scenario_line, "scenario");
   }
   const std::int64_t runs = [&] {
     const toml::node* n = root.get("runs");
@@ -461,26 +461,29 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
   }();
   sw.runs = std::uint64_t(runs);
   sw.seed = std::uint64_t(top.integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1, false));
+  ScenarioDocument doc;
+  try {
+    doc = parse_scenario_toml(base_text, sw.scenario_source);
+  } catch (const ConfigError& e) {
+    throw ConfigError(sweep_source, scenario_line, 0, "scenario", "the base scenario does not load: " + std::string(e.what()));
+  }
+  // A base that extends another is hashed resolved: a change to either file is a different sweep.
+  const std::string resolved_text = scenario_text(doc, base_text);
   sw.hash = [&] {
     std::uint64_t h = fnv1a(0xcbf29ce484222325ULL, "dcservo-sweep");
     h = fnv1a(h, std::string_view("\0", 1));
     h = fnv1a(h, sweep_text);
     h = fnv1a(h, std::string_view("\0", 1));
-    h = fnv1a(h, scenario_text);
+    h = fnv1a(h, resolved_text);
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
     return "fnv1a64:" + std::string(buf);
   }();
 
   auto tables = std::make_shared<SweepTables>();
+  tables->base = std::move(doc.root);
   try {
-    tables->base = toml::parse(scenario_text, sw.scenario_source);
     sw.base = load_scenario_table(tables->base, sw.scenario_source);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(sweep_source, scenario_line, 0, "scenario",
-                      "the base scenario does not load: " + sw.scenario_source + ":" +
-                          std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
-                          ": TOML syntax error: " + std::string(e.description()));
   } catch (const ConfigError& e) {
     throw ConfigError(sweep_source, scenario_line, 0, "scenario", "the base scenario does not load: " + std::string(e.what()));
   }

@@ -93,7 +93,9 @@ class TableReader {
   }
 
   [[noreturn]] void fail_at(const toml::source_region& where, std::string_view key, const std::string& problem) const {
-    throw ConfigError(file_, int(where.begin.line), int(where.begin.column), path(key), problem);
+    // A node from a base scenario (`extends`) carries the base file's name.
+    const std::string& file = where.path && !where.path->empty() ? *where.path : file_;
+    throw ConfigError(file, int(where.begin.line), int(where.begin.column), path(key), problem);
   }
   /// At the key's line if it is written, else at the table's.
   [[noreturn]] void fail(std::string_view key, const std::string& problem) const {
@@ -231,8 +233,7 @@ class TableReader {
         list += (list.empty() ? "" : ", ") + name;
         names.push_back(name);
       }
-      throw ConfigError(file_, int(k.source().begin.line), int(k.source().begin.column), path(k.str()),
-                        "unknown key" + did_you_mean(k.str(), names) + " (known here: " + list + ")");
+      fail_at(k.source(), k.str(), "unknown key" + did_you_mean(k.str(), names) + " (known here: " + list + ")");
     }
   }
 
@@ -253,7 +254,7 @@ class TableReader {
         if (w.empty()) found = true; else if (why.empty()) why = w;
       });
       if (!found && !why.empty())
-        throw ConfigError(file_, int(k.source().begin.line), int(k.source().begin.column), path(k.str()), why);
+        fail_at(k.source(), k.str(), why);
     }
   }
 

@@ -108,7 +108,7 @@ Command add_tune_command(CLI::App& app) {
               std::cerr << "nothing written\n";
               return 3;
             }
-            const std::string tuned = tuned_toml(text, result);
+            const std::string tuned = tuned_toml(set.front().toml_text, result);  // resolved if it extends a base
             (void)load_scenario_string(tuned, (o->out_dir / "tuned.toml").string());  // the normal loader accepts it
             OutputDirectory out(o->out_dir);
             out.write_text("tuned.toml", tuned);

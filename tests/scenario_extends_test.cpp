@@ -1,0 +1,160 @@
+// A scenario that extends another (src/scenario_extends.cpp): the base's keys
+// with the file's written over them. Checked against the same scenario written
+// out in full (the known truth), through every resolved key; messages name the
+// file that holds the bad key; cycles, missing bases and non-string paths are
+// refused at the `extends` line; the recorded text stands alone.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <unistd.h>
+
+#include "dcservo/io/config_error.hpp"
+#include "dcservo/io/provenance.hpp"
+#include "dcservo/io/scenario.hpp"
+
+namespace dcservo::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ScenarioExtends : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("dcservo-extends-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "base");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path file(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+  /// Every resolved key but the name.
+  static nlohmann::json keys(const Scenario& sc) {
+    nlohmann::json j = resolved_scenario_json(sc);
+    j.erase("name");
+    return j;
+  }
+  fs::path dir_;
+};
+
+const char* kBase = R"(name = "base"
+duration_s = 2.0
+sample_time_s = 0.001
+[plant]
+attachment = "disk"
+resistance_ohm = 9.0
+[sensor]
+model = "encoder"
+counts_per_rev = 1024
+[reference]
+type = "sine"
+amplitude_rad = 1.0
+[[controller]]
+type = "pid"
+kp = 4.0
+[[controller]]
+type = "lqr"
+)";
+
+TEST_F(ScenarioExtends, EqualsTheScenarioWrittenOutInFull) {
+  file("base/base.toml", kBase);
+  const fs::path derived = file("derived.toml", R"(extends = "base/base.toml"
+name = "derived"
+duration_s = 1.0
+[plant]
+inductance_h = 0.002
+[sensor]
+counts_per_rev = 4096
+[[controller]]
+type = "smc-fixed"
+rho = 150.0
+)");
+  const fs::path full = file("full.toml", R"(name = "full"
+duration_s = 1.0
+sample_time_s = 0.001
+[plant]
+attachment = "disk"
+resistance_ohm = 9.0
+inductance_h = 0.002
+[sensor]
+model = "encoder"
+counts_per_rev = 4096
+[reference]
+type = "sine"
+amplitude_rad = 1.0
+[[controller]]
+type = "smc-fixed"
+rho = 150.0
+)");
+  const Scenario a = load_scenario_file(derived.string());
+  const Scenario b = load_scenario_file(full.string());
+  EXPECT_EQ(a.name, "derived");
+  ASSERT_EQ(a.controllers.size(), 1u) << "an array of tables replaces the base's whole";
+  EXPECT_EQ(keys(a), keys(b));
+  // The recorded text stands alone: it loads from anywhere and means the same.
+  EXPECT_EQ(a.toml_text.find("extends"), std::string::npos);
+  EXPECT_EQ(keys(load_scenario_string(a.toml_text, "/nowhere/copy.toml")), keys(b));
+}
+
+TEST_F(ScenarioExtends, BasesChainAndTablesMergeKeyByKey) {
+  file("base/base.toml", kBase);
+  file("base/middle.toml", "extends = \"base.toml\"\n[plant]\nattachment = \"none\"\n");
+  const fs::path top = file("top.toml", "extends = \"base/middle.toml\"\n[plant]\nload_torque_nm = 0.001\n");
+  const Scenario sc = load_scenario_file(top.string());
+  EXPECT_EQ(sc.name, "base");
+  EXPECT_EQ(sc.controllers.size(), 2u);
+  EXPECT_DOUBLE_EQ(sc.motor.resistance_ohm, 9.0);          // from base.toml
+  EXPECT_DOUBLE_EQ(sc.motor.load_torque_nm, 0.001);        // from top.toml
+  EXPECT_DOUBLE_EQ(sc.motor.inertia_kgm2, qube_servo_2_inertia_kgm2(Attachment::none));  // middle.toml
+}
+
+TEST_F(ScenarioExtends, AKeyOfTheBaseIsReportedInTheBaseFile) {
+  file("base/bad.toml", "duration_s = 1.0\n[plant]\nresistence_ohm = 9.0\n");
+  const fs::path derived = file("derived.toml", "extends = \"base/bad.toml\"\n[[controller]]\ntype = \"pid\"\n");
+  try {
+    (void)load_scenario_file(derived.string());
+    FAIL() << "loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(e.file().find("bad.toml"), std::string::npos) << e.what();
+    EXPECT_EQ(e.line(), 3) << e.what();
+    EXPECT_EQ(e.key(), "plant.resistence_ohm") << e.what();
+  }
+  // A value of the derived file that does not fit the base's keys names the derived file.
+  file("base/base.toml", kBase);
+  const fs::path wrong = file("wrong.toml", "extends = \"base/base.toml\"\n\n[reference]\ntype = \"ramp\"\n");
+  try {
+    (void)load_scenario_file(wrong.string());
+    FAIL() << "a ramp with the base's sine amplitude loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(e.file().find("base.toml"), std::string::npos) << "amplitude_rad is written in the base: " << e.what();
+    EXPECT_EQ(e.key(), "reference.amplitude_rad") << e.what();
+  }
+}
+
+TEST_F(ScenarioExtends, BadExtendsIsRefusedAtItsLine) {
+  const auto expect_refused = [](const fs::path& p, const std::string& part) {
+    try {
+      (void)load_scenario_file(p.string());
+      ADD_FAILURE() << p << " loaded";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.key(), "extends") << e.what();
+      EXPECT_EQ(e.line(), 2) << e.what();
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  expect_refused(file("missing.toml", "# a comment\nextends = \"base/none.toml\"\n"), "none.toml");
+  expect_refused(file("number.toml", "\nextends = 3\n"), "expected a string");
+  expect_refused(file("empty.toml", "\nextends = \"\"\n"), "must not be empty");
+  file("a.toml", "\nextends = \"b.toml\"\n");
+  file("b.toml", "\nextends = \"a.toml\"\n");
+  expect_refused(dir_ / "a.toml", "cycle");
+  expect_refused(file("self.toml", "\nextends = \"self.toml\"\n"), "cycle");
+}
+
+}  // namespace
+}  // namespace dcservo::io
