@@ -1,11 +1,14 @@
 """03_compare_controllers — SMC fixed ρ, SMC adaptive ρ, LQR and PID on one scenario, plotted.
 
-The scenario is a plain dict with the keys of a scenario file.
+The scenario is a plain dict with the keys of a scenario file: it extends the
+paper's sine case (scenarios/paper/case-2-1.toml or case-2-2.toml, with the
+paper's four controllers and gains) and puts the encoder in place of the
+ideal sensor.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/03_compare_controllers.py [--out DIR]
 """
 import argparse
-import math
+import pathlib
 
 import dcservo
 import dcservo.plot
@@ -15,20 +18,11 @@ ap.add_argument("--out", default="results/compare-py")
 ap.add_argument("--attachment", default="none", choices=["none", "disk"])
 args = ap.parse_args()
 
+paper_case = {"none": "case-2-1.toml", "disk": "case-2-2.toml"}[args.attachment]
 scenario = {
+    "extends": str(pathlib.Path(__file__).resolve().parent.parent / "scenarios" / "paper" / paper_case),
     "name": f"sine, attachment {args.attachment}, encoder",
-    "duration_s": 10.0,
-    "sample_time_s": 0.001,
-    "plant": {"attachment": args.attachment},
-    "sensor": {"model": "encoder", "counts_per_rev": 2048},
-    "reference": {"type": "sine", "amplitude_rad": math.pi / 2, "frequency_hz": 0.5},
-    "controller": [
-        {"type": "smc-fixed", "rho": 200.0},
-        {"type": "smc-adaptive", "r": 0.5, "alpha": 20.0, "rho_min": 20.0,
-         "estimator": {"forgetting": [0.995, 0.995]}},
-        {"type": "lqr", "q": [1000.0, 1.0], "r_weight": 1.0},
-        {"type": "pid", "kp": 5.5, "ki": 10.0, "kd": 0.25},
-    ],
+    "sensor": {"model": "encoder"},
 }
 results = dcservo.run(scenario)
 

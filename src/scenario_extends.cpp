@@ -1,7 +1,8 @@
 // A scenario that extends another (docs/scenario.md, "Extending a scenario"):
-// `extends = "PATH"` at the top level names a base file, relative to the
-// folder of the file that names it. The result is the base document with this
-// document's keys written over it: tables merge key by key (recursively), any
+// `extends = "PATH"` (or an array of paths) at the top level names base
+// files, relative to the folder of the file that names them. The result is the
+// bases in the order written, each over the one before, with this document's
+// keys written over them: tables merge key by key (recursively), any
 // other value replaces the base's, and an array, an array of tables
 // ([[controller]], [[plant.schedule]], …) included, replaces the base's whole.
 // A base may extend another, up to kMaxExtendsDepth files; a cycle is refused.
@@ -47,14 +48,17 @@ void merge_over(toml::table& base, toml::table&& over) {
   }
 }
 
-toml::table resolve(toml::table doc, const std::string& source_name, std::set<std::string>& chain, int depth) {
-  const toml::node* ext = doc.get("extends");
-  if (ext == nullptr) return doc;
+toml::table resolve(toml::table doc, const std::string& source_name, std::set<std::string>& chain, int depth);
+
+/// One base named by `extends`, resolved in turn.
+toml::table load_base(const toml::node& name, const std::string& source_name, std::set<std::string>& chain, int depth,
+                      const toml::node& ext) {
   const auto fail = [&](const std::string& problem) -> ConfigError {
-    return ConfigError(source_name, int(ext->source().begin.line), int(ext->source().begin.column), "extends", problem);
+    return ConfigError(source_name, int(ext.source().begin.line), int(ext.source().begin.column), "extends", problem);
   };
-  if (!ext->is_string()) throw fail("expected a string, the path of the base scenario (relative to this file's folder)");
-  const std::string written = ext->as_string()->get();
+  if (!name.is_string())
+    throw fail("expected a string or an array of strings, the paths of the base scenarios (relative to this file's folder)");
+  const std::string written = name.as_string()->get();
   if (written.empty()) throw fail("must not be empty (allowed: the path of a scenario file)");
   if (depth >= kMaxExtendsDepth)
     throw fail("too deep (allowed: at most " + std::to_string(kMaxExtendsDepth) + " files extending one another)");
@@ -73,8 +77,24 @@ toml::table resolve(toml::table doc, const std::string& source_name, std::set<st
   std::ostringstream text;
   text << in.rdbuf();
   chain.insert(key);
-  toml::table merged = resolve(parse_text(text.str(), display_path(path)), display_path(path), chain, depth + 1);
+  toml::table base = resolve(parse_text(text.str(), display_path(path)), display_path(path), chain, depth + 1);
   chain.erase(key);
+  return base;
+}
+
+/// The bases in the order written, each over the one before, then `doc` over them.
+toml::table resolve(toml::table doc, const std::string& source_name, std::set<std::string>& chain, int depth) {
+  const toml::node* ext = doc.get("extends");
+  if (ext == nullptr) return doc;
+  toml::table merged;
+  if (const toml::array* names = ext->as_array()) {
+    if (names->empty())
+      throw ConfigError(source_name, int(ext->source().begin.line), int(ext->source().begin.column), "extends",
+                        "must not be empty (allowed: the path of a scenario file, or an array of them)");
+    for (const toml::node& name : *names) merge_over(merged, load_base(name, source_name, chain, depth, *ext));
+  } else {
+    merged = load_base(*ext, source_name, chain, depth, *ext);
+  }
   doc.erase("extends");
   merge_over(merged, std::move(doc));
   return merged;

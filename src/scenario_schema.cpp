@@ -138,7 +138,9 @@ std::string schema_markdown() {
         "`tests/scenario_schema_test.cpp` fails when this file is out of date.\n"
         "Units are in the key names. An unknown key, or a key that does not apply where it is written "
         "(\"applies to\": the values of the section's `type`, `method`, `model` or `kind` it needs), is an "
-        "error naming its line.\n";
+        "error naming its line.\n"
+        "A scenario can also start from other files with a top-level `extends = \"PATH\"` (or an array of "
+        "paths): docs/scenario.md, \"Extending a scenario\".\n";
   std::string_view current = "\x01";
   for (const auto& s : table()) {
     if (s.section != current) {

@@ -489,17 +489,11 @@ TEST(RobustEstimator, ConstantSpeedDataDoNotTellTheDisk) {
 // pause 18.9 %; with a pause counted in all samples, 46–65 % after a rest:
 // docs/robust-estimation.md.)
 TEST(RobustEstimator, LoadStepGuardLetsTheFirstMotionTeach) {
-  const std::string path = std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/case-1-1-encoder.toml";
-  std::ifstream file(path);
-  std::stringstream text;
-  text << file.rdbuf();
-  const std::string slope = "slope_rad_per_s = 1.5707963267948966";
+  const std::string folder = std::string(DCSERVO_SOURCE_DIR) + "/scenarios/robust/";
   for (const char* start : {"0.0", "1.0"}) {
-    std::string toml = text.str();
-    const auto at = toml.find(slope);
-    ASSERT_NE(at, std::string::npos);
-    toml.insert(at + slope.size(), std::string("\nstart_s = ") + start);
-    const auto sc = dcservo::io::load_scenario_string(toml, path);
+    const std::string toml = std::string("extends = \"case-1-1-encoder.toml\"\n[reference]\nstart_s = ") + start + "\n";
+    const auto sc = dcservo::io::load_scenario_string(toml, folder + "start-" + start + ".toml");
+    ASSERT_EQ(sc.reference.component(0).start_s, std::stod(start));
     int found = 0;
     for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
       if (sc.controllers[n].smc()->estimator.robust.load_step_threshold <= 0.0) continue;

@@ -2,7 +2,8 @@
 // with the file's written over them. Checked against the same scenario written
 // out in full (the known truth), through every resolved key; messages name the
 // file that holds the bad key; cycles, missing bases and non-string paths are
-// refused at the `extends` line; the recorded text stands alone.
+// refused at the `extends` line; an array of bases merges in order; the
+// recorded text stands alone.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -113,6 +114,21 @@ TEST_F(ScenarioExtends, BasesChainAndTablesMergeKeyByKey) {
   EXPECT_DOUBLE_EQ(sc.motor.inertia_kgm2, qube_servo_2_inertia_kgm2(Attachment::none));  // middle.toml
 }
 
+TEST_F(ScenarioExtends, AnArrayOfBasesMergesInTheOrderWritten) {
+  file("base/base.toml", kBase);
+  file("base/controllers.toml", "[[controller]]\ntype = \"smc-adaptive\"\nname = \"only\"\n[plant]\nresistance_ohm = 7.0\n");
+  const fs::path derived = file("derived.toml", "extends = [\"base/base.toml\", \"base/controllers.toml\"]\n");
+  const Scenario sc = load_scenario_file(derived.string());
+  ASSERT_EQ(sc.controllers.size(), 1u);
+  EXPECT_EQ(sc.controllers[0].name, "only");
+  EXPECT_DOUBLE_EQ(sc.motor.resistance_ohm, 7.0);  // the later base wins
+  EXPECT_EQ(sc.sensor.encoder.counts_per_rev, 1024);  // the earlier base's keys stay
+  const fs::path reversed = file("reversed.toml", "extends = [\"base/controllers.toml\", \"base/base.toml\"]\n");
+  const Scenario r = load_scenario_file(reversed.string());
+  EXPECT_EQ(r.controllers.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.motor.resistance_ohm, 9.0);
+}
+
 TEST_F(ScenarioExtends, AKeyOfTheBaseIsReportedInTheBaseFile) {
   file("base/bad.toml", "duration_s = 1.0\n[plant]\nresistence_ohm = 9.0\n");
   const fs::path derived = file("derived.toml", "extends = \"base/bad.toml\"\n[[controller]]\ntype = \"pid\"\n");
@@ -150,6 +166,8 @@ TEST_F(ScenarioExtends, BadExtendsIsRefusedAtItsLine) {
   expect_refused(file("missing.toml", "# a comment\nextends = \"base/none.toml\"\n"), "none.toml");
   expect_refused(file("number.toml", "\nextends = 3\n"), "expected a string");
   expect_refused(file("empty.toml", "\nextends = \"\"\n"), "must not be empty");
+  expect_refused(file("none.toml", "\nextends = []\n"), "must not be empty");
+  expect_refused(file("mixed.toml", "\nextends = [\"base/none.toml\", 1]\n"), "none.toml");
   file("a.toml", "\nextends = \"b.toml\"\n");
   file("b.toml", "\nextends = \"a.toml\"\n");
   expect_refused(dir_ / "a.toml", "cycle");

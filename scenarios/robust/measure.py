@@ -90,8 +90,9 @@ names = None
 for name in ["case-2-1-encoder-added", "case-2-2-encoder-removed"]:
     for sensor in ["encoder", "ideal"]:
         for at in [3.3, 4.0, 5.0, 6.2, 7.7]:
-            text = (here / f"{name}.toml").read_text().replace("at_s = 5.0", f"at_s = {at}")
-            text = text.replace('model = "encoder"', f'model = "{sensor}"')
+            attachment = "disk" if name.endswith("-added") else "none"
+            text = (f'extends = "{here / name}.toml"\n[[plant.schedule]]\nat_s = {at}\nattachment = "{attachment}"\n'
+                    f'[sensor]\nmodel = "{sensor}"\n')
             d = out / "change-time" / f"{name}-{sensor}-{at}"
             d.mkdir(parents=True, exist_ok=True)
             (d / "scenario.toml").write_text(text)

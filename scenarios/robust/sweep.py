@@ -13,8 +13,7 @@ here = pathlib.Path(__file__).resolve().parent
 
 def run(base, tag, keys):
     """base scenario's plant/sensor/reference with one smc-adaptive controller of the given estimator keys."""
-    text = (here / f"{base}.toml").read_text()
-    text = text[:text.index("[[controller]]")]
+    text = f'extends = "{here / base}.toml"\n'  # its [[controller]] tables are replaced by this one
     text += '[[controller]]\ntype = "smc-adaptive"\nname = "c"\n[controller.estimator]\nmethod = "robust"\n'
     text += "".join(f"{k} = {v}\n" for k, v in keys.items())
     d = out / tag / base
