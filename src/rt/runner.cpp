@@ -194,6 +194,22 @@ HardwareLoopSettings<double> loop_settings(const io::Scenario& sc, const BoardIn
   return settings;
 }
 
+/// One line on what runs in place of what the scenario says: its first
+/// controller only, and the board's encoder instead of its [sensor].
+void announce(const io::Scenario& sc, const BoardInfo& board, const HardwareLoopSettings<double>& settings) {
+  const io::ControllerSpec& spec = sc.controllers.front();
+  std::cerr << "rt: controller '" << io::safe_text(spec.name) << "' (" << io::to_string(spec.type()) << ")";
+  if (sc.controllers.size() > 1)
+    std::cerr << ", the first of the scenario's " << sc.controllers.size() << " (the others do not run)";
+  std::cerr << "; the board's encoder, " << board.counts_per_rev << " counts/rev";
+  if (sc.sensor.model != io::SensorModel::encoder || sc.sensor.encoder.counts_per_rev != board.counts_per_rev)
+    std::cerr << " (the scenario's [sensor]: " << io::to_string(sc.sensor.model)
+              << (sc.sensor.model == io::SensorModel::encoder ? ", " + std::to_string(sc.sensor.encoder.counts_per_rev) + " counts/rev" : std::string())
+              << ")";
+  std::cerr << ", velocity filter " << settings.cutoff_rad_per_s << " rad/s; V_max " << settings.voltage_limit_v
+            << " V\n";
+}
+
 /// A few reads at the period (no voltage written, not logged), so that the first samples of the run
 /// do not pay for cold caches and page faults.
 void warm_up(Link& link, std::int64_t ts_ns) {
@@ -358,6 +374,7 @@ int run_rt(const RtOptions& o) {
   std::unique_ptr<Link> link = open_link(endpoint);
   const BoardInfo board = link->hello(std::uint64_t(ts_ns), o.hello_timeout_s);
   const HardwareLoopSettings<double> settings = loop_settings(sc, board, o);
+  if (!o.quiet) announce(sc, board, settings);
   Loop loop(settings, sc.reference, controller);
   const std::uint64_t samples = sc.loop_settings().sample_count();
   warm_up(*link, ts_ns);
