@@ -30,7 +30,7 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for jobs in (1, 2):
             start = time.perf_counter()
-            subprocess.run([a.cli, "sweep", a.sweep, "--jobs", str(jobs), "--out", f"{tmp}/j{jobs}", "--quiet"], check=True)
+            subprocess.run([a.cli, "sweep", a.sweep, "--jobs", str(jobs), "--out", f"{tmp}/j{jobs}", "--quiet", "--no-plots"], check=True)
             walls[f"cli --jobs {jobs}"] = time.perf_counter() - start
         cli_rows = Path(f"{tmp}/j1/runs.csv").read_text()
         assert cli_rows == Path(f"{tmp}/j2/runs.csv").read_text()
