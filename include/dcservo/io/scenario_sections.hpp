@@ -155,27 +155,28 @@ struct KeyView {
 inline std::string join_applies(const std::string& outer, std::string_view inner) {
   if (outer.empty()) return std::string(inner);
   if (inner.empty()) return outer;
-  std::vector<std::string> outer_words, inner_words;
-  const auto split = [](std::string_view list, std::vector<std::string>& out) {
+  const auto has = [](std::string_view list, std::string_view word) {
     for (std::size_t start = 0; start <= list.size();) {
       const std::size_t end = std::min(list.find('|', start), list.size());
-      out.emplace_back(list.substr(start, end - start));
+      if (list.substr(start, end - start) == word) return true;
+      start = end + 1;
+    }
+    return false;
+  };
+  const auto for_each_word = [](std::string_view list, auto&& f) {
+    for (std::size_t start = 0; start <= list.size();) {
+      const std::size_t end = std::min(list.find('|', start), list.size());
+      f(list.substr(start, end - start));
       start = end + 1;
     }
   };
-  split(outer, outer_words);
-  split(inner, inner_words);
-  const auto in = [](const std::vector<std::string>& words, const std::string& w) {
-    return std::find(words.begin(), words.end(), w) != words.end();
-  };
   bool narrows = false;
-  for (const auto& w : inner_words) narrows = narrows || in(outer_words, w);
+  for_each_word(inner, [&](std::string_view w) { narrows = narrows || has(outer, w); });
+  if (!narrows) return outer + "|" + std::string(inner);
   std::string out;
-  const auto add = [&out](const std::string& w) { out += (out.empty() ? "" : "|") + w; };
-  for (const auto& w : outer_words)
-    if (!narrows || in(inner_words, w)) add(w);
-  for (const auto& w : inner_words)
-    if (!in(outer_words, w)) add(w);
+  const auto add = [&out](std::string_view w) { (out += out.empty() ? "" : "|") += w; };
+  for_each_word(outer, [&](std::string_view w) { if (has(inner, w)) add(w); });
+  for_each_word(inner, [&](std::string_view w) { if (!has(outer, w)) add(w); });
   return out;
 }
 
