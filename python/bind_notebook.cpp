@@ -13,6 +13,7 @@
 #include "dcservo/controller.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
+#include "dcservo/io/figures_table.hpp"
 #include "dcservo/io/text_table.hpp"
 
 namespace py = pybind11;
@@ -57,6 +58,18 @@ void bind_notebook(py::module_& m) {
       },
       "header"_a, "rows"_a, "format"_a = "text", "css_class"_a = "",
       "The cells as an aligned text, Markdown or HTML table (the C++ formatter of the CLI and report).");
+
+  m.def(
+      "_figures_table",
+      [](const std::string& controllers_json, const std::string& format, const std::string& css_class) {
+        const io::TextTable t = io::figures_table(nlohmann::json::parse(controllers_json));
+        if (format == "html") return t.html(css_class);
+        if (format == "markdown") return t.markdown();
+        if (format == "text") return t.plain();
+        throw py::value_error("format '" + format + "' (allowed: text, markdown, html)");
+      },
+      "controllers_json"_a, "format"_a = "text", "css_class"_a = "",
+      "The run table of `dcservo run` (figures_table.hpp) from controller summaries as JSON.");
 
   py::class_<StepController>(m, "Controller",
                              "Any controller of the scenario schema (PID, LQR, fixed/adaptive-ρ SMC with the paper's or "

@@ -19,6 +19,7 @@ file(GENERATE OUTPUT "${_paper_cpp}" CONTENT "${_paper_body}")
 
 add_library(dcservo STATIC
   scenario_schema.cpp
+  figures_table.cpp
   scenario_extends.cpp
   scenario_loader.cpp
   simulation.cpp

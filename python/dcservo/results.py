@@ -12,12 +12,9 @@ CSV columns (``t_s`` seconds, ``theta_rad`` radians, ...).
 """
 from __future__ import annotations
 
+import json
+import math
 from typing import Iterator
-
-#: The figures shown by the HTML/text tables, in order (the CLI's `run` table).
-TABLE_FIGURES = ("rms_error_deg", "max_abs_error_deg", "energy_paper_j", "energy_electrical_j",
-                 "saturation_fraction", "final_a_error_pct", "final_b_error_pct", "fault_count")
-
 
 def _ext():
     from . import extension
@@ -38,10 +35,12 @@ def _cell(value) -> str:
 
 
 def figures_table(controllers, fmt: str = "html") -> str:
-    """The figures of controller results as a table (fmt: 'html', 'markdown' or 'text')."""
-    header = ["controller", "type"] + list(TABLE_FIGURES)
-    rows = [[c.name, c.type] + [_cell(c.figures.get(k)) for k in TABLE_FIGURES] for c in controllers]
-    return _ext()._table(header, rows, fmt, "dcservo-figures")
+    """The figures of controller results as the table ``dcservo run`` prints
+    (fmt: 'html', 'markdown' or 'text'); the columns are defined once, in C++."""
+    def finite(v):
+        return None if isinstance(v, float) and not math.isfinite(v) else v
+    summaries = [{k: finite(v) for k, v in c.summary().items()} for c in controllers]
+    return _ext()._figures_table(json.dumps(summaries), fmt, "dcservo-figures")
 
 
 class ControllerResult:

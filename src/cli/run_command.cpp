@@ -17,6 +17,7 @@
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_limits.hpp"
 #include "dcservo/io/simulation.hpp"
+#include "dcservo/io/figures_table.hpp"
 #include "dcservo/io/text_table.hpp"
 
 namespace dcservo::cli {
@@ -24,18 +25,10 @@ namespace {
 
 using namespace dcservo::io;
 
-std::string figures_table(const ScenarioResult& r) {
-  TextTable t;
-  t.header = {"controller", "type", "rms_error_deg", "max_abs_error_deg", "energy_paper_j", "energy_electrical_j",
-              "saturation_%", "faults"};
-  for (const auto& c : r.controllers) {
-    const auto& f = c.figures;
-    t.rows.push_back({safe_text(c.spec.name), std::string(to_string(c.spec.type())), significant(f.rms_error_deg),
-                      significant(f.max_abs_error_deg), significant(f.energy_paper_j),
-                      significant(f.energy_electrical_j), significant(100.0 * f.saturation_fraction),
-                      std::to_string(f.fault_count)});
-  }
-  return t.plain();
+std::string run_table(const ScenarioResult& r) {
+  nlohmann::json controllers = nlohmann::json::array();
+  for (const auto& c : r.controllers) controllers.push_back(controller_json(c));
+  return figures_table(controllers).plain();
 }
 
 struct RunOptions {
@@ -89,7 +82,7 @@ Command add_run_command(CLI::App& app) {
               if (!options->quiet)
                 std::cout << safe_text(sc.name) << "  (" << sc.duration_s << " s, Ts = " << sc.sample_time_s * 1e3
                           << " ms, sensor " << to_string(sc.sensor.model) << ")\n\n"
-                          << figures_table(result) << "\nwrote " << display_path(options->out_dir / "summary.json")
+                          << run_table(result) << "\nwrote " << display_path(options->out_dir / "summary.json")
                           << (series ? " and " + std::to_string(result.controllers.size()) + " CSV file(s)" : std::string())
                           << "\n";
               return report_divergence(diverged_runs(result), options->allow_divergence, std::cerr);

@@ -96,6 +96,15 @@ def test_to_pandas_and_html(result):
     assert "rms_error_deg" in result.table("text")
 
 
+def test_table_is_the_one_dcservo_run_prints(cli, tmp_path):
+    case = SOURCE_DIR / "scenarios" / "paper" / "case-2-2.toml"
+    printed = subprocess.run([str(cli), "run", str(case), "--out", str(tmp_path / "out")],
+                             check=True, capture_output=True, text=True).stdout
+    table = dcservo.run(str(case)).table("text")
+    assert table.strip() and table.strip() in printed
+    assert "saturation_%" in table.splitlines()[0]
+
+
 def test_provenance_on_python_results(result):
     p = result.provenance
     assert p["dcservo_version"] == dcservo.__version__
