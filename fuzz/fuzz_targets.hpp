@@ -28,7 +28,7 @@ namespace dcservo::fuzz {
 inline void fuzz_loader(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   try {
-    const io::Scenario s = io::load_scenario_string(text, "fuzz.toml");
+    const io::Scenario s = io::load_scenario_string(text, "fuzz.toml", io::ExtendsPolicy::refuse);  // no file access
     io::validate(s);  // a loaded scenario is valid
   } catch (const io::ConfigError&) {
   }

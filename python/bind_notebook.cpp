@@ -61,15 +61,29 @@ void bind_notebook(py::module_& m) {
 
   m.def(
       "_figures_table",
-      [](const std::string& controllers_json, const std::string& format, const std::string& css_class) {
-        const io::TextTable t = io::figures_table(nlohmann::json::parse(controllers_json));
+      [](const std::vector<py::dict>& summaries, const std::string& format, const std::string& css_class) {
+        // By hand, not through JSON text: ±inf figures stay numbers (JSON has no infinity).
+        nlohmann::json controllers = nlohmann::json::array();
+        for (const py::dict& d : summaries) {
+          nlohmann::json c = nlohmann::json::object();
+          for (const auto& [key, value] : d) {
+            const std::string k = py::str(key);
+            if (value.is_none()) c[k] = nullptr;
+            else if (py::isinstance<py::bool_>(value)) c[k] = value.cast<bool>();
+            else if (py::isinstance<py::int_>(value)) c[k] = value.cast<long long>();
+            else if (py::isinstance<py::float_>(value)) c[k] = value.cast<double>();
+            else c[k] = std::string(py::str(value));
+          }
+          controllers.push_back(std::move(c));
+        }
+        const io::TextTable t = io::figures_table(controllers);
         if (format == "html") return t.html(css_class);
         if (format == "markdown") return t.markdown();
         if (format == "text") return t.plain();
         throw py::value_error("format '" + format + "' (allowed: text, markdown, html)");
       },
-      "controllers_json"_a, "format"_a = "text", "css_class"_a = "",
-      "The run table of `dcservo run` (figures_table.hpp) from controller summaries as JSON.");
+      "summaries"_a, "format"_a = "text", "css_class"_a = "",
+      "The run table of `dcservo run` (figures_table.hpp) from controller summaries ({name, type, ...figures}).");
 
   py::class_<StepController>(m, "Controller",
                              "Any controller of the scenario schema (PID, LQR, fixed/adaptive-ρ SMC with the paper's or "

@@ -106,6 +106,10 @@ void bind_run(py::module_& m) {
           return to_python(io::scenario_json(io::load_scenario_string(text, source)));
         },
         "text"_a, "source"_a);
+  m.def("_resolved_text",
+        [](const std::string& text, const std::string& source) { return io::load_scenario_string(text, source).toml_text; },
+        "text"_a, "source"_a,
+        "The scenario's text with `extends` resolved (the text itself when it extends nothing): it stands alone.");
 }
 
 }  // namespace dcservo::python

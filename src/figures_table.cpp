@@ -22,7 +22,7 @@ constexpr Column kColumns[] = {
 
 std::string cell(const nlohmann::json& v, double scale) {
   if (v.is_null()) return "—";
-  if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
+  if ((v.is_number_integer() || v.is_number_unsigned()) && scale == 1.0) return v.dump();  // counts
   if (v.is_number()) return significant(scale * v.get<double>());
   if (v.is_string()) return safe_text(v.get<std::string>());
   return v.dump();

@@ -1,17 +1,22 @@
-// A scenario that extends another (docs/scenario.md, "Extending a scenario"):
-// `extends = "PATH"` (or an array of paths) at the top level names base
-// files, relative to the folder of the file that names them. The result is the
-// bases in the order written, each over the one before, with this document's
-// keys written over them: tables merge key by key (recursively), any
-// other value replaces the base's, and an array, an array of tables
-// ([[controller]], [[plant.schedule]], …) included, replaces the base's whole.
-// A base may extend another, up to kMaxExtendsDepth files; a cycle is refused.
-// Nodes keep the file and line they were written at, so a message about a key
-// of the base names the base file.
+// A scenario that extends others (docs/scenario.md, "Extending a scenario"):
+// `extends = "PATH"` or an array of paths at the top level names base files,
+// relative to the folder of the file that names them.
+//
+// The files form a graph; it is linearised depth first, bases before the file
+// that names them, in the order written, and a file reached twice (two bases
+// with a common ancestor) is merged once, at its first place. The documents
+// are then written over one another in that order: tables merge key by key
+// (recursively), an inline table (`reference = { type = "step" }`) replaces
+// the table whole, and any other value replaces the earlier one: an array,
+// an array of tables ([[controller]], [[plant.schedule]], …) included.
+// At most kMaxExtendsDepth levels of `extends`; a cycle is refused.
+// Nodes are moved, never copied, so they keep the file and line they were
+// written at, and a message about a key of a base names the base file.
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/safe_text.hpp"
@@ -24,8 +29,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kMaxExtendsDepth = 8;
-
 toml::table parse_text(std::string_view text, const std::string& source_name) {
   try {
     return toml::parse(text, source_name);
@@ -35,11 +38,12 @@ toml::table parse_text(std::string_view text, const std::string& source_name) {
   }
 }
 
-/// Writes `over`'s keys over `base` (moving the nodes, which keeps their source regions).
+/// Writes `over`'s keys over `base`.
 void merge_over(toml::table& base, toml::table&& over) {
   for (auto&& [key, node] : over) {
     toml::table* mine = base[key].as_table();
-    if (mine != nullptr && node.is_table()) {
+    const toml::table* theirs = node.as_table();
+    if (mine != nullptr && theirs != nullptr && !theirs->is_inline()) {
       merge_over(*mine, std::move(*node.as_table()));
       continue;
     }
@@ -48,70 +52,90 @@ void merge_over(toml::table& base, toml::table&& over) {
   }
 }
 
-toml::table resolve(toml::table doc, const std::string& source_name, std::set<std::string>& chain, int depth);
-
-/// One base named by `extends`, resolved in turn.
-toml::table load_base(const toml::node& name, const std::string& source_name, std::set<std::string>& chain, int depth,
-                      const toml::node& ext) {
-  const auto fail = [&](const std::string& problem) -> ConfigError {
-    return ConfigError(source_name, int(ext.source().begin.line), int(ext.source().begin.column), "extends", problem);
-  };
-  if (!name.is_string())
-    throw fail("expected a string or an array of strings, the paths of the base scenarios (relative to this file's folder)");
-  const std::string written = name.as_string()->get();
-  if (written.empty()) throw fail("must not be empty (allowed: the path of a scenario file)");
-  if (depth >= kMaxExtendsDepth)
-    throw fail("too deep (allowed: at most " + std::to_string(kMaxExtendsDepth) + " files extending one another)");
-  const fs::path path = (fs::path(source_name).parent_path() / written).lexically_normal();
+std::string identity(const fs::path& p) {
   std::error_code ec;
-  const fs::path canonical = fs::weakly_canonical(path, ec);
-  const std::string key = ec ? path.string() : canonical.string();
-  if (chain.count(key)) throw fail("'" + display_path(path) + "' extends this file again (a cycle)");
-  try {
-    check_scenario_file(path.string());
-  } catch (const ConfigError& e) {
-    throw fail("the base scenario " + display_path(path) + ": " + e.problem());
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw fail("cannot open the base scenario " + display_path(path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  chain.insert(key);
-  toml::table base = resolve(parse_text(text.str(), display_path(path)), display_path(path), chain, depth + 1);
-  chain.erase(key);
-  return base;
+  const fs::path c = fs::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal().string() : c.string();
 }
 
-/// The bases in the order written, each over the one before, then `doc` over them.
-toml::table resolve(toml::table doc, const std::string& source_name, std::set<std::string>& chain, int depth) {
-  const toml::node* ext = doc.get("extends");
-  if (ext == nullptr) return doc;
-  toml::table merged;
-  if (const toml::array* names = ext->as_array()) {
-    if (names->empty())
-      throw ConfigError(source_name, int(ext->source().begin.line), int(ext->source().begin.column), "extends",
-                        "must not be empty (allowed: the path of a scenario file, or an array of them)");
-    for (const toml::node& name : *names) merge_over(merged, load_base(name, source_name, chain, depth, *ext));
-  } else {
-    merged = load_base(*ext, source_name, chain, depth, *ext);
+/// The files of the graph in merge order, each document without its `extends`.
+class Linearisation {
+ public:
+  std::vector<toml::table> documents;
+
+  /// `doc` is the file at `location` (shown as `shown`); `depth` levels of extends above it.
+  void add(toml::table doc, const fs::path& location, const std::string& shown, int depth) {
+    const std::string id = identity(location);
+    chain_.push_back(id);
+    if (const toml::node* ext = doc.get("extends")) {
+      const auto fail = [&](const std::string& problem) {
+        return ConfigError(shown, int(ext->source().begin.line), int(ext->source().begin.column), "extends", problem);
+      };
+      std::vector<const toml::node*> names;
+      if (const toml::array* list = ext->as_array()) {
+        if (list->empty()) throw fail("must not be empty (allowed: the path of a scenario file, or an array of them)");
+        for (const toml::node& n : *list) names.push_back(&n);
+      } else {
+        names.push_back(ext);
+      }
+      for (const toml::node* name : names) add_base(*name, location, depth, fail);
+      doc.erase("extends");
+    }
+    chain_.pop_back();
+    if (done_.insert(id).second) documents.push_back(std::move(doc));
   }
-  doc.erase("extends");
-  merge_over(merged, std::move(doc));
-  return merged;
-}
+
+ private:
+  template <typename Fail>
+  void add_base(const toml::node& name, const fs::path& location, int depth, const Fail& fail) {
+    if (!name.is_string())
+      throw fail("expected a string or an array of strings, the paths of the base scenarios (relative to this file's folder)");
+    const std::string written = name.as_string()->get();
+    if (written.empty()) throw fail("must not be empty (allowed: the path of a scenario file)");
+    if (depth >= kMaxExtendsDepth)
+      throw fail("too deep (allowed: at most " + std::to_string(kMaxExtendsDepth) + " levels of extends)");
+    const fs::path path = (location.parent_path() / fs::path(written)).lexically_normal();
+    const std::string shown = display_path(path);
+    const std::string id = identity(path);
+    for (std::size_t n = 0; n < chain_.size(); ++n)
+      if (chain_[n] == id) {
+        std::string cycle;
+        for (std::size_t m = n; m < chain_.size(); ++m) cycle += display_path(fs::path(chain_[m]).filename()) + " → ";
+        throw fail("'" + shown + "' is already being extended (a cycle: " + cycle + display_path(path.filename()) + ")");
+      }
+    if (done_.count(id)) return;  // a common ancestor, merged once at its first place
+    try {
+      check_scenario_file(path.string());
+    } catch (const ConfigError& e) {
+      throw fail("the base scenario " + shown + ": " + e.problem());
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw fail("cannot open the base scenario " + shown);
+    std::ostringstream text;
+    text << in.rdbuf();
+    add(parse_text(text.str(), shown), path, shown, depth + 1);
+  }
+
+  std::vector<std::string> chain_;  // the files being resolved, outermost first
+  std::set<std::string> done_;
+};
 
 }  // namespace
 
-ScenarioDocument parse_scenario_toml(std::string_view text, const std::string& source_name) {
+ScenarioDocument parse_scenario_toml(std::string_view text, const std::string& source_name,
+                                     const std::filesystem::path& location, ExtendsPolicy policy) {
   ScenarioDocument d;
   d.root = parse_text(text, source_name);
-  d.extended = d.root.contains("extends");
-  if (!d.extended) return d;
-  std::set<std::string> chain;
-  std::error_code ec;
-  const fs::path self = fs::weakly_canonical(fs::path(source_name), ec);
-  if (!ec) chain.insert(self.string());
-  d.root = resolve(std::move(d.root), source_name, chain, 0);
+  const toml::node* ext = d.root.get("extends");
+  if (ext == nullptr) return d;
+  if (policy == ExtendsPolicy::refuse)
+    throw ConfigError(source_name, int(ext->source().begin.line), int(ext->source().begin.column), "extends",
+                      "not allowed here: this scenario must stand alone");
+  d.extended = true;
+  Linearisation files;
+  files.add(std::move(d.root), location, source_name, 0);
+  d.root = toml::table{};
+  for (toml::table& doc : files.documents) merge_over(d.root, std::move(doc));
   return d;
 }
 

@@ -4,6 +4,7 @@
 // ConfigError naming file, line, key and the allowed values.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -22,6 +23,8 @@
 #include "table_reader.hpp"
 
 namespace dcservo::io {
+
+namespace fs = std::filesystem;
 
 double PlantInertia::total(Attachment attachment) const noexcept {
   const double hub = 0.5 * hub_mass_kg * std::pow(hub_radius_m, 2);
@@ -245,7 +248,8 @@ Scenario parse(const toml::table& root, const std::string& file) {
   Scenario sc;
   sc.source = file;
   TableReader top(file, root, "");
-  top.read(sc, section_fields(TopSection{}), {"plant", "sensor", "reference", "controller"}, {}, kNothing);
+  // `extends` is resolved before (scenario_extends.cpp); listed so that a typo of it gets a suggestion.
+  top.read(sc, section_fields(TopSection{}), {"plant", "sensor", "reference", "controller", "extends"}, {}, kNothing);
   if (!top.has("name")) sc.name = file;
   Places places;
   places.top = &top;
@@ -309,12 +313,18 @@ Scenario load_scenario_table(const toml::table& root, const std::string& source_
   return parse(root, source_name);
 }
 
-Scenario load_scenario_string(std::string_view text, const std::string& source_name) {
-  const ScenarioDocument doc = parse_scenario_toml(text, source_name);
+namespace {
+Scenario load_text(std::string_view text, const std::string& source_name, const fs::path& location, ExtendsPolicy extends) {
+  const ScenarioDocument doc = parse_scenario_toml(text, source_name, location, extends);
   Scenario sc = parse(doc.root, source_name);
   sc.toml_text = scenario_text(doc, text);
   validate(sc);
   return sc;
+}
+}  // namespace
+
+Scenario load_scenario_string(std::string_view text, const std::string& source_name, ExtendsPolicy extends) {
+  return load_text(text, source_name, fs::path(source_name), extends);
 }
 
 Scenario load_scenario_file(const std::string& path) {
@@ -323,7 +333,7 @@ Scenario load_scenario_file(const std::string& path) {
   if (!in) throw ConfigError(display_path(path), 0, 0, "", "cannot open the scenario file");
   std::ostringstream text;
   text << in.rdbuf();
-  return load_scenario_string(text.str(), display_path(path));
+  return load_text(text.str(), display_path(path), fs::path(path), ExtendsPolicy::resolve);
 }
 
 void validate(const Scenario& s) {

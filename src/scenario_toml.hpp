@@ -3,6 +3,7 @@
 // interface). Used by the sweep, which edits a parsed base scenario per run.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <string_view>
 
@@ -19,10 +20,13 @@ struct ScenarioDocument {
   bool extended = false;
 };
 
-/// Parses a scenario's TOML and resolves `extends` (a base file relative to
-/// source_name's folder, this document's keys written over it). Throws
-/// ConfigError with the file and line of a syntax error or of the `extends` key.
-[[nodiscard]] ScenarioDocument parse_scenario_toml(std::string_view text, const std::string& source_name);
+/// Parses a scenario's TOML and resolves `extends` (scenario_extends.cpp):
+/// bases relative to the folder of `location`, the file's real path (which
+/// opens files; `source_name` is how messages show it). Throws ConfigError
+/// with the file and line of a syntax error or of the `extends` key.
+[[nodiscard]] ScenarioDocument parse_scenario_toml(std::string_view text, const std::string& source_name,
+                                                   const std::filesystem::path& location,
+                                                   ExtendsPolicy policy = ExtendsPolicy::resolve);
 
 /// The text a loaded scenario records for its provenance: the text as written,
 /// or the resolved document when it extends a base (so a result, a sweep run

@@ -463,7 +463,7 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
   sw.seed = std::uint64_t(top.integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1, false));
   ScenarioDocument doc;
   try {
-    doc = parse_scenario_toml(base_text, sw.scenario_source);
+    doc = parse_scenario_toml(base_text, sw.scenario_source, std::filesystem::path(sw.scenario_source));
   } catch (const ConfigError& e) {
     throw ConfigError(sweep_source, scenario_line, 0, "scenario", "the base scenario does not load: " + std::string(e.what()));
   }

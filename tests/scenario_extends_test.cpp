@@ -129,6 +129,52 @@ TEST_F(ScenarioExtends, AnArrayOfBasesMergesInTheOrderWritten) {
   EXPECT_DOUBLE_EQ(r.motor.resistance_ohm, 9.0);
 }
 
+TEST_F(ScenarioExtends, ACommonBaseIsMergedOnceAtItsFirstPlace) {
+  // da extends db and dc, which both extend dd: dc must not put back dd's R over db's.
+  file("dd.toml", "[plant]\nresistance_ohm = 9.0\ninductance_h = 0.002\n[[controller]]\ntype = \"pid\"\n");
+  file("db.toml", "extends = \"dd.toml\"\n[plant]\nresistance_ohm = 7.0\n");
+  file("dc.toml", "extends = \"dd.toml\"\n[plant]\ninductance_h = 0.003\n");
+  const Scenario sc = load_scenario_file(file("da.toml", "extends = [\"db.toml\", \"dc.toml\"]\n").string());
+  EXPECT_DOUBLE_EQ(sc.motor.resistance_ohm, 7.0);
+  EXPECT_DOUBLE_EQ(sc.motor.inductance_h, 0.003);
+}
+
+TEST_F(ScenarioExtends, AnInlineTableReplacesTheBasesTable) {
+  file("base/base.toml", kBase);
+  const fs::path step = file("step.toml", "extends = \"base/base.toml\"\nreference = { type = \"step\", amplitude_rad = 0.5 }\n");
+  const Scenario sc = load_scenario_file(step.string());
+  EXPECT_EQ(sc.reference_type, ReferenceKind::step);
+  EXPECT_DOUBLE_EQ(sc.reference.component(0).height_rad, 0.5);
+  // Written as a table, the keys merge: the sine's amplitude_rad stays and is refused for a ramp.
+  const fs::path merged = file("merged.toml", "extends = \"base/base.toml\"\n[reference]\ntype = \"ramp\"\n");
+  EXPECT_THROW((void)load_scenario_file(merged.string()), ConfigError);
+}
+
+TEST_F(ScenarioExtends, TextThatMustStandAloneRefusesExtends) {
+  file("base/base.toml", kBase);
+  try {
+    (void)load_scenario_string("\nextends = \"base/base.toml\"\n", (dir_ / "x.toml").string(), ExtendsPolicy::refuse);
+    FAIL() << "loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "extends");
+    EXPECT_EQ(e.line(), 2);
+  }
+  try {
+    (void)load_scenario_string("extend = \"base/base.toml\"\n", (dir_ / "y.toml").string());
+    FAIL() << "loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("extends"), std::string::npos) << "a typo gets the suggestion: " << e.what();
+  }
+}
+
+TEST_F(ScenarioExtends, EightLevelsLoadANinthIsRefused) {
+  file("f0.toml", kBase);
+  for (int n = 1; n <= 9; ++n)
+    file("f" + std::to_string(n) + ".toml", "extends = \"f" + std::to_string(n - 1) + ".toml\"\n");
+  EXPECT_NO_THROW((void)load_scenario_file((dir_ / "f8.toml").string()));
+  EXPECT_THROW((void)load_scenario_file((dir_ / "f9.toml").string()), ConfigError);
+}
+
 TEST_F(ScenarioExtends, AKeyOfTheBaseIsReportedInTheBaseFile) {
   file("base/bad.toml", "duration_s = 1.0\n[plant]\nresistence_ohm = 9.0\n");
   const fs::path derived = file("derived.toml", "extends = \"base/bad.toml\"\n[[controller]]\ntype = \"pid\"\n");
@@ -172,6 +218,7 @@ TEST_F(ScenarioExtends, BadExtendsIsRefusedAtItsLine) {
   file("b.toml", "\nextends = \"a.toml\"\n");
   expect_refused(dir_ / "a.toml", "cycle");
   expect_refused(file("self.toml", "\nextends = \"self.toml\"\n"), "cycle");
+  expect_refused(dir_ / "a.toml", "a.toml → b.toml → a.toml");
 }
 
 }  // namespace

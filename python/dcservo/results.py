@@ -12,8 +12,6 @@ CSV columns (``t_s`` seconds, ``theta_rad`` radians, ...).
 """
 from __future__ import annotations
 
-import json
-import math
 from typing import Iterator
 
 def _ext():
@@ -37,10 +35,7 @@ def _cell(value) -> str:
 def figures_table(controllers, fmt: str = "html") -> str:
     """The figures of controller results as the table ``dcservo run`` prints
     (fmt: 'html', 'markdown' or 'text'); the columns are defined once, in C++."""
-    def finite(v):
-        return None if isinstance(v, float) and not math.isfinite(v) else v
-    summaries = [{k: finite(v) for k, v in c.summary().items()} for c in controllers]
-    return _ext()._figures_table(json.dumps(summaries), fmt, "dcservo-figures")
+    return _ext()._figures_table([c.summary() for c in controllers], fmt, "dcservo-figures")
 
 
 class ControllerResult:

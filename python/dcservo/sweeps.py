@@ -39,6 +39,19 @@ def _read(path: str) -> str:
         return f.read()
 
 
+def _standalone(text: str, source: str) -> str:
+    """The base scenario with `extends` resolved here, so that a worker on
+    another host needs no files; a scenario that does not load is sent as it
+    is, for the C++ sweep loader to report with the sweep file's line."""
+    if "extends" not in text:
+        return text
+    from . import extension
+    try:
+        return extension()._resolved_text(text, source)
+    except ValueError:
+        return text
+
+
 def load_sweep(spec: Any) -> SweepSource:
     """A sweep file path, or a dict {"scenario": path or scenario dict, "runs", "seed", "vary": [...]}."""
     if isinstance(spec, (str, os.PathLike)):
@@ -51,16 +64,17 @@ def load_sweep(spec: Any) -> SweepSource:
             return SweepSource(text, path, "", "")
         base = scenario if os.path.isabs(scenario) else os.path.join(os.path.dirname(path), scenario)
         base = os.path.normpath(base)
-        return SweepSource(text, path, _read(base), base)
+        return SweepSource(text, path, _standalone(_read(base), base), base)
     if isinstance(spec, Mapping):
         d = dict(spec)
         scenario = d.get("scenario")
         if isinstance(scenario, Mapping):
-            scenario_text, scenario_source = to_toml(scenario), "<scenario dict>"
+            scenario_source = "<scenario dict>"
+            scenario_text = _standalone(to_toml(scenario), scenario_source)
             d["scenario"] = scenario_source
         elif isinstance(scenario, (str, os.PathLike)):
             scenario_source = os.fspath(scenario)
-            scenario_text = _read(scenario_source)
+            scenario_text = _standalone(_read(scenario_source), scenario_source)
             d["scenario"] = scenario_source
         else:
             raise TypeError("spec['scenario'] must be a scenario path or dict")

@@ -206,8 +206,15 @@ void announce(const io::Scenario& sc, const BoardInfo& board, const HardwareLoop
     std::cerr << " (the scenario's [sensor]: " << io::to_string(sc.sensor.model)
               << (sc.sensor.model == io::SensorModel::encoder ? ", " + std::to_string(sc.sensor.encoder.counts_per_rev) + " counts/rev" : std::string())
               << ")";
-  std::cerr << ", velocity filter " << settings.cutoff_rad_per_s << " rad/s; V_max " << settings.voltage_limit_v
-            << " V\n";
+  std::cerr << ", velocity filter " << settings.cutoff_rad_per_s << " rad/s; V_max " << settings.voltage_limit_v << " V";
+  if (settings.voltage_limit_v < sc.motor.voltage_limit_v)
+    std::cerr << " (the board's; the scenario's " << sc.motor.voltage_limit_v << " V)";
+  std::vector<std::string> unused;
+  if (sc.sensor.encoder.noise_std_rad > 0) unused.emplace_back("noise_std_rad");
+  if (sc.sensor.jitter_max_s > 0) unused.emplace_back("jitter_s");
+  if (!sc.sensor.faults.empty()) unused.emplace_back("[[sensor.fault]]");
+  for (std::size_t n = 0; n < unused.size(); ++n) std::cerr << (n == 0 ? "; the host does not apply the scenario's " : ", ") << unused[n];
+  std::cerr << "\n";
 }
 
 /// A few reads at the period (no voltage written, not logged), so that the first samples of the run

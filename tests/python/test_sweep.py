@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 
 import dcservo
+import dcservo.sweeps
 
 BASE = """name = "sweep test base"
 duration_s = 0.3
@@ -87,6 +88,24 @@ def test_dask_local_cluster_rows_equal_the_cli(sweep_dir):
         df = dcservo.sweep(sweep_dir / "sweep.toml", client)  # shard count from the time of run 0
     assert text == (sweep_dir / "whole" / "runs.csv").read_text()
     pd.testing.assert_frame_equal(df, pd.read_csv(sweep_dir / "whole" / "runs.csv", float_precision="round_trip"))
+
+
+def test_a_base_that_extends_goes_to_workers_resolved(sweep_dir, cli, tmp_path, monkeypatch):
+    # The base extends base.toml; the shard runs from another folder, as on a
+    # worker of another host, and needs none of the files.
+    (sweep_dir / "bases").mkdir(exist_ok=True)
+    (sweep_dir / "bases" / "derived.toml").write_text('extends = "../base.toml"\nduration_s = 0.2\n')
+    (sweep_dir / "extending.toml").write_text(SWEEP.replace('"base.toml"', '"bases/derived.toml"'))
+    subprocess.run([str(cli), "sweep", str(sweep_dir / "extending.toml"), "--out", str(tmp_path / "cli"), "--quiet",
+                    "--no-plots"], check=True)
+    src = dcservo.sweeps.load_sweep(sweep_dir / "extending.toml")
+    assert "extends" not in src.scenario_text
+    monkeypatch.chdir(tmp_path)
+    _, rows = dcservo.sweeps._shard_rows(src.args(), 0, 1)
+    cli_rows = (tmp_path / "cli" / "runs.csv").read_text()
+    assert rows.decode() == cli_rows[cli_rows.index("\n") + 1:]
+    info = dcservo.extension()._sweep_info(*src.args())
+    assert info["hash"] == json.loads((tmp_path / "cli" / "summary.json").read_text())["sweep"]["hash"]
 
 
 def test_slurm_script_body_for_every_task_then_merge(sweep_dir, cli, tmp_path):

@@ -158,10 +158,18 @@ struct Scenario {
   [[nodiscard]] LoopSettings<double> loop_settings() const noexcept;
 };
 
+/// Whether a scenario may extend others (docs/scenario.md, "Extending a scenario").
+enum class ExtendsPolicy { resolve, refuse };
+/// At most this many levels of `extends` above a scenario.
+inline constexpr int kMaxExtendsDepth = 8;
+
 /// Loads and validates a scenario file. Throws ConfigError.
 [[nodiscard]] Scenario load_scenario_file(const std::string& path);
-/// Same, from TOML text; `source_name` stands for the file in messages.
-[[nodiscard]] Scenario load_scenario_string(std::string_view toml_text, const std::string& source_name);
+/// Same, from TOML text; `source_name` stands for the file in messages, and
+/// its folder is where relative `extends` paths start (refuse: `extends` is an
+/// error, for text that must stand alone, such as a fuzzer's).
+[[nodiscard]] Scenario load_scenario_string(std::string_view toml_text, const std::string& source_name,
+                                            ExtendsPolicy extends = ExtendsPolicy::resolve);
 
 /// Re-validates everything a scenario's run depends on (after programmatic
 /// edits such as the paper command's sensor profile). Throws ConfigError.
