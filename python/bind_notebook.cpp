@@ -39,6 +39,14 @@ const SlidingModeController<double>* smc_of(const StepController& c) {
   return std::get_if<SlidingModeController<double>>(&c.controller.variant());
 }
 
+/// A table in one of the formats of text_table.hpp.
+std::string render(const io::TextTable& t, const std::string& format, const std::string& css_class) {
+  if (format == "html") return t.html(css_class);
+  if (format == "markdown") return t.markdown();
+  if (format == "text") return t.plain();
+  throw py::value_error("format '" + format + "' (allowed: text, markdown, html)");
+}
+
 }  // namespace
 
 void bind_notebook(py::module_& m) {
@@ -51,10 +59,7 @@ void bind_notebook(py::module_& m) {
         io::TextTable t;
         t.header = std::move(header);
         t.rows = std::move(rows);
-        if (format == "html") return t.html(css_class);
-        if (format == "markdown") return t.markdown();
-        if (format == "text") return t.plain();
-        throw py::value_error("format '" + format + "' (allowed: text, markdown, html)");
+        return render(t, format, css_class);
       },
       "header"_a, "rows"_a, "format"_a = "text", "css_class"_a = "",
       "The cells as an aligned text, Markdown or HTML table (the C++ formatter of the CLI and report).");
@@ -77,10 +82,7 @@ void bind_notebook(py::module_& m) {
           controllers.push_back(std::move(c));
         }
         const io::TextTable t = io::figures_table(controllers);
-        if (format == "html") return t.html(css_class);
-        if (format == "markdown") return t.markdown();
-        if (format == "text") return t.plain();
-        throw py::value_error("format '" + format + "' (allowed: text, markdown, html)");
+        return render(t, format, css_class);
       },
       "summaries"_a, "format"_a = "text", "css_class"_a = "",
       "The run table of `dcservo run` (figures_table.hpp) from controller summaries ({name, type, ...figures}).");
