@@ -24,15 +24,6 @@ bool is_table_array(std::string_view section) {
   return false;
 }
 
-bool in_bar_list(std::string_view list, std::string_view word) {
-  while (!list.empty()) {
-    const auto bar = list.find('|');
-    if (list.substr(0, bar) == word) return true;
-    if (bar == std::string_view::npos) break;
-    list.remove_prefix(bar + 1);
-  }
-  return false;
-}
 
 /// JSON has no infinity: ±∞ defaults are written as "inf" / "-inf".
 json number_json(double x) { return std::isinf(x) ? json(x > 0 ? "inf" : "-inf") : json(x); }

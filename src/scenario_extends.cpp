@@ -13,14 +13,12 @@
 // Nodes are moved, never copied, so they keep the file and line they were
 // written at, and a message about a key of a base names the base file.
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <vector>
 
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/scenario_limits.hpp"
 #include "scenario_toml.hpp"
 
 namespace dcservo::io {
@@ -104,16 +102,13 @@ class Linearisation {
         throw fail("'" + shown + "' is already being extended (a cycle: " + cycle + display_path(path.filename()) + ")");
       }
     if (done_.count(id)) return;  // a common ancestor, merged once at its first place
+    std::string text;
     try {
-      check_scenario_file(path.string());
+      text = read_scenario_file(path);
     } catch (const ConfigError& e) {
       throw fail("the base scenario " + shown + ": " + e.problem());
     }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw fail("cannot open the base scenario " + shown);
-    std::ostringstream text;
-    text << in.rdbuf();
-    add(parse_text(text.str(), shown), path, shown, depth + 1);
+    add(parse_text(text, shown), path, shown, depth + 1);
   }
 
   std::vector<std::string> chain_;  // the files being resolved, outermost first

@@ -327,13 +327,17 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
   return load_text(text, source_name, fs::path(source_name), extends);
 }
 
-Scenario load_scenario_file(const std::string& path) {
-  check_scenario_file(path);
+std::string read_scenario_file(const fs::path& path) {
+  check_scenario_file(path.string());
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(display_path(path), 0, 0, "", "cannot open the scenario file");
   std::ostringstream text;
   text << in.rdbuf();
-  return load_text(text.str(), display_path(path), fs::path(path), ExtendsPolicy::resolve);
+  return text.str();
+}
+
+Scenario load_scenario_file(const std::string& path) {
+  return load_text(read_scenario_file(path), display_path(path), fs::path(path), ExtendsPolicy::resolve);
 }
 
 void validate(const Scenario& s) {

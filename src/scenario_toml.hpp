@@ -20,6 +20,10 @@ struct ScenarioDocument {
   bool extended = false;
 };
 
+/// The text of a scenario file, after check_scenario_file (scenario_limits.hpp).
+/// Throws ConfigError naming the file (shown by display_path).
+[[nodiscard]] std::string read_scenario_file(const std::filesystem::path& path);
+
 /// Parses a scenario's TOML and resolves `extends` (scenario_extends.cpp):
 /// bases relative to the folder of `location`, the file's real path (which
 /// opens files; `source_name` is how messages show it). Throws ConfigError

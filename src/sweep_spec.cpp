@@ -461,11 +461,14 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
   }();
   sw.runs = std::uint64_t(runs);
   sw.seed = std::uint64_t(top.integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1, false));
+  const auto base_error = [&](const ConfigError& e) {
+    return ConfigError(sweep_source, scenario_line, 0, "scenario", "the base scenario does not load: " + std::string(e.what()));
+  };
   ScenarioDocument doc;
   try {
     doc = parse_scenario_toml(base_text, sw.scenario_source, std::filesystem::path(sw.scenario_source));
   } catch (const ConfigError& e) {
-    throw ConfigError(sweep_source, scenario_line, 0, "scenario", "the base scenario does not load: " + std::string(e.what()));
+    throw base_error(e);
   }
   // A base that extends another is hashed resolved: a change to either file is a different sweep.
   const std::string resolved_text = scenario_text(doc, base_text);
@@ -485,7 +488,7 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
   try {
     sw.base = load_scenario_table(tables->base, sw.scenario_source);
   } catch (const ConfigError& e) {
-    throw ConfigError(sweep_source, scenario_line, 0, "scenario", "the base scenario does not load: " + std::string(e.what()));
+    throw base_error(e);
   }
 
   const toml::node* vary_node = root.get("vary");

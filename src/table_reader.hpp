@@ -42,30 +42,14 @@ struct Selector {
   std::string value;
 };
 
-inline bool in_bar_list(std::string_view list, std::string_view word) {
-  std::size_t start = 0;
-  while (start <= list.size()) {
-    const std::size_t end = std::min(list.find('|', start), list.size());
-    if (list.substr(start, end - start) == word) return true;
-    start = end + 1;
-  }
-  return false;
-}
-
 /// Why `applies` words do not hold for the selectors ("" when they do).
 inline std::string not_applying(std::string_view applies, const std::vector<Selector>& selectors) {
   if (applies.empty()) return {};
-  std::vector<bool> used;
-  std::string words(applies);
   for (const Selector& s : selectors) {
     std::string mine;
-    std::size_t start = 0;
-    while (start <= words.size()) {
-      const std::size_t end = std::min(words.find('|', start), words.size());
-      const std::string w = words.substr(start, end - start);
-      if (in_bar_list(s.choices, w) && !in_bar_list(mine, w)) mine += (mine.empty() ? "" : "|") + w;
-      start = end + 1;
-    }
+    for_each_word(applies, [&](std::string_view w) {
+      if (in_bar_list(s.choices, w) && !in_bar_list(mine, w)) (mine += mine.empty() ? "" : "|") += w;
+    });
     if (!mine.empty() && !in_bar_list(mine, s.value))
       return "does not apply to " + s.label + " '" + s.value + "' (applies to: " + bar_list(mine) + ")";
   }

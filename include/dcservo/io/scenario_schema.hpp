@@ -7,6 +7,7 @@
 // name the allowed values in the same words (allowed_text).
 #pragma once
 
+#include <algorithm>
 #include <limits>
 #include <span>
 #include <string>
@@ -42,6 +43,21 @@ struct KeySpec {
 [[nodiscard]] std::string allowed_text(const KeySpec& spec);
 /// "a|b" as "a, b".
 [[nodiscard]] std::string bar_list(std::string_view choices);
+/// Calls f(word) for each word of a '|'-separated list ("a|b|c").
+template <typename F>
+void for_each_word(std::string_view list, F&& f) {
+  for (std::size_t start = 0; start <= list.size();) {
+    const std::size_t end = std::min(list.find('|', start), list.size());
+    f(list.substr(start, end - start));
+    start = end + 1;
+  }
+}
+/// Whether `word` is one of the words of a '|'-separated list.
+[[nodiscard]] inline bool in_bar_list(std::string_view list, std::string_view word) {
+  bool found = false;
+  for_each_word(list, [&](std::string_view w) { found = found || w == word; });
+  return found;
+}
 [[nodiscard]] std::string default_as_text(const KeySpec& spec);
 /// Interns text for the table's string_views (the edge, at start-up).
 [[nodiscard]] std::string_view keep_text(std::string text);

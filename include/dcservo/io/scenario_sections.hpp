@@ -155,28 +155,13 @@ struct KeyView {
 inline std::string join_applies(const std::string& outer, std::string_view inner) {
   if (outer.empty()) return std::string(inner);
   if (inner.empty()) return outer;
-  const auto has = [](std::string_view list, std::string_view word) {
-    for (std::size_t start = 0; start <= list.size();) {
-      const std::size_t end = std::min(list.find('|', start), list.size());
-      if (list.substr(start, end - start) == word) return true;
-      start = end + 1;
-    }
-    return false;
-  };
-  const auto for_each_word = [](std::string_view list, auto&& f) {
-    for (std::size_t start = 0; start <= list.size();) {
-      const std::size_t end = std::min(list.find('|', start), list.size());
-      f(list.substr(start, end - start));
-      start = end + 1;
-    }
-  };
   bool narrows = false;
-  for_each_word(inner, [&](std::string_view w) { narrows = narrows || has(outer, w); });
+  for_each_word(inner, [&](std::string_view w) { narrows = narrows || in_bar_list(outer, w); });
   if (!narrows) return outer + "|" + std::string(inner);
   std::string out;
   const auto add = [&out](std::string_view w) { (out += out.empty() ? "" : "|") += w; };
-  for_each_word(outer, [&](std::string_view w) { if (has(inner, w)) add(w); });
-  for_each_word(inner, [&](std::string_view w) { if (!has(outer, w)) add(w); });
+  for_each_word(outer, [&](std::string_view w) { if (in_bar_list(inner, w)) add(w); });
+  for_each_word(inner, [&](std::string_view w) { if (!in_bar_list(outer, w)) add(w); });
   return out;
 }
 
