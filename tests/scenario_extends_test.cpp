@@ -15,6 +15,7 @@
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/provenance.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "test_files.hpp"
 
 namespace dcservo::io {
 namespace {
@@ -219,6 +220,17 @@ TEST_F(ScenarioExtends, BadExtendsIsRefusedAtItsLine) {
   expect_refused(dir_ / "a.toml", "cycle");
   expect_refused(file("self.toml", "\nextends = \"self.toml\"\n"), "cycle");
   expect_refused(dir_ / "a.toml", "a.toml → b.toml → a.toml");
+}
+
+TEST_F(ScenarioExtends, TheCliRefusesABadBaseWithStatusTwoAndWritesNothing) {
+  file("base/bad.toml", "[plant]\nresistance_ohm = -1.0\n");
+  for (const char* text : {"extends = \"base/none.toml\"\n", "extends = \"base/bad.toml\"\n[[controller]]\ntype = \"pid\"\n"}) {
+    const fs::path sc = file("derived.toml", text);
+    const auto r = test::run_cli("run \"" + sc.string() + "\" --out \"" + (dir_ / "out").string() + "\"", dir_);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find(".toml:"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out")) << text;
+  }
 }
 
 }  // namespace
