@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -75,12 +76,28 @@ Controller paper_controller_of(const PaperCase& c, io::ControllerType type) {
   throw std::logic_error("no such controller in " + c.id);
 }
 
-/// One run through dcservo::ClosedLoop.
+/// One run through dcservo::ClosedLoop; with `reference_table` (tabulate of
+/// the case's reference) step 3 reads it instead of evaluating the reference.
 template <typename Scalar>
-Figures run_closed_loop(const PaperCase& c, std::size_t controller, Integrator integrator, double duration_s) {
+Figures run_closed_loop(const PaperCase& c, std::size_t controller, Integrator integrator, double duration_s,
+                        std::span<const ReferenceSample<Scalar>> reference_table = {}) {
   ClosedLoop<Scalar> loop(paper_settings<Scalar>(c, integrator, duration_s), IdealSensor<Scalar>(),
                           paper_reference<Scalar>(c), paper_controller<Scalar>(c, controller));
+  loop.use_reference_table(reference_table);
   return loop.run();
+}
+
+/// Every controller of the case through dcservo::ClosedLoop, the reference
+/// tabulated once and shared, as io::run_scenario does.
+template <typename Scalar>
+std::vector<Figures> run_case_closed_loop(const PaperCase& c, Integrator integrator, double duration_s) {
+  const LoopSettings<Scalar> settings = paper_settings<Scalar>(c, integrator, duration_s);
+  std::vector<ReferenceSample<Scalar>> table(settings.sample_count());
+  tabulate(paper_reference<Scalar>(c), settings.sample_time_s, std::span<ReferenceSample<Scalar>>(table));
+  std::vector<Figures> out;
+  for (std::size_t k = 0; k < c.scenario.controllers.size(); ++k)
+    out.push_back(run_closed_loop<Scalar>(c, k, integrator, duration_s, table));
+  return out;
 }
 
 struct LeanFigures {

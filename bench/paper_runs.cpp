@@ -2,7 +2,8 @@
 // printing their figures and the wall time as JSON on stdout.
 //
 //   dcservo_paper_runs [--duration S] [--integrator rk4|exact_zoh] [--loop closed|lean] [--repeat N]
-// --loop closed (default) runs dcservo::ClosedLoop; `lean` the minimal loop of
+// --loop closed (default) runs dcservo::ClosedLoop (the reference tabulated
+// once per case and shared by its four controllers, as io::run_scenario does); `lean` the minimal loop of
 // bench/paper_cases.hpp. The cases are those of scenarios/paper/*.toml.
 // Used by bench/reference/compare.py for the side-by-side with NumPy.
 #include <chrono>
@@ -43,13 +44,14 @@ int main(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     for (std::size_t c = 0; c < cases.size(); ++c) {
       figures[c].resize(cases[c].scenario.controllers.size());
-      for (std::size_t k = 0; k < figures[c].size(); ++k) {
-        if (lean) {
+      if (lean) {
+        for (std::size_t k = 0; k < figures[c].size(); ++k)
           figures[c][k] = run_lean_paper<double>(cases[c], k, integrator, duration);
-        } else {
-          const Figures f = run_closed_loop<double>(cases[c], k, integrator, duration);
-          figures[c][k] = {f.rms_error_deg, f.max_abs_error_deg, f.energy_paper_j, f.energy_electrical_j};
-        }
+      } else {
+        const std::vector<Figures> all = run_case_closed_loop<double>(cases[c], integrator, duration);
+        for (std::size_t k = 0; k < figures[c].size(); ++k)
+          figures[c][k] = {all[k].rms_error_deg, all[k].max_abs_error_deg, all[k].energy_paper_j,
+                           all[k].energy_electrical_j};
       }
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -221,9 +221,10 @@ void bind_plant(py::module_& m) {
   // ---------------------------------------------------------------- voltage limit
   py::class_<LimitedVoltage<double>>(m, "LimitedVoltage", "The applied voltage and what the limiter did.")
       .def_readonly("voltage_v", &LimitedVoltage<double>::voltage_v)
-      .def_readonly("saturated", &LimitedVoltage<double>::saturated)
-      .def_readonly("non_finite_command", &LimitedVoltage<double>::non_finite_command)
-      .def_readonly("bad_limit", &LimitedVoltage<double>::bad_limit)
+      .def_property_readonly("saturated", [](const LimitedVoltage<double>& v) -> bool { return v.saturated; })
+      .def_property_readonly("non_finite_command",
+                             [](const LimitedVoltage<double>& v) -> bool { return v.non_finite_command; })
+      .def_property_readonly("bad_limit", [](const LimitedVoltage<double>& v) -> bool { return v.bad_limit; })
       .def("__float__", [](const LimitedVoltage<double>& v) { return v.voltage_v; })
       .def("__repr__", [](const LimitedVoltage<double>& v) {
         return "LimitedVoltage(voltage_v=" + num(v.voltage_v) + ", saturated=" + (v.saturated ? "True" : "False") + ")";

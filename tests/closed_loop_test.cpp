@@ -1,11 +1,13 @@
 // Tests of dcservo/closed_loop.hpp through the paper cases: PID and LQR on the
 // four scenarios/paper/*.toml (bounded error, voltage within the limit, float
 // agrees with double, figures equal to what the trace implies), and the loop
-// order of docs/model.md §4 by an independent step-by-step reproduction.
+// order of docs/model.md §4 by an independent step-by-step reproduction;
+// `run` (one dispatch) and a shared reference table give the records `step` gives.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -170,6 +172,84 @@ TEST(ClosedLoopSchedule, ChangeAppliesAtFirstSampleAtOrAfterItsTime) {
       }
     }
   }
+}
+
+// A loop with sample-time jitter, a schedule, an encoder and the adaptive SMC:
+// the configuration where most of step 0–5 is exercised.
+ClosedLoop<double> busy_loop(std::span<const PlantChange<double>> schedule) {
+  LoopSettings<double> settings;
+  settings.duration_s = 2.0;
+  settings.motor = qube_servo_2<double>(Attachment::none);
+  settings.integrator = Integrator::exact_zoh;
+  settings.jitter_max_s = 1e-4;
+  settings.jitter_seed = 7;
+  return ClosedLoop<double>(settings, EncoderSensor<double>(), paper_sine<double>(),
+                            SlidingModeController<double>(SlidingModeParameters<double>{}), schedule);
+}
+
+void expect_same_record(const SampleRecord<double>& a, const SampleRecord<double>& b, std::size_t k) {
+  const auto va = signal_values(a), vb = signal_values(b);
+  for (std::size_t j = 0; j < va.size(); ++j)
+    ASSERT_TRUE(va[j] == vb[j] || (std::isnan(va[j]) && std::isnan(vb[j])))
+        << kSignalNames[j] << " at k = " << k << ": " << va[j] << " vs " << vb[j];
+}
+
+TEST(ClosedLoopRun, OneDispatchAndASharedReferenceTableGiveTheRecordsOfStep) {
+  const std::vector<PlantChange<double>> schedule = {{0.7, qube_servo_2<double>(Attachment::disk)}};
+  ClosedLoop<double> stepped = busy_loop(schedule);
+  std::vector<SampleRecord<double>> expected;
+  while (!stepped.done()) expected.push_back(stepped.step());
+  ASSERT_EQ(expected.size(), 2000u);
+
+  std::vector<ReferenceSample<double>> table(stepped.sample_count());
+  tabulate(paper_sine<double>(), stepped.settings().sample_time_s, std::span<ReferenceSample<double>>(table));
+  for (const bool with_table : {false, true}) {
+    SCOPED_TRACE(with_table ? "run with a reference table" : "run");
+    ClosedLoop<double> loop = busy_loop(schedule);
+    if (with_table) loop.use_reference_table(table);
+    std::size_t k = 0;
+    const Figures f = loop.run([&](const SampleRecord<double>& r) { expect_same_record(r, expected[k], k); ++k; });
+    EXPECT_EQ(k, expected.size());
+    EXPECT_EQ(f.rms_error_deg, stepped.figures().rms_error_deg);
+    EXPECT_EQ(f.mean_b_error_pct, stepped.figures().mean_b_error_pct);
+  }
+}
+
+TEST(ClosedLoopRun, ASinkThatReturnsFalseEndsTheRun) {
+  ClosedLoop<double> loop = busy_loop({});
+  std::size_t seen = 0;
+  const Figures f = loop.run([&seen](const SampleRecord<double>&) { return ++seen < 25; });
+  EXPECT_EQ(seen, 25u);
+  EXPECT_EQ(f.samples, 25u);
+  EXPECT_EQ(loop.sample_index(), 25u);
+}
+
+// The estimate figures use 100/|A| kept until A changes: across a schedule
+// change they still equal the formulas of docs/model.md §9 on the trace.
+TEST(ClosedLoopRun, EstimateFiguresEqualTheFormulasAcrossAChangeOfTheTruth) {
+  const std::vector<PlantChange<double>> schedule = {{0.7, qube_servo_2<double>(Attachment::disk)}};
+  ClosedLoop<double> loop = busy_loop(schedule);
+  double sum_ea = 0, sum_eb = 0, half_ea = 0, paper = 0;
+  std::size_t n = 0, half = 0, changes = 0;
+  double last_a = 0;
+  const double km = loop.settings().nominal_backemf_v_s_per_rad, r_ohm = loop.settings().nominal_resistance_ohm;
+  const double ts = loop.settings().sample_time_s;
+  const Figures f = loop.run([&](const SampleRecord<double>& r) {
+    const double ea = 100.0 * std::abs(r.estimate_a_per_s - r.true_a_per_s) / std::abs(r.true_a_per_s);
+    const double eb = 100.0 * std::abs(r.estimate_b - r.true_b) / std::abs(r.true_b);
+    sum_ea += ea;
+    sum_eb += eb;
+    if (2 * n >= 2000) { half_ea += ea; ++half; }
+    paper += r.voltage_v * (r.voltage_v - km * r.measured_velocity_rad_per_s) / r_ohm * ts;
+    changes += n > 0 && r.true_a_per_s != last_a;
+    last_a = r.true_a_per_s;
+    ++n;
+  });
+  EXPECT_EQ(changes, 1u);
+  EXPECT_NEAR(f.mean_a_error_pct, sum_ea / double(n), 1e-12 * f.mean_a_error_pct);
+  EXPECT_NEAR(f.mean_b_error_pct, sum_eb / double(n), 1e-12 * f.mean_b_error_pct);
+  EXPECT_NEAR(f.estimate_error_a_pct, half_ea / double(half), 1e-12 * f.estimate_error_a_pct);
+  EXPECT_NEAR(f.energy_paper_j, paper, 1e-12 * std::abs(paper));
 }
 
 }  // namespace

@@ -135,6 +135,31 @@ TEST(DcMotorZoh, CoulombFrictionFallsBackToRk4BitForBit) {
   EXPECT_FALSE(DcMotor<double>::is_linear(p));
 }
 
+// EnergyTerms::electrical skips the balance terms only: the state and the
+// electrical energy are bit-identical to EnergyTerms::all, with either
+// integrator and with Coulomb friction (RK4 fallback).
+TEST(DcMotorZoh, ElectricalEnergyOnlyLeavesStateAndElectricalEnergyBitIdentical) {
+  auto coulomb = qube_servo_2<double>(Attachment::disk);
+  coulomb.coulomb_friction_nm = 2e-3;
+  for (const auto& p : {qube_servo_2<double>(Attachment::disk), coulomb})
+    for (const Integrator integrator : {Integrator::exact_zoh, Integrator::rk4}) {
+      DcMotor<double> all(p, 10, integrator), electrical(p, 10, integrator, EnergyTerms::electrical);
+      EXPECT_EQ(electrical.energy_terms(), EnergyTerms::electrical);
+      for (int k = 0; k < 500; ++k) {
+        all.step(voltage_profile(k), 1e-3);
+        electrical.step(voltage_profile(k), 1e-3);
+      }
+      EXPECT_EQ(electrical.state().angle_rad, all.state().angle_rad);
+      EXPECT_EQ(electrical.state().velocity_rad_per_s, all.state().velocity_rad_per_s);
+      EXPECT_EQ(electrical.state().current_a, all.state().current_a);
+      EXPECT_EQ(electrical.energy().electrical_j, all.energy().electrical_j);
+      EXPECT_GT(all.energy().resistive_j, 0.0);
+      EXPECT_EQ(electrical.energy().resistive_j, 0.0);
+      EXPECT_EQ(electrical.energy().friction_j, 0.0);
+      EXPECT_EQ(electrical.energy().load_j, 0.0);
+    }
+}
+
 TEST(DcMotorZoh, ScheduleChangeKeepsStateContinuousAndUsesNewParameters) {
   const auto none = qube_servo_2<double>(Attachment::none);
   auto disk = qube_servo_2<double>(Attachment::disk);

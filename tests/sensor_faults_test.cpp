@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "dcservo/io/scenario.hpp"
@@ -128,6 +129,22 @@ TEST(SensorFaults, SampleTimeJitter) {
       EXPECT_LT(c.figures.rms_error_deg, 5.0) << c.spec.name;
     }
   }
+}
+
+// Without faults the injector passes the measurement through and still
+// flags a non-finite value (a diverged plant), so the guard and the
+// fault count see it.
+TEST(SensorFaults, InjectorWithoutFaultsFlagsOnlyNonFiniteValues) {
+  SensorFaultInjector<double> inj;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const Measurement<double> finite{0.5, -2.0};
+  const auto out = inj.apply(0, finite);
+  EXPECT_EQ(out.faults, 0u);
+  EXPECT_EQ(out.measurement.angle_rad, 0.5);
+  EXPECT_EQ(out.measurement.velocity_rad_per_s, -2.0);
+  for (const Measurement<double> bad : {Measurement<double>{nan, 1.0}, Measurement<double>{1.0, inf},
+                                        Measurement<double>{-inf, nan}})
+    EXPECT_EQ(inj.apply(1, bad).faults, std::uint32_t(kFaultNonFiniteMeasurement));
 }
 
 TEST(SensorFaults, InjectorUnit) {

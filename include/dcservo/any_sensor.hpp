@@ -5,6 +5,7 @@
 // controller sees.
 #pragma once
 
+#include <utility>
 #include <variant>
 
 #include "dcservo/encoder_sensor.hpp"
@@ -24,6 +25,11 @@ class AnySensor {
   }
   [[nodiscard]] Measurement<Scalar> sample(const MotorState<Scalar>& truth, Scalar period_s) noexcept {
     return std::visit([&](auto& s) { return s.sample(truth, period_s); }, held_);
+  }
+  /// Calls f(held sensor) (see AnyController::visit).
+  template <typename F>
+  decltype(auto) visit(F&& f) noexcept {
+    return std::visit(std::forward<F>(f), held_);
   }
 
  private:

@@ -16,11 +16,19 @@
 // Output per sample: a SampleRecord (sample_record.hpp); per run: Figures
 // (metrics.hpp). `step` is noexcept and allocation-free; the schedule is a
 // caller-owned span, sorted by at_s (precondition); so is the fault list.
+// `run` dispatches on the sensor and controller types once and then steps the
+// concrete types; `step` dispatches every sample. Both give the same records.
+// With a reference table (use_reference_table) step 3 reads sample k of it
+// instead of evaluating the reference; the records are the same.
+// The plant integrates only the electrical energy (EnergyTerms::electrical):
+// no figure or record uses the other terms of the energy balance.
 #pragma once
 
+#include <cassert>
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <type_traits>
 
 #include "dcservo/any_sensor.hpp"
 #include "dcservo/control_step.hpp"
@@ -68,14 +76,15 @@ class ClosedLoop {
              AnyController<Scalar> controller, std::span<const PlantChange<Scalar>> schedule = {},
              std::span<const SensorFault> faults = {}) noexcept
       : settings_(settings),
-        motor_(settings.motor, settings.substeps, settings.integrator),
+        motor_(settings.motor, settings.substeps, settings.integrator, EnergyTerms::electrical),
         sensor_(sensor),
         reference_(reference),
         controller_(controller),
         schedule_(schedule),
         injector_(faults),
         jitter_(settings.jitter_max_s, settings.jitter_seed),
-        metrics_(settings.sample_count(), settings.nominal_resistance_ohm, settings.nominal_backemf_v_s_per_rad) {
+        sample_count_(settings.sample_count()),
+        metrics_(sample_count_, settings.nominal_resistance_ohm, settings.nominal_backemf_v_s_per_rad) {
     reset();
   }
 
@@ -89,18 +98,63 @@ class ClosedLoop {
     guard_.reset();
     jitter_.reset();
     offset_s_ = 0.0;
-    metrics_ = MetricsAccumulator(settings_.sample_count(), settings_.nominal_resistance_ohm,
+    metrics_ = MetricsAccumulator(sample_count_, settings_.nominal_resistance_ohm,
                                   settings_.nominal_backemf_v_s_per_rad);
     k_ = 0;
     next_change_ = 0;
     previous_voltage_ = Scalar(0);
   }
 
-  [[nodiscard]] bool done() const noexcept { return k_ >= settings_.sample_count(); }
+  /// Step 3 reads table[k] from now on, an empty span evaluates again.
+  /// Precondition: the table is tabulate(reference, Ts) of this loop's
+  /// reference and Ts with at least sample_count() entries, and outlives the run.
+  void use_reference_table(std::span<const ReferenceSample<Scalar>> table) noexcept {
+    assert(table.empty() || table.size() >= sample_count_);
+    reference_table_ = table;
+  }
+  [[nodiscard]] std::uint64_t sample_count() const noexcept { return sample_count_; }
+
+  [[nodiscard]] bool done() const noexcept { return k_ >= sample_count_; }
   [[nodiscard]] std::uint64_t sample_index() const noexcept { return k_; }
 
   /// One sample k (steps 0–5). Precondition: !done().
   SampleRecord<Scalar> step() noexcept {
+    return sensor_.visit([this](auto& sensor) noexcept {
+      return controller_.visit([this, &sensor](auto& controller) noexcept { return step_with(sensor, controller); });
+    });
+  }
+
+  /// Runs the remaining samples, handing each record to `sink`. A sink that
+  /// returns bool ends the run early by returning false.
+  template <typename Sink>
+  Figures run(Sink&& sink) noexcept(noexcept(sink(std::declval<const SampleRecord<Scalar>&>()))) {
+    sensor_.visit([this, &sink](auto& sensor) {
+      controller_.visit([this, &sink, &sensor](auto& controller) {
+        while (!done()) {
+          const SampleRecord<Scalar> r = step_with(sensor, controller);
+          if constexpr (std::is_same_v<decltype(sink(r)), bool>) {
+            if (!sink(r)) break;
+          } else {
+            sink(r);
+          }
+        }
+      });
+    });
+    return figures();
+  }
+  Figures run() noexcept {
+    return run([](const SampleRecord<Scalar>&) noexcept {});
+  }
+
+  [[nodiscard]] Figures figures() const noexcept { return metrics_.figures(); }
+  [[nodiscard]] const DcMotor<Scalar>& motor() const noexcept { return motor_; }
+  [[nodiscard]] const AnyController<Scalar>& controller() const noexcept { return controller_; }
+  [[nodiscard]] const LoopSettings<Scalar>& settings() const noexcept { return settings_; }
+
+ private:
+  /// Steps 0–5 of sample k with the held sensor and controller, as their own types.
+  template <typename Sensor, typename Controller>
+  SampleRecord<Scalar> step_with(Sensor& sensor, Controller& controller) noexcept {
     const double ts = settings_.sample_time_s;
     const double t = double(k_) * ts;
     const Scalar limit_before = motor_.parameters().voltage_limit_v;
@@ -111,11 +165,13 @@ class ClosedLoop {
     }
     const bool limit_dropped = motor_.parameters().voltage_limit_v < limit_before;
     const MotorState<Scalar> truth = motor_.state();
-    const InjectedMeasurement<Scalar> injected = injector_.apply(k_, sensor_.sample(truth, Scalar(ts)));
+    const InjectedMeasurement<Scalar> injected = injector_.apply(k_, sensor.sample(truth, Scalar(ts)));
     const Measurement<Scalar> measured = guard_.apply(injected.measurement);
     const auto& plant = motor_.parameters();
+    const ReferenceSample<Scalar> desired =
+        reference_table_.empty() ? reference_.evaluate(Scalar(t)) : reference_table_[k_];
     const ControlStep<Scalar> control =
-        control_step(controller_, reference_, measured, Scalar(t), previous_voltage_, Scalar(ts), plant.voltage_limit_v);
+        control_step(controller, desired, measured, previous_voltage_, Scalar(ts), plant.voltage_limit_v);
     const ReferenceSample<Scalar>& ref = control.reference;
     const Scalar command = control.command_v;
     const LimitedVoltage<Scalar>& applied = control.applied;
@@ -134,7 +190,7 @@ class ClosedLoop {
     r.measured_velocity_rad_per_s = measured.velocity_rad_per_s;
     r.voltage_command_v = command;
     r.voltage_v = applied.voltage_v;
-    const auto& s = controller_.signals();
+    const auto& s = controller.signals();
     r.angle_error_rad = s.angle_error_rad;
     r.velocity_error_rad_per_s = s.velocity_error_rad_per_s;
     r.sliding_variable = s.sliding_variable;
@@ -145,8 +201,6 @@ class ClosedLoop {
     r.true_b = true_b_;
     r.faults = (applied.non_finite_command ? kFaultNonFiniteCommand : 0u) |
                (applied.bad_limit ? kFaultBadVoltageLimit : 0u) | injected.faults |
-               (std::isfinite(injected.measurement.angle_rad) && std::isfinite(injected.measurement.velocity_rad_per_s)
-                    ? 0u : kFaultNonFiniteMeasurement) |
                (offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
     r.load_estimate_rad_per_s2 = s.load_estimate_rad_per_s2;
     r.period_s = Scalar(period);
@@ -162,22 +216,6 @@ class ClosedLoop {
     return r;
   }
 
-  /// Runs all remaining samples, handing each record to `sink`.
-  template <typename Sink>
-  Figures run(Sink&& sink) noexcept(noexcept(sink(std::declval<const SampleRecord<Scalar>&>()))) {
-    while (!done()) sink(step());
-    return figures();
-  }
-  Figures run() noexcept {
-    return run([](const SampleRecord<Scalar>&) noexcept {});
-  }
-
-  [[nodiscard]] Figures figures() const noexcept { return metrics_.figures(); }
-  [[nodiscard]] const DcMotor<Scalar>& motor() const noexcept { return motor_; }
-  [[nodiscard]] const AnyController<Scalar>& controller() const noexcept { return controller_; }
-  [[nodiscard]] const LoopSettings<Scalar>& settings() const noexcept { return settings_; }
-
- private:
   /// A and B of Eq. 4 for the parameters in force, computed when they change, not per sample.
   void derive_first_order() noexcept {
     true_a_per_s_ = motor_.parameters().first_order_a_per_s();
@@ -188,12 +226,14 @@ class ClosedLoop {
   DcMotor<Scalar> motor_;
   AnySensor<Scalar> sensor_;
   Reference<Scalar> reference_;
+  std::span<const ReferenceSample<Scalar>> reference_table_{};
   AnyController<Scalar> controller_;
   std::span<const PlantChange<Scalar>> schedule_;
   SensorFaultInjector<Scalar> injector_;
   MeasurementGuard<Scalar> guard_;
   SampleJitter jitter_;
   double offset_s_ = 0.0;  // δ_k of the current sample
+  std::uint64_t sample_count_ = 0;
   MetricsAccumulator metrics_;
   std::uint64_t k_ = 0;
   std::size_t next_change_ = 0;

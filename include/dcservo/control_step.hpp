@@ -23,16 +23,25 @@ struct ControlStep {
   LimitedVoltage<Scalar> applied{};
 };
 
+/// Step 4 alone, for a reference sample evaluated earlier (tabulate, reference.hpp).
+template <typename Scalar, typename Controller>
+[[nodiscard]] ControlStep<Scalar> control_step(Controller& controller, const ReferenceSample<Scalar>& reference,
+                                               const Measurement<Scalar>& measured, Scalar previous_voltage_v,
+                                               Scalar sample_time_s, Scalar voltage_limit_v) noexcept {
+  ControlStep<Scalar> s;
+  s.reference = reference;
+  s.command_v = controller.update(ControlInput<Scalar>{measured, s.reference, previous_voltage_v, sample_time_s});
+  s.applied = limit_voltage(s.command_v, voltage_limit_v);
+  return s;
+}
+
 template <typename Scalar, typename Controller>
 [[nodiscard]] ControlStep<Scalar> control_step(Controller& controller, const Reference<Scalar>& reference,
                                                const Measurement<Scalar>& measured, Scalar t_s,
                                                Scalar previous_voltage_v, Scalar sample_time_s,
                                                Scalar voltage_limit_v) noexcept {
-  ControlStep<Scalar> s;
-  s.reference = reference.evaluate(t_s);
-  s.command_v = controller.update(ControlInput<Scalar>{measured, s.reference, previous_voltage_v, sample_time_s});
-  s.applied = limit_voltage(s.command_v, voltage_limit_v);
-  return s;
+  return control_step(controller, reference.evaluate(t_s), measured, previous_voltage_v, sample_time_s,
+                      voltage_limit_v);
 }
 
 }  // namespace dcservo

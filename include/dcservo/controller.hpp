@@ -6,6 +6,7 @@
 // which is all the loop reads of a controller.
 #pragma once
 
+#include <utility>
 #include <variant>
 
 #include "dcservo/lqr_controller.hpp"
@@ -37,6 +38,12 @@ class AnyController {
     return std::get_if<SlidingModeController<Scalar>>(&held_);
   }
   [[nodiscard]] const Variant& variant() const noexcept { return held_; }
+  /// Calls f(held controller); a loop that visits once and then steps the
+  /// concrete type avoids one dispatch per sample.
+  template <typename F>
+  decltype(auto) visit(F&& f) noexcept {
+    return std::visit(std::forward<F>(f), held_);
+  }
 
  private:
   Variant held_{};

@@ -34,6 +34,9 @@
 //   are not finite; the loader refuses those) `exact_zoh` falls back to RK4 with `substeps` and
 //   `uses_exact_zoh()` reports false; then the RK4 precondition applies.
 // A parameter change (inertia, load) keeps θ, ω, i continuous in both modes.
+// `EnergyTerms::electrical` integrates only the electrical energy (what the
+// closed loop's figures use) and leaves resistive, friction and load at 0;
+// θ, ω, i and the electrical energy are bit-identical to `EnergyTerms::all`.
 // All member functions are noexcept and allocation-free.
 #pragma once
 
@@ -65,6 +68,9 @@ struct MotorState {
   Scalar velocity_rad_per_s = Scalar(0);
   Scalar current_a = Scalar(0);
 };
+
+/// Which energy accumulators DcMotor integrates (the energy balance needs `all`).
+enum class EnergyTerms { all, electrical };
 
 template <typename Scalar>
 struct MotorEnergy {
@@ -179,8 +185,10 @@ template <typename Scalar>
 class DcMotor {
  public:
   DcMotor() = default;
-  DcMotor(const MotorParameters<Scalar>& parameters, int substeps, Integrator integrator = Integrator::rk4) noexcept
-      : parameters_(parameters), substeps_(substeps < 1 ? 1 : substeps), integrator_(integrator) {
+  DcMotor(const MotorParameters<Scalar>& parameters, int substeps, Integrator integrator = Integrator::rk4,
+          EnergyTerms energy_terms = EnergyTerms::all) noexcept
+      : parameters_(parameters), substeps_(substeps < 1 ? 1 : substeps), integrator_(integrator),
+        balance_terms_(energy_terms == EnergyTerms::all) {
     assert(check(parameters).ok());
   }
 
@@ -224,9 +232,18 @@ class DcMotor {
 
   /// Integrate one period Ts with v held constant.
   void step(Scalar voltage_v, Scalar period_s) noexcept {
+    if (integrator_ == Integrator::exact_zoh && double(period_s) == zoh_period_s_ && zoh_.ok) [[likely]] {
+      zoh_step(voltage_v);
+      return;
+    }
+    step_slow(voltage_v, period_s);
+  }
+
+ private:
+  /// `step` other than exact ZOH at the prepared period: a new period, or RK4.
+  [[gnu::noinline]] void step_slow(Scalar voltage_v, Scalar period_s) noexcept {
     if (integrator_ == Integrator::exact_zoh) {
-      if (double(period_s) != zoh_period_s_) [[unlikely]]
-        prepare(double(period_s));
+      if (double(period_s) != zoh_period_s_) prepare(double(period_s));
       if (zoh_.ok) {
         zoh_step(voltage_v);
         return;
@@ -235,18 +252,23 @@ class DcMotor {
     const Scalar h = period_s / Scalar(substeps_);
     // With τ_c = 0 the tanh term is skipped: τ_c·tanh(·) would add ±0, so the
     // result is bit-identical, only cheaper.
-    if (parameters_.coulomb_friction_nm == Scalar(0)) {
-      for (int s = 0; s < substeps_; ++s) rk4<false>(voltage_v, h);
-    } else {
-      for (int s = 0; s < substeps_; ++s) rk4<true>(voltage_v, h);
-    }
+    const bool coulomb = parameters_.coulomb_friction_nm != Scalar(0);
+    if (coulomb && balance_terms_) for (int s = 0; s < substeps_; ++s) rk4<true, true>(voltage_v, h);
+    else if (coulomb) for (int s = 0; s < substeps_; ++s) rk4<true, false>(voltage_v, h);
+    else if (balance_terms_) for (int s = 0; s < substeps_; ++s) rk4<false, true>(voltage_v, h);
+    else for (int s = 0; s < substeps_; ++s) rk4<false, false>(voltage_v, h);
   }
 
+
+ public:
   [[nodiscard]] const MotorState<Scalar>& state() const noexcept { return state_; }
   [[nodiscard]] const MotorEnergy<Scalar>& energy() const noexcept { return energy_; }
   [[nodiscard]] const MotorParameters<Scalar>& parameters() const noexcept { return parameters_; }
   [[nodiscard]] int substeps() const noexcept { return substeps_; }
   [[nodiscard]] Integrator integrator() const noexcept { return integrator_; }
+  [[nodiscard]] EnergyTerms energy_terms() const noexcept {
+    return balance_terms_ ? EnergyTerms::all : EnergyTerms::electrical;
+  }
   /// True when the last `prepare` gave exact ZOH coefficients (integrator
   /// `exact_zoh`, τ_c = 0); false means steps use RK4.
   [[nodiscard]] bool uses_exact_zoh() const noexcept {
@@ -284,7 +306,7 @@ class DcMotor {
     d.d_load = p.load_torque_nm * omega;
     return d;
   }
-  template <bool kCoulomb>
+  template <bool kCoulomb, bool kBalance>
   void rk4(Scalar v, Scalar h) noexcept {
     const Scalar w0 = state_.velocity_rad_per_s, i0 = state_.current_a;
     const Scalar half = Scalar(0.5) * h;
@@ -300,9 +322,11 @@ class DcMotor {
     state_.velocity_rad_per_s += comb(&Derivative::d_velocity);
     state_.current_a += comb(&Derivative::d_current);
     energy_.electrical_j += comb(&Derivative::d_el);
-    energy_.resistive_j += comb(&Derivative::d_res);
-    energy_.friction_j += comb(&Derivative::d_fric);
-    energy_.load_j += comb(&Derivative::d_load);
+    if constexpr (kBalance) {
+      energy_.resistive_j += comb(&Derivative::d_res);
+      energy_.friction_j += comb(&Derivative::d_fric);
+      energy_.load_j += comb(&Derivative::d_load);
+    }
   }
 
   static Scalar dot(const typename ZohCoefficients<Scalar>::Row& row, const std::array<Scalar, 4>& z) noexcept {
@@ -319,6 +343,7 @@ class DcMotor {
     state_.current_a = dot(zoh_.current, z);
     state_.angle_rad += d_angle;
     energy_.electrical_j += v * dot(zoh_.charge, z);
+    if (!balance_terms_) return;
     energy_.resistive_j += quadratic(zoh_.resistive, z);
     if (zoh_.has_friction) energy_.friction_j += quadratic(zoh_.friction, z);
     energy_.load_j += zoh_.load_torque_nm * d_angle;
@@ -327,6 +352,7 @@ class DcMotor {
   MotorParameters<Scalar> parameters_{};
   int substeps_ = 10;
   Integrator integrator_ = Integrator::rk4;
+  bool balance_terms_ = true;
   MotorState<Scalar> state_{};
   MotorEnergy<Scalar> energy_{};
   ZohCoefficients<Scalar> zoh_{};

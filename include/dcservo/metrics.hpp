@@ -12,10 +12,14 @@
 //   estimate_error_*_pct = mean over the second half of the run (k ≥ N/2).
 //   fault_count = samples with any fault flag.
 // Preconditions: `add` called for k = 0 … N−1 in order with N given up front.
+// Per sample the divisions are multiplications by reciprocals (1/R, and
+// 100/|A|, 100/|B| recomputed only when the truth changes), so the figures
+// agree with the formulas above to rounding (a few ulp).
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "dcservo/sample_record.hpp"
 
@@ -40,11 +44,13 @@ class MetricsAccumulator {
   MetricsAccumulator() = default;
   MetricsAccumulator(std::uint64_t total_samples, double nominal_resistance_ohm,
                      double nominal_backemf_v_s_per_rad) noexcept
-      : total_(total_samples), r_nominal_(nominal_resistance_ohm), km_nominal_(nominal_backemf_v_s_per_rad) {}
+      : total_(total_samples),
+        km_nominal_(nominal_backemf_v_s_per_rad),
+        inverse_r_nominal_(1.0 / nominal_resistance_ohm) {}
 
   /// Eq. 40 term of one sample, before multiplying by Ts.
   [[nodiscard]] double paper_power_w(double v, double measured_velocity) const noexcept {
-    return v * (v - km_nominal_ * measured_velocity) / r_nominal_;
+    return v * (v - km_nominal_ * measured_velocity) * inverse_r_nominal_;
   }
 
   template <typename Scalar>
@@ -62,8 +68,8 @@ class MetricsAccumulator {
     const double a_hat = double(r.estimate_a_per_s), b_hat = double(r.estimate_b);
     if (std::isfinite(a_hat) || std::isfinite(b_hat)) {
       has_estimates_ = true;
-      const double ea = relative_error_pct(a_hat, double(r.true_a_per_s));
-      const double eb = relative_error_pct(b_hat, double(r.true_b));
+      const double ea = error_a_.pct(a_hat, double(r.true_a_per_s));
+      const double eb = error_b_.pct(b_hat, double(r.true_b));
       sum_a_ += a_hat; sum_b_ += b_hat; sum_ea_ += ea; sum_eb_ += eb;
       if (2 * k_ >= total_) { sum_ea_half_ += ea; sum_eb_half_ += eb; ++half_; }
       final_a_ = a_hat; final_b_ = b_hat; final_ea_ = ea; final_eb_ = eb;
@@ -99,11 +105,23 @@ class MetricsAccumulator {
   }
 
  private:
-  static double relative_error_pct(double estimate, double truth) noexcept {
-    return 100.0 * std::abs(estimate - truth) / std::abs(truth);
-  }
+  /// 100·|estimate − truth|/|truth|, with 100/|truth| kept until the truth changes.
+  class RelativeErrorPct {
+   public:
+    double pct(double estimate, double truth) noexcept {
+      if (truth != truth_) {  // also true for a NaN truth, which then gives NaN
+        truth_ = truth;
+        scale_ = 100.0 / std::abs(truth);
+      }
+      return std::abs(estimate - truth) * scale_;
+    }
+
+   private:
+    double truth_ = std::numeric_limits<double>::quiet_NaN(), scale_ = 0.0;
+  };
   std::uint64_t total_ = 0, k_ = 0, saturated_ = 0, faults_ = 0, half_ = 0;
-  double r_nominal_ = 8.4, km_nominal_ = 0.042;
+  double km_nominal_ = 0.042, inverse_r_nominal_ = 1.0 / 8.4;
+  RelativeErrorPct error_a_, error_b_;
   double sum_sq_error_ = 0, max_abs_error_ = 0, sum_abs_v_ = 0, chattering_ = 0, previous_v_ = 0;
   double energy_paper_ = 0, energy_electrical_ = 0;
   bool has_estimates_ = false;

@@ -14,6 +14,8 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <cstddef>
+#include <span>
 
 #include "dcservo/parameter_fields.hpp"
 
@@ -125,6 +127,16 @@ class Reference {
   int count_ = 0;
   Scalar offset_rad_ = Scalar(0);
 };
+
+/// θ_d, ω_d, ω̇_d at t_k = k·Ts for k = 0 … out.size() − 1, evaluated exactly
+/// as the loop does (at Scalar(k·Ts)), so that runs sharing one reference
+/// (the controllers of a scenario) evaluate it once. No allocation: the
+/// caller owns `out`.
+template <typename Scalar>
+void tabulate(const Reference<Scalar>& reference, double sample_time_s,
+              std::span<ReferenceSample<Scalar>> out) noexcept {
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = reference.evaluate(Scalar(double(k) * sample_time_s));
+}
 
 /// docs/model.md §3 defaults for the paper cases.
 template <typename Scalar>

@@ -70,6 +70,10 @@ class SensorFaultInjector {
 
   [[nodiscard]] InjectedMeasurement<Scalar> apply(std::uint64_t k, const Measurement<Scalar>& m) noexcept {
     InjectedMeasurement<Scalar> out{m, kFaultNone};
+    if (faults_.empty()) [[likely]] {  // nothing to inject; `last_` is only read by a stuck fault
+      if (!std::isfinite(m.angle_rad) || !std::isfinite(m.velocity_rad_per_s)) out.faults = kFaultNonFiniteMeasurement;
+      return out;
+    }
     bool stuck = false;
     for (const SensorFault& f : faults_) {
       if (!f.active(k)) continue;

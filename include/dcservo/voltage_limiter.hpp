@@ -10,12 +10,15 @@
 
 namespace dcservo {
 
+/// The flags are one-bit fields: the struct is then a Scalar and one byte,
+/// which the compiler copies without the overlapping moves that stall
+/// store-to-load forwarding in the loop (measured in docs/performance.md).
 template <typename Scalar>
 struct LimitedVoltage {
   Scalar voltage_v = Scalar(0);
-  bool saturated = false;
-  bool non_finite_command = false;
-  bool bad_limit = false;
+  bool saturated : 1 = false;
+  bool non_finite_command : 1 = false;
+  bool bad_limit : 1 = false;
 };
 
 template <typename Scalar>
