@@ -78,9 +78,11 @@ void CsvSeriesFile::close() {
 }
 
 ControllerResult run_controller_to_csv(OutputDirectory& out, const Scenario& sc, std::size_t index,
-                                       const std::filesystem::path& prefix, const RunPoll& poll) {
+                                       const std::filesystem::path& prefix, const RunPoll& poll,
+                                       ReferenceTable<double> table) {
   CsvSeriesFile csv(out.stage(prefix / (file_slug(sc.controllers.at(index).name) + ".csv")));
-  ControllerResult result = run_controller<double>(sc, index, [&csv](const SignalValues& v) { csv.add(v); }, poll);
+  ControllerResult result =
+      run_controller<double>(sc, index, [&csv](const SignalValues& v) { csv.add(v); }, poll, table);
   csv.close();
   return result;
 }

@@ -75,8 +75,9 @@ PaperReport compute_paper(const PaperOptions& options, OutputDirectory* series) 
       if (series) {  // each controller's CSV streamed into <profile>/<case>/ as it runs
         ScenarioResult result;
         result.scenario = sc;
+        const std::vector<ReferenceSample<double>> table = reference_table<double>(sc);
         for (std::size_t n = 0; n < sc.controllers.size(); ++n)
-          result.controllers.push_back(run_controller_to_csv(*series, sc, n, fs::path(profile) / e.id, poll));
+          result.controllers.push_back(run_controller_to_csv(*series, sc, n, fs::path(profile) / e.id, poll, table));
         report.cases.push_back({e.id, profile, std::move(result)});
       } else {
         report.cases.push_back({e.id, profile, run_scenario(sc, true, poll)});

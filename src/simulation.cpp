@@ -63,24 +63,35 @@ AnySensor<Scalar> make_sensor(const SensorSpec& spec) {
 }
 
 template <typename Scalar>
-ControllerResult run_controller(const Scenario& sc, std::size_t index, const SampleSink& sink, const RunPoll& poll) {
+std::vector<ReferenceSample<Scalar>> reference_table(const Scenario& sc) {
+  const LoopSettings<Scalar> settings = loop_settings<Scalar>(sc);
+  if (sc.controllers.size() < 2 || settings.sample_count() > kMaxTabulatedSamples) return {};
+  std::vector<ReferenceSample<Scalar>> table(settings.sample_count());
+  tabulate(convert_reference<Scalar>(sc.reference), settings.sample_time_s, std::span<ReferenceSample<Scalar>>(table));
+  return table;
+}
+
+template <typename Scalar>
+ControllerResult run_controller(const Scenario& sc, std::size_t index, const SampleSink& sink, const RunPoll& poll,
+                                ReferenceTable<Scalar> table) {
   const ControllerSpec& spec = sc.controllers.at(index);
   const LoopSettings<Scalar> settings = loop_settings<Scalar>(sc);
   std::vector<PlantChange<Scalar>> schedule;
   for (const auto& ev : sc.schedule) schedule.push_back({ev.at_s, convert<MotorParameters<Scalar>>(ev.parameters)});
   ClosedLoop<Scalar> loop(settings, make_sensor<Scalar>(sc.sensor), convert_reference<Scalar>(sc.reference),
                           make_controller<Scalar>(spec), schedule, sc.sensor.faults);
+  loop.use_reference_table(table);
   ControllerResult result;
   result.spec = spec;
-  while (!loop.done()) {
-    if (poll && loop.sample_index() % kPollSamples == 0) poll();
-    const SampleRecord<Scalar> r = loop.step();
+  if (poll && !loop.done()) poll();
+  result.figures = loop.run([&](const SampleRecord<Scalar>& r) {
     if (sink) sink(signal_values(r));
     const Divergence d = divergence(r, loop.motor().state());
     if (d != Divergence::none && !result.diverged_at_s) result.diverged_at_s = double(r.time_s);
-    if (d == Divergence::non_finite) break;
-  }
-  result.figures = loop.figures();
+    if (d == Divergence::non_finite) return false;
+    if (poll && loop.sample_index() % kPollSamples == 0 && !loop.done()) poll();
+    return true;
+  });
   if (const auto* smc = std::get_if<SlidingModeController<Scalar>>(&loop.controller().variant()))
     if (spec.smc()->estimator.method == EstimatorMethod::robust)
       result.robust_estimator_counters = smc->estimator().robust().counters();
@@ -88,13 +99,14 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, const Sam
 }
 
 template <typename Scalar>
-ControllerResult run_controller(const Scenario& sc, std::size_t index, bool record, const RunPoll& poll) {
-  if (!record) return run_controller<Scalar>(sc, index, SampleSink{}, poll);
+ControllerResult run_controller(const Scenario& sc, std::size_t index, bool record, const RunPoll& poll,
+                                ReferenceTable<Scalar> table) {
+  if (!record) return run_controller<Scalar>(sc, index, SampleSink{}, poll, table);
   Trace trace;
   for (auto& c : trace.columns) c.reserve(sc.loop_settings().sample_count());
   ControllerResult result = run_controller<Scalar>(sc, index, [&trace](const SignalValues& values) {
     for (std::size_t j = 0; j < values.size(); ++j) trace.columns[j].push_back(values[j]);
-  }, poll);
+  }, poll, table);
   result.trace = std::move(trace);
   return result;
 }
@@ -105,16 +117,21 @@ template AnyController<double> make_controller<double>(const ControllerSpec&);
 template AnyController<float> make_controller<float>(const ControllerSpec&);
 template AnySensor<double> make_sensor<double>(const SensorSpec&);
 template AnySensor<float> make_sensor<float>(const SensorSpec&);
-template ControllerResult run_controller<double>(const Scenario&, std::size_t, bool, const RunPoll&);
-template ControllerResult run_controller<float>(const Scenario&, std::size_t, bool, const RunPoll&);
-template ControllerResult run_controller<double>(const Scenario&, std::size_t, const SampleSink&, const RunPoll&);
-template ControllerResult run_controller<float>(const Scenario&, std::size_t, const SampleSink&, const RunPoll&);
+template std::vector<ReferenceSample<double>> reference_table<double>(const Scenario&);
+template std::vector<ReferenceSample<float>> reference_table<float>(const Scenario&);
+template ControllerResult run_controller<double>(const Scenario&, std::size_t, bool, const RunPoll&, ReferenceTable<double>);
+template ControllerResult run_controller<float>(const Scenario&, std::size_t, bool, const RunPoll&, ReferenceTable<float>);
+template ControllerResult run_controller<double>(const Scenario&, std::size_t, const SampleSink&, const RunPoll&,
+                                                 ReferenceTable<double>);
+template ControllerResult run_controller<float>(const Scenario&, std::size_t, const SampleSink&, const RunPoll&,
+                                                ReferenceTable<float>);
 
 ScenarioResult run_scenario(const Scenario& scenario, bool record, const RunPoll& poll) {
   ScenarioResult out;
   out.scenario = scenario;
+  const std::vector<ReferenceSample<double>> table = reference_table<double>(scenario);
   for (std::size_t n = 0; n < scenario.controllers.size(); ++n)
-    out.controllers.push_back(run_controller<double>(scenario, n, record, poll));
+    out.controllers.push_back(run_controller<double>(scenario, n, record, poll, table));
   return out;
 }
 

@@ -131,8 +131,9 @@ std::string sweep_run_rows(const Sweep& sw, std::uint64_t run, std::size_t* dive
   const Scenario sc = sweep_scenario(sw, run);
   std::string s;
   std::size_t flagged = 0;
+  const std::vector<ReferenceSample<double>> table = reference_table<double>(sc);
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-    const Figures f = run_controller<double>(sc, n, false).figures;
+    const Figures f = run_controller<double>(sc, n, false, {}, table).figures;
     append_integer(s, run);
     s += ',';
     append_field(s, sc.controllers[n].name);

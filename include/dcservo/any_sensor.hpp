@@ -28,7 +28,7 @@ class AnySensor {
   }
   /// Calls f(held sensor) (see AnyController::visit).
   template <typename F>
-  decltype(auto) visit(F&& f) noexcept {
+  decltype(auto) visit(F&& f) {
     return std::visit(std::forward<F>(f), held_);
   }
 

@@ -41,7 +41,7 @@ class AnyController {
   /// Calls f(held controller); a loop that visits once and then steps the
   /// concrete type avoids one dispatch per sample.
   template <typename F>
-  decltype(auto) visit(F&& f) noexcept {
+  decltype(auto) visit(F&& f) {
     return std::visit(std::forward<F>(f), held_);
   }
 

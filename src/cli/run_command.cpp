@@ -69,10 +69,11 @@ Command add_run_command(CLI::App& app) {
               ScenarioResult result;  // one controller at a time for the progress line
               result.scenario = sc;
               const RunPoll poll = [] { throw_if_interrupted(); };
+              const std::vector<ReferenceSample<double>> table = reference_table<double>(sc);
               for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
                 progress.status(sc.controllers[n].name);
-                result.controllers.push_back(series ? run_controller_to_csv(out, sc, n, {}, poll)
-                                                    : run_controller<double>(sc, n, false, poll));
+                result.controllers.push_back(series ? run_controller_to_csv(out, sc, n, {}, poll, table)
+                                                    : run_controller<double>(sc, n, false, poll, table));
                 progress.advance();
               }
               progress.status("writing " + options->out_dir.string());

@@ -57,7 +57,9 @@ class CsvSeriesFile {
 
 /// Runs controller `index` of `sc` in double and streams its series to
 /// `out`/`prefix`/<file_slug(name)>.csv in the staging folder as it goes; the result's trace stays empty.
+/// `table`: as for run_controller.
 [[nodiscard]] ControllerResult run_controller_to_csv(OutputDirectory& out, const Scenario& sc, std::size_t index,
-                                                     const std::filesystem::path& prefix = {}, const RunPoll& poll = {});
+                                                     const std::filesystem::path& prefix = {}, const RunPoll& poll = {},
+                                                     ReferenceTable<double> table = {});
 
 }  // namespace dcservo::io

@@ -5,11 +5,15 @@
 // the time series as columns named by kSignalNames (sample_record.hpp), either
 // held in a Trace (memory grows with the duration: Python, tests) or handed
 // sample by sample to a SampleSink (csv_series.hpp streams them to a file).
+// The controllers of a scenario share one reference: `reference_table`
+// evaluates it once for all their runs (the same values each run would
+// compute, so the results do not change).
 #pragma once
 
 #include <array>
 #include <functional>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "dcservo/closed_loop.hpp"
@@ -63,15 +67,28 @@ template <typename Scalar>
 template <typename Scalar>
 [[nodiscard]] AnySensor<Scalar> make_sensor(const SensorSpec& spec);
 
+/// Runs longer than this many samples evaluate the reference in the loop
+/// instead of sharing a table (24 MiB in double).
+inline constexpr std::uint64_t kMaxTabulatedSamples = std::uint64_t(1) << 20;
+/// The scenario's reference at every sample, tabulate() of reference.hpp;
+/// empty when there is nothing to share (one controller) or the run has more
+/// than kMaxTabulatedSamples samples.
+template <typename Scalar>
+[[nodiscard]] std::vector<ReferenceSample<Scalar>> reference_table(const Scenario& scenario);
+/// A scenario's reference table as the runs take it.
+template <typename Scalar>
+using ReferenceTable = std::span<const ReferenceSample<Scalar>>;
+
 /// Runs controller `index` of the scenario (Scalar = double or float); with
-/// `record` every sample is kept in the result's trace.
+/// `record` every sample is kept in the result's trace. `table`, when not
+/// empty, is reference_table<Scalar>(scenario).
 template <typename Scalar>
 [[nodiscard]] ControllerResult run_controller(const Scenario& scenario, std::size_t index, bool record = true,
-                                              const RunPoll& poll = {});
+                                              const RunPoll& poll = {}, ReferenceTable<Scalar> table = {});
 /// The same run, every sample handed to `sink` instead (the result's trace stays empty).
 template <typename Scalar>
 [[nodiscard]] ControllerResult run_controller(const Scenario& scenario, std::size_t index, const SampleSink& sink,
-                                              const RunPoll& poll = {});
+                                              const RunPoll& poll = {}, ReferenceTable<Scalar> table = {});
 
 /// Runs every controller of the scenario in double.
 [[nodiscard]] ScenarioResult run_scenario(const Scenario& scenario, bool record = true, const RunPoll& poll = {});
