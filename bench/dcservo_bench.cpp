@@ -155,13 +155,12 @@ BENCHMARK(BM_LeanLoop<double>)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LeanLoop<float>)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 /// The sixteen paper runs (4 cases × 4 controllers × 10 s, ideal sensor), in double.
-/// arg 0 = RK4 (the library default), 1 = exact ZOH. Through ClosedLoop.
+/// arg 0 = RK4, 1 = exact ZOH. Through ClosedLoop, each case's reference
+/// tabulated once and shared by its four controllers (as io::run_scenario does).
 void BM_PaperSixteenClosedLoop(benchmark::State& state) {
   const auto integrator = state.range(0) == 1 ? Integrator::exact_zoh : Integrator::rk4;
   for (auto _ : state)
-    for (const auto& c : paper_cases())
-      for (std::size_t k = 0; k < c.scenario.controllers.size(); ++k)
-        benchmark::DoNotOptimize(run_closed_loop<double>(c, k, integrator, 10.0));
+    for (const auto& c : paper_cases()) benchmark::DoNotOptimize(run_case_closed_loop<double>(c, integrator, 10.0));
   state.SetLabel(integrator == Integrator::rk4 ? "rk4x10" : "exact_zoh");
 }
 BENCHMARK(BM_PaperSixteenClosedLoop)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
@@ -186,13 +185,16 @@ void BM_PaperSixteenFromScenarios(benchmark::State& state) {
   std::size_t runs = 0;
   for (auto _ : state) {
     runs = 0;
-    for (const auto& sc : scenarios)
+    for (const auto& sc : scenarios) {
+      const std::vector<ReferenceSample<double>> table = io::reference_table<double>(sc);
       for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
         ClosedLoop<double> loop(sc.loop_settings(), io::make_sensor<double>(sc.sensor), sc.reference,
                                 io::make_controller<double>(sc.controllers[n]), sc.schedule);
+        loop.use_reference_table(table);
         benchmark::DoNotOptimize(loop.run());
         ++runs;
       }
+    }
   }
   state.counters["runs"] = double(runs);
 }
