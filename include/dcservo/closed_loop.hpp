@@ -30,6 +30,7 @@
 #include <span>
 #include <type_traits>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/any_sensor.hpp"
 #include "dcservo/control_step.hpp"
 #include "dcservo/controller.hpp"
@@ -154,7 +155,7 @@ class ClosedLoop {
  private:
   /// Steps 0–5 of sample k with the held sensor and controller, as their own types.
   template <typename Sensor, typename Controller>
-  SampleRecord<Scalar> step_with(Sensor& sensor, Controller& controller) noexcept {
+  DCSERVO_ALWAYS_INLINE SampleRecord<Scalar> step_with(Sensor& sensor, Controller& controller) noexcept {
     const double ts = settings_.sample_time_s;
     const double t = double(k_) * ts;
     const Scalar limit_before = motor_.parameters().voltage_limit_v;

@@ -10,6 +10,7 @@
 // Output: the reference sample, v_cmd and the applied voltage. noexcept, no heap.
 #pragma once
 
+#include "dcservo/inline.hpp"
 #include "dcservo/control_input.hpp"
 #include "dcservo/reference.hpp"
 #include "dcservo/voltage_limiter.hpp"
@@ -25,7 +26,8 @@ struct ControlStep {
 
 /// Step 4 alone, for a reference sample evaluated earlier (tabulate, reference.hpp).
 template <typename Scalar, typename Controller>
-[[nodiscard]] ControlStep<Scalar> control_step(Controller& controller, const ReferenceSample<Scalar>& reference,
+[[nodiscard]] DCSERVO_ALWAYS_INLINE ControlStep<Scalar> control_step(Controller& controller,
+                                                                   const ReferenceSample<Scalar>& reference,
                                                const Measurement<Scalar>& measured, Scalar previous_voltage_v,
                                                Scalar sample_time_s, Scalar voltage_limit_v) noexcept {
   ControlStep<Scalar> s;
@@ -36,7 +38,8 @@ template <typename Scalar, typename Controller>
 }
 
 template <typename Scalar, typename Controller>
-[[nodiscard]] ControlStep<Scalar> control_step(Controller& controller, const Reference<Scalar>& reference,
+[[nodiscard]] DCSERVO_ALWAYS_INLINE ControlStep<Scalar> control_step(Controller& controller,
+                                                                   const Reference<Scalar>& reference,
                                                const Measurement<Scalar>& measured, Scalar t_s,
                                                Scalar previous_voltage_v, Scalar sample_time_s,
                                                Scalar voltage_limit_v) noexcept {

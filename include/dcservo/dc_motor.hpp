@@ -44,6 +44,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/matrix_exponential.hpp"
 #include "dcservo/motor_parameters.hpp"
 
@@ -231,7 +232,7 @@ class DcMotor {
   }
 
   /// Integrate one period Ts with v held constant.
-  void step(Scalar voltage_v, Scalar period_s) noexcept {
+  DCSERVO_ALWAYS_INLINE void step(Scalar voltage_v, Scalar period_s) noexcept {
     if (integrator_ == Integrator::exact_zoh && double(period_s) == zoh_period_s_ && zoh_.ok) [[likely]] {
       zoh_step(voltage_v);
       return;
@@ -241,7 +242,7 @@ class DcMotor {
 
  private:
   /// `step` other than exact ZOH at the prepared period: a new period, or RK4.
-  [[gnu::noinline]] void step_slow(Scalar voltage_v, Scalar period_s) noexcept {
+  DCSERVO_NOINLINE void step_slow(Scalar voltage_v, Scalar period_s) noexcept {
     if (integrator_ == Integrator::exact_zoh) {
       if (double(period_s) != zoh_period_s_) prepare(double(period_s));
       if (zoh_.ok) {
@@ -336,7 +337,7 @@ class DcMotor {
                           const std::array<Scalar, 4>& z) noexcept {
     return z[0] * dot(w[0], z) + z[1] * dot(w[1], z) + z[2] * dot(w[2], z) + z[3] * dot(w[3], z);
   }
-  void zoh_step(Scalar v) noexcept {
+  DCSERVO_ALWAYS_INLINE void zoh_step(Scalar v) noexcept {
     const std::array<Scalar, 4> z{state_.velocity_rad_per_s, state_.current_a, v, Scalar(1)};
     const Scalar d_angle = dot(zoh_.angle, z);
     state_.velocity_rad_per_s = dot(zoh_.velocity, z);

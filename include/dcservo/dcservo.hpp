@@ -22,6 +22,7 @@
 #include "dcservo/hardware_interface.hpp"
 #include "dcservo/hardware_loop.hpp"
 #include "dcservo/ideal_sensor.hpp"
+#include "dcservo/inline.hpp"
 #include "dcservo/lqr_controller.hpp"
 #include "dcservo/matrix_exponential.hpp"
 #include "dcservo/measurement.hpp"

@@ -14,6 +14,7 @@
 
 #include <cmath>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/sample_record.hpp"
 
@@ -25,7 +26,7 @@ enum class Divergence { none, error_bound, non_finite };
 
 /// How sample `r` (with the plant state `after` its step) counts for divergence.
 template <typename Scalar>
-[[nodiscard]] Divergence divergence(const SampleRecord<Scalar>& r, const MotorState<Scalar>& after) noexcept {
+[[nodiscard]] DCSERVO_ALWAYS_INLINE Divergence divergence(const SampleRecord<Scalar>& r, const MotorState<Scalar>& after) noexcept {
   if (!std::isfinite(double(after.angle_rad)) || !std::isfinite(double(after.velocity_rad_per_s)) ||
       !std::isfinite(double(after.current_a)))
     return Divergence::non_finite;

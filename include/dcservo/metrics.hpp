@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/sample_record.hpp"
 
 namespace dcservo {
@@ -54,7 +55,7 @@ class MetricsAccumulator {
   }
 
   template <typename Scalar>
-  void add(const SampleRecord<Scalar>& r, bool saturated, double sample_time_s) noexcept {
+  DCSERVO_ALWAYS_INLINE void add(const SampleRecord<Scalar>& r, bool saturated, double sample_time_s) noexcept {
     const double err = double(r.reference_angle_rad) - double(r.angle_rad);
     sum_sq_error_ += err * err;
     max_abs_error_ = std::max(max_abs_error_, std::abs(err));

@@ -23,6 +23,7 @@
 #include <limits>
 #include <span>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/measurement.hpp"
 #include "dcservo/parameter_fields.hpp"
@@ -68,12 +69,19 @@ class SensorFaultInjector {
 
   void reset() noexcept { last_ = {}; }
 
-  [[nodiscard]] InjectedMeasurement<Scalar> apply(std::uint64_t k, const Measurement<Scalar>& m) noexcept {
-    InjectedMeasurement<Scalar> out{m, kFaultNone};
+  [[nodiscard]] DCSERVO_ALWAYS_INLINE InjectedMeasurement<Scalar> apply(std::uint64_t k,
+                                                                       const Measurement<Scalar>& m) noexcept {
     if (faults_.empty()) [[likely]] {  // nothing to inject; `last_` is only read by a stuck fault
+      InjectedMeasurement<Scalar> out{m, kFaultNone};
       if (!std::isfinite(m.angle_rad) || !std::isfinite(m.velocity_rad_per_s)) out.faults = kFaultNonFiniteMeasurement;
       return out;
     }
+    return inject(k, m);
+  }
+
+ private:
+  DCSERVO_NOINLINE InjectedMeasurement<Scalar> inject(std::uint64_t k, const Measurement<Scalar>& m) noexcept {
+    InjectedMeasurement<Scalar> out{m, kFaultNone};
     bool stuck = false;
     for (const SensorFault& f : faults_) {
       if (!f.active(k)) continue;
@@ -103,7 +111,6 @@ class SensorFaultInjector {
     return out;
   }
 
- private:
   std::span<const SensorFault> faults_{};
   Measurement<Scalar> last_{};
 };
@@ -113,7 +120,7 @@ template <typename Scalar>
 class MeasurementGuard {
  public:
   void reset() noexcept { last_ = {}; }
-  [[nodiscard]] Measurement<Scalar> apply(const Measurement<Scalar>& m) noexcept {
+  [[nodiscard]] DCSERVO_ALWAYS_INLINE Measurement<Scalar> apply(const Measurement<Scalar>& m) noexcept {
     Measurement<Scalar> out = m;
     if (std::isfinite(m.angle_rad)) last_.angle_rad = m.angle_rad; else out.angle_rad = last_.angle_rad;
     if (std::isfinite(m.velocity_rad_per_s)) last_.velocity_rad_per_s = m.velocity_rad_per_s;

@@ -8,6 +8,8 @@
 
 #include <cmath>
 
+#include "dcservo/inline.hpp"
+
 namespace dcservo {
 
 /// The flags are one-bit fields: the struct is then a Scalar and one byte,
@@ -22,7 +24,7 @@ struct LimitedVoltage {
 };
 
 template <typename Scalar>
-[[nodiscard]] constexpr LimitedVoltage<Scalar> limit_voltage(Scalar command_v, Scalar limit_v) noexcept {
+[[nodiscard]] DCSERVO_ALWAYS_INLINE constexpr LimitedVoltage<Scalar> limit_voltage(Scalar command_v, Scalar limit_v) noexcept {
   LimitedVoltage<Scalar> out;
   if (!(limit_v > Scalar(0)) || !std::isfinite(limit_v)) {
     out.bad_limit = true;

@@ -1,0 +1,17 @@
+// dcservo/inline.hpp — inlining hints for the per-sample path.
+//
+// DCSERVO_ALWAYS_INLINE marks the small functions every sample calls
+// (ClosedLoop::step_with and what it calls): GCC and clang then inline them
+// even into a large caller, such as a run that also records, polls and
+// checks divergence, where their own heuristics stop inlining. DCSERVO_NOINLINE
+// keeps a rare path (a new ZOH period, RK4, injected faults) out of the loop
+// body. Other compilers get a plain `inline` and nothing.
+#pragma once
+
+#if defined(__GNUC__) || defined(__clang__)
+#define DCSERVO_ALWAYS_INLINE [[gnu::always_inline]] inline
+#define DCSERVO_NOINLINE [[gnu::noinline]]
+#else
+#define DCSERVO_ALWAYS_INLINE inline
+#define DCSERVO_NOINLINE
+#endif
