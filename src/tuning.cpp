@@ -38,21 +38,21 @@ std::vector<double> get_gains(const ControllerSpec& s) {
 
 void set_gains(ControllerSpec& s, const std::vector<double>& g, const std::string& source) {
   assert(g.size() == gain_bounds(s.type()).size());
-  if (auto* p = s.pid()) {
-    p->kp = g[0];
-    p->ki = g[1];
-    p->kd = g[2];
-  } else if (auto* p = s.lqr()) {
-    p->weights.q = {g[0], g[1]};
-    p->gains = nominal_lqr(p->weights, source);
-  } else if (auto* p = s.smc(); p->mode == SwitchingGainMode::fixed) {
-    p->c = g[0];
-    p->rho = g[1];
+  if (auto* pid = s.pid()) {
+    pid->kp = g[0];
+    pid->ki = g[1];
+    pid->kd = g[2];
+  } else if (auto* lqr = s.lqr()) {
+    lqr->weights.q = {g[0], g[1]};
+    lqr->gains = nominal_lqr(lqr->weights, source);
+  } else if (auto* smc = s.smc(); smc->mode == SwitchingGainMode::fixed) {
+    smc->c = g[0];
+    smc->rho = g[1];
   } else {
-    p->c = g[0];
-    p->self_tuning.increase_ratio = g[1];
-    p->self_tuning.reduction = g[2];
-    p->self_tuning.rho_min = g[3];
+    smc->c = g[0];
+    smc->self_tuning.increase_ratio = g[1];
+    smc->self_tuning.reduction = g[2];
+    smc->self_tuning.rho_min = g[3];
   }
 }
 

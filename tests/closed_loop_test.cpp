@@ -5,6 +5,7 @@
 // `run` (one dispatch) and a shared reference table give the records `step` gives.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -174,8 +175,10 @@ TEST(ClosedLoopSchedule, ChangeAppliesAtFirstSampleAtOrAfterItsTime) {
   }
 }
 
-// A loop with sample-time jitter, a schedule, an encoder and the adaptive SMC:
-// the configuration where most of step 0–5 is exercised.
+// A loop with sample-time jitter, a schedule, sensor faults, an encoder and
+// the adaptive SMC: the configuration where most of step 0–5 is exercised.
+const SensorFault kBusyFaults[] = {{300, 10, SensorFaultKind::nan}, {900, 5, SensorFaultKind::stuck},
+                                   {1200, 1, SensorFaultKind::glitch, FaultSignal::both, 0.01}};
 ClosedLoop<double> busy_loop(std::span<const PlantChange<double>> schedule) {
   LoopSettings<double> settings;
   settings.duration_s = 2.0;
@@ -184,7 +187,7 @@ ClosedLoop<double> busy_loop(std::span<const PlantChange<double>> schedule) {
   settings.jitter_max_s = 1e-4;
   settings.jitter_seed = 7;
   return ClosedLoop<double>(settings, EncoderSensor<double>(), paper_sine<double>(),
-                            SlidingModeController<double>(SlidingModeParameters<double>{}), schedule);
+                            SlidingModeController<double>(SlidingModeParameters<double>{}), schedule, kBusyFaults);
 }
 
 void expect_same_record(const SampleRecord<double>& a, const SampleRecord<double>& b, std::size_t k) {
@@ -200,6 +203,13 @@ TEST(ClosedLoopRun, OneDispatchAndASharedReferenceTableGiveTheRecordsOfStep) {
   std::vector<SampleRecord<double>> expected;
   while (!stepped.done()) expected.push_back(stepped.step());
   ASSERT_EQ(expected.size(), 2000u);
+  auto flagged = [&expected](std::uint32_t flag) {
+    return std::count_if(expected.begin(), expected.end(), [flag](const auto& r) { return (r.faults & flag) != 0; });
+  };
+  EXPECT_EQ(flagged(kFaultNonFiniteMeasurement), 10);
+  EXPECT_EQ(flagged(kFaultStuckMeasurement), 5);
+  EXPECT_EQ(flagged(kFaultGlitchMeasurement), 1);
+  EXPECT_EQ(flagged(kFaultSampleJitter), 1999);
 
   std::vector<ReferenceSample<double>> table(stepped.sample_count());
   tabulate(paper_sine<double>(), stepped.settings().sample_time_s, std::span<ReferenceSample<double>>(table));

@@ -2,6 +2,7 @@
 // Integrator::exact_zoh) against RK4, and the matrix exponential behind it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "dcservo/dc_motor.hpp"
@@ -143,7 +144,8 @@ TEST(DcMotorZoh, ElectricalEnergyOnlyLeavesStateAndElectricalEnergyBitIdentical)
   coulomb.coulomb_friction_nm = 2e-3;
   for (const auto& p : {qube_servo_2<double>(Attachment::disk), coulomb})
     for (const Integrator integrator : {Integrator::exact_zoh, Integrator::rk4}) {
-      DcMotor<double> all(p, 10, integrator), electrical(p, 10, integrator, EnergyTerms::electrical);
+      const int substeps = std::max(10, DcMotor<double>::min_stable_substeps(p, 1e-3));
+      DcMotor<double> all(p, substeps, integrator), electrical(p, substeps, integrator, EnergyTerms::electrical);
       EXPECT_EQ(electrical.energy_terms(), EnergyTerms::electrical);
       for (int k = 0; k < 500; ++k) {
         all.step(voltage_profile(k), 1e-3);

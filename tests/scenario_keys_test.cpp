@@ -174,10 +174,12 @@ TEST(ScenarioKeys, EveryKeyChangesExactlyTheParametersItNames) {
       }
       const std::string prefix = std::string(s.section) + "." + std::string(s.key) + " (";
       const bool grouped = s.section == "plant.schedule" || s.section == "sensor.fault";
-      for (const auto& k : changed)
+      for (const auto& k : changed) {
         // (a controller's default name is its type: the one derived value a key changes besides its own)
-        if (!grouped && !(s.section == "controller" && s.key == "type" && k.rfind("controller.name (", 0) == 0))
+        if (!grouped && !(s.section == "controller" && s.key == "type" && k.rfind("controller.name (", 0) == 0)) {
           EXPECT_EQ(k.rfind(prefix, 0), 0u) << s.key << " = " << value << " also changed " << k;
+        }
+      }
       done = true;
       ++checked;
       break;

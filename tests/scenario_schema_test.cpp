@@ -67,10 +67,11 @@ TEST(ScenarioSchema, EveryKeyIsWellFormed) {
     }
     if (s.kind == ValueKind::string && !s.required) {
       EXPECT_FALSE(s.choices.empty() && s.default_text != "(see meaning)") << id;
-      if (!s.choices.empty() && s.default_text != "(unchanged)")
+      if (!s.choices.empty() && s.default_text != "(unchanged)") {
         EXPECT_NE(("|" + std::string(s.choices) + "|").find("|" + std::string(s.default_text) + "|"),
                   std::string::npos)
             << id << ": default '" << s.default_text << "' not among " << s.choices;
+      }
     }
   }
   // docs/model.md §10's keys exist under their exact names.

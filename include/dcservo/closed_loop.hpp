@@ -25,16 +25,17 @@
 #pragma once
 
 #include <cassert>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <span>
 #include <type_traits>
 
-#include "dcservo/inline.hpp"
 #include "dcservo/any_sensor.hpp"
 #include "dcservo/control_step.hpp"
 #include "dcservo/controller.hpp"
 #include "dcservo/dc_motor.hpp"
+#include "dcservo/inline.hpp"
 #include "dcservo/metrics.hpp"
 #include "dcservo/reference.hpp"
 #include "dcservo/sample_record.hpp"
@@ -106,12 +107,19 @@ class ClosedLoop {
     previous_voltage_ = Scalar(0);
   }
 
-  /// Step 3 reads table[k] from now on, an empty span evaluates again.
+  /// Step 3 reads table[k] from now on; an empty span evaluates again.
   /// Precondition: the table is tabulate(reference, Ts) of this loop's
-  /// reference and Ts with at least sample_count() entries, and outlives the run.
-  void use_reference_table(std::span<const ReferenceSample<Scalar>> table) noexcept {
-    assert(table.empty() || table.size() >= sample_count_);
-    reference_table_ = table;
+  /// reference and Ts with at least sample_count() entries, and outlives the
+  /// run. A table that is too short, or whose first or last sample differs
+  /// from this loop's reference, is not used and the loop evaluates its
+  /// reference: returns whether the table is in use.
+  bool use_reference_table(std::span<const ReferenceSample<Scalar>> table) noexcept {
+    reference_table_ = {};
+    if (table.empty() || sample_count_ == 0) return table.empty();
+    const bool fits = table.size() >= sample_count_ && same(table[0], sample_of_reference(0)) &&
+                      same(table[sample_count_ - 1], sample_of_reference(sample_count_ - 1));
+    if (fits) reference_table_ = table;
+    return fits;
   }
   [[nodiscard]] std::uint64_t sample_count() const noexcept { return sample_count_; }
 
@@ -120,20 +128,22 @@ class ClosedLoop {
 
   /// One sample k (steps 0–5). Precondition: !done().
   SampleRecord<Scalar> step() noexcept {
-    return sensor_.visit([this](auto& sensor) noexcept {
-      return controller_.visit([this, &sensor](auto& controller) noexcept { return step_with(sensor, controller); });
+    return sensor_.visit([&](auto& sensor) noexcept {
+      return controller_.visit([&](auto& controller) noexcept { return step_with(sensor, controller); });
     });
   }
 
-  /// Runs the remaining samples, handing each record to `sink`. A sink that
-  /// returns bool ends the run early by returning false.
+  /// Runs the remaining samples, handing each record to `sink`, which returns
+  /// void, or bool: false ends the run after that sample.
   template <typename Sink>
   Figures run(Sink&& sink) noexcept(noexcept(sink(std::declval<const SampleRecord<Scalar>&>()))) {
-    sensor_.visit([this, &sink](auto& sensor) {
-      controller_.visit([this, &sink, &sensor](auto& controller) {
+    using Result = decltype(sink(std::declval<const SampleRecord<Scalar>&>()));
+    static_assert(std::is_void_v<Result> || std::is_same_v<Result, bool>, "a run sink returns void or bool");
+    sensor_.visit([&](auto& sensor) {
+      controller_.visit([&](auto& controller) {
         while (!done()) {
           const SampleRecord<Scalar> r = step_with(sensor, controller);
-          if constexpr (std::is_same_v<decltype(sink(r)), bool>) {
+          if constexpr (std::is_same_v<Result, bool>) {
             if (!sink(r)) break;
           } else {
             sink(r);
@@ -148,6 +158,7 @@ class ClosedLoop {
   }
 
   [[nodiscard]] Figures figures() const noexcept { return metrics_.figures(); }
+  /// The plant; its energy() holds the electrical energy only (EnergyTerms::electrical).
   [[nodiscard]] const DcMotor<Scalar>& motor() const noexcept { return motor_; }
   [[nodiscard]] const AnyController<Scalar>& controller() const noexcept { return controller_; }
   [[nodiscard]] const LoopSettings<Scalar>& settings() const noexcept { return settings_; }
@@ -169,8 +180,7 @@ class ClosedLoop {
     const InjectedMeasurement<Scalar> injected = injector_.apply(k_, sensor.sample(truth, Scalar(ts)));
     const Measurement<Scalar> measured = guard_.apply(injected.measurement);
     const auto& plant = motor_.parameters();
-    const ReferenceSample<Scalar> desired =
-        reference_table_.empty() ? reference_.evaluate(Scalar(t)) : reference_table_[k_];
+    const ReferenceSample<Scalar> desired = reference_table_.empty() ? sample_of_reference(k_) : reference_table_[k_];
     const ControlStep<Scalar> control =
         control_step(controller, desired, measured, previous_voltage_, Scalar(ts), plant.voltage_limit_v);
     const ReferenceSample<Scalar>& ref = control.reference;
@@ -215,6 +225,15 @@ class ClosedLoop {
     previous_voltage_ = applied.voltage_v;
     ++k_;
     return r;
+  }
+
+  [[nodiscard]] ReferenceSample<Scalar> sample_of_reference(std::uint64_t k) const noexcept {
+    return reference_.evaluate(Scalar(double(k) * settings_.sample_time_s));
+  }
+  static bool same(const ReferenceSample<Scalar>& a, const ReferenceSample<Scalar>& b) noexcept {
+    auto eq = [](Scalar x, Scalar y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+    return eq(a.angle_rad, b.angle_rad) && eq(a.velocity_rad_per_s, b.velocity_rad_per_s) &&
+           eq(a.acceleration_rad_per_s2, b.acceleration_rad_per_s2);
   }
 
   /// A and B of Eq. 4 for the parameters in force, computed when they change, not per sample.

@@ -6,12 +6,14 @@
 //      (step 2, the estimator update, happens inside the controller);
 //      v(k) = clamp(v_cmd(k), ±V_max), non-finite → 0 + fault (voltage_limiter.hpp)
 // Inputs: the controller (any type with `update(const ControlInput&)`), the
-// reference, the measurement, t_k [s], the applied v(k−1) [V], Ts [s], V_max [V].
+// reference and t_k [s] (or the reference sample at t_k, evaluated earlier:
+// tabulate in reference.hpp), the measurement, the applied v(k−1) [V],
+// Ts [s], V_max [V].
 // Output: the reference sample, v_cmd and the applied voltage. noexcept, no heap.
 #pragma once
 
-#include "dcservo/inline.hpp"
 #include "dcservo/control_input.hpp"
+#include "dcservo/inline.hpp"
 #include "dcservo/reference.hpp"
 #include "dcservo/voltage_limiter.hpp"
 

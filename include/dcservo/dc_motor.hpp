@@ -260,7 +260,6 @@ class DcMotor {
     else for (int s = 0; s < substeps_; ++s) rk4<false, false>(voltage_v, h);
   }
 
-
  public:
   [[nodiscard]] const MotorState<Scalar>& state() const noexcept { return state_; }
   [[nodiscard]] const MotorEnergy<Scalar>& energy() const noexcept { return energy_; }

@@ -14,8 +14,8 @@
 
 #include <cmath>
 
-#include "dcservo/inline.hpp"
 #include "dcservo/dc_motor.hpp"
+#include "dcservo/inline.hpp"
 #include "dcservo/sample_record.hpp"
 
 namespace dcservo {

@@ -4,8 +4,10 @@
 // (ClosedLoop::step_with and what it calls): GCC and clang then inline them
 // even into a large caller, such as a run that also records, polls and
 // checks divergence, where their own heuristics stop inlining. DCSERVO_NOINLINE
-// keeps a rare path (a new ZOH period, RK4, injected faults) out of the loop
-// body. Other compilers get a plain `inline` and nothing.
+// keeps the other branch of a fast path out of the loop body: DcMotor's step
+// other than exact ZOH at the prepared period (a new period, or RK4, which
+// costs 40 derivative evaluations a sample anyway), and the injection of
+// configured sensor faults. Other compilers get a plain `inline` and nothing.
 #pragma once
 
 #if defined(__GNUC__) || defined(__clang__)

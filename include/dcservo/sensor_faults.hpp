@@ -23,8 +23,8 @@
 #include <limits>
 #include <span>
 
-#include "dcservo/inline.hpp"
 #include "dcservo/gaussian_noise.hpp"
+#include "dcservo/inline.hpp"
 #include "dcservo/measurement.hpp"
 #include "dcservo/parameter_fields.hpp"
 #include "dcservo/sample_record.hpp"

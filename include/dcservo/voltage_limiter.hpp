@@ -12,9 +12,10 @@
 
 namespace dcservo {
 
-/// The flags are one-bit fields: the struct is then a Scalar and one byte,
-/// which the compiler copies without the overlapping moves that stall
-/// store-to-load forwarding in the loop (measured in docs/performance.md).
+/// The flags are one-bit fields in one byte: GCC then copies the struct
+/// without the overlapping 4-byte move over the last byte of the voltage
+/// and the three flag bytes, whose store-to-load forwarding stalls the
+/// loop (docs/performance.md, "Where the time of the sixteen runs goes").
 template <typename Scalar>
 struct LimitedVoltage {
   Scalar voltage_v = Scalar(0);
