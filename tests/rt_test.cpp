@@ -188,9 +188,15 @@ TEST_P(Tracking, AgainstTheVirtualMotorNearTheSimulation) {
   check_log(1500, 0.001);
 }
 
+// The adaptive SMC runs with the robust estimator: with the paper's RLS the
+// run is bimodal against the virtual motor (docs/hardware.md, "Known
+// limits": about 1 run in 12 ends in a limit cycle of 8–10° instead of the
+// simulated 1.8°, depending on the phase of the two processes' clocks),
+// which no bound on one run can tell from a broken loop.
 INSTANTIATE_TEST_SUITE_P(Controllers, Tracking,
                          ::testing::Values("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n",
-                                           "type = \"smc-adaptive\"\nname = \"smc\"\n"),
+                                           "type = \"smc-adaptive\"\nname = \"smc\"\n"
+                                           "[controller.estimator]\nmethod = \"robust\"\n"),
                          [](const auto& p) { return p.index == 0 ? "pid" : "smc_adaptive"; });
 
 // In lockstep the motor advances one period per request, so the loop's
