@@ -24,8 +24,6 @@
 // no figure or record uses the other terms of the energy balance.
 #pragma once
 
-#include <cassert>
-#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -116,8 +114,8 @@ class ClosedLoop {
   bool use_reference_table(std::span<const ReferenceSample<Scalar>> table) noexcept {
     reference_table_ = {};
     if (table.empty() || sample_count_ == 0) return table.empty();
-    const bool fits = table.size() >= sample_count_ && same(table[0], sample_of_reference(0)) &&
-                      same(table[sample_count_ - 1], sample_of_reference(sample_count_ - 1));
+    const bool fits = table.size() >= sample_count_ && table[0] == sample_of_reference(0) &&
+                      table[sample_count_ - 1] == sample_of_reference(sample_count_ - 1);
     if (fits) reference_table_ = table;
     return fits;
   }
@@ -229,11 +227,6 @@ class ClosedLoop {
 
   [[nodiscard]] ReferenceSample<Scalar> sample_of_reference(std::uint64_t k) const noexcept {
     return reference_.evaluate(Scalar(double(k) * settings_.sample_time_s));
-  }
-  static bool same(const ReferenceSample<Scalar>& a, const ReferenceSample<Scalar>& b) noexcept {
-    auto eq = [](Scalar x, Scalar y) { return x == y || (std::isnan(x) && std::isnan(y)); };
-    return eq(a.angle_rad, b.angle_rad) && eq(a.velocity_rad_per_s, b.velocity_rad_per_s) &&
-           eq(a.acceleration_rad_per_s2, b.acceleration_rad_per_s2);
   }
 
   /// A and B of Eq. 4 for the parameters in force, computed when they change, not per sample.

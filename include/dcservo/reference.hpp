@@ -26,6 +26,7 @@ struct ReferenceSample {
   Scalar angle_rad = Scalar(0);
   Scalar velocity_rad_per_s = Scalar(0);
   Scalar acceleration_rad_per_s2 = Scalar(0);
+  friend bool operator==(const ReferenceSample&, const ReferenceSample&) = default;
 };
 
 enum class ReferenceKind { ramp, sine, step };

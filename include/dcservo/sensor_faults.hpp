@@ -71,15 +71,14 @@ class SensorFaultInjector {
 
   [[nodiscard]] DCSERVO_ALWAYS_INLINE InjectedMeasurement<Scalar> apply(std::uint64_t k,
                                                                        const Measurement<Scalar>& m) noexcept {
-    if (faults_.empty()) [[likely]] {  // nothing to inject; `last_` is only read by a stuck fault
-      InjectedMeasurement<Scalar> out{m, kFaultNone};
-      if (!std::isfinite(m.angle_rad) || !std::isfinite(m.velocity_rad_per_s)) out.faults = kFaultNonFiniteMeasurement;
-      return out;
-    }
+    if (faults_.empty()) [[likely]] return {m, non_finite_flag(m)};  // `last_` is only read by a stuck fault
     return inject(k, m);
   }
 
  private:
+  static std::uint32_t non_finite_flag(const Measurement<Scalar>& m) noexcept {
+    return std::isfinite(m.angle_rad) && std::isfinite(m.velocity_rad_per_s) ? kFaultNone : kFaultNonFiniteMeasurement;
+  }
   DCSERVO_NOINLINE InjectedMeasurement<Scalar> inject(std::uint64_t k, const Measurement<Scalar>& m) noexcept {
     InjectedMeasurement<Scalar> out{m, kFaultNone};
     bool stuck = false;
@@ -106,8 +105,7 @@ class SensorFaultInjector {
     } else {
       last_ = out.measurement;
     }
-    if (!std::isfinite(out.measurement.angle_rad) || !std::isfinite(out.measurement.velocity_rad_per_s))
-      out.faults |= kFaultNonFiniteMeasurement;
+    out.faults |= non_finite_flag(out.measurement);
     return out;
   }
 
