@@ -129,6 +129,53 @@ TEST_F(CliTest, RunWritesSummaryAndOneCsvPerController) {
     EXPECT_EQ(e.path().filename().string().find(".out.partial"), std::string::npos) << e.path();
 }
 
+// Several files in one process: DIR/<stem>/ holds what `dcservo run FILE`
+// alone writes for each (the same summary.json, the same CSVs); every file is
+// checked before any run, so one bad file or two equal stems write nothing.
+TEST_F(CliTest, SeveralFilesGiveEachOneTheResultsOfItsOwnRun) {
+  const fs::path a = write("a.toml", kScenario);
+  std::string other = kScenario;
+  other.replace(other.find("type = \"sine\""), 13, "type = \"ramp\"");
+  const fs::path b = write("b.toml", other);
+  const auto quoted = [](const fs::path& p) { return "\"" + p.string() + "\""; };
+  // summary.json without its provenance (which holds the command line): scenario and figures.
+  const auto figures = [](const fs::path& folder) {
+    const nlohmann::json j = nlohmann::json::parse(read(folder / "summary.json"));
+    return j["scenario"].dump() + j["controllers"].dump();
+  };
+  const Result both = run("run " + quoted(a) + " " + quoted(b) + " --quiet --out " + quoted(dir_ / "both"));
+  ASSERT_EQ(both.status, 0) << both.err;
+  for (const fs::path& f : {a, b}) {
+    const fs::path alone = dir_ / ("alone-" + f.stem().string());
+    const Result r = run("run " + quoted(f) + " --quiet --out " + quoted(alone));
+    ASSERT_EQ(r.status, 0) << r.err;
+    const fs::path in_batch = dir_ / "both" / f.stem();
+    for (const char* file : {"my_pid.csv", "lqr.csv"}) EXPECT_EQ(read(in_batch / file), read(alone / file)) << f << file;
+    EXPECT_EQ(figures(in_batch), figures(alone)) << f;
+  }
+  EXPECT_NE(figures(dir_ / "both" / "a"), figures(dir_ / "both" / "b"));
+
+  // --series none: summary.json only, the same figures.
+  const Result none = run("run " + quoted(a) + " " + quoted(b) + " --series none --quiet --out " + quoted(dir_ / "none"));
+  ASSERT_EQ(none.status, 0) << none.err;
+  EXPECT_EQ(figures(dir_ / "none" / "b"), figures(dir_ / "both" / "b"));
+  EXPECT_FALSE(fs::exists(dir_ / "none" / "b" / "lqr.csv"));
+
+  // Refused before any work: a file that does not load (named with its line), or two equal stems.
+  fs::create_directories(dir_ / "sub");
+  const fs::path same_stem = dir_ / "sub" / "a.toml";
+  fs::copy_file(a, same_stem);
+  const fs::path bad = write("bad.toml", std::string(kScenario) + "kp = -1\n");
+  for (const auto& [args, needle] : {std::pair{quoted(a) + " " + quoted(same_stem), std::string("file stem 'a'")},
+                                     std::pair{quoted(a) + " " + quoted(bad), std::string("bad.toml:")}}) {
+    const fs::path out = dir_ / "refused";
+    const Result r = run("run " + args + " --quiet --out " + quoted(out));
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+}
+
 // Bad input: status 2, one message on stderr naming file:line and key, nothing in DIR.
 TEST_F(CliTest, BadInputExitsWithTwoAndWritesNothing) {
   struct Case {

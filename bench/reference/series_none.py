@@ -1,7 +1,9 @@
 """End to end, side by side: `dcservo run --series none` on the four paper
 scenarios (process start, TOML parsing, the sixteen runs, summary.json
 written) against the plain NumPy per-sample loop of the same sixteen runs
-(numpy_loop.py, 10 s each), in one script. Prints both wall times and the ratio.
+(numpy_loop.py, 10 s each), in one script. dcservo runs two ways: one process
+for the four files (`dcservo run FILE... --out D`) and one process per file.
+Prints the wall times and the ratios.
 
     /usr/bin/python3 bench/reference/series_none.py --cli build/dcservo [--numpy-duration S] [--repeat N]
 
@@ -34,23 +36,29 @@ def main():
     p.add_argument("--out-root", default=None, help="folder for the result folders (default: tempfile's)")
     a = p.parse_args()
     scenarios = HERE.parent.parent / "scenarios" / "paper"
-    best = float("inf")
+    files = [str(p) for p in sorted(scenarios.glob("*.toml"))]
+    commands = {
+        "one process, 4 files": lambda tmp, r: [[a.cli, "run", *files, "--series", "none", "--quiet",
+                                                 "--out", f"{tmp}/all-{r}"]],
+        "one process per file": lambda tmp, r: [[a.cli, "run", f, "--series", "none", "--quiet",
+                                                 "--out", f"{tmp}/{Path(f).stem}-{r}"] for f in files],
+    }
+    best = {k: float("inf") for k in commands}
     with tempfile.TemporaryDirectory(dir=a.out_root) as tmp:
-        for r in range(a.repeat):
-            start = time.perf_counter()
-            for c in sorted(p.stem for p in scenarios.glob("*.toml")):
-                subprocess.run([a.cli, "run", str(scenarios / f"{c}.toml"), "--series", "none", "--quiet",
-                                "--out", f"{tmp}/{c}-{r}"], check=True)
-            best = min(best, time.perf_counter() - start)
+        for r in range(a.repeat):  # the two ways alternate, so that a drift of the machine hits both
+            for name, argv in commands.items():
+                start = time.perf_counter()
+                for command in argv(tmp, r):
+                    subprocess.run(command, check=True)
+                best[name] = min(best[name], time.perf_counter() - start)
     start = time.perf_counter()
     numpy_loop.run_all(a.numpy_duration)
     numpy_wall = (time.perf_counter() - start) * 10.0 / a.numpy_duration
-    print(f"dcservo run --series none, 4 scenarios (16 runs x 10 s), best of {a.repeat}, results in {tmp}: "
-          f"{best * 1e3:.1f} ms")
     print(f"NumPy loop, 16 runs x 10 s{' (scaled from %g s)' % a.numpy_duration if a.numpy_duration != 10 else ''}: "
           f"{numpy_wall:.1f} s")
-    print(f"ratio: {numpy_wall / best:.0f}x")
-
+    for name, wall in best.items():
+        print(f"dcservo run --series none, 4 scenarios (16 runs x 10 s), {name}, best of {a.repeat}: "
+              f"{wall * 1e3:.1f} ms, ratio {numpy_wall / wall:.0f}x")
 
 if __name__ == "__main__":
     main()

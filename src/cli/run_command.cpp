@@ -1,13 +1,19 @@
-// `dcservo run FILE --out DIR`: runs every controller of a scenario, prints
+// `dcservo run FILE... --out DIR`: runs every controller of a scenario, prints
 // the figures of merit, writes summary.json and one CSV per controller. Each
 // CSV is streamed into the staging folder while its controller runs
 // (csv_series.hpp): memory does not grow with the duration.
+// With several files, every file is loaded and checked before any run, and
+// DIR/<file stem>/ holds each scenario's results (stems must differ): one
+// process for a batch of scenarios (docs/scenario.md, "Several scenarios").
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "command.hpp"
+#include "dcservo/io/config_error.hpp"
 #include "dcservo/io/csv_series.hpp"
 #include "dcservo/io/divergence_report.hpp"
 #include "dcservo/io/interrupt.hpp"
@@ -32,7 +38,7 @@ std::string run_table(const ScenarioResult& r) {
 }
 
 struct RunOptions {
-  std::string scenario_path;
+  std::vector<std::string> scenario_paths;
   std::filesystem::path out_dir = "results/run";
   bool quiet = false;
   bool wait = false;
@@ -41,12 +47,35 @@ struct RunOptions {
   std::string series = "csv";
 };
 
+/// The folder of FILE's results inside --out when several files run: its stem.
+std::filesystem::path result_folder(const std::string& path) { return std::filesystem::path(path).stem(); }
+
+/// Loads and checks every file before any run; with several, their stems must differ.
+std::vector<Scenario> load_scenarios(const std::vector<std::string>& paths) {
+  std::map<std::string, std::string> seen;  // stem → the file that has it
+  std::vector<Scenario> out;
+  for (const auto& path : paths) {
+    if (paths.size() > 1) {
+      const std::string stem = result_folder(path).string();
+      const auto [first, fresh] = seen.emplace(stem, path);
+      if (!fresh)
+        throw ConfigError(path, 0, 0, "",
+                          "has the file stem '" + stem + "' of " + first->second +
+                              ": with several files, DIR/<file stem>/ holds each one's results, so stems must differ");
+    }
+    out.push_back(load_scenario_file(path));
+  }
+  return out;
+}
+
 }  // namespace
 
 Command add_run_command(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
-  auto* run = app.add_subcommand("run", "Run a scenario file; write summary.json and one CSV per controller");
-  run->add_option("FILE", options->scenario_path, "Scenario TOML file (see docs/scenario-keys.md)")->required();
+  auto* run = app.add_subcommand("run", "Run scenario files; write summary.json and one CSV per controller");
+  run->add_option("FILE", options->scenario_paths,
+                  "Scenario TOML file(s) (see docs/scenario-keys.md); with several, DIR/<file stem>/ holds each one's")
+      ->required();
   run->add_option("--out", options->out_dir, "Output folder, replaced as a whole (docs/scenario.md)")
       ->capture_default_str();
   run->add_flag("--quiet", options->quiet, "Print nothing on success, no progress line");
@@ -62,31 +91,50 @@ Command add_run_command(CLI::App& app) {
   return {run, [options] {
             return run_interruptible([&] {
               set_max_samples(options->max_samples);
-              const Scenario sc = load_scenario_file(options->scenario_path);
+              const std::vector<Scenario> scenarios = load_scenarios(options->scenario_paths);
               const bool series = options->series == "csv";
+              const bool several = scenarios.size() > 1;
               OutputDirectory out(options->out_dir, {options->wait});  // refuses before the work
-              ProgressLine progress("run", sc.controllers.size(), progress_wanted(options->quiet));
-              ScenarioResult result;  // one controller at a time for the progress line
-              result.scenario = sc;
+              std::size_t runs = 0;
+              for (const auto& sc : scenarios) runs += sc.controllers.size();
+              ProgressLine progress("run", runs, progress_wanted(options->quiet));
               const RunPoll poll = [] { throw_if_interrupted(); };
-              const std::vector<ReferenceSample<double>> table = reference_table<double>(sc);
-              for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-                progress.status(sc.controllers[n].name);
-                result.controllers.push_back(series ? run_controller_to_csv(out, sc, n, {}, poll, table)
-                                                    : run_controller<double>(sc, n, false, poll, table));
-                progress.advance();
+              std::vector<ScenarioResult> results;
+              for (std::size_t f = 0; f < scenarios.size(); ++f) {
+                const Scenario& sc = scenarios[f];
+                const std::filesystem::path prefix = several ? result_folder(options->scenario_paths[f]) : "";
+                ScenarioResult result;  // one controller at a time for the progress line
+                result.scenario = sc;
+                const std::vector<ReferenceSample<double>> table = reference_table<double>(sc);
+                for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+                  progress.status(sc.controllers[n].name);
+                  result.controllers.push_back(series ? run_controller_to_csv(out, sc, n, prefix, poll, table)
+                                                      : run_controller<double>(sc, n, false, poll, table));
+                  progress.advance();
+                }
+                out.write_text(prefix / "summary.json", summary_json(result).dump(2) + "\n");
+                results.push_back(std::move(result));
               }
               progress.status("writing " + options->out_dir.string());
-              out.write_text("summary.json", summary_json(result).dump(2) + "\n");
               out.commit();
               progress.finish();
-              if (!options->quiet)
-                std::cout << safe_text(sc.name) << "  (" << sc.duration_s << " s, Ts = " << sc.sample_time_s * 1e3
-                          << " ms, sensor " << to_string(sc.sensor.model) << ")\n\n"
-                          << run_table(result) << "\nwrote " << display_path(options->out_dir / "summary.json")
-                          << (series ? " and " + std::to_string(result.controllers.size()) + " CSV file(s)" : std::string())
-                          << "\n";
-              return report_divergence(diverged_runs(result), options->allow_divergence, std::cerr);
+              std::vector<DivergedRun> all_diverged;
+              for (std::size_t f = 0; f < results.size(); ++f) {
+                const auto& result = results[f];
+                const std::filesystem::path folder =
+                    several ? options->out_dir / result_folder(options->scenario_paths[f]) : options->out_dir;
+                if (!options->quiet)
+                  std::cout << (f > 0 ? "\n" : "") << safe_text(result.scenario.name) << "  ("
+                            << result.scenario.duration_s << " s, Ts = " << result.scenario.sample_time_s * 1e3
+                            << " ms, sensor " << to_string(result.scenario.sensor.model) << ")\n\n"
+                            << run_table(result) << "\nwrote " << display_path(folder / "summary.json")
+                            << (series ? " and " + std::to_string(result.controllers.size()) + " CSV file(s)"
+                                       : std::string())
+                            << "\n";
+                for (auto& d : diverged_runs(result, several ? " in " + options->scenario_paths[f] : ""))
+                  all_diverged.push_back(std::move(d));
+              }
+              return report_divergence(all_diverged, options->allow_divergence, std::cerr);
             });
           }};
 }
