@@ -147,7 +147,8 @@ class TableReader {
   template <typename M>
   void read_value(const KeyView& v, M& m) const {
     const toml::node& n = *table_.get(v.key);
-    const std::string allowed = allowed_text(key_spec(section_, v, m));
+    // Only a message needs the allowed values: written on failure, not per key read.
+    const auto allowed = [&] { return allowed_text(key_spec(section_, v, m)); };
     if constexpr (IsStdArray<M>::value) {
       const int count = v.count > 0 ? v.count : int(m.size());
       if (count == 1) {
@@ -155,7 +156,7 @@ class TableReader {
       } else {
         const toml::array* a = n.as_array();
         if (a == nullptr || int(a->size()) != count)
-          fail(v.key, "expected an array of two numbers (allowed: " + allowed + ")");
+          fail(v.key, "expected an array of two numbers (allowed: " + allowed() + ")");
         for (int e = 0; e < count; ++e)
           m[std::size_t(v.first + e)] = typename M::value_type(number(*a->get(std::size_t(e)), v, allowed));
       }
@@ -165,13 +166,13 @@ class TableReader {
     } else if constexpr (std::is_enum_v<M>) {
       const std::string text = string(n, v.key, allowed);
       const auto value = enum_from_text<M>(text);
-      if (!value) fail(v.key, "'" + text + "' is not allowed (allowed: " + allowed + ")");
+      if (!value) fail(v.key, "'" + text + "' is not allowed (allowed: " + allowed() + ")");
       m = *value;
     } else if constexpr (std::is_integral_v<M>) {
-      if (!n.is_integer()) fail(v.key, "expected an integer, got " + type_name(n) + " (allowed: " + allowed + ")");
+      if (!n.is_integer()) fail(v.key, "expected an integer, got " + type_name(n) + " (allowed: " + allowed() + ")");
       const std::int64_t x = n.as_integer()->get();
       if (!v.range.contains(double(x)))
-        fail(v.key, "value " + std::to_string(x) + " out of range (allowed: " + allowed + ")");
+        fail(v.key, "value " + std::to_string(x) + " out of range (allowed: " + allowed() + ")");
       m = M(x);
     } else if constexpr (std::is_floating_point_v<M>) {
       m = M(number(n, v, allowed));
@@ -222,23 +223,32 @@ class TableReader {
   }
 
   /// Every written key must have a field that applies here (or be a sub-table that does).
+  /// One walk over the fields; the first written key (in the file's order) with
+  /// a field or sub-table of its name, none of which applies, fails with the
+  /// first reason in field order.
   template <typename Obj, typename Tuple>
   void check_applies(Obj& obj, const Tuple& fields, const std::string& applies) {
+    struct Written {
+      std::string_view key;
+      bool applies = false;
+      std::string why;  // of the first field of this name that does not apply
+    };
+    std::vector<Written> written;
+    const auto note = [&](std::string_view key, std::string_view field_applies) {
+      if (key.empty() || !has(key)) return;
+      auto w = std::find_if(written.begin(), written.end(), [&](const Written& x) { return x.key == key; });
+      if (w == written.end()) w = written.insert(written.end(), Written{key, false, {}});
+      if (w->applies) return;
+      std::string why = not_applying(field_applies, selectors_);
+      if (why.empty()) w->applies = true;
+      else if (w->why.empty()) w->why = std::move(why);
+    };
+    walk_fields(obj, fields, applies, [&](const KeyView& v, auto&) { note(v.key, v.applies); },
+                [&](std::string_view name, auto&, const std::string& a) { note(name, a); });
     for (auto&& entry : table_) {
-      const auto& k = entry.first;  // a named reference: lambdas cannot capture a structured binding in clang 14
-      bool found = false;
-      std::string why;
-      walk_fields(obj, fields, applies, [&](const KeyView& v, auto&) {
-        if (v.key != k.str() || found) return;
-        const std::string w = not_applying(v.applies, selectors_);
-        if (w.empty()) found = true; else if (why.empty()) why = w;
-      }, [&](std::string_view name, auto&, const std::string& a) {
-        if (name != k.str() || found) return;
-        const std::string w = not_applying(a, selectors_);
-        if (w.empty()) found = true; else if (why.empty()) why = w;
-      });
-      if (!found && !why.empty())
-        fail_at(k.source(), k.str(), why);
+      const auto& k = entry.first;
+      const auto w = std::find_if(written.begin(), written.end(), [&](const Written& x) { return x.key == k.str(); });
+      if (w != written.end() && !w->applies && !w->why.empty()) fail_at(k.source(), k.str(), w->why);
     }
   }
 
@@ -251,19 +261,21 @@ class TableReader {
     return out;
   }
 
-  double number(const toml::node& n, const KeyView& v, const std::string& allowed) const {
+  template <typename Allowed>
+  double number(const toml::node& n, const KeyView& v, const Allowed& allowed) const {
     double x = 0.0;
     if (n.is_integer()) x = double(n.as_integer()->get());
     else if (n.is_floating_point()) x = n.as_floating_point()->get();
-    else fail_at(n.source(), v.key, "expected a number, got " + type_name(n) + " (allowed: " + allowed + ")");
+    else fail_at(n.source(), v.key, "expected a number, got " + type_name(n) + " (allowed: " + allowed() + ")");
     if (!v.range.contains(x)) {
-      if (!std::isfinite(x)) fail_at(n.source(), v.key, "value " + number_text(x) + " is not finite (allowed: " + allowed + ")");
-      fail_at(n.source(), v.key, "value " + number_text(x) + " out of range (allowed: " + allowed + ")");
+      if (!std::isfinite(x)) fail_at(n.source(), v.key, "value " + number_text(x) + " is not finite (allowed: " + allowed() + ")");
+      fail_at(n.source(), v.key, "value " + number_text(x) + " out of range (allowed: " + allowed() + ")");
     }
     return x;
   }
-  std::string string(const toml::node& n, std::string_view key, const std::string& allowed) const {
-    if (!n.is_string()) fail(key, "expected a string, got " + type_name(n) + " (allowed: " + allowed + ")");
+  template <typename Allowed>
+  std::string string(const toml::node& n, std::string_view key, const Allowed& allowed) const {
+    if (!n.is_string()) fail(key, "expected a string, got " + type_name(n) + " (allowed: " + allowed() + ")");
     return n.as_string()->get();
   }
 

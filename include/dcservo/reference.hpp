@@ -44,6 +44,7 @@ struct ReferenceComponent {
   Scalar phase_rad = Scalar(0);                         // sine
   Scalar height_rad = Scalar(1);                        // step
   Scalar rise_time_s = Scalar(0);                       // step
+  friend bool operator==(const ReferenceComponent&, const ReferenceComponent&) = default;
 
   [[nodiscard]] ReferenceSample<Scalar> evaluate(Scalar t_s) const noexcept {
     const Scalar tau = t_s - start_s;
@@ -122,6 +123,8 @@ class Reference {
   }
   [[nodiscard]] int size() const noexcept { return count_; }
   [[nodiscard]] const ReferenceComponent<Scalar>& component(int n) const noexcept { return components_[n]; }
+  /// Member-wise (the unused components are default-constructed on both sides).
+  friend bool operator==(const Reference&, const Reference&) = default;
 
  private:
   std::array<ReferenceComponent<Scalar>, kMaxComponents> components_{};
