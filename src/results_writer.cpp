@@ -112,6 +112,13 @@ std::string file_slug(std::string_view name) {
   return s;
 }
 
+std::string case_folded_file_name(std::string_view file_name) {
+  std::string s(file_name);
+  for (char& c : s)
+    if (c >= 'A' && c <= 'Z') c = char(c - 'A' + 'a');
+  return s;
+}
+
 void write_scenario_result(OutputDirectory& out, const ScenarioResult& r, const fs::path& prefix) {
   for (const auto& c : r.controllers) {
     std::ofstream csv(out.stage(prefix / (file_slug(c.spec.name) + ".csv")), std::ios::binary);

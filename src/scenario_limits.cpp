@@ -132,10 +132,7 @@ std::optional<std::string> ControllerFileNames::add(const std::string& name, int
     return "is " + std::to_string(name.size()) + " bytes long; its file name would exceed " +
            std::to_string(kMaxFileNameBytes) + " bytes (allowed: at most " + std::to_string(kMaxFileNameBytes - 4) +
            " file-name bytes)";
-  std::string folded = file;
-  for (char& c : folded)
-    if (c >= 'A' && c <= 'Z') c = char(c - 'A' + 'a');
-  const auto [it, inserted] = seen_.emplace(folded, std::make_pair(name, line));
+  const auto [it, inserted] = seen_.emplace(case_folded_file_name(file), std::make_pair(name, line));
   if (inserted) return std::nullopt;
   return "'" + safe_text(name) + "' (line " + std::to_string(line) + ") and '" + safe_text(it->second.first) +
          "' (line " + std::to_string(it->second.second) + ") would both write " + safe_text(file) +

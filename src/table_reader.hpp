@@ -223,9 +223,9 @@ class TableReader {
   }
 
   /// Every written key must have a field that applies here (or be a sub-table that does).
-  /// One walk over the fields; the first written key (in the file's order) with
-  /// a field or sub-table of its name, none of which applies, fails with the
-  /// first reason in field order.
+  /// One walk over the fields; the first written key (in the table's order,
+  /// sorted by name) with a field or sub-table of its name, none of which
+  /// applies, fails with the first reason in field order.
   template <typename Obj, typename Tuple>
   void check_applies(Obj& obj, const Tuple& fields, const std::string& applies) {
     struct Written {
@@ -246,7 +246,7 @@ class TableReader {
     walk_fields(obj, fields, applies, [&](const KeyView& v, auto&) { note(v.key, v.applies); },
                 [&](std::string_view name, auto&, const std::string& a) { note(name, a); });
     for (auto&& entry : table_) {
-      const auto& k = entry.first;
+      const auto& k = entry.first;  // a named reference: lambdas cannot capture a structured binding in clang 14
       const auto w = std::find_if(written.begin(), written.end(), [&](const Written& x) { return x.key == k.str(); });
       if (w != written.end() && !w->applies && !w->why.empty()) fail_at(k.source(), k.str(), w->why);
     }

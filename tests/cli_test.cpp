@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -130,18 +132,21 @@ TEST_F(CliTest, RunWritesSummaryAndOneCsvPerController) {
 }
 
 // Several files in one process: DIR/<stem>/ holds what `dcservo run FILE`
-// alone writes for each (the same summary.json, the same CSVs); every file is
-// checked before any run, so one bad file or two equal stems write nothing.
+// alone writes for each (the same summary.json but for the command line, the
+// same CSVs); one bad file, or two files whose folders would be the same
+// (case ignored), writes nothing; a diverged run is reported with its file
+// and the other results are written.
 TEST_F(CliTest, SeveralFilesGiveEachOneTheResultsOfItsOwnRun) {
   const fs::path a = write("a.toml", kScenario);
   std::string other = kScenario;
   other.replace(other.find("type = \"sine\""), 13, "type = \"ramp\"");
   const fs::path b = write("b.toml", other);
   const auto quoted = [](const fs::path& p) { return "\"" + p.string() + "\""; };
-  // summary.json without its provenance (which holds the command line): scenario and figures.
+  // summary.json without the command line.
   const auto figures = [](const fs::path& folder) {
-    const nlohmann::json j = nlohmann::json::parse(read(folder / "summary.json"));
-    return j["scenario"].dump() + j["controllers"].dump();
+    nlohmann::json j = nlohmann::json::parse(read(folder / "summary.json"));
+    EXPECT_EQ(j["provenance"].erase("command_line"), 1U);
+    return j.dump();
   };
   const Result both = run("run " + quoted(a) + " " + quoted(b) + " --quiet --out " + quoted(dir_ / "both"));
   ASSERT_EQ(both.status, 0) << both.err;
@@ -161,19 +166,37 @@ TEST_F(CliTest, SeveralFilesGiveEachOneTheResultsOfItsOwnRun) {
   EXPECT_EQ(figures(dir_ / "none" / "b"), figures(dir_ / "both" / "b"));
   EXPECT_FALSE(fs::exists(dir_ / "none" / "b" / "lqr.csv"));
 
-  // Refused before any work: a file that does not load (named with its line), or two equal stems.
+  // Refused before any work: a file that does not load (named with its line
+  // and key), or two files whose result folders are the same, case ignored.
   fs::create_directories(dir_ / "sub");
   const fs::path same_stem = dir_ / "sub" / "a.toml";
+  const fs::path same_folded = dir_ / "sub" / "A.toml";
   fs::copy_file(a, same_stem);
+  fs::copy_file(a, same_folded);
   const fs::path bad = write("bad.toml", std::string(kScenario) + "kp = -1\n");
-  for (const auto& [args, needle] : {std::pair{quoted(a) + " " + quoted(same_stem), std::string("file stem 'a'")},
-                                     std::pair{quoted(a) + " " + quoted(bad), std::string("bad.toml:")}}) {
+  const int bad_line = int(std::count(kScenario, kScenario + std::strlen(kScenario), '\n')) + 1;
+  for (const auto& [args, needle] :
+       {std::pair{quoted(a) + " " + quoted(same_stem), std::string("to the folder 'a' as ")},
+        std::pair{quoted(a) + " " + quoted(same_folded), std::string("to the folder 'A' as ")},
+        std::pair{quoted(a) + " " + quoted(bad),
+                  bad.string() + ":" + std::to_string(bad_line) + ":1: key 'controller.kp'"}}) {
     const fs::path out = dir_ / "refused";
     const Result r = run("run " + args + " --quiet --out " + quoted(out));
     EXPECT_EQ(r.status, 2) << args;
     EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out)) << args;
   }
+
+  // A diverged run: status 3, named with its file; every folder is written.
+  std::string wild_text = kScenario;
+  wild_text.replace(wild_text.find("name = \"my pid\""), 15, "name = \"my pid\"\nkp = 1e300");
+  wild_text.replace(wild_text.find("attachment = \"disk\""), 19, "attachment = \"disk\"\nvoltage_limit_v = 1e308");
+  const fs::path wild = write("wild.toml", wild_text);
+  const Result diverged = run("run " + quoted(a) + " " + quoted(wild) + " --series none --out " + quoted(dir_ / "wild"));
+  EXPECT_EQ(diverged.status, 3) << diverged.err;
+  EXPECT_NE(diverged.err.find(" in " + wild.string()), std::string::npos) << diverged.err;
+  EXPECT_EQ(figures(dir_ / "wild" / "a"), figures(dir_ / "none" / "a"));
+  EXPECT_TRUE(fs::exists(dir_ / "wild" / "wild" / "summary.json"));
 }
 
 // Bad input: status 2, one message on stderr naming file:line and key, nothing in DIR.

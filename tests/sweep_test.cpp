@@ -262,17 +262,19 @@ high = 0.999
 
 // The base scenario's reference table is shared only by runs whose reference,
 // sample time and duration are the base's: every row equals the row of the run
-// tabulating its own reference, whichever of those keys the sweep varies. A
-// step's start time changes neither the first nor the last sample, which is
-// all ClosedLoop::use_reference_table compares.
+// tabulating its own reference, whichever of those keys the sweep varies. On
+// a step, its start time, a shorter duration or another sample time changes
+// neither the first nor the last sample, which is all
+// ClosedLoop::use_reference_table compares.
 TEST(Sweep, TheSharedReferenceTableGivesTheRowsOfEachRunsOwn) {
   const std::vector<ReferenceSample<double>> unused;
   std::string step_base = kBase;
   step_base.replace(step_base.find("type = \"sine\""), 13, "type = \"step\"\nstart_s = 0.05\namplitude_rad = 0.5");
+  for (const bool step : {false, true})
   for (const char* key : {"plant.resistance_ohm", "reference.amplitude_rad", "reference.frequency_hz",
                           "sample_time_s", "duration_s", "reference.start_s"}) {
-    SCOPED_TRACE(key);
-    const bool step = std::string(key) == "reference.start_s";
+    if (std::string(key) == (step ? "reference.frequency_hz" : "reference.start_s")) continue;  // not of this type
+    SCOPED_TRACE(std::string(key) + (step ? " (step)" : " (sine)"));
     const Sweep sw = load("runs = 3\n[[vary]]\nkey = \"" + std::string(key) +
                               "\"\ndistribution = \"uniform\"\nrelative = [-0.3, 0.3]\n",
                           step ? step_base : std::string(kBase));

@@ -3,7 +3,7 @@
 // CSV is streamed into the staging folder while its controller runs
 // (csv_series.hpp): memory does not grow with the duration.
 // With several files, every file is loaded and checked before any run, and
-// DIR/<file stem>/ holds each scenario's results (stems must differ): one
+// DIR/<file stem>/ holds each scenario's results (folders must differ): one
 // process for a batch of scenarios (docs/scenario.md, "Several scenarios").
 #include <filesystem>
 #include <iostream>
@@ -47,21 +47,27 @@ struct RunOptions {
   std::string series = "csv";
 };
 
-/// The folder of FILE's results inside --out when several files run: its stem.
-std::filesystem::path result_folder(const std::string& path) { return std::filesystem::path(path).stem(); }
+/// The folder of FILE's results inside --out when several files run: its
+/// stem mapped as controller names are to CSV names (file_slug).
+std::filesystem::path result_folder(const std::string& path) {
+  return file_slug(std::filesystem::path(path).stem().string());
+}
 
-/// Loads and checks every file before any run; with several, their stems must differ.
+/// Loads and checks every file before any run; with several, their result
+/// folders must differ, compared ignoring case (case-insensitive file systems).
 std::vector<Scenario> load_scenarios(const std::vector<std::string>& paths) {
-  std::map<std::string, std::string> seen;  // stem → the file that has it
+  std::map<std::string, std::string> seen;  // folder, lower case → the file that has it
   std::vector<Scenario> out;
   for (const auto& path : paths) {
     if (paths.size() > 1) {
-      const std::string stem = result_folder(path).string();
-      const auto [first, fresh] = seen.emplace(stem, path);
+      const std::string folder = result_folder(path).string();
+      const auto [first, fresh] = seen.emplace(case_folded_file_name(folder), path);
       if (!fresh)
         throw ConfigError(path, 0, 0, "",
-                          "has the file stem '" + stem + "' of " + first->second +
-                              ": with several files, DIR/<file stem>/ holds each one's results, so stems must differ");
+                          "would write its results to the folder '" + safe_text(folder) + "' as " +
+                              safe_text(first->second) +
+                              " does (allowed: files whose stems differ after mapping to folder names: letters, "
+                              "digits, '-', '_', '.'; others become '_'; case is ignored)");
     }
     out.push_back(load_scenario_file(path));
   }
@@ -74,7 +80,7 @@ Command add_run_command(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
   auto* run = app.add_subcommand("run", "Run scenario files; write summary.json and one CSV per controller");
   run->add_option("FILE", options->scenario_paths,
-                  "Scenario TOML file(s) (see docs/scenario-keys.md); with several, DIR/<file stem>/ holds each one's")
+                  "Scenario TOML file(s) (see docs/scenario-keys.md); with several, DIR/<file stem>/ holds each one's results")
       ->required();
   run->add_option("--out", options->out_dir, "Output folder, replaced as a whole (docs/scenario.md)")
       ->capture_default_str();

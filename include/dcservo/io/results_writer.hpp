@@ -31,6 +31,9 @@ namespace dcservo::io {
 void write_csv(std::ostream& out, const Trace& trace);
 /// A file-system-safe version of a controller name.
 [[nodiscard]] std::string file_slug(std::string_view name);
+/// The name under which file names collide on a case-insensitive file
+/// system: `file_name` with ASCII letters in lower case.
+[[nodiscard]] std::string case_folded_file_name(std::string_view file_name);
 
 
 /// Writes summary.json and one CSV per controller for a `dcservo run`.
