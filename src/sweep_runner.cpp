@@ -126,17 +126,14 @@ std::string sweep_csv_header(const Sweep& sw) {
   return s + ",diverged\n";
 }
 
-std::vector<ReferenceSample<double>> sweep_base_reference_table(const Sweep& sw) { return reference_table<double>(sw.base); }
-
 std::string sweep_run_rows(const Sweep& sw, std::uint64_t run, std::size_t* diverged_rows,
                            ReferenceTable<double> base_table) {
   const std::vector<double> values = sweep_draw(sw, run);
   const Scenario sc = sweep_scenario(sw, run);
   std::string s;
   std::size_t flagged = 0;
-  const bool base_reference = sc.reference == sw.base.reference && sc.sample_time_s == sw.base.sample_time_s &&
-                              sc.duration_s == sw.base.duration_s;
-  const bool shared = base_reference && !base_table.empty();
+  const bool shared = !base_table.empty() && sc.reference == sw.base.reference &&
+                      sc.sample_time_s == sw.base.sample_time_s && sc.duration_s == sw.base.duration_s;
   const std::vector<ReferenceSample<double>> own = shared ? std::vector<ReferenceSample<double>>{} : reference_table<double>(sc);
   const ReferenceTable<double> table = shared ? base_table : ReferenceTable<double>(own);
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
@@ -168,7 +165,7 @@ std::uint64_t run_sweep(const Sweep& sw, SweepShard shard, unsigned jobs, std::o
   const std::uint64_t block = std::max<std::uint64_t>(64, 256 * threads);
   std::vector<std::string> rows;
   std::vector<std::size_t> flagged;
-  const std::vector<ReferenceSample<double>> base_table = sweep_base_reference_table(sw);
+  const std::vector<ReferenceSample<double>> base_table = reference_table<double>(sw.base);
   std::uint64_t diverged_rows = 0;
   for (std::uint64_t start = 0; start < total; start += block) {
     const std::size_t b = std::size_t(std::min(block, total - start));

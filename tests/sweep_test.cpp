@@ -278,7 +278,7 @@ TEST(Sweep, TheSharedReferenceTableGivesTheRowsOfEachRunsOwn) {
     const Sweep sw = load("runs = 3\n[[vary]]\nkey = \"" + std::string(key) +
                               "\"\ndistribution = \"uniform\"\nrelative = [-0.3, 0.3]\n",
                           step ? step_base : std::string(kBase));
-    const std::vector<ReferenceSample<double>> base = sweep_base_reference_table(sw);
+    const std::vector<ReferenceSample<double>> base = reference_table<double>(sw.base);
     ASSERT_FALSE(base.empty());
     for (std::uint64_t run = 0; run < 3; ++run)
       EXPECT_EQ(sweep_run_rows(sw, run, nullptr, base), sweep_run_rows(sw, run, nullptr, unused)) << run;

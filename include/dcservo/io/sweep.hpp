@@ -91,13 +91,11 @@ inline constexpr std::uint64_t kMaxSweepRuns = 1'000'000'000;
 /// The header line of runs.csv (with '\n').
 [[nodiscard]] std::string sweep_csv_header(const Sweep& sweep);
 /// The rows of run i (one per controller, each ending in '\n'); `diverged` counts flagged rows.
-/// `base_table` (sweep_base_reference_table) is used when run i's reference,
-/// sample time and duration are the base's; otherwise the run tabulates its own.
+/// `base_table` (`reference_table<double>(sweep.base)`, simulation.hpp) is
+/// used when run i's reference, sample time and duration are the base's;
+/// otherwise, or when it is empty, the run tabulates its own.
 [[nodiscard]] std::string sweep_run_rows(const Sweep& sweep, std::uint64_t run, std::size_t* diverged = nullptr,
                                          ReferenceTable<double> base_table = {});
-/// The base scenario's reference table (io::reference_table), which every run
-/// that varies no key of the reference, sample time or duration shares.
-[[nodiscard]] std::vector<ReferenceSample<double>> sweep_base_reference_table(const Sweep& sweep);
 
 struct SweepProgress {
   std::uint64_t done = 0, total = 0;
