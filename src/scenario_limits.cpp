@@ -136,7 +136,7 @@ std::optional<std::string> ControllerFileNames::add(const std::string& name, int
   if (inserted) return std::nullopt;
   return "'" + safe_text(name) + "' (line " + std::to_string(line) + ") and '" + safe_text(it->second.first) +
          "' (line " + std::to_string(it->second.second) + ") would both write " + safe_text(file) +
-         " (allowed: names that differ after mapping to file names: letters, digits, '-', '_', '.'; others become '_'; case is ignored)";
+         " (allowed: names that differ after mapping to file names: " + kFileNameRule + ")";
 }
 
 }  // namespace dcservo::io

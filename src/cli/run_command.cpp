@@ -66,8 +66,7 @@ std::vector<Scenario> load_scenarios(const std::vector<std::string>& paths) {
         throw ConfigError(path, 0, 0, "",
                           "would write its results to the folder '" + safe_text(folder) + "' as " +
                               safe_text(first->second) +
-                              " does (allowed: files whose stems differ after mapping to folder names: letters, "
-                              "digits, '-', '_', '.'; others become '_'; case is ignored)");
+                              " does (allowed: files whose stems differ after mapping to folder names: " + kFileNameRule + ")");
     }
     out.push_back(load_scenario_file(path));
   }

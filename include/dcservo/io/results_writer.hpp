@@ -31,6 +31,8 @@ namespace dcservo::io {
 void write_csv(std::ostream& out, const Trace& trace);
 /// A file-system-safe version of a controller name.
 [[nodiscard]] std::string file_slug(std::string_view name);
+/// file_slug's mapping and the collision rule of case_folded_file_name, for messages.
+inline constexpr const char* kFileNameRule = "letters, digits, '-', '_', '.'; others become '_'; case is ignored";
 /// The name under which file names collide on a case-insensitive file
 /// system: `file_name` with ASCII letters in lower case.
 [[nodiscard]] std::string case_folded_file_name(std::string_view file_name);
