@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -111,6 +112,43 @@ TEST(Rls, EquationFourteenByHand) {
   EXPECT_NEAR(rls.estimate().b, (r2 - l2 * phi[0] * r1) / det, 1e-12);
   EXPECT_NEAR(rls.covariance()[0], (1 - l1 * phi[0]) * 10.0 / 0.9, 1e-12);
   EXPECT_NEAR(rls.covariance()[1], (1 - l2 * phi[1]) * 1000.0 / 0.8, 1e-9);
+}
+
+TEST(Rls, CommonDenominatorsKeepPrecisionWhereTheGainsNearOne) {
+  // φ_i² P_i from 10³ to 10⁵: L_iφ_i is within 10⁻³–10⁻⁵ of 1, where the
+  // paper's form, 1 − L_iφ_i and 1 − (L₁φ₂)(L₂φ₁), cancels. Reference: Eqs. 12–14
+  // as written, in long double.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst_theta = 0.0, worst_covariance = 0.0;
+  for (int n = 0; n < 1000; ++n) {
+    RlsParameters<double> p;
+    p.forgetting = {0.99 + 0.01 * u(rng), 0.99 + 0.01 * u(rng)};
+    const std::array<double, 2> phi{-0.05 - 0.1 * u(rng), 0.001 + 0.004 * u(rng)};
+    const double g1 = std::pow(10.0, 3.0 + 2.0 * u(rng)), g2 = std::pow(10.0, 3.0 + 2.0 * u(rng));
+    p.initial_covariance = {g1 / (phi[0] * phi[0]), g2 / (phi[1] * phi[1])};
+    p.covariance_max = {1e300, 1e300};
+    p.initial_estimate = {10.0 + 40.0 * u(rng), 200.0 + 900.0 * u(rng)};
+    const double y = u(rng) - 0.5;
+    RlsMultiForgetting<double> rls{p};
+    ASSERT_TRUE(rls.update_regression(phi, y)) << "case " << n;
+    using Long = long double;
+    const Long p1 = p.initial_covariance[0], p2 = p.initial_covariance[1];
+    const Long l1 = p.forgetting[0], l2 = p.forgetting[1], f1 = phi[0], f2 = phi[1];
+    const Long th1 = p.initial_estimate[0], th2 = p.initial_estimate[1];
+    const Long k1 = p1 * f1 / (l1 + f1 * f1 * p1), k2 = p2 * f2 / (l2 + f2 * f2 * p2);
+    const Long r1 = th1 + k1 * (Long(y) - f1 * th1), r2 = th2 + k2 * (Long(y) - f2 * th2);
+    const Long det = 1 - k1 * f2 * k2 * f1;
+    const Long t1 = (r1 - k1 * f2 * r2) / det, t2 = (r2 - k2 * f1 * r1) / det;
+    const Long q1 = (1 - k1 * f1) * p1 / l1, q2 = (1 - k2 * f2) * p2 / l2;
+    auto relative = [](double got, Long want) { return double(std::fabs(Long(got) - want) / std::fabs(want)); };
+    worst_theta = std::max({worst_theta, relative(rls.estimate().a_per_s, t1), relative(rls.estimate().b, t2)});
+    worst_covariance =
+        std::max({worst_covariance, relative(rls.covariance()[0], q1), relative(rls.covariance()[1], q2)});
+  }
+  // The paper's form in double reaches 2·10⁻¹¹ on both here; this one stays near 10⁻¹⁴.
+  EXPECT_LT(worst_theta, 1e-13);
+  EXPECT_LT(worst_covariance, 1e-13);
 }
 
 TEST(Rls, NonFiniteInputsSkipTheUpdate) {

@@ -22,6 +22,7 @@
 #include <cmath>
 #include <limits>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/measurement.hpp"
 #include "dcservo/parameter_estimate.hpp"
 #include "dcservo/rls_multi_forgetting.hpp"
@@ -109,11 +110,10 @@ class Estimator {
     previous_ = m;
     has_previous_ = true;
     if (held) ++held_samples_;
-    if (parameters_.method == EstimatorMethod::paper) {
+    if (parameters_.method == EstimatorMethod::paper) [[likely]] {
       if (!held) (void)rls_.update(m.velocity_rad_per_s, previous_voltage_v, sample_time_s);
     } else {
-      (void)robust_.update(m, previous_voltage_v, sample_time_s);  // has its own held-sample guard
-      sync_covariance();
+      update_robust(m, previous_voltage_v, sample_time_s);
     }
   }
   [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept {
@@ -148,6 +148,12 @@ class Estimator {
   [[nodiscard]] const RobustEstimator<Scalar>& robust() const noexcept { return robust_; }
 
  private:
+  /// Out of line, so that the paper method's sample keeps its registers.
+  DCSERVO_NOINLINE void update_robust(const Measurement<Scalar>& m, Scalar previous_voltage_v,
+                                      Scalar sample_time_s) noexcept {
+    (void)robust_.update(m, previous_voltage_v, sample_time_s);  // has its own held-sample guard
+    sync_covariance();
+  }
   void sync_covariance() noexcept {
     const auto& d = robust_.covariance_diagonal();
     robust_covariance_ = {d[0], d[1]};

@@ -6,8 +6,10 @@
 // checks divergence, where their own heuristics stop inlining. DCSERVO_NOINLINE
 // keeps the other branch of a fast path out of the loop body: DcMotor's step
 // other than exact ZOH at the prepared period (a new period, or RK4, which
-// costs 40 derivative evaluations a sample anyway), and the injection of
-// configured sensor faults. Other compilers get a plain `inline` and nothing.
+// costs 40 derivative evaluations a sample anyway), the injection of
+// configured sensor faults, and the robust estimator's update inside a
+// sliding mode controller (the paper estimator's sample then keeps its
+// registers). Other compilers get a plain `inline` and nothing.
 #pragma once
 
 #if defined(__GNUC__) || defined(__clang__)

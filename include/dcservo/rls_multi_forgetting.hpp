@@ -10,6 +10,15 @@
 //   [1, L₁φ₂; L₂φ₁, 1] θ̂(k) = [θ̂₁(k−1) + L₁(y − φ₁θ̂₁(k−1));
 //                               θ̂₂(k−1) + L₂(y − φ₂θ̂₂(k−1))]
 // with determinant 1 − (L₁φ₁)(L₂φ₂) > 0 since each L_iφ_i ∈ [0, 1).
+// Evaluated over the common denominators d_i = λ_i + φ_i² P_i (the same
+// equations, multiplied out; docs/model.md §5):
+//   D = λ₁λ₂ + λ₁ P₂φ₂² + λ₂ P₁φ₁² > 0,   determinant = D / (d₁ d₂)
+//   θ̂₁(k) = (λ₁ d₂ θ̂₁(k−1) + λ₂ P₁φ₁ (y − φ₂ θ̂₂(k−1))) / D
+//   θ̂₂(k) = (λ₂ d₁ θ̂₂(k−1) + λ₁ P₂φ₂ (y − φ₁ θ̂₁(k−1))) / D
+//   P_i ← P_i / d_i
+// Neither 1 − L_iφ_i nor 1 − (L₁φ₂)(L₂φ₁) is formed, so nothing cancels when
+// L_iφ_i nears 1; no division waits for another or for y, so the sample's
+// new ω_m reaches θ̂ through three operations.
 // Guards (docs/model.md §5, not in the paper): P_i ≤ covariance_max_i
 // (no windup at rest); non-finite inputs, or a determinant below
 // kMinDeterminant, skip the update and count a skipped sample.
@@ -64,7 +73,7 @@ class RlsMultiForgetting {
 
   RlsMultiForgetting() { reset(); }
   explicit RlsMultiForgetting(const RlsParameters<Scalar>& p) noexcept
-      : parameters_(p), inverse_forgetting_{Scalar(1) / p.forgetting[0], Scalar(1) / p.forgetting[1]} {
+      : parameters_(p) {
     assert(check(p).ok());
     reset();
   }
@@ -102,30 +111,27 @@ class RlsMultiForgetting {
       ++skipped_;
       return false;
     }
-    std::array<Scalar, 2> gain{};
-    std::array<Scalar, 2> next_covariance{};
-    for (int n = 0; n < 2; ++n) {
-      const Scalar p = covariance_[n], lambda = parameters_.forgetting[n];
-      gain[n] = p * phi[n] / (lambda + phi[n] * phi[n] * p);
-      Scalar next = (Scalar(1) - gain[n] * phi[n]) * p * inverse_forgetting_[n];
-      next_covariance[n] = next < parameters_.covariance_max[n] ? next : parameters_.covariance_max[n];
-    }
-    const Scalar m12 = gain[0] * phi[1], m21 = gain[1] * phi[0];
-    const Scalar det = Scalar(1) - m12 * m21;
-    determinant_ = det;
-    if (!(det >= kMinDeterminant) || !std::isfinite(det)) {
+    // Eqs. 12–14 over the common denominators d_i = λ_i + φ_i² P_i (see the top of this file).
+    const Scalar p1 = covariance_[0], p2 = covariance_[1];
+    const Scalar l1 = parameters_.forgetting[0], l2 = parameters_.forgetting[1];
+    const Scalar p1_phi1 = p1 * phi[0], p2_phi2 = p2 * phi[1];
+    const Scalar d1 = l1 + phi[0] * p1_phi1, d2 = l2 + phi[1] * p2_phi2;
+    const Scalar denominator = l1 * l2 + l1 * (phi[1] * p2_phi2) + l2 * (phi[0] * p1_phi1);
+    // Everything but y is known before the plant gives ω_m(k): y enters last.
+    const Scalar inverse_denominator = Scalar(1) / denominator;
+    const Scalar g1 = l2 * p1_phi1 * inverse_denominator, g2 = l1 * p2_phi2 * inverse_denominator;
+    const Scalar t1 = l1 * d2 * inverse_denominator * theta_[0] + g1 * (y - phi[1] * theta_[1]);
+    const Scalar t2 = l2 * d1 * inverse_denominator * theta_[1] + g2 * (y - phi[0] * theta_[0]);
+    const Scalar d1_d2 = d1 * d2;
+    determinant_ = denominator / d1_d2;
+    if (!(denominator >= kMinDeterminant * d1_d2) || !std::isfinite(d1_d2) || !std::isfinite(t1) ||
+        !std::isfinite(t2)) {
       ++skipped_;
       return false;
     }
-    const Scalar rhs1 = theta_[0] + gain[0] * (y - phi[0] * theta_[0]);
-    const Scalar rhs2 = theta_[1] + gain[1] * (y - phi[1] * theta_[1]);
-    const Scalar inverse_det = Scalar(1) / det;
-    const Scalar t1 = (rhs1 - m12 * rhs2) * inverse_det;
-    const Scalar t2 = (rhs2 - m21 * rhs1) * inverse_det;
-    if (!std::isfinite(t1) || !std::isfinite(t2)) {
-      ++skipped_;
-      return false;
-    }
+    const Scalar next1 = p1 / d1, next2 = p2 / d2;
+    const std::array<Scalar, 2> next_covariance{next1 < parameters_.covariance_max[0] ? next1 : parameters_.covariance_max[0],
+                                                next2 < parameters_.covariance_max[1] ? next2 : parameters_.covariance_max[1]};
     theta_ = {t1, t2};
     covariance_ = next_covariance;
     return true;
@@ -139,7 +145,6 @@ class RlsMultiForgetting {
 
  private:
   RlsParameters<Scalar> parameters_{};
-  std::array<Scalar, 2> inverse_forgetting_{Scalar(1) / Scalar(0.995), Scalar(1) / Scalar(0.995)};  // 1/λ_i
   std::array<Scalar, 2> theta_{};
   std::array<Scalar, 2> covariance_{};
   Scalar previous_velocity_ = Scalar(0);

@@ -22,6 +22,7 @@
 
 #include "dcservo/control_input.hpp"
 #include "dcservo/estimator.hpp"
+#include "dcservo/inline.hpp"
 #include "dcservo/self_tuning.hpp"
 
 namespace dcservo {
@@ -72,7 +73,7 @@ class SlidingModeController {
     signals_ = {};
   }
 
-  [[nodiscard]] Scalar update(const ControlInput<Scalar>& in) noexcept {
+  [[nodiscard]] DCSERVO_ALWAYS_INLINE Scalar update(const ControlInput<Scalar>& in) noexcept {
     estimator_.update(in.measurement, in.previous_voltage_v, in.sample_time_s);
     const auto& p = parameters_;
     const auto theta_hat = estimator_.estimate();
