@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace {
@@ -117,7 +118,8 @@ TEST(Rls, EquationFourteenByHand) {
 TEST(Rls, CommonDenominatorsKeepPrecisionWhereTheGainsNearOne) {
   // φ_i² P_i from 10³ to 10⁵: L_iφ_i is within 10⁻³–10⁻⁵ of 1, where the
   // paper's form, 1 − L_iφ_i and 1 − (L₁φ₂)(L₂φ₁), cancels. Reference: Eqs. 12–14
-  // as written, in long double.
+  // as written, in long double (whose own error here is about 10⁻¹⁴).
+  if (std::numeric_limits<long double>::digits < 64) GTEST_SKIP() << "long double is not wider than double here";
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   double worst_theta = 0.0, worst_covariance = 0.0;
@@ -125,8 +127,8 @@ TEST(Rls, CommonDenominatorsKeepPrecisionWhereTheGainsNearOne) {
     RlsParameters<double> p;
     p.forgetting = {0.99 + 0.01 * u(rng), 0.99 + 0.01 * u(rng)};
     const std::array<double, 2> phi{-0.05 - 0.1 * u(rng), 0.001 + 0.004 * u(rng)};
-    const double g1 = std::pow(10.0, 3.0 + 2.0 * u(rng)), g2 = std::pow(10.0, 3.0 + 2.0 * u(rng));
-    p.initial_covariance = {g1 / (phi[0] * phi[0]), g2 / (phi[1] * phi[1])};
+    const double phi1_sq_p1 = std::pow(10.0, 3.0 + 2.0 * u(rng)), phi2_sq_p2 = std::pow(10.0, 3.0 + 2.0 * u(rng));
+    p.initial_covariance = {phi1_sq_p1 / (phi[0] * phi[0]), phi2_sq_p2 / (phi[1] * phi[1])};
     p.covariance_max = {1e300, 1e300};
     p.initial_estimate = {10.0 + 40.0 * u(rng), 200.0 + 900.0 * u(rng)};
     const double y = u(rng) - 0.5;
@@ -146,9 +148,49 @@ TEST(Rls, CommonDenominatorsKeepPrecisionWhereTheGainsNearOne) {
     worst_covariance =
         std::max({worst_covariance, relative(rls.covariance()[0], q1), relative(rls.covariance()[1], q2)});
   }
-  // The paper's form in double reaches 2·10⁻¹¹ on both here; this one stays near 10⁻¹⁴.
+  // The paper's form in double reaches 2·10⁻¹¹ on both here.
   EXPECT_LT(worst_theta, 1e-13);
   EXPECT_LT(worst_covariance, 1e-13);
+}
+
+TEST(Rls, AParameterWithoutExcitationKeepsItsEstimateBitForBit) {
+  // φ_i = 0 gives no information on θ̂_i: Eq. 14 leaves it as it is, whatever λ.
+  RlsParameters<double> p;
+  p.forgetting = {0.99, 0.97};
+  p.initial_estimate = {12.5, 345.0};
+  RlsMultiForgetting<double> rest{p}, stalled{p};
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> volts(-5.0, 5.0);
+  for (int k = 0; k < 100000; ++k) {
+    (void)rest.update_regression({0.0, 0.0}, 0.0);
+    (void)stalled.update_regression({0.0, volts(rng) * 1e-3}, volts(rng) * 1e-2);  // ω_m = 0, v varies
+  }
+  EXPECT_EQ(rest.estimate().a_per_s, 12.5);
+  EXPECT_EQ(rest.estimate().b, 345.0);
+  EXPECT_EQ(stalled.estimate().a_per_s, 12.5);
+  EXPECT_NE(stalled.estimate().b, 345.0);
+}
+
+TEST(Rls, ANearlySingularUpdateIsSkippedAndALargeCovarianceIsNot) {
+  // φ_i² P_i = 10⁷ for both: determinant ≈ 2·10⁻⁷ < kMinDeterminant.
+  RlsParameters<double> p;
+  p.forgetting = {1.0, 1.0};
+  const std::array<double, 2> phi{-0.1, 0.005};
+  p.initial_covariance = {1e7 / (phi[0] * phi[0]), 1e7 / (phi[1] * phi[1])};
+  p.covariance_max = {1e12, 1e12};
+  RlsMultiForgetting<double> singular{p};
+  EXPECT_FALSE(singular.update_regression(phi, 0.3));
+  EXPECT_NEAR(singular.last_determinant(), 2e-7, 1e-12);
+  EXPECT_EQ(singular.skipped_updates(), 1u);
+  EXPECT_EQ(singular.estimate().a_per_s, p.initial_estimate[0]);
+  // d₁d₂ overflows double, the determinant (≈ 1/11) does not: the update runs.
+  p.initial_covariance = {1e304, 1e3};
+  p.covariance_max = {1e306, 1e306};
+  RlsMultiForgetting<double> large{p};
+  ASSERT_TRUE(large.update_regression({100.0, 0.1}, 0.5));
+  EXPECT_NEAR(large.last_determinant(), 1.0 / 11.0, 1e-12);
+  EXPECT_TRUE(std::isfinite(large.estimate().a_per_s) && std::isfinite(large.estimate().b));
+  EXPECT_GT(large.covariance()[0], 0.0);
 }
 
 TEST(Rls, NonFiniteInputsSkipTheUpdate) {

@@ -13,12 +13,12 @@
 // Evaluated over the common denominators d_i = λ_i + φ_i² P_i (the same
 // equations, multiplied out; docs/model.md §5):
 //   D = λ₁λ₂ + λ₁ P₂φ₂² + λ₂ P₁φ₁² > 0,   determinant = D / (d₁ d₂)
-//   θ̂₁(k) = (λ₁ d₂ θ̂₁(k−1) + λ₂ P₁φ₁ (y − φ₂ θ̂₂(k−1))) / D
-//   θ̂₂(k) = (λ₂ d₁ θ̂₂(k−1) + λ₁ P₂φ₂ (y − φ₁ θ̂₁(k−1))) / D
+//   e = y − φ₁ θ̂₁(k−1) − φ₂ θ̂₂(k−1)
+//   θ̂₁(k) = θ̂₁(k−1) + (λ₂ P₁φ₁ / D)·e,   θ̂₂(k) = θ̂₂(k−1) + (λ₁ P₂φ₂ / D)·e
 //   P_i ← P_i / d_i
 // Neither 1 − L_iφ_i nor 1 − (L₁φ₂)(L₂φ₁) is formed, so nothing cancels when
-// L_iφ_i nears 1; no division waits for another or for y, so the sample's
-// new ω_m reaches θ̂ through three operations.
+// L_iφ_i nears 1; θ̂_i stays bit for bit where φ_i = 0; no division waits for
+// another or for y, so y reaches θ̂ through three operations.
 // Guards (docs/model.md §5, not in the paper): P_i ≤ covariance_max_i
 // (no windup at rest); non-finite inputs, or a determinant below
 // kMinDeterminant, skip the update and count a skipped sample.
@@ -84,7 +84,7 @@ class RlsMultiForgetting {
     has_previous_ = false;
     previous_velocity_ = Scalar(0);
     skipped_ = 0;
-    determinant_ = Scalar(1);
+    determinant_ = {Scalar(1), Scalar(1)};
   }
 
   /// One sample k: uses ω_m(k−1) (stored), v(k−1), ω_m(k). Returns false if skipped.
@@ -113,33 +113,34 @@ class RlsMultiForgetting {
     }
     // Eqs. 12–14 over the common denominators d_i = λ_i + φ_i² P_i (see the top of this file).
     const Scalar p1 = covariance_[0], p2 = covariance_[1];
-    const Scalar l1 = parameters_.forgetting[0], l2 = parameters_.forgetting[1];
+    const Scalar lambda1 = parameters_.forgetting[0], lambda2 = parameters_.forgetting[1];
     const Scalar p1_phi1 = p1 * phi[0], p2_phi2 = p2 * phi[1];
-    const Scalar d1 = l1 + phi[0] * p1_phi1, d2 = l2 + phi[1] * p2_phi2;
-    const Scalar denominator = l1 * l2 + l1 * (phi[1] * p2_phi2) + l2 * (phi[0] * p1_phi1);
-    // Everything but y is known before the plant gives ω_m(k): y enters last.
+    const Scalar d1 = lambda1 + phi[0] * p1_phi1, d2 = lambda2 + phi[1] * p2_phi2;
+    const Scalar denominator = lambda1 * lambda2 + lambda1 * (phi[1] * p2_phi2) + lambda2 * (phi[0] * p1_phi1);
+    // determinant = (D/d₁)/d₂; D ≤ d₁d₂, so D/d₁ is finite where d₁d₂ would overflow.
+    const Scalar denominator_over_d1 = denominator / d1;
+    determinant_ = {denominator_over_d1, d2};
+    // The gains need no ω_m(k); y enters last.
     const Scalar inverse_denominator = Scalar(1) / denominator;
-    const Scalar g1 = l2 * p1_phi1 * inverse_denominator, g2 = l1 * p2_phi2 * inverse_denominator;
-    const Scalar t1 = l1 * d2 * inverse_denominator * theta_[0] + g1 * (y - phi[1] * theta_[1]);
-    const Scalar t2 = l2 * d1 * inverse_denominator * theta_[1] + g2 * (y - phi[0] * theta_[0]);
-    const Scalar d1_d2 = d1 * d2;
-    determinant_ = denominator / d1_d2;
-    if (!(denominator >= kMinDeterminant * d1_d2) || !std::isfinite(d1_d2) || !std::isfinite(t1) ||
+    const Scalar gain1 = lambda2 * p1_phi1 * inverse_denominator;
+    const Scalar gain2 = lambda1 * p2_phi2 * inverse_denominator;
+    const Scalar error = y - (phi[0] * theta_[0] + phi[1] * theta_[1]);
+    const Scalar t1 = theta_[0] + gain1 * error, t2 = theta_[1] + gain2 * error;
+    if (!(denominator_over_d1 >= kMinDeterminant * d2) || !std::isfinite(denominator) || !std::isfinite(t1) ||
         !std::isfinite(t2)) {
       ++skipped_;
       return false;
     }
     const Scalar next1 = p1 / d1, next2 = p2 / d2;
-    const std::array<Scalar, 2> next_covariance{next1 < parameters_.covariance_max[0] ? next1 : parameters_.covariance_max[0],
-                                                next2 < parameters_.covariance_max[1] ? next2 : parameters_.covariance_max[1]};
+    const Scalar max1 = parameters_.covariance_max[0], max2 = parameters_.covariance_max[1];
     theta_ = {t1, t2};
-    covariance_ = next_covariance;
+    covariance_ = {next1 < max1 ? next1 : max1, next2 < max2 ? next2 : max2};
     return true;
   }
 
   [[nodiscard]] ParameterEstimate<Scalar> estimate() const noexcept { return {theta_[0], theta_[1]}; }
   [[nodiscard]] const std::array<Scalar, 2>& covariance() const noexcept { return covariance_; }
-  [[nodiscard]] Scalar last_determinant() const noexcept { return determinant_; }
+  [[nodiscard]] Scalar last_determinant() const noexcept { return determinant_[0] / determinant_[1]; }
   [[nodiscard]] std::uint32_t skipped_updates() const noexcept { return skipped_; }
   [[nodiscard]] const RlsParameters<Scalar>& parameters() const noexcept { return parameters_; }
 
@@ -148,7 +149,7 @@ class RlsMultiForgetting {
   std::array<Scalar, 2> theta_{};
   std::array<Scalar, 2> covariance_{};
   Scalar previous_velocity_ = Scalar(0);
-  Scalar determinant_ = Scalar(1);
+  std::array<Scalar, 2> determinant_{Scalar(1), Scalar(1)};  // D/d₁ and d₂ of the last update
   std::uint32_t skipped_ = 0;
   bool has_previous_ = false;
 };
