@@ -2,6 +2,8 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(NLopt REQUIRED)  # Debian libnlopt-cxx-dev (nlopt.hpp), for dcservo tune
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(sodium REQUIRED IMPORTED_TARGET libsodium)  # Debian libsodium-dev: the link's MAC (src/rt/auth_key.cpp)
 
 # Paper scenarios compiled into the binary so `dcservo paper` works from anywhere.
 # Every scenarios/paper/*.toml is a paper case; its file name is the case id.
@@ -52,7 +54,7 @@ add_custom_target(dcservo_git_revision BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/g
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/dcservo_git_revision.hpp -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake)
 add_dependencies(dcservo dcservo_git_revision)
 target_include_directories(dcservo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
-target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt)
+target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt PkgConfig::sodium)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo PRIVATE
   DCSERVO_VERSION="${PROJECT_VERSION}"

@@ -249,11 +249,14 @@ TEST(Allocation, HardwareLoopOverUdp) {
   e.port = ntohs(a.sin_port);
   rt::UdpHardware link(e);
   sockaddr_in host{};
+  std::uint64_t session = 0;
   std::thread hello([&] {  // answer the handshake, learn the link's address
-    unsigned char in[64], out[rt::kMaxMessageBytes];
+    unsigned char in[128], out[rt::kMaxMessageBytes];
     socklen_t n = sizeof host;
-    ::recvfrom(board, in, sizeof in, 0, reinterpret_cast<sockaddr*>(&host), &n);
+    const ssize_t got = ::recvfrom(board, in, sizeof in, 0, reinterpret_cast<sockaddr*>(&host), &n);
+    session = rt::decode(in, std::size_t(got)).message.session_id;  // the reply carries the host's session
     rt::Message r;
+    r.session_id = session;
     r.type = rt::MessageType::hello_reply;
     r.sample_time_ns = 1'000'000;
     r.counts_per_rev = 2048;
@@ -272,10 +275,11 @@ TEST(Allocation, HardwareLoopOverUdp) {
     std::uint32_t sequence = std::uint32_t(link.counters().requests);
     int answered = 0;
     const long n = allocations_during([&] {
-      unsigned char out[rt::kMaxMessageBytes], in[64];
+      unsigned char out[rt::kMaxMessageBytes], in[128];
       for (int k = 0; k < 2000; ++k) {
         rt::Message m;
         m.type = rt::MessageType::sample;
+        m.session_id = session;
         m.sequence = ++sequence;
         m.counts = std::int64_t(std::floor(motor.state().angle_rad / (6.283185307179586 / 2048)));
         ::sendto(board, out, rt::encode(m, out), 0, reinterpret_cast<sockaddr*>(&host), sizeof host);

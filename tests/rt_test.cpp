@@ -17,16 +17,20 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -36,6 +40,8 @@
 
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
+#include "rt/auth_key.hpp"
+#include "rt/protocol.hpp"
 
 extern char** environ;
 
@@ -46,6 +52,7 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 namespace io = dcservo::io;
+namespace rt = dcservo::rt;
 
 using dcservo::test::read;
 
@@ -400,6 +407,417 @@ TEST_F(RtTest, BadInputExitsTwoAndWritesNothing) {
     EXPECT_NE(rt_err().find("sample_time_s"), std::string::npos) << rt_err();
   }
   EXPECT_FALSE(fs::exists(out()));
+}
+
+// ---- Issue 24: the link trusts only its peer; rt stops runaways and checks its log writes. ----
+
+/// What virtual-motor reported for one counter in its stats line ("NAME N"), or -1.
+long long motor_stat(const std::string& err, const std::string& name) {
+  const auto at = err.rfind(name + " ");
+  if (at == std::string::npos) return -1;
+  return std::atoll(err.c_str() + at + name.size() + 1);
+}
+
+/// A UDP socket on 127.0.0.1 (any port) that sends datagrams of the protocol.
+struct Socket {
+  Socket() {
+    fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  }
+  ~Socket() { ::close(fd); }
+  void send_to(int port, const rt::Message& m, const rt::AuthKey* key = nullptr) const {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(std::uint16_t(port));
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    unsigned char out[rt::kMaxMessageBytes];
+    ::sendto(fd, out, rt::encode(m, out, key), 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  }
+  bool received() const {
+    pollfd p{fd, POLLIN, 0};
+    return ::poll(&p, 1, 0) > 0;
+  }
+  int fd = -1;
+};
+
+/// A process on 127.0.0.1 that does not know the session: +5 V with far-ahead
+/// sequences under random session ids (and 0), sample requests, byes, and a
+/// stranger's hello every 50 ms, one datagram per 0.5 ms until `stop`.
+struct Attacker {
+  Attacker(int port, const rt::AuthKey* key = nullptr) : port_(port), key_(key) {}
+  void start() {
+    thread_ = std::thread([this] {
+      std::mt19937_64 rng(24);
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);  // stops by itself
+      for (std::uint32_t n = 0; !stop.load() && std::chrono::steady_clock::now() < give_up; ++n) {
+        rt::Message m;
+        m.session_id = n % 7 == 0 ? 0 : rng();
+        m.sequence = 1'000'000u + 1000u * n;
+        if (n % 100 == 0) {
+          m.type = rt::MessageType::hello;
+          m.sample_time_ns = 1'000'000;
+          ++hellos;
+        } else if (n % 50 == 25) {
+          m.type = rt::MessageType::bye;
+        } else if (n % 10 == 5) {
+          m.type = rt::MessageType::sample_request;
+        } else {
+          m.type = rt::MessageType::voltage;
+          m.voltage_v = 5.0f;
+        }
+        socket.send_to(port_, m, key_);
+        ++sent;
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+      }
+    });
+  }
+  ~Attacker() {
+    stop = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  void finish() {
+    stop = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  Socket socket;
+  std::atomic<bool> stop{false};
+  std::atomic<long long> sent{0}, hellos{0};
+
+ private:
+  int port_;
+  const rt::AuthKey* key_;
+  std::thread thread_;
+};
+
+/// Waits until `file` contains `text` (at most 10 s).
+bool wait_for_text(const fs::path& file, const std::string& text) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < give_up) {
+    if (read(file).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+/// The RMS tracking error [deg] of the scenario's simulation from the measured angle (as the runner).
+double simulated_rms_deg(const fs::path& sc) {
+  const io::Scenario loaded = io::load_scenario_file(sc.string());
+  const auto sim = io::run_controller<double>(loaded, 0, true);
+  const auto& ref = sim.trace.column("theta_ref_rad");
+  const auto& meas = sim.trace.column("theta_meas_rad");
+  double sum_sq = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) sum_sq += (ref[k] - meas[k]) * (ref[k] - meas[k]);
+  return std::sqrt(sum_sq / double(ref.size())) * 180.0 / M_PI;
+}
+
+// Another process on 127.0.0.1 sends +5 V with far-ahead sequences, byes,
+// sample requests and a stranger's hello through the whole run: none belongs
+// to the session, so the lockstep run computes what the simulation computes,
+// the stranger gets no answer, and the motor counts every datagram it refused.
+TEST_F(RtTest, AStrangerOnLoopbackCannotDriveTheMotor) {
+  const fs::path sc = scenario("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n");
+  Child m;
+  motor(m, sc, {"--lockstep"});
+  Attacker attacker(port_);
+  Child r;
+  spawn(r, "rt", {"rt", sc.string(), "--hardware", endpoint(), "--out", out().string(), "--no-plots",
+                  "--silent-periods", "200", "--lag-periods", "1000"});
+  ASSERT_TRUE(wait_for_text(dir_ / "rt.err", "rt: controller")) << rt_err();  // the session is bound
+  attacker.start();
+  const int status = r.wait();
+  attacker.finish();
+  EXPECT_EQ(status, 0) << rt_err();
+  EXPECT_EQ(m.wait(), 0);
+  const std::string motor_err = read(m.err);
+  const json s = summary();
+  SCOPED_TRACE(s.dump(1) + "\n" + motor_err);
+  check_log(1500, 0.001);
+  const double simulated = simulated_rms_deg(sc);
+  const double bound = s["link"]["lost"] == 0 ? 0.001 : 0.1;
+  std::cout << "[ attacker ] sent " << attacker.sent << " datagrams (" << attacker.hellos << " hellos); rms "
+            << s["figures"]["rms_error_deg"].get<double>() << " deg, simulated " << simulated << " deg\n";
+  EXPECT_NEAR(s["figures"]["rms_error_deg"].get<double>(), simulated, bound * simulated);
+  EXPECT_FALSE(attacker.socket.received());  // no hello_reply, no sample to the stranger
+  EXPECT_GE(attacker.sent.load(), 1000);
+  EXPECT_GE(motor_stat(motor_err, "refused hellos"), 5);
+  // Every datagram the stranger sent while the motor ran was refused (the last few may come after its exit).
+  EXPECT_GE(motor_stat(motor_err, "rejected_datagrams"), attacker.sent.load() - 50);
+  EXPECT_LE(motor_stat(motor_err, "rejected_datagrams"), attacker.sent.load());
+  EXPECT_LE(motor_stat(motor_err, "lost commands"), 100);
+  EXPECT_LE(s["link"]["lost"].get<long long>(), 100);
+}
+
+/// A board in a thread of the test (protocol version 2, no key): answers the
+/// hello with `counts_per_rev` and every sample request with `counts`;
+/// records what the host sent. Stops at a bye or after 10 s.
+struct FakeBoard {
+  FakeBoard(std::uint32_t counts_per_rev, std::int64_t counts) {
+    thread_ = std::thread([this, counts_per_rev, counts] {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (std::chrono::steady_clock::now() < give_up) {
+        pollfd p{socket.fd, POLLIN, 0};
+        if (::poll(&p, 1, 10) <= 0) continue;
+        unsigned char in[128];
+        sockaddr_in from{};
+        socklen_t n = sizeof from;
+        const ssize_t got = ::recvfrom(socket.fd, in, sizeof in, 0, reinterpret_cast<sockaddr*>(&from), &n);
+        const rt::Decoded d = rt::decode(in, std::size_t(got));
+        if (d.status != rt::DecodeStatus::ok) continue;
+        const rt::Message& m = d.message;
+        rt::Message r;
+        r.session_id = m.session_id;
+        r.sequence = m.sequence;
+        if (m.type == rt::MessageType::hello) {
+          ++hellos;
+          r.type = rt::MessageType::hello_reply;
+          r.sample_time_ns = m.sample_time_ns;
+          r.counts_per_rev = counts_per_rev;
+          r.voltage_limit_v = 5.0f;
+        } else if (m.type == rt::MessageType::sample_request) {
+          ++requests;
+          r.type = rt::MessageType::sample;
+          r.counts = counts;
+          r.time_ns = 0;
+        } else {
+          if (m.type == rt::MessageType::voltage) {
+            ++voltages;
+            last_voltage_v = m.voltage_v;
+            if (m.voltage_v != 0) ++nonzero_voltages;
+          }
+          if (m.type == rt::MessageType::bye) {
+            bye_after_zero = last_voltage_v == 0.0f;
+            return;
+          }
+          continue;
+        }
+        unsigned char out[rt::kMaxMessageBytes];
+        ::sendto(socket.fd, out, rt::encode(r, out), 0, reinterpret_cast<sockaddr*>(&from), n);
+      }
+    });
+  }
+  ~FakeBoard() {
+    if (thread_.joinable()) thread_.join();
+  }
+  int port() const {
+    sockaddr_in a{};
+    socklen_t n = sizeof a;
+    ::getsockname(socket.fd, reinterpret_cast<sockaddr*>(&a), &n);
+    return ntohs(a.sin_port);
+  }
+  void join() {
+    if (thread_.joinable()) thread_.join();
+  }
+  Socket socket;
+  std::atomic<int> hellos{0}, requests{0}, voltages{0}, nonzero_voltages{0};
+  std::atomic<float> last_voltage_v{-1.0f};
+  std::atomic<bool> bye_after_zero{false};
+
+ private:
+  std::thread thread_;
+};
+
+TEST_F(RtTest, ABoardsCountsPerRevBeyondAnIntIsRefusedBeforeAnyVoltage) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  for (const std::uint32_t cpr : {2147483648u, 4294967295u, 0u}) {
+    FakeBoard board(cpr, 0);
+    port_ = board.port();
+    EXPECT_EQ(rt(sc, {"--hello-timeout", "1"}), 2) << cpr;
+    EXPECT_NE(rt_err().find("counts_per_rev"), std::string::npos) << rt_err();
+    EXPECT_GE(board.hellos.load(), 1);
+    EXPECT_EQ(board.requests.load(), 0);
+    EXPECT_EQ(board.voltages.load(), 0);
+    EXPECT_FALSE(fs::exists(out()));
+    // Unblock the board's thread: a bye of no session.
+    rt::Message bye;
+    bye.type = rt::MessageType::bye;
+    Socket().send_to(port_, bye);
+  }
+}
+
+// An encoder stuck at 2^62 counts: |θ_d − θ_m| is far beyond 100 rad at the
+// first sample, so rt stops there (0 V, bye, log kept) and exits 3, as `run`.
+TEST_F(RtTest, AStuckAbsurdEncoderIsADivergenceStop) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  FakeBoard board(2048, std::int64_t(1) << 62);
+  port_ = board.port();
+  EXPECT_EQ(rt(sc, {"--silent-periods", "200"}), 3) << rt_err();
+  board.join();
+  EXPECT_NE(rt_err().find("diverged"), std::string::npos) << rt_err();
+  const json s = summary();
+  EXPECT_EQ(s["stop"]["reason"], "diverged");
+  EXPECT_TRUE(s["diverged"]);
+  EXPECT_FALSE(s["stop"]["completed"]);
+  const std::size_t rows = s["timing"]["samples"];
+  EXPECT_GE(rows, 1u);
+  EXPECT_LE(rows, 5u);
+  EXPECT_TRUE(board.bye_after_zero.load());
+  EXPECT_LE(board.nonzero_voltages.load(), 1);  // at most the one of the diverged sample, at once overwritten
+  std::ifstream in(out() / "log.csv");
+  std::string header, last, line;
+  std::getline(in, header);
+  while (std::getline(in, line)) last = line;
+  EXPECT_EQ(last.substr(last.find(',') + 1, 2), "0,") << last;  // the last row holds 0 V
+}
+
+TEST_F(RtTest, AFullDiskStopsAtZeroVoltsAndKeepsTheRowsWritten) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  Child m;
+  motor(m, sc);
+  std::vector<std::string> args = {DCSERVO_CLI, "rt", sc.string(), "--hardware", endpoint(), "--out",
+                                   out().string(), "--no-plots", "--silent-periods", "200"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string err = (dir_ / "rt.err").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {  // the seam: a file size limit of 64 KiB (EFBIG, as ENOSPC), SIGXFSZ ignored
+    const rlimit limit{64 * 1024, 64 * 1024};
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+    ::signal(SIGXFSZ, SIG_IGN);
+    const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 2);
+    ::execv(DCSERVO_CLI, argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << rt_err();
+  EXPECT_EQ(m.wait(), 0);  // it got the bye
+  EXPECT_NE(rt_err().find("log.csv"), std::string::npos) << rt_err();
+  const json s = summary();
+  EXPECT_EQ(s["stop"]["reason"], "log_write_failed");
+  const std::size_t rows = s["timing"]["samples"];
+  EXPECT_GE(rows, 100u);
+  EXPECT_LT(rows, 1500u);
+  EXPECT_LE(fs::file_size(out() / "log.csv"), 64u * 1024u);
+  check_log(rows, 0.001);  // whole rows only, evenly spaced
+  EXPECT_LT(s["stop"]["samples_run"].get<std::size_t>(), 1500u);  // it stopped, not ran to the end
+}
+
+TEST_F(RtTest, OffLoopbackAKeyIsRequiredAndAKeyMustBePrivate) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  {  // Non-loopback without --key: refused before anything is sent.
+    Child c;
+    spawn(c, "rt", {"rt", sc.string(), "--hardware", "udp://192.0.2.1:" + std::to_string(port_), "--out",
+                    out().string()});
+    EXPECT_EQ(c.wait(), 2);
+    EXPECT_NE(rt_err().find("not a loopback address"), std::string::npos) << rt_err();
+    Child v;
+    spawn(v, "motor", {"virtual-motor", sc.string(), "--listen", "udp://0.0.0.0:" + std::to_string(port_)});
+    EXPECT_EQ(v.wait(), 2);
+    EXPECT_NE(read(v.err).find("not a loopback address"), std::string::npos) << read(v.err);
+  }
+  const fs::path key = dir_ / "link.key";
+  Child g;
+  spawn(g, "keygen", {"keygen", key.string()});
+  ASSERT_EQ(g.wait(), 0);
+  {  // keygen never overwrites.
+    const std::string before = read(key);
+    Child again;
+    spawn(again, "keygen", {"keygen", key.string()});
+    EXPECT_EQ(again.wait(), 2);
+    EXPECT_EQ(read(key), before);
+  }
+  ::chmod(key.c_str(), 0640);
+  {
+    Listener l(port_);
+    EXPECT_EQ(rt(sc, {"--key", key.string()}), 2);
+    EXPECT_NE(rt_err().find("too open"), std::string::npos) << rt_err();
+    EXPECT_FALSE(l.received());
+  }
+  {
+    Child v;
+    spawn(v, "motor", {"virtual-motor", sc.string(), "--listen", endpoint(), "--key", key.string()});
+    EXPECT_EQ(v.wait(), 2);
+    EXPECT_NE(read(v.err).find("too open"), std::string::npos) << read(v.err);
+  }
+  EXPECT_FALSE(fs::exists(out()));
+}
+
+// With one key on both sides the run completes; datagrams tagged with another
+// key (even a stranger's hello) are ignored and counted; a host with another
+// key gets no answer at all.
+TEST_F(RtTest, AuthenticatedRunIgnoresWrongTags) {
+  const fs::path sc = scenario("type = \"pid\"\n", 0.5);
+  const fs::path key = dir_ / "link.key", other = dir_ / "other.key";
+  for (const fs::path& k : {key, other}) {
+    Child g;
+    spawn(g, "keygen", {"keygen", k.string()});
+    ASSERT_EQ(g.wait(), 0);
+  }
+  rt::AuthKey wrong;
+  ASSERT_TRUE(rt::parse_key_hex(read(other).substr(0, 64), wrong));
+  {
+    Child m;
+    motor(m, sc, {"--key", key.string()});
+    Attacker attacker(port_, &wrong);
+    Child r;
+    spawn(r, "rt", {"rt", sc.string(), "--hardware", endpoint(), "--key", key.string(), "--out", out().string(),
+                    "--no-plots", "--silent-periods", "200"});
+    ASSERT_TRUE(wait_for_text(dir_ / "rt.err", "rt: controller")) << rt_err();
+    attacker.start();
+    EXPECT_EQ(r.wait(), 0) << rt_err();
+    attacker.finish();
+    EXPECT_EQ(m.wait(), 0);
+    const std::string motor_err = read(m.err);
+    EXPECT_GE(motor_stat(motor_err, "bad tag"), attacker.sent.load() - 50) << motor_err;
+    EXPECT_GE(attacker.sent.load(), 300);
+    EXPECT_EQ(motor_stat(motor_err, "refused hellos"), 0) << motor_err;  // a wrong tag is not even a hello
+    EXPECT_FALSE(attacker.socket.received());
+    const json s = summary();
+    EXPECT_TRUE(s["hardware"]["authenticated"]);
+    EXPECT_TRUE(s["stop"]["completed"]);
+    check_log(500, 0.001);
+  }
+  fs::remove_all(out());
+  {  // The host with another key: the motor ignores its hellos, rt refuses (exit 2), nothing written.
+    Child m;
+    motor(m, sc, {"--key", key.string(), "--idle-timeout", "1"});
+    EXPECT_EQ(rt(sc, {"--key", other.string(), "--hello-timeout", "0.5"}), 2);
+    EXPECT_NE(rt_err().find("no board answered"), std::string::npos) << rt_err();
+    EXPECT_EQ(m.wait(), 0);
+    EXPECT_GE(motor_stat(read(m.err), "bad tag"), 3) << read(m.err);
+    EXPECT_FALSE(fs::exists(out()));
+  }
+}
+
+TEST_F(RtTest, ASerialPathThatIsNotADeviceIsRefusedAndLeftAlone) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  const fs::path file = dir_ / "scratch.txt";
+  std::ofstream(file) << "keep me\n";
+  const auto before = fs::last_write_time(file);
+  fs::create_symlink(file, dir_ / "link");
+  fs::create_directory(dir_ / "folder");
+  ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0600), 0);
+  for (const fs::path& p : {file, dir_ / "link", dir_ / "folder", dir_ / "fifo"}) {
+    Child c;
+    spawn(c, "rt", {"rt", sc.string(), "--hardware", "serial://" + p.string(), "--out", out().string(),
+                    "--hello-timeout", "0.3"});
+    EXPECT_EQ(c.wait(), 2) << p;
+    EXPECT_NE(rt_err().find("not a serial device"), std::string::npos) << rt_err();
+  }
+  EXPECT_EQ(read(file), "keep me\n");
+  EXPECT_EQ(fs::last_write_time(file), before);
+  EXPECT_FALSE(fs::exists(out()));
+}
+
+TEST_F(RtTest, IdleTimeoutMustBeAFinitePositiveTime) {
+  const fs::path sc = scenario("type = \"pid\"\n");
+  for (const char* t : {"inf", "nan", "-1", "0"}) {
+    Child v;
+    spawn(v, "motor", {"virtual-motor", sc.string(), "--listen", endpoint(), "--idle-timeout", t});
+    EXPECT_EQ(v.wait(), 2) << t;
+    EXPECT_NE(read(v.err).find("--idle-timeout"), std::string::npos) << read(v.err);
+  }
+  for (const char* t : {"inf", "nan", "-1"}) {
+    EXPECT_EQ(rt(sc, {"--hello-timeout", t}), 2) << t;
+    EXPECT_NE(rt_err().find("--hello-timeout"), std::string::npos) << rt_err();
+  }
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ Command add_rt_command(CLI::App& app) {
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file")->required();
   cmd->add_option("--hardware", o->hardware, "udp://HOST:PORT or serial://DEVICE[?baud=N] (docs/hardware.md)")
       ->required();
+  cmd->add_option("--key", o->key_file, "Key file (dcservo keygen): authenticate every UDP datagram; required off loopback");
   cmd->add_option("--out", o->out_dir, "Output folder: log.csv, summary.json, fig_jitter.png")->capture_default_str();
   cmd->add_option("--silent-periods", o->silent_periods, "Watchdog: periods without an answer before 0 V and stop")
       ->capture_default_str();

@@ -13,6 +13,7 @@ Command add_virtual_motor_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("virtual-motor", "Serve a scenario's plant and encoder in real time over UDP");
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file")->required();
   cmd->add_option("--listen", o->listen, "udp://HOST:PORT to listen on")->required();
+  cmd->add_option("--key", o->key_file, "Key file (dcservo keygen): authenticate every datagram; required off loopback");
   cmd->add_option("--drop", o->drop_fraction, "Drop this fraction of incoming datagrams (seeded)")->capture_default_str();
   cmd->add_option("--delay", o->delay_s, "Delay every answer by this many seconds")->capture_default_str();
   cmd->add_option("--stop-after", o->stop_after, "Stop answering after N sample requests (-1: never)")

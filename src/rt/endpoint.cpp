@@ -1,6 +1,12 @@
 #include "rt/endpoint.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <charconv>
 
@@ -55,6 +61,36 @@ Endpoint parse_endpoint(const std::string& text, const std::string& what) {
     return e;
   }
   refuse(what, text, "unknown scheme");
+}
+
+bool is_loopback(const Endpoint& endpoint) noexcept {
+  in_addr a{};
+  if (endpoint.kind != Endpoint::Kind::udp || inet_pton(AF_INET, endpoint.host.c_str(), &a) != 1) return false;
+  return (ntohl(a.s_addr) >> 24) == 127;
+}
+
+namespace {
+[[noreturn]] void refuse_device(const Endpoint& e, const struct stat& st) {
+  const char* kind = S_ISREG(st.st_mode) ? "a regular file" : S_ISDIR(st.st_mode) ? "a directory"
+                     : S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISSOCK(st.st_mode) ? "a socket"
+                     : S_ISBLK(st.st_mode) ? "a block device" : "not a character device";
+  throw refusal("--hardware '" + e.text + "': " + e.device + " is " + kind +
+                ", not a serial device (a serial endpoint must be a character device: a tty, USB CDC or a pty)");
+}
+}  // namespace
+
+int open_serial_device(const Endpoint& e) {
+  struct stat st{};
+  if (::stat(e.device.c_str(), &st) != 0) throw refusal("--hardware '" + e.text + "': " + std::strerror(errno));
+  if (!S_ISCHR(st.st_mode)) refuse_device(e, st);
+  const int fd = ::open(e.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw refusal("--hardware '" + e.text + "': " + std::strerror(errno));
+  struct stat opened{};
+  if (::fstat(fd, &opened) != 0 || !S_ISCHR(opened.st_mode)) {
+    ::close(fd);
+    refuse_device(e, opened);
+  }
+  return fd;
 }
 
 }  // namespace dcservo::rt

@@ -2,6 +2,9 @@
 // (HOST an IPv4 address or `localhost`, PORT 1–65535) or
 // `serial://DEVICE[?baud=N]` (e.g. serial:///dev/ttyACM0?baud=921600).
 // Parsing throws ConfigError naming the endpoint and what is wrong.
+// open_serial_device opens a serial endpoint's device only when it is a
+// character device (a tty, USB CDC or a pty): anything else is refused
+// before it is opened for writing.
 #pragma once
 
 #include <cstdint>
@@ -20,5 +23,15 @@ struct Endpoint {
 
 /// `what` names the option in messages (e.g. "--hardware").
 [[nodiscard]] Endpoint parse_endpoint(const std::string& text, const std::string& what);
+
+/// Whether a udp endpoint's host is a loopback address (127.0.0.0/8).
+[[nodiscard]] bool is_loopback(const Endpoint& endpoint) noexcept;
+
+/// The serial endpoint's device opened O_RDWR | O_NOCTTY | O_NONBLOCK |
+/// O_CLOEXEC. ConfigError (exit 2) when the path is not a character device
+/// (checked with stat before the open, so a regular file, directory, FIFO or
+/// socket is never opened for writing, and again with fstat on the open file
+/// against a swap in between) or cannot be opened.
+[[nodiscard]] int open_serial_device(const Endpoint& endpoint);
 
 }  // namespace dcservo::rt

@@ -3,8 +3,14 @@
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/safe_text.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <optional>
 #include <cinttypes>
 #include <cmath>
 #include <csignal>
@@ -15,7 +21,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dcservo/divergence.hpp"
 #include "dcservo/hardware_loop.hpp"
+#include "rt/auth_key.hpp"
 #include "rt/refusal.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/process.hpp"
@@ -78,29 +86,46 @@ double percentile(std::vector<double> v, double p) {
 }
 
 /// Drains the ring into log.csv and the figures; runs on its own thread.
+/// Every write is checked: at the first that fails the file is cut back to
+/// the rows written whole, failed() turns true (the periodic loop stops) and
+/// later rows are not written; finish() checks the sync and the close too.
 class LogWriter {
  public:
   LogWriter(const fs::path& file, std::uint64_t samples, double ts)
       : ring_(16384), metrics_(samples, QubeServo2::resistance_ohm, QubeServo2::backemf_constant_v_s_per_rad), ts_(ts) {
-    out_ = std::fopen(file.c_str(), "w");
-    if (out_ == nullptr) throw std::runtime_error("cannot write " + file.string());
-    std::fputs(kLogHeader, out_);
+    fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd_ < 0) throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(errno));
+    if (!write_all(kLogHeader, std::strlen(kLogHeader))) {
+      const int e = errno;
+      ::close(fd_);
+      throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(e));
+    }
+    offset_ = std::strlen(kLogHeader);
     period_us_.reserve(std::size_t(samples));
     latency_us_.reserve(std::size_t(samples));
     thread_ = std::thread([this] { loop(); });
   }
-  ~LogWriter() { finish(); }
+  ~LogWriter() { (void)finish(); }
   bool push(const Row& r) noexcept { return ring_.push(r); }
-  void finish() {
+  /// Joins the writer, syncs and closes log.csv; false when any write, the sync or the close failed.
+  bool finish() {
     if (thread_.joinable()) {
       done_.store(true, std::memory_order_release);
       thread_.join();
-      std::fclose(out_);
+      if (!failed_.load(std::memory_order_relaxed) && ::fdatasync(fd_) != 0) fail(errno);
+      if (::close(fd_) != 0 && !failed_.load(std::memory_order_relaxed)) fail(errno);
+      fd_ = -1;
     }
+    return !failed_.load(std::memory_order_acquire);
   }
+  /// A write failed (read by the periodic thread each period).
+  [[nodiscard]] bool failed() const noexcept { return failed_.load(std::memory_order_acquire); }
+  /// strerror of the failed write (after failed()).
+  [[nodiscard]] std::string error() const { return std::strerror(error_); }
   [[nodiscard]] Figures figures() const { return metrics_.figures(); }
   std::vector<double> period_us_, latency_us_;
-  std::uint64_t rows = 0;
+  std::uint64_t rows = 0;       // rows in log.csv, whole
+  std::uint64_t unwritten = 0;  // rows that reached the writer after a failed write
 
  private:
   void loop() {
@@ -112,21 +137,52 @@ class LogWriter {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   }
+  bool write_all(const char* data, std::size_t n) noexcept {
+    while (n > 0) {
+      const ssize_t w = ::write(fd_, data, n);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        if (w == 0) errno = EIO;
+        return false;
+      }
+      data += w;
+      n -= std::size_t(w);
+    }
+    return true;
+  }
+  void fail(int error) noexcept {
+    error_ = error;
+    failed_.store(true, std::memory_order_release);
+  }
   void write(const Row& r) {
+    if (failed_.load(std::memory_order_relaxed)) {
+      ++unwritten;
+      return;
+    }
     const auto& s = r.sample;
     const double latency_us = double(r.wake_ns - r.deadline_ns) * 1e-3;
     const double period_us = rows > 0 ? double(r.wake_ns - previous_wake_ns_) * 1e-3 : ts_ * 1e6;
-    previous_wake_ns_ = r.wake_ns;
-    if (rows > 0) period_us_.push_back(period_us);
-    latency_us_.push_back(latency_us);
     const bool answered = s.reading.status == HardwareStatus::ok;
-    std::fprintf(out_,
+    char line[1024];
+    const int n = std::snprintf(line, sizeof line,
                  "%.10g,%.9g,%" PRId64 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.3f,%.3f,%.3f,%d,%u,%u\n",
                  s.time_s, s.voltage_v, last_counts(s), s.measured.angle_rad, s.measured.velocity_rad_per_s,
                  s.reference.angle_rad, s.reference.velocity_rad_per_s, s.reference.angle_rad - s.measured.angle_rad,
                  s.command_v, s.signals.sliding_variable, s.signals.switching_gain, s.signals.estimate_a_per_s,
                  s.signals.estimate_b, answered ? double(s.reading.time_ns) * 1e-9 : NAN, latency_us, period_us,
                  double(r.done_ns - r.wake_ns) * 1e-3, int(s.reading.status), s.reading.faults, s.faults);
+    if (n <= 0 || std::size_t(n) >= sizeof line || !write_all(line, std::size_t(n))) {
+      const int e = n <= 0 || std::size_t(n) >= sizeof line ? EOVERFLOW : errno;
+      // Keep only whole rows: cut a partly written one off (shrinking a file needs no space).
+      (void)::ftruncate(fd_, off_t(offset_));
+      fail(e);
+      ++unwritten;
+      return;
+    }
+    offset_ += std::size_t(n);
+    previous_wake_ns_ = r.wake_ns;
+    if (rows > 0) period_us_.push_back(period_us);
+    latency_us_.push_back(latency_us);
     SampleRecord<double> m{};
     m.reference_angle_rad = s.reference.angle_rad;
     m.angle_rad = s.measured.angle_rad;
@@ -146,7 +202,10 @@ class LogWriter {
   SpscRing<Row> ring_;
   MetricsAccumulator metrics_;
   double ts_;
-  std::FILE* out_ = nullptr;
+  int fd_ = -1;
+  std::size_t offset_ = 0;  // bytes of whole rows in log.csv
+  int error_ = 0;
+  std::atomic<bool> failed_{false};
   std::thread thread_;
   std::atomic<bool> done_{false};
   std::int64_t previous_wake_ns_ = 0, counts_ = 0;
@@ -169,6 +228,18 @@ void refuse_bad_options(const RtOptions& o) {
   if (!(o.answer_timeout_periods > 0 && o.answer_timeout_periods < 1))
     throw refusal("--answer-timeout " + std::to_string(o.answer_timeout_periods) +
                           ": allowed range (0, 1) periods");
+  if (!(o.hello_timeout_s > 0 && o.hello_timeout_s <= 3600))
+    throw refusal("--hello-timeout " + std::to_string(o.hello_timeout_s) + ": allowed range (0, 3600] s");
+}
+
+/// The key for --key, or none; refuses a non-loopback UDP address without one.
+std::optional<AuthKey> link_key(const RtOptions& o, const Endpoint& endpoint) {
+  std::optional<AuthKey> key;
+  if (!o.key_file.empty()) key = read_key_file(o.key_file, "--key");
+  if (!key && endpoint.kind == Endpoint::Kind::udp && !is_loopback(endpoint))
+    throw refusal("--hardware '" + o.hardware + "': not a loopback address, and the link is not authenticated "
+                  "without --key (give --key FILE, the board's key; docs/hardware.md \"Keys\")");
+  return key;
 }
 
 /// The median step cost [ns] of the scenario's first controller; refused when it exceeds one period.
@@ -237,11 +308,18 @@ class StopSignals {
     g_signal.store(0);
     sigaction(SIGINT, &action, &old_int_);
     sigaction(SIGTERM, &action, &old_term_);
+    // A file size limit (RLIMIT_FSIZE) fails the write (EFBIG) like a full disk, instead of killing the
+    // process before it commands 0 V.
+    struct sigaction ignore{};
+    ignore.sa_handler = SIG_IGN;
+    sigemptyset(&ignore.sa_mask);
+    sigaction(SIGXFSZ, &ignore, &old_xfsz_);
   }
   void release() {
     if (released_) return;
     sigaction(SIGINT, &old_int_, nullptr);
     sigaction(SIGTERM, &old_term_, nullptr);
+    sigaction(SIGXFSZ, &old_xfsz_, nullptr);
     released_ = true;
   }
   ~StopSignals() { release(); }
@@ -249,7 +327,7 @@ class StopSignals {
   StopSignals& operator=(const StopSignals&) = delete;
 
  private:
-  struct sigaction old_int_{}, old_term_{};
+  struct sigaction old_int_{}, old_term_{}, old_xfsz_{};
   bool released_ = false;
 };
 
@@ -257,8 +335,33 @@ class StopSignals {
 struct PeriodicRun {
   std::uint64_t samples_run = 0, overruns = 0, log_dropped = 0;
   std::int64_t last_answer_ns = 0;
-  std::string reason = "completed";  // completed | lag | hardware_silent | hardware_fault | SIGINT | SIGTERM
+  // completed | lag | hardware_silent | hardware_fault | SIGINT | SIGTERM | diverged | log_write_failed
+  std::string reason = "completed";
+  std::string diverged_why;  // what diverged, in words
+  double diverged_at_s = 0;
 };
+
+/// Counts whose angle a double no longer holds exactly (|counts| > 2^53).
+constexpr std::int64_t kMaxExactCounts = std::int64_t(1) << 53;
+
+/// Whether an answered sample diverged, by `run`'s rule (divergence.hpp) on the measured state, or
+/// with counts beyond ±2^53; what diverged in words, or "".
+std::string divergence_of(const HardwareSample<double>& s) {
+  if (s.reading.counts > kMaxExactCounts || s.reading.counts < -kMaxExactCounts)
+    return "the encoder reported " + std::to_string(s.reading.counts) + " counts, beyond ±2^53";
+  SampleRecord<double> r{};
+  r.reference_angle_rad = s.reference.angle_rad;
+  r.angle_rad = s.measured.angle_rad;
+  const MotorState<double> measured{s.measured.angle_rad, s.measured.velocity_rad_per_s, 0.0};
+  switch (divergence(r, measured)) {
+    case Divergence::non_finite: return "the measured state is not finite";
+    case Divergence::error_bound:
+      return "the tracking error |θ_d − θ_m| = " + std::to_string(std::abs(r.reference_angle_rad - r.angle_rad)) +
+             " rad exceeds " + std::to_string(int(kDivergedErrorRad)) + " rad";
+    case Divergence::none: break;
+  }
+  return "";
+}
 
 /// The periodic part (no allocation, no file I/O): one loop step per period from t₀ = now + 2 Ts until
 /// `samples`, a signal, a lag of more than --lag-periods, or the loop's own stop.
@@ -278,8 +381,28 @@ PeriodicRun run_periodic(Loop& loop, Link& link, LogWriter& writer, const RtOpti
       run.reason = "lag";
       break;
     }
+    if (writer.failed()) {
+      run.reason = "log_write_failed";
+      break;
+    }
     Row row;
     row.sample = loop.step(link, std::max(deadline, wake) + timeout_ns);
+    if (row.sample.reading.status == HardwareStatus::ok) {
+      // Runaway: 0 V at once (the row says so), then the common stop. Rare, so the string may allocate.
+      if (std::string why = divergence_of(row.sample); !why.empty()) {
+        link.write_voltage(0.0);
+        row.sample.voltage_v = 0.0;
+        row.wake_ns = wake;
+        row.deadline_ns = deadline;
+        row.done_ns = now_ns();
+        if (!writer.push(row)) ++run.log_dropped;
+        run.reason = "diverged";
+        run.diverged_why = std::move(why);
+        run.diverged_at_s = row.sample.time_s;
+        ++k;
+        break;
+      }
+    }
     row.wake_ns = wake;
     row.deadline_ns = deadline;
     row.done_ns = now_ns();
@@ -330,11 +453,19 @@ LinkCounters counters_since(const Link& link, const LinkCounters& before) {
   c.duplicate -= before.duplicate;
   c.refused -= before.refused;
   c.ignored -= before.ignored;
+  c.rejected -= before.rejected;
+  c.bad_tag -= before.bad_tag;
   return c;
 }
 
 /// Why the run stopped, in words ("" when it completed).
-std::string stop_message(const std::string& reason, const RtOptions& o) {
+std::string stop_message(const PeriodicRun& run, const LogWriter& writer, const RtOptions& o) {
+  const std::string& reason = run.reason;
+  if (reason == "diverged")
+    return "the run diverged at t = " + std::to_string(run.diverged_at_s) + " s: " + run.diverged_why;
+  if (reason == "log_write_failed")
+    return "writing log.csv failed (" + writer.error() + ") after " + std::to_string(writer.rows) +
+           " rows; the rows written are kept";
   if (reason == "hardware_silent")
     return "the hardware stopped answering (" + std::to_string(o.silent_periods) + " periods without an answer)";
   if (reason == "hardware_fault")
@@ -373,22 +504,28 @@ int run_rt(const RtOptions& o) {
   if (sc.controllers.empty()) throw refusal(sc.source + ": no [[controller]] to run");
   const Endpoint endpoint = parse_endpoint(o.hardware, "--hardware");
   refuse_bad_options(o);
+  const std::optional<AuthKey> key = link_key(o, endpoint);
   const io::ControllerSpec& spec = sc.controllers.front();
   const double ts = sc.sample_time_s;
   const auto ts_ns = std::int64_t(std::llround(ts * 1e9));
   const AnyController<double> controller = io::make_controller<double>(spec);
   const double cost_ns = refuse_slow_controller(sc, controller, ts_ns);
-  std::unique_ptr<Link> link = open_link(endpoint);
+  const std::uint64_t samples = sc.loop_settings().sample_count();
+  // The output folder and log.csv before the hello: a folder that cannot be used is refused before
+  // anything is sent (the staging folder goes away with a refusal).
+  io::OutputDirectory out(o.out_dir);
+  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts);
+  std::unique_ptr<Link> link = open_link(endpoint, key ? &*key : nullptr);
   const BoardInfo board = link->hello(std::uint64_t(ts_ns), o.hello_timeout_s);
+  if (board.counts_per_rev < 1)  // int: a u32 ≥ 2^31 wrapped (each link refuses it too)
+    throw refusal("--hardware '" + o.hardware + "': the board reports counts_per_rev outside 1 to " +
+                  std::to_string(kMaxCountsPerRev));
   const HardwareLoopSettings<double> settings = loop_settings(sc, board, o);
   if (!o.quiet) announce(sc, board, settings);
   Loop loop(settings, sc.reference, controller);
-  const std::uint64_t samples = sc.loop_settings().sample_count();
   warm_up(*link, ts_ns);
   const LinkCounters before = link->counters();
 
-  io::OutputDirectory out(o.out_dir);
-  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts);
   const RealtimeSetup realtime = enter_realtime(o.priority, o.realtime);
   if (!realtime.notice.empty() && !o.quiet) std::cerr << realtime.notice << "\n";
   StopSignals signals;
@@ -396,8 +533,10 @@ int run_rt(const RtOptions& o) {
   link->write_voltage(0.0);
   const std::int64_t stop_ns = now_ns();
   link->bye();
+  const bool log_ok = writer->finish();
   signals.release();
-  writer->finish();
+  PeriodicRun ran = run;
+  if (!log_ok && ran.reason != "log_write_failed" && ran.reason != "diverged") ran.reason = "log_write_failed";
 
   // Summary (docs/model.md §14): §9 figures from the measured angle, timing, link, stop.
   const Figures f = writer->figures();
@@ -405,25 +544,37 @@ int run_rt(const RtOptions& o) {
   summary["scenario"] = {{"name", sc.name}, {"source", sc.source}, {"sample_time_s", ts}, {"duration_s", sc.duration_s}};
   summary["controller"] = {{"type", std::string(io::to_string(spec.type()))}, {"name", spec.name},
                            {"step_cost_us", cost_ns * 1e-3}};
+  char session_hex[17];
+  std::snprintf(session_hex, sizeof session_hex, "%016" PRIx64, board.session_id);
   summary["hardware"] = {{"endpoint", o.hardware}, {"protocol_version", board.version},
-                         {"counts_per_rev", board.counts_per_rev}, {"voltage_limit_v", settings.voltage_limit_v}};
+                         {"counts_per_rev", board.counts_per_rev}, {"voltage_limit_v", settings.voltage_limit_v},
+                         {"session_id", session_hex}, {"authenticated", key.has_value()}};
   summary["figures"] = measured_figures_json(f);
   const std::vector<double> jitter = period_jitter_us(*writer, ts);
-  summary["timing"] = timing_json(*writer, jitter, run, realtime);
+  summary["timing"] = timing_json(*writer, jitter, ran, realtime);
   const LinkCounters c = counters_since(*link, before);
   summary["link"] = {{"requests", c.requests}, {"answers", c.answers}, {"lost", c.lost}, {"late", c.late},
-                     {"duplicate", c.duplicate}, {"refused", c.refused}, {"ignored", c.ignored}};
-  const bool completed = run.reason == "completed" && run.samples_run == samples;
-  const std::string message = stop_message(run.reason, o);
-  summary["stop"] = {{"reason", run.reason},
+                     {"duplicate", c.duplicate}, {"refused", c.refused}, {"ignored", c.ignored},
+                     {"rejected", c.rejected}, {"bad_tag", c.bad_tag}};
+  const bool completed = ran.reason == "completed" && run.samples_run == samples;
+  const std::string message = stop_message(ran, *writer, o);
+  summary["diverged"] = ran.reason == "diverged";
+  summary["stop"] = {{"reason", ran.reason},
+                     {"diverged_at_s", ran.reason == "diverged" ? json(ran.diverged_at_s) : json(nullptr)},
                      {"completed", completed},
                      {"message", message},
                      {"samples_run", run.samples_run},
                      {"last_answer_to_zero_volt_ms",
                       run.last_answer_ns > 0 ? json(double(stop_ns - run.last_answer_ns) * 1e-6) : json(nullptr)}};
-  const std::string figure = draw_jitter_figure(o, out);
+  const std::string figure = log_ok ? draw_jitter_figure(o, out) : std::string();
   summary["timing"]["figure"] = figure.empty() ? json(nullptr) : json(figure);
-  out.write_text("summary.json", summary.dump(2) + "\n");
+  try {
+    out.write_text("summary.json", summary.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    if (log_ok) throw;
+    // The disk that refused the log may refuse the summary too: keep the log that was written.
+    std::cerr << "error: summary.json not written (" << e.what() << ")\n";
+  }
   out.commit();
 
   if (!o.quiet) {
@@ -435,7 +586,7 @@ int run_rt(const RtOptions& o) {
   if (!completed) {
     std::cerr << "error: " << message << "; 0 V commanded after " << run.samples_run << " of " << samples
               << " samples\n";
-    return 1;
+    return ran.reason == "diverged" ? 3 : 1;
   }
   return 0;
 }

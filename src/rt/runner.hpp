@@ -2,9 +2,10 @@
 // hardware in real time (docs/model.md §14, docs/hardware.md).
 //
 // Before anything reaches the hardware: the scenario loads, the endpoint
-// parses, the controller's step cost (median of 2000 updates) is below Ts,
-// and the board's hello matches protocol version and sample time; otherwise
-// ConfigError (exit 2) and nothing is written. Then 20 warm-up reads (no
+// parses (a non-loopback UDP address needs --key; a key file must be one),
+// the controller's step cost (median of 2000 updates) is below Ts, and the
+// board's hello matches protocol version and sample time with counts_per_rev
+// in 1 to 2^31 − 1; otherwise ConfigError (exit 2) and nothing is written. Then 20 warm-up reads (no
 // voltage), and each period k:
 // clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) until t₀ + k·Ts, one
 // HardwareLoop step (hardware_loop.hpp: read, compute, write), the row into
@@ -15,7 +16,10 @@
 // k·Ts); more than `lag_periods_max` periods behind schedule stops the run.
 // Stops (0 V written, bye sent, log and summary written, exit 1): the
 // watchdog (hardware silent or faulted for a few periods), SIGINT/SIGTERM,
-// the lag limit. A completed run exits 0.
+// the lag limit, a failed write of log.csv (the rows written are kept).
+// Divergence (include/dcservo/divergence.hpp, as `run`: a non-finite measured
+// state, counts beyond ±2^53, or |θ_d − θ_m| > 100 rad) stops the same way
+// with exit 3. A completed run exits 0.
 #pragma once
 
 #include <filesystem>
@@ -28,6 +32,7 @@ namespace dcservo::rt {
 struct RtOptions {
   std::string scenario_path;
   std::string hardware;
+  std::string key_file;  // --key: authenticate the UDP link (required off loopback)
   std::filesystem::path out_dir = "results/rt";
   int silent_periods = 20;
   int fault_periods = 10;

@@ -40,8 +40,7 @@ SerialHardware::SerialHardware(const Endpoint& endpoint) : text_(endpoint.text) 
   if (speed == B0)
     throw refusal("--hardware '" + text_ + "': baud " + std::to_string(endpoint.baud) +
                           " is not one of 9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600, 1000000, 2000000");
-  fd_ = ::open(endpoint.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd_ < 0) throw refusal("--hardware '" + text_ + "': " + std::strerror(errno));
+  fd_ = open_serial_device(endpoint);  // a character device only (endpoint.hpp)
   termios t{};
   if (tcgetattr(fd_, &t) == 0) {
     cfmakeraw(&t);

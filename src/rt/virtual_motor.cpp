@@ -13,6 +13,7 @@
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -21,6 +22,8 @@
 #include "dcservo/hardware_interface.hpp"
 #include "rt/refusal.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "rt/auth_key.hpp"
+#include "rt/board_session.hpp"
 #include "rt/clock.hpp"
 #include "rt/endpoint.hpp"
 #include "rt/protocol.hpp"
@@ -29,6 +32,8 @@
 namespace dcservo::rt {
 namespace {
 
+constexpr double kMaxIdleTimeoutS = 86400.0;
+
 struct PendingReply {
   std::int64_t due_ns = 0;
   Message message;
@@ -36,9 +41,14 @@ struct PendingReply {
 
 class Server {
  public:
-  Server(const VirtualMotorOptions& o, const io::Scenario& sc, const Endpoint& listen)
+  Server(const VirtualMotorOptions& o, const io::Scenario& sc, const Endpoint& listen, const AuthKey* key)
       : o_(o), sc_(sc), ts_ns_(std::int64_t(std::llround(sc.sample_time_s * 1e9))), rng_(o.seed),
-        motor_(sc.motor, sc.substeps, Integrator::exact_zoh), encoder_(sc.sensor.encoder) {
+        motor_(sc.motor, sc.substeps, Integrator::exact_zoh), encoder_(sc.sensor.encoder),
+        gate_(session_gone_after_ns(ts_ns_)) {
+    if (key != nullptr) {
+      has_key_ = true;
+      key_ = *key;
+    }
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd_ < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
     sockaddr_in a{};
@@ -67,7 +77,7 @@ class Server {
       }
       flush_replies(now);
       if (now - last_packet > idle_ns) {
-        report("no datagram for " + std::to_string(o_.idle_timeout_s) + " s, stopping");
+        report("no datagram of a session for " + std::to_string(o_.idle_timeout_s) + " s, stopping");
         return 0;
       }
       std::int64_t wake = now + 100'000'000;
@@ -77,40 +87,74 @@ class Server {
       pollfd p{fd_, POLLIN, 0};
       timespec t{left / 1'000'000'000, left % 1'000'000'000};
       if (::ppoll(&p, 1, &t, nullptr) <= 0) continue;
-      unsigned char buffer[64];
+      unsigned char buffer[128];
       sockaddr_in from{};
       socklen_t from_len = sizeof from;
       const ssize_t n = ::recvfrom(fd_, buffer, sizeof buffer, MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &from_len);
       if (n < 0) continue;
-      last_packet = now_ns();
-      const auto m = decode(buffer, std::size_t(n));
-      if (!m) {
+      const Decoded d = decode(buffer, std::size_t(n), has_key_ ? &key_ : nullptr);
+      if (d.status == DecodeStatus::bad_tag) {
+        ++bad_tag_;
+        continue;
+      }
+      if (d.status == DecodeStatus::other_version && d.message.type == MessageType::hello) {
+        answer_other_version(d.message, from);
+        continue;
+      }
+      if (d.status != DecodeStatus::ok) {
         ++ignored_;
         continue;
       }
-      if (m->type != MessageType::hello && o_.drop_fraction > 0 && uniform_(rng_) < o_.drop_fraction) {
+      const Message& m = d.message;
+      const Admission admission = gate_.admit(m, peer_number(from), now_ns());
+      if (admission == Admission::reject) continue;
+      last_packet = now_ns();
+      if (admission == Admission::bind) peer_ = from;
+      if (m.type != MessageType::hello && o_.drop_fraction > 0 && uniform_(rng_) < o_.drop_fraction) {
         ++dropped_;
         continue;
       }
-      if (handle(*m, from)) return 0;
+      if (handle(m, admission)) return 0;
     }
   }
 
  private:
-  /// Returns true at the end of the session.
-  bool handle(const Message& m, const sockaddr_in& from) {
+  /// The IPv4 address and port of a sender as one number (BoardSession's peer).
+  static std::uint64_t peer_number(const sockaddr_in& a) noexcept {
+    return (std::uint64_t(ntohl(a.sin_addr.s_addr)) << 16) | ntohs(a.sin_port);
+  }
+
+  Message hello_reply(const Message& hello) const {
+    Message r;
+    r.type = MessageType::hello_reply;
+    r.version = std::uint16_t(o_.protocol_version > 0 ? o_.protocol_version : kProtocolVersion);
+    r.sequence = hello.sequence;
+    r.session_id = hello.session_id;
+    r.sample_time_ns = std::uint64_t(ts_ns_);
+    r.counts_per_rev = std::uint32_t(sc_.sensor.encoder.counts_per_rev);
+    r.voltage_limit_v = float(sc_.motor.voltage_limit_v);
+    return r;
+  }
+
+  /// A hello of another version: without a session, tell its sender which
+  /// version this board speaks (the reply's header is the same in every
+  /// version); during a session it is refused like any stranger's.
+  void answer_other_version(const Message& hello, const sockaddr_in& from) {
+    ++other_version_hellos_;
+    if (gate_.bound()) return;
+    unsigned char buffer[kMaxMessageBytes];
+    const std::size_t n = encode(hello_reply(hello), buffer, has_key_ ? &key_ : nullptr);
+    ::sendto(fd_, buffer, n, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&from), sizeof from);
+  }
+
+  /// An admitted message; returns true at the end of the session.
+  bool handle(const Message& m, Admission admission) {
     switch (m.type) {
       case MessageType::hello: {
-        Message r;
-        r.type = MessageType::hello_reply;
-        r.version = std::uint16_t(o_.protocol_version > 0 ? o_.protocol_version : kProtocolVersion);
-        r.sequence = m.sequence;
-        r.sample_time_ns = std::uint64_t(ts_ns_);
-        r.counts_per_rev = std::uint32_t(sc_.sensor.encoder.counts_per_rev);
-        r.voltage_limit_v = float(sc_.motor.voltage_limit_v);
-        peer_ = from;
+        const Message r = hello_reply(m);
         send(r);
-        if (m.version == r.version && m.sample_time_ns == r.sample_time_ns) start();
+        if (admission == Admission::bind && m.sample_time_ns == r.sample_time_ns && r.version == kProtocolVersion)
+          start();
         return false;
       }
       case MessageType::sample_request: {
@@ -144,7 +188,8 @@ class Server {
           ++late_commands_;
           return false;
         }
-        if (have_voltage_ && m.sequence > last_voltage_seq_ + 1) lost_commands_ += m.sequence - last_voltage_seq_ - 1;
+        // The gap since the last command, as a signed 32-bit difference (positive here), in 64 bits.
+        if (have_voltage_) lost_commands_ += std::uint64_t(std::uint32_t(m.sequence - last_voltage_seq_)) - 1;
         last_voltage_seq_ = m.sequence;
         last_voltage_ns_ = now_ns();
         have_voltage_ = true;
@@ -231,9 +276,10 @@ class Server {
       --pending_count_;
     }
   }
-  void send(const Message& m) {
+  void send(Message m) {
     unsigned char buffer[kMaxMessageBytes];
-    const std::size_t n = encode(m, buffer);
+    m.session_id = gate_.session_id();
+    const std::size_t n = encode(m, buffer, has_key_ ? &key_ : nullptr);
     ::sendto(fd_, buffer, n, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&peer_), sizeof peer_);
   }
   void report(const std::string& why) const {
@@ -241,7 +287,14 @@ class Server {
     std::cerr << "virtual-motor: " << why << "; requests " << requests_ << ", commands " << commands_
               << ", dropped " << dropped_ << ", lost commands " << lost_commands_ << ", duplicate "
               << duplicate_commands_ << ", late " << late_commands_ << ", unanswered " << unanswered_
-              << ", overruns " << overruns_ << std::endl;
+              << ", overruns " << overruns_ << "; rejected_datagrams " << rejected()
+              << " (wrong session " << gate_.counters().wrong_session << ", wrong sender " << gate_.counters().wrong_peer
+              << ", refused hellos " << gate_.counters().refused_hellos << ", other-version hellos "
+              << other_version_hellos_ << ", bad tag " << bad_tag_ << ")" << std::endl;
+  }
+  /// Everything of the protocol that was not obeyed: other sessions, senders, hellos, wrong tags.
+  [[nodiscard]] std::uint64_t rejected() const noexcept {
+    return gate_.rejected() + other_version_hellos_ + bad_tag_;
   }
 
   const VirtualMotorOptions& o_;
@@ -252,6 +305,9 @@ class Server {
   DcMotor<double> motor_;
   EncoderSensor<double> encoder_;
   int fd_ = -1;
+  bool has_key_ = false;
+  AuthKey key_{};
+  BoardSession gate_;
   sockaddr_in peer_{};
   bool session_ = false;
   std::int64_t start_ns_ = 0, next_tick_ = 0, latched_ns_ = 0, counts_ = 0;
@@ -270,7 +326,7 @@ class Server {
   std::size_t pending_head_ = 0, pending_count_ = 0;
   long long requests_ = 0;
   std::uint64_t commands_ = 0, dropped_ = 0, ignored_ = 0, lost_commands_ = 0, duplicate_commands_ = 0,
-                late_commands_ = 0, unanswered_ = 0, overruns_ = 0;
+                late_commands_ = 0, unanswered_ = 0, overruns_ = 0, bad_tag_ = 0, other_version_hellos_ = 0;
 };
 
 }  // namespace
@@ -281,7 +337,16 @@ int run_virtual_motor(const VirtualMotorOptions& o) {
   if (listen.kind != Endpoint::Kind::udp) throw refusal("--listen '" + o.listen + "': must be udp://HOST:PORT");
   if (!(o.drop_fraction >= 0 && o.drop_fraction < 1))
     throw refusal("--drop " + std::to_string(o.drop_fraction) + ": allowed range [0, 1)");
-  Server server(o, sc, listen);
+  if (!(o.idle_timeout_s > 0 && o.idle_timeout_s <= kMaxIdleTimeoutS))
+    throw refusal("--idle-timeout " + std::to_string(o.idle_timeout_s) + ": allowed range (0, " +
+                  std::to_string(kMaxIdleTimeoutS) + "] s");
+  if (!(o.delay_s >= 0 && o.delay_s <= 10)) throw refusal("--delay " + std::to_string(o.delay_s) + ": allowed range [0, 10] s");
+  std::optional<AuthKey> key;
+  if (!o.key_file.empty()) key = read_key_file(o.key_file, "--key");
+  if (!key && !is_loopback(listen))
+    throw refusal("--listen '" + o.listen + "': not a loopback address, and without --key anyone who can reach it "
+                  "could drive the motor (give --key FILE, docs/hardware.md \"Keys\")");
+  Server server(o, sc, listen, key ? &*key : nullptr);
   const RealtimeSetup rt = enter_realtime(70, o.realtime);
   if (!o.quiet) {
     std::cerr << "virtual-motor: " << sc.name << " on " << o.listen << ", Ts = " << sc.sample_time_s * 1e3
@@ -290,9 +355,6 @@ int run_virtual_motor(const VirtualMotorOptions& o) {
     if (!rt.notice.empty()) std::cerr << "virtual-motor: " << rt.notice << std::endl;
     if (o.lockstep) std::cerr << "virtual-motor: lockstep: one period per sample request, not per Ts" << std::endl;
   }
-  if (listen.host.rfind("127.", 0) != 0)  // a notice even with --quiet: it is about who can drive the motor
-    std::cerr << "virtual-motor: warning: listening on " << listen.host
-              << ", not a loopback address: the protocol has no authentication (docs/hardware.md)" << std::endl;
   return server.run();
 }
 

@@ -7,7 +7,10 @@
 // at_s from the hello), then the encoder latches θ_q = Δ·floor((θ + n)/Δ)
 // (docs/model.md §2, the scenario's counts_per_rev and noise; an `ideal`
 // scenario is read through the default encoder). A sample request is
-// answered with the latest latched counts and their time. Without a voltage
+// answered with the latest latched counts and their time. Only the session's
+// datagrams are obeyed (board_session.hpp: bound to the first valid hello's
+// id and sender; everything else is ignored and counted as rejected, and so
+// is a datagram with a wrong tag when a key is given). Without a voltage
 // command for 50 ms the motor holds 0 V (a board's safe state when the host
 // is gone). Fault injection:
 // drop a fraction of incoming datagrams, delay answers, stop answering or
@@ -29,6 +32,7 @@ namespace dcservo::rt {
 struct VirtualMotorOptions {
   std::string scenario_path;
   std::string listen;
+  std::string key_file;        // --key: authenticate every datagram (required off loopback)
   double drop_fraction = 0.0;
   double delay_s = 0.0;
   long long stop_after = -1;   // requests answered before going silent (−1: never)
@@ -42,7 +46,9 @@ struct VirtualMotorOptions {
   bool quiet = false;
 };
 
-/// Runs until a bye or idle_timeout_s without a datagram. Returns the exit status.
+/// Runs until a bye or idle_timeout_s without an admitted datagram. Returns
+/// the exit status. Refuses (ConfigError) an idle timeout outside (0, 1 day],
+/// a key file that is not one (auth_key.hpp), a non-loopback address without a key.
 int run_virtual_motor(const VirtualMotorOptions& options);
 
 }  // namespace dcservo::rt
