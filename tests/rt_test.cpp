@@ -8,7 +8,12 @@
 // same way; in lockstep the loop matches the simulation and its log
 // identifies the plant; bad input (endpoint, port in use, protocol version, sample time,
 // a controller too slow for its period) exits 2, writes nothing and sends
-// nothing beyond the hello.
+// nothing beyond the hello. Issue 24: a stranger on 127.0.0.1 cannot drive
+// the motor (sessions); datagrams with a wrong tag are ignored; a key is
+// required off loopback and must be private; a board's counts_per_rev ≥ 2^31
+// is refused; a stuck absurd encoder is a divergence stop (exit 3); a full
+// disk (RLIMIT_FSIZE) stops at 0 V with the rows written kept (exit 1); a
+// serial path that is not a device is refused and left alone.
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
@@ -722,6 +727,20 @@ TEST_F(RtTest, OffLoopbackAKeyIsRequiredAndAKeyMustBePrivate) {
     spawn(again, "keygen", {"keygen", key.string()});
     EXPECT_EQ(again.wait(), 2);
     EXPECT_EQ(read(key), before);
+  }
+  {  // A key with a serial endpoint: the serial link is not authenticated, so --key is refused.
+    const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+    ASSERT_GE(master, 0);
+    ASSERT_EQ(::grantpt(master), 0);
+    ASSERT_EQ(::unlockpt(master), 0);
+    Child c;
+    spawn(c, "rt", {"rt", sc.string(), "--hardware", std::string("serial://") + ::ptsname(master), "--key",
+                    key.string(), "--out", out().string()});
+    EXPECT_EQ(c.wait(), 2);
+    EXPECT_NE(rt_err().find("--key"), std::string::npos) << rt_err();
+    pollfd p{master, POLLIN, 0};
+    EXPECT_EQ(::poll(&p, 1, 0), 0);  // nothing was written to the line
+    ::close(master);
   }
   ::chmod(key.c_str(), 0640);
   {
