@@ -1,0 +1,76 @@
+// src/rt/virtual_plant.hpp — the plant a virtual board serves: the
+// scenario's DC motor (docs/model.md §1, exact ZOH when linear, RK4 with
+// substeps under Coulomb friction), its schedule of plant changes timed from
+// the start, and the encoder of docs/model.md §2 (the scenario's counts/rev
+// and noise; an `ideal` scenario is read through the default encoder).
+//
+// step(v) integrates one step_s with v held; time_s() = steps·step_s. With
+// step_s = Ts this is the virtual motor's period; the simulated Arduino
+// (firmware/arduino/simavr) steps it in a fraction of Ts and drives its
+// encoder pins from true_counts() = floor(θ/Δ), Δ = 2π/counts_per_rev.
+// latch_counts() samples the scenario's encoder (noise included) at the
+// current state, rounded to counts.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "dcservo/dc_motor.hpp"
+#include "dcservo/encoder_sensor.hpp"
+#include "dcservo/io/scenario.hpp"
+
+namespace dcservo::rt {
+
+class VirtualPlant {
+ public:
+  VirtualPlant(const io::Scenario& sc, double step_s)
+      : sc_(sc), step_s_(step_s),
+        motor_(sc.motor, substeps_for(sc, step_s), Integrator::exact_zoh), encoder_(sc.sensor.encoder) {
+    motor_.prepare(step_s_);
+  }
+  /// Back to the scenario's initial plant, at rest, t = 0.
+  void start() noexcept {
+    motor_.set_parameters(sc_.motor);
+    motor_.reset();
+    encoder_.reset();
+    next_change_ = 0;
+    steps_ = 0;
+  }
+  /// One step_s with voltage_v held, then the schedule's changes due by the new time.
+  void step(double voltage_v) noexcept {
+    motor_.step(voltage_v, step_s_);
+    ++steps_;
+    const double t = time_s();
+    while (next_change_ < sc_.schedule.size() && sc_.schedule[next_change_].at_s <= t + 1e-9 * sc_.sample_time_s)
+      motor_.set_parameters(sc_.schedule[next_change_++].parameters);
+  }
+  [[nodiscard]] double time_s() const noexcept { return double(steps_) * step_s_; }
+  [[nodiscard]] std::uint64_t steps() const noexcept { return steps_; }
+  [[nodiscard]] const MotorState<double>& state() const noexcept { return motor_.state(); }
+  [[nodiscard]] double count_size_rad() const noexcept { return encoder_.count_size_rad(); }
+  [[nodiscard]] int counts_per_rev() const noexcept { return sc_.sensor.encoder.counts_per_rev; }
+  /// floor(θ/Δ): the counts an ideal quadrature encoder has produced at the true angle.
+  [[nodiscard]] std::int64_t true_counts() const noexcept {
+    return std::int64_t(std::floor(motor_.state().angle_rad / encoder_.count_size_rad()));
+  }
+  /// The scenario's encoder sampled now (docs/model.md §2), in counts.
+  [[nodiscard]] std::int64_t latch_counts() noexcept {
+    const double angle = encoder_.sample(motor_.state(), sc_.sample_time_s).angle_rad;
+    return std::int64_t(std::llround(angle / encoder_.count_size_rad()));
+  }
+
+ private:
+  static int substeps_for(const io::Scenario& sc, double step_s) {
+    const double n = std::ceil(double(sc.substeps) * step_s / sc.sample_time_s);
+    return n < 1 ? 1 : int(n);
+  }
+  const io::Scenario& sc_;
+  double step_s_;
+  DcMotor<double> motor_;
+  EncoderSensor<double> encoder_;
+  std::size_t next_change_ = 0;
+  std::uint64_t steps_ = 0;
+};
+
+}  // namespace dcservo::rt
