@@ -1,7 +1,8 @@
 // Tests of src/rt/serial_hardware.hpp against a fake board on a
 // pseudo-terminal (posix_openpt): the handshake of docs/hardware.md "Serial
-// protocol" (and its refusals), encoder lines with comments and garbage
-// between them, voltage lines in millivolts, the timeout of a silent board,
+// protocol" version 2 (and its refusals), the session id on every line,
+// encoder lines with comments, garbage and another session's answers between
+// them, voltage lines in millivolts, the timeout of a silent board,
 // and a closed loop (HardwareLoop, PID on a sine) through the line against a
 // board that steps the DC motor model on every voltage line.
 #include <gtest/gtest.h>
@@ -34,7 +35,8 @@ using namespace dcservo;
 /// The master side of a pty, speaking the board's side of the line protocol.
 class FakeBoard {
  public:
-  explicit FakeBoard(std::string hello_reply = "H 1 1000 2048 5000") : hello_(std::move(hello_reply)) {
+  /// hello_reply: the board's H line, "{s}" standing for the host's session.
+  explicit FakeBoard(std::string hello_reply = "H 2 {s} 1000 2048 5000") : hello_(std::move(hello_reply)) {
     master_ = posix_openpt(O_RDWR | O_NOCTTY);
     grantpt(master_);
     unlockpt(master_);
@@ -57,6 +59,7 @@ class FakeBoard {
   long silent_after = -1;  // sample lines answered before going silent
   bool with_motor = false;
   std::vector<std::string> received;  // every host line
+  std::string session;                // the host's session id, from its hello
   std::atomic<bool> bye{false};
 
  private:
@@ -81,19 +84,25 @@ class FakeBoard {
         pending.erase(0, nl + 1);
         received.push_back(line);
         if (line[0] == 'H') {
+          session = line.size() > 20 ? line.substr(4, 16) : "";
+          std::string reply = hello_;
+          if (const auto at = reply.find("{s}"); at != std::string::npos) reply.replace(at, 3, session);
           say("# fake board v0");
-          say(hello_);
+          say(reply);
         } else if (line[0] == 'S') {
           ++samples;
           if (silent_after >= 0 && samples > silent_after) continue;
           const long long counts =
               with_motor ? (long long)std::floor(motor.state().angle_rad / count_rad) : 10 * samples;
+          const std::string rest = line.substr(19);  // after "S <session> "
           say("noise that does not parse");
-          say("E " + line.substr(2) + " " + std::to_string(counts) + " " + std::to_string(samples * 1000) + " 0");
+          say("E 00000000000000ff " + rest + " 999 0 0");  // another session's answer
+          say("E " + session + " " + rest + " " + std::to_string(counts) + " " + std::to_string(samples * 1000) + " 0");
         } else if (line[0] == 'V' && with_motor) {
+          char sess[20];
           unsigned long seq = 0;
           long mv = 0;
-          std::sscanf(line.c_str(), "V %lu %ld", &seq, &mv);
+          std::sscanf(line.c_str(), "V %19s %lu %ld", sess, &seq, &mv);
           motor.step(double(mv) * 1e-3, 1e-3);
         } else if (line[0] == 'B') {
           bye = true;
@@ -126,11 +135,37 @@ TEST(SerialHardware, HandshakeSamplesVoltagesAndBye) {
   hw.bye();
   for (int n = 0; n < 200 && !board.bye; ++n) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_TRUE(board.bye);
-  const std::vector<std::string> expected = {"H 1 1000", "S 1", "V 1 -1235", "S 2", "V 2 -1235",
-                                             "S 3",      "V 3 -1235", "V 3 0", "B"};
+  const std::string& id = board.session;
+  ASSERT_EQ(id.size(), 16u);
+  EXPECT_EQ(id.find_first_not_of("0123456789abcdef"), std::string::npos) << id;
+  EXPECT_NE(id, "0000000000000000");
+  const std::vector<std::string> expected = {"H 2 " + id + " 1000", "S " + id + " 1", "V " + id + " 1 -1235",
+                                             "S " + id + " 2",      "V " + id + " 2 -1235", "S " + id + " 3",
+                                             "V " + id + " 3 -1235", "V " + id + " 3 0",    "B " + id};
   EXPECT_EQ(board.received, expected);
   EXPECT_EQ(hw.counters().answers, 3u);
-  EXPECT_EQ(hw.counters().ignored, 4u);  // the comment and the three unparsable lines
+  EXPECT_EQ(hw.counters().ignored, 7u);  // the comment, three unparsable lines, three of another session
+}
+
+TEST(SerialHardware, EveryHelloPicksANewSession) {
+  std::vector<std::string> ids;
+  for (int n = 0; n < 3; ++n) {
+    FakeBoard board;
+    rt::SerialHardware hw(board.endpoint());
+    board.start();
+    (void)hw.hello(1'000'000, 2.0);
+    ids.push_back(board.session);
+  }
+  EXPECT_NE(ids[0], ids[1]);
+  EXPECT_NE(ids[1], ids[2]);
+}
+
+TEST(SerialHardware, AnswerToAnotherSessionIsNotAHello) {
+  FakeBoard board("H 2 00000000000000ff 1000 2048 5000");
+  rt::SerialHardware hw(board.endpoint());
+  board.start();
+  EXPECT_THROW((void)hw.hello(1'000'000, 0.5), io::ConfigError);
+  EXPECT_GE(hw.counters().ignored, 1u);
 }
 
 TEST(SerialHardware, SilentBoardTimesOut) {
@@ -147,7 +182,8 @@ TEST(SerialHardware, SilentBoardTimesOut) {
 }
 
 TEST(SerialHardware, RefusesAnotherVersionOrSampleTime) {
-  for (const char* reply : {"H 2 1000 2048 5000", "H 1 2000 2048 5000", "H 1 1000 0 5000"}) {
+  for (const char* reply : {"H 1 1000 2048 5000", "H 3 {s} 1000 2048 5000", "H 2 {s} 2000 2048 5000",
+                            "H 2 {s} 1000 0 5000"}) {
     FakeBoard board(reply);
     rt::SerialHardware hw(board.endpoint());
     board.start();

@@ -2,6 +2,8 @@
 #   Firmware: cmake -S examples/embedded -B build-embedded-arm -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake
 #   Host:     cmake -S examples/embedded -B build-embedded-host     (same loop in float, for comparison)
 # scripts/test.d/embedded.sh builds both, checks the image for allocators, runs QEMU, compares.
+# servo_pil.elf (pil.cpp): processor in the loop against `dcservo virtual-motor --lockstep
+# --listen tcp://…`, run by scripts/test.d/boards.sh.
 cmake_minimum_required(VERSION 3.25)
 project(dcservo_embedded CXX)
 set(CMAKE_CXX_STANDARD 20)
@@ -22,6 +24,14 @@ if(CMAKE_CROSSCOMPILING)
   target_link_options(servo_firmware PRIVATE -nostartfiles
     -T "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld" -Wl,-Map=servo_firmware.map)
   target_link_libraries(servo_firmware PRIVATE m)
+  # Processor in the loop (pil.cpp): the controller on the board, the plant over UART0.
+  add_executable(servo_pil pil.cpp)
+  set_target_properties(servo_pil PROPERTIES SUFFIX ".elf")
+  target_include_directories(servo_pil PRIVATE "${DCSERVO_INCLUDE}")
+  target_compile_options(servo_pil PRIVATE ${DCSERVO_EMBEDDED_FLAGS} -O2)
+  target_link_options(servo_pil PRIVATE -nostartfiles
+    -T "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld" -Wl,-Map=servo_pil.map)
+  target_link_libraries(servo_pil PRIVATE m)
   add_custom_command(TARGET servo_firmware POST_BUILD
     COMMAND ${CMAKE_SIZE} --format=berkeley $<TARGET_FILE:servo_firmware>
     COMMENT "text/data/bss of servo_firmware.elf")

@@ -24,6 +24,8 @@ Command add_rt_command(CLI::App& app) {
   cmd->add_option("--answer-timeout", o->answer_timeout_periods, "Wait for the encoder at most this share of Ts")
       ->capture_default_str();
   cmd->add_option("--hello-timeout", o->hello_timeout_s, "Seconds to wait for the board's hello")->capture_default_str();
+  cmd->add_flag("--lockstep", o->lockstep,
+                "Period k starts once voltage k-1 is written, not at t0 + k*Ts (a simulated board; docs/hardware.md)");
   cmd->add_option("--priority", o->priority, "SCHED_FIFO priority when permitted")->capture_default_str();
   cmd->add_flag("!--no-realtime", o->realtime, "Do not ask for SCHED_FIFO and mlockall");
   cmd->add_flag("!--no-plots", o->plots, "Do not draw fig_jitter.png");

@@ -5,6 +5,7 @@
 
 #include "command.hpp"
 #include "rt/virtual_motor.hpp"
+#include "rt/virtual_motor_stream.hpp"
 
 namespace dcservo::cli {
 
@@ -12,7 +13,10 @@ Command add_virtual_motor_command(CLI::App& app) {
   auto o = std::make_shared<rt::VirtualMotorOptions>();
   auto* cmd = app.add_subcommand("virtual-motor", "Serve a scenario's plant and encoder in real time over UDP");
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file")->required();
-  cmd->add_option("--listen", o->listen, "udp://HOST:PORT to listen on")->required();
+  cmd->add_option("--listen", o->listen,
+                  "udp://HOST:PORT to listen on; with --lockstep also serial://PATH (a pty linked at PATH) or "
+                  "tcp://HOST:PORT (the serial protocol over TCP)")
+      ->required();
   cmd->add_option("--drop", o->drop_fraction, "Drop this fraction of incoming datagrams (seeded)")->capture_default_str();
   cmd->add_option("--delay", o->delay_s, "Delay every answer by this many seconds")->capture_default_str();
   cmd->add_option("--stop-after", o->stop_after, "Stop answering after N sample requests (-1: never)")
@@ -29,7 +33,7 @@ Command add_virtual_motor_command(CLI::App& app) {
   cmd->add_flag("--lockstep", o->lockstep, "Advance one period per sample request instead of per Ts of the clock");
   cmd->add_flag("!--no-realtime", o->realtime, "Do not ask for SCHED_FIFO");
   cmd->add_flag("--quiet", o->quiet, "Print nothing");
-  return {cmd, [o] { return rt::run_virtual_motor(*o); }};
+  return {cmd, [o] { return rt::is_stream_listen(o->listen) ? rt::run_virtual_motor_stream(*o) : rt::run_virtual_motor(*o); }};
 }
 
 }  // namespace dcservo::cli

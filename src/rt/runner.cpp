@@ -219,9 +219,13 @@ void announce(const io::Scenario& sc, const BoardInfo& board, const HardwareLoop
 
 /// A few reads at the period (no voltage written, not logged), so that the first samples of the run
 /// do not pay for cold caches and page faults.
-void warm_up(Link& link, std::int64_t ts_ns) {
+void warm_up(Link& link, std::int64_t ts_ns, const RtOptions& o) {
   for (int n = 0; n < 20; ++n) {
     const std::int64_t t = now_ns();
+    if (o.lockstep) {
+      (void)link.read_encoder(t + std::int64_t(o.hello_timeout_s * 1e9));
+      continue;
+    }
     (void)link.read_encoder(t + ts_ns);
     sleep_until_ns(t + ts_ns);
   }
@@ -269,23 +273,26 @@ PeriodicRun run_periodic(Loop& loop, Link& link, LogWriter& writer, const RtOpti
   const auto timeout_ns = std::int64_t(o.answer_timeout_periods * double(ts_ns));
   std::uint64_t k = 0;
   int signal = 0;
+  const auto lockstep_timeout_ns = std::int64_t(o.hello_timeout_s * 1e9);
+  std::int64_t lockstep_clock = t0;  // lockstep: deadline = wake-up, so latency is 0 and period_us the real one
   for (; k < samples; ++k) {
-    const std::int64_t deadline = t0 + std::int64_t(k) * ts_ns;
-    sleep_until_ns(deadline, [] { return g_signal.load(std::memory_order_relaxed) != 0; });
+    std::int64_t deadline = t0 + std::int64_t(k) * ts_ns;
+    if (o.lockstep) deadline = lockstep_clock = std::max(lockstep_clock, now_ns());
+    else sleep_until_ns(deadline, [] { return g_signal.load(std::memory_order_relaxed) != 0; });
     if ((signal = g_signal.load(std::memory_order_relaxed)) != 0) break;
     const std::int64_t wake = now_ns();
-    if (wake - deadline > std::int64_t(o.lag_periods_max) * ts_ns) {
+    if (!o.lockstep && wake - deadline > std::int64_t(o.lag_periods_max) * ts_ns) {
       run.reason = "lag";
       break;
     }
     Row row;
-    row.sample = loop.step(link, std::max(deadline, wake) + timeout_ns);
+    row.sample = loop.step(link, o.lockstep ? wake + lockstep_timeout_ns : std::max(deadline, wake) + timeout_ns);
     row.wake_ns = wake;
     row.deadline_ns = deadline;
     row.done_ns = now_ns();
     if (row.sample.reading.status == HardwareStatus::ok) run.last_answer_ns = row.done_ns;
     if (!writer.push(row)) ++run.log_dropped;
-    if (row.done_ns > deadline + ts_ns) ++run.overruns;
+    if (!o.lockstep && row.done_ns > deadline + ts_ns) ++run.overruns;
     if (loop.stop() != LoopStop::running) {
       run.reason = status_name(loop.stop());
       ++k;
@@ -384,7 +391,7 @@ int run_rt(const RtOptions& o) {
   if (!o.quiet) announce(sc, board, settings);
   Loop loop(settings, sc.reference, controller);
   const std::uint64_t samples = sc.loop_settings().sample_count();
-  warm_up(*link, ts_ns);
+  warm_up(*link, ts_ns, o);
   const LinkCounters before = link->counters();
 
   io::OutputDirectory out(o.out_dir);
@@ -410,6 +417,7 @@ int run_rt(const RtOptions& o) {
   summary["figures"] = measured_figures_json(f);
   const std::vector<double> jitter = period_jitter_us(*writer, ts);
   summary["timing"] = timing_json(*writer, jitter, run, realtime);
+  summary["timing"]["lockstep"] = o.lockstep;
   const LinkCounters c = counters_since(*link, before);
   summary["link"] = {{"requests", c.requests}, {"answers", c.answers}, {"lost", c.lost}, {"late", c.late},
                      {"duplicate", c.duplicate}, {"refused", c.refused}, {"ignored", c.ignored}};

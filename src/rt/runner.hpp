@@ -16,6 +16,10 @@
 // Stops (0 V written, bye sent, log and summary written, exit 1): the
 // watchdog (hardware silent or faulted for a few periods), SIGINT/SIGTERM,
 // the lag limit. A completed run exits 0.
+// Lockstep (`lockstep`, for a simulated board that keeps its own simulated
+// time, e.g. the simavr Arduino or a `virtual-motor --lockstep`): no sleep,
+// period k starts as soon as voltage k−1 is written, each answer is awaited
+// up to hello_timeout_s of the wall clock, and there are no overruns or lag.
 #pragma once
 
 #include <filesystem>
@@ -36,6 +40,7 @@ struct RtOptions {
   double hello_timeout_s = 2.0;
   int priority = 80;
   bool realtime = true;
+  bool lockstep = false;  // period k starts once voltage k−1 is written; answers awaited up to hello_timeout_s
   bool plots = true;
   std::string python = io::kDefaultPython;
   bool quiet = false;

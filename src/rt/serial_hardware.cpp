@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/random.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -31,6 +32,13 @@ speed_t baud_constant(int baud) {
     case 2000000: return B2000000;
     default: return B0;
   }
+}
+
+/// A random non-zero 64-bit session id (getrandom; the clock as a fallback).
+std::uint64_t new_session_id() noexcept {
+  std::uint64_t id = 0;
+  if (::getrandom(&id, sizeof id, 0) != ssize_t(sizeof id)) id = std::uint64_t(now_ns()) * 0x9E3779B97F4A7C15ull;
+  return id == 0 ? 1 : id;
 }
 
 }  // namespace
@@ -98,18 +106,20 @@ bool SerialHardware::read_line(std::int64_t deadline_ns) noexcept {
 }
 
 BoardInfo SerialHardware::hello(std::uint64_t sample_time_ns, double timeout_s) {
-  char out[64];
+  std::snprintf(session_, sizeof session_, "%016llx", (unsigned long long)new_session_id());
+  char out[80];
   const unsigned long long us = (unsigned long long)(sample_time_ns / 1000);
-  const int n = std::snprintf(out, sizeof out, "H %d %llu\n", kSerialProtocolVersion, us);
+  const int n = std::snprintf(out, sizeof out, "H %d %s %llu\n", kSerialProtocolVersion, session_, us);
   const std::int64_t give_up = now_ns() + std::int64_t(timeout_s * 1e9);
   while (now_ns() < give_up) {
     write_line(out, std::size_t(n));
     const std::int64_t retry = std::min(give_up, now_ns() + 200'000'000);
     while (read_line(retry)) {
       int version = 0;
+      char session[20] = "";
       unsigned long long board_us = 0;
       long counts = 0, limit_mv = 0;
-      if (std::sscanf(line_, "H %d %llu %ld %ld", &version, &board_us, &counts, &limit_mv) != 4) {
+      if (line_[0] != 'H' || std::sscanf(line_, "H %d", &version) != 1) {
         ++counters_.ignored;
         continue;
       }
@@ -117,6 +127,11 @@ BoardInfo SerialHardware::hello(std::uint64_t sample_time_ns, double timeout_s) 
         throw refusal("--hardware '" + text_ + "': the board speaks serial protocol version " +
                               std::to_string(version) + ", this dcservo speaks version " +
                               std::to_string(kSerialProtocolVersion) + " (docs/hardware.md)");
+      if (std::sscanf(line_, "H %d %19s %llu %ld %ld", &version, session, &board_us, &counts, &limit_mv) != 5 ||
+          std::strcmp(session, session_) != 0) {
+        ++counters_.ignored;  // malformed, or the answer to another host's hello
+        continue;
+      }
       if (board_us != us)
         throw refusal("--hardware '" + text_ + "': the board runs a sample time of " +
                               std::to_string(board_us) + " µs, the scenario " + std::to_string(us) + " µs");
@@ -134,8 +149,8 @@ BoardInfo SerialHardware::hello(std::uint64_t sample_time_ns, double timeout_s) 
 EncoderReading SerialHardware::read_encoder(std::int64_t deadline_ns) noexcept {
   ++sequence_;
   ++counters_.requests;
-  char out[32];
-  const int n = std::snprintf(out, sizeof out, "S %" PRIu32 "\n", sequence_);
+  char out[48];
+  const int n = std::snprintf(out, sizeof out, "S %s %" PRIu32 "\n", session_, sequence_);
   EncoderReading reading;
   if (!write_line(out, std::size_t(n))) {
     reading.status = HardwareStatus::disconnected;
@@ -143,10 +158,13 @@ EncoderReading SerialHardware::read_encoder(std::int64_t deadline_ns) noexcept {
     return reading;
   }
   while (read_line(deadline_ns)) {
+    char session[20] = "";
     unsigned long seq = 0;
     long long counts = 0, time_us = 0;
     unsigned faults = 0;
-    if (line_[0] == '#' || std::sscanf(line_, "E %lu %lld %lld %u", &seq, &counts, &time_us, &faults) != 4) {
+    if (line_[0] == '#' ||
+        std::sscanf(line_, "E %19s %lu %lld %lld %u", session, &seq, &counts, &time_us, &faults) != 5 ||
+        std::strcmp(session, session_) != 0) {
       ++counters_.ignored;
       continue;
     }
@@ -167,15 +185,17 @@ EncoderReading SerialHardware::read_encoder(std::int64_t deadline_ns) noexcept {
 }
 
 HardwareStatus SerialHardware::write_voltage(double voltage_v) noexcept {
-  char out[48];
+  char out[64];
   const long mv = std::isfinite(voltage_v) ? std::lround(voltage_v * 1000.0) : 0;
-  const int n = std::snprintf(out, sizeof out, "V %" PRIu32 " %ld\n", sequence_, mv);
+  const int n = std::snprintf(out, sizeof out, "V %s %" PRIu32 " %ld\n", session_, sequence_, mv);
   return write_line(out, std::size_t(n)) ? HardwareStatus::ok : HardwareStatus::disconnected;
 }
 
 void SerialHardware::bye() noexcept {
   write_voltage(0.0);
-  write_line("B\n", 2);
+  char out[32];
+  const int n = std::snprintf(out, sizeof out, "B %s\n", session_);
+  write_line(out, std::size_t(n));
 }
 
 }  // namespace dcservo::rt

@@ -1,13 +1,16 @@
 // src/rt/serial_hardware.hpp — HardwareInterface over a serial line to a
 // small board (an Arduino or SimpleFOC board reading the encoder and driving
 // an H-bridge); the line protocol is in docs/hardware.md "Serial protocol":
-// ASCII lines ending in '\n',
-//   host  H <version> <sample_time_us>      board  H <version> <sample_time_us> <counts_per_rev> <voltage_limit_mV>
-//   host  S <seq>                           board  E <seq> <counts> <time_us> <faults>
-//   host  V <seq> <millivolts>              (no answer; held until the next V)
-//   host  B                                 (0 V, end of session)
-// Board lines starting with '#' and lines that do not parse are ignored
-// (counted). The device is opened raw (termios), 8N1, at the endpoint's baud.
+// ASCII lines ending in '\n' (version 2; <session>: 16 lowercase hex digits,
+// a random non-zero id the host picks at each hello, getrandom),
+//   host  H 2 <session> <sample_time_us>    board  H 2 <session> <sample_time_us> <counts_per_rev> <voltage_limit_mV>
+//   host  S <session> <seq>                 board  E <session> <seq> <counts> <time_us> <faults>
+//   host  V <session> <seq> <millivolts>    (no answer; held until the next V)
+//   host  B <session>                       (0 V, end of session)
+// Board lines starting with '#', lines that do not parse and lines of another
+// session are ignored (counted). An H line of another version, or of this
+// version with another sample time, refuses the board. The device is opened
+// raw (termios), 8N1, at the endpoint's baud.
 #pragma once
 
 #include <cstddef>
@@ -18,7 +21,7 @@
 
 namespace dcservo::rt {
 
-inline constexpr int kSerialProtocolVersion = 1;
+inline constexpr int kSerialProtocolVersion = 2;
 
 class SerialHardware final : public Link {
  public:
@@ -37,6 +40,7 @@ class SerialHardware final : public Link {
   bool read_line(std::int64_t deadline_ns) noexcept;
   int fd_ = -1;
   std::string text_;
+  char session_[17] = "0000000000000000";  // this session's id (hex), chosen at hello
   std::uint32_t sequence_ = 0, last_answered_ = 0;
   char buffer_[512]{};
   std::size_t buffered_ = 0;

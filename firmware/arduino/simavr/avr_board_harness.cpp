@@ -60,6 +60,7 @@ constexpr std::uint32_t kClockHz = 16'000'000;
 constexpr avr_cycle_count_t kPlantCycles = 160;  // 10 µs
 constexpr double kPlantStepS = double(kPlantCycles) / kClockHz;
 constexpr avr_cycle_count_t kCyclesPerByte = 160;  // 10 bits at 1 Mbaud
+constexpr avr_cycle_count_t kSettleCycles = 6400;  // 0.4 ms: the sketch parses the line, the PWM takes OCR1A at TOP
 
 /// An Uno/Nano pin number as (port letter, bit).
 struct Pin {
@@ -123,9 +124,13 @@ class Board {
   bool run(avr_cycle_count_t cycles) {
     return run(cycles, [] { return false; });
   }
+  /// The host's bytes into the UART (simavr paces them at the baud rate); in
+  /// chunks of 32 so its 64-byte input FIFO never overflows.
   void inject(const std::string& line) {
-    for (const char c : line) avr_raise_irq(uart_in_, std::uint8_t(c));
-    injected_bytes_ = line.size();
+    for (std::size_t at = 0; at < line.size(); at += 32) {
+      if (at > 0) run(32 * kCyclesPerByte);
+      for (std::size_t n = at; n < std::min(line.size(), at + 32); ++n) avr_raise_irq(uart_in_, std::uint8_t(line[n]));
+    }
   }
   /// Runs until the board's next complete line (not a '#' line when skip_comments), at most `cycles`.
   std::optional<std::string> answer(avr_cycle_count_t cycles, bool skip_comments = true) {
@@ -141,7 +146,7 @@ class Board {
   /// Host line injected, then the AVR runs until it has read it (+50 µs).
   void send_quiet(const std::string& line) {
     inject(line);
-    run(kCyclesPerByte * (line.size() + 2) + 800);
+    run(kCyclesPerByte * (line.size() + 2) + kSettleCycles);
   }
 
   std::vector<std::string> lines_;      // every board line
@@ -195,6 +200,12 @@ class Board {
   void set_pins() {
     static constexpr int kA[4] = {0, 1, 1, 0}, kB[4] = {0, 0, 1, 1};  // states 0, 1, 3, 2 of the sketch
     const int phase = int(((pins_ % 4) + 4) % 4);
+    // The encoder drives the pins: simavr's ioport then does not apply the sketch's pull-ups over them.
+    avr_ioport_external_t drive{};
+    drive.name = 'D';
+    drive.mask = (1u << 2) | (1u << 3);
+    drive.value = (unsigned(kA[phase]) << 2) | (unsigned(kB[phase]) << 3);
+    avr_ioctl(avr_, AVR_IOCTL_IOPORT_SET_EXTERNAL('D'), &drive);
     avr_raise_irq(pin_a_, std::uint32_t(kA[phase]));
     avr_raise_irq(pin_b_, std::uint32_t(kB[phase]));
   }
@@ -203,7 +214,6 @@ class Board {
   avr_irq_t* uart_in_ = nullptr;
   avr_irq_t* pin_a_ = nullptr;
   avr_irq_t* pin_b_ = nullptr;
-  std::size_t injected_bytes_ = 0;
 };
 
 // --- serve: lockstep against `dcservo rt --lockstep` over a pty ---------------
@@ -355,12 +365,11 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
   r = ask("H 2 " + sa + " 2000\n");
   check(r && *r == "H 2 " + sa + own, "wrong sample time: the board answers with its own Ts (" + r.value_or("none") + ")");
   check(!ask("S " + sa + " 1\n"), "wrong sample time: no session bound");
-  bool quiet = true;
-  for (const char* g : {"hello\n", "S\n", "\r\n", "X 1 2 3\n", "E 0123456789abcdef 1 2 3 0\n", "H 2 0123 1000\n",
-                        "V 0123456789abcdef 1 x\n"})
-    quiet = quiet && !ask(g);
-  quiet = quiet && !ask(std::string(120, 'S') + "\n");
-  check(quiet, "garbage lines (unknown, short, long, malformed) get no answer");
+  std::string answered;
+  for (const std::string& g : std::vector<std::string>{"hello\n", "S\n", "\r\n", "X 1 2 3\n", "E 0123456789abcdef 1 2 3 0\n", "H 2 0123 1000\n",
+                              "V 0123456789abcdef 1 x\n", std::string(120, 'S') + "\n"})
+    if (const auto a = ask(g)) answered += "[" + g.substr(0, 20) + " → " + *a + "]";
+  check(answered.empty(), "garbage lines (unknown, short, long, malformed) get no answer" + answered);
   r = ask("H 2 " + sa + " 1000\r\n");
   check(r && *r == "H 2 " + sa + own, "hello binds the session (CRLF accepted): " + r.value_or("none"));
   r = ask("H 2 " + sa + " 1000\n");
@@ -411,7 +420,8 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
 
   // Encoder at the motor's top speed: full voltage for 400 ms, every E against the true angle.
   b.hold_voltage_v_ = NAN;
-  b.send_quiet("V " + sa + " 1 " + std::to_string(std::min(DCSERVO_VOLTAGE_LIMIT_MV, long(sc.motor.voltage_limit_v * 1000))) + "\n");
+  const long top_mv = std::min(DCSERVO_VOLTAGE_LIMIT_MV, long(sc.motor.voltage_limit_v * 1000));
+  b.send_quiet("V " + sa + " 1 " + std::to_string(top_mv) + "\n");
   int mismatches = 0, samples = 0;
   for (int k = 0; k < 400; ++k) {
     b.run(ms1 - (b.cycle() % ms1));
@@ -419,8 +429,13 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
     r = ask("S " + sa + " " + std::to_string(100 + k) + "\n");
     if (!r || std::sscanf(r->c_str(), "E %31s %lu %lld", sess, &seq, &counts) != 3) { ++mismatches; continue; }
     ++samples;
-    if (counts < b.window_min_ || counts > b.window_max_) ++mismatches;
-    if (k % 40 == 0) b.send_quiet("V " + sa + " " + std::to_string(2 + k) + " " + std::to_string(long(sc.motor.voltage_limit_v * 1000)) + "\n");
+    if (counts < b.window_min_ || counts > b.window_max_) {
+      if (mismatches == 0)
+        std::cout << "    first mismatch at sample " << k << ": " << counts << " not in [" << b.window_min_ << ", "
+                  << b.window_max_ << "]: " << *r << std::endl;
+      ++mismatches;
+    }
+    if (k % 40 == 0) b.send_quiet("V " + sa + " " + std::to_string(2 + k) + " " + std::to_string(top_mv) + "\n");
   }
   check(mismatches == 0 && b.max_lag_counts_ <= 1,
         "no lost count at " + std::to_string(b.top_speed_rad_per_s_) + " rad/s (" + std::to_string(b.edges_) + " edges, " +

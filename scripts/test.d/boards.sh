@@ -1,0 +1,206 @@
+#!/usr/bin/env bash
+# CI stage: the boards of docs/hardware.md "Your board" (docs/model.md §18).
+# - Builds the Arduino sketch (firmware/arduino/dcservo_board, make with
+#   Debian's arduino core and avr-gcc), the simavr harness and dcservo.
+# - The harness's protocol conformance checks on the unmodified .elf
+#   (avr_board_harness check: every message type, refusals, garbage,
+#   watchdog, B, rebind, no lost count at the motor's top speed).
+# - For scenarios/boards/pid-sine-3s.toml and smc-robust-sine-3s.toml:
+#   `dcservo run` (the simulation), `dcservo rt --lockstep` through the
+#   simulated Arduino (harness serve on a pty), and processor in the loop
+#   (examples/embedded servo_pil.elf under qemu-system-arm -icount shift=0
+#   against `dcservo virtual-motor --lockstep --listen tcp://127.0.0.1:PORT`).
+#   Checks: Arduino RMS error ≤ 1.5 × the simulation's, no encoder count lost
+#   against the plant's true angle; PIL RMS error within 2 % of the simulation's.
+# - Kill test: SIGKILL of `dcservo rt` mid-run; the simulated board's PWM is
+#   0 within the 50 ms watchdog (+ its 1.024 ms tick) of simulated time.
+# Writes build/boards/summary.json; appends "PASSED FAILED" to $DCSERVO_TEST_TALLY.
+set -uo pipefail
+cd "$(dirname "$0")/../.."
+root=$PWD
+out=build/boards
+mkdir -p "$out"
+passed=0
+failed=0
+check() {  # check NAME COMMAND...
+  local name=$1; shift
+  if "$@"; then echo "  ok   $name"; passed=$((passed + 1)); else echo "  FAIL $name"; failed=$((failed + 1)); fi
+}
+py=/usr/bin/python3
+start=$(date +%s)
+elf=$out/avr/dcservo_board.elf
+harness=build/avr_board_harness
+dcservo=build/dcservo
+
+build_sketch() {
+  make -C firmware/arduino/dcservo_board BUILD="$root/$out/avr" > "$out/sketch.build.log" 2>&1 ||
+    { tail -30 "$out/sketch.build.log"; return 1; }
+  grep -A1 "text" "$out/sketch.build.log" | tail -2
+  ! avr-nm -C "$elf" | grep -qE " (malloc|free|realloc|calloc|operator new)\b"
+}
+build_host() {
+  if [[ ! -f build/CMakeCache.txt ]]; then
+    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > "$out/configure.log" 2>&1 || { tail -20 "$out/configure.log"; return 1; }
+  else
+    cmake build > "$out/configure.log" 2>&1 || { tail -20 "$out/configure.log"; return 1; }
+  fi
+  cmake --build build -j"$(nproc)" --target dcservo_cli avr_board_harness > "$out/host.build.log" 2>&1 ||
+    { grep -E "error" "$out/host.build.log" | head -20; return 1; }
+}
+build_pil() {
+  cmake -S examples/embedded -B "$out/arm" -DCMAKE_TOOLCHAIN_FILE="$root/cmake/arm-none-eabi.cmake" \
+    -DCMAKE_BUILD_TYPE=Release > "$out/arm.configure.log" 2>&1 &&
+    cmake --build "$out/arm" --target servo_pil > "$out/arm.build.log" 2>&1 || { tail -20 "$out/arm.build.log"; return 1; }
+  ! arm-none-eabi-nm -C "$out/arm/servo_pil.elf" | grep -qE " (malloc|_malloc_r|free|_free_r|calloc|realloc|operator new|operator delete)\b"
+}
+conformance() {
+  "$harness" check scenarios/boards/pid-sine-3s.toml "$elf" > "$out/conformance.txt" 2>&1
+  local rc=$?
+  cat "$out/conformance.txt"
+  local p f
+  p=$(grep -c "^  ok " "$out/conformance.txt")
+  f=$(grep -c "^  FAIL " "$out/conformance.txt")
+  passed=$((passed + p))
+  failed=$((failed + f))
+  [[ $rc -eq 0 && $p -gt 0 ]]
+}
+json() {  # json FILE EXPR  (EXPR in Python over j)
+  "$py" -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
+}
+wait_for() {  # wait_for SECONDS COMMAND...
+  local n=$(($1 * 10)); shift
+  while ((n-- > 0)); do "$@" && return 0; sleep 0.1; done
+  return 1
+}
+# simulate NAME SCENARIO: dcservo run → $out/sim-NAME/summary.json
+simulate() {
+  "$dcservo" run "$2" --out "$out/sim-$1" --series none > "$out/sim-$1.log" 2>&1 || { cat "$out/sim-$1.log"; return 1; }
+}
+sim_rms() { json "$out/sim-$1/summary.json" "j['controllers'][0]['rms_error_deg']"; }
+# through_arduino NAME SCENARIO [KILL_AFTER_S]: harness serve + dcservo rt --lockstep
+through_arduino() {
+  local name=$1 scenario=$2 kill_after=${3:-} link=$root/$out/avr-$1.tty
+  rm -rf "$out/avr-$name" "$link"
+  "$harness" serve "$scenario" "$elf" --link "$link" --summary "$out/avr-$name.harness.json" > "$out/avr-$name.harness.log" 2>&1 &
+  local hp=$!
+  wait_for 20 test -L "$link" || { kill "$hp"; cat "$out/avr-$name.harness.log"; return 1; }
+  "$dcservo" rt "$scenario" --lockstep --hardware "serial://$link?baud=1000000" --out "$out/avr-$name" \
+    --no-realtime --no-plots --quiet --hello-timeout 10 > "$out/avr-$name.rt.log" 2>&1 &
+  local rp=$!
+  if [[ -n "$kill_after" ]]; then
+    sleep "$kill_after"
+    kill -KILL "$rp" 2> /dev/null
+  fi
+  wait "$rp"
+  local rc=$?
+  wait "$hp" || { cat "$out/avr-$name.harness.log"; return 1; }
+  if [[ -n "$kill_after" ]]; then [[ $rc -eq 137 ]] || { echo "  rt was not killed (status $rc)"; return 1; }; return 0; fi
+  [[ $rc -eq 0 ]] || { cat "$out/avr-$name.rt.log"; return 1; }
+}
+# pil NAME SCENARIO WHICH PORT: virtual-motor (tcp) + QEMU servo_pil.elf
+pil() {
+  local name=$1 scenario=$2 which=$3 port=$4
+  "$dcservo" virtual-motor "$scenario" --lockstep --listen "tcp://127.0.0.1:$port" --no-realtime --idle-timeout 30 \
+    > "$out/pil-$name.vm.log" 2>&1 &
+  local vp=$!
+  wait_for 20 grep -q "listening on" "$out/pil-$name.vm.log" || { kill "$vp"; cat "$out/pil-$name.vm.log"; return 1; }
+  timeout 240 qemu-system-arm -M mps2-an386 -nographic -monitor none -icount shift=0 \
+    -serial "tcp:127.0.0.1:$port" -semihosting-config "enable=on,target=native,arg=pil,arg=$which" \
+    -kernel "$out/arm/servo_pil.elf" > "$out/pil-$name.txt" 2>&1
+  local rc=$?
+  wait "$vp"
+  cat "$out/pil-$name.txt"
+  [[ $rc -eq 0 ]] && grep -q "^pil " "$out/pil-$name.txt"
+}
+pil_field() { sed -nE "s/.* $2=([^ ]+).*/\1/p" "$out/pil-$1.txt" | head -1; }
+within() {  # within A B RATIO: A ≤ RATIO·B
+  "$py" -c "import sys; a,b,r=map(float,sys.argv[1:]); print(f'    {a:.4f} vs {b:.4f}: ratio {a/b:.4f} (limit {r})'); sys.exit(0 if a <= r*b else 1)" "$1" "$2" "$3"
+}
+close_to() {  # close_to A B REL: |A − B| ≤ REL·B
+  "$py" -c "import sys; a,b,r=map(float,sys.argv[1:]); print(f'    {a:.4f} vs {b:.4f}: {100*(a-b)/b:+.3f} % (limit ±{100*r:g} %)'); sys.exit(0 if abs(a-b) <= r*b else 1)" "$1" "$2" "$3"
+}
+
+echo "-- build"
+ok_sketch=0; ok_host=0; ok_pil=0
+check "sketch builds (avr-gcc, Debian arduino core), no allocator" build_sketch && ok_sketch=1
+check "dcservo and the simavr harness build" build_host && ok_host=1
+check "PIL firmware builds (arm-none-eabi), no allocator" build_pil && ok_pil=1
+if ((ok_sketch && ok_host)); then
+  echo "-- protocol conformance of the sketch under simavr"
+  check "conformance checks (avr_board_harness check)" conformance
+fi
+
+declare -A scenario=([pid]=scenarios/boards/pid-sine-3s.toml [smc]=scenarios/boards/smc-robust-sine-3s.toml)
+declare -A port=([pid]=47610 [smc]=47611)
+for c in pid smc; do
+  echo "-- $c: ${scenario[$c]}"
+  ((ok_host)) || { failed=$((failed + 1)); continue; }
+  check "$c: dcservo run (simulation)" simulate "$c" "${scenario[$c]}" || continue
+  sim=$(sim_rms "$c")
+  if ((ok_sketch)); then
+    if check "$c: dcservo rt --lockstep through the simulated Arduino" through_arduino "$c" "${scenario[$c]}"; then
+      avr=$(json "$out/avr-$c/summary.json" "j['figures']['rms_error_deg']")
+      check "$c: Arduino RMS error within 1.5x of the simulation" within "$avr" "$sim" 1.5
+      check "$c: no encoder count lost against the true angle (every sample)" \
+        test "$(json "$out/avr-$c.harness.json" "int(j['encoder_mismatches'] == 0 and j['encoder_max_lag_counts'] <= 1 and j['samples'] >= 3000)")" = 1
+    fi
+  fi
+  if ((ok_pil)); then
+    if check "$c: processor in the loop (QEMU, icount)" pil "$c" "${scenario[$c]}" "$c" "${port[$c]}"; then
+      check "$c: PIL RMS error within 2 % of the simulation" close_to "$(pil_field "$c" rms_error_deg)" "$sim" 0.02
+    fi
+  fi
+done
+
+if ((ok_sketch && ok_host)); then
+  echo "-- kill test: SIGKILL of dcservo rt mid-run"
+  if check "rt killed mid-run through the simulated Arduino" through_arduino kill "${scenario[pid]}" 1.5; then
+    check "PWM at 0 V within the watchdog (50 ms + 1.024 ms tick, simulated) after the last command" \
+      test "$(json "$out/avr-kill.harness.json" "int(j['zero_volt_at_end'] and 0 < j['zero_volt_after_last_command_ms'] <= 51.1)")" = 1
+    json "$out/avr-kill.harness.json" "'    host gone at %.3f s simulated, 0 V %.3f ms after its last V' % (j['host_closed_at_s'], j['zero_volt_after_last_command_ms'])"
+  fi
+fi
+
+duration=$(($(date +%s) - start))
+"$py" - "$out" "$duration" <<'EOF'
+import json, os, re, sys
+out, duration = sys.argv[1], int(sys.argv[2])
+def load(p):
+    try:
+        return json.load(open(p))
+    except Exception:
+        return None
+def sim_rms(c):
+    j = load(f"{out}/sim-{c}/summary.json")
+    if not j: return None
+    return j["controllers"][0]["rms_error_deg"]
+summary = {"duration_s": duration, "paths": {"arduino-simavr": {}, "pil-qemu": {}}}
+for c in ("pid", "smc"):
+    sim = sim_rms(c)
+    rt = load(f"{out}/avr-{c}/summary.json")
+    h = load(f"{out}/avr-{c}.harness.json")
+    if rt:
+        summary["paths"]["arduino-simavr"][c] = {
+            "controller": rt["controller"]["name"], "rms_error_deg": rt["figures"]["rms_error_deg"],
+            "simulation_rms_error_deg": sim, "samples": rt["timing"]["samples"],
+            "encoder_mismatches": h and h["encoder_mismatches"], "top_speed_rad_per_s": h and h["top_speed_rad_per_s"],
+            "simulated_s": h and h["simulated_s"], "wall_s": h and h["wall_s"]}
+    try:
+        text = open(f"{out}/pil-{c}.txt").read()
+        m = re.search(r"^pil (\S+) samples=(\d+) rms_error_deg=(\S+) max_abs_error_deg=(\S+) instructions_per_step=(\S+) instructions_per_step_max=(\S+)", text, re.M)
+    except OSError:
+        m = None
+    if m:
+        summary["paths"]["pil-qemu"][c] = {
+            "controller": m.group(1), "rms_error_deg": float(m.group(3)), "simulation_rms_error_deg": sim,
+            "samples": int(m.group(2)), "instructions_per_step": float(m.group(5)),
+            "instructions_per_step_max": float(m.group(6))}
+k = load(f"{out}/avr-kill.harness.json")
+if k:
+    summary["kill"] = {"zero_volt_after_last_command_ms": k["zero_volt_after_last_command_ms"], "zero_volt_at_end": k["zero_volt_at_end"]}
+json.dump(summary, open(f"{out}/summary.json", "w"), indent=2)
+print(json.dumps(summary, indent=2))
+EOF
+echo "$passed $failed" >> "${DCSERVO_TEST_TALLY:-/dev/null}"
+echo "boards: $passed passed, $failed failed (${duration} s)"
+((failed == 0))
