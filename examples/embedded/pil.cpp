@@ -5,7 +5,7 @@
 // protocol version 2 (docs/hardware.md): H, then per period S → E, V; B at
 // the end. The controller and reference are those of
 // scenarios/boards/pid-sine-3s.toml and smc-robust-sine-3s.toml (chosen by
-// the semihosting command line: "pid" or "smc"); 3000 samples at Ts = 1 ms.
+// the semihosting command line: "pid" or "smc"); 1500 samples at Ts = 2 ms.
 //
 // Prints (semihosting) one line
 //   pil <controller> samples=N rms_error_deg=… max_abs_error_deg=… instructions_per_step=… instructions_per_step_max=… instructions_per_tick=…
@@ -155,12 +155,12 @@ float instructions_per_tick() {
 template <typename Controller>
 int run(const char* name, const Controller& controller) {
   UartPlant plant;
-  // Hello: H 2 <session> 1000 → H 2 <session> 1000 <counts_per_rev> <limit_mV>.
+  // Hello: H 2 <session> 2000 → H 2 <session> 2000 <counts_per_rev> <limit_mV>.
   long counts_per_rev = 0, limit_mv = 0;
   for (;;) {
     put("H 2 ");
     put(kSession);
-    put(" 1000\n");
+    put(" 2000\n");
     get_line(plant.line);
     if (plant.line[0] != 'H') continue;
     const char* p = plant.line + 2;
@@ -169,7 +169,7 @@ int run(const char* name, const Controller& controller) {
       return 1;
     }
     p = skip_field(p);
-    if (parse_long(p) != 1000) {
+    if (parse_long(p) != 2000) {
       write("pil: the plant runs another sample time\n");
       return 1;
     }
@@ -178,12 +178,12 @@ int run(const char* name, const Controller& controller) {
     break;
   }
   dcservo::HardwareLoopSettings<float> s;
-  s.sample_time_s = 1e-3;
+  s.sample_time_s = 2e-3;
   s.counts_per_rev = int(counts_per_rev);
   s.cutoff_rad_per_s = 50.0f;  // the encoder's default velocity filter (docs/model.md §2)
   s.voltage_limit_v = float(limit_mv) * 1e-3f < 5.0f ? float(limit_mv) * 1e-3f : 5.0f;
   dcservo::HardwareLoop<float, Controller> loop(s, dcservo::paper_sine<float>(), controller);
-  const int samples = 3000;
+  const int samples = 1500;  // 3 s
   float sum_sq = 0, max_abs = 0;
   int ran = 0;
   for (; ran < samples && loop.stop() == dcservo::LoopStop::running; ++ran) {

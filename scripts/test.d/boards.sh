@@ -142,7 +142,7 @@ for c in pid smc; do
       avr=$(json "$out/avr-$c/summary.json" "j['figures']['rms_error_deg']")
       check "$c: Arduino RMS error within 1.5x of the simulation" within "$avr" "$sim" 1.5
       check "$c: no encoder count lost against the true angle (every sample)" \
-        test "$(json "$out/avr-$c.harness.json" "int(j['encoder_mismatches'] == 0 and j['encoder_max_lag_counts'] <= 1 and j['samples'] >= 3000)")" = 1
+        test "$(json "$out/avr-$c.harness.json" "int(j['encoder_mismatches'] == 0 and j['encoder_max_lag_counts'] <= 1 and j['samples'] >= 1500)")" = 1
     fi
   fi
   if ((ok_pil)); then

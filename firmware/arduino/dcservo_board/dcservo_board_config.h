@@ -30,6 +30,9 @@
 // 1 000 000 baud is exact at 16 MHz with U2X (UBRR = 1).
 #define DCSERVO_BAUD 1000000L
 // The only sample time this board accepts [µs]; a hello with another is refused.
-#define DCSERVO_SAMPLE_TIME_US 1000L
+// One period of protocol 2 is S (25 bytes), E (about 42) and V (about 30):
+// 0.97 ms of line time at 1 Mbaud plus the board's parsing (about 0.2 ms), so
+// 1 ms does not fit; 2 ms does (docs/hardware.md "Your board").
+#define DCSERVO_SAMPLE_TIME_US 2000L
 // No voltage command for this long [ms] → 0 V and fault bit 8 (kHardwareFaultCommand).
 #define DCSERVO_WATCHDOG_MS 50L

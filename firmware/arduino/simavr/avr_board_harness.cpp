@@ -150,6 +150,7 @@ class Board {
   }
 
   std::vector<std::string> lines_;      // every board line
+  avr_cycle_count_t line_start_cycle_ = 0;  // when the current board line's first byte came out
   std::string partial_;
   void (*on_line)(void*, const std::string&) = nullptr;
   void* on_line_arg = nullptr;
@@ -168,6 +169,7 @@ class Board {
   static void on_byte(avr_irq_t*, std::uint32_t value, void* param) {
     auto* self = static_cast<Board*>(param);
     const char c = char(value);
+    if (self->partial_.empty()) self->line_start_cycle_ = self->avr_->cycle;
     if (self->out_fd >= 0) {
       while (::write(self->out_fd, &c, 1) < 0 && errno == EAGAIN) ::usleep(100);
     }
@@ -225,7 +227,7 @@ struct Serve {
   std::string buffer;
   bool seen_host = false;
   std::uint64_t samples = 0, encoder_mismatches = 0, sample_lines = 0;
-  avr_cycle_count_t last_boundary = 0, last_command_cycle = 0;
+  avr_cycle_count_t last_boundary = 0, last_command_cycle = 0, answer_max_cycles = 0;
   bool window_open = false;
 
   /// The host's next line; nullopt when the host has closed (or never came within 60 s).
@@ -302,15 +304,18 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
       board.window_min_ = board.window_max_ = board.pins_;
       s.window_open = true;
       ++s.sample_lines;
+      const avr_cycle_count_t sent = board.cycle();
       board.inject(*line);
-      (void)board.answer(ts_cycles);
+      if (board.answer(3 * ts_cycles)) s.answer_max_cycles = std::max(s.answer_max_cycles, board.cycle() - sent);
     } else if (type == 'H') {
       board.inject(*line);
-      (void)board.answer(ts_cycles);
+      (void)board.answer(3 * ts_cycles);
     } else {
       if (type == 'V') s.last_command_cycle = board.cycle();
       board.send_quiet(*line);
     }
+    // Never wait for the host in the middle of a board line: finish it first (at most 3 Ts).
+    if (!board.partial_.empty()) board.run(3 * ts_cycles, [&] { return board.partial_.empty(); });
   }
   // The host is gone: 100 ms more, then when did the bridge go to 0 V?
   board.out_fd = -1;
@@ -327,6 +332,7 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
                       {"encoder_edges", board.edges_},
                       {"encoder_max_lag_counts", board.max_lag_counts_},
                       {"top_speed_rad_per_s", board.top_speed_rad_per_s_},
+                      {"answer_max_ms", ms(s.answer_max_cycles)},
                       {"host_closed_at_s", double(closed) / kClockHz},
                       {"zero_volt_at_end", zero_at_end},
                       {"zero_volt_after_last_command_ms", zero_after_ms},
@@ -352,17 +358,18 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
   const avr_cycle_count_t ms1 = kClockHz / 1000;
   b.run(10 * ms1);
   const std::string sa = "0123456789abcdef", sb = "fedcba9876543210";
-  const std::string own = " 1000 " + std::to_string(DCSERVO_COUNTS_PER_REV) + " " + std::to_string(DCSERVO_VOLTAGE_LIMIT_MV);
+  const std::string ts_text = std::to_string(DCSERVO_SAMPLE_TIME_US);
+  const std::string own = " " + ts_text + " " + std::to_string(DCSERVO_COUNTS_PER_REV) + " " + std::to_string(DCSERVO_VOLTAGE_LIMIT_MV);
   const double lsb_v = DCSERVO_SUPPLY_MV * 1e-3 / 255.0;
   auto ask = [&](const std::string& line) {
     b.inject(line);
     return b.answer(2 * ms1);
   };
 
-  auto r = ask("H 1 " + sa + " 1000\n");
+  auto r = ask("H 1 " + sa + " " + ts_text + "\n");
   check(r && *r == "H 2 " + sa + own, "wrong version: the board answers with its own H line (" + r.value_or("none") + ")");
   check(!ask("S " + sa + " 1\n"), "wrong version: no session bound (S unanswered)");
-  r = ask("H 2 " + sa + " 2000\n");
+  r = ask("H 2 " + sa + " " + std::to_string(2 * DCSERVO_SAMPLE_TIME_US) + "\n");
   check(r && *r == "H 2 " + sa + own, "wrong sample time: the board answers with its own Ts (" + r.value_or("none") + ")");
   check(!ask("S " + sa + " 1\n"), "wrong sample time: no session bound");
   std::string answered;
@@ -370,11 +377,13 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
                               "V 0123456789abcdef 1 x\n", std::string(120, 'S') + "\n"})
     if (const auto a = ask(g)) answered += "[" + g.substr(0, 20) + " → " + *a + "]";
   check(answered.empty(), "garbage lines (unknown, short, long, malformed) get no answer" + answered);
-  r = ask("H 2 " + sa + " 1000\r\n");
+  r = ask("H 2 " + sa + " " + ts_text + "\r\n");
   check(r && *r == "H 2 " + sa + own, "hello binds the session (CRLF accepted): " + r.value_or("none"));
-  r = ask("H 2 " + sa + " 1000\n");
+  r = ask("H 2 " + sa + " " + ts_text + "\n");
   check(r && *r == "H 2 " + sa + own, "a repeated hello of the bound session is answered again");
+  const avr_cycle_count_t asked = b.cycle();
   r = ask("S " + sa + " 7\n");
+  std::cout << "    S line 22 bytes: E began " << ms(b.line_start_cycle_ - asked) * 1e3 << " us, ended " << ms(b.cycle() - asked) * 1e3 << " us after the S was injected (" << r->size() + 1 << " bytes)" << std::endl;
   long long counts = -1, time_us = 0;
   unsigned faults = 99;
   char sess[32] = "";
@@ -382,7 +391,7 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
   const bool parsed = r && std::sscanf(r->c_str(), "E %31s %lu %lld %lld %u", sess, &seq, &counts, &time_us, &faults) == 5;
   check(parsed && sa == sess && seq == 7 && counts == 0 && faults == 0, "S → E with session, seq, counts, time, faults: " + r.value_or("none"));
   check(!ask("S " + sb + " 8\n"), "a line of another session is ignored");
-  b.inject("H 2 " + sb + " 1000\n");
+  b.inject("H 2 " + sb + " " + ts_text + "\n");
   r = b.answer(2 * ms1, false);
   check(r && r->rfind("H ", 0) != 0, "a hello with another session is refused while the bound one is active (" + r.value_or("none") + ")");
 
@@ -412,10 +421,10 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
   b.send_quiet("B " + sa + "\n");
   check(b.voltage_v() == 0.0, "B → 0 V at once");
   check(!ask("S " + sa + " 12\n"), "after B the session is over (S unanswered)");
-  r = ask("H 2 " + sb + " 1000\n");
+  r = ask("H 2 " + sb + " " + ts_text + "\n");
   check(r && *r == "H 2 " + sb + own, "after B another session binds at once");
   b.run(60 * ms1);
-  r = ask("H 2 " + sa + " 1000\n");
+  r = ask("H 2 " + sa + " " + ts_text + "\n");
   check(r && *r == "H 2 " + sa + own, "after 60 ms idle (> max(50 ms, 25 Ts)) another session binds");
 
   // Encoder at the motor's top speed: full voltage for 400 ms, every E against the true angle.
