@@ -10,6 +10,7 @@ packages=(build-essential cmake libeigen3-dev libtomlplusplus-dev libcli11-dev n
 if [[ "${1:-}" == "--all" ]]; then
   packages+=(python3-pytest universal-ctags octave octave-control clang libclang-rt-14-dev
              gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm chromium
+             simavr libsimavr-dev arduino-core-avr gcc-avr avr-libc
              python3-pandas python3-distributed python3-nbconvert python3-ipykernel python3-setuptools python3-pip
              python3-wheel dpkg-dev pkg-config)
 fi

@@ -238,6 +238,43 @@ TEST_F(RtTest, LockstepMatchesTheSimulationAndItsLogIdentifiesThePlant) {
 }
 
 
+// Both sides in lockstep over the serial protocol (version 2, the session
+// id on every line): `virtual-motor --lockstep --listen serial://PATH` on a
+// pty, `rt --lockstep --hardware serial://PATH`. Nothing depends on timing,
+// so every answer arrives and the loop computes the simulation's arithmetic,
+// the voltage rounded to whole millivolts (the line's unit), so the measured
+// RMS error of a PID agrees to 10⁻³ relative.
+TEST_F(RtTest, LockstepOverTheSerialLineMatchesTheSimulation) {
+  const fs::path sc = scenario("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n");
+  const fs::path tty = dir_ / "board.tty";
+  Child m;
+  spawn(m, "motor", {"virtual-motor", sc.string(), "--lockstep", "--listen", "serial://" + tty.string(),
+                     "--idle-timeout", "5", "--no-realtime"});
+  for (int n = 0; n < 200 && !fs::is_symlink(tty); ++n) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::is_symlink(tty)) << read(m.err);
+  Child r;
+  spawn(r, "rt", {"rt", sc.string(), "--lockstep", "--hardware", "serial://" + tty.string() + "?baud=1000000", "--out",
+                  out().string(), "--no-plots", "--no-realtime"});
+  ASSERT_EQ(r.wait(), 0) << rt_err();
+  EXPECT_EQ(m.wait(), 0) << read(m.err);
+  const json s = summary();
+  SCOPED_TRACE(s.dump(1));
+  EXPECT_EQ(s["hardware"]["protocol_version"], 2);
+  EXPECT_EQ(s["link"]["lost"], 0);
+  EXPECT_EQ(s["link"]["answers"], 1500);
+  EXPECT_EQ(s["timing"]["overruns"], 0);
+  EXPECT_TRUE(s["timing"]["lockstep"].get<bool>());
+  check_log(1500, 0.001);
+  const io::Scenario loaded = io::load_scenario_file(sc.string());
+  const auto sim = io::run_controller<double>(loaded, 0, true);
+  const auto& ref = sim.trace.column("theta_ref_rad");
+  const auto& meas = sim.trace.column("theta_meas_rad");
+  double sum_sq = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) sum_sq += (ref[k] - meas[k]) * (ref[k] - meas[k]);
+  const double simulated = std::sqrt(sum_sq / double(ref.size())) * 180.0 / M_PI;
+  EXPECT_NEAR(s["figures"]["rms_error_deg"].get<double>(), simulated, 1e-3 * simulated);
+}
+
 TEST_F(RtTest, KilledMotorGivesZeroVoltsAndANonZeroExit) {
   const fs::path sc = scenario("type = \"pid\"\n");
   Child m;

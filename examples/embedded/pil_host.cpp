@@ -1,0 +1,72 @@
+// The processor-in-the-loop run of pil.cpp on the host, without QEMU or a
+// virtual motor: the same HardwareLoop<float, …> and controllers, against the
+// plant the virtual motor serves in lockstep (DcMotor, exact ZOH over Ts,
+// counts floor(θ/Δ), 2048 counts/rev) with the voltage rounded to whole
+// millivolts as the serial line carries it. scripts/test.d/boards.sh checks
+// that the firmware's figures equal these (the same float arithmetic).
+//   servo_pil_host pid|smc   → "pil-host <controller> rms_error_deg=…"
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+
+#include "dcservo/dc_motor.hpp"
+#include "dcservo/hardware_loop.hpp"
+#include "dcservo/pid.hpp"
+#include "dcservo/reference.hpp"
+#include "dcservo/sliding_mode.hpp"
+
+namespace {
+
+constexpr double kTs = 2e-3;
+constexpr int kSamples = 1500;
+
+struct LockstepPlant final : dcservo::HardwareInterface<float> {
+  dcservo::DcMotor<double> motor{dcservo::qube_servo_2<double>(dcservo::Attachment::none), 10,
+                                 dcservo::Integrator::exact_zoh};
+  dcservo::EncoderReading read_encoder(std::int64_t) noexcept override {
+    dcservo::EncoderReading r;
+    r.counts = std::int64_t(std::floor(motor.state().angle_rad / (6.283185307179586 / 2048)));
+    r.status = dcservo::HardwareStatus::ok;
+    return r;
+  }
+  dcservo::HardwareStatus write_voltage(float v) noexcept override {
+    motor.step(double(std::lround(v * 1000.0f)) * 1e-3, kTs);
+    return dcservo::HardwareStatus::ok;
+  }
+};
+
+template <typename Controller>
+void run(const char* name, const Controller& controller) {
+  LockstepPlant plant;
+  plant.motor.prepare(kTs);
+  dcservo::HardwareLoopSettings<float> s;
+  s.sample_time_s = kTs;
+  s.counts_per_rev = 2048;
+  s.cutoff_rad_per_s = 50.0f;
+  s.voltage_limit_v = 5.0f;
+  dcservo::HardwareLoop<float, Controller> loop(s, dcservo::paper_sine<float>(), controller);
+  float sum_sq = 0, max_abs = 0;
+  for (int k = 0; k < kSamples; ++k) {
+    const dcservo::HardwareSample<float> r = loop.step(plant, 0);
+    const float e = r.reference.angle_rad - r.measured.angle_rad;
+    sum_sq += e * e;
+    max_abs = std::abs(e) > max_abs ? std::abs(e) : max_abs;
+  }
+  std::printf("pil-host %s samples=%d rms_error_deg=%.7e max_abs_error_deg=%.7e\n", name, kSamples,
+              double(std::sqrt(sum_sq / float(kSamples)) * 57.29577951308232f), double(max_abs * 57.29577951308232f));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "smc") == 0) {
+    dcservo::SlidingModeParameters<float> p;
+    p.mode = dcservo::SwitchingGainMode::adaptive;
+    p.estimator.method = dcservo::EstimatorMethod::robust;
+    run("smc-adaptive-robust", dcservo::SlidingModeController<float>(p));
+  } else {
+    run("pid", dcservo::PidController<float>());
+  }
+  return 0;
+}
