@@ -264,7 +264,6 @@ TEST_F(RtTest, LockstepOverTheSerialLineMatchesTheSimulation) {
   EXPECT_EQ(s["link"]["answers"], 1500);
   EXPECT_EQ(s["timing"]["overruns"], 0);
   EXPECT_TRUE(s["timing"]["lockstep"].get<bool>());
-  check_log(1500, 0.001);
   const io::Scenario loaded = io::load_scenario_file(sc.string());
   const auto sim = io::run_controller<double>(loaded, 0, true);
   const auto& ref = sim.trace.column("theta_ref_rad");
@@ -273,6 +272,12 @@ TEST_F(RtTest, LockstepOverTheSerialLineMatchesTheSimulation) {
   for (std::size_t k = 0; k < ref.size(); ++k) sum_sq += (ref[k] - meas[k]) * (ref[k] - meas[k]);
   const double simulated = std::sqrt(sum_sq / double(ref.size())) * 180.0 / M_PI;
   EXPECT_NEAR(s["figures"]["rms_error_deg"].get<double>(), simulated, 1e-3 * simulated);
+  // Sample by sample: the counts the board answered are the simulation's encoder
+  // to within one count (the millivolt rounding moves θ across a count edge now
+  // and then: about 6 % of the rows of this run).
+  const std::vector<std::vector<double>> log = check_log(1500, 0.001);
+  for (std::size_t k = 0; k < log.size() && k < meas.size(); ++k)
+    ASSERT_LE(std::abs(log[k][2] - std::round(meas[k] / (2 * M_PI / 2048))), 1.0) << "row " << k;
 }
 
 TEST_F(RtTest, KilledMotorGivesZeroVoltsAndANonZeroExit) {

@@ -383,7 +383,9 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
   check(r && *r == "H 2 " + sa + own, "a repeated hello of the bound session is answered again");
   const avr_cycle_count_t asked = b.cycle();
   r = ask("S " + sa + " 7\n");
-  std::cout << "    S line 22 bytes: E began " << ms(b.line_start_cycle_ - asked) * 1e3 << " us, ended " << ms(b.cycle() - asked) * 1e3 << " us after the S was injected (" << r->size() + 1 << " bytes)" << std::endl;
+  if (r)
+    std::cout << "    the E line (" << r->size() + 1 << " bytes) began " << ms(b.line_start_cycle_ - asked) * 1e3
+              << " us and ended " << ms(b.cycle() - asked) * 1e3 << " us after the S line was injected" << std::endl;
   long long counts = -1, time_us = 0;
   unsigned faults = 99;
   char sess[32] = "";
