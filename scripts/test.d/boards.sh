@@ -96,7 +96,8 @@ through_arduino() {
   "$dcservo" rt "$scenario" --lockstep --hardware "serial://$link?baud=1000000" --out "$out/avr-$name" \
     --no-realtime --no-plots --quiet --hello-timeout 10 > "$out/avr-$name.rt.log" 2>&1 &
   local rp=$!
-  if [[ -n "$kill_after" ]]; then
+  if [[ -n "$kill_after" ]]; then  # KILL_AFTER_S of wall clock after the first voltage command
+    wait_for 60 grep -q "first voltage command" "$out/avr-$name.harness.log"
     sleep "$kill_after"
     kill -KILL "$rp" 2> /dev/null
   fi
@@ -146,7 +147,8 @@ if ((ok_sketch && ok_host)); then
 fi
 
 declare -A scenario=([pid]=scenarios/boards/pid-sine-3s.toml [smc]=scenarios/boards/smc-robust-sine-3s.toml)
-declare -A port=([pid]=47610 [smc]=47611)
+free_port() { "$py" -c "import socket; s = socket.socket(); s.bind(('127.0.0.1', 0)); print(s.getsockname()[1])"; }
+declare -A port=([pid]=$(free_port) [smc]=$(free_port))
 for c in pid smc; do
   echo "-- $c: ${scenario[$c]}"
   ((ok_host)) || { failed=$((failed + 1)); continue; }
@@ -175,7 +177,7 @@ done
 
 if ((ok_sketch && ok_host)); then
   echo "-- kill test: SIGKILL of dcservo rt mid-run"
-  if check "rt killed mid-run through the simulated Arduino" through_arduino kill "${scenario[pid]}" 1.5; then
+  if check "rt killed mid-run through the simulated Arduino" through_arduino kill "${scenario[pid]}" 0.5; then
     check "PWM at 0 V within the watchdog (50 ms + 1.024 ms tick, simulated) after the last command" \
       test "$(json "$out/avr-kill.harness.json" "int(j['zero_volt_at_end'] and 0 < j['zero_volt_after_last_command_ms'] <= 51.1)")" = 1
     json "$out/avr-kill.harness.json" "'    host gone at %.3f s simulated, 0 V %.3f ms after its last V' % (j['host_closed_at_s'], j['zero_volt_after_last_command_ms'])"

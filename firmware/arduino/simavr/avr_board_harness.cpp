@@ -311,7 +311,11 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
       board.inject(*line);
       (void)board.answer(3 * ts_cycles);
     } else {
-      if (type == 'V') s.last_command_cycle = board.cycle();
+      if (type == 'V') {
+        if (s.last_command_cycle == 0)
+          std::cout << "avr-harness: first voltage command at " << double(board.cycle()) / kClockHz << " s" << std::endl;
+        s.last_command_cycle = board.cycle();
+      }
       board.send_quiet(*line);
     }
     // Never wait for the host in the middle of a board line: finish it first (at most 3 Ts).
