@@ -17,8 +17,9 @@
 //     line S is injected at the next period boundary k·Ts (the plant runs up
 //     to it), every other line at once; after S or H the AVR runs until its
 //     answer line (at most one Ts), after other lines until their bytes are
-//     consumed plus 50 µs. When the host closes, 100 ms more simulated time
-//     (the kill test). The summary: samples, encoder checks, PWM-to-zero time.
+//     consumed plus 0.4 ms. When the host closes, 100 ms more simulated time
+//     (the kill test). The summary: samples, encoder checks, and the time
+//     from the last byte of the last V line to the bridge's 0 V.
 //   check ELF
 //     The harness is the host: the protocol conformance checks (every
 //     message type, refusals, garbage, watchdog, B, rebind, counts at the
@@ -59,7 +60,7 @@ namespace {
 constexpr std::uint32_t kClockHz = 16'000'000;
 constexpr avr_cycle_count_t kPlantCycles = 160;  // 10 µs
 constexpr double kPlantStepS = double(kPlantCycles) / kClockHz;
-constexpr avr_cycle_count_t kCyclesPerByte = 160;  // 10 bits at 1 Mbaud
+constexpr avr_cycle_count_t kCyclesPerByte = 176;  // simavr's UART: 11 bits per byte (it counts a parity bit), 1 Mbaud
 constexpr avr_cycle_count_t kSettleCycles = 6400;  // 0.4 ms: the sketch parses the line, the PWM takes OCR1A at TOP
 
 /// An Uno/Nano pin number as (port letter, bit).
@@ -314,7 +315,7 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
       if (type == 'V') {
         if (s.last_command_cycle == 0)
           std::cout << "avr-harness: first voltage command at " << double(board.cycle()) / kClockHz << " s" << std::endl;
-        s.last_command_cycle = board.cycle();
+        s.last_command_cycle = board.cycle() + line->size() * kCyclesPerByte;  // its last byte received
       }
       board.send_quiet(*line);
     }
@@ -411,12 +412,14 @@ int check_protocol(const std::string& elf, const std::string& scenario_path) {
   b.send_quiet("V " + sa + " 3 99000\n");
   check(std::abs(b.voltage_v() - DCSERVO_VOLTAGE_LIMIT_MV * 1e-3) <= lsb_v / 2 + 1e-9, "V beyond the limit is clamped");
   // Watchdog: 50 ms after the last V.
-  b.send_quiet("V " + sa + " 4 2000\n");
-  const avr_cycle_count_t last_v = b.cycle();
+  const std::string last_line = "V " + sa + " 4 2000\n";
+  const avr_cycle_count_t last_v = b.cycle() + last_line.size() * kCyclesPerByte;  // its last byte received
+  b.send_quiet(last_line);
   b.run(60 * ms1, [&] { return b.voltage_v() == 0.0; });
   const double fired_ms = ms(b.cycle() - last_v);
-  check(b.voltage_v() == 0.0 && fired_ms >= 49.9 && fired_ms <= 52.0,
-        "watchdog: 0 V " + std::to_string(fired_ms) + " ms (simulated) after the last V (50 ms)");
+  check(b.voltage_v() == 0.0 && fired_ms >= 50.0 && fired_ms <= 51.5,
+        "watchdog: 0 V " + std::to_string(fired_ms) +
+            " ms (simulated) after the last V's last byte (50 ms + ≤ 1.024 ms tick + parsing)");
   r = ask("S " + sa + " 9\n");
   check(r && std::sscanf(r->c_str(), "E %31s %lu %lld %lld %u", sess, &seq, &counts, &time_us, &faults) == 5 && (faults & 8u),
         "watchdog: fault bit 8 in E (" + r.value_or("none") + ")");
