@@ -257,7 +257,7 @@ namespace {
 TEST(ShippedScenarios, EveryOneLoads) {
   namespace fs = std::filesystem;
   int loaded = 0;
-  for (const char* folder : {"scenarios/paper", "scenarios/robust", "scenarios/sweeps", "examples"})
+  for (const char* folder : {"scenarios/paper", "scenarios/robust", "scenarios/sweeps", "scenarios/boards", "examples"})
     for (const auto& e : fs::directory_iterator(fs::path(DCSERVO_SOURCE_DIR) / folder)) {
       if (e.path().extension() != ".toml") continue;
       std::ifstream in(e.path());
