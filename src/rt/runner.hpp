@@ -20,6 +20,10 @@
 // Divergence (include/dcservo/divergence.hpp, as `run`: a non-finite measured
 // state, counts beyond ±2^53, or |θ_d − θ_m| > 100 rad) stops the same way
 // with exit 3. A completed run exits 0.
+// Lockstep (`lockstep`, for a simulated board that keeps its own simulated
+// time, e.g. the simavr Arduino or a `virtual-motor --lockstep`): no sleep,
+// period k starts as soon as voltage k−1 is written, each answer is awaited
+// up to hello_timeout_s of the wall clock, and there are no overruns or lag.
 #pragma once
 
 #include <filesystem>
@@ -41,6 +45,7 @@ struct RtOptions {
   double hello_timeout_s = 2.0;
   int priority = 80;
   bool realtime = true;
+  bool lockstep = false;  // period k starts once voltage k−1 is written; answers awaited up to hello_timeout_s
   bool plots = true;
   std::string python = io::kDefaultPython;
   bool quiet = false;
