@@ -24,6 +24,23 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+# The shared edge library's ABI version: before 1.0 every minor version may
+# change the interface (CHANGELOG.md), so the SONAME carries MAJOR.MINOR
+# (libdcservo.so.0.2, Debian package libdcservo0.2); from 1.0 on, MAJOR.
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(DCSERVO_SOVERSION "${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}")
+else()
+  set(DCSERVO_SOVERSION "${PROJECT_VERSION_MAJOR}")
+endif()
+# dcservo_install_rpath(TARGET DIR): an installed TARGET in <prefix>/DIR finds
+# libdcservo through $ORIGIN, unless the library directory is one the dynamic
+# linker searches anyway (/usr/lib/<triplet>: no RPATH in the .debs).
+function(dcservo_install_rpath target dir)
+  if(NOT "${CMAKE_INSTALL_FULL_LIBDIR}" IN_LIST CMAKE_CXX_IMPLICIT_LINK_DIRECTORIES)
+    file(RELATIVE_PATH rel "${CMAKE_INSTALL_PREFIX}/${dir}" "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}")
+    set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN/${rel}")
+  endif()
+endfunction()
 
 if(DCSERVO_BUILD_APPS)
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -40,7 +57,7 @@ target_include_directories(dcservo_core INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(dcservo_core INTERFACE cxx_std_20)
 set_target_properties(dcservo_core PROPERTIES EXPORT_NAME core)
-install(TARGETS dcservo_core EXPORT dcservoCoreTargets)
+install(TARGETS dcservo_core EXPORT dcservoCoreTargets COMPONENT dev)
 
 # --- the LQR gain design (continuous_riccati.hpp, config time): core + Eigen --
 if(TARGET Eigen3::Eigen)
@@ -48,12 +65,12 @@ if(TARGET Eigen3::Eigen)
   add_library(dcservo::riccati ALIAS dcservo_riccati)
   target_link_libraries(dcservo_riccati INTERFACE dcservo_core Eigen3::Eigen)
   set_target_properties(dcservo_riccati PROPERTIES EXPORT_NAME riccati)
-  install(TARGETS dcservo_riccati EXPORT dcservoRiccatiTargets)
+  install(TARGETS dcservo_riccati EXPORT dcservoRiccatiTargets COMPONENT dev)
 endif()
 
 set(DCSERVO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wno-restrict)
 
-install(DIRECTORY include/dcservo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/dcservo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 
 if(DCSERVO_BUILD_APPS)
   add_subdirectory(src)
@@ -62,7 +79,7 @@ endif()
 foreach(export IN ITEMS dcservoCoreTargets dcservoRiccatiTargets dcservoTargets)
   if(export STREQUAL "dcservoCoreTargets" OR (export STREQUAL "dcservoRiccatiTargets" AND TARGET dcservo_riccati)
      OR (export STREQUAL "dcservoTargets" AND DCSERVO_BUILD_APPS))
-    install(EXPORT ${export} NAMESPACE dcservo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo)
+    install(EXPORT ${export} NAMESPACE dcservo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo COMPONENT dev)
   endif()
 endforeach()
 configure_package_config_file(cmake/dcservoConfig.cmake.in
@@ -72,7 +89,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dcservoConfigVersio
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dcservoConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/dcservoConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo)
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dcservo COMPONENT dev)
 
 if(DCSERVO_BUILD_TESTS)
   enable_testing()

@@ -33,4 +33,5 @@ endforeach()
 add_custom_target(dcservo_python_files ALL DEPENDS ${_py_outputs})
 add_dependencies(dcservo_python dcservo_python_files)
 
-install(TARGETS dcservo_python LIBRARY DESTINATION ${DCSERVO_INSTALL_PYTHONDIR}/dcservo)
+dcservo_install_rpath(dcservo_python "${DCSERVO_INSTALL_PYTHONDIR}/dcservo")
+install(TARGETS dcservo_python LIBRARY DESTINATION ${DCSERVO_INSTALL_PYTHONDIR}/dcservo COMPONENT python)

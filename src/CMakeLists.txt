@@ -17,7 +17,20 @@ endforeach()
 string(APPEND _paper_body "  };\n  return cases;\n}\n}  // namespace dcservo::io\n")
 file(GENERATE OUTPUT "${_paper_cpp}" CONTENT "${_paper_body}")
 
-add_library(dcservo STATIC
+# The edge library: shared (libdcservo.so.<SOVERSION>) by default, static with
+# -DDCSERVO_SHARED_LIBS=OFF (the pip build links it into the Python module).
+# Only the edge changes: the numeric core is header-only and compiled into
+# whoever uses it. The shared library exports the names in namespace dcservo
+# and hides the rest (toml++, NLopt and template instantiations of other
+# libraries): cmake/dcservo.map; -fno-semantic-interposition lets calls inside
+# it be inlined as in the static build.
+option(DCSERVO_SHARED_LIBS "Build the edge library libdcservo as a shared library" ON)
+if(DCSERVO_SHARED_LIBS)
+  set(_dcservo_lib_type SHARED)
+else()
+  set(_dcservo_lib_type STATIC)
+endif()
+add_library(dcservo ${_dcservo_lib_type}
   scenario_schema.cpp
   figures_table.cpp
   scenario_extends.cpp
@@ -54,11 +67,18 @@ add_dependencies(dcservo dcservo_git_revision)
 target_include_directories(dcservo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
-target_compile_definitions(dcservo PRIVATE
-  DCSERVO_VERSION="${PROJECT_VERSION}"
-  DCSERVO_SOURCE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
-  DCSERVO_INSTALL_BINDIR="${CMAKE_INSTALL_BINDIR}"
-  DCSERVO_INSTALL_PYTHONDIR="${DCSERVO_INSTALL_PYTHONDIR}")
+target_compile_definitions(dcservo PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
+# The install layout reaches one file only, so a build reconfigured for another
+# prefix (scripts/test.d/packages.sh: /usr for the .debs) recompiles just it.
+set_source_files_properties(install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
+  "DCSERVO_SOURCE_PYTHON_DIR=\"${PROJECT_SOURCE_DIR}/python\";DCSERVO_INSTALL_BINDIR=\"${CMAKE_INSTALL_BINDIR}\";DCSERVO_INSTALL_PYTHONDIR=\"${DCSERVO_INSTALL_PYTHONDIR}\"")
+if(DCSERVO_SHARED_LIBS)
+  set_target_properties(dcservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${DCSERVO_SOVERSION}
+    LINK_DEPENDS "${PROJECT_SOURCE_DIR}/cmake/dcservo.map")
+  target_compile_options(dcservo PRIVATE -fno-semantic-interposition)
+  target_link_options(dcservo PRIVATE "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/dcservo.map"
+    "LINKER:--no-undefined" "LINKER:--as-needed")
+endif()
 
 # The commands (dcservo_commands: run_cli and the subcommands) are linked into
 # the program and into the Python module (`python3 -m dcservo`, the same CLI).
@@ -73,8 +93,17 @@ set_target_properties(dcservo_cli PROPERTIES OUTPUT_NAME dcservo RUNTIME_OUTPUT_
 target_link_libraries(dcservo_cli PRIVATE dcservo_commands)
 target_compile_options(dcservo_cli PRIVATE ${DCSERVO_WARNINGS})
 
-install(TARGETS dcservo EXPORT dcservoTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(TARGETS dcservo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/python/dcservo" DESTINATION ${DCSERVO_INSTALL_PYTHONDIR}
+# Install components = the Debian packages (cmake/dcservoPackaging.cmake):
+# lib (libdcservo<SOVERSION>), dev (libdcservo-dev), tool (dcservo), python (python3-dcservo).
+install(TARGETS dcservo EXPORT dcservoTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib NAMELINK_COMPONENT dev
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+dcservo_install_rpath(dcservo_cli "${CMAKE_INSTALL_BINDIR}")
+install(TARGETS dcservo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tool)
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/python/dcservo" DESTINATION ${DCSERVO_INSTALL_PYTHONDIR} COMPONENT python
   PATTERN "__pycache__" EXCLUDE)
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/scenarios" DESTINATION ${CMAKE_INSTALL_DATADIR}/dcservo)
+# The scenarios and the example motor, for `dcservo run/excite/tune` and dcservo.data_path().
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/scenarios" DESTINATION ${CMAKE_INSTALL_DATADIR}/dcservo COMPONENT tool
+  PATTERN "*.py" EXCLUDE)
+install(FILES "${PROJECT_SOURCE_DIR}/examples/lab-motor.toml" DESTINATION ${CMAKE_INSTALL_DATADIR}/dcservo/examples
+  COMPONENT tool)

@@ -27,10 +27,11 @@ and ``dcservo.scenario`` work without it.
 """
 from __future__ import annotations
 
-import importlib
-import os
-from typing import Any, Mapping
+import importlib as _importlib
+import os as _os
+from typing import Any as _Any, Mapping as _Mapping
 
+from ._data import data_path
 from .errors import ConfigError
 from .linear import state_space
 from .results import ControllerResult, RunResult
@@ -47,7 +48,7 @@ _EXTENSION_NAMES = frozenset({
 })
 
 __all__ = sorted({"run", "load", "sweep", "excite", "identify", "tune", "ConfigError", "ControllerResult", "RunResult",
-                  "to_toml", "extension", "controller", "state_space"}
+                  "to_toml", "extension", "controller", "state_space", "data_path"}
                  | _EXTENSION_NAMES)
 
 _ext = None
@@ -58,7 +59,7 @@ def extension():
     global _ext
     if _ext is None:
         try:
-            _ext = importlib.import_module("._dcservo", __name__)
+            _ext = _importlib.import_module("._dcservo", __name__)
             from .steps import install_reprs
             install_reprs(_ext)
         except ImportError as e:  # pragma: no cover - message only
@@ -69,7 +70,7 @@ def extension():
     return _ext
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> _Any:
     if name == "__version__":  # one version source: the project's VERSION, compiled into the extension
         return extension().version
     if name in _EXTENSION_NAMES:
@@ -78,19 +79,23 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__():
-    return sorted(set(globals()) | _EXTENSION_NAMES)
+    """The public names (``__all__``), the submodules and ``__version__``: not the helpers behind them."""
+    import sys as _sys
+    submodules = {name.rpartition(".")[2] for name in _sys.modules if name.startswith(__name__ + ".")
+                  and name.count(".") == 1 and not name.rpartition(".")[2].startswith("_")}
+    return sorted(set(__all__) | submodules | {"__version__"})
 
 
-def _source(scenario: Any, source: str | None) -> tuple[str, str]:
+def _source(scenario: _Any, source: str | None) -> tuple[str, str]:
     """(TOML text or path, kind) for a path or a dict."""
     if is_scenario_path(scenario):
-        return os.fsencode(scenario), "file"  # any OS path: bytes reach C++ unchanged
-    if isinstance(scenario, Mapping):
+        return _os.fsencode(scenario), "file"  # any OS path: bytes reach C++ unchanged
+    if isinstance(scenario, _Mapping):
         return to_toml(scenario), "text"
     raise TypeError(f"scenario must be a path or a dict, got {type(scenario).__name__}")
 
 
-def load(scenario: Any, *, source: str | None = None) -> dict:
+def load(scenario: _Any, *, source: str | None = None) -> dict:
     """Loads and validates a scenario (path or dict) without running it; returns
     summary.json's "scenario" object. Raises ConfigError like ``dcservo run``."""
     arg, kind = _source(scenario, source)
@@ -100,7 +105,7 @@ def load(scenario: Any, *, source: str | None = None) -> dict:
     return ext._check_string(arg, source or "<scenario dict>")
 
 
-def run(scenario: Any, *, source: str | None = None) -> RunResult:
+def run(scenario: _Any, *, source: str | None = None) -> RunResult:
     """Runs every [[controller]] of a scenario: a path to a TOML file or a dict
     with the same keys (see dcservo.scenario.to_toml).
 
@@ -119,7 +124,7 @@ def run(scenario: Any, *, source: str | None = None) -> RunResult:
         controllers.append(ControllerResult(name, typ, summary, c["signals"]))
     return RunResult(raw["scenario"], controllers, raw.get("provenance"))
 
-def sweep(spec: Any, client: Any = None, **options):
+def sweep(spec: _Any, client: _Any = None, **options):
     """Monte Carlo sweep (docs/sweeps.md): a pandas DataFrame with the rows of
     ``dcservo sweep``'s runs.csv; with a dask.distributed ``client``, run on
     the cluster in shards. See dcservo.sweeps.sweep for the options."""

@@ -3,8 +3,10 @@
 # (COMPONENTS core, no Eigen) and the library; checks that a component that
 # cannot be loaded says what is missing, that pkg-config's dcservo.pc builds
 # the umbrella header alone, and that the installed Python package imports.
+# Then a consumer built with nothing but `pkg-config --cflags --libs dcservo-io`
+# links and runs, and the shared library exports dcservo's names only.
 # Inputs (-D): BUILD_DIR, SOURCE_DIR (tests/consumer), WORK_DIR, GENERATOR,
-# PYTHON, PYTHONDIR (relative to the prefix; empty: no Python module).
+# PYTHON, PYTHONDIR (relative to the prefix; empty: no Python module), LIBDIR.
 foreach(var BUILD_DIR SOURCE_DIR WORK_DIR)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run_consumer.cmake needs -D${var}=...")
@@ -63,7 +65,7 @@ expect_missing("gui" "" "gui: unknown component")
 # pkg-config: the core's flags alone build the umbrella header.
 find_program(PKG_CONFIG pkg-config)
 if(PKG_CONFIG)
-  set(ENV{PKG_CONFIG_PATH} "${prefix}/lib/pkgconfig")
+  set(ENV{PKG_CONFIG_PATH} "${prefix}/${LIBDIR}/pkgconfig")
   execute_process(COMMAND ${PKG_CONFIG} --cflags dcservo OUTPUT_VARIABLE cflags OUTPUT_STRIP_TRAILING_WHITESPACE
                   RESULT_VARIABLE rc)
   set(include_dir "")
@@ -77,7 +79,33 @@ if(PKG_CONFIG)
   separate_arguments(cflags UNIX_COMMAND "${cflags}")
   step(${CXX_LAUNCHER} ${CXX_COMPILER} ${cflags} -O1 "${SOURCE_DIR}/core_only.cpp" -o "${WORK_DIR}/core_only_pc")
   step("${WORK_DIR}/core_only_pc")
-  step(${PKG_CONFIG} --exists --print-errors dcservo-io)
+  # The library with nothing but pkg-config's flags: `g++ main.cpp $(pkg-config --cflags --libs dcservo-io)`.
+  execute_process(COMMAND ${PKG_CONFIG} --cflags --libs dcservo-io OUTPUT_VARIABLE io_flags
+                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "pkg-config --cflags --libs dcservo-io failed:\n${err}")
+  endif()
+  separate_arguments(io_flags UNIX_COMMAND "${io_flags}")
+  step(${CXX_LAUNCHER} ${CXX_COMPILER} -O1 "${SOURCE_DIR}/main.cpp" ${io_flags} -o "${WORK_DIR}/consumer_pc")
+  # A prefix outside the linker's search path: the consumer finds libdcservo.so.* like any user's program would.
+  set(ENV{LD_LIBRARY_PATH} "${prefix}/${LIBDIR}")
+  step("${WORK_DIR}/consumer_pc")
+  unset(ENV{LD_LIBRARY_PATH})
+endif()
+
+# The shared library exports dcservo's names only (cmake/dcservo.map): not toml++'s, NLopt's or nlohmann's.
+file(GLOB shared_lib "${prefix}/${LIBDIR}/libdcservo.so.*.*")
+find_program(NM nm)
+if(shared_lib AND NM)
+  execute_process(COMMAND ${NM} -DC --defined-only ${shared_lib} OUTPUT_VARIABLE symbols RESULT_VARIABLE rc)
+  string(REGEX MATCHALL "[^\n]*(toml::|nlopt|nlohmann::)[^\n]*" leaked "${symbols}")
+  list(FILTER leaked EXCLUDE REGEX "dcservo::")
+  string(REGEX MATCHALL "dcservo::io::run_scenario" api "${symbols}")
+  if(leaked OR NOT rc EQUAL 0 OR NOT api)
+    list(LENGTH leaked n)
+    list(SUBLIST leaked 0 5 some)
+    message(FATAL_ERROR "libdcservo exports ${n} names outside dcservo (or not io::run_scenario):\n${some}")
+  endif()
 endif()
 
 # The Python package: under <prefix>/PYTHONDIR, importable from another folder.

@@ -1,24 +1,43 @@
 #!/bin/sh
-# `pip install --no-build-isolation` of the source tree into a scratch target
-# (offline, Debian's setuptools driving CMake), then `import dcservo` and the
-# console command `dcservo` from another folder.
-# Usage: pip_check.sh PYTHON SOURCE WORK CMAKE_BUILD (CMAKE_BUILD is kept: the next
-# run only relinks; at the depth of the main build folder it shares its ccache entries)
+# `pip install --no-build-isolation` of a COPY of the source tree (another
+# folder than the checkout: the CMake build folder must not depend on where
+# the tree was first built) into a scratch target (offline, Debian's
+# setuptools driving CMake), then: nothing written into the copy, the wheel's
+# metadata (license, dependencies, py.typed, bundled scenarios and example
+# motor), `import dcservo`, dcservo.data_path and the console command
+# `dcservo` from another folder.
+# Usage: pip_check.sh PYTHON SOURCE WORK PIP_BUILD_BASE (PIP_BUILD_BASE is kept:
+# the copy's path is the same every run, so the next run only relinks)
 set -eu
 python=$1 source=$2 work=$3
-rm -rf "$work" && mkdir -p "$work/elsewhere"
+rm -rf "$work" && mkdir -p "$work/elsewhere" "$work/copy"
+# The tree as a user's copy of it: no build folders, no .git.
+(cd "$source" && tar --exclude='./build*' --exclude='./.git' --exclude='__pycache__' -cf - .) | tar -C "$work/copy" -xf -
 export DCSERVO_PIP_BUILD_DIR="$4"
 "$python" -m pip install --no-build-isolation --no-deps --no-index --no-cache-dir --disable-pip-version-check \
-  --quiet --target "$work/target" "$source" > "$work/pip.log" 2>&1 || { tail -40 "$work/pip.log"; exit 1; }
+  --quiet --target "$work/target" "$work/copy" > "$work/pip.log" 2>&1 || { tail -40 "$work/pip.log"; exit 1; }
+left=$(cd "$work/copy" && ls -d build-pip build *.egg-info python/*.egg-info 2>/dev/null || true)
+[ -z "$left" ] || { echo "pip left build folders in the source tree: $left"; exit 1; }
 cd "$work/elsewhere"
 export PYTHONPATH="$work/target"
 "$python" - <<PY
+import email, glob, os
 import dcservo
 assert dcservo.__file__.startswith("$work/target/dcservo/"), dcservo.__file__
 assert dcservo.__version__ == open("$source/VERSION").read().strip(), dcservo.__version__
+meta = email.message_from_string(open(glob.glob("$work/target/dcservo-*.dist-info/METADATA")[0]).read())
+assert meta["License"] == "BSD-3-Clause", meta["License"]
+requires = meta.get_all("Requires-Dist")
+assert "numpy" in requires and "pandas" in requires, requires
+assert any(r.startswith("matplotlib") and "extra" in r for r in requires), requires
+assert os.path.exists("$work/target/dcservo/py.typed")
+case = dcservo.data_path("scenarios/paper/case-2-2.toml")
+motor = dcservo.data_path("examples/lab-motor.toml")
+assert str(case).startswith("$work/target/dcservo/_data/"), case
+assert str(motor).startswith("$work/target/dcservo/_data/"), motor
 r = dcservo.run({"duration_s": 0.2, "controller": [{"type": "lqr"}]})
 assert r[0].figures["samples"] == 200, r[0].figures["samples"]
-print("pip ok", dcservo.__version__)
+print("pip ok", dcservo.__version__, meta["License"], requires)
 PY
 "$work/target/bin/dcservo" keys --no-markdown | grep -q "^duration_s " || { echo "console command dcservo failed"; exit 1; }
 "$python" -m dcservo rnu 2> err.txt && exit 1

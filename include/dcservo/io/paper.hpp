@@ -121,7 +121,7 @@ void render_paper_tables(PaperReport& report);
 
 /// Runs everything and returns the report. Without `series` nothing is
 /// written and every case keeps its traces; with it each controller's CSV is
-/// streamed into `series`/<profile>/<case>/ as it runs (csv_series.hpp) and no trace is kept.
+/// streamed into `series/<profile>/<case>/` as it runs (csv_series.hpp) and no trace is kept.
 [[nodiscard]] PaperReport compute_paper(const PaperOptions& options, OutputDirectory* series = nullptr);
 /// compute_paper streaming into options.out, then writes every other file there (plots via Python).
 PaperReport run_paper(const PaperOptions& options);
@@ -130,8 +130,8 @@ PaperReport run_paper(const PaperOptions& options);
 
 /// The folder holding the Python package dcservo (for `-m dcservo.plot`), in
 /// this order: env DCSERVO_PYTHON_PATH; beside the running binary's install
-/// prefix (<prefix>/<python dir>, found from /proc/self/exe); the build tree
-/// (<binary dir>/python); the source tree. src/install_paths.cpp.
+/// prefix (`<prefix>/<python dir>`, found from /proc/self/exe); the build tree
+/// (`<binary dir>/python`); the source tree. src/install_paths.cpp.
 [[nodiscard]] std::filesystem::path python_package_dir();
 
 }  // namespace dcservo::io

@@ -22,7 +22,7 @@ struct TextTable {
   /// Optional alignment per column for plain(): 'l' or 'r' (missing: the first
   /// column left, the others right, for numbers).
   std::string align;
-  /// Optional caption: a Markdown/plain line above the table, <caption> in HTML.
+  /// Optional caption: a Markdown/plain line above the table, `<caption>` in HTML.
   std::string caption;
 
   [[nodiscard]] std::string plain() const;     // columns aligned with spaces, numbers right-aligned
@@ -33,7 +33,7 @@ struct TextTable {
 /// `value` with `digits` significant figures by the rule above.
 [[nodiscard]] std::string significant(double value, int digits = 3);
 
-/// `value` as printf's %.<digits>g (shortest text, no trailing zeros: 12, 0.001,
+/// `value` as `printf("%.*g", digits, value)` (shortest text, no trailing zeros: 12, 0.001,
 /// 1.5e-07), for numbers quoted in messages rather than table cells.
 [[nodiscard]] std::string general(double value, int digits = 6);
 
