@@ -92,6 +92,16 @@ foreach(_i RANGE ${_last})
     DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/${_name} COMPONENT ${_comp})
 endforeach()
 
+# The manual page of the tool (docs/man/dcservo.1), gzip -9n like the changelogs.
+if(DCSERVO_BUILD_APPS)
+  configure_file("${PROJECT_SOURCE_DIR}/docs/man/dcservo.1" "${_doc_dir}/man/dcservo.1" COPYONLY)
+  execute_process(COMMAND gzip -9nf "${_doc_dir}/man/dcservo.1" RESULT_VARIABLE _rc)
+  if(NOT _rc EQUAL 0)
+    message(FATAL_ERROR "gzip -9n of ${_doc_dir}/man/dcservo.1 failed")
+  endif()
+  install(FILES "${_doc_dir}/man/dcservo.1.gz" DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT tool)
+endif()
+
 set(CPACK_PACKAGE_NAME dcservo)
 set(CPACK_PACKAGE_VERSION "${PROJECT_VERSION}")
 set(CPACK_PACKAGE_CONTACT "${DCSERVO_DEB_MAINTAINER}")

@@ -22,8 +22,9 @@ file(GENERATE OUTPUT "${_paper_cpp}" CONTENT "${_paper_body}")
 # Only the edge changes: the numeric core is header-only and compiled into
 # whoever uses it. The shared library exports the names in namespace dcservo
 # and hides the rest (toml++, NLopt and template instantiations of other
-# libraries): cmake/dcservo.map; -fno-semantic-interposition lets calls inside
-# it be inlined as in the static build.
+# libraries): cmake/dcservo.map; -fno-semantic-interposition and
+# -Bsymbolic-functions let calls inside it be inlined and bound directly, as
+# in the static build (no PLT hop between its own functions).
 option(DCSERVO_SHARED_LIBS "Build the edge library libdcservo as a shared library" ON)
 if(DCSERVO_SHARED_LIBS)
   set(_dcservo_lib_type SHARED)
@@ -77,7 +78,7 @@ if(DCSERVO_SHARED_LIBS)
     LINK_DEPENDS "${PROJECT_SOURCE_DIR}/cmake/dcservo.map")
   target_compile_options(dcservo PRIVATE -fno-semantic-interposition)
   target_link_options(dcservo PRIVATE "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/dcservo.map"
-    "LINKER:--no-undefined" "LINKER:--as-needed")
+    "LINKER:--no-undefined" "LINKER:--as-needed" "LINKER:-Bsymbolic-functions")
 endif()
 
 # The commands (dcservo_commands: run_cli and the subcommands) are linked into
