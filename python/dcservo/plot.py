@@ -380,7 +380,7 @@ _PLOTTERS = {"angle": plot_angle, "error": plot_error, "estimates": plot_estimat
 
 def plot(figure: str, results, ax=None, fig=None, title: str | None = None):
     """One figure of the set by name ('angle', 'error', 'estimates', 'rho', 'voltage',
-    'phase', 'energy'; a 'fig_' prefix is accepted); returns the matplotlib Figure."""
+    'phase', 'energy'; a ``fig_`` prefix is accepted); returns the matplotlib Figure."""
     key = figure[4:] if figure.startswith("fig_") else figure
     if key not in _PLOTTERS:
         raise ValueError(f"unknown figure {figure!r} (allowed: {', '.join(_PLOTTERS)})")

@@ -100,7 +100,7 @@ def _emit(table: Mapping, path: list[str], lines: list[str]) -> None:
 
 
 def to_toml(scenario: Mapping) -> str:
-    """The TOML text of a scenario dict (keys as in scenarios/*.toml)."""
+    """The TOML text of a scenario dict (keys as in ``scenarios/*.toml``)."""
     if not isinstance(scenario, Mapping):
         raise TypeError(f"a scenario dict is a mapping, got {type(scenario).__name__}")
     lines: list[str] = []
