@@ -90,6 +90,15 @@ foreach(_i RANGE ${_last})
   endif()
   install(FILES "${_doc_dir}/copyright" "${_doc_dir}/${_name}/changelog.Debian.gz"
     DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/${_name} COMPONENT ${_comp})
+  # lintian overrides, each with its reason (docs/packaging.md lists them).
+  set(_overrides "# Built from the upstream tree, not uploaded to Debian: no ITP bug to close.\n${_name}: initial-upload-closes-no-bugs\n")
+  if(_comp STREQUAL "lib")
+    string(APPEND _overrides "# CPack writes postinst/postrm that call ldconfig; the package also has the ldconfig trigger.\n"
+                             "${_name}: maintscript-calls-ldconfig *\n")
+  endif()
+  file(WRITE "${_doc_dir}/${_name}/lintian-overrides" "${_overrides}")
+  install(FILES "${_doc_dir}/${_name}/lintian-overrides" DESTINATION ${CMAKE_INSTALL_DATADIR}/lintian/overrides
+    RENAME ${_name} COMPONENT ${_comp})
 endforeach()
 
 # The manual page of the tool (docs/man/dcservo.1), gzip -9n like the changelogs.
@@ -125,23 +134,27 @@ set(CPACK_COMPONENT_TOOL_DEPENDS lib)
 set(CPACK_DEBIAN_TOOL_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_TOOL_PACKAGE_RECOMMENDS "python3-dcservo (= ${_deb_version}), python3-matplotlib")
 set(CPACK_COMPONENT_TOOL_DESCRIPTION "adaptive position control of DC motors, simulated
- dcservo simulates an RLS estimator with one forgetting factor per parameter
- feeding a sliding mode position controller with a self-tuning switching gain,
- against PID, LQR and fixed-gain sliding mode control, on a QUBE-Servo 2 model.
- .
- This package holds the command-line tool dcservo (run, paper, sweep, excite,
- identify, tune, rt) and the scenario files. The figures of `dcservo paper`
- need python3-dcservo and python3-matplotlib.")
+dcservo simulates an RLS estimator with one forgetting factor per parameter
+feeding a sliding mode position controller with a self-tuning switching gain,
+against PID, LQR and fixed-gain sliding mode control, on a QUBE-Servo 2 model.
+
+This package holds the command-line tool dcservo (run, paper, sweep, excite,
+identify, tune, rt) and the scenario files. The figures of `dcservo paper`
+need python3-dcservo and python3-matplotlib.")
 
 set(CPACK_DEBIAN_LIB_PACKAGE_SECTION libs)
-set(CPACK_DEBIAN_LIB_PACKAGE_GENERATE_SHLIBS ON)
+# DEBIAN/shlibs ("libdcservo 0.2 libdcservo0.2 (>= 0.2.0-1)"; only the library has a SONAME)
+# and the ldconfig trigger of a shared library package.
+set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS_POLICY ">=")
+file(WRITE "${_doc_dir}/triggers" "activate-noawait ldconfig\n")
+set(CPACK_DEBIAN_LIB_PACKAGE_CONTROL_EXTRA "${_doc_dir}/triggers")
 set(CPACK_COMPONENT_LIB_DESCRIPTION "adaptive position control of DC motors - shared library
- dcservo simulates an RLS estimator with one forgetting factor per parameter
- feeding a sliding mode position controller with a self-tuning switching gain.
- .
- This package holds libdcservo: scenario files, simulation, results,
- identification and tuning.")
+dcservo simulates an RLS estimator with one forgetting factor per parameter
+feeding a sliding mode position controller with a self-tuning switching gain.
+
+This package holds libdcservo: scenario files, simulation, results,
+identification and tuning.")
 
 set(CPACK_COMPONENT_DEV_DEPENDS lib)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
@@ -149,12 +162,12 @@ set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev, nlohmann-json3-dev, libtomlplusplus-dev, libnlopt-cxx-dev")
 set(CPACK_DEBIAN_DEV_PACKAGE_SUGGESTS "pkg-config, cmake")
 set(CPACK_COMPONENT_DEV_DESCRIPTION "adaptive position control of DC motors - development files
- dcservo simulates an RLS estimator with one forgetting factor per parameter
- feeding a sliding mode position controller with a self-tuning switching gain.
- .
- This package holds the headers (the header-only numeric core and the
- library's interface), the CMake package (find_package(dcservo)) and the
- pkg-config files dcservo.pc and dcservo-io.pc.")
+dcservo simulates an RLS estimator with one forgetting factor per parameter
+feeding a sliding mode position controller with a self-tuning switching gain.
+
+This package holds the headers (the header-only numeric core and the
+library's interface), the CMake package (find_package(dcservo)) and the
+pkg-config files dcservo.pc and dcservo-io.pc.")
 
 if(TARGET dcservo_python)
   execute_process(COMMAND "${DCSERVO_PYTHON_EXECUTABLE}" -c "import sys; print('%d.%d' % sys.version_info[:2], '%d.%d' % (sys.version_info[0], sys.version_info[1] + 1))"
@@ -169,10 +182,10 @@ if(TARGET dcservo_python)
   set(CPACK_DEBIAN_PYTHON_PACKAGE_RECOMMENDS "python3-matplotlib, python3-pandas")
   set(CPACK_DEBIAN_PYTHON_PACKAGE_SUGGESTS "python3-distributed, python3-scipy")
   set(CPACK_COMPONENT_PYTHON_DESCRIPTION "adaptive position control of DC motors - Python 3 module
- dcservo simulates an RLS estimator with one forgetting factor per parameter
- feeding a sliding mode position controller with a self-tuning switching gain.
- .
- This package holds the Python 3 module dcservo: runs with NumPy results,
- step-level controllers, plots, sweeps, identification and tuning.")
+dcservo simulates an RLS estimator with one forgetting factor per parameter
+feeding a sliding mode position controller with a self-tuning switching gain.
+
+This package holds the Python 3 module dcservo: runs with NumPy results,
+step-level controllers, plots, sweeps, identification and tuning.")
 endif()
 include(CPack)
