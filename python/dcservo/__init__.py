@@ -35,9 +35,11 @@ from ._data import data_path
 from .errors import ConfigError
 from .linear import state_space
 from .results import ControllerResult, RunResult
-from .scenario import is_scenario_path, to_toml
+from .scenario import is_scenario_path as _is_scenario_path, to_toml
 from .steps import controller
 from .identify import excite, identify, tune
+
+del annotations  # the __future__ feature object: not part of the module's namespace
 
 # Names served by the compiled extension (loaded lazily, PEP 562).
 _EXTENSION_NAMES = frozenset({
@@ -88,7 +90,7 @@ def __dir__():
 
 def _source(scenario: _Any, source: str | None) -> tuple[str, str]:
     """(TOML text or path, kind) for a path or a dict."""
-    if is_scenario_path(scenario):
+    if _is_scenario_path(scenario):
         return _os.fsencode(scenario), "file"  # any OS path: bytes reach C++ unchanged
     if isinstance(scenario, _Mapping):
         return to_toml(scenario), "text"

@@ -40,8 +40,8 @@ old_libdir=$(cache CMAKE_INSTALL_LIBDIR)
 old_pydir=$(cache DCSERVO_INSTALL_PYTHONDIR)
 restore() {
   cd "$root" || return
-  cmake -S . -B "$build" -DCMAKE_INSTALL_PREFIX="$old_prefix" -DCMAKE_INSTALL_LIBDIR="$old_libdir" \
-    -DDCSERVO_INSTALL_PYTHONDIR="$old_pydir" > "$work.restore.log" 2>&1 &&
+  cmake -S . -B "$build" -DCMAKE_INSTALL_PREFIX:PATH="$old_prefix" -DCMAKE_INSTALL_LIBDIR:PATH="$old_libdir" \
+    -DDCSERVO_INSTALL_PYTHONDIR:STRING="$old_pydir" > "$work.restore.log" 2>&1 &&
     cmake --build "$build" -j"$(nproc)" --target dcservo_cli dcservo_python > "$work.restore-build.log" 2>&1 ||
     { echo "could not restore $build's install settings:"; tail -20 "$work.restore.log" "$work.restore-build.log"; }
 }
@@ -50,8 +50,8 @@ multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH)
 rm -rf "$work" && mkdir -p "$work"
 
 build_debs() {
-  cmake -S . -B "$build" -DCMAKE_INSTALL_PREFIX=/usr -DCMAKE_INSTALL_LIBDIR="lib/$multiarch" \
-    -DDCSERVO_INSTALL_PYTHONDIR=lib/python3/dist-packages > "$work/configure.log" 2>&1 &&
+  cmake -S . -B "$build" -DCMAKE_INSTALL_PREFIX:PATH=/usr -DCMAKE_INSTALL_LIBDIR:PATH="lib/$multiarch" \
+    -DDCSERVO_INSTALL_PYTHONDIR:STRING=lib/python3/dist-packages > "$work/configure.log" 2>&1 &&
     cmake --build "$build" -j"$(nproc)" --target dcservo_cli dcservo_python > "$work/build.log" 2>&1 &&
     (cd "$build" && cpack -G DEB -B "$work/cpack") > "$work/cpack.log" 2>&1 ||
     { tail -30 "$work/configure.log" "$work/build.log" "$work/cpack.log" 2>/dev/null; return 1; }

@@ -21,6 +21,14 @@ def test_all_and_dir_hold_no_helpers():
     assert not [n for n in dir(dcservo) if n.startswith("_") and n != "__version__"]
 
 
+def test_namespace_holds_no_public_helpers():
+    """Not only dir(): the module's own namespace (what ``from dcservo import *`` without
+    __all__, or a look at vars(), would show) names no imported helper."""
+    public = {n for n in vars(dcservo) if not n.startswith("_")}
+    modules = {n for n in public if type(getattr(dcservo, n)).__name__ == "module"}
+    assert public - modules <= set(dcservo.__all__), sorted(public - modules - set(dcservo.__all__))
+
+
 def test_every_public_name_resolves():
     for name in dcservo.__all__:
         assert getattr(dcservo, name) is not None, name
