@@ -11,7 +11,7 @@ if [[ "${1:-}" == "--all" ]]; then
   packages+=(python3-pytest universal-ctags octave octave-control clang libclang-rt-14-dev
              gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm chromium
              python3-pandas python3-distributed python3-nbconvert python3-ipykernel python3-setuptools python3-pip
-             python3-wheel dpkg-dev pkg-config)
+             python3-wheel dpkg-dev pkg-config lintian doxygen python3-sphinx)
 fi
 
 missing=()
