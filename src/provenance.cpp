@@ -16,7 +16,7 @@ namespace {
 using nlohmann::json;
 
 // Sections that are arrays of tables ([[...]]); the others are single tables.
-constexpr std::string_view kTableArrays[] = {"plant.schedule", "sensor.fault", "reference.add", "controller"};
+constexpr std::string_view kTableArrays[] = {"plant.schedule", "sensor.fault", "reference.add", "reference.waypoint", "controller"};
 
 bool is_table_array(std::string_view section) {
   for (auto s : kTableArrays)
@@ -164,7 +164,7 @@ json provenance_json(const ScenarioResult& r) {
   std::uint64_t samples = 0;
   for (const auto& c : r.controllers) samples = std::max<std::uint64_t>(samples, c.figures.samples);
   const std::string cmd = command_line();
-  return {{"dcservo_version", std::string(dcservo_version())},
+  json out = {{"dcservo_version", std::string(dcservo_version())},
           {"git_revision", std::string(git_revision())},
           {"command_line", cmd.empty() ? json(nullptr) : json(cmd)},
           {"integrator", integrator_run(r.scenario)},
@@ -172,6 +172,12 @@ json provenance_json(const ScenarioResult& r) {
           {"duration_run_s", double(samples) * r.scenario.sample_time_s},
           {"sample_time_s", r.scenario.sample_time_s},
           {"resolved_scenario", resolved_scenario_json(r.scenario)}};
+  if (const auto& p = r.scenario.prepared_reference; p && !p->table.empty())
+    out["reference_table"] = {{"path", p->table_path},
+                              {"digest", p->table_digest},
+                              {"rows", p->table.size()},
+                              {"velocity_column", p->table_has_velocity}};
+  return out;
 }
 
 }  // namespace dcservo::io

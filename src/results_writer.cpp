@@ -3,6 +3,7 @@
 #include "dcservo/io/csv_series.hpp"
 #include "dcservo/io/provenance.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <system_error>
 #include <unistd.h>
@@ -44,6 +45,27 @@ nlohmann::json figures_json(const Figures& f) {
   return j;
 }
 
+/// A figure that may be undefined (NaN): null in JSON.
+nlohmann::json maybe(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+nlohmann::json move_json(const MoveFigures& m) {
+  return {{"segment", m.timing.segment},
+          {"start_s", m.timing.start_s},
+          {"arrive_s", m.timing.arrive_s},
+          {"end_s", m.timing.end_s},
+          {"from_rad", m.timing.from_rad},
+          {"target_rad", m.timing.target_rad},
+          {"rise_time_s", maybe(m.rise_time_s)},
+          {"settling_time_s", maybe(m.settling_time_s)},
+          {"overshoot_pct", maybe(m.overshoot_pct)},
+          {"steady_state_error_rad", maybe(m.steady_state_error_rad)},
+          {"energy_paper_j", m.energy_paper_j},
+          {"energy_electrical_j", m.energy_electrical_j},
+          {"peak_voltage_v", m.peak_voltage_v},
+          {"peak_current_a", m.peak_current_a},
+          {"samples", m.samples}};
+}
+
 nlohmann::json controller_json(const ControllerResult& r) {
   nlohmann::json j;
   j["type"] = std::string(to_string(r.spec.type()));
@@ -52,6 +74,10 @@ nlohmann::json controller_json(const ControllerResult& r) {
   j["diverged"] = r.diverged_at_s.has_value();  // divergence.hpp
   j["diverged_at_s"] = r.diverged_at_s ? nlohmann::json(*r.diverged_at_s) : nlohmann::json(nullptr);
   if (const auto& c = r.robust_estimator_counters) j["robust_estimator"] = robust_counters_json(*c);
+  if (!r.moves.empty()) {
+    j["moves"] = nlohmann::json::array();
+    for (const auto& m : r.moves) j["moves"].push_back(move_json(m));
+  }
   return j;
 }
 

@@ -91,14 +91,18 @@ void check_parameters(const Scenario& s, const MotorParameters<double>& m, const
 std::uint64_t max_samples() noexcept { return g_max_samples.load(); }
 void set_max_samples(std::uint64_t n) noexcept { g_max_samples.store(n); }
 
-void check_scenario_file(const std::string& path) {
+void check_scenario_file(const std::string& path, std::string_view what) {
   const std::string shown = display_path(path);
+  const bool scenario = what == "scenario file";
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
-    throw ConfigError(shown, 0, 0, "", std::string("cannot open the scenario file: ") + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw ConfigError(shown, 0, 0, "", "is a folder; give a scenario file (.toml) inside it");
+    throw ConfigError(shown, 0, 0, "", "cannot open the " + std::string(what) + ": " + std::strerror(errno));
+  if (S_ISDIR(st.st_mode))
+    throw ConfigError(shown, 0, 0, "", scenario ? "is a folder; give a scenario file (.toml) inside it"
+                                                : "is a folder; give the " + std::string(what));
   if (!S_ISREG(st.st_mode))
-    throw ConfigError(shown, 0, 0, "", "is not a regular file (a device, pipe or socket); give a TOML file");
+    throw ConfigError(shown, 0, 0, "", std::string("is not a regular file (a device, pipe or socket); give ") +
+                                           (scenario ? "a TOML file" : "the " + std::string(what)));
   if (std::uintmax_t(st.st_size) > kMaxScenarioFileBytes)
     throw ConfigError(shown, 0, 0, "", "is " + std::to_string(st.st_size) + " bytes (allowed: at most " +
                                            std::to_string(kMaxScenarioFileBytes) + ")");

@@ -3,7 +3,10 @@
 // then the rules between keys (check_relations). Every failure is a
 // ConfigError naming file, line, key and the allowed values.
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -30,6 +33,31 @@ double PlantInertia::total(Attachment attachment) const noexcept {
   const double hub = 0.5 * hub_mass_kg * std::pow(hub_radius_m, 2);
   const double disk = 0.5 * disk_mass_kg * std::pow(disk_radius_m, 2);
   return rotor_inertia_kgm2 + hub + (attachment == Attachment::disk ? disk : 0.0) + added_inertia_kgm2;
+}
+
+std::vector<SegmentTiming> Scenario::move_segments() const {
+  std::vector<SegmentTiming> out;
+  if (reference_type == ReferenceKind::move && prepared_reference) {
+    out = prepared_reference->segments;
+    for (SegmentTiming& s : out) {
+      s.from_rad += reference.offset_rad();
+      s.target_rad += reference.offset_rad();
+    }
+  } else if (reference_type == ReferenceKind::step) {
+    std::vector<ReferenceComponent<double>> steps;
+    for (int n = 0; n < reference.size(); ++n)
+      if (reference.component(n).kind == ReferenceKind::step) steps.push_back(reference.component(n));
+    std::stable_sort(steps.begin(), steps.end(), [](const auto& a, const auto& b) { return a.start_s < b.start_s; });
+    double angle = reference.offset_rad();
+    for (std::size_t n = 0; n < steps.size(); ++n) {
+      const auto& c = steps[n];
+      const double end = n + 1 < steps.size() ? steps[n + 1].start_s : HUGE_VAL;
+      out.push_back({std::uint32_t(n + 1), c.start_s, c.start_s + c.rise_time_s, end, angle, angle + c.height_rad});
+      angle += c.height_rad;
+    }
+  }
+  for (SegmentTiming& s : out) s.end_s = std::min(s.end_s, duration_s);
+  return out;
 }
 
 LoopSettings<double> Scenario::loop_settings() const noexcept {
@@ -121,20 +149,139 @@ void read_sensor(const TableReader& top, Scenario& sc, Places& places) {
                    [](const SensorFault& a, const SensorFault& b) { return a.first_sample < b.first_sample; });
 }
 
+/// FNV-1a 64 of bytes, as "fnv1a64:<16 hex digits>" (the digest of a reference table).
+std::string fnv1a64_text(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return "fnv1a64:" + std::string(buf);
+}
+
+inline constexpr std::size_t kMaxWaypoints = 100000;
+
+std::vector<std::string> split_cells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::istringstream s(line);
+  while (std::getline(s, cell, ',')) {
+    const auto first = cell.find_first_not_of(" \t\r\"");
+    const auto last = cell.find_last_not_of(" \t\r\"");
+    cells.push_back(first == std::string::npos ? std::string() : cell.substr(first, last - first + 1));
+  }
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+/// The rows of a reference CSV (t_s, angle_rad, optional velocity_rad_per_s),
+/// checked like a log: header names, finite numbers, strictly increasing time;
+/// a problem throws ConfigError naming the file and row (1 = the header).
+void parse_reference_csv(const std::string& text, const std::string& shown, PreparedReference& out) {
+  std::istringstream in(text);
+  std::string line;
+  const auto fail = [&](std::size_t row, const std::string& column, const std::string& problem) {
+    throw ConfigError(shown, int(row), 0, column.empty() ? "" : column, "row " + std::to_string(row) + ": " + problem);
+  };
+  if (!std::getline(in, line)) fail(1, "", "empty file (expected a header row t_s,angle_rad[,velocity_rad_per_s])");
+  const std::vector<std::string> header = split_cells(line);
+  const auto find = [&](std::string_view name) {
+    for (std::size_t n = 0; n < header.size(); ++n)
+      if (header[n] == name) return int(n);
+    return -1;
+  };
+  const int ct = find("t_s"), ca = find("angle_rad"), cv = find("velocity_rad_per_s");
+  if (ct < 0 || ca < 0) fail(1, ct < 0 ? "t_s" : "angle_rad", "missing column (the header must name t_s and angle_rad)");
+  out.table_has_velocity = cv >= 0;
+  std::size_t row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> cells = split_cells(line);
+    const auto number = [&](int column) {
+      const std::string& name = header[std::size_t(column)];
+      if (std::size_t(column) >= cells.size() || cells[std::size_t(column)].empty()) fail(row, name, "empty cell");
+      const std::string& cell = cells[std::size_t(column)];
+      char* end = nullptr;
+      errno = 0;
+      const double x = std::strtod(cell.c_str(), &end);
+      if (end != cell.c_str() + cell.size() || errno == ERANGE) fail(row, name, "not a number: '" + safe_text(cell) + "'");
+      if (!std::isfinite(x)) fail(row, name, "not finite: '" + safe_text(cell) + "'");
+      return x;
+    };
+    TablePoint p{number(ct), number(ca), cv >= 0 ? number(cv) : 0.0};
+    if (!(p.t_s >= 0.0)) fail(row, "t_s", "negative time " + number_text(p.t_s) + " (allowed: t_s ≥ 0)");
+    if (!out.table.empty() && !(p.t_s > out.table.back().t_s))
+      fail(row, "t_s", "time " + number_text(p.t_s) + " not after the previous row's " + number_text(out.table.back().t_s) +
+                           " (t_s must increase strictly)");
+    out.table.push_back(p);
+  }
+  if (out.table.size() < 2) fail(row, "", "fewer than two rows of data (allowed: two or more)");
+  if (!out.table_has_velocity) estimate_table_velocities(out.table);
+}
+
 void read_reference(const TableReader& top, Scenario& sc) {
   const toml::table* t = top.subtable("reference");
   TableReader ref(sc.source, t ? *t : kEmpty, "reference");
   ReferenceSpec spec;
-  ref.read(spec, fields_of<ReferenceSpec>(), {"add"}, {}, kNothing);
+  ref.read(spec, fields_of<ReferenceSpec>(), {"add", "waypoint"}, {}, kNothing);
   sc.reference_type = spec.component.kind;
+  sc.settling_band_fraction = spec.settling_band_fraction;
   sc.reference = Reference<double>(spec.component, spec.offset_rad);
   for (const toml::table* e : ref.table_array("add")) {
     TableReader add(sc.source, *e, "reference.add");
     ReferenceComponent<double> c;
     add.read(c, fields_of<ReferenceComponent<double>>(), {}, {"type"}, kNothing);
+    if (c.kind == ReferenceKind::move || c.kind == ReferenceKind::table)
+      add.fail("type", "'" + std::string(enum_text(c.kind)) +
+                           "' is a [reference] type only (allowed here: ramp, sine, step)");
     if (!sc.reference.add(c))
       add.fail_at(e->source(), "type", "too many components (allowed: at most " +
                                            std::to_string(Reference<double>::kMaxComponents) + " in all)");
+  }
+  const auto waypoints = ref.table_array("waypoint");
+  if (spec.component.kind != ReferenceKind::move && !waypoints.empty())
+    ref.fail("waypoint", "[[reference.waypoint]] does not apply to reference type '" +
+                             std::string(enum_text(spec.component.kind)) + "' (applies to: move)");
+  if (spec.component.kind == ReferenceKind::move) {
+    if (!(spec.limits.max_velocity_rad_per_s > 0.0))
+      ref.fail("max_velocity_rad_per_s", "required > 0 for type = \"move\" (allowed: number in (0, inf))");
+    if (!(spec.limits.max_acceleration_rad_per_s2 > 0.0))
+      ref.fail("max_acceleration_rad_per_s2", "required > 0 for type = \"move\" (allowed: number in (0, inf))");
+    if (waypoints.empty()) ref.fail("waypoint", "type = \"move\" needs one or more [[reference.waypoint]] tables");
+    if (waypoints.size() > kMaxWaypoints)
+      ref.fail("waypoint", std::to_string(waypoints.size()) + " waypoints (allowed: at most " +
+                               std::to_string(kMaxWaypoints) + ")");
+    auto prepared = std::make_shared<PreparedReference>();
+    for (const toml::table* e : waypoints) {
+      TableReader w(sc.source, *e, "reference.waypoint", ref.selectors());
+      Waypoint wp;
+      w.read(wp, fields_of<Waypoint>(), {}, {"angle_rad"}, kNothing);
+      prepared->waypoints.push_back(wp);
+    }
+    prepared->phases.resize(kPhasesPerWaypoint * prepared->waypoints.size());
+    prepared->segments.resize(prepared->waypoints.size());
+    const std::size_t n = build_profile(0.0, prepared->waypoints, spec.limits, prepared->phases, prepared->segments);
+    prepared->phases.resize(n);
+    sc.reference.set_profile(prepared->phases);
+    sc.prepared_reference = std::move(prepared);
+  }
+  if (spec.component.kind == ReferenceKind::table) {
+    if (!ref.has("path")) ref.fail("path", "required for type = \"table\" (a CSV file, relative to the scenario file)");
+    const toml::node* node = ref.table().get("path");
+    const toml::source_region& where = node->source();
+    const fs::path scenario_file = where.path && !where.path->empty() ? fs::path(*where.path) : fs::path(sc.source);
+    fs::path csv(spec.path);
+    if (csv.is_relative()) csv = scenario_file.parent_path() / csv;
+    auto prepared = std::make_shared<PreparedReference>();
+    prepared->table_path = spec.path;
+    const std::string text = read_input_file(csv, "reference table");
+    prepared->table_digest = fnv1a64_text(text);
+    parse_reference_csv(text, display_path(csv), *prepared);
+    sc.reference.set_table(prepared->table);
+    sc.prepared_reference = std::move(prepared);
   }
 }
 
@@ -327,14 +474,16 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
   return load_text(text, source_name, fs::path(source_name), extends);
 }
 
-std::string read_scenario_file(const fs::path& path) {
-  check_scenario_file(path.string());
+std::string read_input_file(const fs::path& path, std::string_view what) {
+  check_scenario_file(path.string(), what);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(display_path(path), 0, 0, "", "cannot open the scenario file");
+  if (!in) throw ConfigError(display_path(path), 0, 0, "", "cannot open the " + std::string(what));
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
 }
+
+std::string read_scenario_file(const fs::path& path) { return read_input_file(path, "scenario file"); }
 
 Scenario load_scenario_file(const std::string& path) {
   return load_text(read_scenario_file(path), display_path(path), fs::path(path), ExtendsPolicy::resolve);

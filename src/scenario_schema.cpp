@@ -71,6 +71,7 @@ std::vector<KeySpec> build() {
   b.table("sensor.fault", FaultSpec{}, fields_of<FaultSpec>(), {"at_s", "kind"});
   b.table("reference", ReferenceSpec{}, fields_of<ReferenceSpec>(), {});
   b.table("reference.add", ReferenceComponent<double>{}, fields_of<ReferenceComponent<double>>(), {"type"});
+  b.table("reference.waypoint", Waypoint{}, fields_of<Waypoint>(), {"angle_rad"});
   b.table("controller", ControllerKeys{}, fields_of<ControllerKeys>(), {"type"});
   return b.rows;
 }
@@ -146,7 +147,7 @@ std::string schema_markdown() {
     if (s.section != current) {
       current = s.section;
       std::string title = current.empty() ? std::string("top level") : "[" + std::string(current) + "]";
-      if (current == "plant.schedule" || current == "reference.add" || current == "controller" ||
+      if (current == "plant.schedule" || current == "reference.add" || current == "reference.waypoint" || current == "controller" ||
           current == "sensor.fault")
         title = "[[" + std::string(current) + "]]";
       os << "\n## " << title << "\n\n| key | allowed | default | unit | applies to | meaning |\n|---|---|---|---|---|---|\n";

@@ -23,6 +23,8 @@ struct ScenarioDocument {
 /// The text of a scenario file, after check_scenario_file (scenario_limits.hpp).
 /// Throws ConfigError naming the file (shown by display_path).
 [[nodiscard]] std::string read_scenario_file(const std::filesystem::path& path);
+/// The same bounded read for another input file (a reference table): `what` names it in messages.
+[[nodiscard]] std::string read_input_file(const std::filesystem::path& path, std::string_view what);
 
 /// Parses a scenario's TOML and resolves `extends` (scenario_extends.cpp):
 /// bases relative to the folder of `location`, the file's real path (which

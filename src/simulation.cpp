@@ -20,6 +20,8 @@ Reference<To> convert_reference(const Reference<double>& r) {
   Reference<To> out;
   out.set_offset_rad(To(r.offset_rad()));
   for (int n = 0; n < r.size(); ++n) out.add(convert<ReferenceComponent<To>>(r.component(n)));
+  out.set_profile(r.profile());
+  out.set_table(r.table());
   return out;
 }
 
@@ -83,15 +85,20 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, const Sam
   loop.use_reference_table(table);
   ControllerResult result;
   result.spec = spec;
+  for (const SegmentTiming& s : sc.move_segments()) result.moves.push_back(MoveFigures{s});
+  MoveFiguresAccumulator moves(result.moves, sc.settling_band_fraction, settings.nominal_resistance_ohm,
+                               settings.nominal_backemf_v_s_per_rad);
   if (poll && !loop.done()) poll();
   result.figures = loop.run([&](const SampleRecord<Scalar>& r) {
     if (sink) sink(signal_values(r));
+    moves.add(r, settings.sample_time_s);
     const Divergence d = divergence(r, loop.motor().state());
     if (d != Divergence::none && !result.diverged_at_s) result.diverged_at_s = double(r.time_s);
     if (d == Divergence::non_finite) return false;
     if (poll && loop.sample_index() % kPollSamples == 0 && !loop.done()) poll();
     return true;
   });
+  moves.finish();
   if (const auto* smc = std::get_if<SlidingModeController<Scalar>>(&loop.controller().variant()))
     if (spec.smc()->estimator.method == EstimatorMethod::robust)
       result.robust_estimator_counters = smc->estimator().robust().counters();

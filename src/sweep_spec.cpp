@@ -244,7 +244,7 @@ KeyPath resolve(std::string_view full, const toml::table& base, const Scenario& 
       p.steps.push_back({section});
     } else if (parts.size() == 4 && is_all_digits(parts[2]) &&
                ((parts[0] == "plant" && parts[1] == "schedule") || (parts[0] == "sensor" && parts[1] == "fault") ||
-                (parts[0] == "reference" && parts[1] == "add"))) {
+                (parts[0] == "reference" && (parts[1] == "add" || parts[1] == "waypoint")))) {
       section = parts[0] + "." + parts[1];
       key = parts[3];
       const std::size_t index = std::size_t(std::stoull(parts[2]));

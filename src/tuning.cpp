@@ -68,7 +68,16 @@ Evaluation evaluate(const ControllerSpec& spec, const std::vector<Scenario>& set
   for (const Scenario& base : set) {
     Scenario s = base;
     s.controllers = {spec};
-    const Figures f = run_controller<double>(s, 0, false).figures;
+    const ControllerResult run = run_controller<double>(s, 0, false);
+    const Figures& f = run.figures;
+    double settling = 0.0;
+    int moving = 0;
+    for (const MoveFigures& m : run.moves) {
+      if (m.timing.target_rad == m.timing.from_rad) continue;
+      settling += std::isfinite(m.settling_time_s) ? m.settling_time_s : m.timing.end_s - m.timing.start_s;
+      ++moving;
+    }
+    e.settling_time_s += (moving > 0 ? settling / moving : 0.0) / double(set.size());
     const bool finite = std::isfinite(f.rms_error_deg) && std::isfinite(f.energy_paper_j);
     if (!finite || f.saturation_fraction > o.max_saturation) e.feasible = false;
     excess += finite ? std::max(0.0, f.saturation_fraction - o.max_saturation) : 1.0;
@@ -76,7 +85,8 @@ Evaluation evaluate(const ControllerSpec& spec, const std::vector<Scenario>& set
     e.energy_paper_j += f.energy_paper_j / double(set.size());
     e.saturation_fraction = std::max(e.saturation_fraction, f.saturation_fraction);
   }
-  e.objective = e.feasible ? e.rms_error_deg + o.energy_weight * e.energy_paper_j : kInfeasible * (1.0 + excess);
+  const double error_term = o.objective == TuningObjective::settling ? e.settling_time_s : e.rms_error_deg;
+  e.objective = e.feasible ? error_term + o.energy_weight * e.energy_paper_j : kInfeasible * (1.0 + excess);
   return e;
 }
 
@@ -122,6 +132,11 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
   result.options = options;
   for (const auto& s : set) result.scenarios.push_back(s.source);
   const Scenario& main = set.front();
+  if (options.objective == TuningObjective::settling)
+    for (const Scenario& s : set)
+      if (s.move_segments().empty())
+        throw ConfigError(s.source, 0, 0, "reference.type",
+                          "the settling-time objective needs moves (allowed: type = \"move\" or \"step\")");
   result.controllers.resize(main.controllers.size());
   int planned = 0;
   for (const auto& c : main.controllers) {
@@ -244,17 +259,26 @@ std::string tuned_toml(const std::string& scenario_toml, const TuningResult& res
     write_gains(*t, result.controllers[i].type, result.controllers[i].tuned.gains);
   }
   std::ostringstream s;
-  s << "# Tuned by dcservo tune (docs/identify-and-tune.md): J = rms_error_deg + "
+  s << "# Tuned by dcservo tune (docs/identify-and-tune.md): J = "
+    << (result.options.objective == TuningObjective::settling ? "settling_time_s" : "rms_error_deg") << " + "
     << result.options.energy_weight << "·energy_paper_j, mean over " << result.scenarios.size() << " scenario(s)\n";
   s << doc << "\n";
   return s.str();
 }
 
+namespace {
+std::string result_objective_text(TuningObjective o) {
+  return o == TuningObjective::settling
+             ? "mean over scenarios of settling_time_s (mean over the moving segments) + energy_weight * energy_paper_j"
+             : "mean over scenarios of rms_error_deg + energy_weight * energy_paper_j";
+}
+}  // namespace
+
 nlohmann::json tuning_json(const TuningResult& r) {
   nlohmann::json j;
   j["scenarios"] = r.scenarios;
   j["energy_weight"] = r.options.energy_weight;
-  j["objective"] = "mean over scenarios of rms_error_deg + energy_weight * energy_paper_j";
+  j["objective"] = result_objective_text(r.options.objective);
   j["max_saturation"] = r.options.max_saturation;
   j["seed"] = r.options.seed;
   j["wall_time_s"] = r.wall_time_s;
@@ -267,6 +291,7 @@ nlohmann::json tuning_json(const TuningResult& r) {
   auto figures = [](const Evaluation& e) {
     return nlohmann::json{{"objective", e.objective},
                           {"rms_error_deg", e.rms_error_deg},
+                          {"settling_time_s", e.settling_time_s},
                           {"energy_paper_j", e.energy_paper_j},
                           {"max_saturation_fraction", e.saturation_fraction},
                           {"feasible", e.feasible}};

@@ -7,8 +7,15 @@
 //   step:  θ_d = h·s(τ/T_r), s(x) = 10x³ − 15x⁴ + 6x⁵ on [0, 1] (minimum-jerk
 //          smoothing over rise time T_r; T_r = 0 gives the ideal step with
 //          ω_d = ω̇_d = 0), s = 1 for x ≥ 1.
-// plus a constant offset. Output: θ_d [rad], ω_d [rad/s], ω̇_d [rad/s²] at t.
-// Preconditions: finite parameters, frequency ≥ 0, rise time ≥ 0.
+//   move:  a prepared profile through waypoints (motion_profile.hpp), held
+//          by the caller and seen through a span
+//   table: a prepared recorded reference (reference_table.hpp), likewise
+// plus a constant offset. Output: θ_d [rad], ω_d [rad/s], ω̇_d [rad/s²] at t
+// and the segment index (the move in progress: a step component counts 1 from
+// its start, a move profile its segment n = 1, 2, …; 0 for ramps, sines, tables),
+// so that a controller sees a new move start (self_tuning.hpp, reaching = "aware").
+// Preconditions: finite parameters, frequency ≥ 0, rise time ≥ 0; the
+// profile and table outlive the Reference (the loader keeps them).
 #pragma once
 
 #include <array>
@@ -17,7 +24,12 @@
 #include <cstddef>
 #include <span>
 
+#include <algorithm>
+#include <cstdint>
+
+#include "dcservo/motion_profile.hpp"
 #include "dcservo/parameter_fields.hpp"
+#include "dcservo/reference_table.hpp"
 
 namespace dcservo {
 
@@ -26,12 +38,17 @@ struct ReferenceSample {
   Scalar angle_rad = Scalar(0);
   Scalar velocity_rad_per_s = Scalar(0);
   Scalar acceleration_rad_per_s2 = Scalar(0);
+  std::uint32_t segment = 0;
   friend bool operator==(const ReferenceSample&, const ReferenceSample&) = default;
 };
 
-enum class ReferenceKind { ramp, sine, step };
-constexpr std::array<EnumText<ReferenceKind>, 3> enum_table(EnumTag<ReferenceKind>) noexcept {
-  return {{{"ramp", ReferenceKind::ramp}, {"sine", ReferenceKind::sine}, {"step", ReferenceKind::step}}};
+enum class ReferenceKind { ramp, sine, step, move, table };
+constexpr std::array<EnumText<ReferenceKind>, 5> enum_table(EnumTag<ReferenceKind>) noexcept {
+  return {{{"ramp", ReferenceKind::ramp},
+           {"sine", ReferenceKind::sine},
+           {"step", ReferenceKind::step},
+           {"move", ReferenceKind::move},
+           {"table", ReferenceKind::table}}};
 }
 
 template <typename Scalar>
@@ -59,14 +76,17 @@ struct ReferenceComponent {
         return {amplitude_rad * s, amplitude_rad * w * c, -amplitude_rad * w * w * s};
       }
       case ReferenceKind::step: {
-        if (rise_time_s <= Scalar(0) || tau >= rise_time_s) return {height_rad, Scalar(0), Scalar(0)};
+        if (rise_time_s <= Scalar(0) || tau >= rise_time_s) return {height_rad, Scalar(0), Scalar(0), 1};
         const Scalar x = tau / rise_time_s;
         const Scalar x2 = x * x, x3 = x2 * x;
         const Scalar s = x3 * (Scalar(10) - Scalar(15) * x + Scalar(6) * x2);
         const Scalar ds = Scalar(30) * x2 * (Scalar(1) - Scalar(2) * x + x2);
         const Scalar dds = Scalar(60) * x * (Scalar(1) - Scalar(3) * x + Scalar(2) * x2);
-        return {height_rad * s, height_rad * ds / rise_time_s, height_rad * dds / (rise_time_s * rise_time_s)};
+        return {height_rad * s, height_rad * ds / rise_time_s, height_rad * dds / (rise_time_s * rise_time_s), 1};
       }
+      case ReferenceKind::move:   // the prepared profile (Reference::set_profile)
+      case ReferenceKind::table:  // the prepared table (Reference::set_table)
+        return {};
     }
     return {};
   }
@@ -111,6 +131,13 @@ class Reference {
   void set_offset_rad(Scalar offset_rad) noexcept { offset_rad_ = offset_rad; }
   [[nodiscard]] Scalar offset_rad() const noexcept { return offset_rad_; }
 
+  /// The prepared move profile (motion_profile.hpp) added to the components; empty: none.
+  void set_profile(std::span<const ProfilePhase> phases) noexcept { profile_ = phases; }
+  /// The prepared recorded reference (reference_table.hpp) added to the components; empty: none.
+  void set_table(std::span<const TablePoint> rows) noexcept { table_ = rows; }
+  [[nodiscard]] std::span<const ProfilePhase> profile() const noexcept { return profile_; }
+  [[nodiscard]] std::span<const TablePoint> table() const noexcept { return table_; }
+
   [[nodiscard]] ReferenceSample<Scalar> evaluate(Scalar t_s) const noexcept {
     ReferenceSample<Scalar> r{offset_rad_, Scalar(0), Scalar(0)};
     for (int n = 0; n < count_; ++n) {
@@ -118,18 +145,39 @@ class Reference {
       r.angle_rad += c.angle_rad;
       r.velocity_rad_per_s += c.velocity_rad_per_s;
       r.acceleration_rad_per_s2 += c.acceleration_rad_per_s2;
+      r.segment += c.segment;
+    }
+    if (!profile_.empty()) {
+      const ProfileValue p = evaluate_profile(profile_, double(t_s));
+      r.angle_rad += Scalar(p.angle_rad);
+      r.velocity_rad_per_s += Scalar(p.velocity_rad_per_s);
+      r.acceleration_rad_per_s2 += Scalar(p.acceleration_rad_per_s2);
+      r.segment += p.segment;
+    }
+    if (!table_.empty()) {
+      const TableValue p = evaluate_table(table_, double(t_s));
+      r.angle_rad += Scalar(p.angle_rad);
+      r.velocity_rad_per_s += Scalar(p.velocity_rad_per_s);
+      r.acceleration_rad_per_s2 += Scalar(p.acceleration_rad_per_s2);
     }
     return r;
   }
   [[nodiscard]] int size() const noexcept { return count_; }
   [[nodiscard]] const ReferenceComponent<Scalar>& component(int n) const noexcept { return components_[n]; }
-  /// Member-wise (the unused components are default-constructed on both sides).
-  friend bool operator==(const Reference&, const Reference&) = default;
+  /// Member-wise (the unused components are default-constructed on both
+  /// sides), the profile and table by their contents.
+  friend bool operator==(const Reference& x, const Reference& y) noexcept {
+    return x.components_ == y.components_ && x.count_ == y.count_ && x.offset_rad_ == y.offset_rad_ &&
+           std::equal(x.profile_.begin(), x.profile_.end(), y.profile_.begin(), y.profile_.end()) &&
+           std::equal(x.table_.begin(), x.table_.end(), y.table_.begin(), y.table_.end());
+  }
 
  private:
   std::array<ReferenceComponent<Scalar>, kMaxComponents> components_{};
   int count_ = 0;
   Scalar offset_rad_ = Scalar(0);
+  std::span<const ProfilePhase> profile_{};
+  std::span<const TablePoint> table_{};
 };
 
 /// θ_d, ω_d, ω̇_d at t_k = k·Ts for k = 0 … out.size() − 1, evaluated exactly

@@ -5,6 +5,7 @@
 //   v_cmd = (c·e₂ + ρ·sign(σ)) / B̂,  sign(0) = 0                    (Eq. 30)
 //   fixed ρ:     ρ = rho
 //   adaptive ρ:  ρ = self_tuned_rho(D), D = ω̇_d + Â ω_m            (Table 1, Eqs. 31–32)
+//                (+ ρ_R with reaching = "aware": self_tuning.hpp, docs/model.md §6)
 //                (+ d̂ with method = "robust" and load_in_self_tuning: an extension,
 //                 docs/robust-estimation.md; 0 for the paper method)
 //   load_feedforward (robust, off by default; an extension of Eq. 30):
@@ -70,6 +71,7 @@ class SlidingModeController {
 
   void reset() noexcept {
     estimator_.reset();
+    reaching_.reset();
     signals_ = {};
   }
 
@@ -87,7 +89,10 @@ class SlidingModeController {
             : self_tuned_rho(p.self_tuning,
                              disturbance_estimate(in.reference.acceleration_rad_per_s2,
                                                   theta_hat.a_per_s, in.measurement.velocity_rad_per_s) +
-                                 estimator_.self_tuning_load());
+                                 estimator_.self_tuning_load()) +
+                  (p.mode == SwitchingGainMode::adaptive && p.self_tuning.reaching == ReachingMode::aware
+                       ? reaching_.update(in.reference.segment, sigma, in.sample_time_s, p.self_tuning.reaching_time_s)
+                       : Scalar(0));
     signals_.angle_error_rad = e1;
     signals_.velocity_error_rad_per_s = e2;
     signals_.sliding_variable = sigma;
@@ -107,6 +112,7 @@ class SlidingModeController {
  private:
   SlidingModeParameters<Scalar> parameters_{};
   Estimator<Scalar> estimator_{};
+  ReachingTerm<Scalar> reaching_{};
   ControllerSignals<Scalar> signals_{};
 };
 

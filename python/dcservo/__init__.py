@@ -116,7 +116,8 @@ def run(scenario: Any, *, source: str | None = None) -> RunResult:
     for c in raw["controllers"]:
         summary = dict(c["summary"])
         name, typ = summary.pop("name"), summary.pop("type")
-        controllers.append(ControllerResult(name, typ, summary, c["signals"]))
+        moves = summary.pop("moves", [])
+        controllers.append(ControllerResult(name, typ, summary, c["signals"], moves))
     return RunResult(raw["scenario"], controllers, raw.get("provenance"))
 
 def sweep(spec: Any, client: Any = None, **options):

@@ -55,7 +55,7 @@ import matplotlib.pyplot as plt
 __all__ = [
     "FIGURES", "CONTROLLER_ORDER", "REQUIRED_COLUMNS", "MissingColumnsError",
     "load_run_dir", "plot", "plot_angle", "plot_error", "plot_estimates", "plot_rho", "plot_voltage",
-    "plot_phase", "plot_energy", "plot_figures", "plot_run_dir", "plot_paper_dir", "write_report",
+    "plot_phase", "plot_energy", "plot_moves", "plot_figures", "plot_run_dir", "plot_paper_dir", "write_report",
     "plot_sweep_histograms", "plot_sweep_scatter", "plot_sweep_dir", "write_sweep_report",
 ]
 
@@ -370,6 +370,47 @@ def plot_energy(results, ax=None, fig=None, title: str = "cumulative energy (Eq.
     for n, name in enumerate(names):
         s = data[name]
         ax.plot(s["t_s"], s["energy_paper_j"], color=_color(name, n), lw=1.0, label=name)
+    _legend(ax)
+    return fig
+
+
+def plot_moves(results, ax=None, fig=None, title: str = "moves", band_fraction: float | None = None):
+    """The move figure: desired θ_d and actual θ [deg] of each controller, the
+    settling band around each segment's target (shaded, from the segment's start
+    to its end) and a mark at each controller's settling time (docs/model.md §9,
+    "Figures per move"). results: a RunResult or ControllerResult of a move or
+    step scenario (it needs their ``moves``); returns the Figure."""
+    controllers = list(results) if hasattr(results, "controllers") else [results]
+    if not controllers or not any(getattr(c, "moves", None) for c in controllers):
+        raise ValueError("plot 'moves' needs the results of a move or step reference (no segments in these results)")
+    if band_fraction is None:
+        prov = getattr(results, "provenance", {}) or {}
+        band_fraction = (prov.get("resolved_scenario", {}).get("reference", {}) or {}).get("settling_band_fraction")
+        band_fraction = 0.02 if band_fraction is None else float(band_fraction)
+    fig, ax = _axes(ax, fig, title, "angle [deg]")
+    first = controllers[0]
+    s0 = first.signals
+    t_end = float(s0["t_s"][-1]) if len(s0["t_s"]) else 0.0
+    if "theta_ref_rad" in s0:
+        ax.plot(s0["t_s"], np.asarray(s0["theta_ref_rad"]) * _RAD2DEG, color="black", lw=1.4, ls="--", label="desired")
+    for m in first.moves:
+        d = abs(m["target_rad"] - m["from_rad"])
+        if d <= 0:
+            continue
+        end = min(m["end_s"], t_end) if m["end_s"] is not None else t_end
+        half = band_fraction * d * _RAD2DEG
+        tgt = m["target_rad"] * _RAD2DEG
+        ax.fill_between([m["start_s"], end], tgt - half, tgt + half, color="0.6", alpha=0.25, lw=0,
+                        label=f"±{100 * band_fraction:g} % band" if m is first.moves[0] else None)
+    for n, c in enumerate(controllers):
+        color = _color(c.name, n)
+        ax.plot(c.signals["t_s"], np.asarray(c.signals["theta_rad"]) * _RAD2DEG, color=color, lw=1.0, label=c.name)
+        for m in c.moves:
+            if m.get("settling_time_s") is None:
+                continue
+            ts = m["start_s"] + m["settling_time_s"]
+            ax.axvline(ts, color=color, lw=0.7, ls=":")
+            ax.plot([ts], [m["target_rad"] * _RAD2DEG], marker="o", ms=4, color=color)
     _legend(ax)
     return fig
 

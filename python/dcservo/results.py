@@ -41,16 +41,22 @@ def figures_table(controllers, fmt: str = "html") -> str:
 class ControllerResult:
     """One controller's run: ``name``, ``type``, ``figures`` (docs/model.md §9, the
     keys of summary.json, units in the key names) and ``signals`` ({name: NumPy
-    array}, the CSV columns: ``t_s`` [s], ``theta_rad`` [rad], ``voltage_v`` [V], ...)."""
+    array}, the CSV columns: ``t_s`` [s], ``theta_rad`` [rad], ``voltage_v`` [V], ...)
+    and ``moves`` (summary.json's "moves": one dict per segment of a move or step
+    reference, docs/model.md §9 "Figures per move"; empty for other references)."""
 
-    __slots__ = ("name", "type", "figures", "signals")
+    __slots__ = ("name", "type", "figures", "signals", "moves")
 
-    def __init__(self, name: str, type: str, figures: dict, signals: dict):
+    def __init__(self, name: str, type: str, figures: dict, signals: dict, moves: list | None = None):
         self.name, self.type, self.figures, self.signals = name, type, figures, signals
+        self.moves = list(moves or [])
 
     def summary(self) -> dict:
-        """The object summary.json holds for this controller: {"type", "name", ...figures}."""
-        return {"type": self.type, "name": self.name, **self.figures}
+        """The object summary.json holds for this controller: {"type", "name", ...figures[, "moves"]}."""
+        out = {"type": self.type, "name": self.name, **self.figures}
+        if self.moves:
+            out["moves"] = self.moves
+        return out
 
     def __getitem__(self, key: str):
         if key in self.signals:
@@ -65,8 +71,10 @@ class ControllerResult:
 
     def plot(self, figure: str = "angle", ax=None, fig=None):
         """Draws one figure of the paper's set ('angle', 'error', 'estimates', 'rho',
-        'voltage', 'phase', 'energy') for this controller; returns the matplotlib Figure."""
+        'voltage', 'phase', 'energy') or 'moves' for this controller; returns the matplotlib Figure."""
         from . import plot as _plot
+        if figure == "moves":
+            return _plot.plot_moves(self, ax=ax, fig=fig)
         return _plot.plot(figure, {self.name: self.signals}, ax=ax, fig=fig)
 
     def __repr__(self) -> str:
@@ -105,6 +113,13 @@ class RunResult:
         return self.controllers[key]
 
     @property
+    def moves(self) -> list[dict]:
+        """The figures per move of every controller (docs/model.md §9, "Figures per
+        move"): one dict per controller and segment, with a ``controller`` key first,
+        ready for ``pandas.DataFrame(result.moves)``. Null figures are None."""
+        return [{"controller": c.name, **m} for c in self.controllers for m in c.moves]
+
+    @property
     def names(self) -> list[str]:
         """Controller names in scenario order."""
         return [c.name for c in self.controllers]
@@ -138,8 +153,11 @@ class RunResult:
 
     def plot(self, figure: str = "angle", ax=None, fig=None):
         """Draws one figure of the paper's set ('angle', 'error', 'estimates', 'rho',
-        'voltage', 'phase', 'energy') with every controller; returns the matplotlib Figure."""
+        'voltage', 'phase', 'energy') or 'moves' (θ, θ_d, the settling band and the
+        settling marks of each segment) with every controller; returns the matplotlib Figure."""
         from . import plot as _plot
+        if figure == "moves":
+            return _plot.plot_moves(self, ax=ax, fig=fig)
         return _plot.plot(figure, self, ax=ax, fig=fig)
 
     def __repr__(self) -> str:

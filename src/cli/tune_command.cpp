@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -69,6 +70,12 @@ Command add_tune_command(CLI::App& app) {
   cmd->add_option("--out", o->out_dir, "Output folder: tuned.toml, tuning.json, pareto.csv, pareto.png")->capture_default_str();
   cmd->add_option("--energy-weight", o->tuning.energy_weight, "W in J = rms_error_deg + W·energy_paper_j [deg/J]")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--objective", o->tuning.objective,
+                  "rms-energy: J = rms_error_deg + W·energy_paper_j; settling: J = mean settling time of the moves [s] "
+                  "+ W·energy_paper_j (W in s/J; move or step scenarios)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, TuningObjective>{
+          {"rms-energy", TuningObjective::rms_energy}, {"settling", TuningObjective::settling}}))
+      ->default_str("rms-energy");
   cmd->add_option("--max-saturation", o->tuning.max_saturation, "Largest saturation_fraction allowed")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--global-evaluations", o->tuning.global_evaluations_per_gain, "DIRECT-L evaluations per gain")

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -18,6 +19,7 @@
 #include "dcservo/closed_loop.hpp"
 #include "dcservo/encoder_sensor.hpp"
 #include "dcservo/lqr_controller.hpp"
+#include "dcservo/motion_profile.hpp"
 #include "dcservo/pid.hpp"
 #include "dcservo/reference.hpp"
 #include "dcservo/sensor_faults.hpp"
@@ -130,10 +132,26 @@ struct FaultSpec {
   double glitch_counts = 100.0;
 };
 
-/// [reference]: the first component and the constant offset.
+/// [reference]: the first component, the constant offset, and the keys of
+/// the move and table types and of the per-move figures.
 struct ReferenceSpec {
   ReferenceComponent<double> component{};
   double offset_rad = 0.0;
+  MotionLimits limits{};
+  std::string path;
+  double settling_band_fraction = 0.02;
+};
+
+/// What a move or table reference holds, prepared at load time and shared
+/// (read-only) by every copy of the Scenario: the Reference's spans point here.
+struct PreparedReference {
+  std::vector<Waypoint> waypoints;
+  std::vector<ProfilePhase> phases;
+  std::vector<SegmentTiming> segments;  // move: one per waypoint
+  std::vector<TablePoint> table;
+  std::string table_path;    // as written in the scenario
+  std::string table_digest;  // "fnv1a64:<16 hex digits>" of the CSV's bytes
+  bool table_has_velocity = false;
 };
 
 struct Scenario {
@@ -153,9 +171,17 @@ struct Scenario {
   SensorSpec sensor{};
   Reference<double> reference{};
   ReferenceKind reference_type = ReferenceKind::ramp;
+  /// Half-width of the settling band of the per-move figures, as a fraction of each move's distance.
+  double settling_band_fraction = 0.02;
+  /// Move profile or table of `reference` (null for the other types).
+  std::shared_ptr<const PreparedReference> prepared_reference;
   std::vector<ControllerSpec> controllers;
 
   [[nodiscard]] LoopSettings<double> loop_settings() const noexcept;
+  /// The segments of the per-move figures (move_figures.hpp): one per
+  /// waypoint of a move, one per step component of a step reference (from
+  /// start_s until the next step starts), none for other types; the last ends at duration_s.
+  [[nodiscard]] std::vector<SegmentTiming> move_segments() const;
 };
 
 /// Whether a scenario may extend others (docs/scenario.md, "Extending a scenario").

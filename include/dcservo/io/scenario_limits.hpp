@@ -38,7 +38,7 @@ inline constexpr std::uint64_t kDefaultMaxSamples = 20'000'000;
 void set_max_samples(std::uint64_t n) noexcept;
 
 /// Refuses paths that are not regular files or are too large (before reading).
-void check_scenario_file(const std::string& path);
+void check_scenario_file(const std::string& path, std::string_view what = "scenario file");
 
 /// Refuses what check_scenario_limits lists for a loaded scenario (called by validate()).
 void check_scenario_limits(const Scenario& s);

@@ -73,8 +73,19 @@ static_assert(lists_every_member<FaultSpec>());
 
 constexpr auto fields(FieldsOf<ReferenceSpec>) noexcept {
   using P = ReferenceSpec;
-  return std::tuple{field("", &P::component, "", ranges::real, "The first component."),
-                    field("offset_rad", &P::offset_rad, "rad", ranges::real, "Constant added to the reference.")};
+  return std::tuple{
+      field("", &P::component, "", ranges::real, "The first component."),
+      field("offset_rad", &P::offset_rad, "rad", ranges::real, "Constant added to the reference."),
+      field("", &P::limits, "", ranges::real, "Limits of the moves between waypoints ([[reference.waypoint]])."),
+      field("path", &P::path, "", ranges::real,
+            "CSV of the recorded reference (columns t_s, angle_rad, optional velocity_rad_per_s), relative to "
+            "the scenario file; required.",
+            "table"),
+      field("settling_band_fraction", &P::settling_band_fraction, "1", Range{0.0, 1.0, true, true},
+            "Half-width of the settling band of the per-move figures (summary.json \"moves\"), as a fraction "
+            "of each move's distance.",
+            "step|move"),
+  };
 }
 static_assert(lists_every_member<ReferenceSpec>());
 

@@ -18,6 +18,7 @@
 
 #include "dcservo/closed_loop.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/move_figures.hpp"
 
 namespace dcservo::io {
 
@@ -30,6 +31,8 @@ struct Trace {
 struct ControllerResult {
   ControllerSpec spec;
   Figures figures;
+  /// Figures per move segment (Scenario::move_segments; empty for other references).
+  std::vector<MoveFigures> moves;
   Trace trace;
   /// What the robust estimator did with its samples (SMC with method = "robust" only).
   std::optional<RobustEstimatorCounters> robust_estimator_counters;

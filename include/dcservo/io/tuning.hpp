@@ -36,8 +36,14 @@ namespace dcservo::io {
 
 inline constexpr double kInfeasible = 1e6;
 
+/// What J measures: rms_error_deg + W·energy_paper_j (SPEC 12), or, for move
+/// and step scenarios, the mean settling time of the moves [s] + W·energy_paper_j
+/// (W then in s/J; a segment that never settles counts its whole length).
+enum class TuningObjective { rms_energy, settling };
+
 struct TuningOptions {
-  double energy_weight = 1.0;  // W [deg/J]
+  double energy_weight = 1.0;  // W [deg/J], or [s/J] with the settling objective
+  TuningObjective objective = TuningObjective::rms_energy;
   double max_saturation = 0.5;
   int global_evaluations_per_gain = 150;
   int local_evaluations_per_gain = 50;
@@ -61,6 +67,7 @@ void set_gains(ControllerSpec& spec, const std::vector<double>& gains, const std
 struct Evaluation {
   std::vector<double> gains;
   double objective = 0.0, rms_error_deg = 0.0, energy_paper_j = 0.0, saturation_fraction = 0.0;
+  double settling_time_s = 0.0;  // mean over scenarios of the mean over moving segments
   bool feasible = false;
 };
 
