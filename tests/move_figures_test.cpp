@@ -73,7 +73,8 @@ TEST(MoveFigures, AnalyticSecondOrderStep) {
     EXPECT_LE(m.settling_time_s, exit + ts + 1e-12);
     const double rise = s.first_reach(0.9) - s.first_reach(0.1);
     EXPECT_NEAR(m.rise_time_s, rise, ts + 1e-12);
-    EXPECT_LT(m.steady_state_error_rad, 1e-6);
+    // The mean over the second half of the dwell [1.5 s, 3 s) is below the envelope there.
+    EXPECT_LT(m.steady_state_error_rad, std::abs(d) * std::exp(-zeta * s.wn * 1.5) / std::sqrt(1 - zeta * zeta));
   }
 }
 
