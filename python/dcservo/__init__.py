@@ -123,7 +123,8 @@ def run(scenario: _Any, *, source: str | None = None) -> RunResult:
     for c in raw["controllers"]:
         summary = dict(c["summary"])
         name, typ = summary.pop("name"), summary.pop("type")
-        controllers.append(ControllerResult(name, typ, summary, c["signals"]))
+        moves = summary.pop("moves", [])
+        controllers.append(ControllerResult(name, typ, summary, c["signals"], moves))
     return RunResult(raw["scenario"], controllers, raw.get("provenance"))
 
 def sweep(spec: _Any, client: _Any = None, **options):
