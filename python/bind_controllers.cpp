@@ -130,12 +130,15 @@ void bind_controllers(py::module_& m) {
       .def_property_readonly("nominal_b", [](const LqrController<double>& c) { return c.parameters().nominal_b; });
   bind_update<LqrController<double>>(lqr);
   m.def("nominal_lqr_gain",
-        [](Pair q, double r_weight) {
+        [](Pair q, double r_weight, std::optional<MotorParameters<double>> plant) {
           const LqrWeights<double> w{q, r_weight};
           require(check(w));
+          if (plant) return io::nominal_lqr(w, *plant, "nominal_lqr_gain").gain;
           return io::nominal_lqr(w, "nominal_lqr_gain").gain;
         },
-        "q"_a = kLqr.q, "r_weight"_a = kLqr.r_weight, "K of docs/model.md §8 for the nominal plant.");
+        "q"_a = kLqr.q, "r_weight"_a = kLqr.r_weight, "plant"_a = py::none(),
+        "K of docs/model.md §8 for the nominal plant `plant` (a MotorParameters, e.g. dcservo.plant(s)['nominal_parameters']; "
+        "default: the qube-servo-2 without attachment).");
 
   py::class_<SlidingModeController<double>> smc(
       m, "SlidingModeController",

@@ -16,6 +16,7 @@
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/excitation.hpp"
 #include "dcservo/io/identification.hpp"
+#include "dcservo/io/plant_summary.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/tuning.hpp"
 
@@ -97,6 +98,16 @@ void bind_identify(py::module_& m) {
         }
       },
       "text"_a, "source"_a, "options"_a, "Same, for the log's CSV text.");
+  m.def(
+      "_plant",
+      [](const std::string& arg, bool is_file, const std::string& source) {
+        const io::Scenario sc = scenario_from(arg, is_file, source);
+        py::dict out = to_python(io::plant_summary_json(io::plant_summary(sc)));
+        out["parameters"] = py::cast(sc.motor);
+        out["nominal_parameters"] = py::cast(sc.nominal);
+        return out;
+      },
+      "scenario"_a, "is_file"_a, "source"_a, "What the scenario's plant is (dcservo plant --json) and its MotorParameters.");
   m.def(
       "_excite",
       [](const std::string& arg, bool is_file, const std::string& source, const py::dict& o) {

@@ -61,8 +61,9 @@ py::dict result_to_python(const dcservo::io::ScenarioResult& r) {
   py::list controllers;
   for (const auto& c : r.controllers) {
     py::dict signals;
-    for (std::size_t n = 0; n < dcservo::kSignalNames.size(); ++n)
-      signals[py::str(std::string(dcservo::kSignalNames[n]))] = to_array(c.trace.columns[n]);
+    for (std::size_t n = 0; n < dcservo::kSignalNames.size(); ++n)  // the CSV's columns (docs/model.md §10)
+      if (n != dcservo::kTerminalVoltageColumn || r.scenario.has_terminal_voltage())
+        signals[py::str(std::string(dcservo::kSignalNames[n]))] = to_array(c.trace.columns[n]);
     controllers.append(py::dict("summary"_a = to_python(dcservo::io::controller_json(c)), "signals"_a = signals));
   }
   return py::dict("scenario"_a = to_python(dcservo::io::scenario_json(r.scenario)), "controllers"_a = controllers,

@@ -22,9 +22,11 @@ constexpr std::size_t kMaxRowBytes = kSignalNames.size() * 18 + 1;
 
 }  // namespace
 
-CsvSeriesWriter::CsvSeriesWriter(BlockWriter write) : write_(std::move(write)) {
+CsvSeriesWriter::CsvSeriesWriter(BlockWriter write, bool terminal_voltage)
+    : write_(std::move(write)), terminal_voltage_(terminal_voltage) {
   buffer_.reserve(kCsvBlockBytes);
   for (std::size_t j = 0; j < kSignalNames.size(); ++j) {
+    if (j == kTerminalVoltageColumn && !terminal_voltage_) continue;
     if (j) buffer_ += ',';
     buffer_ += kSignalNames[j];
   }
@@ -37,6 +39,7 @@ void CsvSeriesWriter::add(const SignalValues& values) {
   char* p = row;
   char* const end = row + sizeof row;
   for (std::size_t j = 0; j < values.size(); ++j) {
+    if (j == kTerminalVoltageColumn && !terminal_voltage_) continue;
     if (j) *p++ = ',';
     const double v = values[j];
     if (std::isnan(v)) {
@@ -57,10 +60,10 @@ void CsvSeriesWriter::flush() {
 
 void CsvSeriesWriter::finish() { flush(); }
 
-CsvSeriesFile::CsvSeriesFile(const std::filesystem::path& path)
+CsvSeriesFile::CsvSeriesFile(const std::filesystem::path& path, bool terminal_voltage)
     : path_(path), writer_([this](const char* data, std::size_t size) {
         if (std::fwrite(data, 1, size, file_) != size) fail(path_, "cannot write", errno);
-      }) {
+      }, terminal_voltage) {
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) fail(path, "cannot write", errno);
   std::setvbuf(file_, nullptr, _IONBF, 0);  // the writer's blocks are the buffer
@@ -80,7 +83,7 @@ void CsvSeriesFile::close() {
 ControllerResult run_controller_to_csv(OutputDirectory& out, const Scenario& sc, std::size_t index,
                                        const std::filesystem::path& prefix, const RunPoll& poll,
                                        ReferenceTable<double> table) {
-  CsvSeriesFile csv(out.stage(prefix / (file_slug(sc.controllers.at(index).name) + ".csv")));
+  CsvSeriesFile csv(out.stage(prefix / (file_slug(sc.controllers.at(index).name) + ".csv")), sc.has_terminal_voltage());
   ControllerResult result =
       run_controller<double>(sc, index, [&csv](const SignalValues& v) { csv.add(v); }, poll, table);
   csv.close();

@@ -76,7 +76,7 @@ MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
   const auto bit_samples = std::max<std::size_t>(1, std::size_t(o.bit_period_s / ts + 0.5));
 
   MotorLog log;
-  if (scenario.sensor.model == SensorModel::encoder) log.counts_per_rev = scenario.sensor.encoder.counts_per_rev;
+  if (scenario.sensor.model == SensorModel::encoder) log.counts_per_rev = scenario.counts_per_output_rev();
   log.sample_time_s = ts;
   log.time_s.reserve(n);
   log.voltage_v.reserve(n);
@@ -103,7 +103,8 @@ MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
     log.voltage_v.push_back(v);
     log.angle_rad.push_back(m.angle_rad);
     log.current_a.push_back(truth.current_a + o.current_noise_a * current_noise.normal());
-    motor.step(v, ts);
+    // The log holds the command, as a lab records it; the driver (if any) puts its terminal voltage on the motor.
+    motor.step(settings.has_driver ? driver_terminal_voltage(v, settings.driver) : v, ts);
   }
   return log;
 }

@@ -4,11 +4,14 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <numeric>
+#include <tuple>
 #include <sstream>
 
 #include <Eigen/Dense>
 
+#include "dcservo/io/scenario.hpp"
 #include "dcservo/io/text_table.hpp"
 
 namespace dcservo::io {
@@ -56,17 +59,38 @@ void advance(double a, double b, double c, double d, double v, double ts, double
 using Params = Eigen::Matrix<double, kParams, 1>;
 
 /// Simulates the model from t = 0; the voltage reaches the rotor `delay_s` late
-/// (the armature's lag, docs/model.md §11: L/R ≪ Ts acts as a delay).
+/// (the armature's lag, docs/model.md §11: L/R ≪ Ts acts as a delay). An even
+/// log steps by its one sample time; an uneven one over each recorded
+/// interval, the delayed voltage v(j) held over [t_j + delay, t_{j+1} + delay).
 void simulate(const Params& p, const MotorLog& log, double delay_s, std::size_t n, std::vector<double>& theta,
               std::vector<double>* omega = nullptr) {
   theta.resize(n);
   if (omega) omega->resize(n);
   const double ts = log.sample_time_s;
   const double a = std::max(p[kA], 1e-9), c = std::max(p[kC], 0.0);
+  double w = p[kW0], th = log.angle_rad[0] + p[kOffset];
+  if (!log.even) {
+    const std::vector<double>& t = log.time_s;
+    std::size_t j = 0;  // the voltage in force: the last j with t_j + delay ≤ now (v(0) before)
+    for (std::size_t k = 0; k < n; ++k) {
+      theta[k] = th;
+      if (omega) (*omega)[k] = w;
+      if (k + 1 >= log.size()) break;
+      double now = t[k];
+      const double end = t[k + 1];
+      while (now < end) {
+        while (j + 1 < log.size() && t[j + 1] + delay_s <= now) ++j;
+        const double until = j + 1 < log.size() ? std::min(end, t[j + 1] + delay_s) : end;
+        const double v = t[j] + delay_s <= now ? log.voltage_v[j] : log.voltage_v[0];
+        advance(a, p[kB], c, p[kD], v, until - now, w, th);
+        now = until;
+      }
+    }
+    return;
+  }
   const auto whole = std::size_t(delay_s / ts);
   const double frac = delay_s - double(whole) * ts;
   auto voltage = [&](std::size_t k, std::size_t back) { return k >= back ? log.voltage_v[k - back] : log.voltage_v[0]; };
-  double w = p[kW0], th = log.angle_rad[0] + p[kOffset];
   for (std::size_t k = 0; k < n; ++k) {
     theta[k] = th;
     if (omega) (*omega)[k] = w;
@@ -76,11 +100,17 @@ void simulate(const Params& p, const MotorLog& log, double delay_s, std::size_t 
 }
 
 /// Second-order state variable filter λ²/(s+λ)², exact ZOH per sample: x = [F u, sF u].
+/// Uneven logs: the exact ZOH of each interval, cached by interval length
+/// (a board's log has few distinct steps).
 struct Svf {
   Eigen::Matrix2d phi;
   Eigen::Vector2d gamma;
   double lambda;
-  Svf(double l, double ts) : lambda(l) {
+  /// The log's intervals t_{k+1} − t_k (null: every step is the one of the constructor).
+  const std::vector<double>* steps = nullptr;
+  mutable std::map<double, std::pair<Eigen::Matrix2d, Eigen::Vector2d>> cache;
+
+  static std::pair<Eigen::Matrix2d, Eigen::Vector2d> zoh(double l, double ts) {
     Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
     m(0, 1) = 1.0;
     m(1, 0) = -l * l;
@@ -99,11 +129,19 @@ struct Svf {
       e += term;
     }
     for (int s = 0; s < squarings; ++s) e = e * e;
-    phi = e.topLeftCorner<2, 2>();
-    gamma = e.topRightCorner<2, 1>();
+    return {e.topLeftCorner<2, 2>(), e.topRightCorner<2, 1>()};
   }
-  /// Filtered signal: columns F u, sF u, s²F u.
-  [[nodiscard]] Eigen::MatrixX3d run(const std::vector<double>& u) const {
+  Svf(double l, double ts, const std::vector<double>* uneven_steps = nullptr) : lambda(l), steps(uneven_steps) {
+    std::tie(phi, gamma) = zoh(l, ts);
+  }
+  const std::pair<Eigen::Matrix2d, Eigen::Vector2d>& interval(double dt) const {
+    auto it = cache.find(dt);
+    if (it == cache.end()) it = cache.emplace(dt, zoh(lambda, dt)).first;
+    return it->second;
+  }
+  /// Filtered signal: columns F u, sF u, s²F u. `reversed`: u runs backwards in time
+  /// (its interval m is steps[n − 2 − m]).
+  [[nodiscard]] Eigen::MatrixX3d run(const std::vector<double>& u, bool reversed = false) const {
     Eigen::MatrixX3d out(Eigen::Index(u.size()), 3);
     Eigen::Vector2d x(u.empty() ? 0.0 : u[0], 0.0);  // start at rest on the first value
     for (std::size_t k = 0; k < u.size(); ++k) {
@@ -111,7 +149,12 @@ struct Svf {
       out(i, 0) = x[0];
       out(i, 1) = x[1];
       out(i, 2) = lambda * lambda * (u[k] - x[0]) - 2.0 * lambda * x[1];
-      x = phi * x + gamma * u[k];
+      if (steps == nullptr || k + 1 >= u.size()) {
+        x = phi * x + gamma * u[k];
+      } else {
+        const auto& [p, g] = interval((*steps)[reversed ? u.size() - 2 - k : k]);
+        x = p * x + g * u[k];
+      }
     }
     return out;
   }
@@ -120,7 +163,7 @@ struct Svf {
 std::vector<double> zero_phase_velocity(const Svf& f, const std::vector<double>& theta, double /*ts*/) {
   const Eigen::MatrixX3d fwd = f.run(theta);
   std::vector<double> reversed(theta.rbegin(), theta.rend());
-  const Eigen::MatrixX3d bwd = f.run(reversed);
+  const Eigen::MatrixX3d bwd = f.run(reversed, true);
   const std::size_t n = theta.size();
   std::vector<double> w(n);
   for (std::size_t k = 0; k < n; ++k) w[k] = 0.5 * (fwd(Eigen::Index(k), 1) - bwd(Eigen::Index(n - 1 - k), 1));
@@ -147,7 +190,10 @@ EquationError equation_error_fit(const MotorLog& work, std::size_t n_fit, double
   EquationError out;
   const std::size_t n = work.size();
   const double ts = work.sample_time_s;
-  const Svf svf(bandwidth_rad_per_s, ts);
+  std::vector<double> steps;
+  if (!work.even)
+    for (std::size_t k = 1; k < n; ++k) steps.push_back(work.time_s[k] - work.time_s[k - 1]);
+  const Svf svf(bandwidth_rad_per_s, ts, work.even ? nullptr : &steps);
   out.w_hat = zero_phase_velocity(svf, work.angle_rad, ts);
   const std::vector<double>& w_hat = out.w_hat;
   double w_scale = 0.0;
@@ -395,7 +441,16 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
   const std::size_t n = log.size();
   const double ts = log.sample_time_s > 0.0 ? log.sample_time_s : (log.time_s[n - 1] - log.time_s[0]) / double(n - 1);
   MotorLog work = log;
+  measure_time_steps(work);
   work.sample_time_s = ts;
+  id.step_min_s = work.step_min_s;
+  id.step_max_s = work.step_max_s;
+  id.step_median_s = work.step_median_s;
+  id.even_steps = work.even;
+  if (!work.even)
+    id.warnings.push_back("uneven time steps " + general(work.step_min_s * 1e3, 4) + "–" +
+                          general(work.step_max_s * 1e3, 4) + " ms (median " + general(work.step_median_s * 1e3, 4) +
+                          " ms): the model is integrated over each recorded interval");
   const auto n_fit = std::max<std::size_t>(kMinLogRows / 2, std::size_t(double(n) * (1.0 - options.holdout_fraction)));
   id.samples = n;
   id.fit_samples = n_fit;
@@ -429,15 +484,16 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
 MotorParameters<double> identified_motor(const Identification& id, const PlantConstants& k,
                                          std::vector<std::string>* warnings) {
   MotorParameters<double> m;
+  const double kt = k.output_torque_constant(), km = k.output_backemf_constant();
   m.resistance_ohm = k.resistance_ohm;
   m.inductance_h = k.inductance_h;
-  m.torque_constant_nm_per_a = k.torque_constant_nm_per_a;
-  m.backemf_constant_v_s_per_rad = k.backemf_constant_v_s_per_rad;
+  m.torque_constant_nm_per_a = kt;
+  m.backemf_constant_v_s_per_rad = km;
   m.voltage_limit_v = k.voltage_limit_v;
   const double b = id.b_rad_per_s2_per_v.value;
-  m.inertia_kgm2 = k.torque_constant_nm_per_a / (b * k.resistance_ohm);
-  const double viscous = id.a_per_s.value * m.inertia_kgm2 - k.torque_constant_nm_per_a * k.backemf_constant_v_s_per_rad / k.resistance_ohm;
-  if (viscous < -0.02 * k.torque_constant_nm_per_a * k.backemf_constant_v_s_per_rad / k.resistance_ohm && warnings)
+  m.inertia_kgm2 = kt / (b * k.resistance_ohm);
+  const double viscous = id.a_per_s.value * m.inertia_kgm2 - kt * km / k.resistance_ohm;
+  if (viscous < -0.02 * kt * km / k.resistance_ohm && warnings)
     warnings->push_back("A is below k_t·k_m/(J·R) for these motor constants (viscous friction " + general(viscous, 4) +
                         " N·m·s/rad): viscous_friction_nm_s_per_rad set to 0; check R, k_t, k_m");
   m.viscous_friction_nm_s_per_rad = std::max(viscous, 0.0);
@@ -460,6 +516,11 @@ nlohmann::json identification_json(const Identification& id) {
   j["samples"] = id.samples;
   j["fit_samples"] = id.fit_samples;
   j["sample_time_s"] = id.sample_time_s;
+  j["time_step"] = {{"even", id.even_steps},
+                    {"min_s", id.step_min_s},
+                    {"median_s", id.step_median_s},
+                    {"max_s", id.step_max_s},
+                    {"jitter_s", id.step_max_s - id.step_min_s}};
   j["warnings"] = id.warnings;
   j["residual_rms_rad"] = id.residual_rms_rad;
   j["initial_velocity_rad_per_s"] = id.initial_velocity_rad_per_s;
@@ -498,6 +559,98 @@ std::string plant_toml(const MotorParameters<double>& m) {
     << "load_torque_nm = " << m.load_torque_nm << "\n"
     << "voltage_limit_v = " << m.voltage_limit_v << "\n";
   return s.str();
+}
+
+std::string plant_toml(const MotorParameters<double>& m, const PlantConstants& k) {
+  const Drivetrain<double>& g = k.drivetrain;
+  if (g.direct() && k.preset == "qube-servo-2") return plant_toml(m);
+  // Motor side from k; the identified output-side J, b, τ_c, load split as the header says.
+  const double reflect = g.gear_efficiency * g.gear_ratio * g.gear_ratio;  // η_g N²
+  double rotor = k.rotor_inertia_kgm2;
+  double output = m.inertia_kgm2 - reflect * rotor;
+  if (!(rotor > 0.0) || !(output >= 0.0)) {
+    rotor = m.inertia_kgm2 / reflect;
+    output = 0.0;
+  }
+  std::ostringstream s;
+  s << std::setprecision(10);
+  s << "# Identified by dcservo identify (docs/identify-and-tune.md): the output shaft's inertia from B,\n"
+       "# viscous friction from A, Coulomb friction from C, load from d, with the motor constants and the\n"
+       "# gear of the motor identified (R, k_t, k_m, N, efficiencies).\n"
+       "[plant]\n"
+    << "preset = \"" << k.preset << "\"\n"
+    << "attachment = \"none\"\n"
+    << "resistance_ohm = " << k.resistance_ohm << "\n"
+    << "inductance_h = " << k.inductance_h << "\n"
+    << "torque_constant_nm_per_a = " << k.torque_constant_nm_per_a << "\n"
+    << "backemf_constant_v_s_per_rad = " << k.backemf_constant_v_s_per_rad << "\n"
+    << "rotor_inertia_kgm2 = " << rotor << "   # motor side J_m\n"
+    << "hub_mass_kg = 0.0\n"
+    << "added_inertia_kgm2 = 0.0\n"
+    << "viscous_friction_nm_s_per_rad = 0.0\n"
+    << "coulomb_friction_nm = 0.0\n"
+    << "gear_ratio = " << g.gear_ratio << "\n"
+    << "gear_efficiency = " << g.gear_efficiency << "\n"
+    << "motor_efficiency = " << g.motor_efficiency << "\n"
+    << "output_inertia_kgm2 = " << output << "   # J_eq = η_g N² J_m + this = k_t'/(B R) = " << m.inertia_kgm2 << "\n"
+    << "output_viscous_friction_nm_s_per_rad = " << m.viscous_friction_nm_s_per_rad << "\n"
+    << "output_coulomb_friction_nm = " << m.coulomb_friction_nm << "\n"
+    << "load_torque_nm = " << m.load_torque_nm << "\n"
+    << "voltage_limit_v = " << m.voltage_limit_v << "\n";
+  return s.str();
+}
+
+nlohmann::json log_constants_json(const Scenario& sc) {
+  const MotorParameters<double>& m = sc.motor_side;
+  const Drivetrain<double>& g = sc.drivetrain;
+  return {{"preset", std::string(enum_text(sc.preset))},
+          {"resistance_ohm", m.resistance_ohm},
+          {"inductance_h", m.inductance_h},
+          {"torque_constant_nm_per_a", m.torque_constant_nm_per_a},
+          {"backemf_constant_v_s_per_rad", m.backemf_constant_v_s_per_rad},
+          {"voltage_limit_v", sc.motor.voltage_limit_v},
+          {"rotor_inertia_kgm2", sc.inertia.rotor_inertia_kgm2},
+          {"gear_ratio", g.gear_ratio},
+          {"gear_efficiency", g.gear_efficiency},
+          {"motor_efficiency", g.motor_efficiency},
+          {"sensor_model", std::string(enum_text(sc.sensor.model))},
+          {"sensor_mount", std::string(enum_text(sc.sensor.mount))},
+          {"counts_per_rev", sc.sensor.encoder.counts_per_rev},
+          {"counts_per_output_rev", sc.counts_per_output_rev()}};
+}
+
+PlantConstants plant_constants(const Scenario& sc) {
+  PlantConstants k;
+  k.resistance_ohm = sc.motor_side.resistance_ohm;
+  k.inductance_h = sc.motor_side.inductance_h;
+  k.torque_constant_nm_per_a = sc.motor_side.torque_constant_nm_per_a;
+  k.backemf_constant_v_s_per_rad = sc.motor_side.backemf_constant_v_s_per_rad;
+  k.voltage_limit_v = sc.motor.voltage_limit_v;
+  k.preset = std::string(enum_text(sc.preset));
+  k.drivetrain = sc.drivetrain;
+  k.rotor_inertia_kgm2 = sc.inertia.rotor_inertia_kgm2;
+  return k;
+}
+
+PlantConstants plant_constants_from_json(const nlohmann::json& j, int* counts_per_rev) {
+  PlantConstants k;
+  auto number = [&](const char* key, double& to) {
+    if (!j.contains(key) || !j[key].is_number()) throw std::runtime_error(std::string("missing number '") + key + "'");
+    to = j[key].get<double>();
+  };
+  number("resistance_ohm", k.resistance_ohm);
+  number("inductance_h", k.inductance_h);
+  number("torque_constant_nm_per_a", k.torque_constant_nm_per_a);
+  number("backemf_constant_v_s_per_rad", k.backemf_constant_v_s_per_rad);
+  number("voltage_limit_v", k.voltage_limit_v);
+  number("rotor_inertia_kgm2", k.rotor_inertia_kgm2);
+  number("gear_ratio", k.drivetrain.gear_ratio);
+  number("gear_efficiency", k.drivetrain.gear_efficiency);
+  number("motor_efficiency", k.drivetrain.motor_efficiency);
+  if (j.contains("preset") && j["preset"].is_string()) k.preset = j["preset"].get<std::string>();
+  if (counts_per_rev && j.contains("counts_per_output_rev") && j["counts_per_output_rev"].is_number_integer())
+    *counts_per_rev = j["counts_per_output_rev"].get<int>();
+  return k;
 }
 
 std::string fit_csv(const Identification& id) {

@@ -49,10 +49,17 @@ MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogR
     return -1;
   };
   // The angle: encoder_counts, else angle_rad, else theta_meas_rad (a `dcservo run` CSV).
-  const int ct = find("t_s"), cv = find("voltage_v"), cc = find("encoder_counts"),
+  const bool duty = !options.duty_column.empty();
+  const int ct = find("t_s"), cv = duty ? find(options.duty_column) : find("voltage_v"), cc = find("encoder_counts"),
             ca = find("angle_rad") >= 0 ? find("angle_rad") : find("theta_meas_rad"), ci = find("current_a");
   if (ct < 0) throw LogError(where(source, 1, "t_s") + "missing column (the header must name t_s, voltage_v and encoder_counts, angle_rad or theta_meas_rad)");
+  if (cv < 0 && duty) throw LogError(where(source, 1, options.duty_column) + "missing column (the duty column given by --duty-column)");
   if (cv < 0) throw LogError(where(source, 1, "voltage_v") + "missing column (the header must name t_s, voltage_v and encoder_counts, angle_rad or theta_meas_rad)");
+  if (duty && !(options.supply_voltage_v > 0.0 && std::isfinite(options.supply_voltage_v)))
+    throw LogError(source + ": a duty column needs the supply voltage (--supply-voltage-v, allowed: > 0)");
+  if (duty && !(options.duty_full_scale > 0.0 && std::isfinite(options.duty_full_scale)))
+    throw LogError(source + ": the duty's full scale must be > 0 (--duty-full-scale)");
+  const double volts_per_duty = duty ? options.supply_voltage_v / options.duty_full_scale : 1.0;
   if (cc < 0 && ca < 0) throw LogError(where(source, 1, "encoder_counts") + "missing column: none of encoder_counts, angle_rad, theta_meas_rad");
   if (options.counts_per_rev < 1) throw LogError(source + ": counts_per_rev must be ≥ 1");
   const bool counts = cc >= 0;
@@ -82,13 +89,13 @@ MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogR
       return x;
     };
     log.time_s.push_back(number(ct));
-    log.voltage_v.push_back(number(cv));
+    log.voltage_v.push_back(duty ? number(cv) * volts_per_duty : number(cv));
     const double a = number(cangle);
     log.angle_rad.push_back(counts ? (a + 0.5) * count_rad : a);
     if (ci >= 0) log.current_a.push_back(number(ci));
   }
   validate_motor_log(log, source, options.voltage_limit_v);
-  log.sample_time_s = (log.time_s.back() - log.time_s.front()) / double(log.size() - 1);
+  measure_time_steps(log);
   return log;
 }
 
@@ -117,14 +124,22 @@ void validate_motor_log(const MotorLog& log, const std::string& source, double v
   }
   const double ts = (log.time_s[n - 1] - log.time_s[0]) / double(n - 1);
   if (!(ts > 0.0)) throw LogError(where(source, 3, "t_s") + "time does not increase");
+  std::vector<double> steps(n - 1);
   for (std::size_t k = 1; k < n; ++k) {
     const double dt = log.time_s[k] - log.time_s[k - 1];
     if (!(dt > 0.0))
       throw LogError(where(source, k + 2, "t_s") + "time not increasing (" + general(log.time_s[k], 10) +
                      " after " + general(log.time_s[k - 1], 10) + ")");
-    if (std::abs(dt - ts) > 1e-3 * ts + 1e-12 * std::abs(log.time_s[k]))
-      throw LogError(where(source, k + 2, "t_s") + "uneven time step " + general(dt) + " s (the log's mean step is " +
-                     general(ts) + " s; allowed: within 0.1 %)");
+    steps[k - 1] = dt;
+  }
+  std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
+  const double median = steps[steps.size() / 2];
+  for (std::size_t k = 1; k < n; ++k) {
+    const double dt = log.time_s[k] - log.time_s[k - 1];
+    if (dt > 5.0 * median)
+      throw LogError(where(source, k + 2, "t_s") + "gap of " + general(dt) + " s after t = " +
+                     general(log.time_s[k - 1], 10) + " s (the median step is " + general(median) +
+                     " s; allowed: at most 5× the median step)");
   }
   const auto [vmin, vmax] = std::minmax_element(log.voltage_v.begin(), log.voltage_v.end());
   if (*vmin == *vmax)
@@ -135,6 +150,23 @@ void validate_motor_log(const MotorLog& log, const std::string& source, double v
   if (all_saturated)
     throw LogError(source + ": column 'voltage_v': every sample is saturated (|v| ≥ " + general(voltage_limit_v) +
                    " V); the log holds no unsaturated data");
+}
+
+void measure_time_steps(MotorLog& log) {
+  const std::size_t n = log.size();
+  if (n < 2) return;
+  std::vector<double> steps(n - 1);
+  for (std::size_t k = 1; k < n; ++k) steps[k - 1] = log.time_s[k] - log.time_s[k - 1];
+  const double mean = (log.time_s[n - 1] - log.time_s[0]) / double(n - 1);
+  const auto [lo, hi] = std::minmax_element(steps.begin(), steps.end());
+  log.step_min_s = *lo;
+  log.step_max_s = *hi;
+  log.even = true;
+  for (std::size_t k = 0; k + 1 < n; ++k)
+    log.even = log.even && std::abs(steps[k] - mean) <= 1e-3 * mean + 1e-12 * std::abs(log.time_s[k + 1]);
+  std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
+  log.step_median_s = steps[steps.size() / 2];
+  log.sample_time_s = mean;
 }
 
 void write_motor_log(std::ostream& out, const MotorLog& log) {

@@ -92,8 +92,9 @@ nlohmann::json summary_json(const ScenarioResult& r) {
   return j;
 }
 
-void write_csv(std::ostream& out, const Trace& trace) {
-  CsvSeriesWriter csv([&out](const char* data, std::size_t size) { out.write(data, std::streamsize(size)); });
+void write_csv(std::ostream& out, const Trace& trace, bool terminal_voltage) {
+  CsvSeriesWriter csv([&out](const char* data, std::size_t size) { out.write(data, std::streamsize(size)); },
+                      terminal_voltage);
   SignalValues row{};
   for (std::size_t k = 0; k < trace.size(); ++k) {
     for (std::size_t j = 0; j < row.size(); ++j) row[j] = trace.columns[j][k];
@@ -122,7 +123,7 @@ std::string case_folded_file_name(std::string_view file_name) {
 void write_scenario_result(OutputDirectory& out, const ScenarioResult& r, const fs::path& prefix) {
   for (const auto& c : r.controllers) {
     std::ofstream csv(out.stage(prefix / (file_slug(c.spec.name) + ".csv")), std::ios::binary);
-    write_csv(csv, c.trace);
+    write_csv(csv, c.trace, r.scenario.has_terminal_voltage());
     csv.close();
     if (!csv) throw std::runtime_error("cannot write the CSV of " + c.spec.name);
   }

@@ -32,6 +32,25 @@ double PlantInertia::total(Attachment attachment) const noexcept {
   return rotor_inertia_kgm2 + hub + (attachment == Attachment::disk ? disk : 0.0) + added_inertia_kgm2;
 }
 
+MotorParameters<double> output_plant(const Scenario& sc, Attachment attachment, double added_inertia_kgm2) {
+  MotorParameters<double> m = sc.motor_side;
+  m.inertia_kgm2 = sc.inertia.rotor_inertia_kgm2;
+  if (sc.has_driver && sc.driver.supply_voltage_v < m.voltage_limit_v) m.voltage_limit_v = sc.driver.supply_voltage_v;
+  Drivetrain<double> g = sc.drivetrain;
+  // J_l: the hub, the attachment and the added inertia turn with the output shaft.
+  const double hub = 0.5 * sc.inertia.hub_mass_kg * std::pow(sc.inertia.hub_radius_m, 2);
+  const double disk = 0.5 * sc.inertia.disk_mass_kg * std::pow(sc.inertia.disk_radius_m, 2);
+  g.output_inertia_kgm2 = hub + (attachment == Attachment::disk ? disk : 0.0) + added_inertia_kgm2 + g.output_inertia_kgm2;
+  return reflect_to_output(m, g);
+}
+
+int Scenario::counts_per_output_rev() const noexcept {
+  const int cpr = sensor.encoder.counts_per_rev;
+  if (sensor.mount == SensorMount::output) return cpr;
+  const double n = std::round(drivetrain.gear_ratio * double(cpr));
+  return n > 2e9 ? 2000000000 : int(n);
+}
+
 LoopSettings<double> Scenario::loop_settings() const noexcept {
   LoopSettings<double> s;
   s.duration_s = duration_s;
@@ -39,6 +58,10 @@ LoopSettings<double> Scenario::loop_settings() const noexcept {
   s.substeps = substeps;
   s.integrator = integrator;
   s.motor = motor;
+  s.nominal_resistance_ohm = nominal.resistance_ohm;
+  s.nominal_backemf_v_s_per_rad = nominal.backemf_constant_v_s_per_rad;
+  s.has_driver = has_driver;
+  s.driver = driver;
   s.jitter_max_s = sensor.jitter_max_s;
   s.jitter_seed = sensor.jitter_seed;
   return s;
@@ -65,11 +88,61 @@ using Fail = std::function<void(const TableReader*, std::string_view key, const 
 
 // ---------------------------------------------------------------- one reader per section
 
+/// The preset's constants (docs/model.md §1, Presets): motor side, geometry, gear.
+void apply_preset(Scenario& sc) {
+  if (sc.preset == PlantPreset::qube_servo_2) return;  // the members' defaults
+  const bool high = sc.preset == PlantPreset::srv02_high_gear;
+  MotorParameters<double> m;
+  m.resistance_ohm = Srv02::resistance_ohm;
+  m.inductance_h = Srv02::inductance_h;
+  m.torque_constant_nm_per_a = Srv02::torque_constant_nm_per_a;
+  m.backemf_constant_v_s_per_rad = Srv02::backemf_constant_v_s_per_rad;
+  m.voltage_limit_v = Srv02::voltage_limit_v;
+  sc.motor_side = m;
+  sc.inertia = PlantInertia{Srv02::rotor_side_inertia_kgm2, 0.0, 0.0, Srv02::disc_mass_kg, Srv02::disc_radius_m, 0.0};
+  Drivetrain<double> g;
+  g.gear_ratio = high ? Srv02::high_gear_ratio : Srv02::low_gear_ratio;
+  g.gear_efficiency = Srv02::gear_efficiency;
+  g.motor_efficiency = Srv02::motor_efficiency;
+  g.output_inertia_kgm2 = Srv02::output_inertia_kgm2(
+      g.gear_ratio, high ? Srv02::high_gear_equivalent_inertia_kgm2 : Srv02::low_gear_equivalent_inertia_kgm2);
+  g.output_viscous_friction_nm_s_per_rad =
+      high ? Srv02::high_gear_viscous_nm_s_per_rad : Srv02::low_gear_viscous_nm_s_per_rad;
+  sc.drivetrain = g;
+}
+
 void read_plant(const TableReader& top, Scenario& sc) {
   const toml::table* t = top.subtable("plant");
   TableReader plant(sc.source, t ? *t : kEmpty, "plant");
+  {
+    // First pass: every key checked, the preset and the datasheet known; then
+    // the preset's constants, the sheet's, and the keys written over them.
+    Scenario first = sc;
+    plant.read(first, section_fields(PlantSection{}), {"schedule"}, {}, kNothing);
+    sc.preset = first.preset;
+    apply_preset(sc);
+    if (const toml::table* ds = plant.subtable("datasheet")) {
+      TableReader sheet(sc.source, *ds, "plant.datasheet");
+      for (auto key : {"stall_torque_nm", "stall_current_a", "no_load_speed_rpm", "no_load_current_a", "rated_voltage_v"})
+        if (!sheet.has(key)) sheet.fail_at(ds->source(), key, "missing (a datasheet motor needs it)");
+      if (const std::string_view why = datasheet_problem(first.datasheet); !why.empty())
+        sheet.fail("no_load_current_a", std::string(why.substr(why.find(':') + 2)));
+      sc.has_datasheet = true;
+      sc.datasheet = first.datasheet;
+      sc.motor_side = motor_from_datasheet(sc.datasheet, sc.motor_side);
+      if (sc.datasheet.rotor_inertia_kgm2 > 0.0) sc.inertia.rotor_inertia_kgm2 = sc.datasheet.rotor_inertia_kgm2;
+    }
+  }
   plant.read(sc, section_fields(PlantSection{}), {"schedule"}, {}, kNothing);
-  sc.motor.inertia_kgm2 = sc.inertia.total(sc.attachment);
+  for (auto [key, ok] : {std::pair{"backlash_rad", sc.drivetrain.backlash_rad == 0.0},
+                         std::pair{"gear_stiffness_nm_per_rad", std::isinf(sc.drivetrain.gear_stiffness_nm_per_rad)},
+                         std::pair{"gear_damping_nm_s_per_rad", sc.drivetrain.gear_damping_nm_s_per_rad == 0.0}})
+    if (!ok)
+      plant.fail(key, "not yet supported: only the rigid drivetrain without play is simulated so far "
+                      "(allowed: backlash_rad = 0, gear_stiffness_nm_per_rad = inf, gear_damping_nm_s_per_rad = 0)");
+  if (sc.has_driver && std::isinf(sc.driver.supply_voltage_v)) sc.driver.supply_voltage_v = sc.motor_side.voltage_limit_v;
+  sc.motor = output_plant(sc, sc.attachment, sc.inertia.added_inertia_kgm2);
+  sc.nominal = output_plant(sc, Attachment::none, 0.0);
 
   struct Pending { double at; const toml::table* table; };
   std::vector<Pending> pending;
@@ -89,20 +162,31 @@ void read_plant(const TableReader& top, Scenario& sc) {
       for (auto k : kScheduleKeys)
         if (k == v.key && ev.has(k)) ev.read_value(v, m);
     }, [](auto&&...) {});
-    current.motor.inertia_kgm2 = current.inertia.total(current.attachment);
+    current.motor = output_plant(current, current.attachment, current.inertia.added_inertia_kgm2);
     sc.schedule.push_back({p.at, current.motor});
   }
+}
+
+void read_driver(const TableReader& top, Scenario& sc) {
+  const toml::table* t = top.subtable("driver");
+  if (t == nullptr) return;
+  TableReader driver(sc.source, *t, "driver");
+  driver.read(sc, section_fields(DriverSection{}), {}, {}, kNothing);
+  sc.has_driver = true;
+  if (!std::isinf(sc.driver.current_limit_a))
+    driver.fail("current_limit_a", "not yet supported: the driver's current limit is not simulated so far (allowed: inf)");
 }
 
 void read_sensor(const TableReader& top, Scenario& sc, Places& places) {
   const toml::table* t = top.subtable("sensor");
   TableReader sensor(sc.source, t ? *t : kEmpty, "sensor");
   sensor.read(sc.sensor, fields_of<SensorSpec>(), {"fault"}, {}, kNothing);
+  sc.sensor.counts_per_output_rev = sc.counts_per_output_rev();
   if (!(sc.sensor.jitter_max_s < 0.5 * sc.sample_time_s))
     sensor.fail("jitter_s", "value " + number_text(sc.sensor.jitter_max_s) +
                                 " out of range (allowed: number in [0, " + number_text(0.5 * sc.sample_time_s) +
                                 "), below sample_time_s/2)");
-  const double count_rad = 6.283185307179586 / double(sc.sensor.encoder.counts_per_rev);
+  const double count_rad = 6.283185307179586 / double(sc.counts_per_output_rev());
   for (const toml::table* e : sensor.table_array("fault")) {
     TableReader& f = places.faults.emplace_back(sc.source, *e, "sensor.fault", sensor.selectors());
     FaultSpec spec;
@@ -214,7 +298,7 @@ void check_relations(Scenario& sc, const Places& at, const Fail& fail) {
     const TableReader* e = n < at.estimators.size() ? &at.estimators[n] : nullptr;
     if (LqrSpec* lqr = spec.lqr()) {
       try {
-        lqr->gains = nominal_lqr(lqr->weights, sc.source);
+        lqr->gains = nominal_lqr(lqr->weights, sc.nominal, sc.source);
       } catch (const ConfigError& err) {
         fail(c, c && c->has("q") ? "q" : "r_weight", err.problem());
       }
@@ -249,10 +333,12 @@ Scenario parse(const toml::table& root, const std::string& file) {
   sc.source = file;
   TableReader top(file, root, "");
   // `extends` is resolved before (scenario_extends.cpp); listed so that a typo of it gets a suggestion.
-  top.read(sc, section_fields(TopSection{}), {"plant", "sensor", "reference", "controller", "extends"}, {}, kNothing);
+  top.read(sc, section_fields(TopSection{}), {"plant", "driver", "sensor", "reference", "controller", "extends"}, {},
+           kNothing);
   if (!top.has("name")) sc.name = file;
   Places places;
   places.top = &top;
+  read_driver(top, sc);
   read_plant(top, sc);
   read_sensor(top, sc, places);
   resolve_integrator(sc);
@@ -295,11 +381,13 @@ ControllerKeys controller_keys(const ControllerSpec& spec) {
   return keys;
 }
 
-LqrParameters<double> nominal_lqr(const LqrWeights<double>& w, const std::string& source) {
-  const double jn = qube_servo_2_inertia_kgm2(Attachment::none);
-  const double an = QubeServo2::torque_constant_nm_per_a * QubeServo2::backemf_constant_v_s_per_rad /
-                    (jn * QubeServo2::resistance_ohm);
-  const double bn = QubeServo2::torque_constant_nm_per_a / (jn * QubeServo2::resistance_ohm);
+LqrParameters<double> nominal_lqr(const LqrWeights<double>& w, const MotorParameters<double>& nominal,
+                                  const std::string& source) {
+  // A_n = (k_t k_m/R + b)/J written as (k_t k_m + b R)/(J R): for b = 0 the paper's k_t k_m/(J R) bit for bit.
+  const double jn = nominal.inertia_kgm2, r = nominal.resistance_ohm;
+  const double an = (nominal.torque_constant_nm_per_a * nominal.backemf_constant_v_s_per_rad +
+                     nominal.viscous_friction_nm_s_per_rad * r) / (jn * r);
+  const double bn = nominal.torque_constant_nm_per_a / (jn * r);
   const auto sol = paper_error_model_lqr(an, bn, w.q[0], w.q[1], w.r_weight);
   if (!sol.ok) throw ConfigError(source, 0, 0, "controller.q", "the Riccati equation has no stabilising solution");
   LqrParameters<double> p;
@@ -307,6 +395,17 @@ LqrParameters<double> nominal_lqr(const LqrWeights<double>& w, const std::string
   p.nominal_a_per_s = an;
   p.nominal_b = bn;
   return p;
+}
+
+LqrParameters<double> nominal_lqr(const LqrWeights<double>& w, const std::string& source) {
+  return nominal_lqr(w, preset_nominal_plant(PlantPreset::qube_servo_2), source);
+}
+
+MotorParameters<double> preset_nominal_plant(PlantPreset preset) {
+  Scenario sc;
+  sc.preset = preset;
+  apply_preset(sc);
+  return output_plant(sc, Attachment::none, 0.0);
 }
 
 Scenario load_scenario_table(const toml::table& root, const std::string& source_name) {

@@ -67,6 +67,7 @@ std::vector<KeySpec> build() {
         },
         [](auto&&...) {});
   }
+  b.table("driver", sc, section_fields(DriverSection{}), {});
   b.table("sensor", sc.sensor, fields_of<SensorSpec>(), {});
   b.table("sensor.fault", FaultSpec{}, fields_of<FaultSpec>(), {"at_s", "kind"});
   b.table("reference", ReferenceSpec{}, fields_of<ReferenceSpec>(), {});

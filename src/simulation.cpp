@@ -33,6 +33,10 @@ LoopSettings<Scalar> loop_settings(const Scenario& sc) {
   settings.substeps = sc.substeps;
   settings.integrator = sc.integrator;
   settings.motor = convert<MotorParameters<Scalar>>(sc.motor);
+  settings.nominal_resistance_ohm = sc.nominal.resistance_ohm;
+  settings.nominal_backemf_v_s_per_rad = sc.nominal.backemf_constant_v_s_per_rad;
+  settings.has_driver = sc.has_driver;
+  settings.driver = convert<DriverParameters<Scalar>>(sc.driver);
   settings.jitter_max_s = sc.sensor.jitter_max_s;
   settings.jitter_seed = sc.sensor.jitter_seed;
   return settings;
@@ -59,7 +63,9 @@ AnyController<Scalar> make_controller(const ControllerSpec& spec) {
 template <typename Scalar>
 AnySensor<Scalar> make_sensor(const SensorSpec& spec) {
   if (spec.model == SensorModel::ideal) return IdealSensor<Scalar>();
-  return EncoderSensor<Scalar>(convert<EncoderParameters<Scalar>>(spec.encoder));
+  EncoderParameters<Scalar> encoder = convert<EncoderParameters<Scalar>>(spec.encoder);
+  if (spec.counts_per_output_rev > 0) encoder.counts_per_rev = spec.counts_per_output_rev;  // a motor-side encoder
+  return EncoderSensor<Scalar>(encoder);
 }
 
 template <typename Scalar>

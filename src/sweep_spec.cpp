@@ -6,13 +6,16 @@
 #include <charconv>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <type_traits>
 
 #include <toml++/toml.h>
 
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/scenario_schema.hpp"
+#include "dcservo/io/scenario_sections.hpp"
 #include "dcservo/io/sweep.hpp"
 #include "scenario_toml.hpp"
 
@@ -304,6 +307,30 @@ toml::table* parent_table(toml::table& root, const KeyPath& p, bool create) {
   return t;
 }
 
+double base_value_of(const toml::table& root, const KeyPath& p);
+
+/// The loaded base scenario's value of a [plant] key the file does not write (a
+/// preset's or a datasheet's, which the schema's default is not), or nothing.
+std::optional<double> plant_value_of(const Scenario& sc, const KeyPath& p) {
+  if (p.steps.size() != 2 || p.steps[0].key != "plant") return std::nullopt;
+  std::optional<double> out;
+  Scenario copy = sc;
+  walk_fields(copy, section_fields(PlantSection{}), {}, [&](const KeyView& v, auto& m) {
+    using M = std::decay_t<decltype(m)>;
+    if constexpr (std::is_floating_point_v<M>)
+      if (v.key == p.steps[1].key && v.count >= 0) out = double(m);
+  }, [](auto&&...) {});
+  return out;
+}
+
+double base_value_of(const toml::table& root, const KeyPath& p, const Scenario& sc) {
+  const toml::table* t = parent_table(const_cast<toml::table&>(root), p, false);
+  const toml::node* n = t ? t->get(p.steps.back().key) : nullptr;
+  if (n == nullptr && p.element < 0)
+    if (const std::optional<double> v = plant_value_of(sc, p)) return *v;
+  return base_value_of(root, p);
+}
+
 double base_value_of(const toml::table& root, const KeyPath& p) {
   const toml::table* t = parent_table(const_cast<toml::table&>(root), p, false);
   const toml::node* n = t ? t->get(p.steps.back().key) : nullptr;
@@ -509,7 +536,7 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
       } catch (const std::invalid_argument& e) {
         r.fail("key", "'" + key + "': " + e.what());
       }
-      sw.vary.push_back(read_vary(r, *t, sweep_source, path, base_value_of(tables->base, path)));
+      sw.vary.push_back(read_vary(r, *t, sweep_source, path, base_value_of(tables->base, path, sw.base)));
       tables->paths.push_back(path);
       std::size_t stride = 0;
       if (sw.vary.back().distribution == SweepDistribution::grid) {
@@ -581,7 +608,12 @@ Scenario sweep_scenario(const Sweep& sw, std::uint64_t run) {
   std::vector<double> values;
   const toml::table t = run_table(sw, run, values);
   try {
-    return load_scenario_table(t, sw.scenario_source);
+    Scenario sc = load_scenario_table(t, sw.scenario_source);
+    // The design model is the base scenario's nominal plant, without the run's variation (docs/model.md §8).
+    sc.nominal = sw.base.nominal;
+    for (ControllerSpec& c : sc.controllers)
+      if (LqrSpec* lqr = c.lqr()) lqr->gains = nominal_lqr(lqr->weights, sc.nominal, sc.source);
+    return sc;
   } catch (const ConfigError& e) {
     throw ConfigError(sw.source, 0, 0, "", run_label(sw, run, values) + " does not load: " + e.what());
   }

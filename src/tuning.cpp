@@ -36,7 +36,7 @@ std::vector<double> get_gains(const ControllerSpec& s) {
   return {p.c, p.self_tuning.increase_ratio, p.self_tuning.reduction, p.self_tuning.rho_min};
 }
 
-void set_gains(ControllerSpec& s, const std::vector<double>& g, const std::string& source) {
+void set_gains(ControllerSpec& s, const std::vector<double>& g, const Scenario& design) {
   assert(g.size() == gain_bounds(s.type()).size());
   if (auto* pid = s.pid()) {
     pid->kp = g[0];
@@ -44,7 +44,7 @@ void set_gains(ControllerSpec& s, const std::vector<double>& g, const std::strin
     pid->kd = g[2];
   } else if (auto* lqr = s.lqr()) {
     lqr->weights.q = {g[0], g[1]};
-    lqr->gains = nominal_lqr(lqr->weights, source);
+    lqr->gains = nominal_lqr(lqr->weights, design.nominal, design.source);
   } else if (auto* smc = s.smc(); smc->mode == SwitchingGainMode::fixed) {
     smc->c = g[0];
     smc->rho = g[1];
@@ -96,7 +96,7 @@ struct Search {
     Evaluation e;
     try {
       ControllerSpec s = spec;
-      set_gains(s, g, set->front().source);
+      set_gains(s, g, set->front());
       e = evaluate(s, *set, *options);
     } catch (const ConfigError&) {
       e.gains = g;

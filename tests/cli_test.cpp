@@ -87,10 +87,13 @@ TEST_F(CliTest, RunWritesSummaryAndOneCsvPerController) {
   EXPECT_EQ(types, (std::set<std::string>{"pid", "lqr"}));
   EXPECT_EQ(j["controllers"][0]["name"], "my pid");
 
-  // One CSV per controller, named after it, with the kSignalNames header and one row per sample.
+  // One CSV per controller, named after it, with the kSignalNames header (without
+  // voltage_terminal_v: no driver, no gear) and one row per sample.
   std::string header;
+  std::vector<std::string_view> columns;
   for (std::size_t n = 0; n < dcservo::kSignalNames.size(); ++n)
-    header += (n ? "," : "") + std::string(dcservo::kSignalNames[n]);
+    if (n != dcservo::kTerminalVoltageColumn) columns.push_back(dcservo::kSignalNames[n]);
+  for (std::size_t n = 0; n < columns.size(); ++n) header += (n ? "," : "") + std::string(columns[n]);
   int csv_count = 0;
   for (const auto& e : fs::directory_iterator(out)) {
     if (e.path().extension() != ".csv") continue;
@@ -110,9 +113,9 @@ TEST_F(CliTest, RunWritesSummaryAndOneCsvPerController) {
     std::vector<std::string> fields;
     std::stringstream ss(last);
     for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
-    ASSERT_EQ(fields.size(), dcservo::kSignalNames.size());
+    ASSERT_EQ(fields.size(), columns.size());
     std::size_t col = 0;
-    while (dcservo::kSignalNames[col] != "energy_electrical_j") ++col;
+    while (columns[col] != "energy_electrical_j") ++col;
     const std::string stem = e.path().stem().string();
     for (const auto& c : j["controllers"]) {
       const std::string name = c["name"].get<std::string>();

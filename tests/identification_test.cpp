@@ -8,7 +8,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iomanip>
+#include <tuple>
 #include <numbers>
+#include <random>
+#include <sstream>
 #include <string>
 
 #include "dcservo/io/excitation.hpp"
@@ -162,6 +166,99 @@ TEST(Identification, ConstantSpeedCannotTellTheInertia) {
   bool said = false;
   for (const auto& w : id.warnings) said = said || w.find("separate A and B") != std::string::npos;
   EXPECT_TRUE(said);
+}
+
+/// A board's log: steps of 16–23 ms (whole milliseconds, seeded), a signed 8-bit duty of
+/// a 12 V supply, the angle of ω̇ = −A ω + B v integrated exactly over each interval.
+std::string board_log(double a, double b, std::size_t rows, std::size_t gap_row = 0, std::size_t back_row = 0) {
+  std::mt19937_64 g(11);
+  std::ostringstream s;
+  s << "t_s,duty,angle_rad\n" << std::setprecision(17);
+  double t = 0.0, w = 0.0, theta = 0.0;
+  int duty = 255;
+  for (std::size_t k = 0; k < rows; ++k) {
+    if (k % 7 == 0) duty = (g() >> 63) ? 255 : -255;
+    if (k % 23 == 0) duty /= 2;
+    const double v = duty / 255.0 * 12.0;
+    s << t << ',' << duty << ',' << theta << '\n';
+    double dt = double(16 + int(g() % 8)) * 1e-3;
+    if (k + 3 == gap_row) dt = 0.2;
+    if (k + 3 == back_row) dt = -0.001;
+    const double e = std::exp(-a * dt), phi = (1.0 - e) / a, u = b * v;
+    theta += w * phi + u * (dt - phi) / a;
+    w = w * e + u * phi;
+    t += dt;
+  }
+  return s.str();
+}
+
+TEST(Identification, UnevenBoardStepsAndADutyColumnGiveTheTruth) {
+  std::istringstream in(board_log(20.0, 150.0, 1200));
+  LogReadOptions read;
+  read.duty_column = "duty";
+  read.duty_full_scale = 255.0;
+  read.supply_voltage_v = 12.0;
+  const MotorLog log = parse_motor_log(in, "board", read);
+  EXPECT_FALSE(log.even);
+  EXPECT_NEAR(log.step_min_s, 0.016, 1e-9);
+  EXPECT_NEAR(log.step_max_s, 0.023, 1e-9);
+  IdentificationOptions o;
+  o.electrical_time_constant_s = 0.0;
+  const Identification id = identify(log, o);
+  EXPECT_LT(rel(id.a_per_s.value, 20.0), 0.01) << id.a_per_s.value;
+  EXPECT_LT(rel(id.b_rad_per_s2_per_v.value, 150.0), 0.01) << id.b_rad_per_s2_per_v.value;
+  EXPECT_GT(id.fit_percent, 99.0);
+  EXPECT_FALSE(id.even_steps);
+  const nlohmann::json j = identification_json(id);
+  EXPECT_NEAR(j["time_step"]["jitter_s"].get<double>(), 0.007, 1e-9);
+}
+
+TEST(Identification, AGapOrTimeGoingBackIsRefusedByRow) {
+  LogReadOptions read;
+  read.duty_column = "duty";
+  read.supply_voltage_v = 12.0;
+  for (const auto& [gap, back, what] : {std::tuple{std::size_t(40), std::size_t(0), "gap"},
+                                        std::tuple{std::size_t(0), std::size_t(50), "not increasing"}}) {
+    std::istringstream in(board_log(20.0, 150.0, 300, gap, back));
+    try {
+      (void)parse_motor_log(in, "board", read);
+      ADD_FAILURE() << what;
+    } catch (const LogError& e) {
+      const std::string row = "row " + std::to_string(gap ? gap : back);
+      EXPECT_NE(std::string(e.what()).find(row), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  }
+  std::istringstream no_supply(board_log(20.0, 150.0, 300));
+  read.supply_voltage_v = 0.0;
+  EXPECT_THROW((void)parse_motor_log(no_supply, "board", read), LogError);
+}
+
+TEST(Identification, GearedSrv02RoundTripIsOutputSide) {
+  const Scenario sc = load_scenario_string(
+      "name = \"srv02\"\n[plant]\npreset = \"srv02-high-gear\"\nattachment = \"disk\"\n"
+      "[sensor]\nmodel = \"encoder\"\n[reference]\ntype = \"sine\"\n[[controller]]\ntype = \"pid\"\n",
+      "srv02");
+  ExcitationOptions ex;
+  ex.duration_s = 10.0;
+  const MotorLog log = through_csv(excite(sc, ex));
+  const PlantConstants k = plant_constants(sc);
+  IdentificationOptions o;
+  o.electrical_time_constant_s = k.inductance_h / k.resistance_ohm;
+  o.backemf_constant_v_s_per_rad = k.output_backemf_constant();
+  const Identification id = identify(log, o);
+  const FirstOrderTruth truth = first_order_truth(sc.motor);
+  EXPECT_LT(rel(id.a_per_s.value, truth.a_per_s), 0.01) << id.a_per_s.value << " vs " << truth.a_per_s;
+  EXPECT_LT(rel(id.b_rad_per_s2_per_v.value, truth.b_rad_per_s2_per_v), 0.01)
+      << id.b_rad_per_s2_per_v.value << " vs " << truth.b_rad_per_s2_per_v;
+  // plant.toml describes the SRV02 (its preset and gear) and loads back to the same output-side A and B.
+  std::vector<std::string> warnings;
+  const std::string toml = plant_toml(identified_motor(id, k, &warnings), k);
+  EXPECT_NE(toml.find("preset = \"srv02-high-gear\""), std::string::npos) << toml;
+  EXPECT_NE(toml.find("gear_ratio = 70"), std::string::npos) << toml;
+  const Scenario back = load_scenario_string("name = \"back\"\n" + toml + "[[controller]]\ntype = \"pid\"\n", "back");
+  EXPECT_LT(rel(back.motor.first_order_a_per_s(), id.a_per_s.value), 1e-6);
+  EXPECT_LT(rel(back.motor.first_order_b_rad_per_s2_per_v(), id.b_rad_per_s2_per_v.value), 1e-6);
 }
 
 }  // namespace

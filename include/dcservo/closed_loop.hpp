@@ -9,7 +9,10 @@
 //   3. evaluate the reference at t_k
 //   4. v_cmd(k) from the controller; v(k) = clamp(v_cmd, ±V_max), non-finite → 0 + fault
 //      (steps 3–4 are control_step.hpp, shared with the hardware loop)
-//   5. hold v(k) over [t_k, t_{k+1}) and integrate the plant (over
+//   4b. the driver (driver.hpp, when settings.has_driver) turns v(k) into the
+//      terminal voltage: PWM resolution, then deadband; the controller and the
+//      estimator know only v(k)
+//   5. hold the terminal voltage over [t_k, t_{k+1}) and integrate the plant (over
 //      Ts + δ_{k+1} − δ_k when sample-time jitter is configured)
 // Every sample with an injected fault, jitter, a non-finite or bad-limit
 // command, or a drop of V_max carries its flags in SampleRecord::faults.
@@ -33,6 +36,7 @@
 #include "dcservo/control_step.hpp"
 #include "dcservo/controller.hpp"
 #include "dcservo/dc_motor.hpp"
+#include "dcservo/driver.hpp"
 #include "dcservo/inline.hpp"
 #include "dcservo/metrics.hpp"
 #include "dcservo/reference.hpp"
@@ -56,9 +60,12 @@ struct LoopSettings {
   /// Plant integration (dc_motor.hpp); exact_zoh falls back to RK4 while τ_c ≠ 0.
   Integrator integrator = Integrator::rk4;
   MotorParameters<Scalar> motor{};
-  /// R and k_m used by Eq. 40 (the preset's nominal values).
+  /// R and k_m used by Eq. 40 (the nominal plant's, docs/model.md §9; output-side k_m).
   double nominal_resistance_ohm = QubeServo2::resistance_ohm;
   double nominal_backemf_v_s_per_rad = QubeServo2::backemf_constant_v_s_per_rad;
+  /// The driver stage 4b (off: the terminal voltage is v(k)).
+  bool has_driver = false;
+  DriverParameters<Scalar> driver{};
   MotorState<Scalar> initial_state{};
   /// Sample-time jitter: δ_k uniform in [−jitter_max_s, jitter_max_s] (< Ts/2).
   double jitter_max_s = 0.0;
@@ -199,6 +206,9 @@ class ClosedLoop {
     r.measured_velocity_rad_per_s = measured.velocity_rad_per_s;
     r.voltage_command_v = command;
     r.voltage_v = applied.voltage_v;
+    const Scalar terminal =
+        settings_.has_driver ? driver_terminal_voltage(applied.voltage_v, settings_.driver) : applied.voltage_v;
+    r.voltage_terminal_v = terminal;
     const auto& s = controller.signals();
     r.angle_error_rad = s.angle_error_rad;
     r.velocity_error_rad_per_s = s.velocity_error_rad_per_s;
@@ -214,7 +224,7 @@ class ClosedLoop {
     r.load_estimate_rad_per_s2 = s.load_estimate_rad_per_s2;
     r.period_s = Scalar(period);
 
-    motor_.step(applied.voltage_v, Scalar(period));
+    motor_.step(terminal, Scalar(period));
     offset_s_ = next_offset;
     r.energy_electrical_j = motor_.energy().electrical_j;
     metrics_.add(r, applied.saturated, ts);

@@ -40,6 +40,36 @@ struct QubeServo2 {
   static constexpr double disk_inertia_kgm2 = 0.5 * disk_mass_kg * disk_radius_m * disk_radius_m;
 };
 
+/// Quanser SRV02 (docs/model.md §1, "Presets"): the SRV02 User Manual's
+/// Table 3.1. The rotor side is J_rotor + J_tach; the output-side inertia is
+/// the manual's J_eq (without external load) minus η_g N² (J_rotor + J_tach),
+/// so that the reflected total equals the manual's J_eq; B_eq is output-side.
+struct Srv02 {
+  static constexpr double resistance_ohm = 2.6;
+  static constexpr double inductance_h = 0.18e-3;
+  static constexpr double torque_constant_nm_per_a = 7.68e-3;
+  static constexpr double backemf_constant_v_s_per_rad = 7.68e-3;
+  static constexpr double rotor_inertia_kgm2 = 3.90e-7;
+  static constexpr double tachometer_inertia_kgm2 = 7.06e-8;
+  static constexpr double gear_efficiency = 0.90;
+  static constexpr double motor_efficiency = 0.69;
+  static constexpr double voltage_limit_v = 6.0;
+  static constexpr double max_current_a = 1.0;
+  static constexpr double disc_mass_kg = 0.04;
+  static constexpr double disc_radius_m = 0.05;
+  static constexpr double high_gear_ratio = 70.0;
+  static constexpr double low_gear_ratio = 14.0;
+  static constexpr double high_gear_equivalent_inertia_kgm2 = 2.08e-3;
+  static constexpr double low_gear_equivalent_inertia_kgm2 = 9.76e-5;
+  static constexpr double high_gear_viscous_nm_s_per_rad = 0.015;
+  static constexpr double low_gear_viscous_nm_s_per_rad = 1.5e-4;
+  static constexpr double rotor_side_inertia_kgm2 = rotor_inertia_kgm2 + tachometer_inertia_kgm2;
+  /// J_l = J_eq − η_g N² (J_rotor + J_tach) for gear ratio N and the manual's J_eq.
+  static constexpr double output_inertia_kgm2(double gear_ratio, double equivalent_inertia_kgm2) noexcept {
+    return equivalent_inertia_kgm2 - gear_efficiency * gear_ratio * gear_ratio * rotor_side_inertia_kgm2;
+  }
+};
+
 /// Full parameter set of the simulated motor (the truth the controller never sees).
 template <typename Scalar>
 struct MotorParameters {

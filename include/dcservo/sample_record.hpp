@@ -12,6 +12,10 @@
 
 namespace dcservo {
 
+/// The column of voltage_terminal_v in kSignalNames: written to a CSV only for a
+/// scenario with a gear or a [driver] (docs/model.md §10).
+inline constexpr std::size_t kTerminalVoltageColumn = 11;
+
 /// Fault flags of one sample (bitmask).
 enum FaultFlag : std::uint32_t {
   kFaultNone = 0,
@@ -39,14 +43,15 @@ struct SampleRecord {
   std::uint32_t faults;
   Scalar load_estimate_rad_per_s2;                               // d̂ (robust estimator; NaN if n/a)
   Scalar period_s;                                               // true period integrated (Ts + jitter)
+  Scalar voltage_terminal_v;                                     // what the driver put on the motor
 };
 
-inline constexpr std::array<std::string_view, 25> kSignalNames = {
+inline constexpr std::array<std::string_view, 26> kSignalNames = {
     "t_s",
     "theta_ref_rad", "omega_ref_rad_per_s", "alpha_ref_rad_per_s2",
     "theta_rad", "omega_rad_per_s", "current_a",
     "theta_meas_rad", "omega_meas_rad_per_s",
-    "voltage_cmd_v", "voltage_v",
+    "voltage_cmd_v", "voltage_v", "voltage_terminal_v",
     "e1_rad", "e2_rad_per_s",
     "sigma", "rho",
     "a_hat_per_s", "b_hat",
@@ -63,7 +68,7 @@ template <typename Scalar>
           double(r.reference_angle_rad), double(r.reference_velocity_rad_per_s), double(r.reference_acceleration_rad_per_s2),
           double(r.angle_rad), double(r.velocity_rad_per_s), double(r.current_a),
           double(r.measured_angle_rad), double(r.measured_velocity_rad_per_s),
-          double(r.voltage_command_v), double(r.voltage_v),
+          double(r.voltage_command_v), double(r.voltage_v), double(r.voltage_terminal_v),
           double(r.angle_error_rad), double(r.velocity_error_rad_per_s),
           double(r.sliding_variable), double(r.switching_gain),
           double(r.estimate_a_per_s), double(r.estimate_b),

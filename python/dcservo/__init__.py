@@ -36,7 +36,7 @@ from .linear import state_space
 from .results import ControllerResult, RunResult
 from .scenario import is_scenario_path, to_toml
 from .steps import controller
-from .identify import excite, identify, tune
+from .identify import excite, identify, plant, tune
 
 # Names served by the compiled extension (loaded lazily, PEP 562).
 _EXTENSION_NAMES = frozenset({
@@ -46,7 +46,7 @@ _EXTENSION_NAMES = frozenset({
     "qube_servo_2", "nominal_lqr_gain", "version",
 })
 
-__all__ = sorted({"run", "load", "sweep", "excite", "identify", "tune", "ConfigError", "ControllerResult", "RunResult",
+__all__ = sorted({"run", "load", "sweep", "excite", "identify", "plant", "tune", "ConfigError", "ControllerResult", "RunResult",
                   "to_toml", "extension", "controller", "state_space"}
                  | _EXTENSION_NAMES)
 

@@ -64,6 +64,16 @@ def _parse_log_csv(text: str) -> dict[str, np.ndarray]:
     return {n: (data[:, i].astype(np.int64) if n == "encoder_counts" else data[:, i]) for i, n in enumerate(names)}
 
 
+def plant(scenario: Any, *, source: str | None = None) -> dict:
+    """What the scenario's plant is, like ``dcservo plant --json`` (docs/model.md §1): j_eq_kgm2,
+    b_eq_nm_s_per_rad, a_per_s, b_rad_per_s2_per_v, k_rad_per_v_s, tau_s, electrical_time_constant_s,
+    stall_torque_nm, no_load_speed_rad_per_s, gear_ratio, backlash_rad, resonance_hz (None: rigid), plus
+    ``parameters`` (the MotorParameters that run, on the output shaft; for ``state_space``) and
+    ``nominal_parameters`` (the design model of docs/model.md §8)."""
+    arg, is_file, src = _scenario_arg(scenario, source)
+    return dict(_ext()._plant(arg, is_file, src))
+
+
 def excite(scenario: Any, *, signal: str = "prbs", duration_s: float | None = None, amplitude_v: float | None = None,
            bit_period_s: float | None = None, angle_range_rad: float | None = None,
            multisine_min_hz: float | None = None, multisine_max_hz: float | None = None,

@@ -40,5 +40,6 @@ Command add_sweep_command(CLI::App& app);
 Command add_excite_command(CLI::App& app);
 Command add_identify_command(CLI::App& app);
 Command add_tune_command(CLI::App& app);
+Command add_plant_command(CLI::App& app);
 
 }  // namespace dcservo::cli

@@ -12,6 +12,7 @@
 
 #include "command.hpp"
 #include "dcservo/io/excitation.hpp"
+#include "dcservo/io/identification.hpp"
 #include "dcservo/io/results_writer.hpp"
 
 namespace dcservo::cli {
@@ -33,7 +34,7 @@ Command add_excite_command(CLI::App& app) {
   auto o = std::make_shared<ExciteCliOptions>();
   auto* cmd = app.add_subcommand("excite", "Simulate an open-loop excitation on a scenario's plant; write a log for identify");
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file (its plant and sensor; controllers are ignored)")->required();
-  cmd->add_option("--out", o->out_dir, "Output folder: log.csv, truth.json")->capture_default_str();
+  cmd->add_option("--out", o->out_dir, "Output folder: log.csv, log.json (the motor's constants), truth.json")->capture_default_str();
   cmd->add_option("--signal", o->signal, "prbs | multisine")->check(CLI::IsMember({"prbs", "multisine"}))->capture_default_str();
   cmd->add_option("--duration-s", o->excitation.duration_s, "Length of the log [s]")->capture_default_str();
   cmd->add_option("--amplitude-v", o->excitation.amplitude_v, "Peak voltage [V] (default 0.6·V_max)");
@@ -53,6 +54,7 @@ Command add_excite_command(CLI::App& app) {
             std::ostringstream csv;
             write_motor_log(csv, log);
             out.write_text("log.csv", csv.str());
+            out.write_text("log.json", log_constants_json(sc).dump(2) + "\n");
             const nlohmann::json j = {{"a_per_s", truth.a_per_s},
                                       {"b_rad_per_s2_per_v", truth.b_rad_per_s2_per_v},
                                       {"coulomb_rad_per_s2", truth.coulomb_rad_per_s2},

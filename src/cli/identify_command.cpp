@@ -10,7 +10,10 @@
 #include <memory>
 #include <string>
 
+#include <fstream>
+
 #include "command.hpp"
+#include "dcservo/io/scenario.hpp"
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/identification.hpp"
@@ -27,6 +30,7 @@ struct IdentifyCliOptions {
   std::filesystem::path out_dir = "results/identify";
   LogReadOptions read;
   PlantConstants constants;
+  std::string scenario_path;
   IdentificationOptions identification;
   bool plots = true;
   std::string python = kDefaultPython;
@@ -49,21 +53,87 @@ Command add_identify_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("identify", "Fit A, B, Coulomb friction and load to a logged run; write a [plant] table");
   cmd->add_option("LOG", o->log_path, "Log CSV: t_s, voltage_v, encoder_counts or angle_rad [, current_a]")->required();
   cmd->add_option("--out", o->out_dir, "Output folder: identification.json, plant.toml, fit.csv, fit.png")->capture_default_str();
-  cmd->add_option("--counts-per-rev", o->read.counts_per_rev, "Encoder counts per revolution")->capture_default_str();
-  cmd->add_option("--voltage-limit-v", o->constants.voltage_limit_v, "V_max: samples at ±V_max count as saturated")->capture_default_str();
-  cmd->add_option("--resistance-ohm", o->constants.resistance_ohm, "Armature resistance R for plant.toml")->capture_default_str();
-  cmd->add_option("--inductance-h", o->constants.inductance_h, "Armature inductance L for plant.toml")->capture_default_str();
-  cmd->add_option("--torque-constant-nm-per-a", o->constants.torque_constant_nm_per_a, "Torque constant k_t")->capture_default_str();
-  cmd->add_option("--backemf-constant-v-s-per-rad", o->constants.backemf_constant_v_s_per_rad, "Back-EMF constant k_m")->capture_default_str();
+  // The motor's constants: each from its option, else --scenario, else the log.json beside LOG, else
+  // the qube-servo-2 defaults with a warning (docs/model.md §11).
+  struct Given {
+    const char* key;
+    CLI::Option* option;
+  };
+  auto given = std::make_shared<std::vector<Given>>();
+  given->push_back({"counts_per_rev", cmd->add_option("--counts-per-rev", o->read.counts_per_rev, "Encoder counts per output revolution")->capture_default_str()});
+  given->push_back({"voltage_limit_v", cmd->add_option("--voltage-limit-v", o->constants.voltage_limit_v, "V_max: samples at ±V_max count as saturated")->capture_default_str()});
+  given->push_back({"resistance_ohm", cmd->add_option("--resistance-ohm", o->constants.resistance_ohm, "Armature resistance R for plant.toml")->capture_default_str()});
+  given->push_back({"inductance_h", cmd->add_option("--inductance-h", o->constants.inductance_h, "Armature inductance L for plant.toml")->capture_default_str()});
+  given->push_back({"torque_constant_nm_per_a", cmd->add_option("--torque-constant-nm-per-a", o->constants.torque_constant_nm_per_a, "Torque constant k_t")->capture_default_str()});
+  given->push_back({"backemf_constant_v_s_per_rad", cmd->add_option("--backemf-constant-v-s-per-rad", o->constants.backemf_constant_v_s_per_rad, "Back-EMF constant k_m")->capture_default_str()});
+  cmd->add_option("--scenario", o->scenario_path, "Take the motor's constants, gear and encoder from this scenario");
+  cmd->add_option("--duty-column", o->read.duty_column, "Read a signed PWM duty from this column instead of voltage_v");
+  cmd->add_option("--duty-full-scale", o->read.duty_full_scale, "The duty that means the full supply (255: 8-bit analogWrite)")->capture_default_str();
+  cmd->add_option("--supply-voltage-v", o->read.supply_voltage_v, "The supply the duty is a fraction of [V] (with --duty-column)");
   cmd->add_option("--holdout-fraction", o->identification.holdout_fraction, "Share of the log's end kept out of the fit")
       ->check(CLI::Range(0.05, 0.6))->capture_default_str();
   cmd->add_flag("!--no-plots", o->plots, "Do not draw fit.png");
   cmd->add_option("--python", o->python, "Python interpreter with matplotlib")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
-  return {cmd, [o] {
+  return {cmd, [o, given] {
+            // Where the constants come from: options, --scenario, log.json, or assumed.
+            PlantConstants from = o->constants;
+            int counts = o->read.counts_per_rev;
+            std::string origin;
+            const std::filesystem::path beside = std::filesystem::path(o->log_path).replace_extension(".json");
+            if (!o->scenario_path.empty()) {
+              const Scenario sc = load_scenario_file(o->scenario_path);
+              from = plant_constants(sc);
+              counts = sc.counts_per_output_rev();
+              origin = "scenario " + o->scenario_path;
+            } else if (std::filesystem::exists(beside)) {
+              std::ifstream in(beside);
+              try {
+                from = plant_constants_from_json(nlohmann::json::parse(in), &counts);
+              } catch (const std::exception& e) {
+                std::cerr << "error: " << safe_text(beside.string()) << ": " << e.what() << "\n";
+                return 2;
+              }
+              origin = beside.string();
+            }
+            auto pick = [&](const char* key, double& value, double source_value) {
+              for (const Given& g : *given)
+                if (std::string_view(g.key) == key && g.option->count() > 0) return;
+              value = source_value;
+            };
+            if (!origin.empty()) {
+              pick("voltage_limit_v", o->constants.voltage_limit_v, from.voltage_limit_v);
+              pick("resistance_ohm", o->constants.resistance_ohm, from.resistance_ohm);
+              pick("inductance_h", o->constants.inductance_h, from.inductance_h);
+              pick("torque_constant_nm_per_a", o->constants.torque_constant_nm_per_a, from.torque_constant_nm_per_a);
+              pick("backemf_constant_v_s_per_rad", o->constants.backemf_constant_v_s_per_rad, from.backemf_constant_v_s_per_rad);
+              double c = o->read.counts_per_rev;
+              pick("counts_per_rev", c, double(counts));
+              o->read.counts_per_rev = int(c);
+              o->constants.preset = from.preset;
+              o->constants.drivetrain = from.drivetrain;
+              o->constants.rotor_inertia_kgm2 = from.rotor_inertia_kgm2;
+            }
+            nlohmann::json assumed = nlohmann::json::object();
+            if (origin.empty()) {
+              const std::pair<const char*, double> values[] = {
+                  {"counts_per_rev", double(o->read.counts_per_rev)}, {"voltage_limit_v", o->constants.voltage_limit_v},
+                  {"resistance_ohm", o->constants.resistance_ohm}, {"inductance_h", o->constants.inductance_h},
+                  {"torque_constant_nm_per_a", o->constants.torque_constant_nm_per_a},
+                  {"backemf_constant_v_s_per_rad", o->constants.backemf_constant_v_s_per_rad}};
+              for (const auto& [key, value] : values) {
+                bool set = false;
+                for (const Given& g : *given) set = set || (std::string_view(g.key) == key && g.option->count() > 0);
+                if (!set) assumed[key] = value;
+              }
+              if (!assumed.empty())
+                std::cerr << "warning: no --scenario and no " << safe_text(beside.string())
+                          << ": assuming the qube-servo-2 constants " << assumed.dump()
+                          << " (direct drive); identification.json lists them under assumed_defaults\n";
+            }
             o->read.voltage_limit_v = o->constants.voltage_limit_v;
             o->identification.electrical_time_constant_s = o->constants.inductance_h / o->constants.resistance_ohm;
-            o->identification.backemf_constant_v_s_per_rad = o->constants.backemf_constant_v_s_per_rad;
+            o->identification.backemf_constant_v_s_per_rad = o->constants.output_backemf_constant();
             MotorLog log;
             try {
               log = read_motor_log(o->log_path, o->read);
@@ -74,8 +144,11 @@ Command add_identify_command(CLI::App& app) {
             Identification id = identify(log, o->identification);
             const MotorParameters<double> motor = identified_motor(id, o->constants, &id.warnings);
             OutputDirectory out(o->out_dir);
-            out.write_text("identification.json", identification_json(id).dump(2) + "\n");
-            out.write_text("plant.toml", plant_toml(motor));
+            nlohmann::json ij = identification_json(id);
+            ij["assumed_defaults"] = assumed;
+            ij["constants_from"] = origin.empty() ? nlohmann::json(nullptr) : nlohmann::json(origin);
+            out.write_text("identification.json", ij.dump(2) + "\n");
+            out.write_text("plant.toml", plant_toml(motor, o->constants));
             out.write_text("fit.csv", fit_csv(id));
             bool plotted = false;
             if (o->plots) {

@@ -17,6 +17,7 @@
 
 #include "dcservo/hardware_loop.hpp"
 #include "rt/refusal.hpp"
+#include "dcservo/io/identification.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/results_writer.hpp"
@@ -80,8 +81,9 @@ double percentile(std::vector<double> v, double p) {
 /// Drains the ring into log.csv and the figures; runs on its own thread.
 class LogWriter {
  public:
-  LogWriter(const fs::path& file, std::uint64_t samples, double ts)
-      : ring_(16384), metrics_(samples, QubeServo2::resistance_ohm, QubeServo2::backemf_constant_v_s_per_rad), ts_(ts) {
+  /// Eq. 40 with the nominal plant's R and k_m (docs/model.md §9).
+  LogWriter(const fs::path& file, std::uint64_t samples, double ts, const MotorParameters<double>& nominal)
+      : ring_(16384), metrics_(samples, nominal.resistance_ohm, nominal.backemf_constant_v_s_per_rad), ts_(ts) {
     out_ = std::fopen(file.c_str(), "w");
     if (out_ == nullptr) throw std::runtime_error("cannot write " + file.string());
     std::fputs(kLogHeader, out_);
@@ -388,7 +390,7 @@ int run_rt(const RtOptions& o) {
   const LinkCounters before = link->counters();
 
   io::OutputDirectory out(o.out_dir);
-  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts);
+  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts, sc.nominal);
   const RealtimeSetup realtime = enter_realtime(o.priority, o.realtime);
   if (!realtime.notice.empty() && !o.quiet) std::cerr << realtime.notice << "\n";
   StopSignals signals;
@@ -424,6 +426,10 @@ int run_rt(const RtOptions& o) {
   const std::string figure = draw_jitter_figure(o, out);
   summary["timing"]["figure"] = figure.empty() ? json(nullptr) : json(figure);
   out.write_text("summary.json", summary.dump(2) + "\n");
+  // The motor's constants beside the log, for `dcservo identify` (docs/model.md §11); the counts are the board's.
+  json constants = io::log_constants_json(sc);
+  constants["counts_per_output_rev"] = board.counts_per_rev;
+  out.write_text("log.json", constants.dump(2) + "\n");
   out.commit();
 
   if (!o.quiet) {

@@ -29,6 +29,13 @@
 namespace dcservo::rt {
 namespace {
 
+/// The scenario's encoder with its counts per output turn (a motor-side encoder: N × counts_per_rev).
+EncoderParameters<double> output_encoder(const io::Scenario& sc) {
+  EncoderParameters<double> e = sc.sensor.encoder;
+  e.counts_per_rev = sc.counts_per_output_rev();
+  return e;
+}
+
 struct PendingReply {
   std::int64_t due_ns = 0;
   Message message;
@@ -38,7 +45,7 @@ class Server {
  public:
   Server(const VirtualMotorOptions& o, const io::Scenario& sc, const Endpoint& listen)
       : o_(o), sc_(sc), ts_ns_(std::int64_t(std::llround(sc.sample_time_s * 1e9))), rng_(o.seed),
-        motor_(sc.motor, sc.substeps, Integrator::exact_zoh), encoder_(sc.sensor.encoder) {
+        motor_(sc.motor, sc.substeps, Integrator::exact_zoh), encoder_(output_encoder(sc)) {
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd_ < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
     sockaddr_in a{};
@@ -106,7 +113,7 @@ class Server {
         r.version = std::uint16_t(o_.protocol_version > 0 ? o_.protocol_version : kProtocolVersion);
         r.sequence = m.sequence;
         r.sample_time_ns = std::uint64_t(ts_ns_);
-        r.counts_per_rev = std::uint32_t(sc_.sensor.encoder.counts_per_rev);
+        r.counts_per_rev = std::uint32_t(sc_.counts_per_output_rev());
         r.voltage_limit_v = float(sc_.motor.voltage_limit_v);
         peer_ = from;
         send(r);
@@ -198,7 +205,8 @@ class Server {
 
   /// One period of the plant with the held voltage, then the encoder latches.
   void tick() {
-    motor_.step(voltage_, sc_.sample_time_s);
+    // The scenario's driver (docs/model.md §4) between the held voltage and the motor.
+    motor_.step(sc_.has_driver ? driver_terminal_voltage(voltage_, sc_.driver) : voltage_, sc_.sample_time_s);
     ++ticks_;
     const double t = double(ticks_) * sc_.sample_time_s;
     while (next_change_ < sc_.schedule.size() && sc_.schedule[next_change_].at_s <= t + 1e-9 * sc_.sample_time_s)
@@ -285,7 +293,7 @@ int run_virtual_motor(const VirtualMotorOptions& o) {
   const RealtimeSetup rt = enter_realtime(70, o.realtime);
   if (!o.quiet) {
     std::cerr << "virtual-motor: " << sc.name << " on " << o.listen << ", Ts = " << sc.sample_time_s * 1e3
-              << " ms, " << sc.sensor.encoder.counts_per_rev << " counts/rev, integrator "
+              << " ms, " << sc.counts_per_output_rev() << " counts per output rev, integrator "
               << (DcMotor<double>::is_linear(sc.motor) ? "exact-zoh" : "rk4 (Coulomb friction)") << std::endl;
     if (!rt.notice.empty()) std::cerr << "virtual-motor: " << rt.notice << std::endl;
     if (o.lockstep) std::cerr << "virtual-motor: lockstep: one period per sample request, not per Ts" << std::endl;

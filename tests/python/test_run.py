@@ -61,7 +61,8 @@ def test_run_file_equals_cli_summary_and_csv(cli, source_dir, tmp_path, case):
     for r in results:
         with open(out / f"{r.name}.csv", encoding="utf-8") as f:
             header = f.readline().strip().split(",")
-        assert tuple(header) == dcservo.SIGNAL_NAMES == tuple(r.signals)
+        # every signal but voltage_terminal_v, which a scenario without a driver or a gear has not
+        assert tuple(header) == tuple(n for n in dcservo.SIGNAL_NAMES if n != "voltage_terminal_v") == tuple(r.signals)
         table = np.loadtxt(out / f"{r.name}.csv", delimiter=",", skiprows=1)
         assert table.shape == (r.figures["samples"], len(header))
         for n, name in enumerate(header):

@@ -26,8 +26,8 @@ class CsvSeriesWriter {
  public:
   /// Where a block goes: a callable taking (const char* data, std::size_t size); throws on failure.
   using BlockWriter = std::function<void(const char*, std::size_t)>;
-  /// Formats the header at once.
-  explicit CsvSeriesWriter(BlockWriter write);
+  /// Formats the header at once; voltage_terminal_v is a column only when `terminal_voltage`.
+  explicit CsvSeriesWriter(BlockWriter write, bool terminal_voltage = false);
   void add(const SignalValues& values);
   /// Writes what is left in the buffer (call once, at the end).
   void finish();
@@ -35,6 +35,7 @@ class CsvSeriesWriter {
  private:
   void flush();
   BlockWriter write_;
+  bool terminal_voltage_ = false;
   std::string buffer_;
 };
 
@@ -42,7 +43,7 @@ class CsvSeriesWriter {
 /// last write and the close (throws std::runtime_error naming the file).
 class CsvSeriesFile {
  public:
-  explicit CsvSeriesFile(const std::filesystem::path& path);
+  explicit CsvSeriesFile(const std::filesystem::path& path, bool terminal_voltage = false);
   ~CsvSeriesFile();
   CsvSeriesFile(const CsvSeriesFile&) = delete;
   CsvSeriesFile& operator=(const CsvSeriesFile&) = delete;

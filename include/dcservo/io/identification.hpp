@@ -37,6 +37,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dcservo/drivetrain.hpp"
 #include "dcservo/io/motor_log.hpp"
 #include "dcservo/motor_parameters.hpp"
 
@@ -74,6 +75,9 @@ struct Identification {
   int newey_west_lags = 0;
   int reversals = 0;
   double sample_time_s = 0.0;
+  /// The log's steps (uneven logs are integrated over each interval).
+  double step_min_s = 0.0, step_median_s = 0.0, step_max_s = 0.0;
+  bool even_steps = true;
   double electrical_time_constant_s = 0.0;
   /// κ = 1/(1 + τ_e k_m B'): the estimates are κ times the fitted first-order model's.
   double inductance_scale = 1.0;
@@ -85,24 +89,50 @@ struct Identification {
 
 [[nodiscard]] Identification identify(const MotorLog& log, const IdentificationOptions& options = {});
 
-/// Motor constants used to turn (A, B, C, d) into a [plant] table.
+/// Motor constants used to turn (A, B, C, d) into a [plant] table: the motor
+/// side's R, L, k_t, k_m, the gear (A and B are of the output shaft), the
+/// preset plant.toml names and the rotor side's inertia J_m (0: unknown).
 struct PlantConstants {
   double resistance_ohm = QubeServo2::resistance_ohm;
   double inductance_h = QubeServo2::inductance_h;
   double torque_constant_nm_per_a = QubeServo2::torque_constant_nm_per_a;
   double backemf_constant_v_s_per_rad = QubeServo2::backemf_constant_v_s_per_rad;
   double voltage_limit_v = QubeServo2::voltage_limit_v;
+  std::string preset = "qube-servo-2";
+  Drivetrain<double> drivetrain{};
+  double rotor_inertia_kgm2 = 0.0;
+  /// k_t' = η_g η_m N k_t and k_m' = N k_m: the constants of the output shaft (drivetrain.hpp).
+  [[nodiscard]] double output_torque_constant() const noexcept {
+    return drivetrain.gear_efficiency * drivetrain.motor_efficiency * drivetrain.gear_ratio * torque_constant_nm_per_a;
+  }
+  [[nodiscard]] double output_backemf_constant() const noexcept { return drivetrain.gear_ratio * backemf_constant_v_s_per_rad; }
 };
 
-/// Physical parameters from an identification: J = k_t/(B R), b = A J − k_t k_m/R,
-/// τ_c = C J, τ_load = d J (b and τ_c clipped at 0, with a warning added).
+/// Physical parameters from an identification, on the output shaft:
+/// J = k_t'/(B R), b = A J − k_t' k_m'/R, τ_c = C J, τ_load = d J (b and τ_c
+/// clipped at 0, with a warning added); k_t', k_m' as in PlantConstants.
 [[nodiscard]] MotorParameters<double> identified_motor(const Identification& id, const PlantConstants& k,
                                                        std::vector<std::string>* warnings = nullptr);
 
+/// The constants `log.json` records beside a log (excite, rt), as JSON:
+/// preset, the motor side's R, L, k_t, k_m, V_max, J_m, the gear keys, the
+/// sensor's model, mount, counts_per_rev and counts_per_output_rev.
+[[nodiscard]] nlohmann::json log_constants_json(const struct Scenario& sc);
+/// The constants of a scenario's motor (its nominal plant's motor side and gear).
+[[nodiscard]] PlantConstants plant_constants(const struct Scenario& sc);
+/// PlantConstants from a log.json (log_constants_json); counts per output turn
+/// into `counts_per_rev` when the log.json has them. Throws std::runtime_error naming a missing key.
+[[nodiscard]] PlantConstants plant_constants_from_json(const nlohmann::json& j, int* counts_per_rev);
+
 /// identification.json (docs/model.md §11 keys).
 [[nodiscard]] nlohmann::json identification_json(const Identification& id);
-/// plant.toml: a [plant] table a scenario can use as it is.
+/// plant.toml: a [plant] table a scenario can use as it is (the qube-servo-2 preset, direct drive).
 [[nodiscard]] std::string plant_toml(const MotorParameters<double>& m);
+/// plant.toml for the motor `k` describes: its preset and gear keys, the
+/// identified output-side J split as J_m = k.rotor_inertia_kgm2 (when it
+/// fits) and output_inertia_kgm2 = J − η_g N² J_m, friction on the output shaft.
+/// A direct drive gives plant_toml(m) with k's preset.
+[[nodiscard]] std::string plant_toml(const MotorParameters<double>& output_side, const PlantConstants& k);
 /// fit.csv: t_s, angle_rad, simulated_angle_rad, residual_rad, simulated_velocity_rad_per_s, filtered_velocity_rad_per_s.
 [[nodiscard]] std::string fit_csv(const Identification& id);
 

@@ -28,7 +28,8 @@ namespace dcservo::io {
 [[nodiscard]] nlohmann::json summary_json(const ScenarioResult& r);
 
 /// CSV with a header of kSignalNames, one row per sample (the format of csv_series.hpp).
-void write_csv(std::ostream& out, const Trace& trace);
+/// voltage_terminal_v is written only when `terminal_voltage` (Scenario::has_terminal_voltage).
+void write_csv(std::ostream& out, const Trace& trace, bool terminal_voltage = false);
 /// A file-system-safe version of a controller name.
 [[nodiscard]] std::string file_slug(std::string_view name);
 /// file_slug's mapping and the collision rule of case_folded_file_name, for messages.

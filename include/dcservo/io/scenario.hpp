@@ -16,6 +16,9 @@
 #include <vector>
 
 #include "dcservo/closed_loop.hpp"
+#include "dcservo/datasheet_motor.hpp"
+#include "dcservo/driver.hpp"
+#include "dcservo/drivetrain.hpp"
 #include "dcservo/encoder_sensor.hpp"
 #include "dcservo/lqr_controller.hpp"
 #include "dcservo/pid.hpp"
@@ -36,9 +39,16 @@ enum class SensorModel { ideal, encoder };
 constexpr std::array<EnumText<SensorModel>, 2> enum_table(EnumTag<SensorModel>) noexcept {
   return {{{"ideal", SensorModel::ideal}, {"encoder", SensorModel::encoder}}};
 }
-enum class PlantPreset { qube_servo_2 };
-constexpr std::array<EnumText<PlantPreset>, 1> enum_table(EnumTag<PlantPreset>) noexcept {
-  return {{{"qube-servo-2", PlantPreset::qube_servo_2}}};
+enum class PlantPreset { qube_servo_2, srv02_high_gear, srv02_low_gear };
+constexpr std::array<EnumText<PlantPreset>, 3> enum_table(EnumTag<PlantPreset>) noexcept {
+  return {{{"qube-servo-2", PlantPreset::qube_servo_2},
+           {"srv02-high-gear", PlantPreset::srv02_high_gear},
+           {"srv02-low-gear", PlantPreset::srv02_low_gear}}};
+}
+/// [sensor] mount: where the encoder turns (docs/model.md §2).
+enum class SensorMount { output, motor };
+constexpr std::array<EnumText<SensorMount>, 2> enum_table(EnumTag<SensorMount>) noexcept {
+  return {{{"output", SensorMount::output}, {"motor", SensorMount::motor}}};
 }
 
 /// The `integrator` key: a core Integrator, or auto (exact ZOH where the plant
@@ -113,10 +123,14 @@ struct PlantInertia {
 
 struct SensorSpec {
   SensorModel model = SensorModel::ideal;
+  /// Encoder on the output or on the motor shaft (N × counts_per_rev per output turn).
+  SensorMount mount = SensorMount::output;
   EncoderParameters<double> encoder{};
   /// Sample-time jitter (sensor_faults.hpp): max |δ_k| [s] and seed.
   double jitter_max_s = 0.0;
   std::uint64_t jitter_seed = 1;
+  /// Counts per output turn (Scenario::counts_per_output_rev), set by the loader; the simulated encoder's resolution.
+  int counts_per_output_rev = 0;  // 0: encoder.counts_per_rev
   /// [[sensor.fault]] in sample indices, sorted by first sample.
   std::vector<SensorFault> faults;
 };
@@ -148,7 +162,22 @@ struct Scenario {
   PlantPreset preset = PlantPreset::qube_servo_2;
   Attachment attachment = Attachment::none;
   PlantInertia inertia{};
+  /// [plant]'s motor keys as written (motor side; inertia_kgm2 is J_m = rotor_inertia_kgm2).
+  MotorParameters<double> motor_side{};
+  /// The gear keys of [plant] (drivetrain.hpp).
+  Drivetrain<double> drivetrain{};
+  /// [plant.datasheet], applied before the [plant] keys when has_datasheet.
+  DatasheetMotor<double> datasheet{};
+  bool has_datasheet = false;
+  /// The plant that runs: motor_side reflected to the output shaft with the
+  /// attachment and added inertia (reflect_to_output), then the schedule.
   MotorParameters<double> motor{};
+  /// The nominal plant (docs/model.md §8): motor reflected without attachment,
+  /// added inertia or schedule. The LQR's design model and Eq. 40's R and k_m.
+  MotorParameters<double> nominal{};
+  /// [driver] (driver.hpp), supply resolved; has_driver when the table is written.
+  DriverParameters<double> driver{};
+  bool has_driver = false;
   std::vector<PlantChange<double>> schedule;
   SensorSpec sensor{};
   Reference<double> reference{};
@@ -156,7 +185,16 @@ struct Scenario {
   std::vector<ControllerSpec> controllers;
 
   [[nodiscard]] LoopSettings<double> loop_settings() const noexcept;
+  /// A gear or a [driver]: the CSV adds voltage_terminal_v (docs/model.md §10).
+  [[nodiscard]] bool has_terminal_voltage() const noexcept { return has_driver || !drivetrain.direct(); }
+  /// Encoder counts per output turn: counts_per_rev, × N for a motor-side encoder (rounded).
+  [[nodiscard]] int counts_per_output_rev() const noexcept;
 };
+
+/// The plant on the output shaft for this attachment and added inertia:
+/// [plant]'s motor side reflected through its drivetrain (drivetrain.hpp),
+/// the hub, attachment and added inertia on the output, V_max at most the driver's supply.
+[[nodiscard]] MotorParameters<double> output_plant(const Scenario& sc, Attachment attachment, double added_inertia_kgm2);
 
 /// Whether a scenario may extend others (docs/scenario.md, "Extending a scenario").
 enum class ExtendsPolicy { resolve, refuse };
@@ -175,9 +213,15 @@ inline constexpr int kMaxExtendsDepth = 8;
 /// edits such as the paper command's sensor profile). Throws ConfigError.
 void validate(const Scenario& s);
 
-/// LQR gain for the paper's error model with the preset's nominal plant
-/// (docs/model.md §8). Throws ConfigError if the Riccati equation has no
-/// stabilising solution for these weights.
+/// LQR gain for the paper's error model with the nominal plant `nominal`
+/// (docs/model.md §8: A_n, B_n of Eq. 4 from it). Throws ConfigError if the
+/// Riccati equation has no stabilising solution for these weights.
+[[nodiscard]] LqrParameters<double> nominal_lqr(const LqrWeights<double>& weights, const MotorParameters<double>& nominal,
+                                                const std::string& source);
+/// Same with the qube-servo-2 preset's nominal plant (no attachment).
 [[nodiscard]] LqrParameters<double> nominal_lqr(const LqrWeights<double>& weights, const std::string& source);
+
+/// The nominal plant of a preset (no attachment), reflected: what nominal_lqr designs on.
+[[nodiscard]] MotorParameters<double> preset_nominal_plant(PlantPreset preset);
 
 }  // namespace dcservo::io

@@ -45,12 +45,16 @@ constexpr auto fields(FieldsOf<SensorSpec>) noexcept {
   using P = SensorSpec;
   return std::tuple{
       field("model", &P::model, "", ranges::real, "Sensor model (docs/model.md §2)."),
+      field("mount", &P::mount, "", ranges::real,
+            "Where the encoder turns: on the output shaft, or on the motor shaft (gear_ratio × counts_per_rev counts "
+            "per output turn).", "encoder"),
       field("", &P::encoder, "", ranges::real, "The encoder.", "encoder"),
       field("jitter_s", &P::jitter_max_s, "s", ranges::nonnegative,
             "Sample-time jitter: each sampling instant is off by δ_k uniform in [−jitter_s, jitter_s] "
             "(< sample_time_s/2); the controller assumes Ts. Every jittered sample is flagged."),
       field("jitter_seed", &P::jitter_seed, "1", ranges::closed(0, 9.007199254740992e15),
             "Seed of the jitter generator."),
+      internal(&P::counts_per_output_rev, "Counts per output turn, from mount and gear_ratio."),
       internal(&P::faults, "[[sensor.fault]], read by the loader."),
   };
 }
@@ -117,8 +121,19 @@ constexpr auto section_fields(PlantSection) noexcept {
       field("preset", &P::preset, "", ranges::real, "Motor preset (docs/model.md §1)."),
       field("attachment", &P::attachment, "", ranges::real, "Attachment on the hub."),
       field("", &P::inertia, "", ranges::real, "Inertia geometry."),
-      field("", &P::motor, "", ranges::real, "Motor parameters."),
+      field("", &P::motor_side, "", ranges::real, "Motor parameters."),
+      field("", &P::drivetrain, "", ranges::real, "Gearbox (docs/model.md §1, Gearbox)."),
+      field("datasheet", &P::datasheet, "", ranges::real, "A motor from its datasheet (docs/model.md §1)."),
+      internal(&P::has_datasheet, "Whether [plant.datasheet] is written."),
   };
+}
+
+/// [driver]: keys over Scenario::driver.
+struct DriverSection {};
+constexpr auto section_fields(DriverSection) noexcept {
+  using P = Scenario;
+  return std::tuple{field("", &P::driver, "", ranges::real, "The motor driver (docs/model.md §4, Driver)."),
+                    internal(&P::has_driver, "Whether [driver] is written.")};
 }
 
 /// [[plant.schedule]]: at_s, and any of the kScheduleKeys of [plant] (default: unchanged).

@@ -1,0 +1,67 @@
+// dcservo/driver.hpp — the motor driver (H-bridge) between the controller's
+// limited command v(k) and the motor terminals (docs/model.md §4, "Driver").
+//
+//   1. PWM resolution (pwm_bits = n > 0): the command becomes a duty of
+//      2^n − 1 steps of the supply, q = Δ·round(v/Δ), Δ = V_s/(2^n − 1)
+//      (round half away from zero), then |q| ≤ V_s;  n = 0: q = v.
+//   2. Deadband d: v_terminal = sign(q)·max(0, |q| − d).
+// Input: v(k), already within ±V_max (voltage_limiter.hpp), and V_s the
+// supply, already resolved (the loader takes V_max when the key is absent).
+// Output: the voltage on the motor over the sample. The controller and the
+// estimator know only v(k). `current_limit_a` is declared here; holding
+// |i| ≤ I_max inside the integration is not simulated yet (only inf is accepted).
+// Preconditions: V_s > 0 finite, d ≥ 0, 0 ≤ n ≤ 24.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "dcservo/parameter_fields.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct DriverParameters {
+  /// V_s; inf in a scenario means "the voltage limit" (resolved by the loader).
+  Scalar supply_voltage_v = std::numeric_limits<Scalar>::infinity();
+  Scalar current_limit_a = std::numeric_limits<Scalar>::infinity();
+  Scalar deadband_v = Scalar(0);
+  int pwm_bits = 0;
+};
+
+template <typename Scalar>
+constexpr auto fields(FieldsOf<DriverParameters<Scalar>>) noexcept {
+  using P = DriverParameters<Scalar>;
+  namespace r = ranges;
+  return std::tuple{
+      field("supply_voltage_v", &P::supply_voltage_v, "V", r::positive_or_inf,
+            "V_s: the driver's supply, the full scale of its PWM; default (inf): plant.voltage_limit_v. "
+            "The controller's limit is min(voltage_limit_v, V_s)."),
+      field("current_limit_a", &P::current_limit_a, "A", r::positive_or_inf,
+            "I_max: the driver's current limit; only inf (no limit) is simulated so far (a finite value is refused)."),
+      field("deadband_v", &P::deadband_v, "V", r::nonnegative,
+            "d: terminal voltage = sign(v)·max(0, |v| − d)."),
+      field("pwm_bits", &P::pwm_bits, "bits", r::closed(0, 24),
+            "PWM resolution n: the voltage is quantised to V_s/(2^n − 1) (8 bits: analogWrite's 255 steps); 0: continuous."),
+  };
+}
+static_assert(lists_every_member<DriverParameters<double>>());
+
+/// The voltage the driver puts on the motor for the limited command `v` (header comment).
+template <typename Scalar>
+[[nodiscard]] constexpr Scalar driver_terminal_voltage(Scalar v, const DriverParameters<Scalar>& d) noexcept {
+  Scalar q = v;
+  if (d.pwm_bits > 0) {
+    const Scalar steps = Scalar((std::uint64_t(1) << d.pwm_bits) - 1);
+    const Scalar step = d.supply_voltage_v / steps;
+    q = step * std::round(v / step);
+    if (q > d.supply_voltage_v) q = d.supply_voltage_v;
+    if (q < -d.supply_voltage_v) q = -d.supply_voltage_v;
+  }
+  const Scalar magnitude = std::fabs(q) - d.deadband_v;
+  if (!(magnitude > Scalar(0))) return Scalar(0);
+  return q > Scalar(0) ? magnitude : -magnitude;
+}
+
+}  // namespace dcservo

@@ -1,0 +1,98 @@
+// dcservo/drivetrain.hpp — a gearbox between the motor and the output shaft,
+// reflected into the single-mass plant of dc_motor.hpp (docs/model.md §1, "Gearbox").
+//
+// Motor side (rotor angle θ_m = N θ_l): R, L, k_t, k_m, J_m, b_m, τ_c of
+// MotorParameters. Output side: J_l, b_l, τ_cl, the load torque. Rigid and
+// without play the two turn as one body on the output shaft θ_l:
+//   L di/dt = v − R i − (N k_m) ω_l
+//   J_eq ω̇_l = (η_g η_m N k_t) i − b_eq ω_l − (η_g N τ_c + τ_cl)·friction(ω_l) − τ_load
+//   J_eq = η_g N² J_m + J_l,   b_eq = η_g N² b_m + b_l
+// i.e. a MotorParameters with k_t' = η_g η_m N k_t, k_m' = N k_m, J' = J_eq,
+// b' = b_eq, τ_c' = η_g N τ_c + τ_cl; R, L, ω_ε (read on the output shaft),
+// the load and V_max unchanged. `reflect_to_output` is that map; with the
+// defaults (N = η_g = η_m = 1, J_l = b_l = τ_cl = 0) it returns its input bit
+// for bit, so the direct-drive plant is exactly section 1.
+// backlash_rad, gear_stiffness_nm_per_rad and gear_damping_nm_s_per_rad are
+// declared (their keys and defaults) but only their defaults (no play,
+// infinite stiffness) are simulated: `rigid()` says whether a drivetrain is.
+// Preconditions: N ≥ 1, η_g, η_m ∈ (0, 1], J_l, b_l, τ_cl ≥ 0.
+#pragma once
+
+#include <limits>
+
+#include "dcservo/motor_parameters.hpp"
+#include "dcservo/parameter_fields.hpp"
+
+namespace dcservo {
+
+template <typename Scalar>
+struct Drivetrain {
+  Scalar gear_ratio = Scalar(1);
+  Scalar gear_efficiency = Scalar(1);
+  Scalar motor_efficiency = Scalar(1);
+  Scalar output_inertia_kgm2 = Scalar(0);
+  Scalar output_viscous_friction_nm_s_per_rad = Scalar(0);
+  Scalar output_coulomb_friction_nm = Scalar(0);
+  Scalar backlash_rad = Scalar(0);
+  Scalar gear_stiffness_nm_per_rad = std::numeric_limits<Scalar>::infinity();
+  Scalar gear_damping_nm_s_per_rad = Scalar(0);
+
+  /// No play and infinite stiffness: the reflected single-mass model is exact.
+  [[nodiscard]] constexpr bool rigid() const noexcept {
+    return backlash_rad == Scalar(0) && gear_stiffness_nm_per_rad == std::numeric_limits<Scalar>::infinity() &&
+           gear_damping_nm_s_per_rad == Scalar(0);
+  }
+  /// N = η_g = η_m = 1 and nothing on the output side: the motor drives the output directly.
+  [[nodiscard]] constexpr bool direct() const noexcept {
+    return gear_ratio == Scalar(1) && gear_efficiency == Scalar(1) && motor_efficiency == Scalar(1) &&
+           output_inertia_kgm2 == Scalar(0) && output_viscous_friction_nm_s_per_rad == Scalar(0) &&
+           output_coulomb_friction_nm == Scalar(0) && rigid();
+  }
+};
+
+template <typename Scalar>
+constexpr auto fields(FieldsOf<Drivetrain<Scalar>>) noexcept {
+  using P = Drivetrain<Scalar>;
+  namespace r = ranges;
+  return std::tuple{
+      field("gear_ratio", &P::gear_ratio, "1", Range{1.0, r::kInf, false, true},
+            "N: motor turns per output turn (docs/model.md §1, Gearbox)."),
+      field("gear_efficiency", &P::gear_efficiency, "1", r::unit_open_closed,
+            "η_g: output torque = η_g N × motor-side torque; reflected J and b scale by η_g N²."),
+      field("motor_efficiency", &P::motor_efficiency, "1", r::unit_open_closed,
+            "η_m: lumped motor losses, motor torque = η_m k_t i (as in the Quanser SRV02 model)."),
+      field("output_inertia_kgm2", &P::output_inertia_kgm2, "kg·m²", r::nonnegative,
+            "J_l: inertia on the output shaft (gears, shaft; the attachment is added to it)."),
+      field("output_viscous_friction_nm_s_per_rad", &P::output_viscous_friction_nm_s_per_rad, "N·m·s/rad",
+            r::nonnegative, "b_l: viscous friction on the output shaft."),
+      field("output_coulomb_friction_nm", &P::output_coulomb_friction_nm, "N·m", r::nonnegative,
+            "τ_cl: Coulomb friction on the output shaft."),
+      field("backlash_rad", &P::backlash_rad, "rad", r::nonnegative,
+            "Total play between gear output and load; only 0 is simulated so far (a larger value is refused)."),
+      field("gear_stiffness_nm_per_rad", &P::gear_stiffness_nm_per_rad, "N·m/rad", r::positive_or_inf,
+            "Torsional stiffness between gear output and load; only inf (rigid) is simulated so far."),
+      field("gear_damping_nm_s_per_rad", &P::gear_damping_nm_s_per_rad, "N·m·s/rad", r::nonnegative,
+            "Damping of that stiffness; only 0 is simulated so far."),
+  };
+}
+static_assert(lists_every_member<Drivetrain<double>>());
+
+/// The rigid drivetrain's plant on the output shaft (header comment). `motor`
+/// holds the motor-side constants with inertia_kgm2 = J_m (rotor side) and
+/// `output_inertia_kgm2` of `gear` everything on the output (J_l).
+template <typename Scalar>
+[[nodiscard]] constexpr MotorParameters<Scalar> reflect_to_output(const MotorParameters<Scalar>& motor,
+                                                                  const Drivetrain<Scalar>& gear) noexcept {
+  const Scalar n = gear.gear_ratio;
+  const Scalar eta_n = gear.gear_efficiency * n;      // η_g N
+  const Scalar eta_n2 = eta_n * n;                    // η_g N²
+  MotorParameters<Scalar> out = motor;
+  out.torque_constant_nm_per_a = gear.gear_efficiency * gear.motor_efficiency * n * motor.torque_constant_nm_per_a;
+  out.backemf_constant_v_s_per_rad = n * motor.backemf_constant_v_s_per_rad;
+  out.inertia_kgm2 = eta_n2 * motor.inertia_kgm2 + gear.output_inertia_kgm2;
+  out.viscous_friction_nm_s_per_rad = eta_n2 * motor.viscous_friction_nm_s_per_rad + gear.output_viscous_friction_nm_s_per_rad;
+  out.coulomb_friction_nm = eta_n * motor.coulomb_friction_nm + gear.output_coulomb_friction_nm;
+  return out;
+}
+
+}  // namespace dcservo

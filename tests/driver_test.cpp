@@ -1,0 +1,95 @@
+// Tests of driver.hpp (docs/model.md §4, Driver): the deadband and the PWM
+// quantisation exactly as defined; in a run the terminal voltage is the
+// driver's function of v(k) at every sample, the plant is driven by it (a
+// deadband over V_max leaves the motor at rest), the controller's limit is
+// min(V_max, supply), and the CSV has voltage_terminal_v only with a driver or a gear.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "dcservo/driver.hpp"
+#include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
+
+namespace {
+
+using namespace dcservo;
+using namespace dcservo::io;
+
+TEST(Driver, DeadbandRemovesItsWidthAndKeepsTheSign) {
+  DriverParameters<double> d;
+  d.supply_voltage_v = 12.0;
+  d.deadband_v = 0.5;
+  EXPECT_EQ(driver_terminal_voltage(2.0, d), 1.5);
+  EXPECT_EQ(driver_terminal_voltage(-2.0, d), -1.5);
+  EXPECT_EQ(driver_terminal_voltage(0.5, d), 0.0);
+  EXPECT_EQ(driver_terminal_voltage(-0.3, d), 0.0);
+  EXPECT_EQ(driver_terminal_voltage(0.0, d), 0.0);
+}
+
+TEST(Driver, PwmQuantisesToSupplyOverTwoToTheBitsMinusOne) {
+  DriverParameters<double> d;
+  d.supply_voltage_v = 12.0;
+  d.pwm_bits = 8;
+  const double step = 12.0 / 255.0;
+  for (double v = -12.0; v <= 12.0; v += 0.0137) {
+    const double q = driver_terminal_voltage(v, d);
+    const double n = q / step;
+    EXPECT_NEAR(n, std::round(n), 1e-9) << v;        // on the grid
+    EXPECT_LE(std::abs(q - v), 0.5 * step + 1e-12) << v;  // the nearest grid point
+    EXPECT_LE(std::abs(q), 12.0);
+  }
+  EXPECT_EQ(driver_terminal_voltage(5.0, d), step * 106.0);  // 5/step = 106.25
+  EXPECT_EQ(driver_terminal_voltage(12.0, d), 12.0);
+  d.pwm_bits = 0;
+  EXPECT_EQ(driver_terminal_voltage(0.123456789, d), 0.123456789);
+}
+
+const char* kBase =
+    "duration_s = 1.0\n[reference]\ntype = \"sine\"\namplitude_rad = 1.0\nfrequency_hz = 1.0\n"
+    "[[controller]]\ntype = \"pid\"\n";
+
+TEST(Driver, RunDrivesThePlantWithTheTerminalVoltage) {
+  const Scenario sc = load_scenario_string(std::string(kBase) +
+                                               "[driver]\nsupply_voltage_v = 4.0\ndeadband_v = 0.3\npwm_bits = 6\n",
+                                           "driver");
+  EXPECT_EQ(sc.motor.voltage_limit_v, 4.0);  // min(5 V, supply)
+  const ControllerResult r = run_controller<double>(sc, 0, true);
+  const auto& v = r.trace.column("voltage_v");
+  const auto& vt = r.trace.column("voltage_terminal_v");
+  std::size_t moved = 0;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    EXPECT_EQ(vt[k], driver_terminal_voltage(v[k], sc.driver)) << k;
+    EXPECT_LE(std::abs(v[k]), 4.0);
+    moved += vt[k] != v[k];
+  }
+  EXPECT_GT(moved, v.size() / 2);
+  // A deadband wider than V_max: nothing reaches the motor, which stays at rest.
+  const Scenario dead = load_scenario_string(std::string(kBase) + "[driver]\ndeadband_v = 6.0\n", "dead");
+  const ControllerResult d = run_controller<double>(dead, 0, true);
+  for (double x : d.trace.column("theta_rad")) ASSERT_EQ(x, 0.0);
+  EXPECT_EQ(d.figures.energy_electrical_j, 0.0);
+}
+
+std::string header_of(const Scenario& sc) {
+  const ScenarioResult r = run_scenario(sc, true);
+  std::ostringstream s;
+  write_csv(s, r.controllers[0].trace, sc.has_terminal_voltage());
+  const std::string text = s.str();
+  return text.substr(0, text.find('\n'));
+}
+
+TEST(Driver, CsvHasTheTerminalVoltageOnlyWithADriverOrAGear) {
+  const std::string plain = header_of(load_scenario_string(kBase, "plain"));
+  EXPECT_EQ(plain.find("voltage_terminal_v"), std::string::npos);
+  EXPECT_NE(plain.find("voltage_cmd_v,voltage_v,e1_rad"), std::string::npos);
+  const std::string driver = header_of(load_scenario_string(std::string(kBase) + "[driver]\n", "driver"));
+  EXPECT_NE(driver.find("voltage_cmd_v,voltage_v,voltage_terminal_v,e1_rad"), std::string::npos);
+  const std::string gear = header_of(load_scenario_string(std::string(kBase) + "[plant]\ngear_ratio = 5.0\n", "gear"));
+  EXPECT_NE(gear.find("voltage_terminal_v"), std::string::npos);
+}
+
+}  // namespace
