@@ -188,12 +188,12 @@ TEST(DatasheetMotor, DerivationInvertsTheSteadyStateMotor) {
 TEST(DatasheetMotor, ScenarioTakesTheSheetAndKeysWrittenOverIt) {
   const std::string sheet = "[plant.datasheet]\nrated_voltage_v = 12.0\nstall_torque_nm = 0.08\nstall_current_a = 4.0\n"
                             "no_load_speed_rpm = 5000.0\nno_load_current_a = 0.05\nrotor_inertia_kgm2 = 5e-6\n";
-  const Scenario sc = load_scenario_string(std::string(kLoop) + "[plant]\nhub_mass_kg = 0.0\n" + sheet, "sheet");
+  const Scenario sc = load_scenario_string(std::string(kLoop) + "[plant]\nhub_mass_kg = 0.0\ncoulomb_smoothing_rad_per_s = 1.0\n" + sheet, "sheet");
   EXPECT_TRUE(sc.has_datasheet);
   EXPECT_DOUBLE_EQ(sc.motor.resistance_ohm, 3.0);
   EXPECT_DOUBLE_EQ(sc.motor.torque_constant_nm_per_a, 0.02);
   EXPECT_DOUBLE_EQ(sc.motor.inertia_kgm2, 5e-6);
-  const Scenario over = load_scenario_string(std::string(kLoop) + "[plant]\nresistance_ohm = 2.5\n" + sheet, "sheet");
+  const Scenario over = load_scenario_string(std::string(kLoop) + "[plant]\nresistance_ohm = 2.5\nhub_mass_kg = 0.0\ncoulomb_smoothing_rad_per_s = 1.0\n" + sheet, "sheet");
   EXPECT_DOUBLE_EQ(over.motor.resistance_ohm, 2.5);
   EXPECT_THROW((void)load_scenario_string(std::string(kLoop) + "[plant.datasheet]\nstall_torque_nm = 0.08\n", "s"),
                ConfigError);

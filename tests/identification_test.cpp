@@ -198,6 +198,7 @@ TEST(Identification, UnevenBoardStepsAndADutyColumnGiveTheTruth) {
   read.duty_column = "duty";
   read.duty_full_scale = 255.0;
   read.supply_voltage_v = 12.0;
+  read.voltage_limit_v = 12.0;
   const MotorLog log = parse_motor_log(in, "board", read);
   EXPECT_FALSE(log.even);
   EXPECT_NEAR(log.step_min_s, 0.016, 1e-9);
@@ -217,6 +218,7 @@ TEST(Identification, AGapOrTimeGoingBackIsRefusedByRow) {
   LogReadOptions read;
   read.duty_column = "duty";
   read.supply_voltage_v = 12.0;
+  read.voltage_limit_v = 12.0;
   for (const auto& [gap, back, what] : {std::tuple{std::size_t(40), std::size_t(0), "gap"},
                                         std::tuple{std::size_t(0), std::size_t(50), "not increasing"}}) {
     std::istringstream in(board_log(20.0, 150.0, 300, gap, back));

@@ -124,7 +124,7 @@ Command add_identify_command(CLI::App& app) {
               for (const auto& [key, value] : values) {
                 bool set = false;
                 for (const Given& g : *given) set = set || (std::string_view(g.key) == key && g.option->count() > 0);
-                if (!set) assumed[key] = value;
+                if (!set) assumed[key] = std::string_view(key) == "counts_per_rev" ? nlohmann::json(int(value)) : nlohmann::json(value);
               }
               if (!assumed.empty())
                 std::cerr << "warning: no --scenario and no " << safe_text(beside.string())
