@@ -214,4 +214,30 @@ TEST(NominalPlant, LqrAndEnergyUseTheScenariosOwnMotor) {
   EXPECT_DOUBLE_EQ(srv.loop_settings().nominal_backemf_v_s_per_rad, 70 * 7.68e-3);
 }
 
+TEST(NominalPlant, PaperCasesKeepTheDirectDrivePlantBitForBit) {
+  for (const char* name : {"case-1-1", "case-1-2", "case-2-1", "case-2-2"}) {
+    const Scenario sc = load_scenario_file(std::string(DCSERVO_SOURCE_DIR) + "/scenarios/paper/" + name + ".toml");
+    const MotorParameters<double> want = qube_servo_2<double>(sc.attachment);
+    EXPECT_EQ(sc.motor.inertia_kgm2, want.inertia_kgm2) << name;
+    EXPECT_EQ(sc.motor.torque_constant_nm_per_a, want.torque_constant_nm_per_a) << name;
+    EXPECT_EQ(sc.motor.backemf_constant_v_s_per_rad, want.backemf_constant_v_s_per_rad) << name;
+    EXPECT_EQ(sc.motor.viscous_friction_nm_s_per_rad, want.viscous_friction_nm_s_per_rad) << name;
+    EXPECT_EQ(sc.motor.coulomb_friction_nm, want.coulomb_friction_nm) << name;
+    EXPECT_EQ(sc.motor.voltage_limit_v, want.voltage_limit_v) << name;
+    EXPECT_FALSE(sc.has_terminal_voltage()) << name;
+    EXPECT_EQ(sc.loop_settings().nominal_resistance_ohm, QubeServo2::resistance_ohm);
+    EXPECT_EQ(sc.loop_settings().nominal_backemf_v_s_per_rad, QubeServo2::backemf_constant_v_s_per_rad);
+    // The paper's nominal model as it was written before the scenario's own plant was used.
+    const double jn = qube_servo_2_inertia_kgm2(Attachment::none);
+    const double an = QubeServo2::torque_constant_nm_per_a * QubeServo2::backemf_constant_v_s_per_rad /
+                      (jn * QubeServo2::resistance_ohm);
+    const double bn = QubeServo2::torque_constant_nm_per_a / (jn * QubeServo2::resistance_ohm);
+    for (const ControllerSpec& c : sc.controllers)
+      if (const LqrSpec* lqr = c.lqr()) {
+        EXPECT_EQ(lqr->gains.nominal_a_per_s, an) << name;
+        EXPECT_EQ(lqr->gains.nominal_b, bn) << name;
+      }
+  }
+}
+
 }  // namespace
