@@ -67,6 +67,9 @@ std::vector<KeySpec> build() {
         },
         [](auto&&...) {});
   }
+  // A datasheet motor needs its sheet's five values (the loader checks them).
+  for (KeySpec& k : b.rows)
+    if (k.section == "plant.datasheet" && k.key != "rotor_inertia_kgm2" && k.key != "inductance_h") k.required = true;
   b.table("driver", sc, section_fields(DriverSection{}), {});
   b.table("sensor", sc.sensor, fields_of<SensorSpec>(), {});
   b.table("sensor.fault", FaultSpec{}, fields_of<FaultSpec>(), {"at_s", "kind"});

@@ -115,13 +115,12 @@ TEST(MotorLog, NonNumericAndNonFiniteCellsNameRowAndColumn) {
   EXPECT_NE(refusal(replace_line(good_log(), 9, "0.007,1.5,,0.1")).find("empty cell"), std::string::npos);
 }
 
-TEST(MotorLog, NonMonotonicOrUnevenTimeNamesTheRow) {
+TEST(MotorLog, NonMonotonicTimeNamesTheRowAndUnevenTimeIsAccepted) {
   const std::string a = refusal(replace_line(good_log(), 31, "0.028,1.5,9,0.1"));  // t repeats 0.028
   EXPECT_NE(a.find("row 31"), std::string::npos) << a;
   EXPECT_NE(a.find("not increasing"), std::string::npos) << a;
-  const std::string b = refusal(replace_line(good_log(), 41, "0.0395,1.5,13,0.1"));
-  EXPECT_NE(b.find("row 41"), std::string::npos) << b;
-  EXPECT_NE(b.find("uneven"), std::string::npos) << b;
+  // An uneven step is a board's log, integrated over its intervals (the gap rule: identification_test).
+  EXPECT_EQ(refusal(replace_line(good_log(), 41, "0.0395,1.5,13,0.1")), "");
 }
 
 TEST(MotorLog, TooShortConstantVoltageOrOnlySaturatedIsRefused) {
