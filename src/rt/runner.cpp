@@ -25,6 +25,7 @@
 #include "dcservo/hardware_loop.hpp"
 #include "rt/auth_key.hpp"
 #include "rt/refusal.hpp"
+#include "dcservo/io/identification.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/results_writer.hpp"
@@ -91,8 +92,9 @@ double percentile(std::vector<double> v, double p) {
 /// later rows are not written; finish() checks the sync and the close too.
 class LogWriter {
  public:
-  LogWriter(const fs::path& file, std::uint64_t samples, double ts)
-      : ring_(16384), metrics_(samples, QubeServo2::resistance_ohm, QubeServo2::backemf_constant_v_s_per_rad), ts_(ts) {
+  /// Eq. 40 with the nominal plant's R and k_m (docs/model.md §9).
+  LogWriter(const fs::path& file, std::uint64_t samples, double ts, const MotorParameters<double>& nominal)
+      : ring_(16384), metrics_(samples, nominal.resistance_ohm, nominal.backemf_constant_v_s_per_rad), ts_(ts) {
     fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (fd_ < 0) throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(errno));
     if (!write_all(kLogHeader, std::strlen(kLogHeader))) {
@@ -521,7 +523,7 @@ int run_rt(const RtOptions& o) {
   // The output folder and log.csv before the hello: a folder that cannot be used is refused before
   // anything is sent (the staging folder goes away with a refusal).
   io::OutputDirectory out(o.out_dir);
-  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts);
+  auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts, sc.nominal);
   std::unique_ptr<Link> link = open_link(endpoint, key ? &*key : nullptr);
   const BoardInfo board = link->hello(std::uint64_t(ts_ns), o.hello_timeout_s);
   if (board.counts_per_rev < 1)  // int: a u32 ≥ 2^31 wrapped (each link refuses it too)
@@ -578,6 +580,10 @@ int run_rt(const RtOptions& o) {
   summary["timing"]["figure"] = figure.empty() ? json(nullptr) : json(figure);
   try {
     out.write_text("summary.json", summary.dump(2) + "\n");
+    // The motor's constants beside the log, for `dcservo identify` (docs/model.md §11); the counts are the board's.
+    json constants = io::log_constants_json(sc);
+    constants["counts_per_output_rev"] = board.counts_per_rev;
+    out.write_text("log.json", constants.dump(2) + "\n");
   } catch (const std::exception& e) {
     if (log_ok) throw;
     // The disk that refused the log may refuse the summary too: keep the log that was written.
