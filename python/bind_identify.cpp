@@ -13,7 +13,9 @@
 #include <pybind11/stl.h>
 
 #include "bind.hpp"
+#include "bind_interrupt.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/excitation.hpp"
 #include "dcservo/io/identification.hpp"
 #include "dcservo/io/scenario.hpp"
@@ -37,13 +39,7 @@ io::Scenario scenario_from(const std::string& arg, bool is_file, const std::stri
   return is_file ? io::load_scenario_file(arg) : io::load_scenario_string(arg, source);
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw io::ConfigError(path, 0, 0, "", "cannot open the scenario file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_text(const std::string& path) { return io::read_input_file(path, io::kScenarioInput); }
 
 py::dict identify_log(const io::MotorLog& log, const py::dict& o) {
   io::IdentificationOptions opt;
@@ -136,11 +132,7 @@ void bind_identify(py::module_& m) {
         t.local_evaluations_per_gain = get(o, "local_evaluations", t.local_evaluations_per_gain);
         t.seed = get<std::uint64_t>(o, "seed", t.seed);
         t.jobs = get<unsigned>(o, "jobs", t.jobs);
-        io::TuningResult r;
-        {
-          py::gil_scoped_release release;
-          r = io::tune(set, t);
-        }
+        const io::TuningResult r = interruptible([&] { return io::tune(set, t); });  // Ctrl-C: KeyboardInterrupt
         const bool ok = !r.any_infeasible();
         return py::dict("tuning"_a = to_python(io::tuning_json(r)),
                         "tuned_toml"_a = ok ? py::object(py::str(io::tuned_toml(set.front().toml_text, r))) : py::object(py::none()),

@@ -8,6 +8,8 @@
 #include <pybind11/stl.h>
 
 #include "bind.hpp"
+#include "bind_interrupt.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/sweep.hpp"
 
 namespace py = pybind11;
@@ -26,6 +28,13 @@ io::Sweep load(const std::string& sweep_text, const std::string& sweep_source, c
 
 void bind_sweep(py::module_& m) {
   m.def(
+      "_read_input",
+      [](const py::bytes& path) {
+        const std::string p = path;
+        return py::bytes(io::read_input_file(p, io::kSweepInput));
+      },
+      "path"_a, "A sweep file or base scenario through the bounded, regular-file reader (input_file.hpp).");
+  m.def(
       "_sweep_info",
       [](const std::string& st, const std::string& ss, const std::string& ct, const std::string& cs) {
         const io::Sweep sw = load(st, ss, ct, cs);
@@ -43,10 +52,7 @@ void bind_sweep(py::module_& m) {
         const io::Sweep sw = load(st, ss, ct, cs);
         if (count == 0 || index >= count) throw py::value_error("shard index must be less than the shard count");
         std::ostringstream out;
-        {
-          py::gil_scoped_release release;
-          io::run_sweep(sw, {index, count}, jobs, out);
-        }
+        interruptible([&] { io::run_sweep(sw, {index, count}, jobs, out); });  // Ctrl-C: KeyboardInterrupt
         return py::bytes(out.str());
       },
       "sweep_text"_a, "sweep_source"_a, "scenario_text"_a, "scenario_source"_a, "index"_a, "count"_a, "jobs"_a = 1,
@@ -56,8 +62,7 @@ void bind_sweep(py::module_& m) {
       [](const std::string& st, const std::string& ss, const std::string& ct, const std::string& cs, std::uint64_t run) {
         const io::Sweep sw = load(st, ss, ct, cs);
         if (run >= sw.runs) throw py::value_error("run out of range");
-        py::gil_scoped_release release;
-        return io::sweep_run_rows(sw, run);
+        return interruptible([&] { return io::sweep_run_rows(sw, run); });
       },
       "sweep_text"_a, "sweep_source"_a, "scenario_text"_a, "scenario_source"_a, "run"_a);
   m.def(

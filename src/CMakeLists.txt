@@ -29,6 +29,7 @@ add_library(dcservo STATIC
   paper.cpp
   paper_report.cpp
   text_table.cpp
+  input_file.cpp
   output_folder.cpp safe_text.cpp interrupt.cpp process.cpp scenario_limits.cpp
   progress.cpp
   did_you_mean.cpp

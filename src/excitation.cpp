@@ -9,6 +9,7 @@
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/scenario_limits.hpp"
 #include "dcservo/io/simulation.hpp"
 #include "dcservo/io/text_table.hpp"
 
@@ -45,7 +46,7 @@ std::vector<double> multisine(const ExcitationOptions& o, std::size_t n, double 
 
 }  // namespace
 
-MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
+void check_excitation(const Scenario& scenario, const ExcitationOptions& o) {
   const double ts = scenario.sample_time_s;
   const double vmax = scenario.motor.voltage_limit_v;
   const double amplitude = o.amplitude_v > 0.0 ? o.amplitude_v : 0.6 * vmax;
@@ -62,6 +63,18 @@ MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
   require(o.multisine_max_hz > o.multisine_min_hz && o.multisine_min_hz > 0.0, src, "--multisine-max-hz",
           "needs 0 < --multisine-min-hz < --multisine-max-hz (given " + general(o.multisine_min_hz) + " and " +
               general(o.multisine_max_hz) + ")");
+  // The sample bound of `dcservo run` (scenario_limits.hpp, --max-samples): the log is held in memory.
+  const double samples = std::floor(o.duration_s / ts + 0.5);
+  require(std::isfinite(o.duration_s) && samples <= double(max_samples()), src, "--duration-s",
+          "= " + general(o.duration_s) + " s gives " + general(samples) + " samples (allowed: at most " +
+              std::to_string(max_samples()) + " samples, --duration-s ≤ " + general(double(max_samples()) * ts) + " s)");
+}
+
+MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
+  check_excitation(scenario, o);
+  const double ts = scenario.sample_time_s;
+  const double vmax = scenario.motor.voltage_limit_v;
+  const double amplitude = o.amplitude_v > 0.0 ? o.amplitude_v : 0.6 * vmax;
 
   const auto n = std::size_t(o.duration_s / ts + 0.5);
   const LoopSettings<double> settings = scenario.loop_settings();

@@ -316,7 +316,10 @@ void report_parameters(Identification& id, const Params& p, const Eigen::MatrixX
     const Eigen::Index j = oe.column_of(i);
     out.identified = j >= 0;
     // dB/dB' = κ²; the others scale by κ (their dependence on B' through κ is of order τ_e k_m B).
-    out.ci95 = j >= 0 ? (i == kB ? kappa * kappa : kappa) * 1.96 * std::sqrt(std::max(cov(j, j), 0.0)) : kNaN;
+    const double variance = j >= 0 ? cov(j, j) : kNaN;
+    // A variance that is not positive (a singular or indefinite sandwich) gives no interval: degenerate.
+    out.degenerate = j >= 0 && !(variance > 0.0 && std::isfinite(variance));
+    out.ci95 = j >= 0 && !out.degenerate ? (i == kB ? kappa * kappa : kappa) * 1.96 * std::sqrt(variance) : kNaN;
   };
   set(id.a_per_s, kA);
   set(id.b_rad_per_s2_per_v, kB);
@@ -324,6 +327,19 @@ void report_parameters(Identification& id, const Params& p, const Eigen::MatrixX
   set(id.load_rad_per_s2, kD);
   id.initial_velocity_rad_per_s = p[kW0];
   id.angle_offset_rad = p[kOffset];
+}
+
+/// Non-finite estimates are refused (LogError): no plant.toml with inf or nan.
+void check_finite(const Identification& id) {
+  std::string bad;
+  for (auto [v, name] : {std::pair{&id.a_per_s, "A"}, std::pair{&id.b_rad_per_s2_per_v, "B"},
+                         std::pair{&id.coulomb_rad_per_s2, "C"}, std::pair{&id.load_rad_per_s2, "d"}})
+    if (!std::isfinite(v->value)) bad += std::string(bad.empty() ? "" : ", ") + name + " = " + general(v->value);
+  if (!std::isfinite(id.initial_velocity_rad_per_s) || !std::isfinite(id.angle_offset_rad))
+    bad += std::string(bad.empty() ? "" : ", ") + "the initial state";
+  if (!bad.empty())
+    throw LogError("the fit gives non-finite estimates (" + bad +
+                   "): the log's angles or voltages are beyond the range the fit can use; nothing identified");
 }
 
 /// What the log cannot tell apart: C from d without reversals, A from B without speed changes, wide
@@ -356,8 +372,13 @@ void identifiability_warnings(Identification& id, const Eigen::MatrixXd& cov, co
     id.warnings.emplace_back("A and B are strongly correlated (|corr| = " + general(std::abs(correlation(kA, kB)), 4) +
                              "): the log fixes their ratio B/A (the steady speed per volt) better than either, so the "
                              "inertia is poorly determined; an excitation with faster speed changes separates them");
+  for (auto [v, name] : {std::pair{&id.a_per_s, "A"}, std::pair{&id.b_rad_per_s2_per_v, "B"},
+                         std::pair{&id.coulomb_rad_per_s2, "C"}, std::pair{&id.load_rad_per_s2, "d"}})
+    if (v->degenerate)
+      id.warnings.push_back(std::string(name) + ": the 95 % interval is degenerate (the fit's covariance gives it zero "
+                                                "or negative width): the log does not tell its uncertainty");
   for (auto [v, name] : {std::pair{&id.a_per_s, "A"}, std::pair{&id.b_rad_per_s2_per_v, "B"}})
-    if (v->identified && !(v->ci95 < 0.2 * std::abs(v->value)))
+    if (v->identified && !v->degenerate && !(v->ci95 < 0.2 * std::abs(v->value)))
       id.warnings.push_back(std::string(name) + " is poorly determined (95 % interval wider than ±20 %)");
   if (!converged)
     id.warnings.emplace_back("the output-error fit stopped at the iteration limit");
@@ -422,6 +443,7 @@ Identification identify(const MotorLog& log, const IdentificationOptions& option
   report_parameters(id, p, cov, oe, delay, options.backemf_constant_v_s_per_rad);
   id.residual_rms_rad = std::sqrt(lm.cost / double(n_fit));
   identifiability_warnings(id, cov, oe, eq.w_hat, n_fit, reverses, lm.converged);
+  check_finite(id);
   simulate_whole_log(id, p, work, delay, n_fit, eq.w_hat);
   return id;
 }
@@ -443,6 +465,11 @@ MotorParameters<double> identified_motor(const Identification& id, const PlantCo
   m.viscous_friction_nm_s_per_rad = std::max(viscous, 0.0);
   m.coulomb_friction_nm = std::max(id.coulomb_rad_per_s2.value, 0.0) * m.inertia_kgm2;
   m.load_torque_nm = id.load_rad_per_s2.value * m.inertia_kgm2;
+  if (!(std::isfinite(m.inertia_kgm2) && m.inertia_kgm2 > 0.0 && std::isfinite(m.viscous_friction_nm_s_per_rad) &&
+        std::isfinite(m.coulomb_friction_nm) && std::isfinite(m.load_torque_nm)))
+    throw LogError("B = " + general(b) + " gives the inertia J = k_t/(B·R) = " + general(m.inertia_kgm2) +
+                   " kg·m², not finite and positive: the log does not determine the motor (did it move?); "
+                   "no plant.toml");
   return m;
 }
 

@@ -27,6 +27,9 @@ void restore(int sig) {
 
 int pending_interrupt() noexcept { return int(g_signal); }
 
+void request_interrupt(int signal) noexcept { g_signal = signal; }
+void clear_interrupt() noexcept { g_signal = 0; }
+
 void throw_if_interrupted() {
   if (const int s = pending_interrupt()) throw Interrupted(s);
 }

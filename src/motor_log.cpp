@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -12,6 +13,8 @@
 #include <ostream>
 #include <sstream>
 
+#include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/text_table.hpp"
 
 namespace dcservo::io {
@@ -31,6 +34,15 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   return cells;
 }
 
+/// Integers of a double are exact up to 2^53.
+constexpr double kMaxExactCount = 9007199254740992.0;
+
+std::string text_of_count(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f", x);
+  return buf;
+}
+
 std::string where(const std::string& source, std::size_t row, const std::string& column) {
   std::string s = source + ": row " + std::to_string(row);
   if (!column.empty()) s += ", column '" + column + "'";
@@ -42,6 +54,7 @@ std::string where(const std::string& source, std::size_t row, const std::string&
 MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogReadOptions& options) {
   std::string line;
   if (!std::getline(in, line)) throw LogError(source + ": row 1: empty file (expected a header row t_s,voltage_v,encoder_counts|angle_rad[,current_a])");
+  if (line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // a UTF-8 byte order mark, as the TOML loader accepts
   const std::vector<std::string> header = split_csv_line(line);
   auto find = [&](std::string_view name) -> int {
     for (std::size_t n = 0; n < header.size(); ++n)
@@ -56,6 +69,7 @@ MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogR
   if (cc < 0 && ca < 0) throw LogError(where(source, 1, "encoder_counts") + "missing column: none of encoder_counts, angle_rad, theta_meas_rad");
   if (options.counts_per_rev < 1) throw LogError(source + ": counts_per_rev must be ≥ 1");
   const bool counts = cc >= 0;
+  const bool both = counts && find("angle_rad") >= 0;  // a log with both is checked for agreement
   const int cangle = counts ? cc : ca;
   const double count_rad = 2.0 * std::numbers::pi / options.counts_per_rev;
 
@@ -79,12 +93,23 @@ MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogR
       if (!std::isfinite(x)) throw LogError(where(source, row, name) + "not finite: '" + text + "'");
       if (counts && column == cc && x != std::floor(x))
         throw LogError(where(source, row, name) + "encoder counts must be integers: '" + text + "'");
+      if (counts && column == cc && std::abs(x) > kMaxExactCount)
+        throw LogError(where(source, row, name) + "encoder count '" + text +
+                       "' beyond 2^53 (allowed: |counts| ≤ 9007199254740992, where every integer is exact)");
       return x;
     };
     log.time_s.push_back(number(ct));
     log.voltage_v.push_back(number(cv));
     const double a = number(cangle);
     log.angle_rad.push_back(counts ? (a + 0.5) * count_rad : a);
+    if (counts && both) {  // the two columns must tell the same angle: θ in [n·Δ, (n+1)·Δ), within a count
+      const double theta = number(ca);
+      if (!(std::abs(theta - log.angle_rad.back()) <= count_rad * (1.0 + 1e-9) + 1e-12 * std::abs(theta)))
+        throw LogError(where(source, row, "angle_rad") + "contradicts encoder_counts: " + general(theta, 10) +
+                       " rad, while " + text_of_count(a) + " counts are " + general(a * count_rad, 10) + " … " +
+                       general((a + 1.0) * count_rad, 10) + " rad at " + std::to_string(options.counts_per_rev) +
+                       " counts per revolution (allowed: within one count; give one of the two columns)");
+    }
     if (ci >= 0) log.current_a.push_back(number(ci));
   }
   validate_motor_log(log, source, options.voltage_limit_v);
@@ -93,8 +118,13 @@ MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogR
 }
 
 MotorLog read_motor_log(const std::filesystem::path& path, const LogReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LogError(path.string() + ": cannot open the log: " + std::strerror(errno));
+  std::string text;
+  try {
+    text = read_input_file(path, kLogInput);  // bounded, regular files only (input_file.hpp)
+  } catch (const ConfigError& e) {
+    throw LogError(e.what());
+  }
+  std::istringstream in(std::move(text));
   return parse_motor_log(in, path.string(), options);
 }
 

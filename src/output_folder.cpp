@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <set>
 #include <string_view>
 #include <system_error>
 #include <vector>
@@ -16,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/safe_text.hpp"
 
@@ -85,11 +90,100 @@ mode_t current_umask() {
 
 bool starts_with(std::string_view s, std::string_view prefix) { return s.substr(0, prefix.size()) == prefix; }
 
+/// Where the fallback of commit() keeps the old result between its two renames.
+constexpr const char* kPreviousSuffix = ".previous";
+
+/// For tests only (docs/scenario.md, "Output folder"): DCSERVO_TEST_NO_RENAME_EXCHANGE=1 takes the
+/// two-rename fallback as on a file system without RENAME_EXCHANGE; DCSERVO_TEST_KILL_BETWEEN_RENAMES=1
+/// then kills the process (SIGKILL) between the two renames.
+bool atomic_exchange_disabled() {
+  const char* e = std::getenv("DCSERVO_TEST_NO_RENAME_EXCHANGE");
+  return e && std::string_view(e) == "1";
+}
+void test_stop_between_renames() {
+  const char* e = std::getenv("DCSERVO_TEST_KILL_BETWEEN_RENAMES");
+  if (e && std::string_view(e) == "1") ::kill(::getpid(), SIGKILL);
+}
+
+/// `--out` as a symlink whose target does not exist is refused: nothing is created through it.
+void refuse_dangling_link(const fs::path& target) {
+  fs::path p = target;
+  if (p.filename().empty()) p = p.parent_path();
+  struct stat lst {}, st {};
+  if (::lstat(p.c_str(), &lst) != 0 || !S_ISLNK(lst.st_mode)) return;
+  if (::stat(p.c_str(), &st) == 0) return;
+  const int err = errno;
+  std::error_code ec;
+  const fs::path to = fs::read_symlink(p, ec);
+  refuse(target, "is a symbolic link to " + (ec ? std::string("a path") : "'" + display_path(to) + "'") + ", which " +
+                     (err == ENOENT ? "does not exist" : std::string("cannot be followed (") + std::strerror(err) + ")") +
+                     "; dcservo does not create a link's target (remove the link or give another --out)");
+}
+
+/// p lies in folder (or is it); both absolute and normal.
+bool within(const fs::path& p, const fs::path& folder) {
+  auto a = p.begin(), b = folder.begin();
+  for (; b != folder.end(); ++a, ++b) {
+    if (b->empty()) continue;  // a trailing separator
+    if (a == p.end() || *a != *b) return false;
+  }
+  return true;
+}
+
+/// An input of the command (a file opened through input_file.hpp, or one of `extra`) inside the folder
+/// that would be replaced: replacing it would delete the input.
+void refuse_inputs_inside(const fs::path& shown, const fs::path& target, const std::vector<fs::path>& extra) {
+  std::error_code ec;
+  fs::path folder = fs::weakly_canonical(target, ec);
+  if (ec) folder = target;
+  std::vector<fs::path> inputs = inputs_read();
+  for (const auto& e : extra) {
+    std::error_code ec2;
+    const fs::path c = fs::weakly_canonical(fs::absolute(e), ec2);
+    inputs.push_back(ec2 ? fs::absolute(e).lexically_normal() : c);
+  }
+  for (const auto& in : inputs)
+    if (within(in, folder))
+      refuse(shown, (in == folder ? "is " : "holds ") + std::string("'") + display_path(in) +
+                        "', an input of this command; replacing the folder would delete it (give another --out, "
+                        "or move the input out of it first)");
+}
+
+/// The files in a result folder its manifest does not list ("" when there are none).
+std::string unlisted_files_problem(const fs::path& folder) {
+  std::set<std::string> listed;
+  try {
+    std::ifstream in(folder / kManifestName, std::ios::binary);
+    const nlohmann::json m = nlohmann::json::parse(in);
+    for (const auto& f : m.at("files")) listed.insert(f.get<std::string>());
+  } catch (const std::exception&) {
+    return std::string("has a manifest (") + kManifestName +
+           ") that cannot be read, so dcservo cannot tell its files from yours; pass --force to replace it anyway";
+  }
+  std::vector<std::string> extra;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    if (it->is_directory(ec) && !it->is_symlink(ec)) continue;
+    const std::string rel = display_path(fs::relative(it->path(), folder));
+    if (rel != kManifestName && !listed.count(rel)) extra.push_back(rel);
+  }
+  if (extra.empty()) return "";
+  std::sort(extra.begin(), extra.end());
+  std::string names;
+  for (std::size_t n = 0; n < extra.size() && n < 10; ++n) names += (n ? ", " : "") + ("'" + extra[n] + "'");
+  if (extra.size() > 10) names += " and " + std::to_string(extra.size() - 10) + " more";
+  return "holds " + std::to_string(extra.size()) + " file(s) dcservo did not write (not in its manifest): " + names +
+         "; replacing the folder would delete them: move them out, or pass --force to replace it anyway";
+}
+
 }  // namespace
 
 OutputDirectory::OutputDirectory(fs::path target, OutputOptions options) {
   if (target.empty()) throw ConfigError("--out", 0, 0, "", "the output folder name is empty");
+  refuse_dangling_link(target);
   target_ = resolve(target);
+  refuse_inputs_inside(target, target_, options.inputs);
   const fs::path parent = target_.parent_path();
   const std::string name = target_.filename().string();
   if (name.empty() || name == "." || name == "..")
@@ -120,12 +214,35 @@ OutputDirectory::OutputDirectory(fs::path target, OutputOptions options) {
                        "); wait for it or pass --wait");
   }
 
-  // Whatever is there must be ours (or nothing).
-  if (fs::is_directory(target_, ec) && !fs::is_empty(target_, ec) && !fs::exists(target_ / kManifestName, ec)) {
-    ::close(target_lock_fd_);
-    target_lock_fd_ = -1;
-    refuse(target, std::string("holds files dcservo did not write (no ") + kManifestName +
-                       "); it is never replaced: remove it or choose another --out");
+  // A kill between the two renames of the fallback (commit()) left the old result aside: put it back.
+  const fs::path previous = parent / ("." + name + kPreviousSuffix);
+  if (fs::exists(fs::symlink_status(previous, ec))) {
+    if (!fs::exists(fs::symlink_status(target_, ec))) {
+      if (::rename(previous.c_str(), target_.c_str()) != 0) {
+        const int err = errno;
+        ::close(target_lock_fd_);
+        target_lock_fd_ = -1;
+        refuse(target, "is missing and its last result is in " + display_path(previous) +
+                           ", which cannot be moved back (" + std::strerror(err) + "); move it back by hand");
+      }
+    } else {
+      fs::remove_all(previous, ec);  // the new result is in place: the old one was left over
+    }
+  }
+
+  // Whatever is there must be ours (or nothing), and hold only what its manifest lists.
+  if (fs::is_directory(target_, ec) && !fs::is_empty(target_, ec)) {
+    std::string problem;
+    if (!fs::exists(target_ / kManifestName, ec))
+      problem = std::string("holds files dcservo did not write (no ") + kManifestName +
+                "); it is never replaced, not even with --force: remove it or choose another --out";
+    else if (!options.force)
+      problem = unlisted_files_problem(target_);
+    if (!problem.empty()) {
+      ::close(target_lock_fd_);
+      target_lock_fd_ = -1;
+      refuse(target, problem);
+    }
   }
 
   // Stale staging folders of dead processes: their flock is free.
@@ -201,20 +318,24 @@ void OutputDirectory::commit() {
   std::error_code ec;
   if (!fs::exists(fs::symlink_status(target_, ec))) {
     if (::rename(staging_.c_str(), target_.c_str()) != 0) fail(target_, "cannot move the result into place", errno);
-  } else if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) == 0) {
+  } else if (!atomic_exchange_disabled() &&
+             ::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) == 0) {
     // staging_ now holds the old result
   } else {
-    // No atomic exchange on this file system: move the old folder aside, then the new one in.
-    std::string aside = (parent / ("." + target_.filename().string() + ".partial-XXXXXX")).string();
-    if (::mkdtemp(aside.data()) == nullptr) fail(parent, "cannot move the old result aside", errno);
-    const fs::path old = fs::path(aside) / "old";
-    if (::rename(target_.c_str(), old.c_str()) != 0) fail(target_, "cannot move the old result aside", errno);
+    // No atomic exchange on this file system: move the old folder aside under a name no cleanup
+    // removes (.<name>.previous), then the new one in. Between the two renames the old result is
+    // there, whole; the next run (holding the lock) moves it back if the second rename never came.
+    const fs::path previous = parent / ("." + target_.filename().string() + kPreviousSuffix);
+    fs::remove_all(previous, ec);  // left over from an earlier fallback whose new result is in place
+    if (::rename(target_.c_str(), previous.c_str()) != 0) fail(target_, "cannot move the old result aside", errno);
+    fsync_path(parent, true);
+    test_stop_between_renames();
     if (::rename(staging_.c_str(), target_.c_str()) != 0) {
       const int err = errno;
-      ::rename(old.c_str(), target_.c_str());
+      ::rename(previous.c_str(), target_.c_str());
       fail(target_, "cannot move the result into place", err);
     }
-    staging_ = aside;
+    staging_ = previous;
   }
   committed_ = true;
   fsync_path(parent, true);

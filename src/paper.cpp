@@ -122,7 +122,7 @@ PaperReport compute_paper(const PaperOptions& options, OutputDirectory* series) 
 }
 
 PaperReport run_paper(const PaperOptions& options) {
-  OutputDirectory out(options.out, {options.wait});  // refuses before the work
+  OutputDirectory out(options.out, {options.wait, options.force});  // refuses before the work
   PaperReport report = compute_paper(options, &out);
   for (const auto& c : report.cases) {
     nlohmann::json j = summary_json(c.result);

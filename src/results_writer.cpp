@@ -2,6 +2,7 @@
 
 #include "dcservo/io/csv_series.hpp"
 #include "dcservo/io/provenance.hpp"
+#include "dcservo/io/safe_text.hpp"
 
 #include <fstream>
 #include <system_error>
@@ -47,7 +48,7 @@ nlohmann::json figures_json(const Figures& f) {
 nlohmann::json controller_json(const ControllerResult& r) {
   nlohmann::json j;
   j["type"] = std::string(to_string(r.spec.type()));
-  j["name"] = r.spec.name;
+  j["name"] = utf8_text(r.spec.name);
   j.update(figures_json(r.figures));
   j["diverged"] = r.diverged_at_s.has_value();  // divergence.hpp
   j["diverged_at_s"] = r.diverged_at_s ? nlohmann::json(*r.diverged_at_s) : nlohmann::json(nullptr);
@@ -65,8 +66,8 @@ std::string integrator_ran(const Scenario& s) {
 
 nlohmann::json scenario_json(const Scenario& s) {
   nlohmann::json j;
-  j["name"] = s.name;
-  j["source"] = s.source;
+  j["name"] = utf8_text(s.name);  // a name or path that is not UTF-8: its bytes as \xNN (JSON holds UTF-8)
+  j["source"] = utf8_text(s.source);
   j["duration_s"] = s.duration_s;
   j["sample_time_s"] = s.sample_time_s;
   j["substeps"] = s.substeps;

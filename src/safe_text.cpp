@@ -11,7 +11,7 @@ void hex(std::string& out, unsigned char c) {
   out += buf;
 }
 /// Length of the valid UTF-8 sequence starting at s[i], or 0.
-std::size_t utf8_length(std::string_view s, std::size_t i) {
+std::size_t utf8_length(std::string_view s, std::size_t i, bool allow_c1 = false) {
   const auto c = static_cast<unsigned char>(s[i]);
   std::size_t n = 0;
   unsigned min = 0, cp = 0;
@@ -27,7 +27,7 @@ std::size_t utf8_length(std::string_view s, std::size_t i) {
     cp = (cp << 6) | (d & 0x3Fu);
   }
   if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
-  if (cp >= 0x80 && cp <= 0x9F) return 0;  // C1 controls
+  if (!allow_c1 && cp >= 0x80 && cp <= 0x9F) return 0;  // C1 controls
   return n;
 }
 }  // namespace
@@ -40,6 +40,22 @@ std::string safe_text(std::string_view s) {
     const std::size_t n = utf8_length(s, i);
     if (n == 0 || (n == 1 && (c < 0x20 || c == 0x7F))) {
       hex(out, c);
+      ++i;
+      continue;
+    }
+    out.append(s.substr(i, n));
+    i += n;
+  }
+  return out;
+}
+
+std::string utf8_text(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t n = utf8_length(s, i, true);
+    if (n == 0) {
+      hex(out, static_cast<unsigned char>(s[i]));
       ++i;
       continue;
     }

@@ -11,6 +11,7 @@
 
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "table_reader.hpp"
@@ -91,18 +92,7 @@ void check_parameters(const Scenario& s, const MotorParameters<double>& m, const
 std::uint64_t max_samples() noexcept { return g_max_samples.load(); }
 void set_max_samples(std::uint64_t n) noexcept { g_max_samples.store(n); }
 
-void check_scenario_file(const std::string& path) {
-  const std::string shown = display_path(path);
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0)
-    throw ConfigError(shown, 0, 0, "", std::string("cannot open the scenario file: ") + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw ConfigError(shown, 0, 0, "", "is a folder; give a scenario file (.toml) inside it");
-  if (!S_ISREG(st.st_mode))
-    throw ConfigError(shown, 0, 0, "", "is not a regular file (a device, pipe or socket); give a TOML file");
-  if (std::uintmax_t(st.st_size) > kMaxScenarioFileBytes)
-    throw ConfigError(shown, 0, 0, "", "is " + std::to_string(st.st_size) + " bytes (allowed: at most " +
-                                           std::to_string(kMaxScenarioFileBytes) + ")");
-}
+void check_scenario_file(const std::string& path) { check_input_file(path, kScenarioInput); }
 
 void check_scenario_limits(const Scenario& s) {
   const double n = s.duration_s / s.sample_time_s + 0.5;

@@ -15,6 +15,7 @@
 
 #include "dcservo/continuous_riccati.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_limits.hpp"
@@ -327,14 +328,7 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
   return load_text(text, source_name, fs::path(source_name), extends);
 }
 
-std::string read_scenario_file(const fs::path& path) {
-  check_scenario_file(path.string());
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(display_path(path), 0, 0, "", "cannot open the scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+std::string read_scenario_file(const fs::path& path) { return read_input_file(path, kScenarioInput); }
 
 Scenario load_scenario_file(const std::string& path) {
   return load_text(read_scenario_file(path), display_path(path), fs::path(path), ExtendsPolicy::resolve);

@@ -4,12 +4,16 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <set>
 
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
+#include "dcservo/io/safe_text.hpp"
+#include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/parallel_for.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -137,7 +141,7 @@ std::string sweep_run_rows(const Sweep& sw, std::uint64_t run, std::size_t* dive
   const std::vector<ReferenceSample<double>> own = shared ? std::vector<ReferenceSample<double>>{} : reference_table<double>(sc);
   const ReferenceTable<double> table = shared ? base_table : ReferenceTable<double>(own);
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-    const Figures f = run_controller<double>(sc, n, false, {}, table).figures;
+    const Figures f = run_controller<double>(sc, n, false, [] { throw_if_interrupted(); }, table).figures;
     append_integer(s, run);
     s += ',';
     append_field(s, sc.controllers[n].name);
@@ -160,6 +164,7 @@ std::string sweep_run_rows(const Sweep& sw, std::uint64_t run, std::size_t* dive
 
 std::uint64_t run_sweep(const Sweep& sw, SweepShard shard, unsigned jobs, std::ostream& out,
                         const std::function<void(const SweepProgress&)>& progress) {
+  check_jobs(jobs, "--jobs");
   const std::uint64_t total = shard_size(sw.runs, shard);
   const std::size_t threads = resolve_jobs(jobs);
   const std::uint64_t block = std::max<std::uint64_t>(64, 256 * threads);
@@ -168,6 +173,7 @@ std::uint64_t run_sweep(const Sweep& sw, SweepShard shard, unsigned jobs, std::o
   const std::vector<ReferenceSample<double>> base_table = reference_table<double>(sw.base);
   std::uint64_t diverged_rows = 0;
   for (std::uint64_t start = 0; start < total; start += block) {
+    throw_if_interrupted();
     const std::size_t b = std::size_t(std::min(block, total - start));
     rows.assign(b, {});
     flagged.assign(b, 0);
@@ -186,8 +192,8 @@ std::uint64_t run_sweep(const Sweep& sw, SweepShard shard, unsigned jobs, std::o
 
 nlohmann::json sweep_metadata(const Sweep& sw, SweepShard shard) {
   nlohmann::json j;
-  j["file"] = sw.source;
-  j["scenario"] = sw.scenario_source;
+  j["file"] = utf8_text(sw.source);
+  j["scenario"] = utf8_text(sw.scenario_source);
   j["hash"] = sw.hash;
   j["runs"] = sw.runs;
   j["seed"] = sw.seed;
@@ -453,6 +459,7 @@ nlohmann::json sweep_summary(const nlohmann::json& metadata, const std::string& 
   std::uint64_t all_rows = 0;
   for (auto r : tally.rows) all_rows += r;
   out["rows"] = all_rows;
+  out["rows_digest"] = rows_digest(runs_csv_path);  // checked by merge (docs/sweeps.md)
   out["controllers"] = nlohmann::json::array();
   for (std::size_t c = 0; c < table.controllers; ++c) {
     nlohmann::json cj;
@@ -468,60 +475,145 @@ nlohmann::json sweep_summary(const nlohmann::json& metadata, const std::string& 
   return out;
 }
 
-void merge_sweep_shards(std::span<const std::string> dirs, const std::string& out_dir, const BeforeCommit& before_commit) {
+std::string rows_digest(const std::string& runs_csv_path) {
+  std::ifstream in(runs_csv_path, std::ios::binary);
+  if (!in) throw ConfigError(runs_csv_path, 0, 0, "", "cannot read runs.csv");
+  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), std::streamsize(buf.size()));
+    const auto n = std::size_t(in.gcount());
+    for (std::size_t k = 0; k < n; ++k) {
+      h ^= static_cast<unsigned char>(buf[k]);
+      h *= 0x100000001b3ULL;
+    }
+  }
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return "fnv1a64:" + std::string(text);
+}
+
+namespace {
+
+/// A shard's summary.json, checked key by key: every refusal names the file and the key (exit status 2).
+struct ShardMeta {
+  nlohmann::json sweep;  // the "sweep" object
+  std::uint64_t index = 0, count = 1, runs = 0;
+  std::size_t controllers = 0;
+  std::string hash, digest;
+};
+
+ShardMeta read_shard_summary(const std::filesystem::path& p, const std::string& dir) {
+  const std::string shown = display_path(p);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_input_file(p, kSummaryInput));
+  } catch (const ConfigError& e) {
+    throw ConfigError(e.file(), 0, 0, "", e.problem() + " (is '" + safe_text(dir) + "' a sweep shard's output folder?)");
+  } catch (const std::exception& e) {
+    throw ConfigError(shown, 0, 0, "", std::string("not JSON: ") + e.what());
+  }
+  auto bad = [&](const std::string& key, const std::string& problem) { return ConfigError(shown, 0, 0, key, problem); };
+  if (!j.is_object() || !j.contains("sweep") || !j["sweep"].is_object())
+    throw bad("sweep", "not a sweep summary (no \"sweep\" object)");
+  ShardMeta m;
+  m.sweep = j["sweep"];
+  const auto& sw = m.sweep;
+  auto unsigned_at = [&](const nlohmann::json& obj, const char* key, const std::string& name, std::uint64_t lo,
+                         std::uint64_t hi) {
+    if (!obj.contains(key) || !obj[key].is_number_unsigned())
+      throw bad(name, "missing or not a non-negative integer (allowed: an integer in [" + std::to_string(lo) + ", " +
+                          std::to_string(hi) + "])");
+    const auto v = obj[key].get<std::uint64_t>();
+    if (v < lo || v > hi)
+      throw bad(name, "= " + std::to_string(v) + " out of range (allowed: [" + std::to_string(lo) + ", " +
+                          std::to_string(hi) + "])");
+    return v;
+  };
+  if (!sw.contains("hash") || !sw["hash"].is_string()) throw bad("sweep.hash", "missing or not a string");
+  m.hash = sw["hash"].get<std::string>();
+  m.runs = unsigned_at(sw, "runs", "sweep.runs", 1, kMaxSweepRuns);
+  if (!sw.contains("controllers") || !sw["controllers"].is_array() || sw["controllers"].empty())
+    throw bad("sweep.controllers", "missing, not an array, or empty");
+  for (const auto& c : sw["controllers"])
+    if (!c.is_object() || !c.contains("name") || !c["name"].is_string() || !c.contains("type") || !c["type"].is_string())
+      throw bad("sweep.controllers", "every entry must be an object with string \"name\" and \"type\"");
+  m.controllers = sw["controllers"].size();
+  if (!sw.contains("shard") || !(sw["shard"].is_null() || sw["shard"].is_object()))
+    throw bad("sweep.shard", "missing, or neither null nor an object {index, count}");
+  if (sw["shard"].is_object()) {
+    m.count = unsigned_at(sw["shard"], "count", "sweep.shard.count", 1, kMaxSweepRuns);
+    m.index = unsigned_at(sw["shard"], "index", "sweep.shard.index", 0, m.count - 1);
+  }
+  if (!j.contains("rows_digest") || !j["rows_digest"].is_string())
+    throw bad("rows_digest", "missing or not a string (a shard written before dcservo wrote the digest of its "
+                             "runs.csv: run the shard again)");
+  m.digest = j["rows_digest"].get<std::string>();
+  return m;
+}
+
+}  // namespace
+
+void merge_sweep_shards(std::span<const std::string> dirs, const std::string& out_dir, const BeforeCommit& before_commit,
+                        bool force) {
   namespace fs = std::filesystem;
   if (dirs.empty()) throw ConfigError("sweep merge", 0, 0, "", "no shard directories given");
-  std::vector<nlohmann::json> meta;
-  for (const auto& d : dirs) {
-    const fs::path p = fs::path(d) / "summary.json";
-    std::ifstream in(p);
-    if (!in) throw ConfigError(p.string(), 0, 0, "", "cannot open (is '" + d + "' a sweep shard's output folder?)");
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const std::exception& e) {
-      throw ConfigError(p.string(), 0, 0, "", std::string("not JSON: ") + e.what());
-    }
-    if (!j.contains("sweep") || !j["sweep"].is_object() || !j["sweep"].contains("hash"))
-      throw ConfigError(p.string(), 0, 0, "", "not a sweep summary (no \"sweep\" object)");
-    meta.push_back(j["sweep"]);
-  }
-  const std::string hash = meta[0]["hash"];
-  std::uint64_t count = 1;
-  if (!meta[0]["shard"].is_null()) count = meta[0]["shard"]["count"];
+  std::vector<ShardMeta> meta;
+  for (const auto& d : dirs) meta.push_back(read_shard_summary(fs::path(d) / "summary.json", d));
+  const std::string& hash = meta[0].hash;
+  const std::uint64_t count = meta[0].count;
+  nlohmann::json common = meta[0].sweep;
+  common.erase("shard");
+  if (count > dirs.size())
+    throw ConfigError("sweep merge", 0, 0, "", "the shards are " + std::to_string(count) + " (" + safe_text(dirs[0]) +
+                                                   "), but " + std::to_string(dirs.size()) + " folder(s) are given");
   std::vector<int> seen(count, -1);
   for (std::size_t n = 0; n < dirs.size(); ++n) {
     const auto& m = meta[n];
-    if (m["hash"] != hash)
-      throw ConfigError(dirs[n], 0, 0, "", "a shard of another sweep (" + m["hash"].get<std::string>() + ", not " + hash +
-                                               " of " + dirs[0] + ")");
-    const std::uint64_t c = m["shard"].is_null() ? 1 : m["shard"]["count"].get<std::uint64_t>();
-    const std::uint64_t i = m["shard"].is_null() ? 0 : m["shard"]["index"].get<std::uint64_t>();
-    if (c != count)
-      throw ConfigError(dirs[n], 0, 0, "", "shard of " + std::to_string(c) + ", not of " + std::to_string(count) +
-                                               " like " + dirs[0]);
-    if (seen[i] >= 0)
-      throw ConfigError(dirs[n], 0, 0, "", "shard " + std::to_string(i) + "/" + std::to_string(count) +
-                                               " given twice (also " + dirs[std::size_t(seen[i])] + ")");
-    seen[i] = int(n);
+    if (m.hash != hash)
+      throw ConfigError(safe_text(dirs[n]), 0, 0, "", "a shard of another sweep (" + safe_text(m.hash) + ", not " +
+                                                         safe_text(hash) + " of " + safe_text(dirs[0]) + ")");
+    nlohmann::json mine = m.sweep;
+    mine.erase("shard");
+    if (mine != common)
+      throw ConfigError(safe_text(dirs[n]), 0, 0, "sweep", "summary.json's sweep differs from " + safe_text(dirs[0]) +
+                                                              "'s beyond the shard (same hash, edited metadata)");
+    if (m.count != count)
+      throw ConfigError(safe_text(dirs[n]), 0, 0, "", "shard of " + std::to_string(m.count) + ", not of " +
+                                                         std::to_string(count) + " like " + safe_text(dirs[0]));
+    if (seen[m.index] >= 0)
+      throw ConfigError(safe_text(dirs[n]), 0, 0, "", "shard " + std::to_string(m.index) + "/" + std::to_string(count) +
+                                                         " given twice (also " + safe_text(dirs[std::size_t(seen[m.index])]) + ")");
+    seen[m.index] = int(n);
   }
   for (std::uint64_t i = 0; i < count; ++i)
     if (seen[i] < 0)
       throw ConfigError("sweep merge", 0, 0, "", "shard " + std::to_string(i) + "/" + std::to_string(count) + " is missing");
 
-  const std::uint64_t runs = meta[0]["runs"];
-  const std::size_t per_run = meta[0]["controllers"].size();
+  const std::uint64_t runs = meta[0].runs;
+  const std::size_t per_run = meta[0].controllers;
   std::vector<std::ifstream> in(count);
   std::string header;
   for (std::uint64_t i = 0; i < count; ++i) {
-    const fs::path p = fs::path(dirs[std::size_t(seen[i])]) / "runs.csv";
+    const std::string& dir = dirs[std::size_t(seen[i])];
+    const fs::path p = fs::path(dir) / "runs.csv";
+    check_input_file(p, kRowsInput);  // a regular file (noted as an input: --out may not hold it)
+    // The rows as written: their digest is in the shard's summary.json (an edited row is refused).
+    const std::string digest = rows_digest(p.string());
+    if (digest != meta[std::size_t(seen[i])].digest)
+      throw ConfigError(display_path(p), 0, 0, "", "its rows do not match the digest in summary.json (" +
+                                                       safe_text(meta[std::size_t(seen[i])].digest) + ", the file gives " +
+                                                       digest + "): runs.csv was edited or damaged; run the shard again");
     in[i].open(p, std::ios::binary);
     std::string h;
-    if (!in[i] || !std::getline(in[i], h)) throw ConfigError(p.string(), 0, 0, "", "cannot read runs.csv");
+    if (!in[i] || !std::getline(in[i], h)) throw ConfigError(display_path(p), 0, 0, "", "cannot read runs.csv");
     if (i == 0) header = h;
-    else if (h != header) throw ConfigError(p.string(), 1, 0, "", "header differs from the other shards'");
+    else if (h != header) throw ConfigError(display_path(p), 1, 0, "", "header differs from the other shards'");
   }
-  OutputDirectory out(out_dir);
+  OutputOptions options;
+  options.force = force;
+  for (const auto& d : dirs) options.inputs.emplace_back(d);
+  OutputDirectory out(out_dir, options);
   const fs::path csv_path = out.stage("runs.csv");
   {
     std::ofstream csv(csv_path, std::ios::binary);
@@ -529,22 +621,31 @@ void merge_sweep_shards(std::span<const std::string> dirs, const std::string& ou
     std::string line, text;
     for (std::uint64_t r = 0; r < runs; ++r) {
       const std::uint64_t i = r % count;
+      const std::string& dir = dirs[std::size_t(seen[i])];
       for (std::size_t c = 0; c < per_run; ++c) {
         if (!std::getline(in[i], line))
-          throw ConfigError(dirs[std::size_t(seen[i])], 0, 0, "", "runs.csv ends before run " + std::to_string(r));
+          throw ConfigError(safe_text(dir), 0, 0, "", "runs.csv ends before run " + std::to_string(r));
         std::uint64_t run = 0;
         const auto res = std::from_chars(line.data(), line.data() + line.size(), run);
         if (res.ec != std::errc() || run != r)
-          throw ConfigError(dirs[std::size_t(seen[i])], 0, 0, "", "runs.csv: expected a row of run " + std::to_string(r));
+          throw ConfigError(safe_text(dir), 0, 0, "", "runs.csv: expected a row of run " + std::to_string(r));
         text += line;
         text += '\n';
       }
-      if (text.size() > (1u << 20)) { csv << text; text.clear(); }
+      if (text.size() > (1u << 20)) {
+        throw_if_interrupted();
+        csv << text;
+        text.clear();
+      }
     }
     csv << text;
+    for (std::uint64_t i = 0; i < count; ++i)
+      if (std::getline(in[i], line) && !line.empty())
+        throw ConfigError(safe_text(dirs[std::size_t(seen[i])]), 0, 0, "",
+                          "runs.csv holds rows beyond the " + std::to_string(runs) + " runs of its sweep");
     if (!csv) throw std::runtime_error("cannot write " + csv_path.string());
   }
-  nlohmann::json whole = meta[0];
+  nlohmann::json whole = meta[0].sweep;
   whole["shard"] = nullptr;
   const nlohmann::json summary = sweep_summary(whole, csv_path.string());
   out.write_text("summary.json", summary.dump(2) + "\n");

@@ -12,6 +12,7 @@
 
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/scenario_schema.hpp"
 #include "dcservo/io/sweep.hpp"
 #include "scenario_toml.hpp"
@@ -45,12 +46,15 @@ std::string text_of(double x) {
   return std::string(buf, r.ptr);
 }
 
-std::string read_file(const std::string& path, const std::string& who, int line, const std::string& key) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(who, line, 0, key, "cannot open '" + path + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+/// The file through the bounded reader (input_file.hpp); a refusal of the base scenario names the sweep file's line.
+std::string read_file(const std::string& path, const std::string& who, int line, const std::string& key,
+                      const InputKind& kind) {
+  if (who == path) return read_input_file(path, kind);
+  try {
+    return read_input_file(path, kind);
+  } catch (const ConfigError& e) {
+    throw ConfigError(who, line, 0, key, e.what());
+  }
 }
 
 std::uint64_t fnv1a(std::uint64_t h, std::string_view s) {
@@ -450,7 +454,7 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
     const fs::path p = fs::path(scenario_key).is_absolute() ? fs::path(scenario_key)
                                                              : fs::path(sweep_source).parent_path() / scenario_key;
     sw.scenario_source = p.lexically_normal().string();
-    base_text = read_file(sw.scenario_source, sweep_source, scenario_line, "scenario");
+    base_text = read_file(sw.scenario_source, sweep_source, scenario_line, "scenario", kScenarioInput);
   }
   const std::int64_t runs = [&] {
     const toml::node* n = root.get("runs");
@@ -528,7 +532,7 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
 }  // namespace
 
 Sweep load_sweep_file(const std::string& path) {
-  const std::string text = read_file(path, path, 0, "");
+  const std::string text = read_file(path, path, 0, "", kSweepInput);
   return parse_sweep(text, path, nullptr, "");
 }
 

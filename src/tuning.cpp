@@ -12,7 +12,9 @@
 #include <toml++/toml.h>
 
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/parallel_for.hpp"
+#include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/simulation.hpp"
 
 namespace dcservo::io {
@@ -68,8 +70,10 @@ Evaluation evaluate(const ControllerSpec& spec, const std::vector<Scenario>& set
   for (const Scenario& base : set) {
     Scenario s = base;
     s.controllers = {spec};
-    const Figures f = run_controller<double>(s, 0, false).figures;
-    const bool finite = std::isfinite(f.rms_error_deg) && std::isfinite(f.energy_paper_j);
+    const ControllerResult r = run_controller<double>(s, 0, false, [] { throw_if_interrupted(); });
+    const Figures& f = r.figures;
+    // A diverged run (stopped by the rule of divergence.hpp) has finite figures over its samples: still infeasible.
+    const bool finite = std::isfinite(f.rms_error_deg) && std::isfinite(f.energy_paper_j) && !r.diverged_at_s;
     if (!finite || f.saturation_fraction > o.max_saturation) e.feasible = false;
     excess += finite ? std::max(0.0, f.saturation_fraction - o.max_saturation) : 1.0;
     e.rms_error_deg += f.rms_error_deg / double(set.size());
@@ -91,6 +95,7 @@ struct Search {
   Evaluation best;
 
   double operator()(const std::vector<double>& x) {
+    throw_if_interrupted();  // NLopt turns the exception into a forced stop; tune() rethrows it after optimize
     std::vector<double> g(x.size());
     for (std::size_t i = 0; i < x.size(); ++i) g[i] = std::exp(x[i]);
     Evaluation e;
@@ -121,6 +126,7 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
   TuningResult result;
   result.options = options;
   for (const auto& s : set) result.scenarios.push_back(s.source);
+  check_jobs(options.jobs, "--jobs");
   const Scenario& main = set.front();
   result.controllers.resize(main.controllers.size());
   int planned = 0;
@@ -170,6 +176,7 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
       global.optimize(x, fx);
     } catch (const std::exception&) {  // nlopt::roundoff_limited and the like: keep what was found
     }
+    throw_if_interrupted();
     ct.global_evaluations = ct.evaluations - before_global;
 
     std::vector<double> xb(dim);
@@ -190,6 +197,7 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
       } catch (const std::exception&) {
       }
     }
+    throw_if_interrupted();
     ct.local_evaluations = ct.evaluations - before_local;
 
     ct.tuned = search.best;
@@ -252,7 +260,8 @@ std::string tuned_toml(const std::string& scenario_toml, const TuningResult& res
 
 nlohmann::json tuning_json(const TuningResult& r) {
   nlohmann::json j;
-  j["scenarios"] = r.scenarios;
+  j["scenarios"] = nlohmann::json::array();
+  for (const auto& s : r.scenarios) j["scenarios"].push_back(utf8_text(s));  // paths that are not UTF-8: \xNN
   j["energy_weight"] = r.options.energy_weight;
   j["objective"] = "mean over scenarios of rms_error_deg + energy_weight * energy_paper_j";
   j["max_saturation"] = r.options.max_saturation;

@@ -3,6 +3,7 @@
 // seed gives the same log and another seed another, the multisine's peak is
 // the amplitude, and options out of range are refused.
 #include <gtest/gtest.h>
+#include "dcservo/io/scenario_limits.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -77,4 +78,23 @@ TEST(Excitation, OptionsOutOfRangeAreRefused) {
   EXPECT_THROW((void)excite(lab(), o), ConfigError);
 }
 
+
+TEST(Excitation, TheSampleBoundOfRunApplies) {
+  ExcitationOptions o;
+  o.duration_s = 1e7;  // 10^10 samples at 1 ms
+  try {
+    check_excitation(lab(), o);
+    FAIL() << "no refusal";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--duration-s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("allowed: at most 20000000 samples"), std::string::npos) << e.what();
+  }
+  // The same bound as `dcservo run --max-samples`, refused before any sample is simulated.
+  set_max_samples(1000);
+  o.duration_s = 2.0;
+  EXPECT_THROW((void)excite(lab(), o), ConfigError);
+  o.duration_s = 0.5;
+  EXPECT_EQ(excite(lab(), o).size(), 500u);
+  set_max_samples(kDefaultMaxSamples);
+}
 }  // namespace

@@ -5,6 +5,8 @@
 // the warnings for data that cannot separate parameters; plant.toml loads.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -164,4 +166,48 @@ TEST(Identification, ConstantSpeedCannotTellTheInertia) {
   EXPECT_TRUE(said);
 }
 
+
+/// A log of `rows` samples at 1 ms, the voltage a ±1 V square wave, the angle from `angle(k)`.
+MotorLog synthetic_log(std::size_t rows, const std::function<double(std::size_t)>& angle) {
+  MotorLog log;
+  for (std::size_t k = 0; k < rows; ++k) {
+    log.time_s.push_back(0.001 * double(k));
+    log.voltage_v.push_back(k / 25 % 2 == 0 ? 1.0 : -1.0);
+    log.angle_rad.push_back(angle(k));
+  }
+  log.sample_time_s = 0.001;
+  validate_motor_log(log, "synthetic");
+  return log;
+}
+
+TEST(Identification, NonFiniteEstimatesAreRefusedNotReported) {
+  // Angles near 1e300 rad (valid numbers): the fit's sums overflow.
+  const MotorLog log = synthetic_log(400, [](std::size_t k) { return 1e300 * double(k % 7); });
+  try {
+    const Identification id = identify(log);
+    for (const IdentifiedValue* v : {&id.a_per_s, &id.b_rad_per_s2_per_v, &id.coulomb_rad_per_s2, &id.load_rad_per_s2})
+      EXPECT_TRUE(std::isfinite(v->value)) << "a non-finite estimate reported as a result";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Identification, AnIntervalOfZeroWidthIsReportedAsDegenerate) {
+  // The motor never moves while the voltage changes: B = 0 fits exactly, the residuals are zero,
+  // and the sandwich covariance is zero: no uncertainty can be told, which is not "exactly known".
+  const MotorLog log = synthetic_log(400, [](std::size_t) { return 0.25; });
+  const Identification id = identify(log);
+  for (const IdentifiedValue* v : {&id.a_per_s, &id.b_rad_per_s2_per_v, &id.coulomb_rad_per_s2, &id.load_rad_per_s2}) {
+    if (!v->identified) continue;
+    EXPECT_TRUE(v->degenerate || (std::isfinite(v->ci95) && v->ci95 > 0.0))
+        << "value " << v->value << " with a ±" << v->ci95 << " interval not flagged";
+  }
+  const bool any = id.a_per_s.degenerate || id.b_rad_per_s2_per_v.degenerate || id.load_rad_per_s2.degenerate;
+  EXPECT_TRUE(any) << "this log has no interval of positive width";
+  bool warned = false;
+  for (const auto& w : id.warnings) warned = warned || w.find("degenerate") != std::string::npos;
+  EXPECT_EQ(warned, any);
+  const auto j = identification_json(id);
+  if (id.b_rad_per_s2_per_v.degenerate) EXPECT_TRUE(j["b_rad_per_s2_per_v_ci95"].is_null());
+}
 }  // namespace

@@ -2,6 +2,7 @@
 // of the count); every bad input of docs/model.md §11 is refused with a
 // message naming its row or column.
 #include <gtest/gtest.h>
+#include <iomanip>
 
 #include <cmath>
 #include <fstream>
@@ -137,4 +138,27 @@ TEST(MotorLog, TooShortConstantVoltageOrOnlySaturatedIsRefused) {
   EXPECT_NE(refusal("").find("empty"), std::string::npos);
 }
 
+
+TEST(MotorLog, AByteOrderMarkIsAcceptedAsTheTomlLoaderDoes) {
+  std::istringstream in("\xEF\xBB\xBF" + good_log());
+  EXPECT_EQ(parse_motor_log(in, "log.csv").size(), 200u);
+}
+
+TEST(MotorLog, CountsBeyondTwoToThe53AreRefusedWithTheirRow) {
+  const std::string r = refusal(replace_line(good_log(), 5, "0.003,1.5,18014398509481984,0.1"));
+  EXPECT_NE(r.find("row 5"), std::string::npos) << r;
+  EXPECT_NE(r.find("2^53"), std::string::npos) << r;
+}
+
+TEST(MotorLog, EncoderCountsAndAngleMustAgree) {
+  // Both columns: θ = (n + ½)·Δ agrees; one row whose angle is far from its count is named.
+  std::ostringstream s;
+  const double count_rad = 2.0 * std::numbers::pi / 2048;
+  s << "t_s,voltage_v,encoder_counts,angle_rad\n" << std::setprecision(17);
+  for (int k = 0; k < 200; ++k) s << k * 0.001 << ',' << (k / 10 % 2 == 0 ? 1.5 : -1.5) << ',' << k / 3 << ',' << (k / 3 + 0.3) * count_rad << '\n';
+  EXPECT_EQ(refusal(s.str()), "");
+  const std::string r = refusal(replace_line(s.str(), 8, "0.006,1.5,2,1.0"));
+  EXPECT_NE(r.find("row 8, column 'angle_rad'"), std::string::npos) << r;
+  EXPECT_NE(r.find("contradicts encoder_counts"), std::string::npos) << r;
+}
 }  // namespace

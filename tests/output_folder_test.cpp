@@ -5,7 +5,11 @@
 // never replaced; earlier CSVs do not survive a run with other controllers;
 // stale staging of dead runs is removed, live staging is not; SIGINT/SIGTERM
 // clean up; no shell sees --out or --python; mount points, symlinks to other
-// file systems and read-only parents are handled before the work.
+// file systems and read-only parents are handled before the work; an --out
+// that is or holds an input of the command, or holds files its manifest does
+// not list (without --force), or is a dangling symlink is refused before the
+// work; without the atomic exchange (a seam) a kill between the two renames
+// leaves the old result recoverable and the next run restores it.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -282,6 +286,7 @@ TEST_F(OutputFolder, MountPointsSymlinksAndReadOnlyParents) {
   EXPECT_NE(r.err.find("mount point"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty());
   // A symlink to a folder on the other file system: staged there, the link stays.
+  fs::create_directories(mnt / "res");  // (a link to nothing is refused: DanglingSymlinkIsRefused)
   fs::create_symlink(mnt / "res", dir_ / "link");
   EXPECT_EQ(run({"run", a, "--out", dir_ / "link", "--quiet"}).status, 0);
   EXPECT_EQ(run({"run", a, "--out", dir_ / "link", "--quiet"}).status, 0) << "replaced across the link";
@@ -297,4 +302,120 @@ TEST_F(OutputFolder, MountPointsSymlinksAndReadOnlyParents) {
   }
   ::umount(mnt.c_str());
   if (!have_ro) GTEST_SKIP() << "read-only tmpfs refused; the mount-point and symlink cases ran";
+}
+
+TEST_F(OutputFolder, AnOutThatHoldsAnInputIsRefused) {
+  // run r17/scenario.toml --out r17 (after `sweep --run 17 --out r17`): the scenario would be deleted.
+  fs::create_directories(dir_ / "r17");
+  const std::string text = scenario("r17", 0.1, {"p"});
+  write(dir_ / "r17" / "scenario.toml", text);
+  Run r = run({"run", dir_ / "r17" / "scenario.toml", "--out", dir_ / "r17"});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("an input of this command"), std::string::npos) << r.err;
+  EXPECT_EQ(read(dir_ / "r17" / "scenario.toml"), text);
+  EXPECT_EQ(run({"run", dir_ / "r17" / "scenario.toml", "--out", dir_, "--force"}).status, 2) << "a parent too, --force or not";
+  // A base scenario it extends is an input too.
+  fs::create_directories(dir_ / "bases");
+  write(dir_ / "bases" / "base.toml", text);
+  write(dir_ / "child.toml", "extends = \"bases/base.toml\"\nname = \"child\"\n");
+  EXPECT_EQ(run({"run", dir_ / "child.toml", "--out", dir_ / "bases"}).status, 2);
+  EXPECT_TRUE(fs::exists(dir_ / "bases" / "base.toml"));
+  // identify lab/log.csv --out lab: the only copy of the log.
+  ASSERT_EQ(run({"excite", file("plant.toml", scenario("plant", 0.1, {"p"})), "--duration-s", "1", "--out", dir_ / "lab", "--quiet"}).status, 0);
+  const std::string log = read(dir_ / "lab" / "log.csv");
+  ASSERT_FALSE(log.empty());
+  r = run({"identify", dir_ / "lab" / "log.csv", "--no-plots", "--out", dir_ / "lab"});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(read(dir_ / "lab" / "log.csv"), log);
+  // tune's scenario, --against, a sweep file and its base.
+  EXPECT_EQ(run({"tune", dir_ / "r17" / "scenario.toml", "--no-plots", "--out", dir_ / "r17"}).status, 2);
+  EXPECT_EQ(run({"tune", dir_ / "plant.toml", "--against", dir_ / "r17" / "scenario.toml", "--no-plots", "--out", dir_ / "r17"}).status, 2);
+  fs::create_directories(dir_ / "sw");
+  write(dir_ / "sw" / "sweep.toml", "scenario = \"../bases/base.toml\"\nruns = 2\n");
+  EXPECT_EQ(run({"sweep", dir_ / "sw" / "sweep.toml", "--no-plots", "--out", dir_ / "sw"}).status, 2);
+  EXPECT_EQ(run({"sweep", dir_ / "sw" / "sweep.toml", "--no-plots", "--out", dir_ / "bases"}).status, 2);
+  EXPECT_TRUE(fs::exists(dir_ / "sw" / "sweep.toml"));
+  EXPECT_TRUE(fs::exists(dir_ / "bases" / "base.toml"));
+  // sweep merge into one of its shards.
+  ASSERT_EQ(run({"sweep", dir_ / "sw" / "sweep.toml", "--no-plots", "--quiet", "--out", dir_ / "whole"}).status, 0);
+  r = run({"sweep", "merge", dir_ / "whole", "--no-plots", "--out", dir_ / "whole"});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "whole" / "runs.csv"));
+  EXPECT_EQ(count_staging(dir_), 0);
+}
+
+TEST_F(OutputFolder, FilesNotInTheManifestAreNamedAndKeptUnlessForce) {
+  const fs::path out = dir_ / "out";
+  const fs::path a = file("a.toml", scenario("a", 0.1, {"p"}));
+  ASSERT_EQ(run({"run", a, "--out", out, "--quiet"}).status, 0);
+  write(out / "notes.txt", "mine");
+  fs::create_directories(out / "sub");
+  write(out / "sub" / "plot.svg", "mine too");
+  const std::string before = read(out / "summary.json");
+  for (const std::vector<std::string>& cmd :
+       {std::vector<std::string>{"run", a.string()}, {"excite", a.string(), "--duration-s", "1"},
+        {"sweep", file("s.toml", "scenario = \"a.toml\"\nruns = 2\n").string(), "--no-plots"}}) {
+    std::vector<std::string> args = cmd;
+    args.insert(args.end(), {"--out", out.string()});
+    const Run r = run(args);
+    EXPECT_EQ(r.status, 2) << cmd[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("'notes.txt'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("'sub/plot.svg'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << "refused before the work";
+  }
+  EXPECT_EQ(read(out / "notes.txt"), "mine");
+  EXPECT_EQ(read(out / "summary.json"), before);
+  EXPECT_EQ(count_staging(dir_), 0);
+  ASSERT_EQ(run({"run", a, "--out", out, "--quiet", "--force"}).status, 0);
+  EXPECT_TRUE(complete(out));
+  EXPECT_FALSE(fs::exists(out / "notes.txt"));
+  // --force never replaces a folder without a manifest.
+  fs::create_directories(dir_ / "thesis");
+  write(dir_ / "thesis" / "ch1.tex", "x");
+  EXPECT_EQ(run({"run", a, "--out", dir_ / "thesis", "--force"}).status, 2);
+  EXPECT_EQ(read(dir_ / "thesis" / "ch1.tex"), "x");
+}
+
+TEST_F(OutputFolder, WithoutTheAtomicExchangeAKillBetweenTheRenamesLosesNothing) {
+  const fs::path out = dir_ / "out";
+  const fs::path a = file("a.toml", scenario("a", 0.1, {"p"})), b = file("b.toml", scenario("b", 0.1, {"q"}));
+  ASSERT_EQ(run({"run", a, "--out", out, "--quiet"}).status, 0);
+  ::setenv("DCSERVO_TEST_NO_RENAME_EXCHANGE", "1", 1);
+  // The two-rename fallback on its own: a complete result, nothing left beside it.
+  EXPECT_EQ(run({"run", b, "--out", out, "--quiet"}).status, 0);
+  EXPECT_TRUE(complete(out));
+  EXPECT_EQ(nlohmann::json::parse(read(out / "summary.json"))["scenario"]["name"], "b");
+  EXPECT_FALSE(fs::exists(dir_ / ".out.previous"));
+  // Killed between the renames: the old result is whole, beside the folder, under a name no cleanup removes.
+  ::setenv("DCSERVO_TEST_KILL_BETWEEN_RENAMES", "1", 1);
+  EXPECT_EQ(run({"run", a, "--out", out, "--quiet"}).status, 128 + SIGKILL);
+  ::unsetenv("DCSERVO_TEST_KILL_BETWEEN_RENAMES");
+  EXPECT_FALSE(fs::exists(out));
+  ASSERT_TRUE(complete(dir_ / ".out.previous"));
+  EXPECT_EQ(nlohmann::json::parse(read(dir_ / ".out.previous" / "summary.json"))["scenario"]["name"], "b");
+  // The next command to take the folder restores it first: here a tune that then finds no feasible
+  // gains (exit 3, nothing written) leaves the restored result in place ...
+  const fs::path starved = file("starved.toml", "duration_s = 0.3\n[plant]\nvoltage_limit_v = 0.01\n[reference]\n"
+                                                "type = \"ramp\"\n[[controller]]\ntype = \"pid\"\n");
+  const Run r = run({"tune", starved, "--global-evaluations", "2", "--local-evaluations", "0", "--no-plots", "--out", out});
+  EXPECT_EQ(r.status, 3) << r.err;
+  ASSERT_TRUE(complete(out)) << "restored";
+  EXPECT_EQ(nlohmann::json::parse(read(out / "summary.json"))["scenario"]["name"], "b");
+  // ... and a finished run replaces it as usual.
+  EXPECT_EQ(run({"run", a, "--out", out, "--quiet"}).status, 0);
+  EXPECT_TRUE(complete(out));
+  EXPECT_EQ(nlohmann::json::parse(read(out / "summary.json"))["scenario"]["name"], "a");
+  EXPECT_FALSE(fs::exists(dir_ / ".out.previous"));
+  EXPECT_EQ(count_staging(dir_), 0);
+  ::unsetenv("DCSERVO_TEST_NO_RENAME_EXCHANGE");
+}
+
+TEST_F(OutputFolder, DanglingSymlinkIsRefused) {
+  fs::create_symlink(dir_ / "nowhere" / "deeper", dir_ / "link");
+  const Run r = run({"run", file("a.toml", scenario("a", 0.1, {"p"})), "--out", dir_ / "link"});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "nowhere")) << "the link's target and its parents are not created";
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link"));
 }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <array>
 
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario_schema.hpp"
@@ -114,4 +115,16 @@ TEST(Provenance, SummaryJsonCarriesIt) {
   EXPECT_TRUE(summary_json(run_scenario(sc, false))["provenance"]["command_line"].is_null());
 }
 
+
+TEST(Provenance, UndecodableArgvBytesAndFileNamesAreStoredEscaped) {
+  // A Latin-1 file name and --out: bytes that are not UTF-8, which JSON cannot hold as they are.
+  set_command_line(5, std::array<const char*, 5>{"dcservo", "run", "caf\xe9.toml", "--out", "r\xffs"}.data());
+  const Scenario sc = load_scenario_string(kScenario, "caf\xe9.toml");
+  std::string text;
+  ASSERT_NO_THROW(text = summary_json(run_scenario(sc, false)).dump(2));
+  const auto j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["provenance"]["command_line"], "dcservo run caf\\xE9.toml --out 'r\\xFFs'");
+  EXPECT_EQ(j["scenario"]["source"], "caf\\xE9.toml");
+  set_command_line("");
+}
 }  // namespace

@@ -5,6 +5,13 @@
 // refused with the sweep file's line, exit status 2 and nothing written.
 #include <gtest/gtest.h>
 
+#include <csignal>
+#include <functional>
+#include <thread>
+#include <chrono>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -372,4 +379,128 @@ TEST(Sweep, CliShardsMergeAndRefusals) {
   }
 }
 
+
+/// A sweep folder written by the CLI, its summary.json edited by `edit`.
+void edit_summary(const fs::path& dir, const std::function<void(nlohmann::json&)>& edit) {
+  auto j = nlohmann::json::parse(read(dir / "summary.json"));
+  edit(j);
+  std::ofstream(dir / "summary.json") << j.dump(2);
+}
+
+TEST(Sweep, MergeChecksShardMetadataAndTheDigestOfTheRows) {
+  const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "merge_checks";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.toml") << kBase;
+  std::ofstream(dir / "sweep.toml") << "scenario = \"base.toml\"\nruns = 5\n[[vary]]\nkey = \"plant.resistance_ohm\"\n"
+                                       "distribution = \"uniform\"\nrelative = [-0.1, 0.1]\n";
+  auto d = [&](const std::string& name) { return "\"" + (dir / name).string() + "\""; };
+  for (const char* k : {"0", "1"})
+    ASSERT_EQ(cli("sweep " + d("sweep.toml") + " --quiet --out " + d(std::string("s") + k) + " --shard " + k + "/2", dir).status, 0);
+  // The digest of runs.csv is written with the rows, in summary.json.
+  const auto summary = nlohmann::json::parse(read(dir / "s0" / "summary.json"));
+  ASSERT_TRUE(summary.contains("rows_digest"));
+  EXPECT_EQ(summary["rows_digest"], rows_digest((dir / "s0" / "runs.csv").string()));
+  ASSERT_EQ(cli("sweep merge " + d("s0") + " " + d("s1") + " --no-plots --out " + d("m"), dir).status, 0);
+  // Broken metadata: exit 2 naming the file and the key, never a crash or a raw exception.
+  struct Case {
+    const char* key;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"sweep.shard.count", [](nlohmann::json& j) { j["sweep"]["shard"]["count"] = 0; }},
+      {"sweep.shard.index", [](nlohmann::json& j) { j["sweep"]["shard"]["index"] = 7; }},
+      {"sweep.shard.count", [](nlohmann::json& j) { j["sweep"]["shard"]["count"] = "2"; }},
+      {"sweep.shard.index", [](nlohmann::json& j) { j["sweep"]["shard"]["index"] = -1; }},
+      {"sweep.runs", [](nlohmann::json& j) { j["sweep"]["runs"] = 5.5; }},
+      {"sweep.runs", [](nlohmann::json& j) { j["sweep"].erase("runs"); }},
+      {"sweep.controllers", [](nlohmann::json& j) { j["sweep"]["controllers"] = 3; }},
+      {"sweep.controllers", [](nlohmann::json& j) { j["sweep"]["controllers"] = nlohmann::json::array(); }},
+      {"sweep.hash", [](nlohmann::json& j) { j["sweep"]["hash"] = 12; }},
+      {"sweep.shard", [](nlohmann::json& j) { j["sweep"]["shard"] = "0/2"; }},
+      {"sweep", [](nlohmann::json& j) { j["sweep"] = nlohmann::json::array(); }},
+      {"rows_digest", [](nlohmann::json& j) { j.erase("rows_digest"); }},
+  };
+  const std::string original = read(dir / "s1" / "summary.json");
+  for (const auto& c : cases) {
+    std::ofstream(dir / "s1" / "summary.json") << original;
+    edit_summary(dir / "s1", c.edit);
+    const CliResult r = cli("sweep merge " + d("s0") + " " + d("s1") + " --no-plots --out " + d("x"), dir);
+    EXPECT_EQ(r.status, 2) << c.key << ": " << r.err;
+    EXPECT_NE(r.err.find("s1/summary.json"), std::string::npos) << c.key << ": " << r.err;
+    EXPECT_NE(r.err.find("key '" + std::string(c.key) + "'"), std::string::npos) << c.key << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x"));
+  }
+  std::ofstream(dir / "s1" / "summary.json") << original;
+  // An edited row (a figure changed, the row count unchanged): refused by the digest.
+  std::string rows = read(dir / "s1" / "runs.csv");
+  const std::size_t second_line = rows.find('\n') + 1;
+  const std::size_t comma = rows.find(',', rows.find(',', rows.find(',', second_line) + 1) + 1);
+  rows[comma + 1] = rows[comma + 1] == '9' ? '8' : '9';
+  std::ofstream(dir / "s1" / "runs.csv", std::ios::binary) << rows;
+  const CliResult r = cli("sweep merge " + d("s0") + " " + d("s1") + " --no-plots --out " + d("x"), dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("do not match the digest"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
+TEST(Sweep, CliRefusesANegativeRunAndTooManyJobs) {
+  const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "run_and_jobs";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.toml") << kBase;
+  std::ofstream(dir / "sweep.toml") << "scenario = \"base.toml\"\nruns = 3\n";
+  const std::string f = "\"" + (dir / "sweep.toml").string() + "\"", out = "\"" + (dir / "x").string() + "\"";
+  CliResult r = cli("sweep " + f + " --run -5 --no-plots --out " + out, dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("--run -5"), std::string::npos) << r.err;
+  r = cli("sweep " + f + " --jobs 100000 --no-plots --out " + out, dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("allowed: 0"), std::string::npos) << r.err;
+  r = cli("tune \"" + (dir / "base.toml").string() + "\" --jobs 100000 --no-plots --out " + out, dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
+int staging_count(const fs::path& parent) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(parent)) n += e.path().filename().string().find(".partial-") != std::string::npos;
+  return n;
+}
+
+TEST(Sweep, SigtermAndAThreadThatCannotStartLeaveOnlyThePreviousResult) {
+  const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "signals";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.toml") << kBase;
+  std::ofstream(dir / "small.toml") << "scenario = \"base.toml\"\nruns = 2\n";
+  std::ofstream(dir / "big.toml") << "scenario = \"base.toml\"\nruns = 100000000\n";  // hours of work
+  const std::string out = "\"" + (dir / "out").string() + "\"";
+  ASSERT_EQ(cli("sweep \"" + (dir / "small.toml").string() + "\" --quiet --no-plots --out " + out, dir).status, 0);
+  const std::string before = read(dir / "out" / "summary.json");
+  // A thread the system refuses (the seam of parallel_for.hpp): exit 1 with a message, no staging.
+  CliResult r = cli("sweep \"" + (dir / "big.toml").string() + "\" --jobs 4 --quiet --no-plots --out " + out, dir,
+                    "DCSERVO_TEST_THREAD_START_FAILS=2");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("cannot start worker thread 2 of 4"), std::string::npos) << r.err;
+  EXPECT_EQ(staging_count(dir), 0);
+  EXPECT_EQ(read(dir / "out" / "summary.json"), before);
+  // SIGTERM mid-sweep: the process ends by the signal and removes its staging folder.
+  const std::string cmd = "exec \"" + std::string(std::getenv("DCSERVO_CLI_UNDER_TEST") ? std::getenv("DCSERVO_CLI_UNDER_TEST") : DCSERVO_CLI) +
+                          "\" sweep \"" + (dir / "big.toml").string() + "\" --jobs 2 --quiet --no-plots --out " + out;
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int k = 0; k < 2000 && staging_count(dir) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // rows are being written
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << status;
+  EXPECT_EQ(staging_count(dir), 0) << "the staging folder is removed";
+  EXPECT_EQ(read(dir / "out" / "summary.json"), before);
+}
 }  // namespace

@@ -43,9 +43,11 @@ struct CliResult {
 
 /// Runs `<env_prefix> DCSERVO_CLI <args>` through the shell (so `args` are
 /// shell words: quote paths), stdout and stderr into files in `dir`.
+/// DCSERVO_CLI_UNDER_TEST, if set, names another build of the CLI (to show a test fails on it).
 inline CliResult run_cli(const std::string& args, const std::filesystem::path& dir, const std::string& env_prefix = "") {
   const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = env_prefix + " \"" + DCSERVO_CLI + "\" " + args + " > \"" + out.string() + "\" 2> \"" +
+  const char* other = std::getenv("DCSERVO_CLI_UNDER_TEST");
+  const std::string cmd = env_prefix + " \"" + (other ? other : DCSERVO_CLI) + "\" " + args + " > \"" + out.string() + "\" 2> \"" +
                           err.string() + "\"";
   const int raw = std::system(cmd.c_str());
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read(out), read(err)};

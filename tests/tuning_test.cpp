@@ -8,12 +8,14 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/io/simulation.hpp"
 #include "dcservo/io/tuning.hpp"
 
 #include "test_files.hpp"
@@ -114,4 +116,19 @@ TEST(Tuning, NoFeasibleGainsExitsWithThreeAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+
+TEST(Tuning, ADivergedRunIsInfeasibleEvenWithFiniteFigures) {
+  // A 1000 rad/s ramp outruns the motor: the error passes the divergence bound and the run stops,
+  // its figures finite over the samples it ran. Saturation alone would not refuse it (limit 1.0).
+  const Scenario sc = load_scenario_string("duration_s = 0.5\n[reference]\ntype = \"ramp\"\nslope_rad_per_s = 1000.0\n"
+                                           "[[controller]]\ntype = \"pid\"\n", "diverging.toml");
+  const ControllerResult r = run_controller<double>(sc, 0, false);
+  ASSERT_TRUE(r.diverged_at_s.has_value());
+  ASSERT_TRUE(std::isfinite(r.figures.rms_error_deg) && std::isfinite(r.figures.energy_paper_j));
+  TuningOptions o;
+  o.max_saturation = 1.0;
+  const Evaluation e = evaluate(sc.controllers[0], {sc}, o);
+  EXPECT_FALSE(e.feasible);
+  EXPECT_GE(e.objective, kInfeasible);
+}
 }  // namespace

@@ -35,8 +35,10 @@ class SweepSource:
 
 
 def _read(path: str) -> str:
-    with open(path, encoding="utf-8") as f:
-        return f.read()
+    """The file through the CLI's bounded reader (a regular file of at most 16 MiB; /dev/zero or a
+    FIFO raise ConfigError at once, unread)."""
+    from . import extension
+    return extension()._read_input(os.fsencode(path)).decode("utf-8")
 
 
 def _standalone(text: str, source: str) -> str:

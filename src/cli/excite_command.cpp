@@ -12,6 +12,7 @@
 
 #include "command.hpp"
 #include "dcservo/io/excitation.hpp"
+#include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/results_writer.hpp"
 
 namespace dcservo::cli {
@@ -25,6 +26,7 @@ struct ExciteCliOptions {
   std::string signal = "prbs";
   ExcitationOptions excitation;
   bool quiet = false;
+  bool force = false;
 };
 
 }  // namespace
@@ -44,12 +46,15 @@ Command add_excite_command(CLI::App& app) {
   cmd->add_option("--current-noise-a", o->excitation.current_noise_a, "Std of Gaussian noise on the logged current [A]")->capture_default_str();
   cmd->add_option("--seed", o->excitation.seed, "Seed of the PRBS and the current noise")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
+  cmd->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
   return {cmd, [o] {
+           return run_interruptible([&] {
             const Scenario sc = load_scenario_file(o->scenario_path);
             o->excitation.signal = o->signal == "multisine" ? ExcitationSignal::multisine : ExcitationSignal::prbs;
+            check_excitation(sc, o->excitation);  // the sample bound, before the work
+            OutputDirectory out(o->out_dir, {false, o->force});  // refuses before the work
             const MotorLog log = excite(sc, o->excitation);
             const FirstOrderTruth truth = first_order_truth(sc.motor);
-            OutputDirectory out(o->out_dir);
             std::ostringstream csv;
             write_motor_log(csv, log);
             out.write_text("log.csv", csv.str());
@@ -69,6 +74,7 @@ Command add_excite_command(CLI::App& app) {
                         << truth.b_rad_per_s2_per_v << " rad/s²/V, C = " << truth.coulomb_rad_per_s2
                         << " rad/s², d = " << truth.load_rad_per_s2 << " rad/s²\n";
             return 0;
+           });
           }};
 }
 

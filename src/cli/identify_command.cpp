@@ -14,6 +14,7 @@
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/identification.hpp"
+#include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/results_writer.hpp"
 
@@ -31,11 +32,14 @@ struct IdentifyCliOptions {
   bool plots = true;
   std::string python = kDefaultPython;
   bool quiet = false;
+  bool force = false;
 };
 
 std::string pm(const IdentifiedValue& v) {
   char buf[96];
-  if (v.identified)
+  if (v.identified && v.degenerate)
+    std::snprintf(buf, sizeof buf, "%.6g (degenerate interval)", v.value);
+  else if (v.identified)
     std::snprintf(buf, sizeof buf, "%.6g ± %.2g", v.value, v.ci95);
   else
     std::snprintf(buf, sizeof buf, "%.6g (not identifiable)", v.value);
@@ -60,7 +64,9 @@ Command add_identify_command(CLI::App& app) {
   cmd->add_flag("!--no-plots", o->plots, "Do not draw fit.png");
   cmd->add_option("--python", o->python, "Python interpreter with matplotlib")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
+  cmd->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
   return {cmd, [o] {
+           return run_interruptible([&] {
             o->read.voltage_limit_v = o->constants.voltage_limit_v;
             o->identification.electrical_time_constant_s = o->constants.inductance_h / o->constants.resistance_ohm;
             o->identification.backemf_constant_v_s_per_rad = o->constants.backemf_constant_v_s_per_rad;
@@ -68,12 +74,19 @@ Command add_identify_command(CLI::App& app) {
             try {
               log = read_motor_log(o->log_path, o->read);
             } catch (const LogError& e) {
-              std::cerr << "error: " << e.what() << "\n";
+              std::cerr << "error: " << safe_text(e.what()) << "\n";
               return 2;
             }
-            Identification id = identify(log, o->identification);
-            const MotorParameters<double> motor = identified_motor(id, o->constants, &id.warnings);
-            OutputDirectory out(o->out_dir);
+            OutputDirectory out(o->out_dir, {false, o->force});  // refuses before the work
+            Identification id;
+            MotorParameters<double> motor;
+            try {
+              id = identify(log, o->identification);
+              motor = identified_motor(id, o->constants, &id.warnings);
+            } catch (const LogError& e) {  // non-finite estimates, no finite inertia: nothing written
+              std::cerr << "error: " << safe_text(o->log_path) << ": " << safe_text(e.what()) << "\n";
+              return 2;
+            }
             out.write_text("identification.json", identification_json(id).dump(2) + "\n");
             out.write_text("plant.toml", plant_toml(motor));
             out.write_text("fit.csv", fit_csv(id));
@@ -95,6 +108,7 @@ Command add_identify_command(CLI::App& app) {
                         << (plotted ? ", fit.png" : "") << "\n";
             }
             return 0;
+           });
           }};
 }
 

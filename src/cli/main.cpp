@@ -12,12 +12,14 @@
 
 #include "command.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/provenance.hpp"
 
 int dcservo::cli::run_cli(int argc, char** argv) {
   using namespace dcservo::cli;
   dcservo::io::set_command_line(argc, argv);  // recorded in every summary.json's provenance
+  dcservo::io::clear_inputs_read();           // the inputs an --out may not hold are this command's
   CLI::App app{"dcservo: adaptive position control of DC motors (RLS + self-tuning sliding mode), simulated"};
   app.set_version_flag("--version", DCSERVO_VERSION);
   app.require_subcommand(1);

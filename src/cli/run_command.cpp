@@ -42,6 +42,7 @@ struct RunOptions {
   std::filesystem::path out_dir = "results/run";
   bool quiet = false;
   bool wait = false;
+  bool force = false;
   bool allow_divergence = false;
   std::uint64_t max_samples = kDefaultMaxSamples;
   std::string series = "csv";
@@ -85,6 +86,7 @@ Command add_run_command(CLI::App& app) {
       ->capture_default_str();
   run->add_flag("--quiet", options->quiet, "Print nothing on success, no progress line");
   run->add_flag("--wait", options->wait, "Wait while another run writes the same --out (default: refuse, status 2)");
+  run->add_flag("--force", options->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
   run->add_flag("--allow-divergence", options->allow_divergence, "Exit 0 even when a run diverges (default: status 3)");
   run->add_option("--max-samples", options->max_samples,
                   "Refuse runs with more samples × controllers than this (bounds the CSVs on disk)")
@@ -99,7 +101,7 @@ Command add_run_command(CLI::App& app) {
               const std::vector<Scenario> scenarios = load_scenarios(options->scenario_paths);
               const bool series = options->series == "csv";
               const bool several = scenarios.size() > 1;
-              OutputDirectory out(options->out_dir, {options->wait});  // refuses before the work
+              OutputDirectory out(options->out_dir, {options->wait, options->force});  // refuses before the work
               std::size_t runs = 0;
               for (const auto& sc : scenarios) runs += sc.controllers.size();
               ProgressLine progress("run", runs, progress_wanted(options->quiet));

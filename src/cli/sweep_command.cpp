@@ -15,6 +15,8 @@
 
 #include "command.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/interrupt.hpp"
+#include "dcservo/io/parallel_for.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/simulation.hpp"
 #include "dcservo/io/process.hpp"
@@ -33,6 +35,8 @@ struct SweepOptions {
   unsigned jobs = 0;
   std::string shard;
   long long run = -1;
+  bool run_given = false;  // --run was on the command line
+  bool force = false;
   bool quiet = false;
   bool plots = true;
   std::string python = kDefaultPython;
@@ -91,16 +95,18 @@ int run_sweep_command(const SweepOptions& o) {
   if (o.file.empty()) throw ConfigError("sweep", 0, 0, "", "missing FILE (usage: dcservo sweep FILE --out D)");
   if (o.out_dir.empty()) throw ConfigError(o.file, 0, 0, "", "missing --out D");
   const SweepShard shard = o.shard.empty() ? SweepShard{} : parse_shard(o.shard, o.file);
+  if (o.run_given && o.run < 0)
+    throw ConfigError(o.file, 0, 0, "", "--run " + std::to_string(o.run) + " out of range (allowed: a run index ≥ 0)");
   const Sweep sw = load_sweep_file(o.file);
 
-  if (o.run >= 0) {  // replay one run with its full results
+  if (o.run_given) {  // replay one run with its full results
     if (std::uint64_t(o.run) >= sw.runs)
       throw ConfigError(o.file, 0, 0, "", "--run " + std::to_string(o.run) + " out of range (allowed: 0 … " +
                                               std::to_string(sw.runs - 1) + ")");
     const auto run = std::uint64_t(o.run);
     const Scenario sc = sweep_scenario(sw, run);
-    const ScenarioResult result = run_scenario(sc);
-    OutputDirectory out(o.out_dir);
+    OutputDirectory out(o.out_dir, {false, o.force});  // refuses before the work
+    const ScenarioResult result = run_scenario(sc, true, [] { throw_if_interrupted(); });
     out.write_text("scenario.toml", sweep_scenario_toml(sw, run));
     write_scenario_result(out, result);
     out.commit();
@@ -110,7 +116,8 @@ int run_sweep_command(const SweepOptions& o) {
     return 0;
   }
 
-  OutputDirectory out(o.out_dir);
+  check_jobs(o.jobs, "--jobs");
+  OutputDirectory out(o.out_dir, {false, o.force});  // refuses before the work
   const std::filesystem::path csv_path = out.stage("runs.csv");
   std::uint64_t diverged = 0;
   {
@@ -153,6 +160,7 @@ Command add_sweep_command(CLI::App& app) {
   sweep->add_option("--shard", o->shard, "Run only shard I of N: the runs i with i mod N = I (e.g. 3/8)");
   sweep->add_option("--run", o->run, "Replay run i: its scenario.toml, summary.json and full CSVs");
   sweep->add_flag("--quiet", o->quiet, "Print nothing on success");
+  sweep->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
   sweep->add_flag("!--no-plots", o->plots, "Skip the figures and report.html (no Python needed)");
   sweep->add_option("--python", o->python, "Python interpreter with matplotlib and pandas (started without a shell)")
       ->capture_default_str();
@@ -163,20 +171,25 @@ Command add_sweep_command(CLI::App& app) {
   merge->add_option("--python", o->python, "Python interpreter with matplotlib and pandas (started without a shell)")
       ->capture_default_str();
   merge->add_flag("--quiet", o->quiet, "Print nothing on success");
+  merge->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
   sweep->require_subcommand(0, 1);
-  return {sweep, [o, merge] {
+  return {sweep, [o, sweep, merge] {
+           return run_interruptible([&] {
+            o->run_given = sweep->count("--run") > 0;
             if (merge->parsed()) {
               bool plotted = false;
               merge_sweep_shards(o->merge_dirs, o->merge_out.string(),
                                  [&](OutputDirectory& out, const nlohmann::json& summary) {
                                    plotted = draw_sweep_report(out, summary, *o);
-                                 });
+                                 },
+                                 o->force);
               if (!o->quiet)
                 std::cout << "merged " << o->merge_dirs.size() << " shard(s) into " << o->merge_out.string()
                           << (plotted ? " (with report.html and the sweep figures)" : "") << "\n";
               return 0;
             }
             return run_sweep_command(*o);
+           });
           }};
 }
 

@@ -23,6 +23,9 @@
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/interrupt.hpp"
+#include "dcservo/io/parallel_for.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
@@ -42,15 +45,10 @@ struct TuneCliOptions {
   bool plots = true;
   std::string python = kDefaultPython;
   bool quiet = false;
+  bool force = false;
 };
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, 0, 0, "", "cannot open the scenario file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_text(const std::string& path) { return read_input_file(path, kScenarioInput); }
 
 std::string gains_text(const ControllerTuning& c, const std::vector<double>& g) {
   std::ostringstream s;
@@ -80,10 +78,14 @@ Command add_tune_command(CLI::App& app) {
   cmd->add_flag("!--no-plots", o->plots, "Do not draw pareto.png");
   cmd->add_option("--python", o->python, "Python interpreter with matplotlib")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
+  cmd->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
   return {cmd, [o] {
+           return run_interruptible([&] {
             const std::string text = read_text(o->scenario_path);
             std::vector<Scenario> set{load_scenario_string(text, o->scenario_path)};
             for (const auto& path : o->against) set.push_back(load_scenario_file(path));
+            check_jobs(o->tuning.jobs, "--jobs");
+            OutputDirectory out(o->out_dir, {false, o->force});  // refuses before the work
             const auto start = std::chrono::steady_clock::now();
             if (isatty(STDERR_FILENO) && !o->quiet)
               o->tuning.progress = [start, last = -1.0](int done, int planned) mutable {
@@ -110,7 +112,6 @@ Command add_tune_command(CLI::App& app) {
             }
             const std::string tuned = tuned_toml(set.front().toml_text, result);  // resolved if it extends a base
             (void)load_scenario_string(tuned, (o->out_dir / "tuned.toml").string());  // the normal loader accepts it
-            OutputDirectory out(o->out_dir);
             out.write_text("tuned.toml", tuned);
             out.write_text("tuning.json", tuning_json(result).dump(2) + "\n");
             out.write_text("pareto.csv", pareto_csv(result));
@@ -136,6 +137,7 @@ Command add_tune_command(CLI::App& app) {
                           result.threads, (o->out_dir / "tuned.toml").string().c_str(), plotted ? ", pareto.png" : "");
             }
             return 0;
+           });
           }};
 }
 

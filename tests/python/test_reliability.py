@@ -44,6 +44,59 @@ def test_ctrl_c_stops_a_run(tmp_path):
     assert "interrupted" in out
 
 
+def _interrupted_within(code: str, args: list[str]) -> None:
+    """Runs `code` (which prints 'running', then works) in a child; SIGINT after 0.5 s must end it by
+    KeyboardInterrupt (exit 7), long before the work would end."""
+    proc = subprocess.Popen([sys.executable, "-c", code, *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    assert proc.stdout.readline().strip() == "running"
+    import time
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("SIGINT did not stop the call")
+    assert proc.returncode == 7, err
+    assert "interrupted" in out
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_ctrl_c_stops_tune(tmp_path, jobs):
+    # Two controllers on two threads: each evaluation is minutes of RK4 work.
+    slow = tmp_path / "slow.toml"
+    slow.write_text('duration_s = 250.0\nintegrator = "rk4"\nsubsteps = 2000\n[[controller]]\ntype = "pid"\n'
+                    '[[controller]]\ntype = "smc-fixed"\n')
+    code = ("import sys, dcservo\nprint('running', flush=True)\n"
+            f"try:\n    dcservo.tune(sys.argv[1], jobs={jobs})\nexcept KeyboardInterrupt:\n"
+            "    print('interrupted', flush=True)\n    sys.exit(7)\n")
+    _interrupted_within(code, [str(slow)])
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_ctrl_c_stops_sweep(tmp_path, jobs):
+    (tmp_path / "base.toml").write_text('duration_s = 0.5\n[[controller]]\ntype = "pid"\n')
+    (tmp_path / "sweep.toml").write_text('scenario = "base.toml"\nruns = 100000000\n')
+    code = ("import sys, dcservo\nprint('running', flush=True)\n"
+            f"try:\n    dcservo.sweep(sys.argv[1], jobs={jobs}, csv_text=True)\nexcept KeyboardInterrupt:\n"
+            "    print('interrupted', flush=True)\n    sys.exit(7)\n")
+    _interrupted_within(code, [str(tmp_path / "sweep.toml")])
+
+
+def test_sweep_and_tune_refuse_dev_zero_and_a_fifo(tmp_path):
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    (tmp_path / "sweep.toml").write_text('scenario = "fifo"\nruns = 2\n')
+    for bad in ("/dev/zero", str(fifo)):
+        with pytest.raises(dcservo.ConfigError, match="not a regular file"):
+            dcservo.sweep(bad)
+        with pytest.raises(dcservo.ConfigError, match="not a regular file"):
+            dcservo.tune(bad)
+    with pytest.raises(dcservo.ConfigError, match="not a regular file"):
+        dcservo.sweep(tmp_path / "sweep.toml")  # the base scenario
+
+
 @pytest.mark.parametrize("kind", ["str", "bytes", "pathlike", "undecodable-bytes", "surrogate-str"])
 def test_any_os_path(tmp_path, kind):
     raw = os.fsencode(tmp_path) + (b"/sc\xff\xfe.toml" if kind in ("undecodable-bytes", "surrogate-str") else b"/sc.toml")

@@ -48,7 +48,10 @@ struct FirstOrderTruth {
 };
 [[nodiscard]] FirstOrderTruth first_order_truth(const MotorParameters<double>& p) noexcept;
 
-/// Runs the excitation. Throws ConfigError on options out of range.
+/// Refuses options out of range (ConfigError naming the option), among them more samples than
+/// max_samples() (scenario_limits.hpp, the bound of `dcservo run`).
+void check_excitation(const Scenario& scenario, const ExcitationOptions& options);
+/// Runs the excitation (after check_excitation).
 [[nodiscard]] MotorLog excite(const Scenario& scenario, const ExcitationOptions& options);
 
 }  // namespace dcservo::io

@@ -59,6 +59,8 @@ struct IdentifiedValue {
   double value = 0.0;
   double ci95 = 0.0;
   bool identified = true;
+  /// The covariance gives the interval zero or negative width (ci95 NaN, a warning says so).
+  bool degenerate = false;
 };
 
 struct Identification {
@@ -83,6 +85,7 @@ struct Identification {
   std::vector<double> time_s, angle_rad, simulated_angle_rad, simulated_velocity_rad_per_s, filtered_velocity_rad_per_s;
 };
 
+/// Throws LogError when the estimates are not finite (a log beyond the fit's range).
 [[nodiscard]] Identification identify(const MotorLog& log, const IdentificationOptions& options = {});
 
 /// Motor constants used to turn (A, B, C, d) into a [plant] table.
@@ -95,7 +98,8 @@ struct PlantConstants {
 };
 
 /// Physical parameters from an identification: J = k_t/(B R), b = A J − k_t k_m/R,
-/// τ_c = C J, τ_load = d J (b and τ_c clipped at 0, with a warning added).
+/// τ_c = C J, τ_load = d J (b and τ_c clipped at 0, with a warning added). Throws LogError when
+/// J is not finite and positive (B ≤ 0: a log in which the motor does not move), so no plant.toml holds inf or nan.
 [[nodiscard]] MotorParameters<double> identified_motor(const Identification& id, const PlantConstants& k,
                                                        std::vector<std::string>* warnings = nullptr);
 

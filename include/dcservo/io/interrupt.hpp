@@ -26,6 +26,10 @@ class Interrupted : public std::runtime_error {
 
 /// The signal recorded since the handlers were installed, or 0.
 [[nodiscard]] int pending_interrupt() noexcept;
+/// Records `signal` as if it had arrived (the Python module: a KeyboardInterrupt seen by the waiting
+/// thread stops the work threads' polls), and forgets it again.
+void request_interrupt(int signal) noexcept;
+void clear_interrupt() noexcept;
 /// Throws Interrupted if a signal was recorded.
 void throw_if_interrupted();
 /// Runs `action` with the handlers installed (see above); returns its status.

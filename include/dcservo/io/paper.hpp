@@ -47,6 +47,7 @@ struct PaperOptions {
   std::string python = kDefaultPython;
   bool quiet = false;  // the plotter prints nothing on success either
   bool wait = false;  // wait for another run's lock on `out` (output_folder.hpp)
+  bool force = false;  // replace `out` even if it holds files its manifest does not list
   ProgressLine* progress = nullptr;  // if set: one step per case run, then "drawing figures"
 };
 

@@ -37,7 +37,7 @@ inline constexpr std::uint64_t kDefaultMaxSamples = 20'000'000;
 [[nodiscard]] std::uint64_t max_samples() noexcept;
 void set_max_samples(std::uint64_t n) noexcept;
 
-/// Refuses paths that are not regular files or are too large (before reading).
+/// Refuses paths that are not regular files or are too large (before reading; input_file.hpp).
 void check_scenario_file(const std::string& path);
 
 /// Refuses what check_scenario_limits lists for a loaded scenario (called by validate()).

@@ -110,7 +110,7 @@ std::uint64_t run_sweep(const Sweep& sweep, SweepShard shard, unsigned jobs, std
 
 /// summary.json's "sweep" object: file, scenario, hash, runs, seed, vary keys, controllers, shard, integrator.
 [[nodiscard]] nlohmann::json sweep_metadata(const Sweep& sweep, SweepShard shard);
-/// summary.json of a runs.csv: {"dcservo_version", "sweep": metadata, "rows", "controllers": [{name, type,
+/// summary.json of a runs.csv: {"dcservo_version", "sweep": metadata, "rows", "rows_digest", "controllers": [{name, type,
 /// rows, diverged, figures: {figure: {mean, std, min, p5, p50, p95, max, worst_run}}}]}. Reads the file
 /// as many times as memory needs (columns in groups), never all of it at once.
 [[nodiscard]] nlohmann::json sweep_summary(const nlohmann::json& metadata, const std::string& runs_csv_path);
@@ -119,9 +119,15 @@ std::uint64_t run_sweep(const Sweep& sweep, SweepShard shard, unsigned jobs, std
 /// (e.g. to draw its figures into the same folder).
 using BeforeCommit = std::function<void(OutputDirectory&, const nlohmann::json& summary)>;
 
+/// "fnv1a64:<16 hex digits>" of a runs.csv's bytes (header and rows): summary.json's "rows_digest".
+[[nodiscard]] std::string rows_digest(const std::string& runs_csv_path);
+
 /// Joins shard directories (runs.csv + summary.json each) into `out_dir`: rows in run order and the
-/// summary of the whole. Throws ConfigError for shards of different sweeps, a missing or repeated shard.
+/// summary of the whole. Throws ConfigError (naming the file and key) for a summary.json whose sweep
+/// metadata is missing, of the wrong JSON type or out of range (shard count 0, index ≥ count), for
+/// shards of different sweeps, a missing or repeated shard, and a runs.csv whose bytes do not match
+/// the shard's rows_digest (an edited row). `force`: as OutputOptions::force. `out_dir` may not hold a shard.
 void merge_sweep_shards(std::span<const std::string> shard_dirs, const std::string& out_dir,
-                        const BeforeCommit& before_commit = {});
+                        const BeforeCommit& before_commit = {}, bool force = false);
 
 }  // namespace dcservo::io
