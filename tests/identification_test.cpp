@@ -180,15 +180,26 @@ MotorLog synthetic_log(std::size_t rows, const std::function<double(std::size_t)
   return log;
 }
 
-TEST(Identification, NonFiniteEstimatesAreRefusedNotReported) {
-  // Angles near 1e300 rad (valid numbers): the fit's sums overflow.
+TEST(Identification, NonFiniteResultsAreRefusedNotReported) {
+  // Angles near 1e300 rad (valid numbers): the fit's sums overflow. Whatever survives, no estimate or
+  // interval is reported as a number it is not, and no plant (inertia from B) is made of it.
   const MotorLog log = synthetic_log(400, [](std::size_t k) { return 1e300 * double(k % 7); });
+  Identification id;
   try {
-    const Identification id = identify(log);
-    for (const IdentifiedValue* v : {&id.a_per_s, &id.b_rad_per_s2_per_v, &id.coulomb_rad_per_s2, &id.load_rad_per_s2})
-      EXPECT_TRUE(std::isfinite(v->value)) << "a non-finite estimate reported as a result";
+    id = identify(log);
   } catch (const LogError& e) {
     EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+    return;
+  }
+  for (const IdentifiedValue* v : {&id.a_per_s, &id.b_rad_per_s2_per_v, &id.coulomb_rad_per_s2, &id.load_rad_per_s2}) {
+    EXPECT_TRUE(std::isfinite(v->value));
+    if (v->identified) EXPECT_TRUE(v->degenerate || (std::isfinite(v->ci95) && v->ci95 > 0.0)) << "± " << v->ci95;
+  }
+  try {
+    const MotorParameters<double> m = identified_motor(id, PlantConstants{});
+    FAIL() << "a plant with inertia " << m.inertia_kgm2 << " from B = " << id.b_rad_per_s2_per_v.value;
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("not finite and positive"), std::string::npos) << e.what();
   }
 }
 

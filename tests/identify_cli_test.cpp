@@ -74,4 +74,20 @@ TEST_F(IdentifyCli, BadLogExitsWithTwoNamesTheRowAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "id"));
 }
 
+
+TEST_F(IdentifyCli, ALogThatDeterminesNoMotorExitsWithTwoAndWritesNoPlant) {
+  // Angles near 1e300 rad, and a motor that never moves: neither gives a finite, positive inertia.
+  for (const char* kind : {"huge", "still"}) {
+    std::ofstream f(dir_ / (std::string(kind) + ".csv"));
+    f << "t_s,voltage_v,angle_rad\n";
+    for (int k = 0; k < 400; ++k)
+      f << k * 0.001 << ',' << (k / 25 % 2 == 0 ? 1.0 : -1.0) << ',' << (kind[0] == 'h' ? 1e300 * (k % 7) : 0.25) << '\n';
+    f.close();
+    std::string err;
+    EXPECT_EQ(run("identify \"" + (dir_ / (std::string(kind) + ".csv")).string() + "\" --no-plots --out \"" +
+                  (dir_ / kind).string() + "\"", &err), 2) << kind << ": " << err;
+    EXPECT_NE(err.find(std::string(kind) + ".csv"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(dir_ / kind / "plant.toml")) << kind;
+  }
+}
 }  // namespace

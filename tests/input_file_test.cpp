@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/input_file.hpp"
@@ -79,8 +80,8 @@ TEST(InputFile, EveryCommandRefusesDevZeroAndAFifoAtOnce) {
   std::ofstream(dir / "sweep_zero.toml") << "scenario = \"/dev/zero\"\nruns = 2\n";
   fs::create_directories(dir / "shard");
   fs::create_symlink(dir / "fifo", dir / "shard" / "summary.json");
-  for (const std::string bad : {"/dev/zero", (dir / "fifo").string()}) {
-    for (const std::string& args : {"run " + q(bad), "tune " + q(bad) + " --no-plots", "excite " + q(bad),
+  for (const std::string& bad : std::vector<std::string>{"/dev/zero", (dir / "fifo").string()}) {
+    for (const std::string& args : std::vector<std::string>{"run " + q(bad), "tune " + q(bad) + " --no-plots", "excite " + q(bad),
                                     "sweep " + q(bad) + " --no-plots", "identify " + q(bad) + " --no-plots",
                                     "tune " + q(dir / "ok.toml") + " --against " + q(bad) + " --no-plots"}) {
       const auto r = run(args + " --out " + q(dir / "out"), dir);

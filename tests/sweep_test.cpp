@@ -348,7 +348,9 @@ TEST(Sweep, BadInputIsRefusedWithTheSweepFilesLine) {
 }
 
 using dcservo::test::CliResult;
-CliResult cli(const std::string& args, const fs::path& dir) { return dcservo::test::run_cli(args, dir); }
+CliResult cli(const std::string& args, const fs::path& dir, const std::string& env = "") {
+  return dcservo::test::run_cli(args, dir, env);
+}
 
 TEST(Sweep, CliShardsMergeAndRefusals) {
   const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "cli";
