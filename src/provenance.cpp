@@ -122,7 +122,16 @@ std::string_view git_revision() noexcept { return DCSERVO_GIT_REVISION; }
 void set_command_line(int argc, const char* const* argv) {
   std::string line;
   for (int n = 0; n < argc; ++n) {
-    const std::string a = utf8_text(argv[n]);  // undecodable bytes as \xNN: JSON holds UTF-8 only
+    const std::string a = argv[n];
+    if (utf8_text(a) != a) {  // undecodable bytes (JSON holds UTF-8 only): bash's $'…' with \xNN, the same bytes
+      std::string quoted;
+      for (char c : a) {
+        if (c == '\\' || c == '\'') quoted += '\\';
+        quoted += c;
+      }
+      line += (n ? " " : "") + ("$'" + utf8_text(quoted) + "'");
+      continue;
+    }
     const bool plain = !a.empty() && a.find_first_of(" \t\n'\"\\$`") == std::string::npos;
     line += (n ? " " : "") + (plain ? a : "'" + a + "'");
   }

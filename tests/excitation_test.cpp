@@ -90,11 +90,12 @@ TEST(Excitation, TheSampleBoundOfRunApplies) {
     EXPECT_NE(std::string(e.what()).find("allowed: at most 20000000 samples"), std::string::npos) << e.what();
   }
   // The same bound as `dcservo run --max-samples`, refused before any sample is simulated.
+  const Scenario sc = lab();
   set_max_samples(1000);
   o.duration_s = 2.0;
-  EXPECT_THROW((void)excite(lab(), o), ConfigError);
+  EXPECT_THROW((void)excite(sc, o), ConfigError);
   o.duration_s = 0.5;
-  EXPECT_EQ(excite(lab(), o).size(), 500u);
+  EXPECT_EQ(excite(sc, o).size(), 500u);
   set_max_samples(kDefaultMaxSamples);
 }
 }  // namespace

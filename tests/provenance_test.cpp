@@ -123,7 +123,8 @@ TEST(Provenance, UndecodableArgvBytesAndFileNamesAreStoredEscaped) {
   std::string text;
   ASSERT_NO_THROW(text = summary_json(run_scenario(sc, false)).dump(2));
   const auto j = nlohmann::json::parse(text);
-  EXPECT_EQ(j["provenance"]["command_line"], "dcservo run caf\\xE9.toml --out 'r\\xFFs'");
+  // Bash's $'…' quoting gives back the very bytes.
+  EXPECT_EQ(j["provenance"]["command_line"], "dcservo run $'caf\\xE9.toml' --out $'r\\xFFs'");
   EXPECT_EQ(j["scenario"]["source"], "caf\\xE9.toml");
   set_command_line("");
 }

@@ -481,7 +481,8 @@ TEST(Sweep, SigtermAndAThreadThatCannotStartLeaveOnlyThePreviousResult) {
   ASSERT_EQ(cli("sweep \"" + (dir / "small.toml").string() + "\" --quiet --no-plots --out " + out, dir).status, 0);
   const std::string before = read(dir / "out" / "summary.json");
   // A thread the system refuses (the seam of parallel_for.hpp): exit 1 with a message, no staging.
-  CliResult r = cli("sweep \"" + (dir / "big.toml").string() + "\" --jobs 4 --quiet --no-plots --out " + out, dir,
+  std::ofstream(dir / "medium.toml") << "scenario = \"base.toml\"\nruns = 3000\n";  // seconds, were no thread refused
+  CliResult r = cli("sweep \"" + (dir / "medium.toml").string() + "\" --jobs 4 --quiet --no-plots --out " + out, dir,
                     "DCSERVO_TEST_THREAD_START_FAILS=2");
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("cannot start worker thread 2 of 4"), std::string::npos) << r.err;
