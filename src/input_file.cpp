@@ -34,7 +34,7 @@ void note_input(const fs::path& path) {
 }
 
 std::string too_large(const std::string& size, const InputKind& kind) {
-  return "is " + size + " bytes (allowed: at most " + std::to_string(kind.max_bytes) + " bytes for " + kind.what + ")";
+  return "is " + size + " bytes (allowed: at most " + std::to_string(kind.max_bytes) + ")";
 }
 
 }  // namespace
@@ -88,7 +88,7 @@ std::string read_input_file(const fs::path& path, const InputKind& kind) {
     if (n == 0) break;
     if (text.size() + std::size_t(n) > kind.max_bytes) {
       ::close(fd);
-      refuse(path, too_large("more than " + std::to_string(kind.max_bytes), kind) + " (it grew while read)");
+      refuse(path, too_large("more than " + std::to_string(kind.max_bytes), kind) + "; it grew while read");
     }
     text.append(buf, std::size_t(n));
   }
