@@ -45,6 +45,7 @@ add_library(dcservo ${_dcservo_lib_type}
   paper.cpp
   paper_report.cpp
   text_table.cpp
+  input_file.cpp
   output_folder.cpp safe_text.cpp interrupt.cpp process.cpp scenario_limits.cpp
   progress.cpp
   did_you_mean.cpp

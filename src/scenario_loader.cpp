@@ -18,6 +18,7 @@
 
 #include "dcservo/continuous_riccati.hpp"
 #include "dcservo/io/config_error.hpp"
+#include "dcservo/io/input_file.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_limits.hpp"
@@ -361,7 +362,7 @@ void read_reference(const TableReader& top, Scenario& sc) {
     if (csv.is_relative()) csv = scenario_file.parent_path() / csv;
     auto prepared = std::make_shared<PreparedReference>();
     prepared->table_path = spec.path;
-    const std::string text = read_input_file(csv, "reference table");
+    const std::string text = read_input_file(csv, kReferenceTableInput);
     prepared->table_digest = fnv1a64_text(text);
     parse_reference_csv(text, display_path(csv), *prepared);
     sc.reference.set_table(prepared->table);
@@ -573,16 +574,7 @@ Scenario load_scenario_string(std::string_view text, const std::string& source_n
   return load_text(text, source_name, fs::path(source_name), extends);
 }
 
-std::string read_input_file(const fs::path& path, std::string_view what) {
-  check_scenario_file(path.string(), what);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(display_path(path), 0, 0, "", "cannot open the " + std::string(what));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::string read_scenario_file(const fs::path& path) { return read_input_file(path, "scenario file"); }
+std::string read_scenario_file(const fs::path& path) { return read_input_file(path, kScenarioInput); }
 
 Scenario load_scenario_file(const std::string& path) {
   return load_text(read_scenario_file(path), display_path(path), fs::path(path), ExtendsPolicy::resolve);

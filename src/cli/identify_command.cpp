@@ -17,6 +17,8 @@
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/identification.hpp"
+#include "dcservo/io/input_file.hpp"
+#include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/results_writer.hpp"
 
@@ -35,11 +37,14 @@ struct IdentifyCliOptions {
   bool plots = true;
   std::string python = kDefaultPython;
   bool quiet = false;
+  bool force = false;
 };
 
 std::string pm(const IdentifiedValue& v) {
   char buf[96];
-  if (v.identified)
+  if (v.identified && v.degenerate)
+    std::snprintf(buf, sizeof buf, "%.6g (degenerate interval)", v.value);
+  else if (v.identified)
     std::snprintf(buf, sizeof buf, "%.6g ± %.2g", v.value, v.ci95);
   else
     std::snprintf(buf, sizeof buf, "%.6g (not identifiable)", v.value);
@@ -75,7 +80,9 @@ Command add_identify_command(CLI::App& app) {
   cmd->add_flag("!--no-plots", o->plots, "Do not draw fit.png");
   cmd->add_option("--python", o->python, "Python interpreter with matplotlib")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
+  cmd->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
   return {cmd, [o, given] {
+           return run_interruptible([&] {
             // Where the constants come from: options, --scenario, log.json, or assumed.
             PlantConstants from = o->constants;
             int counts = o->read.counts_per_rev;
@@ -87,9 +94,8 @@ Command add_identify_command(CLI::App& app) {
               counts = sc.counts_per_output_rev();
               origin = "scenario " + o->scenario_path;
             } else if (std::filesystem::exists(beside)) {
-              std::ifstream in(beside);
               try {
-                from = plant_constants_from_json(nlohmann::json::parse(in), &counts);
+                from = plant_constants_from_json(nlohmann::json::parse(read_input_file(beside, kLogConstantsInput)), &counts);
               } catch (const std::exception& e) {
                 std::cerr << "error: " << safe_text(beside.string()) << ": " << e.what() << "\n";
                 return 2;
@@ -138,12 +144,19 @@ Command add_identify_command(CLI::App& app) {
             try {
               log = read_motor_log(o->log_path, o->read);
             } catch (const LogError& e) {
-              std::cerr << "error: " << e.what() << "\n";
+              std::cerr << "error: " << safe_text(e.what()) << "\n";
               return 2;
             }
-            Identification id = identify(log, o->identification);
-            const MotorParameters<double> motor = identified_motor(id, o->constants, &id.warnings);
-            OutputDirectory out(o->out_dir);
+            OutputDirectory out(o->out_dir, {false, o->force});  // refuses before the work
+            Identification id;
+            MotorParameters<double> motor;
+            try {
+              id = identify(log, o->identification);
+              motor = identified_motor(id, o->constants, &id.warnings);
+            } catch (const LogError& e) {  // non-finite estimates, no finite inertia: nothing written
+              std::cerr << "error: " << safe_text(o->log_path) << ": " << safe_text(e.what()) << "\n";
+              return 2;
+            }
             nlohmann::json ij = identification_json(id);
             ij["assumed_defaults"] = assumed;
             ij["constants_from"] = origin.empty() ? nlohmann::json(nullptr) : nlohmann::json(origin);
@@ -168,6 +181,7 @@ Command add_identify_command(CLI::App& app) {
                         << (plotted ? ", fit.png" : "") << "\n";
             }
             return 0;
+           });
           }};
 }
 
