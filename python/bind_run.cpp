@@ -84,6 +84,27 @@ dcservo::io::ScenarioResult run_loaded(const dcservo::io::Scenario& sc) {
   }
 }
 
+/// What dcservo.linear needs of a loaded scenario: the plant's parameters and
+/// the gains of its linear controllers (PID, LQR with the K solved at load).
+py::dict linear_spec(const dcservo::io::Scenario& sc) {
+  py::list controllers;
+  for (const auto& c : sc.controllers) {
+    py::dict d("name"_a = c.name, "type"_a = std::string(dcservo::io::to_string(c.type())));
+    if (const auto* p = c.pid()) {
+      d["kp"] = p->kp;
+      d["ki"] = p->ki;
+      d["kd"] = p->kd;
+    } else if (const auto* l = c.lqr()) {
+      d["gain"] = py::make_tuple(l->gains.gain[0], l->gains.gain[1]);
+      d["nominal_a_per_s"] = l->gains.nominal_a_per_s;
+      d["nominal_b"] = l->gains.nominal_b;
+    }
+    controllers.append(d);
+  }
+  return py::dict("name"_a = sc.name, "plant"_a = py::cast(sc.motor), "sample_time_s"_a = sc.sample_time_s,
+                  "controllers"_a = controllers);
+}
+
 }  // namespace
 
 void bind_run(py::module_& m) {
@@ -104,6 +125,12 @@ void bind_run(py::module_& m) {
   m.def("_check_string",
         [](const std::string& text, const std::string& source) {
           return to_python(io::scenario_json(io::load_scenario_string(text, source)));
+        },
+        "text"_a, "source"_a);
+  m.def("_linear_file", [](const std::string& path) { return linear_spec(io::load_scenario_file(path)); }, "path"_a);
+  m.def("_linear_string",
+        [](const std::string& text, const std::string& source) {
+          return linear_spec(io::load_scenario_string(text, source));
         },
         "text"_a, "source"_a);
   m.def("_resolved_text",

@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(build-essential cmake libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
-          libgtest-dev libbenchmark-dev pybind11-dev python3-dev python3-numpy python3-matplotlib
+          libgtest-dev libbenchmark-dev pybind11-dev python3-dev python3-numpy python3-matplotlib python3-scipy
           libnlopt-cxx-dev libsodium-dev pkg-config)
 if [[ "${1:-}" == "--all" ]]; then
   packages+=(python3-pytest universal-ctags octave octave-control clang libclang-rt-14-dev

@@ -20,6 +20,11 @@ def main(argv: list[str] | None = None) -> int:
     # The C++ side draws figures by running `-m dcservo.plot` with a Python: this package, this interpreter.
     os.environ.setdefault("DCSERVO_PYTHON_PATH", str(Path(__file__).resolve().parent.parent))
     words = [a for a in args if not a.startswith("-")]
+    if words[:1] == ["analyze"]:  # frequency-domain analysis is Python (SciPy): dcservo.analyze
+        from .analyze import main as analyze_main
+        rest = list(args)
+        rest.remove("analyze")
+        return analyze_main(rest)
     if words[:1] == ["paper"] and not any(a == "--python" or a.startswith("--python=") for a in args):
         args += ["--python", sys.executable]
     sys.stdout.flush()
