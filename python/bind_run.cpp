@@ -14,6 +14,7 @@
 
 #include "dcservo/io/provenance.hpp"
 #include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/run_warnings.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
 #include "dcservo/sample_record.hpp"
@@ -66,7 +67,8 @@ py::dict result_to_python(const dcservo::io::ScenarioResult& r) {
     controllers.append(py::dict("summary"_a = to_python(dcservo::io::controller_json(c)), "signals"_a = signals));
   }
   return py::dict("scenario"_a = to_python(dcservo::io::scenario_json(r.scenario)), "controllers"_a = controllers,
-                  "provenance"_a = to_python(dcservo::io::provenance_json(r)));
+                  "provenance"_a = to_python(dcservo::io::provenance_json(r)),
+                  "warnings"_a = to_python(dcservo::io::warnings_json(dcservo::io::run_warnings(r))));
 }
 
 // Runs without the GIL; every kPollSamples samples the poll takes the GIL and

@@ -28,6 +28,7 @@ add_library(dcservo STATIC
   results_writer.cpp
   csv_series.cpp
   divergence_report.cpp
+  run_warnings.cpp
   paper.cpp
   paper_report.cpp
   text_table.cpp

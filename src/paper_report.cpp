@@ -420,16 +420,19 @@ void render_paper_tables(PaperReport& r) {
 
   {
   page.push_back(heading(2, "The paper's claims (docs/model.md §9)" + mark, "claims"));
-  page.push_back(paragraph("\"holds, but\": the numbers agree with the claim while the method it is about does not work "
+  page.push_back(paragraph("\"…, but\": the numbers agree with the claim while the method it is about does not work "
                            "as the paper describes: a final estimate of Â or B̂ more than " +
                            plain(HealthBounds::estimate_error_pct) + " % from the truth, or a sliding mode controller "
                            "saturating on more than " + plain(HealthBounds::saturation_pct) +
-                           " % of its samples (docs/reproduction.md, \"Estimator health\")."));
+                           " % of its samples (docs/reproduction.md, \"Estimator health\"). Every verdict is "
+                           "at the paper's gains (Tables 1–3): docs/identify-and-tune.md, \"5. The energy claim at "
+                           "each SMC's tuned best\", compares the two sliding mode controllers each tuned."));
   TextTable t;
   t.header = {"claim", "profile", "verdict", "paper", "ours", "difference", "estimator health", "numbers"};
   for (const auto& c : r.claims) {
-    const std::string verdict =
-        c.verdict == Verdict::holds_but ? "holds, but " + c.caveat : std::string(to_string(c.verdict));
+    const std::string verdict = c.verdict == Verdict::holds_but ? std::string(kHoldsAtPaperGains) + ", but " + c.caveat
+                                : c.verdict == Verdict::holds   ? std::string(kHoldsAtPaperGains)
+                                                                : std::string(to_string(c.verdict));
     const bool stated = std::isfinite(c.paper_value);
     t.rows.push_back({c.statement, c.profile, verdict, stated ? plain(c.paper_value) + " " + c.unit : "—",
                       stated ? sig(c.our_value) + " " + c.unit : "—",

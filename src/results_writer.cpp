@@ -2,6 +2,7 @@
 
 #include "dcservo/io/csv_series.hpp"
 #include "dcservo/io/provenance.hpp"
+#include "dcservo/io/run_warnings.hpp"
 
 #include <fstream>
 #include <system_error>
@@ -89,6 +90,7 @@ nlohmann::json summary_json(const ScenarioResult& r) {
   for (const auto& c : r.controllers) j["controllers"].push_back(controller_json(c));
   j["diverged"] = r.diverged();
   j["provenance"] = provenance_json(r);
+  if (auto w = run_warnings(r); !w.empty()) j["warnings"] = warnings_json(w);  // only when there are (run_warnings.hpp)
   return j;
 }
 

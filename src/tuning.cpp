@@ -1,11 +1,13 @@
 #include "dcservo/io/tuning.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include <nlopt.hpp>
@@ -14,6 +16,7 @@
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/parallel_for.hpp"
 #include "dcservo/io/simulation.hpp"
+#include "dcservo/io/text_table.hpp"
 
 namespace dcservo::io {
 
@@ -233,6 +236,105 @@ void write_gains(toml::table& t, ControllerType type, const std::vector<double>&
 
 }  // namespace
 
+namespace {
+
+/// The shortest text that reads back as exactly x (std::to_chars), a TOML float.
+std::string toml_number(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  std::string s(buf, r.ptr);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+/// (key, TOML value text) of the gains, in the order write_gains sets them.
+std::vector<std::pair<std::string, std::string>> gain_texts(ControllerType type, const std::vector<double>& g) {
+  switch (type) {
+    case ControllerType::pid: return {{"kp", toml_number(g[0])}, {"ki", toml_number(g[1])}, {"kd", toml_number(g[2])}};
+    case ControllerType::lqr: return {{"q", "[" + toml_number(g[0]) + ", " + toml_number(g[1]) + "]"}};
+    case ControllerType::smc_fixed: return {{"c", toml_number(g[0])}, {"rho", toml_number(g[1])}};
+    case ControllerType::smc_adaptive:
+      return {{"c", toml_number(g[0])}, {"r", toml_number(g[1])}, {"alpha", toml_number(g[2])},
+              {"rho_min", toml_number(g[3])}};
+  }
+  return {};
+}
+
+/// Byte offset of a toml++ source position (1-based line, column in code points) in `text`.
+std::optional<std::size_t> offset_of(const std::string& text, const toml::source_position& p) {
+  std::size_t at = 0;
+  for (toml::source_index line = 1; line < p.line; ++line) {
+    at = text.find('\n', at);
+    if (at == std::string::npos) return std::nullopt;
+    ++at;
+  }
+  for (toml::source_index col = 1; col < p.column; ++col) {  // skip one UTF-8 code point
+    if (at >= text.size() || text[at] == '\n') return std::nullopt;
+    ++at;
+    while (at < text.size() && (static_cast<unsigned char>(text[at]) & 0xC0) == 0x80) ++at;
+  }
+  return at;
+}
+
+/// The scenario text with the gains' values replaced in place (comments, order
+/// and every other byte kept; a gain the table does not write goes on the line
+/// after the table's last key), or nullopt when the text is laid out in a
+/// way this edit does not handle (the caller then writes toml++'s form).
+std::optional<std::string> edit_gains_in_place(const std::string& text, const TuningResult& result) {
+  const toml::table doc = toml::parse(text);
+  const toml::array* controllers = doc["controller"].as_array();
+  if (!controllers || controllers->size() != result.controllers.size()) return std::nullopt;
+  struct Edit {
+    std::size_t begin, end;
+    std::string text;
+  };
+  std::vector<Edit> edits;
+  for (std::size_t i = 0; i < controllers->size(); ++i) {
+    const toml::table* t = (*controllers)[i].as_table();
+    if (!t || t->is_inline()) return std::nullopt;
+    const auto header = offset_of(text, t->source().begin);
+    if (!header || text.compare(*header, 2, "[[") != 0) return std::nullopt;
+    // A gain the table does not write goes after its last key (before any sub-table).
+    toml::source_position last = t->source().begin;
+    for (auto&& [k, v] : *t)
+      if (!v.is_table() && !v.is_array_of_tables() && v.source().end.line > last.line) last = v.source().end;
+    const auto last_at = offset_of(text, {last.line, 1});
+    if (!last_at) return std::nullopt;
+    std::size_t after_last = text.find('\n', *last_at);
+    if (after_last == std::string::npos) return std::nullopt;
+    std::string inserted;
+    for (const auto& [key, value] : gain_texts(result.controllers[i].type, result.controllers[i].tuned.gains)) {
+      const toml::node* n = t->get(key);
+      if (!n) {
+        inserted += key + " = " + value + "\n";
+        continue;
+      }
+      const auto begin = offset_of(text, n->source().begin);
+      if (!begin) return std::nullopt;
+      std::size_t end = *begin;
+      if (n->is_array()) {
+        end = text.find(']', *begin);  // an array of numbers: its first ']' closes it
+        if (end == std::string::npos) return std::nullopt;
+        ++end;
+      } else if (n->is_number()) {
+        while (end < text.size() && std::string_view(" \t#,\r\n]}").find(text[end]) == std::string_view::npos) ++end;
+      } else {
+        return std::nullopt;
+      }
+      edits.push_back({*begin, end, value});
+    }
+    if (!inserted.empty()) edits.push_back({after_last + 1, after_last + 1, inserted});
+  }
+  std::sort(edits.begin(), edits.end(), [](const Edit& a, const Edit& b) { return a.begin > b.begin; });
+  std::string out = text;
+  for (const auto& e : edits) out.replace(e.begin, e.end - e.begin, e.text);
+  return out;
+}
+
+}  // namespace
+
 std::string tuned_toml(const std::string& scenario_toml, const TuningResult& result) {
   toml::table doc = toml::parse(scenario_toml);
   toml::array* controllers = doc["controller"].as_array();
@@ -246,7 +348,20 @@ std::string tuned_toml(const std::string& scenario_toml, const TuningResult& res
   std::ostringstream s;
   s << "# Tuned by dcservo tune (docs/identify-and-tune.md): J = rms_error_deg + "
     << result.options.energy_weight << "·energy_paper_j, mean over " << result.scenarios.size() << " scenario(s)\n";
-  s << doc << "\n";
+  // The original text with the gains edited in place, when it reads back as the same document.
+  std::optional<std::string> edited;
+  try {
+    edited = edit_gains_in_place(scenario_toml, result);
+    if (edited && toml::parse(*edited) != doc) edited.reset();
+  } catch (const toml::parse_error&) {
+    edited.reset();
+  }
+  if (edited) {
+    s << *edited;
+    if (!edited->empty() && edited->back() != '\n') s << "\n";
+  } else {
+    s << doc << "\n";
+  }
   return s.str();
 }
 
@@ -300,7 +415,27 @@ nlohmann::json tuning_json(const TuningResult& r) {
     o["pareto"] = pareto;
     j["controllers"].push_back(o);
   }
+  if (auto w = gain_bound_warnings(r); !w.empty()) j["warnings"] = warnings_json(w);  // only when there are
   return j;
+}
+
+std::vector<RunWarning> gain_bound_warnings(const TuningResult& r) {
+  std::vector<RunWarning> out;
+  for (const auto& c : r.controllers) {
+    if (c.kept_input || !c.tuned.feasible) continue;  // the input gains widened the bounds to themselves
+    for (std::size_t i = 0; i < c.bounds.size() && i < c.tuned.gains.size(); ++i) {
+      const double g = c.tuned.gains[i];
+      const GainBound& b = c.bounds[i];
+      const bool low = std::fabs(std::log(g / b.lower)) <= kGainOnBoundLogTolerance;
+      const bool high = std::fabs(std::log(g / b.upper)) <= kGainOnBoundLogTolerance;
+      if (!low && !high) continue;
+      out.push_back({"gain-on-bound", c.name,
+                     "tuned " + b.name + " = " + significant(g, 4) + " sits on its " + (low ? "lower" : "upper") +
+                         " search bound " + significant(low ? b.lower : b.upper, 4) + " [" + significant(b.lower, 4) +
+                         ", " + significant(b.upper, 4) + "]: the optimum may lie beyond it"});
+    }
+  }
+  return out;
 }
 
 std::string pareto_csv(const TuningResult& r) {

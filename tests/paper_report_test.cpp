@@ -66,7 +66,7 @@ TEST(PaperReport, HoldsButWhenEstimatesOrSaturationAreOutOfBounds) {
     EXPECT_EQ(c.verdict, Verdict::holds_but);
     EXPECT_NE(c.caveat.find(says), std::string::npos) << c.caveat;
     render_paper_tables(r);
-    EXPECT_NE(r.tables_markdown.find("holds, but " + c.caveat), std::string::npos);
+    EXPECT_NE(r.tables_markdown.find(std::string(kHoldsAtPaperGains) + ", but " + c.caveat), std::string::npos);
     EXPECT_NE(r.tables_html.find("class=\"holds-but\""), std::string::npos);
   }
   // Just inside both bounds: a plain "holds".

@@ -414,6 +414,24 @@ TEST_F(RtTest, BadInputExitsTwoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out()));
 }
 
+TEST_F(RtTest, ControllerOptionChoosesWhichControllerRuns) {
+  const fs::path sc = scenario("type = \"lqr\"\nname = \"lqr\"\n[[controller]]\ntype = \"pid\"\nname = \"pid\"\n", 0.3);
+  {  // An unknown name: status 2 with a suggestion, nothing sent or written.
+    Listener l(port_);
+    EXPECT_EQ(rt(sc, {"--controller", "pdi"}), 2);
+    EXPECT_NE(rt_err().find("did you mean 'pid'"), std::string::npos) << rt_err();
+    EXPECT_NE(rt_err().find("lqr, pid"), std::string::npos) << rt_err();
+    EXPECT_FALSE(l.received());
+    EXPECT_FALSE(fs::exists(out()));
+  }
+  Child m;
+  motor(m, sc, {"--lockstep"});
+  ASSERT_EQ(rt(sc, {"--controller", "pid", "--silent-periods", "200", "--lag-periods", "1000"}), 0) << rt_err();
+  EXPECT_EQ(m.wait(), 0);
+  EXPECT_NE(rt_err().find("controller 'pid' (pid)"), std::string::npos) << rt_err();
+  EXPECT_EQ(summary()["controller"]["name"], "pid");
+}
+
 // ---- Issue 24: the link trusts only its peer; rt stops runaways and checks its log writes. ----
 
 /// What virtual-motor reported for one counter in its stats line ("NAME N"), or -1.

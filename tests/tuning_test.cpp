@@ -115,3 +115,59 @@ TEST(Tuning, NoFeasibleGainsExitsWithThreeAndWritesNothing) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(TunedToml, KeepsTheFilesCommentsAndOrderAndWritesShortestNumbers) {
+  const std::string text =
+      "# my motor: read the comments\n"
+      "name = \"lab\"   # the name\n"
+      "duration_s = 1.0\n"
+      "\n"
+      "[[controller]]\n"
+      "type = \"pid\"\n"
+      "name = \"pid\"\n"
+      "kp = 5.5 # proportional\n"
+      "kd = 0.25\n"
+      "\n"
+      "[[controller]]\n"
+      "# weights\n"
+      "type = \"lqr\"\n"
+      "q = [1000.0, 1.0]  # Q\n"
+      "r_weight = 1.0\n";
+  dcservo::io::TuningResult r;
+  dcservo::io::ControllerTuning pid, lqr;
+  pid.type = dcservo::io::ControllerType::pid;
+  pid.tuned.gains = {0.5376, 12.25, 0.1};
+  lqr.type = dcservo::io::ControllerType::lqr;
+  lqr.tuned.gains = {2.5e5, 3.0};
+  r.controllers = {pid, lqr};
+  r.scenarios = {"lab.toml"};
+  const std::string out = dcservo::io::tuned_toml(text, r);
+  // Line for line the original, the gains' values replaced; ki (not written) follows the table's last key.
+  const std::string expected =
+      "# my motor: read the comments\n"
+      "name = \"lab\"   # the name\n"
+      "duration_s = 1.0\n"
+      "\n"
+      "[[controller]]\n"
+      "type = \"pid\"\n"
+      "name = \"pid\"\n"
+      "kp = 0.5376 # proportional\n"
+      "kd = 0.1\n"
+      "ki = 12.25\n"
+      "\n"
+      "[[controller]]\n"
+      "# weights\n"
+      "type = \"lqr\"\n"
+      "q = [250000.0, 3.0]  # Q\n"
+      "r_weight = 1.0\n";
+  ASSERT_EQ(out.substr(0, 2), "# ");
+  EXPECT_EQ(out.substr(out.find('\n') + 1), expected) << out;
+  const dcservo::io::Scenario s = dcservo::io::load_scenario_string(out, "tuned.toml");
+  EXPECT_EQ(s.controllers[0].pid()->kp, 0.5376);
+  EXPECT_EQ(s.controllers[0].pid()->ki, 12.25);
+  EXPECT_EQ(s.controllers[1].lqr()->weights.q[0], 2.5e5);
+}
+
+}  // namespace

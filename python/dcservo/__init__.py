@@ -31,7 +31,9 @@ import importlib
 import os
 from typing import Any, Mapping
 
-from .errors import ConfigError
+import warnings as _warnings
+
+from .errors import ConfigError, DcservoWarning
 from .linear import state_space
 from .results import ControllerResult, RunResult
 from .scenario import is_scenario_path, to_toml
@@ -46,7 +48,8 @@ _EXTENSION_NAMES = frozenset({
     "qube_servo_2", "nominal_lqr_gain", "version",
 })
 
-__all__ = sorted({"run", "load", "sweep", "excite", "identify", "tune", "ConfigError", "ControllerResult", "RunResult",
+__all__ = sorted({"run", "load", "sweep", "excite", "identify", "tune", "ConfigError", "DcservoWarning",
+                  "ControllerResult", "RunResult",
                   "to_toml", "extension", "controller", "state_space"}
                  | _EXTENSION_NAMES)
 
@@ -96,8 +99,20 @@ def load(scenario: Any, *, source: str | None = None) -> dict:
     arg, kind = _source(scenario, source)
     ext = extension()
     if kind == "file":
-        return ext._check_file(arg)
+        return _from_file(ext._check_file, arg)
     return ext._check_string(arg, source or "<scenario dict>")
+
+
+def _from_file(fn, path):
+    """fn(path); a scenario file that does not exist raises FileNotFoundError (also a ConfigError)."""
+    from .errors import not_found_as_file_error
+    try:
+        return fn(path)
+    except ConfigError as e:
+        raised = not_found_as_file_error(e, path)
+        if raised is e:
+            raise
+        raise raised from None
 
 
 def run(scenario: Any, *, source: str | None = None) -> RunResult:
@@ -107,17 +122,21 @@ def run(scenario: Any, *, source: str | None = None) -> RunResult:
     Same C++ code as ``dcservo run``: the figures equal summary.json's to the
     last digit. ``source`` names a dict scenario in error messages (default
     "<scenario dict>"; line numbers then refer to ``to_toml(scenario)``).
-    Raises ConfigError (a ValueError) with the CLI's message.
+    Raises ConfigError (a ValueError) with the CLI's message; a scenario file
+    that does not exist raises FileNotFoundError (a ConfigError too).
     """
     arg, kind = _source(scenario, source)
     ext = extension()
-    raw = ext._run_file(arg) if kind == "file" else ext._run_string(arg, source or "<scenario dict>")
+    raw = _from_file(ext._run_file, arg) if kind == "file" else ext._run_string(arg, source or "<scenario dict>")
     controllers = []
     for c in raw["controllers"]:
         summary = dict(c["summary"])
         name, typ = summary.pop("name"), summary.pop("type")
         controllers.append(ControllerResult(name, typ, summary, c["signals"]))
-    return RunResult(raw["scenario"], controllers, raw.get("provenance"))
+    result = RunResult(raw["scenario"], controllers, raw.get("provenance"), raw.get("warnings"))
+    for w in result.warnings:  # the lines `dcservo run` prints on stderr
+        _warnings.warn(DcservoWarning(f"{w['controller']}: {w['message']}", w["code"], w["controller"]), stacklevel=2)
+    return result
 
 def sweep(spec: Any, client: Any = None, **options):
     """Monte Carlo sweep (docs/sweeps.md): a pandas DataFrame with the rows of

@@ -27,6 +27,11 @@ def main(argv: list[str] | None = None) -> int:
     import dcservo
     from .linear import analyze, format_analysis
     try:
+        import scipy.signal  # noqa: F401
+    except ImportError:
+        print("error: dcservo analyze needs SciPy (Debian: python3-scipy)", file=sys.stderr)
+        return 1
+    try:
         name = dcservo.load(args.scenario)["name"]
         result = analyze(args.scenario)
     except (dcservo.ConfigError, FileNotFoundError) as e:

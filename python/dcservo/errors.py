@@ -1,5 +1,8 @@
-"""dcservo.errors — the Python side of dcservo::io::ConfigError."""
+"""dcservo.errors — the Python side of dcservo::io::ConfigError, and the warning class of run warnings."""
 from __future__ import annotations
+
+import errno
+import os
 
 
 class ConfigError(ValueError):
@@ -19,3 +22,35 @@ class ConfigError(ValueError):
         self.column = column
         self.key = key
         self.problem = problem or message
+
+
+class DcservoWarning(UserWarning):
+    """A result that is not what it looks like (src/run_warnings.cpp, docs/scenario.md
+    "Warnings"): ``code`` (estimate-off, voltage-saturation, current-limit,
+    gain-on-bound), ``controller`` and the message, as in summary.json's "warnings"."""
+
+    def __init__(self, message: str, code: str = "", controller: str = ""):
+        super().__init__(message)
+        self.code = code
+        self.controller = controller
+
+
+class ScenarioFileNotFoundError(ConfigError, FileNotFoundError):
+    """A scenario file (or a file it extends) that does not exist: both a
+    ConfigError, with the CLI's message, and a FileNotFoundError (errno ENOENT,
+    ``filename`` the path)."""
+
+    def __init__(self, message: str, file: str = "", line: int = 0, column: int = 0,
+                 key: str = "", problem: str = ""):
+        ConfigError.__init__(self, message, file, line, column, key, problem)
+        self.errno = errno.ENOENT
+        self.strerror = os.strerror(errno.ENOENT)
+        self.filename = file
+
+
+def not_found_as_file_error(e: ConfigError, path) -> ConfigError:
+    """e as a ScenarioFileNotFoundError when the file it names (or ``path``) does not exist."""
+    name = e.file or (os.fsdecode(path) if path is not None else "")
+    if name and not os.path.exists(name) and "cannot open" in str(e):
+        return ScenarioFileNotFoundError(str(e), name, e.line, e.column, e.key, e.problem)
+    return e

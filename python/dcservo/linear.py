@@ -396,7 +396,8 @@ def _linear_spec(scenario) -> dict:
     arg, kind = _source(scenario, None)
     ext = extension()
     if kind == "file":
-        return ext._linear_file(arg)
+        from . import _from_file
+        return _from_file(ext._linear_file, arg)
     return ext._linear_string(arg, "<scenario dict>")
 
 

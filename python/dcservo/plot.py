@@ -208,8 +208,26 @@ def _has(sig: Signals, key: str) -> bool:
     return v is not None and len(v) > 0 and bool(np.isfinite(v).any())
 
 
+def _is_axes(ax) -> bool:
+    return hasattr(ax, "plot") and hasattr(ax, "figure")
+
+
+def _axes_pair(ax, figure: str, panels: str):
+    """(first, second) of ``ax`` for a two-panel figure, or a ValueError that says what to pass."""
+    try:
+        first, second = ax
+    except (TypeError, ValueError):
+        first = second = None
+    if not (_is_axes(first) and _is_axes(second)):
+        raise ValueError(f"plot({figure!r}, ax=...) draws two panels ({panels}): pass a pair of axes, "
+                         f"e.g. ax=fig.subplots(1, 2), or fig=... for a new pair on that figure") from None
+    return first, second
+
+
 def _axes(ax, fig, title: str, ylabel: str, xlabel: str = "time [s]"):
     """(fig, ax): the given axes, a new axes on the given figure, or a new figure."""
+    if ax is not None and not _is_axes(ax):
+        raise ValueError(f"ax= takes one matplotlib Axes for the {title!r} figure, got {type(ax).__name__}")
     if ax is None:
         if fig is None:
             fig, ax = plt.subplots(figsize=_SIZE, dpi=_DPI)
@@ -261,7 +279,7 @@ def plot_estimates(results, ax=None, fig=None, title: str = "RLS estimates"):
     (a_true_per_s, b_true when present), two axes; ``ax`` may be a pair of axes. Returns the Figure."""
     data, names = _prepare("estimates", results, optional=True)
     if ax is not None:
-        ax_a, ax_b = ax
+        ax_a, ax_b = _axes_pair(ax, "estimates", "Â and B̂")
         fig = ax_a.figure
     else:
         if fig is None:
@@ -323,7 +341,7 @@ def plot_voltage(results, ax=None, fig=None, title: str = "input voltage"):
         ax_z = None
     else:
         if ax is not None:
-            ax, ax_z = ax
+            ax, ax_z = _axes_pair(ax, "voltage", "the run and a zoom")
             fig = ax.figure
         else:
             if fig is None:
@@ -443,6 +461,12 @@ def _case_title(case_dir: Path, case: str) -> str:
         return case
 
 
+def _ignore_interrupts() -> None:
+    """In a pool worker: Ctrl-C is for the parent, which stops the pool (no traceback per worker)."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def plot_paper_dir(folder: str | os.PathLike, jobs: int | None = None) -> list[Path]:
     """Figures for every <profile>/<case> of a `dcservo paper` folder."""
     folder = Path(folder)
@@ -457,7 +481,7 @@ def plot_paper_dir(folder: str | os.PathLike, jobs: int | None = None) -> list[P
     if jobs > 1 and len(work) > 1:
         import multiprocessing as mp
 
-        with mp.get_context("fork").Pool(jobs) as pool:
+        with mp.get_context("fork").Pool(jobs, initializer=_ignore_interrupts) as pool:
             lists = pool.map(_plot_case, work)
     else:
         lists = [_plot_case(w) for w in work]
@@ -616,5 +640,19 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _quiet_main() -> int:
+    """main() as a program: Ctrl-C or SIGTERM (dcservo stopping its plotting child) ends it with
+    status 130/143 and no traceback; the pool's workers are stopped with it."""
+    import signal
+
+    def stop(signum, _frame):
+        raise SystemExit(128 + signum)
+    signal.signal(signal.SIGTERM, stop)
+    try:
+        return main()
+    except KeyboardInterrupt:
+        return 130
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(_quiet_main())

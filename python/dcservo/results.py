@@ -85,10 +85,13 @@ class RunResult:
     "scenario", ``provenance`` its "provenance" (version, git revision, the full
     resolved scenario, integrator, duration run)."""
 
-    def __init__(self, scenario: dict, controllers: list[ControllerResult], provenance: dict | None = None):
+    def __init__(self, scenario: dict, controllers: list[ControllerResult], provenance: dict | None = None,
+                 warnings: list[dict] | None = None):
         self.scenario = scenario
         self.controllers = controllers
         self.provenance = provenance or {}
+        #: summary.json's "warnings": [{"code", "controller", "message"}], [] when there are none
+        self.warnings = list(warnings or [])
 
     def __iter__(self) -> Iterator[ControllerResult]:
         return iter(self.controllers)
@@ -115,6 +118,8 @@ class RunResult:
                "diverged": any(c.figures.get("diverged") for c in self.controllers)}
         if self.provenance:
             out["provenance"] = self.provenance
+        if self.warnings:
+            out["warnings"] = self.warnings
         return out
 
     def to_pandas(self, signals: bool = False):

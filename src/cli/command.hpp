@@ -41,5 +41,6 @@ Command add_excite_command(CLI::App& app);
 Command add_identify_command(CLI::App& app);
 Command add_tune_command(CLI::App& app);
 Command add_keygen_command(CLI::App& app);
+Command add_analyze_command(CLI::App& app);
 
 }  // namespace dcservo::cli

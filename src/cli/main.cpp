@@ -33,6 +33,7 @@ int dcservo::cli::run_cli(int argc, char** argv) {
       add_identify_command(app),
       add_tune_command(app),
       add_keygen_command(app),
+      add_analyze_command(app),
   };
 
   if (const int refused = check_subcommand(app, argc, argv); refused != 0) return refused;

@@ -1,5 +1,5 @@
-// `dcservo rt SCENARIO --hardware udp://HOST:PORT --out D`: the scenario's
-// first controller against hardware in real time (docs/model.md §14,
+// `dcservo rt SCENARIO --hardware udp://HOST:PORT --out D`: one of the scenario's
+// controllers (--controller NAME, default the first) against hardware in real time (docs/model.md §14,
 // docs/hardware.md); writes D/log.csv, D/summary.json, D/fig_jitter.png.
 #include <memory>
 
@@ -10,10 +10,11 @@ namespace dcservo::cli {
 
 Command add_rt_command(CLI::App& app) {
   auto o = std::make_shared<rt::RtOptions>();
-  auto* cmd = app.add_subcommand("rt", "Run the scenario's first controller against hardware in real time");
+  auto* cmd = app.add_subcommand("rt", "Run one of the scenario's controllers (default the first) against hardware in real time");
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file")->required();
   cmd->add_option("--hardware", o->hardware, "udp://HOST:PORT or serial://DEVICE[?baud=N] (docs/hardware.md)")
       ->required();
+  cmd->add_option("--controller", o->controller, "Name of the scenario's controller to run (default: the first)");
   cmd->add_option("--key", o->key_file, "Key file (dcservo keygen): authenticate every UDP datagram; required off loopback");
   cmd->add_option("--out", o->out_dir, "Output folder: log.csv, summary.json, fig_jitter.png")->capture_default_str();
   cmd->add_option("--silent-periods", o->silent_periods, "Watchdog: periods without an answer before 0 V and stop")

@@ -16,6 +16,7 @@
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/csv_series.hpp"
 #include "dcservo/io/divergence_report.hpp"
+#include "dcservo/io/run_warnings.hpp"
 #include "dcservo/io/interrupt.hpp"
 #include "dcservo/io/progress.hpp"
 #include "dcservo/io/results_writer.hpp"
@@ -136,6 +137,7 @@ Command add_run_command(CLI::App& app) {
                             << (series ? " and " + std::to_string(result.controllers.size()) + " CSV file(s)"
                                        : std::string())
                             << "\n";
+                print_warnings(run_warnings(result), std::cerr, several ? " in " + options->scenario_paths[f] : "");
                 for (auto& d : diverged_runs(result, several ? " in " + options->scenario_paths[f] : ""))
                   all_diverged.push_back(std::move(d));
               }

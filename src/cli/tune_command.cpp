@@ -121,6 +121,7 @@ Command add_tune_command(CLI::App& app) {
                 std::cerr << "warning: plotting failed (" << safe_text(o->python) << " -m dcservo.plot_identify pareto); pareto.csv holds the data\n";
             }
             out.commit();
+            print_warnings(gain_bound_warnings(result), std::cerr);
             if (!o->quiet) {
               for (const auto& c : result.controllers) {
                 const std::string before =

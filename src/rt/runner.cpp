@@ -1,5 +1,6 @@
 #include "rt/runner.hpp"
 
+#include "dcservo/io/did_you_mean.hpp"
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/safe_text.hpp"
 
@@ -498,9 +499,27 @@ json measured_figures_json(const Figures& f) {
 
 }  // namespace
 
+/// The scenario with only the controller --controller names (the first when it is empty).
+io::Scenario with_chosen_controller(io::Scenario sc, const std::string& name) {
+  if (name.empty() || sc.controllers.empty()) return sc;
+  std::vector<std::string_view> names;
+  for (const auto& c : sc.controllers) {
+    if (c.name == name) {
+      const io::ControllerSpec chosen = c;
+      sc.controllers = {chosen};
+      return sc;
+    }
+    names.push_back(c.name);
+  }
+  std::string known;
+  for (auto n : names) known += (known.empty() ? "" : ", ") + std::string(n);
+  throw refusal("--controller '" + io::safe_text(name) + "': no such controller in " + sc.source +
+                io::did_you_mean(name, names) + " (the scenario has: " + io::safe_text(known) + ")");
+}
+
 int run_rt(const RtOptions& o) {
   // Everything that can refuse comes first: nothing is sent or written before it passes.
-  const io::Scenario sc = io::load_scenario_file(o.scenario_path);
+  const io::Scenario sc = with_chosen_controller(io::load_scenario_file(o.scenario_path), o.controller);
   if (sc.controllers.empty()) throw refusal(sc.source + ": no [[controller]] to run");
   const Endpoint endpoint = parse_endpoint(o.hardware, "--hardware");
   refuse_bad_options(o);

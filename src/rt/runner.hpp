@@ -33,6 +33,7 @@ struct RtOptions {
   std::string scenario_path;
   std::string hardware;
   std::string key_file;  // --key: authenticate the UDP link (required off loopback)
+  std::string controller;  // --controller NAME: which of the scenario's controllers runs ("": the first)
   std::filesystem::path out_dir = "results/rt";
   int silent_periods = 20;
   int fault_periods = 10;

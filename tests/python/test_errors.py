@@ -68,6 +68,14 @@ def test_syntax_error_and_missing_file(tmp_path):
     with pytest.raises(dcservo.ConfigError, match="cannot open the scenario file") as info:
         dcservo.run(tmp_path / "missing.toml")
     assert info.value.file == str(tmp_path / "missing.toml")
+    for call in (dcservo.run, dcservo.load):
+        with pytest.raises(FileNotFoundError) as info:
+            call(tmp_path / "missing.toml")
+        assert info.value.filename == str(tmp_path / "missing.toml")
+        assert isinstance(info.value, dcservo.ConfigError)
+    with pytest.raises(dcservo.ConfigError) as info:  # a file that exists and cannot be read is no FileNotFoundError
+        dcservo.run(path)
+    assert not isinstance(info.value, FileNotFoundError)
 
 
 def test_dict_errors_point_into_the_generated_toml():

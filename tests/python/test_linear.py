@@ -131,3 +131,15 @@ def test_analyze_command(tmp_path):
     assert text.returncode == 0 and "PM [°]" in text.stdout and "lqr (lqr" in text.stdout
     missing = run_module("dcservo", "analyze", str(tmp_path / "nope.toml"))
     assert missing.returncode == 2 and "nope.toml" in missing.stderr
+
+
+def test_the_cli_runs_the_python_analysis(cli):
+    import sys
+    from conftest import PACKAGE_PARENT, run_cli
+    path = SOURCE_DIR / "scenarios" / "paper" / "case-2-1.toml"
+    env = {"DCSERVO_PYTHON_PATH": str(PACKAGE_PARENT), "PYTHONDONTWRITEBYTECODE": "1"}
+    proc = run_cli(cli, "analyze", str(path), "--json", "--python", sys.executable, env=env)
+    assert json.loads(proc.stdout)["controllers"] == json.loads(
+        run_module("dcservo", "analyze", str(path), "--json").stdout)["controllers"]
+    bad = run_cli(cli, "analyze", str(path) + ".missing", "--python", sys.executable, env=env, check=False)
+    assert bad.returncode == 2

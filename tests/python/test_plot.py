@@ -130,3 +130,26 @@ def test_plot_cli_rejects_missing_folder(tmp_path):
     from conftest import run_module
     proc = run_module("dcservo.plot", "paper", str(tmp_path / "nothing"))
     assert proc.returncode == 2 and "not a folder" in proc.stderr
+
+
+def test_every_figure_draws_into_one_axes_or_says_what_it_needs():
+    import matplotlib.pyplot as plt
+    from dcservo.plot import _PLOTTERS
+    r = dcservo.run({"name": "ax", "duration_s": 0.2,
+                     "controller": [{"type": "smc-adaptive", "name": "smc"}, {"type": "pid", "name": "pid"}]})
+    for kind in _PLOTTERS:
+        fig, ax = plt.subplots()
+        try:
+            try:
+                assert r.plot(kind, ax=ax) is fig, kind
+            except ValueError as e:  # a two-panel figure: a clear message, not a TypeError from unpacking
+                assert kind == "estimates" and "pair of axes" in str(e), (kind, e)
+            pair = fig.subplots(1, 2) if kind in ("estimates", "voltage") else None
+            if pair is not None:
+                assert r.plot(kind, ax=pair) is fig
+        finally:
+            plt.close(fig)
+    fig, ax = plt.subplots()
+    with pytest.raises(ValueError, match="one matplotlib Axes"):
+        r.plot("angle", ax=[ax, ax])
+    plt.close(fig)

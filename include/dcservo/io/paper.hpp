@@ -74,6 +74,8 @@ struct HealthBounds {
 };
 
 enum class Verdict { holds, holds_but, fails };
+/// The claims table's words for a claim that holds: what it checks is the paper's own gains.
+inline constexpr const char* kHoldsAtPaperGains = "holds at the paper's gains";
 [[nodiscard]] std::string_view to_string(Verdict v) noexcept;  // "holds", "holds, but", "does not hold"
 
 /// The worst estimator figures over the sliding mode runs a claim uses.

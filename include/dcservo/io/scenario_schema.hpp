@@ -9,9 +9,11 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace dcservo::io {
 
@@ -63,5 +65,13 @@ void for_each_word(std::string_view list, F&& f) {
 [[nodiscard]] std::string_view keep_text(std::string text);
 /// The schema as a Markdown reference (one table per section).
 [[nodiscard]] std::string schema_markdown();
+/// Only the tables of section `only` and its subsections ("controller" also
+/// gives "controller.estimator"; "" the top level), without the preamble; all
+/// of it with std::nullopt.
+[[nodiscard]] std::string schema_markdown(std::optional<std::string_view> only);
+/// Whether `section` is `wanted` or one of its subsections.
+[[nodiscard]] bool in_section(std::string_view section, std::string_view wanted) noexcept;
+/// The schema's sections in their order ("" is the top level).
+[[nodiscard]] std::vector<std::string_view> schema_sections();
 
 }  // namespace dcservo::io

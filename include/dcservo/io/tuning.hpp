@@ -30,6 +30,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dcservo/io/run_warnings.hpp"
 #include "dcservo/io/scenario.hpp"
 
 namespace dcservo::io {
@@ -105,6 +106,12 @@ struct TuningResult {
 /// (edited through toml++); the caller reloads it through the normal loader.
 [[nodiscard]] std::string tuned_toml(const std::string& scenario_toml, const TuningResult& result);
 [[nodiscard]] nlohmann::json tuning_json(const TuningResult& result);
+/// A tuned gain within this distance of a bound in log(gain) (0.1 %) sits on it.
+inline constexpr double kGainOnBoundLogTolerance = 1e-3;
+/// gain-on-bound warnings (run_warnings.hpp): tuned gains on their search bounds
+/// (none for a controller that kept its input gains). In tuning.json's
+/// "warnings" (only when there are) and on `dcservo tune`'s stderr.
+[[nodiscard]] std::vector<RunWarning> gain_bound_warnings(const TuningResult& result);
 /// pareto.csv: controller, type, energy_weight, rms_error_deg, energy_paper_j, gains.
 [[nodiscard]] std::string pareto_csv(const TuningResult& result);
 
