@@ -35,15 +35,23 @@ int run_process(const std::vector<std::string>& argv, const std::vector<std::str
   for (auto& e : merged) envp.push_back(e.data());
   envp.push_back(nullptr);
 
+  // The child gets its own process group: a terminal's Ctrl-C reaches only
+  // dcservo, which stops the child with SIGTERM below (one quiet stop, no
+  // KeyboardInterrupt tracebacks from a Python child and its workers).
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
   pid_t pid = 0;
-  const int rc = ::posix_spawnp(&pid, args[0], nullptr, nullptr, args.data(), envp.data());
+  const int rc = ::posix_spawnp(&pid, args[0], nullptr, &attr, args.data(), envp.data());
+  posix_spawnattr_destroy(&attr);
   if (rc != 0) throw std::runtime_error("cannot start " + safe_text(argv[0]) + ": " + std::strerror(rc));
   int status = 0;
   for (;;) {
     if (::waitpid(pid, &status, 0) == pid) break;
     if (errno != EINTR) throw std::runtime_error("waitpid failed: " + std::string(std::strerror(errno)));
     if (const int sig = pending_interrupt()) {
-      ::kill(pid, SIGTERM);
+      ::kill(-pid, SIGTERM);  // the child's group: a Python child's pool workers too
       while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
       }
       throw Interrupted(sig);

@@ -111,7 +111,7 @@ TEST(RunWarnings, TunedGainOnItsSearchBound) {
 TEST(RunWarnings, RunPrintsThemAndSummaryHoldsThemOnlyWhenThereAreSome) {
   const fs::path dir = dcservo::test::fresh_test_folder("run_warnings_test");
   const fs::path bad = dir / "bad.toml";
-  std::ofstream(bad) << "name = \"negative kp\"\nduration_s = 1.0\n[[controller]]\ntype = \"pid\"\nname = \"pid\"\n"
+  std::ofstream(bad) << "name = \"negative kp\"\nduration_s = 0.5\n[[controller]]\ntype = \"pid\"\nname = \"pid\"\n"
                         "kp = -50.0\n";
   const auto r = dcservo::test::run_cli("run " + bad.string() + " --out " + (dir / "bad").string() + " --quiet", dir);
   EXPECT_EQ(r.status, 0) << r.err;

@@ -47,6 +47,9 @@ class ScenarioFileNotFoundError(ConfigError, FileNotFoundError):
         self.strerror = os.strerror(errno.ENOENT)
         self.filename = file
 
+    def __str__(self) -> str:  # the CLI's message, not OSError's "[Errno 2] ..."
+        return str(self.args[0]) if self.args else ""
+
 
 def not_found_as_file_error(e: ConfigError, path) -> ConfigError:
     """e as a ScenarioFileNotFoundError when the file it names (or ``path``) does not exist."""
