@@ -135,8 +135,11 @@ def test_plot_cli_rejects_missing_folder(tmp_path):
 def test_every_figure_draws_into_one_axes_or_says_what_it_needs():
     import matplotlib.pyplot as plt
     from dcservo.plot import _PLOTTERS
-    r = dcservo.run({"name": "ax", "duration_s": 0.2,
-                     "controller": [{"type": "smc-adaptive", "name": "smc"}, {"type": "pid", "name": "pid"}]})
+    import warnings
+    with warnings.catch_warnings():  # 0.2 s is too short for the RLS: its estimate-off warning is not under test
+        warnings.simplefilter("ignore", dcservo.DcservoWarning)
+        r = dcservo.run({"name": "ax", "duration_s": 0.2,
+                         "controller": [{"type": "smc-adaptive", "name": "smc"}, {"type": "pid", "name": "pid"}]})
     for kind in _PLOTTERS:
         fig, ax = plt.subplots()
         try:
