@@ -42,6 +42,7 @@ add_library(dcservo ${_dcservo_lib_type}
   results_writer.cpp
   csv_series.cpp
   divergence_report.cpp
+  run_warnings.cpp
   paper.cpp
   paper_report.cpp
   text_table.cpp
