@@ -1,38 +1,57 @@
 // dcservo/dc_motor.hpp — the simulated DC motor (plant truth), docs/model.md §1.
 //
 //   L di/dt = v − R i − k_m ω                                  (Eq. 1)
-//   J dω/dt = k_t i − b ω − τ_c tanh(ω/ω_ε) − τ_load            (Eq. 2 + friction, load)
+//   J dω/dt = k_t i − b ω − τ_f − τ_load                        (Eq. 2 + friction, load)
 //   dθ/dt  = ω
+//
+// Friction τ_f (MotorParameters::friction_model):
+// - stick-slip (default): τ_f = τ_c sign(ω) while sliding; at ω = 0 the shaft
+//   stays stuck (ω ≡ 0, τ_f balances the driving torque) while
+//   |k_t i − τ_load| ≤ τ_s, and slides off in the direction of that torque
+//   once it leaves ±τ_s. In each mode (slide+, slide−, stick) the plant is
+//   linear, so it integrates exactly (hybrid_zoh.hpp, the mode interface).
+// - smooth: τ_f = τ_c tanh(ω/ω_ε) (nonlinear: RK4 only).
 //
 // Inputs: armature voltage v [V], held constant over one controller period
 // (zero-order hold), the period Ts [s]. Outputs: θ [rad], ω [rad/s], i [A],
 // and energy accumulators integrated with the state:
-//   electrical ∫v·i dt, resistive ∫R i² dt, friction ∫(bω² + τ_c tanh(ω/ω_ε)ω) dt,
-//   load ∫τ_load ω dt  [J].
+//   electrical ∫v·i dt, resistive ∫R i² dt, friction ∫(bω² + τ_f ω) dt
+//   (stick-slip: ∫τ_c|ω| dt; stuck: 0), load ∫τ_load ω dt  [J].
 // Energy balance: electrical = resistive + friction + load + Δ(½Jω²) + Δ(½Li²).
 //
 // Integration (`Integrator`):
 // - `rk4` (default): classical RK4 with `substeps` equal steps per period.
 //   Precondition: r·h ≤ kMaxStableElectricalStep, h = Ts/substeps, with r the
-//   stiffest rate max(R/L, (b + τ_c/ω_ε)/J) (MotorParameters::stiffest_rate_per_s)
-//   (checked by `is_step_stable`; the scenario loader refuses configurations
-//   that fail it).
-// - `exact_zoh`: with τ_c = 0 the plant is linear, and for v and τ_load
-//   constant over the period the exact solution is
+//   stiffest rate (MotorParameters::stiffest_rate_per_s: R/L, b/J, and with
+//   smooth friction τ_c/(ω_ε J)) (checked by `is_step_stable`; the scenario
+//   loader refuses configurations that fail it). With stick-slip friction each
+//   substep keeps the mode of its start (the stick test there), and a velocity
+//   that changes sign within a substep ends it at 0: a cross-check of first
+//   order at the events, exact in between to RK4's order.
+// - `exact_zoh`: with no friction mode (τ_c = τ_s = 0) the plant is linear,
+//   and for v and τ_load constant over the period the exact solution is
 //     z = [ω, i, v, 1],  [ω, i](k+1) = Φ z(k),  θ(k+1) = θ(k) + g_θ·z(k),
 //     Δq = g_q·z(k)  (charge ∫i dt),  electrical += v·Δq,  load += τ_load·(θ(k+1) − θ(k)),
 //     resistive += zᵀ W_R z,  friction += zᵀ W_b z,
 //   where [Φ; g_θ; g_q] are rows of e^{F Ts} for the augmented generator F
 //   (θ and q appended as pure integrators) and W_R = R ∫₀^Ts e^{F₄ᵀt} e_i e_iᵀ e^{F₄t} dt,
-//   W_b = b ∫ … e_ω e_ωᵀ … (Van Loan's block exponential). All energy
+//   W_b = b ∫ … e_ω e_ωᵀ … (Van Loan's block exponential; hybrid_zoh.hpp). All energy
 //   accumulators are then exact too, and the balance holds to rounding. The
 //   coefficients are computed in double (matrix_exponential.hpp) when the
 //   parameters or Ts change (`prepare`, `set_parameters`, or the first `step`
 //   with a new Ts), not per sample. No stability limit on Ts, and no overflow
 //   for any R/L·Ts (the Gramians are doubled up from Ts/2^s when needed).
-//   Coulomb friction (tanh) is nonlinear: with τ_c ≠ 0 (or coefficients that
-//   are not finite; the loader refuses those) `exact_zoh` falls back to RK4 with `substeps` and
-//   `uses_exact_zoh()` reports false; then the RK4 precondition applies.
+//   With stick-slip friction the same holds per mode: the full-sample
+//   coefficients of slide+, slide− and stick are cached, a mode change inside
+//   the sample (ω reaching 0; the driving torque leaving ±τ_s) is located on
+//   the closed-form solution in double to kEventTolerance·Ts by a bracketed
+//   root finder (the sample first split at the zeros of ω̇, so that a double
+//   crossing is not missed), and each piece advances exactly with
+//   coefficients of its own length; Coulomb work per sliding piece is
+//   τ_c·|Δθ|. `last_events()` lists the mode changes of the last step.
+//   Smooth friction with τ_c ≠ 0 (or coefficients that are not finite; the
+//   loader refuses those) makes `exact_zoh` fall back to RK4 with `substeps`
+//   and `uses_exact_zoh()` report false; then the RK4 precondition applies.
 // A parameter change (inertia, load) keeps θ, ω, i continuous in both modes.
 // `EnergyTerms::electrical` integrates only the electrical energy (what the
 // closed loop's figures use) and leaves resistive, friction and load at 0;
@@ -44,6 +63,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "dcservo/hybrid_zoh.hpp"
 #include "dcservo/inline.hpp"
 #include "dcservo/matrix_exponential.hpp"
 #include "dcservo/motor_parameters.hpp"
@@ -54,14 +74,14 @@ namespace dcservo {
 /// real-axis stability limit is ≈ 2.785; 2.5 keeps a margin (docs/model.md §1).
 inline constexpr double kMaxStableElectricalStep = 2.5;
 
-/// Up to this ‖F₄‖₁·Ts the exact-ZOH Gramians come from one Van Loan exponential.
-inline constexpr double kDirectGramianNorm = 16.0;
-
 /// How DcMotor::step integrates one period.
 enum class Integrator { rk4, exact_zoh };
 constexpr std::array<EnumText<Integrator>, 2> enum_table(EnumTag<Integrator>) noexcept {
   return {{{"rk4", Integrator::rk4}, {"exact-zoh", Integrator::exact_zoh}}};
 }
+
+/// The modes of the stick-slip plant (hybrid_zoh.hpp): sliding with ω > 0, with ω < 0, stuck at ω = 0.
+enum class FrictionMode : unsigned char { slide_positive = 0, slide_negative = 1, stick = 2 };
 
 template <typename Scalar>
 struct MotorState {
@@ -81,104 +101,49 @@ struct MotorEnergy {
   Scalar load_j = Scalar(0);
 };
 
-/// Exact ZOH coefficients for one parameter set and period (see dc_motor.hpp).
-/// Every row acts on z = [ω, i, v, 1].
-template <typename Scalar>
-struct ZohCoefficients {
-  using Row = std::array<Scalar, 4>;
-  Row velocity{}, current{}, angle{}, charge{};  // ω⁺, i⁺, Δθ, Δq
-  std::array<Row, 4> resistive{}, friction{};    // W_R, W_b (symmetric)
-  Scalar load_torque_nm = Scalar(0);
-  bool has_friction = false;  // b ≠ 0
-  bool ok = false;
+/// The mode changes inside the last step: time from the step's start [s] and the mode entered.
+struct StepEvents {
+  int count = 0;
+  std::array<double, kMaxEventsPerSample> time_s{};
+  std::array<FrictionMode, kMaxEventsPerSample> mode{};
 };
 
-/// Computes the exact ZOH coefficients; `ok = false` if τ_c ≠ 0 or they are not finite.
+/// F₄ on z = [ω, i, v, 1] of the linear plant (no Coulomb torque).
 template <typename Scalar>
-[[nodiscard]] ZohCoefficients<Scalar> exact_zoh_coefficients(const MotorParameters<Scalar>& p,
-                                                             double period_s) noexcept {
-  ZohCoefficients<Scalar> out;
-  if (!(double(p.coulomb_friction_nm) == 0.0) || !(period_s > 0.0) || !p.is_valid()) return out;
-  const double ts = period_s;
+[[nodiscard]] SquareMatrix<4> linear_generator(const MotorParameters<Scalar>& p) noexcept {
   const double r = double(p.resistance_ohm), l = double(p.inductance_h);
   const double kt = double(p.torque_constant_nm_per_a), km = double(p.backemf_constant_v_s_per_rad);
   const double j = double(p.inertia_kgm2), b = double(p.viscous_friction_nm_s_per_rad);
   const double load = double(p.load_torque_nm);
-  // F₄ on z = [ω, i, v, 1]; v and 1 are constant over the period.
   SquareMatrix<4> f4{};
   f4[0] = {-b / j, kt / j, 0.0, -load / j};
   f4[1] = {-km / l, -r / l, 1.0 / l, 0.0};
-  // F₆ on [ω, i, v, 1, θ, q]: θ' = ω, q' = i.
-  SquareMatrix<6> f6{};
-  for (std::size_t n = 0; n < 4; ++n)
-    for (std::size_t m = 0; m < 4; ++m) f6[n][m] = f4[n][m] * ts;
-  f6[4][0] = ts;
-  f6[5][1] = ts;
-  const auto e6 = matrix_exponential(f6);
-  if (!e6.ok) return out;
-  for (std::size_t m = 0; m < 4; ++m) {
-    out.velocity[m] = Scalar(e6.value[0][m]);
-    out.current[m] = Scalar(e6.value[1][m]);
-    out.angle[m] = Scalar(e6.value[4][m]);
-    out.charge[m] = Scalar(e6.value[5][m]);
+  return f4;
+}
+/// F₄ of one stick-slip mode: the Coulomb torque ±τ_c in the constant column, or ω ≡ 0 while stuck.
+template <typename Scalar>
+[[nodiscard]] SquareMatrix<4> mode_generator(const MotorParameters<Scalar>& p, FrictionMode mode) noexcept {
+  SquareMatrix<4> f4 = linear_generator(p);
+  const double j = double(p.inertia_kgm2), load = double(p.load_torque_nm), tc = double(p.coulomb_friction_nm);
+  if (mode == FrictionMode::slide_positive) f4[0][3] = -(load + tc) / j;
+  if (mode == FrictionMode::slide_negative) f4[0][3] = -(load - tc) / j;
+  if (mode == FrictionMode::stick) {
+    f4[0] = {0.0, 0.0, 0.0, 0.0};  // ω ≡ 0: static friction balances the driving torque
+    f4[1][0] = 0.0;
   }
-  // Van Loan: e^{[−F₄ᵀ, Q; 0, F₄]h} = [·, G; 0, e^{F₄h}],  ∫₀^h e^{F₄ᵀt} Q e^{F₄t} dt = (e^{F₄h})ᵀ G.
-  // The −F₄ᵀ block grows like e^{(R/L)h} (overflow beyond R/L·h ≈ 709, lost
-  // digits long before): for ‖F₄‖₁·Ts > kDirectGramianNorm the Gramian is
-  // computed at h = Ts/2^s with ‖F₄‖₁·h ≤ 1 and doubled s times,
-  //   W(2h) = W(h) + e^{F₄ᵀh} W(h) e^{F₄h},
-  // which stays accurate and finite for any R/L·Ts (the plant is stable).
-  auto van_loan = [&](std::size_t index, double h, SquareMatrix<4>& w, SquareMatrix<4>& phi) {
-    SquareMatrix<8> c{};
-    for (std::size_t n = 0; n < 4; ++n)
-      for (std::size_t m = 0; m < 4; ++m) {
-        c[n][m] = -f4[m][n] * h;
-        c[4 + n][4 + m] = f4[n][m] * h;
-      }
-    c[index][4 + index] = h;
-    const auto e8 = matrix_exponential(c);
-    if (!e8.ok) return false;
-    for (std::size_t n = 0; n < 4; ++n)
-      for (std::size_t m = 0; m < 4; ++m) {
-        double sum = 0.0;
-        for (std::size_t k = 0; k < 4; ++k) sum += e8.value[4 + k][4 + n] * e8.value[k][4 + m];
-        w[n][m] = sum;
-        phi[n][m] = e8.value[4 + n][4 + m];
-      }
-    return true;
-  };
-  auto gramian = [&](std::size_t index, double weight, std::array<typename ZohCoefficients<Scalar>::Row, 4>& w) {
-    SquareMatrix<4> g{}, phi{};
-    double norm = 0.0;  // ‖F₄‖₁·Ts
-    for (std::size_t m = 0; m < 4; ++m) {
-      double sum = 0.0;
-      for (std::size_t n = 0; n < 4; ++n) sum += std::abs(f4[n][m]) * ts;
-      norm = sum > norm ? sum : norm;
-    }
-    bool ok = norm <= kDirectGramianNorm && van_loan(index, ts, g, phi);
-    if (!ok) {
-      int halvings = 0;  // ‖F₄‖₁·h ≤ 1: no growth, no cancellation in the Van Loan blocks
-      while (std::ldexp(norm, -halvings) > 1.0 && halvings < kMaxSquarings) ++halvings;
-      if (!van_loan(index, std::ldexp(ts, -halvings), g, phi)) return false;
-      for (int n = 0; n < halvings; ++n) {
-        const SquareMatrix<4> grown = detail::multiply(detail::transpose(phi), detail::multiply(g, phi));
-        for (std::size_t a = 0; a < 4; ++a)
-          for (std::size_t c = 0; c < 4; ++c) g[a][c] += grown[a][c];
-        phi = detail::multiply(phi, phi);
-      }
-    }
-    for (std::size_t n = 0; n < 4; ++n)
-      for (std::size_t m = 0; m < 4; ++m) {
-        if (!std::isfinite(g[n][m])) return false;
-        w[n][m] = Scalar(weight * g[n][m]);
-      }
-    return true;
-  };
-  if (!gramian(1, r, out.resistive)) return out;
-  out.has_friction = b != 0.0;
-  if (out.has_friction && !gramian(0, b, out.friction)) return out;
+  return f4;
+}
+
+/// Computes the exact ZOH coefficients of the linear plant; `ok = false` if it
+/// has Coulomb or static friction (has_coulomb_friction) or they are not finite.
+template <typename Scalar>
+[[nodiscard]] ZohCoefficients<Scalar> exact_zoh_coefficients(const MotorParameters<Scalar>& p,
+                                                             double period_s) noexcept {
+  ZohCoefficients<Scalar> out;
+  if (p.has_coulomb_friction() || !(period_s > 0.0) || !p.is_valid()) return out;
+  out = mode_coefficients<Scalar>(linear_generator(p), double(p.resistance_ohm),
+                                  double(p.viscous_friction_nm_s_per_rad), period_s, true);
   out.load_torque_nm = p.load_torque_nm;
-  out.ok = true;
   return out;
 }
 
@@ -205,15 +170,20 @@ class DcMotor {
     const double n = std::ceil(double(p.stiffest_rate_per_s()) * period_s / kMaxStableElectricalStep);
     return n < 2147483647.0 ? int(n) : 2147483647;  // saturates instead of overflowing
   }
-  /// True when `exact_zoh` integrates these parameters exactly (τ_c = 0, valid set);
-  /// otherwise it falls back to RK4.
+  /// True when the plant is linear (no friction mode: τ_c = 0, and τ_s = 0 with stick-slip; valid set).
   [[nodiscard]] static bool is_linear(const MotorParameters<Scalar>& p) noexcept {
-    return p.coulomb_friction_nm == Scalar(0) && p.is_valid();
+    return !p.has_coulomb_friction() && p.is_valid();
+  }
+  /// True when `exact_zoh` integrates these parameters exactly: linear, or
+  /// linear in each mode (stick-slip friction); otherwise it falls back to RK4.
+  [[nodiscard]] static bool is_piecewise_linear(const MotorParameters<Scalar>& p) noexcept {
+    return (p.friction_model == FrictionModel::stick_slip || p.coulomb_friction_nm == Scalar(0)) && p.is_valid();
   }
 
   void reset(const MotorState<Scalar>& state = {}) noexcept {
     state_ = state;
     energy_ = {};
+    events_.count = 0;
   }
   /// Change parameters from now on; the state stays continuous. With
   /// `exact_zoh` the coefficients are recomputed here once Ts is known.
@@ -221,21 +191,42 @@ class DcMotor {
     assert(check(parameters).ok());
     parameters_ = parameters;
     zoh_.ok = false;
+    hybrid_ok_ = false;
     if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
   }
   /// Precomputes the `exact_zoh` coefficients for period Ts (otherwise done
-  /// by the first `step` with that Ts). No effect with `rk4`.
+  /// by the first `step` with that Ts): the linear plant's, or each friction
+  /// mode's. No effect with `rk4`.
   void prepare(double period_s) noexcept {
     if (integrator_ != Integrator::exact_zoh) return;
     zoh_period_s_ = period_s;
     zoh_ = exact_zoh_coefficients(parameters_, period_s);
+    hybrid_ok_ = false;
+    if (zoh_.ok || !is_piecewise_linear(parameters_) || !(period_s > 0.0)) return;
+    bool ok = true;
+    for (std::size_t m = 0; m < 3; ++m) {
+      generators_[m] = mode_generator(parameters_, FrictionMode(m));
+      modes_[m] = mode_coefficients<Scalar>(generators_[m], double(parameters_.resistance_ohm),
+                                            double(parameters_.viscous_friction_nm_s_per_rad), period_s,
+                                            balance_terms_);
+      ok = ok && modes_[m].ok;
+    }
+    const double half = 0.5 * (generators_[0][0][0] - generators_[0][1][1]);
+    real_poles_ = half * half + generators_[0][0][1] * generators_[0][1][0] > 0.0;
+    hybrid_ok_ = ok;
   }
 
   /// Integrate one period Ts with v held constant.
   DCSERVO_ALWAYS_INLINE void step(Scalar voltage_v, Scalar period_s) noexcept {
-    if (integrator_ == Integrator::exact_zoh && double(period_s) == zoh_period_s_ && zoh_.ok) [[likely]] {
-      zoh_step(voltage_v);
-      return;
+    if (integrator_ == Integrator::exact_zoh && double(period_s) == zoh_period_s_) [[likely]] {
+      if (zoh_.ok) [[likely]] {
+        zoh_step(voltage_v);
+        return;
+      }
+      if (hybrid_ok_) {
+        hybrid_step(voltage_v);
+        return;
+      }
     }
     step_slow(voltage_v, period_s);
   }
@@ -249,12 +240,22 @@ class DcMotor {
         zoh_step(voltage_v);
         return;
       }
+      if (hybrid_ok_) {
+        hybrid_step(voltage_v);
+        return;
+      }
     }
+    events_.count = 0;
     const Scalar h = period_s / Scalar(substeps_);
-    // With τ_c = 0 the tanh term is skipped: τ_c·tanh(·) would add ±0, so the
+    // With τ_c = 0 the friction term is skipped: τ_c·tanh(·) would add ±0, so the
     // result is bit-identical, only cheaper.
-    const bool coulomb = parameters_.coulomb_friction_nm != Scalar(0);
-    if (coulomb && balance_terms_) for (int s = 0; s < substeps_; ++s) rk4<true, true>(voltage_v, h);
+    const bool smooth = parameters_.friction_model == FrictionModel::smooth;
+    const bool coulomb = parameters_.has_coulomb_friction();
+    if (coulomb && !smooth) {
+      if (balance_terms_) for (int s = 0; s < substeps_; ++s) rk4_stick_slip<true>(voltage_v, h);
+      else for (int s = 0; s < substeps_; ++s) rk4_stick_slip<false>(voltage_v, h);
+    }
+    else if (coulomb && balance_terms_) for (int s = 0; s < substeps_; ++s) rk4<true, true>(voltage_v, h);
     else if (coulomb) for (int s = 0; s < substeps_; ++s) rk4<true, false>(voltage_v, h);
     else if (balance_terms_) for (int s = 0; s < substeps_; ++s) rk4<false, true>(voltage_v, h);
     else for (int s = 0; s < substeps_; ++s) rk4<false, false>(voltage_v, h);
@@ -269,12 +270,16 @@ class DcMotor {
   [[nodiscard]] EnergyTerms energy_terms() const noexcept {
     return balance_terms_ ? EnergyTerms::all : EnergyTerms::electrical;
   }
-  /// True when the last `prepare` gave exact ZOH coefficients (integrator
-  /// `exact_zoh`, τ_c = 0); false means steps use RK4.
+  /// True when the last `prepare` gave exact coefficients (integrator
+  /// `exact_zoh`, a piecewise-linear plant); false means steps use RK4.
   [[nodiscard]] bool uses_exact_zoh() const noexcept {
-    return integrator_ == Integrator::exact_zoh && zoh_.ok;
+    return integrator_ == Integrator::exact_zoh && (zoh_.ok || hybrid_ok_);
   }
   [[nodiscard]] const ZohCoefficients<Scalar>& zoh_coefficients() const noexcept { return zoh_; }
+  /// The mode changes located inside the last step (exact ZOH with stick-slip friction).
+  [[nodiscard]] const StepEvents& last_events() const noexcept { return events_; }
+  /// The mode the current state starts the next step in (the entry rule of docs/model.md §1).
+  [[nodiscard]] FrictionMode mode() const noexcept { return entry_mode(); }
 
   /// ½Jω² + ½Li² [J].
   [[nodiscard]] Scalar stored_energy_j() const noexcept {
@@ -328,6 +333,49 @@ class DcMotor {
       energy_.load_j += comb(&Derivative::d_load);
     }
   }
+  /// RK4 substep of the stick-slip plant in the mode of the substep's start (sign s of the
+  /// Coulomb torque, or stuck); a sign change of ω within the substep ends it at ω = 0.
+  template <bool kBalance>
+  void rk4_stick_slip(Scalar v, Scalar h) noexcept {
+    const auto& p = parameters_;
+    const FrictionMode mode = entry_mode();
+    const Scalar w0 = state_.velocity_rad_per_s, i0 = state_.current_a;
+    const Scalar sign = mode == FrictionMode::slide_positive ? Scalar(1)
+                        : mode == FrictionMode::slide_negative ? Scalar(-1) : Scalar(0);
+    const bool stuck = mode == FrictionMode::stick;
+    auto f = [&](Scalar omega, Scalar i) noexcept {
+      const Scalar friction_torque = p.viscous_friction_nm_s_per_rad * omega + p.coulomb_friction_nm * sign;
+      Derivative d;
+      d.d_angle = omega;
+      d.d_velocity = stuck ? Scalar(0)
+                           : (p.torque_constant_nm_per_a * i - friction_torque - p.load_torque_nm) / p.inertia_kgm2;
+      d.d_current = (v - p.resistance_ohm * i - p.backemf_constant_v_s_per_rad * omega) / p.inductance_h;
+      d.d_el = v * i;
+      d.d_res = p.resistance_ohm * i * i;
+      d.d_fric = friction_torque * omega;
+      d.d_load = p.load_torque_nm * omega;
+      return d;
+    };
+    const Scalar half = Scalar(0.5) * h;
+    const Derivative k1 = f(w0, i0);
+    const Derivative k2 = f(w0 + half * k1.d_velocity, i0 + half * k1.d_current);
+    const Derivative k3 = f(w0 + half * k2.d_velocity, i0 + half * k2.d_current);
+    const Derivative k4 = f(w0 + h * k3.d_velocity, i0 + h * k3.d_current);
+    const Scalar sixth = h / Scalar(6);
+    auto comb = [&](auto member) {
+      return sixth * (k1.*member + Scalar(2) * (k2.*member + k3.*member) + k4.*member);
+    };
+    state_.angle_rad += comb(&Derivative::d_angle);
+    state_.velocity_rad_per_s += comb(&Derivative::d_velocity);
+    if (sign * state_.velocity_rad_per_s < Scalar(0)) state_.velocity_rad_per_s = Scalar(0);
+    state_.current_a += comb(&Derivative::d_current);
+    energy_.electrical_j += comb(&Derivative::d_el);
+    if constexpr (kBalance) {
+      energy_.resistive_j += comb(&Derivative::d_res);
+      energy_.friction_j += comb(&Derivative::d_fric);
+      energy_.load_j += comb(&Derivative::d_load);
+    }
+  }
 
   static Scalar dot(const typename ZohCoefficients<Scalar>::Row& row, const std::array<Scalar, 4>& z) noexcept {
     return row[0] * z[0] + row[1] * z[1] + row[2] * z[2] + row[3] * z[3];
@@ -349,14 +397,150 @@ class DcMotor {
     energy_.load_j += zoh_.load_torque_nm * d_angle;
   }
 
+  // ------------------------------------------------------------ stick-slip (hybrid_zoh.hpp)
+
+  /// The driving torque k_t i − τ_load [N·m], in double.
+  [[nodiscard]] double driving_torque(double current_a) const noexcept {
+    return double(parameters_.torque_constant_nm_per_a) * current_a - double(parameters_.load_torque_nm);
+  }
+  /// Entry rule: sliding with the sign of ω; at ω = 0 stuck while |k_t i − τ_load| ≤ τ_s, else
+  /// sliding in the direction of the driving torque.
+  [[nodiscard]] FrictionMode entry_mode() const noexcept {
+    const Scalar w = state_.velocity_rad_per_s;
+    if (w > Scalar(0)) return FrictionMode::slide_positive;
+    if (w < Scalar(0)) return FrictionMode::slide_negative;
+    const double d = driving_torque(double(state_.current_a));
+    const double ts = double(parameters_.static_friction_or_coulomb_nm());
+    if (std::abs(d) <= ts) return FrictionMode::stick;
+    return d > 0.0 ? FrictionMode::slide_positive : FrictionMode::slide_negative;
+  }
+  /// The successor of a slide at ω = 0 with driving torque d: stuck while |d| ≤ τ_s, or the
+  /// opposite slide (a slide that reaches 0 has d ≤ τ_c ≤ τ_s in its own direction).
+  [[nodiscard]] FrictionMode after_slide(FrictionMode mode, double current_a) const noexcept {
+    const double d = driving_torque(current_a);
+    const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
+    if (s * d < -double(parameters_.static_friction_or_coulomb_nm()))
+      return mode == FrictionMode::slide_positive ? FrictionMode::slide_negative : FrictionMode::slide_positive;
+    return FrictionMode::stick;
+  }
+
+  /// The first event of `mode` in (0, h] from the current state, or −1: time and successor.
+  double locate_event(FrictionMode mode, double v, double h, bool full, FrictionMode& next) const noexcept {
+    const double w0 = double(state_.velocity_rad_per_s), i0 = double(state_.current_a);
+    const double tol = kEventTolerance * zoh_period_s_;
+    const SquareMatrix<4>& f4 = generators_[std::size_t(mode)];
+    if (mode == FrictionMode::stick) {
+      // i(t) = i∞ + (i₀ − i∞) e^{−(R/L)t}: the driving torque is monotone over the piece.
+      const double rate = -f4[1][1], i_inf = f4[1][2] * v / rate;
+      auto current = [&](double t) { return i_inf + (i0 - i_inf) * std::exp(-rate * t); };
+      const double d_end = driving_torque(current(h));
+      const double static_nm = double(parameters_.static_friction_or_coulomb_nm());
+      if (!(std::abs(d_end) > static_nm)) return -1.0;
+      const double sigma = d_end > 0.0 ? 1.0 : -1.0;
+      auto value = [&](double t) { return sigma * driving_torque(current(t)) - static_nm; };
+      auto escaped = [](double, double g) { return g > 0.0; };
+      next = sigma > 0.0 ? FrictionMode::slide_positive : FrictionMode::slide_negative;
+      return bracketed_event(value, escaped, 0.0, h, tol);
+    }
+    const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
+    if (full && real_poles_) {
+      // Cheap exclusion on the cached full-sample rows: with real poles ω̇ has at most one zero,
+      // so ω can dip to 0 inside only if it ends at ≤ 0 or has a minimum (in s·ω) inside.
+      const ZohCoefficients<Scalar>& c = modes_[std::size_t(mode)];
+      const std::array<Scalar, 4> z{state_.velocity_rad_per_s, state_.current_a, Scalar(v), Scalar(1)};
+      const double w1 = double(dot(c.velocity, z)), i1 = double(dot(c.current, z));
+      const double rate0 = f4[0][0] * w0 + f4[0][1] * i0 + f4[0][3];
+      const double rate1 = f4[0][0] * w1 + f4[0][1] * i1 + f4[0][3];
+      if (s * w1 > 0.0 && !(s * rate0 < 0.0 && s * rate1 > 0.0)) return -1.0;
+    }
+    const AffineFlow2 flow(f4, w0, i0, v);
+    std::array<double, 8> extrema{};
+    const int n = flow.extrema(h, extrema);
+    double a = 0.0, wa = s * w0;
+    for (int k = 0; k <= n; ++k) {
+      const double b = k < n ? extrema[std::size_t(k)] : h;
+      const double wb = s * flow.velocity(b);
+      if (wa > 0.0 && !(wb > 0.0)) {
+        auto value = [&](double t) { return -s * flow.velocity(t); };
+        auto escaped = [](double, double g) { return g >= 0.0; };
+        const double t = bracketed_event(value, escaped, a, b, tol);
+        next = after_slide(mode, flow.current(t));
+        return t;
+      }
+      a = b;
+      wa = wb;
+    }
+    return -1.0;
+  }
+
+  /// Advances the state by one piece of length h in `mode` with coefficients c.
+  void advance(FrictionMode mode, Scalar v, const ZohCoefficients<Scalar>& c) noexcept {
+    const std::array<Scalar, 4> z{state_.velocity_rad_per_s, state_.current_a, v, Scalar(1)};
+    if (mode == FrictionMode::stick) {
+      state_.velocity_rad_per_s = Scalar(0);
+      state_.current_a = dot(c.current, z);
+      energy_.electrical_j += v * dot(c.charge, z);
+      if (balance_terms_) energy_.resistive_j += quadratic(c.resistive, z);
+      return;
+    }
+    const Scalar s = mode == FrictionMode::slide_positive ? Scalar(1) : Scalar(-1);
+    const Scalar d_angle = dot(c.angle, z);
+    state_.velocity_rad_per_s = dot(c.velocity, z);
+    if (s * state_.velocity_rad_per_s < Scalar(0)) state_.velocity_rad_per_s = Scalar(0);  // rounding only
+    state_.current_a = dot(c.current, z);
+    state_.angle_rad += d_angle;
+    energy_.electrical_j += v * dot(c.charge, z);
+    if (!balance_terms_) return;
+    energy_.resistive_j += quadratic(c.resistive, z);
+    if (c.has_friction) energy_.friction_j += quadratic(c.friction, z);
+    energy_.friction_j += parameters_.coulomb_friction_nm * s * d_angle;
+    energy_.load_j += parameters_.load_torque_nm * d_angle;
+  }
+  void advance_partial(FrictionMode mode, Scalar v, double h) noexcept {
+    const ZohCoefficients<Scalar> c =
+        mode_coefficients<Scalar>(generators_[std::size_t(mode)], double(parameters_.resistance_ohm),
+                                  double(parameters_.viscous_friction_nm_s_per_rad), h, balance_terms_);
+    if (c.ok) advance(mode, v, c);
+  }
+
+  DCSERVO_NOINLINE void hybrid_step(Scalar v) noexcept {
+    events_.count = 0;
+    FrictionMode mode = entry_mode();
+    double left = zoh_period_s_, elapsed = 0.0;
+    for (int e = 0;; ++e) {
+      FrictionMode next = mode;
+      const bool full = e == 0;
+      const double t = e < kMaxEventsPerSample ? locate_event(mode, double(v), left, full, next) : -1.0;
+      if (t < 0.0) {
+        if (full) advance(mode, v, modes_[std::size_t(mode)]);
+        else advance_partial(mode, v, left);
+        return;
+      }
+      if (t > 0.0) advance_partial(mode, v, t);
+      if (mode != FrictionMode::stick) state_.velocity_rad_per_s = Scalar(0);
+      elapsed += t;
+      events_.time_s[std::size_t(events_.count)] = elapsed;
+      events_.mode[std::size_t(events_.count)] = next;
+      ++events_.count;
+      mode = next;
+      left = zoh_period_s_ - elapsed;
+      if (!(left > 0.0)) return;
+    }
+  }
+
   MotorParameters<Scalar> parameters_{};
   int substeps_ = 10;
   Integrator integrator_ = Integrator::rk4;
   bool balance_terms_ = true;
+  bool hybrid_ok_ = false;
+  bool real_poles_ = false;
   MotorState<Scalar> state_{};
   MotorEnergy<Scalar> energy_{};
   ZohCoefficients<Scalar> zoh_{};
   double zoh_period_s_ = 0.0;
+  std::array<ZohCoefficients<Scalar>, 3> modes_{};
+  std::array<SquareMatrix<4>, 3> generators_{};
+  StepEvents events_{};
 };
 
 }  // namespace dcservo

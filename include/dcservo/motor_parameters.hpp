@@ -2,13 +2,17 @@
 // motor with its attachment, and the first-order control model derived from them.
 //
 // Electrical:  L di/dt = v − R i − k_m ω                                  (Eq. 1)
-// Mechanical:  J dω/dt = k_t i − b ω − τ_c tanh(ω/ω_ε) − τ_load             (Eq. 2)
+// Mechanical:  J dω/dt = k_t i − b ω − τ_f − τ_load                         (Eq. 2)
+//   friction_model = stick-slip (default): τ_f = τ_c sign(ω) while sliding; at
+//     ω = 0 the shaft sticks while |k_t i − τ_load| ≤ τ_s (static_friction_nm,
+//     0 = τ_c), docs/model.md §1;
+//   friction_model = smooth: τ_f = τ_c tanh(ω/ω_ε).
 // First-order control model (L neglected, Eq. 3–4, with viscous friction b):
 //   ω̇ + A ω = B v,  A = (k_t k_m / R + b) / J,  B = k_t / (J R).
 //
 // Preset `qube-servo-2`: docs/model.md §1 (Quanser QUBE-Servo 2, paper Table 2).
 // Preconditions for a physically valid set: R, L, k_t, k_m, J > 0; b, τ_c ≥ 0;
-// ω_ε > 0, V_max > 0; load finite. `check()` (parameter_fields.hpp) names the first that fails.
+// ω_ε > 0, V_max > 0; load finite; τ_s = 0 or τ_s ≥ τ_c. `check()` (parameter_fields.hpp) names the first that fails.
 #pragma once
 
 #include <array>
@@ -22,6 +26,12 @@ namespace dcservo {
 enum class Attachment { none, disk };
 constexpr std::array<EnumText<Attachment>, 2> enum_table(EnumTag<Attachment>) noexcept {
   return {{{"none", Attachment::none}, {"disk", Attachment::disk}}};
+}
+
+/// How Coulomb friction acts (docs/model.md §1).
+enum class FrictionModel { stick_slip, smooth };
+constexpr std::array<EnumText<FrictionModel>, 2> enum_table(EnumTag<FrictionModel>) noexcept {
+  return {{{"stick-slip", FrictionModel::stick_slip}, {"smooth", FrictionModel::smooth}}};
 }
 
 /// Rotor, hub and disk inertias of the QUBE-Servo 2 (kg·m²), J = ½ m r².
@@ -51,7 +61,11 @@ struct MotorParameters {
   Scalar inertia_kgm2 = Scalar(QubeServo2::rotor_inertia_kgm2 + QubeServo2::hub_inertia_kgm2);
   Scalar viscous_friction_nm_s_per_rad = Scalar(0);
   Scalar coulomb_friction_nm = Scalar(0);
-  /// ω_ε of the smooth Coulomb friction tanh(ω/ω_ε).
+  /// Stick-slip (exact, hybrid) or smooth τ_c·tanh(ω/ω_ε) Coulomb friction.
+  FrictionModel friction_model = FrictionModel::stick_slip;
+  /// τ_s of the stick-slip model; 0 means τ_s = τ_c.
+  Scalar static_friction_nm = Scalar(0);
+  /// ω_ε of the smooth Coulomb friction tanh(ω/ω_ε) (friction_model = smooth only).
   Scalar coulomb_smoothing_rad_per_s = Scalar(1e-3);
   /// Constant external load torque opposing positive motion (N·m).
   Scalar load_torque_nm = Scalar(0);
@@ -71,12 +85,25 @@ struct MotorParameters {
   [[nodiscard]] constexpr Scalar electrical_pole_per_s() const noexcept {
     return resistance_ohm / inductance_h;
   }
+  /// The static friction τ_s of the stick-slip model [N·m] (static_friction_nm, or τ_c when that is 0).
+  [[nodiscard]] constexpr Scalar static_friction_or_coulomb_nm() const noexcept {
+    return static_friction_nm > Scalar(0) ? static_friction_nm : coulomb_friction_nm;
+  }
+  /// True when the plant has no friction mode at all (τ_c = 0 and, for stick-slip, τ_s = 0):
+  /// then it is linear and the exact ZOH of dc_motor.hpp applies as one mode.
+  [[nodiscard]] constexpr bool has_coulomb_friction() const noexcept {
+    return coulomb_friction_nm != Scalar(0) ||
+           (friction_model == FrictionModel::stick_slip && static_friction_nm != Scalar(0));
+  }
   /// Fastest local rate of the dynamics [1/s]: the electrical pole R/L or the
-  /// mechanical one at ω = 0, (b + τ_c/ω_ε)/J (the slope of the smooth Coulomb
-  /// friction there). RK4's step must be small against both.
+  /// mechanical one at ω = 0: b/J with stick-slip friction (linear in each
+  /// mode), (b + τ_c/ω_ε)/J with smooth friction (the slope of the tanh
+  /// there). RK4's step must be small against both.
   [[nodiscard]] constexpr Scalar stiffest_rate_per_s() const noexcept {
-    const Scalar mechanical =
-        (viscous_friction_nm_s_per_rad + coulomb_friction_nm / coulomb_smoothing_rad_per_s) / inertia_kgm2;
+    const Scalar coulomb_slope = friction_model == FrictionModel::smooth
+                                     ? coulomb_friction_nm / coulomb_smoothing_rad_per_s
+                                     : Scalar(0);
+    const Scalar mechanical = (viscous_friction_nm_s_per_rad + coulomb_slope) / inertia_kgm2;
     const Scalar electrical = electrical_pole_per_s();
     return mechanical > electrical ? mechanical : electrical;
   }
@@ -100,8 +127,13 @@ constexpr auto fields(FieldsOf<MotorParameters<Scalar>>) noexcept {
       field("viscous_friction_nm_s_per_rad", &P::viscous_friction_nm_s_per_rad, "N·m·s/rad", r::nonnegative,
             "Viscous friction b."),
       field("coulomb_friction_nm", &P::coulomb_friction_nm, "N·m", r::nonnegative, "Coulomb friction τ_c."),
+      field("friction_model", &P::friction_model, "", r::real,
+            "Coulomb friction as stick-slip (τ_c while sliding, stuck while |k_t i − τ_load| ≤ τ_s; "
+            "integrated exactly) or smooth τ_c·tanh(ω/ω_ε) (RK4)."),
+      field("static_friction_nm", &P::static_friction_nm, "N·m", r::nonnegative,
+            "Static friction τ_s of stick-slip; 0 means τ_c (allowed: 0 or ≥ coulomb_friction_nm)."),
       field("coulomb_smoothing_rad_per_s", &P::coulomb_smoothing_rad_per_s, "rad/s", r::positive,
-            "ω_ε of τ_c·tanh(ω/ω_ε)."),
+            "ω_ε of τ_c·tanh(ω/ω_ε) (friction_model = \"smooth\" only)."),
       field("load_torque_nm", &P::load_torque_nm, "N·m", r::real, "Constant load torque opposing positive motion."),
       field("voltage_limit_v", &P::voltage_limit_v, "V", r::positive, "Input limit ±V_max."),
   };
@@ -112,6 +144,9 @@ template <typename Scalar>
 constexpr Violation relations(const MotorParameters<Scalar>& p) noexcept {
   if (!ranges::positive.contains(double(p.inertia_kgm2)))
     return {"inertia_kgm2", double(p.inertia_kgm2), ranges::positive, "the total inertia J must be finite and > 0"};
+  if (p.static_friction_nm != Scalar(0) && p.static_friction_nm < p.coulomb_friction_nm)
+    return {"static_friction_nm", double(p.static_friction_nm), Range{double(p.coulomb_friction_nm), ranges::kInf, false, true},
+            "static friction τ_s below the Coulomb friction τ_c (allowed: 0, meaning τ_c, or ≥ coulomb_friction_nm)"};
   // Each member in range can still overflow A and B of Eq. 4 (R = 1e-300, say).
   if (!ranges::positive.contains(double(p.first_order_a_per_s())))
     return {"first_order_a_per_s", double(p.first_order_a_per_s()), ranges::positive,

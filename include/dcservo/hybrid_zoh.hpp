@@ -1,0 +1,273 @@
+// dcservo/hybrid_zoh.hpp — the exact zero-order-hold machinery of a piecewise
+// linear plant (docs/model.md §1, "Hybrid exact integration").
+//
+// A piecewise-linear plant is a set of modes. In mode m the state x (here
+// [ω, i]) obeys an affine linear ODE with the input held over the sample:
+//
+//   ż = F_m z,  z = [x, v, 1]   (v and 1 constant: rows of zeros in F_m)
+//
+// so over a piece of length h the exact solution is z(h) = e^{F_m h} z(0),
+// and the energy integrals over the piece are quadratic forms zᵀ W z
+// (Van Loan's block exponential). `mode_coefficients` computes, for one
+// generator and one length, the rows every mode uses: x⁺, Δθ = ∫ω, Δq = ∫i,
+// and the Gramians W_R = R ∫ e^{Fᵀt} e_i e_iᵀ e^{Ft} dt, W_b = b ∫ … e_ω e_ωᵀ ….
+//
+// The mode interface (what a mode supplies to the integrator of dc_motor.hpp;
+// friction gives slide+, slide−, stick; backlash contact/gap, a driver current
+// limit or a two-mass compliant gear plug in the same way):
+//   1. generator F_m (affine: the mode's constant torques in the last column);
+//   2. entry rule: the mode a state is in at the start of a sample (at ω = 0:
+//      stuck while |k_t i − τ_load| ≤ τ_s, else sliding with the torque);
+//   3. guards g(t): scalars on the closed-form solution whose sign change ends
+//      the mode (slide±: ω reaching 0; stick: k_t i − τ_load leaving ±τ_s;
+//      later: a gap closing, |i| reaching the limit), with the instants where
+//      dg/dt = 0 (`AffineFlow2::extrema`), so that g is monotone between them
+//      and a bracket exists in the first monotone segment that changes sign;
+//   4. successor and reset at the event (ω := 0 when slide ends; the next
+//      mode from the driving torque there), carried explicitly, never
+//      re-derived from the rounded state;
+//   5. energy rule: which accumulators a piece adds to (Coulomb τ_c·|Δθ| while
+//      sliding; none of friction or load work while stuck).
+// The integrator is the same for all modes: full-sample coefficients cached
+// per mode; an event is located on the closed form by `bracketed_event` in
+// double (also when Scalar is float) to kEventTolerance·Ts; the sample is
+// split there and each piece advanced by `mode_coefficients` of its own
+// length (partial-interval exponentials only at events); at most
+// kMaxEventsPerSample events per sample, then the sample ends in its mode.
+// Everything here is noexcept, allocation-free, fixed size.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+
+#include "dcservo/matrix_exponential.hpp"
+
+namespace dcservo {
+
+/// Up to this ‖F₄‖₁·h the Gramians come from one Van Loan exponential.
+inline constexpr double kDirectGramianNorm = 16.0;
+/// Events are located to this fraction of the sample time (the contract asks 1e-9).
+inline constexpr double kEventTolerance = 1e-12;
+/// A sample is split at most this many times; beyond that it ends in its mode.
+inline constexpr int kMaxEventsPerSample = 16;
+
+/// Exact ZOH coefficients of one mode over one length h (see the header comment).
+/// Every row acts on z = [ω, i, v, 1].
+template <typename Scalar>
+struct ZohCoefficients {
+  using Row = std::array<Scalar, 4>;
+  Row velocity{}, current{}, angle{}, charge{};  // ω⁺, i⁺, Δθ, Δq
+  std::array<Row, 4> resistive{}, friction{};    // W_R, W_b (symmetric)
+  Scalar load_torque_nm = Scalar(0);
+  bool has_friction = false;  // b ≠ 0
+  bool ok = false;
+};
+
+/// Coefficients of ż = F₄ z over [0, h]; Gramians only when `gramians` (R weights W_R, b weights W_b).
+template <typename Scalar>
+[[nodiscard]] ZohCoefficients<Scalar> mode_coefficients(const SquareMatrix<4>& f4, double r, double b, double h,
+                                                        bool gramians) noexcept {
+  ZohCoefficients<Scalar> out;
+  const double ts = h;
+  // F₆ on [ω, i, v, 1, θ, q]: θ' = ω, q' = i.
+  SquareMatrix<6> f6{};
+  for (std::size_t n = 0; n < 4; ++n)
+    for (std::size_t m = 0; m < 4; ++m) f6[n][m] = f4[n][m] * ts;
+  f6[4][0] = ts;
+  f6[5][1] = ts;
+  const auto e6 = matrix_exponential(f6);
+  if (!e6.ok) return out;
+  for (std::size_t m = 0; m < 4; ++m) {
+    out.velocity[m] = Scalar(e6.value[0][m]);
+    out.current[m] = Scalar(e6.value[1][m]);
+    out.angle[m] = Scalar(e6.value[4][m]);
+    out.charge[m] = Scalar(e6.value[5][m]);
+  }
+  out.has_friction = b != 0.0;
+  if (!gramians) {
+    out.ok = true;
+    return out;
+  }
+  // Van Loan: e^{[−F₄ᵀ, Q; 0, F₄]h} = [·, G; 0, e^{F₄h}],  ∫₀^h e^{F₄ᵀt} Q e^{F₄t} dt = (e^{F₄h})ᵀ G.
+  // The −F₄ᵀ block grows like e^{(R/L)h} (overflow beyond R/L·h ≈ 709, lost
+  // digits long before): for ‖F₄‖₁·h > kDirectGramianNorm the Gramian is
+  // computed at h/2^s with ‖F₄‖₁·h/2^s ≤ 1 and doubled s times,
+  //   W(2h) = W(h) + e^{F₄ᵀh} W(h) e^{F₄h},
+  // which stays accurate and finite for any R/L·h (the plant is stable).
+  auto van_loan = [&](std::size_t index, double hh, SquareMatrix<4>& w, SquareMatrix<4>& phi) {
+    SquareMatrix<8> c{};
+    for (std::size_t n = 0; n < 4; ++n)
+      for (std::size_t m = 0; m < 4; ++m) {
+        c[n][m] = -f4[m][n] * hh;
+        c[4 + n][4 + m] = f4[n][m] * hh;
+      }
+    c[index][4 + index] = hh;
+    const auto e8 = matrix_exponential(c);
+    if (!e8.ok) return false;
+    for (std::size_t n = 0; n < 4; ++n)
+      for (std::size_t m = 0; m < 4; ++m) {
+        double sum = 0.0;
+        for (std::size_t k = 0; k < 4; ++k) sum += e8.value[4 + k][4 + n] * e8.value[k][4 + m];
+        w[n][m] = sum;
+        phi[n][m] = e8.value[4 + n][4 + m];
+      }
+    return true;
+  };
+  auto gramian = [&](std::size_t index, double weight, std::array<typename ZohCoefficients<Scalar>::Row, 4>& w) {
+    SquareMatrix<4> g{}, phi{};
+    double norm = 0.0;  // ‖F₄‖₁·h
+    for (std::size_t m = 0; m < 4; ++m) {
+      double sum = 0.0;
+      for (std::size_t n = 0; n < 4; ++n) sum += std::abs(f4[n][m]) * ts;
+      norm = sum > norm ? sum : norm;
+    }
+    bool ok = norm <= kDirectGramianNorm && van_loan(index, ts, g, phi);
+    if (!ok) {
+      int halvings = 0;  // ‖F₄‖₁·h ≤ 1: no growth, no cancellation in the Van Loan blocks
+      while (std::ldexp(norm, -halvings) > 1.0 && halvings < kMaxSquarings) ++halvings;
+      if (!van_loan(index, std::ldexp(ts, -halvings), g, phi)) return false;
+      for (int n = 0; n < halvings; ++n) {
+        const SquareMatrix<4> grown = detail::multiply(detail::transpose(phi), detail::multiply(g, phi));
+        for (std::size_t a = 0; a < 4; ++a)
+          for (std::size_t c = 0; c < 4; ++c) g[a][c] += grown[a][c];
+        phi = detail::multiply(phi, phi);
+      }
+    }
+    for (std::size_t n = 0; n < 4; ++n)
+      for (std::size_t m = 0; m < 4; ++m) {
+        if (!std::isfinite(g[n][m])) return false;
+        w[n][m] = Scalar(weight * g[n][m]);
+      }
+    return true;
+  };
+  if (!gramian(1, r, out.resistive)) return out;
+  if (out.has_friction && !gramian(0, b, out.friction)) return out;
+  out.ok = true;
+  return out;
+}
+
+/// Closed form of the affine 2-state flow ẋ = A x + u (A Hurwitz, det A ≠ 0) from x₀:
+///   x(t) = x∞ + e^{At}(x₀ − x∞),  x∞ = −A⁻¹u,
+///   e^{At} = c(t) I + s(t)(A − μI),  μ = tr A/2,  δ² = μ² − det A,
+///   δ² > 0: c = (e^{λ₁t} + e^{λ₂t})/2, s = e^{λ₁t}(1 − e^{−2δt})/(2δ)  (λ₁,₂ = μ ± δ ≤ 0: no overflow);
+///   δ² < 0: c = e^{μt} cos νt, s = e^{μt} sin(νt)/ν, ν² = −δ²;  δ² = 0: c = e^{μt}, s = t e^{μt}.
+/// Component 0 (ω) and its extrema (the zeros of ω̇ = [e^{At} A(x₀ − x∞)]₀) are what the guards need.
+struct AffineFlow2 {
+  double a00 = 0, a01 = 0, a10 = 0, a11 = 0;
+  double mu = 0, disc = 0, root = 0;  // root = δ (disc > 0) or ν (disc < 0)
+  double inf0 = 0, inf1 = 0;          // x∞
+  double e0 = 0, e1 = 0;              // x₀ − x∞
+  double p = 0, q = 0;                // ω̇(t) = c(t) p + s(t) q
+
+  AffineFlow2(const SquareMatrix<4>& f4, double omega0, double current0, double v) noexcept
+      : a00(f4[0][0]), a01(f4[0][1]), a10(f4[1][0]), a11(f4[1][1]) {
+    const double u0 = f4[0][2] * v + f4[0][3], u1 = f4[1][2] * v + f4[1][3];
+    const double det = a00 * a11 - a01 * a10;
+    inf0 = -(a11 * u0 - a01 * u1) / det;
+    inf1 = -(-a10 * u0 + a00 * u1) / det;
+    e0 = omega0 - inf0;
+    e1 = current0 - inf1;
+    mu = 0.5 * (a00 + a11);
+    const double half = 0.5 * (a00 - a11);
+    disc = half * half + a01 * a10;
+    root = std::sqrt(std::abs(disc));
+    const double y0 = a00 * e0 + a01 * e1, y1 = a10 * e0 + a11 * e1;  // ẋ(0)
+    p = y0;
+    q = (a00 - mu) * y0 + a01 * y1;
+  }
+  void cs(double t, double& c, double& s) const noexcept {
+    if (disc > 0.0) {
+      const double e_1 = std::exp((mu + root) * t), e_2 = std::exp((mu - root) * t);
+      c = 0.5 * (e_1 + e_2);
+      s = -e_1 * std::expm1(-2.0 * root * t) / (2.0 * root);
+    } else if (disc < 0.0) {
+      const double g = std::exp(mu * t);
+      c = g * std::cos(root * t);
+      s = g * std::sin(root * t) / root;
+    } else {
+      c = std::exp(mu * t);
+      s = t * c;
+    }
+  }
+  [[nodiscard]] double velocity(double t) const noexcept {
+    double c, s;
+    cs(t, c, s);
+    return inf0 + c * e0 + s * ((a00 - mu) * e0 + a01 * e1);
+  }
+  [[nodiscard]] double current(double t) const noexcept {
+    double c, s;
+    cs(t, c, s);
+    return inf1 + c * e1 + s * (a10 * e0 + (a11 - mu) * e1);
+  }
+  /// The zeros of ω̇ in (0, h), ascending, at most `out.size()`; returns their count.
+  template <std::size_t N>
+  int extrema(double h, std::array<double, N>& out) const noexcept {
+    int n = 0;
+    auto push = [&](double t) {
+      if (t > 0.0 && t < h && n < int(N)) out[std::size_t(n++)] = t;
+    };
+    if (disc > 0.0) {
+      // c p + s q = 0  ⇔  e^{2δt} = −(pδ − q)/(pδ + q)
+      const double den = p * root + q, num = -(p * root - q);
+      if (den != 0.0) {
+        const double ratio = num / den;
+        if (ratio > 1.0) push(std::log(ratio) / (2.0 * root));
+      }
+    } else if (disc < 0.0) {
+      // p cos νt + (q/ν) sin νt = 0  ⇔  νt = atan2(−p, q/ν) + kπ
+      constexpr double kPi = 3.14159265358979323846;
+      double phase = std::atan2(-p, q / root);
+      if (phase <= 0.0) phase += kPi;
+      if (phase <= 0.0) phase += kPi;
+      for (double t = phase / root; t < h && n < int(N); t += kPi / root) push(t);
+    } else if (q != 0.0) {
+      push(-p / q);
+    }
+    return n;
+  }
+};
+
+/// Bracketed root of an event function on [lo, hi]: `escaped(t)` is false at lo and true at hi;
+/// returns the smallest time found where it is true, with hi − lo ≤ tol (Illinois false position on
+/// `value(t)`, bisection when the bracket does not halve). `value` is negative where not escaped.
+template <typename Value, typename Escaped>
+[[nodiscard]] double bracketed_event(const Value& value, const Escaped& escaped, double lo, double hi,
+                                     double tol) noexcept {
+  double flo = value(lo), fhi = value(hi);
+  if (!(flo < 0.0)) flo = -1e-300;  // the end not escaped counts as below zero
+  if (!(fhi >= 0.0)) fhi = 1e-300;
+  int side = 0;
+  for (int it = 0; it < 200 && hi - lo > tol; ++it) {
+    const double width = hi - lo;
+    double t = (lo * fhi - hi * flo) / (fhi - flo);
+    if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+    const double ft = value(t);
+    if (escaped(t, ft)) {
+      hi = t;
+      fhi = ft >= 0.0 ? ft : 1e-300;
+      if (side == -1) flo *= 0.5;
+      side = -1;
+    } else {
+      lo = t;
+      flo = ft < 0.0 ? ft : -1e-300;
+      if (side == +1) fhi *= 0.5;
+      side = +1;
+    }
+    if (hi - lo > 0.5 * width) {  // slow side: one bisection
+      const double m = 0.5 * (lo + hi);
+      const double fm = value(m);
+      if (escaped(m, fm)) {
+        hi = m;
+        fhi = fm >= 0.0 ? fm : 1e-300;
+      } else {
+        lo = m;
+        flo = fm < 0.0 ? fm : -1e-300;
+      }
+      side = 0;
+    }
+  }
+  return hi;
+}
+
+}  // namespace dcservo
