@@ -49,6 +49,14 @@ void bind_plant(py::module_& m) {
       .def_readwrite("inertia_kgm2", &MotorParameters<double>::inertia_kgm2)
       .def_readwrite("viscous_friction_nm_s_per_rad", &MotorParameters<double>::viscous_friction_nm_s_per_rad)
       .def_readwrite("coulomb_friction_nm", &MotorParameters<double>::coulomb_friction_nm)
+      .def_readwrite("static_friction_nm", &MotorParameters<double>::static_friction_nm)
+      .def_property(
+          "friction_model",
+          [](const MotorParameters<double>& p) { return std::string(enum_text(p.friction_model)); },
+          [](MotorParameters<double>& p, const std::string& text) {
+            p.friction_model = enum_argument<FrictionModel>("friction_model", text);
+          },
+          "\"stick-slip\" (default, exact) or \"smooth\" (τ_c·tanh(ω/ω_ε), RK4)")
       .def_readwrite("coulomb_smoothing_rad_per_s", &MotorParameters<double>::coulomb_smoothing_rad_per_s)
       .def_readwrite("load_torque_nm", &MotorParameters<double>::load_torque_nm)
       .def_readwrite("voltage_limit_v", &MotorParameters<double>::voltage_limit_v)

@@ -155,9 +155,9 @@ json resolved_scenario_json(const Scenario& s) {
 
 std::string integrator_run(const Scenario& s) {
   if (s.integrator == Integrator::rk4) return "rk4";
-  bool linear = DcMotor<double>::is_linear(s.motor);
-  for (const auto& change : s.schedule) linear = linear && DcMotor<double>::is_linear(change.parameters);
-  return linear ? "exact-zoh" : "exact-zoh (RK4 while coulomb_friction_nm > 0)";
+  bool exact = DcMotor<double>::is_piecewise_linear(s.motor);
+  for (const auto& change : s.schedule) exact = exact && DcMotor<double>::is_piecewise_linear(change.parameters);
+  return exact ? "exact-zoh" : "exact-zoh (RK4 while smooth coulomb_friction_nm > 0)";
 }
 
 json provenance_json(const ScenarioResult& r) {

@@ -57,10 +57,10 @@ nlohmann::json controller_json(const ControllerResult& r) {
 
 std::string integrator_ran(const Scenario& s) {
   if (s.integrator == Integrator::rk4) return "rk4";
-  bool linear = DcMotor<double>::is_linear(s.motor), nonlinear = !linear;
-  for (const auto& ev : s.schedule) (DcMotor<double>::is_linear(ev.parameters) ? linear : nonlinear) = true;
+  bool linear = DcMotor<double>::is_piecewise_linear(s.motor), nonlinear = !linear;
+  for (const auto& ev : s.schedule) (DcMotor<double>::is_piecewise_linear(ev.parameters) ? linear : nonlinear) = true;
   if (!linear) return "rk4";
-  return nonlinear ? "exact-zoh (rk4 while coulomb_friction_nm > 0)" : "exact-zoh";
+  return nonlinear ? "exact-zoh (rk4 while smooth coulomb_friction_nm > 0)" : "exact-zoh";
 }
 
 nlohmann::json scenario_json(const Scenario& s) {

@@ -30,7 +30,9 @@ std::string num(double x) {
 
 /// Largest |R(hλ)| over the eigenvalues λ of the ω–i block, R the RK4 amplification.
 double rk4_spectral_radius(const MotorParameters<double>& p, double h) {
-  const double b = p.viscous_friction_nm_s_per_rad + p.coulomb_friction_nm / p.coulomb_smoothing_rad_per_s;
+  // The smooth friction's slope at ω = 0 acts as viscous friction; stick-slip is linear in each mode.
+  const double b = p.viscous_friction_nm_s_per_rad +
+                   (p.friction_model == FrictionModel::smooth ? p.coulomb_friction_nm / p.coulomb_smoothing_rad_per_s : 0.0);
   const double a11 = -b / p.inertia_kgm2, a12 = p.torque_constant_nm_per_a / p.inertia_kgm2;
   const double a21 = -p.backemf_constant_v_s_per_rad / p.inductance_h, a22 = -p.resistance_ohm / p.inductance_h;
   const double half_trace = 0.5 * (a11 + a22);
@@ -71,8 +73,8 @@ void check_parameters(const Scenario& s, const MotorParameters<double>& m, const
   };
   if (const Violation v = check(m); !v.ok()) fail("plant", "plant." + std::string(v.key) + ": " + detail::violation_text(v));
 
-  if (s.integrator == Integrator::exact_zoh && DcMotor<double>::is_linear(m)) {
-    if (!exact_zoh_coefficients(m, s.sample_time_s).ok)
+  if (s.integrator == Integrator::exact_zoh && DcMotor<double>::is_piecewise_linear(m)) {
+    if (!DcMotor<double>::exact_coefficients_finite(m, s.sample_time_s))
       fail("integrator", "the exact-zoh coefficients are not finite for these parameters");
     return;
   }
@@ -82,7 +84,7 @@ void check_parameters(const Scenario& s, const MotorParameters<double>& m, const
     fail("substeps", "RK4 would be unstable: the discretised plant has an eigenvalue of modulus " + num(r) +
                          " > 1 at h = sample_time_s/substeps = " + num(s.sample_time_s / s.substeps) +
                          " s (allowed: substeps ≥ " + std::to_string(need) +
-                         (m.coulomb_friction_nm == 0.0 ? ", or integrator = \"exact-zoh\")" : ")"));
+                         (DcMotor<double>::is_piecewise_linear(m) ? ", or integrator = \"exact-zoh\")" : ")"));
   }
 }
 

@@ -171,15 +171,17 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
   }
 }
 
-/// integrator = "auto": exact ZOH where the plant is linear over the sample somewhere and there is no jitter.
+/// integrator = "auto": exact ZOH where the plant is piecewise linear over the sample somewhere (no
+/// friction, or stick-slip friction) and there is no jitter.
 void resolve_integrator(Scenario& sc) {
   switch (sc.integrator_choice) {
     case IntegratorChoice::rk4: sc.integrator = Integrator::rk4; return;
     case IntegratorChoice::exact_zoh: sc.integrator = Integrator::exact_zoh; return;
     case IntegratorChoice::automatic: break;
   }
-  bool linear_somewhere = DcMotor<double>::is_linear(sc.motor);
-  for (const auto& ev : sc.schedule) linear_somewhere = linear_somewhere || DcMotor<double>::is_linear(ev.parameters);
+  bool linear_somewhere = DcMotor<double>::is_piecewise_linear(sc.motor);
+  for (const auto& ev : sc.schedule)
+    linear_somewhere = linear_somewhere || DcMotor<double>::is_piecewise_linear(ev.parameters);
   sc.integrator = sc.sensor.jitter_max_s > 0.0 || !linear_somewhere ? Integrator::rk4 : Integrator::exact_zoh;
 }
 
@@ -187,12 +189,12 @@ void resolve_integrator(Scenario& sc) {
 
 void check_stability(const Scenario& sc, const MotorParameters<double>& m, const std::string& when,
                      const TableReader* top, const Fail& fail) {
-  if (sc.integrator == Integrator::exact_zoh && DcMotor<double>::is_linear(m)) return;  // no step limit
+  if (sc.integrator == Integrator::exact_zoh && DcMotor<double>::is_piecewise_linear(m)) return;  // no step limit
   if (DcMotor<double>::is_step_stable(m, sc.sample_time_s, sc.substeps)) return;
   const double ratio = m.stiffest_rate_per_s() * sc.sample_time_s / sc.substeps;
   fail(top, "substeps",
        "RK4 would be unstable" + when + ": r·Ts/substeps = " + number_text(ratio) +
-           " > 2.5 with r = max(R/L, (b + τ_c/ω_ε)/J) = " + number_text(m.stiffest_rate_per_s()) +
+           " > 2.5 with r = max(R/L, (b + τ_c/ω_ε)/J) (τ_c/ω_ε with friction_model = \"smooth\" only) = " + number_text(m.stiffest_rate_per_s()) +
            " 1/s (allowed: substeps ≥ " + std::to_string(DcMotor<double>::min_stable_substeps(m, sc.sample_time_s)) +
            ")");
 }

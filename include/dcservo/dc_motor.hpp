@@ -180,6 +180,13 @@ class DcMotor {
     return (p.friction_model == FrictionModel::stick_slip || p.coulomb_friction_nm == Scalar(0)) && p.is_valid();
   }
 
+  /// True when `exact_zoh` has finite coefficients for these parameters at period Ts.
+  [[nodiscard]] static bool exact_coefficients_finite(const MotorParameters<Scalar>& p, double period_s) noexcept {
+    DcMotor motor(p, 1, Integrator::exact_zoh);
+    motor.prepare(period_s);
+    return motor.uses_exact_zoh();
+  }
+
   void reset(const MotorState<Scalar>& state = {}) noexcept {
     state_ = state;
     energy_ = {};

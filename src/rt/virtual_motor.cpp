@@ -286,7 +286,7 @@ int run_virtual_motor(const VirtualMotorOptions& o) {
   if (!o.quiet) {
     std::cerr << "virtual-motor: " << sc.name << " on " << o.listen << ", Ts = " << sc.sample_time_s * 1e3
               << " ms, " << sc.sensor.encoder.counts_per_rev << " counts/rev, integrator "
-              << (DcMotor<double>::is_linear(sc.motor) ? "exact-zoh" : "rk4 (Coulomb friction)") << std::endl;
+              << (DcMotor<double>::is_piecewise_linear(sc.motor) ? "exact-zoh" : "rk4 (smooth Coulomb friction)") << std::endl;
     if (!rt.notice.empty()) std::cerr << "virtual-motor: " << rt.notice << std::endl;
     if (o.lockstep) std::cerr << "virtual-motor: lockstep: one period per sample request, not per Ts" << std::endl;
   }

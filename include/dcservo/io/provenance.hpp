@@ -32,7 +32,7 @@ void set_command_line(std::string line);
 /// no default that the file leaves out is null. Requires s.toml_text (set by the loader).
 [[nodiscard]] nlohmann::json resolved_scenario_json(const Scenario& s);
 
-/// The integrator that ran: "rk4", "exact-zoh", or "exact-zoh (RK4 while coulomb_friction_nm > 0)".
+/// The integrator that ran: "rk4", "exact-zoh", or "exact-zoh (RK4 while smooth coulomb_friction_nm > 0)".
 [[nodiscard]] std::string integrator_run(const Scenario& s);
 
 /// {"dcservo_version", "git_revision", "command_line", "integrator", "duration_requested_s",

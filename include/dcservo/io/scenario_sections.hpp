@@ -103,11 +103,13 @@ constexpr auto section_fields(TopSection) noexcept {
       field("duration_s", &P::duration_s, "s", Range{0.0, 1e6, true, false}, "Simulated time."),
       field("sample_time_s", &P::sample_time_s, "s", Range{0.0, 1.0, true, false}, "Controller period Ts."),
       field("substeps", &P::substeps, "1", r::closed(1, 100000),
-            "RK4 steps per controller period; r·Ts/substeps must be ≤ 2.5, r = max(R/L, (b + τ_c/ω_ε)/J)."),
+            "RK4 steps per controller period; r·Ts/substeps must be ≤ 2.5, r = max(R/L, (b + τ_c/ω_ε)/J) "
+            "(τ_c/ω_ε with friction_model = \"smooth\" only)."),
       field("integrator", &P::integrator_choice, "", r::real,
-            "Plant integration: the exact zero-order-hold solution (linear plant; falls back to RK4 while "
-            "coulomb_friction_nm > 0), RK4 with substeps, or auto: exact ZOH unless coulomb_friction_nm > 0 "
-            "throughout or jitter_s > 0, then RK4. summary.json names the one that ran."),
+            "Plant integration: the exact zero-order-hold solution (piecewise-linear plant: no friction, or "
+            "stick-slip friction split exactly at its mode changes; falls back to RK4 while smooth "
+            "coulomb_friction_nm > 0), RK4 with substeps, or auto: exact ZOH unless smooth friction with "
+            "coulomb_friction_nm > 0 throughout or jitter_s > 0, then RK4. summary.json names the one that ran."),
   };
 }
 
