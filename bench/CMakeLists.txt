@@ -15,3 +15,9 @@ target_compile_options(dcservo_bench PRIVATE ${DCSERVO_WARNINGS} -Wno-conversion
 add_executable(dcservo_paper_runs paper_runs.cpp)
 target_link_libraries(dcservo_paper_runs PRIVATE dcservo::dcservo)
 target_compile_options(dcservo_paper_runs PRIVATE ${DCSERVO_WARNINGS} -Wno-conversion -Wno-float-conversion -Wno-maybe-uninitialized)
+
+# Coulomb friction on the hybrid exact plant: time ratio against τ_c = 0 (alternating pairs) and
+# the figures against a fine RK4 reference of the smooth model (docs/performance.md).
+add_executable(dcservo_friction_bench friction_bench.cpp)
+target_link_libraries(dcservo_friction_bench PRIVATE dcservo::dcservo)
+target_compile_options(dcservo_friction_bench PRIVATE ${DCSERVO_WARNINGS} -Wno-conversion -Wno-float-conversion -Wno-maybe-uninitialized)

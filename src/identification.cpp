@@ -495,6 +495,7 @@ std::string plant_toml(const MotorParameters<double>& m) {
     << "hub_mass_kg = 0.0\n"
     << "viscous_friction_nm_s_per_rad = " << m.viscous_friction_nm_s_per_rad << "\n"
     << "coulomb_friction_nm = " << m.coulomb_friction_nm << "\n"
+    << "friction_model = \"stick-slip\"   # C·sign(ω), stuck while |B v − d| ≤ C: static friction = Coulomb\n"
     << "load_torque_nm = " << m.load_torque_nm << "\n"
     << "voltage_limit_v = " << m.voltage_limit_v << "\n";
   return s.str();

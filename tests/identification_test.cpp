@@ -5,11 +5,13 @@
 // the warnings for data that cannot separate parameters; plant.toml loads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "dcservo/io/excitation.hpp"
 #include "dcservo/io/identification.hpp"
@@ -165,3 +167,47 @@ TEST(Identification, ConstantSpeedCannotTellTheInertia) {
 }
 
 }  // namespace
+
+// The round trip on friction plants: the identification's C·sign(ω) with sticking at |B v − d| ≤ C is
+// the simulator's stick-slip friction with τ_s = τ_c, so identify(excite(plant)) closes for C from 0
+// to half the stall torque of the excitation (k_t·V/R at V = 0.6·V_max), ideal sensor, no noise.
+TEST(Identification, RoundTripClosesOnStickSlipFrictionPlants) {
+  const double amplitude_v = 0.6 * QubeServo2::voltage_limit_v;
+  const double stall_nm = QubeServo2::torque_constant_nm_per_a * amplitude_v / QubeServo2::resistance_ohm;
+  const std::vector<double> fractions{0.0, 0.05, 0.15, 0.3, 0.5};
+  std::vector<FirstOrderTruth> truths;
+  std::vector<Identification> ids;
+  double largest_c = 0.0;
+  for (double f : fractions) {
+    const std::string text = "name = \"friction plant\"\nduration_s = 10.0\n[plant]\nattachment = \"disk\"\n"
+                             "coulomb_friction_nm = " + std::to_string(f * stall_nm) +
+                             "\n[reference]\ntype = \"sine\"\n[[controller]]\ntype = \"pid\"\n";
+    const Scenario sc = load_scenario_string(text, "friction");
+    ASSERT_EQ(sc.integrator, Integrator::exact_zoh) << "stick-slip plants take the exact integrator";
+    ExcitationOptions ex;
+    ex.duration_s = 10.0;
+    ex.seed = 11;
+    ids.push_back(identify(excite(sc, ex)));
+    truths.push_back(first_order_truth(sc.motor));
+    largest_c = std::max(largest_c, truths.back().coulomb_rad_per_s2);
+  }
+  for (std::size_t n = 0; n < fractions.size(); ++n) {
+    const Identification& id = ids[n];
+    const FirstOrderTruth& t = truths[n];
+    if (std::getenv("DCSERVO_TEST_VERBOSE"))
+      std::printf("C/stall %.2f: A %.3e B %.3e C %.3e (of largest C)\n", fractions[n], rel(id.a_per_s.value, t.a_per_s),
+                  rel(id.b_rad_per_s2_per_v.value, t.b_rad_per_s2_per_v),
+                  std::abs(id.coulomb_rad_per_s2.value - t.coulomb_rad_per_s2) / largest_c);
+    EXPECT_LT(rel(id.a_per_s.value, t.a_per_s), 1e-3) << "C/stall " << fractions[n];
+    EXPECT_LT(rel(id.b_rad_per_s2_per_v.value, t.b_rad_per_s2_per_v), 1e-3) << "C/stall " << fractions[n];
+    EXPECT_LT(std::abs(id.coulomb_rad_per_s2.value - t.coulomb_rad_per_s2), 5e-3 * largest_c) << "C/stall " << fractions[n];
+  }
+  // The plant.toml of the largest friction runs with defaults, on the exact integrator.
+  const MotorParameters<double> m = identified_motor(ids.back(), PlantConstants{}, nullptr);
+  const Scenario run = load_scenario_string("duration_s = 1.0\n" + plant_toml(m) +
+                                                "[reference]\ntype = \"sine\"\n[[controller]]\ntype = \"pid\"\n",
+                                            "plant.toml");
+  EXPECT_EQ(run.integrator, Integrator::exact_zoh);
+  EXPECT_EQ(run.motor.friction_model, FrictionModel::stick_slip);
+  EXPECT_GT(run_controller(run, 0, false).figures.samples, 0u);
+}
