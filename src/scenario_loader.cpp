@@ -246,9 +246,32 @@ void check_relations(Scenario& sc, const Places& at, const Fail& fail) {
   }
 }
 
-Scenario parse(const toml::table& root, const std::string& file) {
+/// `substeps = "auto"`: the smallest count that RK4's step limit accepts on every plant segment
+/// (check_stability's criterion), at least 1; a count beyond the key's range is refused there.
+void resolve_auto_substeps(Scenario& sc) {
+  long long need = DcMotor<double>::min_stable_substeps(sc.motor, sc.sample_time_s);
+  for (const auto& ev : sc.schedule)
+    need = std::max<long long>(need, DcMotor<double>::min_stable_substeps(ev.parameters, sc.sample_time_s));
+  sc.substeps = int(std::clamp<long long>(need, 1, 100000));
+}
+
+Scenario parse(const toml::table& given_root, const std::string& file) {
   Scenario sc;
   sc.source = file;
+  // substeps = "auto" is read here; the field list reads the integer form.
+  bool auto_substeps = false;
+  toml::table trimmed;
+  const toml::table* root_ptr = &given_root;
+  if (const toml::node* n = given_root.get("substeps"); n != nullptr && n->is_string()) {
+    if (n->as_string()->get() != "auto")
+      throw ConfigError(file, int(n->source().begin.line), int(n->source().begin.column), "substeps",
+                        "'" + safe_text(n->as_string()->get()) + "' is not allowed (allowed: integer in [1, 100000], or \"auto\")");
+    auto_substeps = true;
+    trimmed = given_root;
+    trimmed.erase("substeps");
+    root_ptr = &trimmed;
+  }
+  const toml::table& root = *root_ptr;
   TableReader top(file, root, "");
   // `extends` is resolved before (scenario_extends.cpp); listed so that a typo of it gets a suggestion.
   top.read(sc, section_fields(TopSection{}), {"plant", "sensor", "reference", "controller", "extends"}, {}, kNothing);
@@ -258,6 +281,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
   read_plant(top, sc);
   read_sensor(top, sc, places);
   resolve_integrator(sc);
+  if (auto_substeps) resolve_auto_substeps(sc);
   read_reference(top, sc);
   read_controllers(top, root, sc, places);
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {

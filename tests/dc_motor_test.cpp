@@ -67,6 +67,7 @@ TEST(DcMotorConvergence, Rk4IsFourthOrder) {
   MotorParameters<double> p = qube_servo_2<double>(Attachment::none);
   p.viscous_friction_nm_s_per_rad = 1e-6;
   p.coulomb_friction_nm = 1e-4;
+  p.friction_model = FrictionModel::smooth;
   p.coulomb_smoothing_rad_per_s = 1.0;  // smooth enough not to dominate the error
   p.load_torque_nm = 1e-3;
   const double ts = 1e-3;
@@ -98,6 +99,7 @@ double energy_balance_residual(int substeps, MotorEnergy<S>* energy_out = nullpt
   MotorParameters<S> p = qube_servo_2<S>(Attachment::disk);
   p.viscous_friction_nm_s_per_rad = S(2e-5);
   p.coulomb_friction_nm = S(1e-3);
+  p.friction_model = FrictionModel::smooth;
   p.coulomb_smoothing_rad_per_s = S(0.05);
   p.load_torque_nm = S(2e-3);
   DcMotor<S> motor(p, substeps, Integrator::rk4);
@@ -247,6 +249,7 @@ TEST(MotorParameters, FirstOrderModelOfThePreset) {
 TEST(DcMotorStability, CoulombFrictionStiffnessIsPartOfTheBound) {
   auto p = qube_servo_2<double>(Attachment::none);
   p.coulomb_friction_nm = 1e-3;  // τ_c/(J ω_ε) ≈ 2.2e5 1/s, far above R/L ≈ 7.2e3 1/s
+  p.friction_model = FrictionModel::smooth;
   EXPECT_GT(p.stiffest_rate_per_s(), p.electrical_pole_per_s());
   EXPECT_FALSE(DcMotor<double>::is_step_stable(p, 1e-3, 10));
   const int needed = DcMotor<double>::min_stable_substeps(p, 1e-3);

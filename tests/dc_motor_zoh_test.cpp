@@ -121,9 +121,10 @@ TEST(DcMotorZoh, SteadyStateAtLongPeriodWhereRk4WouldBeUnstable) {
   EXPECT_NEAR(m.state().current_a, p.viscous_friction_nm_s_per_rad * w_ss / p.torque_constant_nm_per_a, 1e-12);
 }
 
-TEST(DcMotorZoh, CoulombFrictionFallsBackToRk4BitForBit) {
+TEST(DcMotorZoh, SmoothCoulombFrictionFallsBackToRk4BitForBit) {
   auto p = qube_servo_2<double>();
   p.coulomb_friction_nm = 2e-3;
+  p.friction_model = FrictionModel::smooth;
   DcMotor<double> zoh(p, 10, Integrator::exact_zoh), rk4(p, 10, Integrator::rk4);
   for (int k = 0; k < 500; ++k) {
     zoh.step(voltage_profile(k), 1e-3);
@@ -142,7 +143,9 @@ TEST(DcMotorZoh, CoulombFrictionFallsBackToRk4BitForBit) {
 TEST(DcMotorZoh, ElectricalEnergyOnlyLeavesStateAndElectricalEnergyBitIdentical) {
   auto coulomb = qube_servo_2<double>(Attachment::disk);
   coulomb.coulomb_friction_nm = 2e-3;
-  for (const auto& p : {qube_servo_2<double>(Attachment::disk), coulomb})
+  auto smooth = coulomb;
+  smooth.friction_model = FrictionModel::smooth;
+  for (const auto& p : {qube_servo_2<double>(Attachment::disk), coulomb, smooth})
     for (const Integrator integrator : {Integrator::exact_zoh, Integrator::rk4}) {
       const int substeps = std::max(10, DcMotor<double>::min_stable_substeps(p, 1e-3));
       DcMotor<double> all(p, substeps, integrator), electrical(p, substeps, integrator, EnergyTerms::electrical);

@@ -22,6 +22,7 @@ substeps = 40
 [plant]
 attachment = "disk"
 coulomb_friction_nm = 0.001
+friction_model = "smooth"
 [[plant.schedule]]
 at_s = 0.02
 load_torque_nm = 0.01
@@ -89,9 +90,14 @@ TEST(Provenance, IntegratorThatRan) {
   Scenario sc = load_scenario_string(kScenario, "test.toml");
   EXPECT_EQ(integrator_run(sc), "rk4");
   sc.integrator = dcservo::Integrator::exact_zoh;
-  EXPECT_NE(integrator_run(sc).find("RK4 while coulomb_friction_nm > 0"), std::string::npos);
+  EXPECT_NE(integrator_run(sc).find("RK4 while smooth coulomb_friction_nm > 0"), std::string::npos);
   sc.motor.coulomb_friction_nm = 0;
   for (auto& c : sc.schedule) c.parameters.coulomb_friction_nm = 0;
+  EXPECT_EQ(integrator_run(sc), "exact-zoh");
+  // Stick-slip friction (the default model) is piecewise linear: exact too.
+  sc.motor.coulomb_friction_nm = 0.001;
+  sc.motor.friction_model = dcservo::FrictionModel::stick_slip;
+  for (auto& c : sc.schedule) c.parameters = sc.motor;
   EXPECT_EQ(integrator_run(sc), "exact-zoh");
 }
 

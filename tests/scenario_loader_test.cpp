@@ -99,22 +99,37 @@ TEST(ScenarioLoader, UnstableSubstepsSayWhichWouldWork) {
 }
 
 // Smooth Coulomb friction is stiff at rest: its rate τ_c/(J ω_ε) counts too.
-// The exact ZOH integrator has no step limit on a linear plant, but falls
-// back to RK4 (and its limit) with Coulomb friction.
+// The exact ZOH integrator has no step limit on a piecewise-linear plant
+// (stick-slip friction included), but falls back to RK4 (and its limit) with
+// smooth Coulomb friction.
 TEST(ScenarioLoader, StabilityCheckFollowsTheIntegrator) {
-  const std::string coulomb = "[plant]\ncoulomb_friction_nm = 1e-3\n";
+  const std::string coulomb = "[plant]\ncoulomb_friction_nm = 1e-3\nfriction_model = \"smooth\"\n";
+  const std::string stick_slip = "[plant]\ncoulomb_friction_nm = 1e-3\n";
+  EXPECT_NO_THROW((void)load_scenario_string("substeps = 1\n" + stick_slip + kPid, kFile));
+  EXPECT_NO_THROW((void)load_scenario_string("substeps = 1\nintegrator = \"exact-zoh\"\n" + stick_slip + kPid, kFile));
   expect_error("substeps = 10\n" + coulomb + kPid, {1, "substeps", "substeps ≥ 86"});
   EXPECT_NO_THROW((void)load_scenario_string("substeps = 1\nintegrator = \"exact-zoh\"\n" + kPid, kFile));
   expect_error("substeps = 1\nintegrator = \"exact-zoh\"\n" + coulomb + kPid, {1, "substeps", "RK4 would be unstable"});
   expect_error("integrator = \"euler\"\n" + kPid, {1, "integrator", "one of: auto, exact-zoh, rk4"});
+  // substeps = "auto": the smallest count the limit accepts (86 here), the default 10 otherwise.
+  const auto automatic = load_scenario_string("substeps = \"auto\"\n" + coulomb + kPid, kFile);
+  EXPECT_EQ(automatic.substeps, 86);
+  EXPECT_EQ(automatic.integrator, dcservo::Integrator::rk4);
+  EXPECT_EQ(load_scenario_string("substeps = \"auto\"\n" + kPid, kFile).substeps, 3);  // R/L·Ts = 7.24
+  EXPECT_EQ(load_scenario_string(kPid, kFile).substeps, 10);
+  expect_error("substeps = \"many\"\n" + kPid, {1, "substeps", "or \"auto\""});
 }
 
 // The default "auto" takes exact ZOH where the plant is linear over the sample
 // (τ_c = 0, no jitter), RK4 elsewhere, and checks RK4's step limit then only.
 TEST(ScenarioLoader, AutoIntegratorIsExactZohWhereThePlantIsLinear) {
   using dcservo::Integrator;
-  const std::string coulomb = "[plant]\ncoulomb_friction_nm = 1e-3\n";
+  const std::string coulomb = "[plant]\ncoulomb_friction_nm = 1e-3\nfriction_model = \"smooth\"\n";
   EXPECT_EQ(load_scenario_string(kPid, kFile).integrator, Integrator::exact_zoh);
+  EXPECT_EQ(load_scenario_string("[plant]\ncoulomb_friction_nm = 1e-3\n" + kPid, kFile).integrator, Integrator::exact_zoh);
+  EXPECT_EQ(load_scenario_string("[plant]\ncoulomb_friction_nm = 1e-3\nstatic_friction_nm = 2e-3\n" + kPid, kFile).integrator,
+            Integrator::exact_zoh);
+  expect_error("[plant]\ncoulomb_friction_nm = 1e-3\nstatic_friction_nm = 5e-4\n" + kPid, {0, "plant", "static friction"});
   EXPECT_EQ(load_scenario_string("substeps = 1\n" + kPid, kFile).integrator, Integrator::exact_zoh);
   EXPECT_EQ(load_scenario_string("substeps = 100\n" + coulomb + kPid, kFile).integrator, Integrator::rk4);
   EXPECT_EQ(load_scenario_string("[sensor]\njitter_s = 1e-5\n" + kPid, kFile).integrator, Integrator::rk4);

@@ -104,7 +104,7 @@ constexpr auto section_fields(TopSection) noexcept {
       field("sample_time_s", &P::sample_time_s, "s", Range{0.0, 1.0, true, false}, "Controller period Ts."),
       field("substeps", &P::substeps, "1", r::closed(1, 100000),
             "RK4 steps per controller period; r·Ts/substeps must be ≤ 2.5, r = max(R/L, (b + τ_c/ω_ε)/J) "
-            "(τ_c/ω_ε with friction_model = \"smooth\" only)."),
+            "(τ_c/ω_ε with friction_model = \"smooth\" only). \"auto\": the smallest such count."),
       field("integrator", &P::integrator_choice, "", r::real,
             "Plant integration: the exact zero-order-hold solution (piecewise-linear plant: no friction, or "
             "stick-slip friction split exactly at its mode changes; falls back to RK4 while smooth "
