@@ -513,6 +513,34 @@ class DcMotor {
   DCSERVO_NOINLINE void hybrid_step(Scalar v) noexcept {
     events_.count = 0;
     FrictionMode mode = entry_mode();
+    if (mode != FrictionMode::stick && real_poles_) [[likely]] {
+      // The common sample: sliding throughout. With real poles ω̇ has at most one zero, so ω
+      // can reach 0 inside only if it ends at ≤ 0 or has a minimum (of s·ω) inside; otherwise the
+      // cached full-sample rows are the answer (locate_event makes the same test).
+      const ZohCoefficients<Scalar>& c = modes_[std::size_t(mode)];
+      const std::array<Scalar, 4> z{state_.velocity_rad_per_s, state_.current_a, v, Scalar(1)};
+      const Scalar w1 = dot(c.velocity, z);
+      const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
+      if (s * double(w1) > 0.0) {
+        const Scalar i1 = dot(c.current, z);
+        const SquareMatrix<4>& f4 = generators_[std::size_t(mode)];
+        const double rate0 = f4[0][0] * double(z[0]) + f4[0][1] * double(z[1]) + f4[0][3];
+        const double rate1 = f4[0][0] * double(w1) + f4[0][1] * double(i1) + f4[0][3];
+        if (!(s * rate0 < 0.0 && s * rate1 > 0.0)) [[likely]] {
+          const Scalar d_angle = dot(c.angle, z);
+          state_.velocity_rad_per_s = w1;
+          state_.current_a = i1;
+          state_.angle_rad += d_angle;
+          energy_.electrical_j += v * dot(c.charge, z);
+          if (!balance_terms_) return;
+          energy_.resistive_j += quadratic(c.resistive, z);
+          if (c.has_friction) energy_.friction_j += quadratic(c.friction, z);
+          energy_.friction_j += parameters_.coulomb_friction_nm * Scalar(s) * d_angle;
+          energy_.load_j += parameters_.load_torque_nm * d_angle;
+          return;
+        }
+      }
+    }
     double left = zoh_period_s_, elapsed = 0.0;
     for (int e = 0;; ++e) {
       FrictionMode next = mode;
