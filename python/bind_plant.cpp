@@ -94,13 +94,15 @@ void bind_plant(py::module_& m) {
 
   py::class_<DcMotor<double>>(m, "DcMotor",
                               "The simulated motor (plant truth): L di/dt = v − R i − k_m ω, J dω/dt = k_t i − ..., "
-                              "RK4 with `substeps` steps per period.")
-      .def(py::init([](const MotorParameters<double>& p, int substeps) {
+                              "RK4 with `substeps` steps per period, or integrator=\"exact-zoh\": the exact "
+                              "zero-order hold, split at the stick-slip friction's mode changes (docs/model.md §1).")
+      .def(py::init([](const MotorParameters<double>& p, int substeps, const std::string& integrator) {
              require(check(p));
              if (substeps < 1) bad("substeps = " + std::to_string(substeps) + " (allowed: ≥ 1)");
-             return DcMotor<double>(p, substeps);
+             return DcMotor<double>(p, substeps, enum_argument<Integrator>("integrator", integrator));
            }),
-           "parameters"_a = MotorParameters<double>{}, "substeps"_a = 10)
+           "parameters"_a = MotorParameters<double>{}, "substeps"_a = 10, "integrator"_a = "rk4")
+      .def_property_readonly("uses_exact_zoh", &DcMotor<double>::uses_exact_zoh)
       .def("step", &DcMotor<double>::step, "voltage_v"_a, "period_s"_a,
            "Integrates one period with v held constant (zero-order hold).")
       .def("reset", &DcMotor<double>::reset, "state"_a = MotorState<double>{}, "Sets the state, zeroes the energies.")

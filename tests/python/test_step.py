@@ -129,3 +129,25 @@ def test_reference_derivatives_and_encoder_quantisation():
     assert q == pytest.approx(2 * math.pi / 2048)
     m = enc.sample(dcservo.MotorState(angle_rad=10.3 * q), 1e-3)
     assert m.angle_rad == pytest.approx(10 * q) and m.velocity_rad_per_s == 0.0
+
+
+def test_stick_slip_friction_from_python_is_the_exact_plant():
+    """The Python DcMotor is the C++ plant: stick-slip by default, exact with integrator="exact-zoh"."""
+    p = dcservo.qube_servo_2("disk")
+    p.coulomb_friction_nm = 3e-3
+    p.static_friction_nm = 4e-3
+    assert p.friction_model == "stick-slip"
+    motor = dcservo.DcMotor(p, integrator="exact-zoh")
+    assert motor.uses_exact_zoh
+    v_hold = 0.9 * p.static_friction_nm * p.resistance_ohm / p.torque_constant_nm_per_a
+    for _ in range(5000):
+        motor.step(v_hold, 1e-3)  # driving torque below τ_s: stuck, exactly
+    assert motor.angle_rad == 0.0 and motor.velocity_rad_per_s == 0.0
+    for _ in range(500):
+        motor.step(3.0, 1e-3)
+    assert motor.velocity_rad_per_s > 0.0
+    e = motor.energy
+    balance = e.electrical_j - e.resistive_j - e.friction_j - e.load_j - motor.stored_energy_j()
+    assert abs(balance) <= 1e-9 * e.electrical_j
+    with pytest.raises(Exception):
+        p.friction_model = "sticky"
