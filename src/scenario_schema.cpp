@@ -93,6 +93,13 @@ std::string bar_list(std::string_view choices) {
   return out;
 }
 
+/// Text for a Markdown table cell: a '|' (|x| in a formula) escaped so that it does not end the cell.
+static std::string markdown_cell(std::string_view text) {
+  std::string out;
+  for (char c : text) out += (c == '|') ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
 std::span<const KeySpec> scenario_schema() noexcept { return table(); }
 
 const KeySpec* find_key(std::string_view section, std::string_view key) noexcept {
@@ -152,7 +159,7 @@ std::string schema_markdown() {
       os << "\n## " << title << "\n\n| key | allowed | default | unit | applies to | meaning |\n|---|---|---|---|---|---|\n";
     }
     os << "| `" << s.key << "` | " << allowed_text(s) << " | " << default_as_text(s) << " | " << s.unit << " | "
-       << (s.applies_to.empty() ? std::string("all") : bar_list(s.applies_to)) << " | " << s.doc << " |\n";
+       << (s.applies_to.empty() ? std::string("all") : bar_list(s.applies_to)) << " | " << markdown_cell(s.doc) << " |\n";
   }
   return os.str();
 }
