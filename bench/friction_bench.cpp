@@ -34,7 +34,7 @@ std::string scenario_text(double duration_s, const std::string& extra_plant) {
 
 double seconds_of(const Scenario& sc, Figures& figures) {
   const auto t0 = std::chrono::steady_clock::now();
-  const ControllerResult r = run_controller(sc, 0, false);
+  const ControllerResult r = run_controller<double>(sc, 0, false);
   const auto t1 = std::chrono::steady_clock::now();
   figures = r.figures;
   return std::chrono::duration<double>(t1 - t0).count();

@@ -32,13 +32,17 @@ TOML
 }
 write "$dir/friction.toml" 2.0e-4
 write "$dir/linear.toml" 0.0
-run() {  # prints user+sys CPU seconds and wall seconds
-  local t0 t1
-  t0=$(date +%s.%N)
-  /usr/bin/time -f "%U %S" -o "$dir/time" "$cli" run "$1" --series none --out "$dir/out" --quiet > /dev/null
-  t1=$(date +%s.%N)
-  read -r u s < "$dir/time"
-  echo "$(echo "$u + $s" | bc) $(echo "$t1 - $t0" | bc)"
+run() {  # prints the child's CPU seconds (user + sys, from getrusage) and wall seconds
+  /usr/bin/python3 - "$cli" "$1" "$dir/out" <<'PY'
+import resource, subprocess, sys, time
+before = resource.getrusage(resource.RUSAGE_CHILDREN)
+t0 = time.perf_counter()
+subprocess.run([sys.argv[1], "run", sys.argv[2], "--series", "none", "--out", sys.argv[3], "--quiet"], check=True)
+wall = time.perf_counter() - t0
+after = resource.getrusage(resource.RUSAGE_CHILDREN)
+cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+print(f"{cpu:.4f} {wall:.4f}")
+PY
   rm -rf "$dir/out"
 }
 for ((k = 0; k < pairs; ++k)); do

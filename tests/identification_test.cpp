@@ -209,5 +209,5 @@ TEST(Identification, RoundTripClosesOnStickSlipFrictionPlants) {
                                             "plant.toml");
   EXPECT_EQ(run.integrator, Integrator::exact_zoh);
   EXPECT_EQ(run.motor.friction_model, FrictionModel::stick_slip);
-  EXPECT_GT(run_controller(run, 0, false).figures.samples, 0u);
+  EXPECT_GT(run_controller<double>(run, 0, false).figures.samples, 0u);
 }

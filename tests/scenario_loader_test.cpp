@@ -129,7 +129,7 @@ TEST(ScenarioLoader, AutoIntegratorIsExactZohWhereThePlantIsLinear) {
   EXPECT_EQ(load_scenario_string("[plant]\ncoulomb_friction_nm = 1e-3\n" + kPid, kFile).integrator, Integrator::exact_zoh);
   EXPECT_EQ(load_scenario_string("[plant]\ncoulomb_friction_nm = 1e-3\nstatic_friction_nm = 2e-3\n" + kPid, kFile).integrator,
             Integrator::exact_zoh);
-  expect_error("[plant]\ncoulomb_friction_nm = 1e-3\nstatic_friction_nm = 5e-4\n" + kPid, {0, "plant", "static friction"});
+  expect_error("[plant]\ncoulomb_friction_nm = 1e-3\nstatic_friction_nm = 5e-4\n" + kPid, {1, "plant", "static friction"});
   EXPECT_EQ(load_scenario_string("substeps = 1\n" + kPid, kFile).integrator, Integrator::exact_zoh);
   EXPECT_EQ(load_scenario_string("substeps = 100\n" + coulomb + kPid, kFile).integrator, Integrator::rk4);
   EXPECT_EQ(load_scenario_string("[sensor]\njitter_s = 1e-5\n" + kPid, kFile).integrator, Integrator::rk4);
