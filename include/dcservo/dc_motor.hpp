@@ -46,8 +46,9 @@
 //   the sample (ω reaching 0; the driving torque leaving ±τ_s) is located on
 //   the closed-form solution in double to kEventTolerance·Ts by a bracketed
 //   root finder (the sample first split at the zeros of ω̇, so that a double
-//   crossing is not missed), and each piece advances exactly with
-//   coefficients of its own length; Coulomb work per sliding piece is
+//   crossing is not missed), and each piece advances exactly by the closed
+//   form of its own length (Gramians by exponentials of that length, with
+//   EnergyTerms::all only); Coulomb work per sliding piece is
 //   τ_c·|Δθ|. `last_events()` lists the mode changes of the last step.
 //   Smooth friction with τ_c ≠ 0 (or coefficients that are not finite; the
 //   loader refuses those) makes `exact_zoh` fall back to RK4 with `substeps`
@@ -503,11 +504,45 @@ class DcMotor {
     energy_.friction_j += parameters_.coulomb_friction_nm * s * d_angle;
     energy_.load_j += parameters_.load_torque_nm * d_angle;
   }
+  /// Advances the state by a piece of length h < Ts (before or after an event) in `mode`: state,
+  /// Δθ and Δq from the closed form (scalar exponentials only), the Gramians (EnergyTerms::all
+  /// only) from the exponentials of this length.
   void advance_partial(FrictionMode mode, Scalar v, double h) noexcept {
-    const ZohCoefficients<Scalar> c =
-        mode_coefficients<Scalar>(generators_[std::size_t(mode)], double(parameters_.resistance_ohm),
-                                  double(parameters_.viscous_friction_nm_s_per_rad), h, balance_terms_);
-    if (c.ok) advance(mode, v, c);
+    const SquareMatrix<4>& f4 = generators_[std::size_t(mode)];
+    const std::array<Scalar, 4> z{state_.velocity_rad_per_s, state_.current_a, v, Scalar(1)};
+    const double w0 = double(z[0]), i0 = double(z[1]);
+    double w1 = 0.0, i1 = 0.0, d_angle = 0.0, d_charge = 0.0;
+    if (mode == FrictionMode::stick) {
+      const double rate = -f4[1][1], i_inf = f4[1][2] * double(v) / rate;
+      i1 = i_inf + (i0 - i_inf) * std::exp(-rate * h);
+      d_charge = i_inf * h - (i0 - i_inf) * std::expm1(-rate * h) / rate;
+    } else {
+      const AffineFlow2 flow(f4, w0, i0, double(v));
+      w1 = flow.velocity(h);
+      i1 = flow.current(h);
+      flow.integral(h, d_angle, d_charge);
+    }
+    if (balance_terms_) {
+      const ZohCoefficients<Scalar> c = mode_coefficients<Scalar>(f4, double(parameters_.resistance_ohm),
+                                                                  double(parameters_.viscous_friction_nm_s_per_rad), h, true);
+      if (c.ok) {
+        energy_.resistive_j += quadratic(c.resistive, z);
+        if (c.has_friction && mode != FrictionMode::stick) energy_.friction_j += quadratic(c.friction, z);
+      }
+    }
+    energy_.electrical_j += v * Scalar(d_charge);
+    state_.current_a = Scalar(i1);
+    if (mode == FrictionMode::stick) {
+      state_.velocity_rad_per_s = Scalar(0);
+      return;
+    }
+    const Scalar s = mode == FrictionMode::slide_positive ? Scalar(1) : Scalar(-1);
+    state_.velocity_rad_per_s = Scalar(w1);
+    if (s * state_.velocity_rad_per_s < Scalar(0)) state_.velocity_rad_per_s = Scalar(0);  // rounding only
+    state_.angle_rad += Scalar(d_angle);
+    if (!balance_terms_) return;
+    energy_.friction_j += parameters_.coulomb_friction_nm * s * Scalar(d_angle);
+    energy_.load_j += parameters_.load_torque_nm * Scalar(d_angle);
   }
 
   DCSERVO_NOINLINE void hybrid_step(Scalar v) noexcept {

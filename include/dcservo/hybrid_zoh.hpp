@@ -31,8 +31,10 @@
 // The integrator is the same for all modes: full-sample coefficients cached
 // per mode; an event is located on the closed form by `bracketed_event` in
 // double (also when Scalar is float) to kEventTolerance·Ts; the sample is
-// split there and each piece advanced by `mode_coefficients` of its own
-// length (partial-interval exponentials only at events); at most
+// split there and each piece advanced by the closed form of its own length
+// (`AffineFlow2`: state, Δθ, Δq from scalar exponentials; the Gramians from
+// `mode_coefficients` of that length only when the energy balance is kept),
+// so exponentials of partial length are computed only at events; at most
 // kMaxEventsPerSample events per sample, then the sample ends in its mode.
 // Everything here is noexcept, allocation-free, fixed size.
 #pragma once
@@ -180,7 +182,8 @@ struct AffineFlow2 {
     if (disc > 0.0) {
       const double e_1 = std::exp((mu + root) * t), e_2 = std::exp((mu - root) * t);
       c = 0.5 * (e_1 + e_2);
-      s = -e_1 * std::expm1(-2.0 * root * t) / (2.0 * root);
+      // (e₁ − e₂)/(2δ) cancels only for small δt; there e₁(1 − e^{−2δt}) by expm1.
+      s = root * t > 0.25 ? (e_1 - e_2) / (2.0 * root) : -e_1 * std::expm1(-2.0 * root * t) / (2.0 * root);
     } else if (disc < 0.0) {
       const double g = std::exp(mu * t);
       c = g * std::cos(root * t);
@@ -199,6 +202,28 @@ struct AffineFlow2 {
     double c, s;
     cs(t, c, s);
     return inf1 + c * e1 + s * (a10 * e0 + (a11 - mu) * e1);
+  }
+  /// ∫₀^t x dt = x∞ t + A⁻¹(e^{At} − I)(x₀ − x∞), with e^{At} − I = (c − 1) I + s (A − μI) and c − 1
+  /// formed by expm1 (no cancellation for small t): Δθ = ∫ω and Δq = ∫i over a piece.
+  void integral(double t, double& angle, double& charge) const noexcept {
+    double c1, s;  // c − 1, s
+    if (disc > 0.0) {
+      const double e_1 = std::exp((mu + root) * t);
+      c1 = 0.5 * (std::expm1((mu + root) * t) + std::expm1((mu - root) * t));
+      s = -e_1 * std::expm1(-2.0 * root * t) / (2.0 * root);
+    } else if (disc < 0.0) {
+      const double g = std::exp(mu * t), half = std::sin(0.5 * root * t);
+      c1 = std::expm1(mu * t) * std::cos(root * t) - 2.0 * half * half;
+      s = g * std::sin(root * t) / root;
+    } else {
+      c1 = std::expm1(mu * t);
+      s = t * std::exp(mu * t);
+    }
+    const double d0 = c1 * e0 + s * ((a00 - mu) * e0 + a01 * e1);  // (e^{At} − I)(x₀ − x∞)
+    const double d1 = c1 * e1 + s * (a10 * e0 + (a11 - mu) * e1);
+    const double det = a00 * a11 - a01 * a10;
+    angle = inf0 * t + (a11 * d0 - a01 * d1) / det;
+    charge = inf1 * t + (-a10 * d0 + a00 * d1) / det;
   }
   /// The zeros of ω̇ in (0, h), ascending, at most `out.size()`; returns their count.
   template <std::size_t N>
@@ -254,7 +279,7 @@ template <typename Value, typename Escaped>
       if (side == +1) fhi *= 0.5;
       side = +1;
     }
-    if (hi - lo > 0.5 * width) {  // slow side: one bisection
+    if (it % 4 == 3 && hi - lo > 0.5 * width) {  // slow side: one bisection
       const double m = 0.5 * (lo + hi);
       const double fm = value(m);
       if (escaped(m, fm)) {
