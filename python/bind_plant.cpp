@@ -49,6 +49,14 @@ void bind_plant(py::module_& m) {
       .def_readwrite("inertia_kgm2", &MotorParameters<double>::inertia_kgm2)
       .def_readwrite("viscous_friction_nm_s_per_rad", &MotorParameters<double>::viscous_friction_nm_s_per_rad)
       .def_readwrite("coulomb_friction_nm", &MotorParameters<double>::coulomb_friction_nm)
+      .def_readwrite("static_friction_nm", &MotorParameters<double>::static_friction_nm)
+      .def_property(
+          "friction_model",
+          [](const MotorParameters<double>& p) { return std::string(enum_text(p.friction_model)); },
+          [](MotorParameters<double>& p, const std::string& text) {
+            p.friction_model = enum_argument<FrictionModel>("friction_model", text);
+          },
+          "\"stick-slip\" (default, exact) or \"smooth\" (τ_c·tanh(ω/ω_ε), RK4)")
       .def_readwrite("coulomb_smoothing_rad_per_s", &MotorParameters<double>::coulomb_smoothing_rad_per_s)
       .def_readwrite("load_torque_nm", &MotorParameters<double>::load_torque_nm)
       .def_readwrite("voltage_limit_v", &MotorParameters<double>::voltage_limit_v)
@@ -86,13 +94,15 @@ void bind_plant(py::module_& m) {
 
   py::class_<DcMotor<double>>(m, "DcMotor",
                               "The simulated motor (plant truth): L di/dt = v − R i − k_m ω, J dω/dt = k_t i − ..., "
-                              "RK4 with `substeps` steps per period.")
-      .def(py::init([](const MotorParameters<double>& p, int substeps) {
+                              "RK4 with `substeps` steps per period, or integrator=\"exact-zoh\": the exact "
+                              "zero-order hold, split at the stick-slip friction's mode changes (docs/model.md §1).")
+      .def(py::init([](const MotorParameters<double>& p, int substeps, const std::string& integrator) {
              require(check(p));
              if (substeps < 1) bad("substeps = " + std::to_string(substeps) + " (allowed: ≥ 1)");
-             return DcMotor<double>(p, substeps);
+             return DcMotor<double>(p, substeps, enum_argument<Integrator>("integrator", integrator));
            }),
-           "parameters"_a = MotorParameters<double>{}, "substeps"_a = 10)
+           "parameters"_a = MotorParameters<double>{}, "substeps"_a = 10, "integrator"_a = "rk4")
+      .def_property_readonly("uses_exact_zoh", &DcMotor<double>::uses_exact_zoh)
       .def("step", &DcMotor<double>::step, "voltage_v"_a, "period_s"_a,
            "Integrates one period with v held constant (zero-order hold).")
       .def("reset", &DcMotor<double>::reset, "state"_a = MotorState<double>{}, "Sets the state, zeroes the energies.")

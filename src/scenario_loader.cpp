@@ -403,15 +403,17 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
   }
 }
 
-/// integrator = "auto": exact ZOH where the plant is linear over the sample somewhere and there is no jitter.
+/// integrator = "auto": exact ZOH where the plant is piecewise linear over the sample somewhere (no
+/// friction, or stick-slip friction) and there is no jitter.
 void resolve_integrator(Scenario& sc) {
   switch (sc.integrator_choice) {
     case IntegratorChoice::rk4: sc.integrator = Integrator::rk4; return;
     case IntegratorChoice::exact_zoh: sc.integrator = Integrator::exact_zoh; return;
     case IntegratorChoice::automatic: break;
   }
-  bool linear_somewhere = DcMotor<double>::is_linear(sc.motor);
-  for (const auto& ev : sc.schedule) linear_somewhere = linear_somewhere || DcMotor<double>::is_linear(ev.parameters);
+  bool linear_somewhere = DcMotor<double>::is_piecewise_linear(sc.motor);
+  for (const auto& ev : sc.schedule)
+    linear_somewhere = linear_somewhere || DcMotor<double>::is_piecewise_linear(ev.parameters);
   sc.integrator = sc.sensor.jitter_max_s > 0.0 || !linear_somewhere ? Integrator::rk4 : Integrator::exact_zoh;
 }
 
@@ -419,12 +421,12 @@ void resolve_integrator(Scenario& sc) {
 
 void check_stability(const Scenario& sc, const MotorParameters<double>& m, const std::string& when,
                      const TableReader* top, const Fail& fail) {
-  if (sc.integrator == Integrator::exact_zoh && DcMotor<double>::is_linear(m)) return;  // no step limit
+  if (sc.integrator == Integrator::exact_zoh && DcMotor<double>::is_piecewise_linear(m)) return;  // no step limit
   if (DcMotor<double>::is_step_stable(m, sc.sample_time_s, sc.substeps)) return;
   const double ratio = m.stiffest_rate_per_s() * sc.sample_time_s / sc.substeps;
   fail(top, "substeps",
        "RK4 would be unstable" + when + ": r·Ts/substeps = " + number_text(ratio) +
-           " > 2.5 with r = max(R/L, (b + τ_c/ω_ε)/J) = " + number_text(m.stiffest_rate_per_s()) +
+           " > 2.5 with r = max(R/L, (b + τ_c/ω_ε)/J) (τ_c/ω_ε with friction_model = \"smooth\" only) = " + number_text(m.stiffest_rate_per_s()) +
            " 1/s (allowed: substeps ≥ " + std::to_string(DcMotor<double>::min_stable_substeps(m, sc.sample_time_s)) +
            ")");
 }
@@ -476,9 +478,32 @@ void check_relations(Scenario& sc, const Places& at, const Fail& fail) {
   }
 }
 
-Scenario parse(const toml::table& root, const std::string& file) {
+/// `substeps = "auto"`: the smallest count that RK4's step limit accepts on every plant segment
+/// (check_stability's criterion), at least 1; a count beyond the key's range is refused there.
+void resolve_auto_substeps(Scenario& sc) {
+  long long need = DcMotor<double>::min_stable_substeps(sc.motor, sc.sample_time_s);
+  for (const auto& ev : sc.schedule)
+    need = std::max<long long>(need, DcMotor<double>::min_stable_substeps(ev.parameters, sc.sample_time_s));
+  sc.substeps = int(std::clamp<long long>(need, 1, 100000));
+}
+
+Scenario parse(const toml::table& given_root, const std::string& file) {
   Scenario sc;
   sc.source = file;
+  // substeps = "auto" is read here; the field list reads the integer form.
+  bool auto_substeps = false;
+  toml::table trimmed;
+  const toml::table* root_ptr = &given_root;
+  if (const toml::node* n = given_root.get("substeps"); n != nullptr && n->is_string()) {
+    if (n->as_string()->get() != "auto")
+      throw ConfigError(file, int(n->source().begin.line), int(n->source().begin.column), "substeps",
+                        "'" + safe_text(n->as_string()->get()) + "' is not allowed (allowed: integer in [1, 100000], or \"auto\")");
+    auto_substeps = true;
+    trimmed = given_root;
+    trimmed.erase("substeps");
+    root_ptr = &trimmed;
+  }
+  const toml::table& root = *root_ptr;
   TableReader top(file, root, "");
   // `extends` is resolved before (scenario_extends.cpp); listed so that a typo of it gets a suggestion.
   top.read(sc, section_fields(TopSection{}), {"plant", "driver", "sensor", "reference", "controller", "extends"}, {},
@@ -490,6 +515,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
   read_plant(top, sc);
   read_sensor(top, sc, places);
   resolve_integrator(sc);
+  if (auto_substeps) resolve_auto_substeps(sc);
   read_reference(top, sc);
   read_controllers(top, root, sc, places);
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
