@@ -13,6 +13,8 @@
 #include <pybind11/stl.h>
 
 #include "bind.hpp"
+#include "bind_options.hpp"
+#include "dcservo/io/command_options.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/excitation.hpp"
 #include "dcservo/io/identification.hpp"
@@ -28,11 +30,6 @@ namespace {
 
 py::array_t<double> array(const std::vector<double>& v) { return py::array_t<double>(py::ssize_t(v.size()), v.data()); }
 
-template <typename T>
-T get(const py::dict& d, const char* key, T fallback) {
-  return d.contains(key) && !d[key].is_none() ? d[key].cast<T>() : fallback;
-}
-
 io::Scenario scenario_from(const std::string& arg, bool is_file, const std::string& source) {
   return is_file ? io::load_scenario_file(arg) : io::load_scenario_string(arg, source);
 }
@@ -45,19 +42,9 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
-py::dict identify_log(const io::MotorLog& log, const py::dict& o) {
-  io::IdentificationOptions opt;
-  opt.holdout_fraction = get(o, "holdout_fraction", opt.holdout_fraction);
-  io::PlantConstants k;
-  k.resistance_ohm = get(o, "resistance_ohm", k.resistance_ohm);
-  k.inductance_h = get(o, "inductance_h", k.inductance_h);
-  k.torque_constant_nm_per_a = get(o, "torque_constant_nm_per_a", k.torque_constant_nm_per_a);
-  k.backemf_constant_v_s_per_rad = get(o, "backemf_constant_v_s_per_rad", k.backemf_constant_v_s_per_rad);
-  k.voltage_limit_v = get(o, "voltage_limit_v", k.voltage_limit_v);
-  opt.electrical_time_constant_s = k.inductance_h / k.resistance_ohm;
-  opt.backemf_constant_v_s_per_rad = k.backemf_constant_v_s_per_rad;
-  io::Identification id = io::identify(log, opt);
-  const MotorParameters<double> motor = io::identified_motor(id, k, &id.warnings);
+py::dict identify_log(const io::MotorLog& log, const io::IdentifyOptions& opt) {
+  io::Identification id = io::identify(log, opt.fit);
+  const MotorParameters<double> motor = io::identified_motor(id, opt.constants, &id.warnings);
   py::dict fit("t_s"_a = array(id.time_s), "angle_rad"_a = array(id.angle_rad),
                "simulated_angle_rad"_a = array(id.simulated_angle_rad),
                "simulated_velocity_rad_per_s"_a = array(id.simulated_velocity_rad_per_s),
@@ -66,11 +53,8 @@ py::dict identify_log(const io::MotorLog& log, const py::dict& o) {
                   "fit"_a = fit);
 }
 
-io::LogReadOptions read_options(const py::dict& o) {
-  io::LogReadOptions r;
-  r.counts_per_rev = get(o, "counts_per_rev", r.counts_per_rev);
-  r.voltage_limit_v = get(o, "voltage_limit_v", r.voltage_limit_v);
-  return r;
+io::IdentifyOptions identify_options(const py::dict& o) {
+  return options_from_python<io::IdentifyOptions>(o, "identify").resolved();
 }
 
 }  // namespace
@@ -80,7 +64,8 @@ void bind_identify(py::module_& m) {
       "_identify_file",
       [](const std::string& path, const py::dict& o) {
         try {
-          return identify_log(io::read_motor_log(path, read_options(o)), o);
+          const io::IdentifyOptions opt = identify_options(o);
+          return identify_log(io::read_motor_log(path, opt.read), opt);
         } catch (const io::LogError& e) {
           throw py::value_error(e.what());
         }
@@ -89,9 +74,10 @@ void bind_identify(py::module_& m) {
   m.def(
       "_identify_csv",
       [](const std::string& text, const std::string& source, const py::dict& o) {
+        const io::IdentifyOptions opt = identify_options(o);
         std::istringstream in(text);
         try {
-          return identify_log(io::parse_motor_log(in, source, read_options(o)), o);
+          return identify_log(io::parse_motor_log(in, source, opt.read), opt);
         } catch (const io::LogError& e) {
           throw py::value_error(e.what());
         }
@@ -100,18 +86,8 @@ void bind_identify(py::module_& m) {
   m.def(
       "_excite",
       [](const std::string& arg, bool is_file, const std::string& source, const py::dict& o) {
+        const auto e = options_from_python<io::ExcitationOptions>(o, "excite");
         const io::Scenario sc = scenario_from(arg, is_file, source);
-        io::ExcitationOptions e;
-        e.signal = get<std::string>(o, "signal", "prbs") == "multisine" ? io::ExcitationSignal::multisine
-                                                                        : io::ExcitationSignal::prbs;
-        e.duration_s = get(o, "duration_s", e.duration_s);
-        e.amplitude_v = get(o, "amplitude_v", e.amplitude_v);
-        e.bit_period_s = get(o, "bit_period_s", e.bit_period_s);
-        e.angle_range_rad = get(o, "angle_range_rad", e.angle_range_rad);
-        e.multisine_min_hz = get(o, "multisine_min_hz", e.multisine_min_hz);
-        e.multisine_max_hz = get(o, "multisine_max_hz", e.multisine_max_hz);
-        e.current_noise_a = get(o, "current_noise_a", e.current_noise_a);
-        e.seed = get<std::uint64_t>(o, "seed", e.seed);
         const io::MotorLog log = io::excite(sc, e);
         std::ostringstream csv;
         io::write_motor_log(csv, log);
@@ -126,16 +102,10 @@ void bind_identify(py::module_& m) {
       "_tune",
       [](const std::string& arg, bool is_file, const std::string& source, const std::vector<std::string>& against,
          const py::dict& o) {
+        const auto t = options_from_python<io::TuningOptions>(o, "tune", io::options_of("tune").renamed);
         const std::string text = is_file ? read_text(arg) : arg;
         std::vector<io::Scenario> set{io::load_scenario_string(text, is_file ? arg : source)};
         for (const auto& p : against) set.push_back(io::load_scenario_file(p));
-        io::TuningOptions t;
-        t.energy_weight = get(o, "energy_weight", t.energy_weight);
-        t.max_saturation = get(o, "max_saturation", t.max_saturation);
-        t.global_evaluations_per_gain = get(o, "global_evaluations", t.global_evaluations_per_gain);
-        t.local_evaluations_per_gain = get(o, "local_evaluations", t.local_evaluations_per_gain);
-        t.seed = get<std::uint64_t>(o, "seed", t.seed);
-        t.jobs = get<unsigned>(o, "jobs", t.jobs);
         io::TuningResult r;
         {
           py::gil_scoped_release release;
@@ -147,6 +117,33 @@ void bind_identify(py::module_& m) {
                         "feasible"_a = ok);
       },
       "scenario"_a, "is_file"_a, "source"_a, "against"_a, "options"_a, "tuning.json's object and tuned.toml's text.");
+  m.def(
+      "_option_fields",
+      [](const std::string& command) {
+        py::list out;
+        for (const auto& t : io::options_of(command).options)
+          out.append(py::dict("key"_a = t.key, "unit"_a = t.unit, "allowed"_a = t.allowed,
+                              "default"_a = t.default_value, "meaning"_a = t.meaning));
+        return out;
+      },
+      "command"_a, "The options of identify, tune or excite as their field list describes them (key, unit, allowed, default, meaning).");
+  m.def(
+      "_check_options",
+      [](const std::string& command, const py::dict& o) {
+        if (command == "identify") (void)identify_options(o);
+        else if (command == "tune") (void)options_from_python<io::TuningOptions>(o, "tune", io::options_of("tune").renamed);
+        else if (command == "excite") (void)options_from_python<io::ExcitationOptions>(o, "excite");
+        else throw py::value_error("no options list for command '" + command + "'");
+      },
+      "command"_a, "options"_a, "Raises the ConfigError the command would raise for these options (nothing else runs).");
+  m.def(
+      "_renamed_options",
+      [](const std::string& command) {
+        py::dict out;
+        for (const auto& r : io::options_of(command).renamed) out[py::str(std::string(r.old_key))] = std::string(r.new_key);
+        return out;
+      },
+      "command"_a, "Old option name → new name for a command.");
 }
 
 }  // namespace dcservo::python

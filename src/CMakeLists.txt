@@ -41,6 +41,7 @@ add_library(dcservo STATIC
   excitation.cpp
   identification.cpp
   tuning.cpp
+  command_options.cpp
   "${_paper_cpp}")
 # The real-time edge (docs/hardware.md): links, runner, virtual motor.
 file(GLOB DCSERVO_RT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp")

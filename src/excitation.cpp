@@ -8,6 +8,7 @@
 #include "dcservo/any_sensor.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/gaussian_noise.hpp"
+#include "dcservo/io/command_options.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/simulation.hpp"
 #include "dcservo/io/text_table.hpp"
@@ -46,6 +47,7 @@ std::vector<double> multisine(const ExcitationOptions& o, std::size_t n, double 
 }  // namespace
 
 MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
+  require_options(o, "excite", Spelling::python);  // the edges check first, in their own spelling
   const double ts = scenario.sample_time_s;
   const double vmax = scenario.motor.voltage_limit_v;
   const double amplitude = o.amplitude_v > 0.0 ? o.amplitude_v : 0.6 * vmax;
@@ -57,11 +59,6 @@ MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
               std::to_string(kMinLogRows) + " samples)");
   require(o.bit_period_s >= ts, src, "--bit-period-s",
           "= " + general(o.bit_period_s) + " s (allowed: ≥ the sample time " + general(ts) + " s)");
-  require(o.angle_range_rad > 0.0, src, "--angle-range-rad", "= " + general(o.angle_range_rad) + " (allowed: > 0)");
-  require(o.current_noise_a >= 0.0, src, "--current-noise-a", "= " + general(o.current_noise_a) + " (allowed: ≥ 0)");
-  require(o.multisine_max_hz > o.multisine_min_hz && o.multisine_min_hz > 0.0, src, "--multisine-max-hz",
-          "needs 0 < --multisine-min-hz < --multisine-max-hz (given " + general(o.multisine_min_hz) + " and " +
-              general(o.multisine_max_hz) + ")");
 
   const auto n = std::size_t(o.duration_s / ts + 0.5);
   const LoopSettings<double> settings = scenario.loop_settings();

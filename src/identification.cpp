@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "dcservo/io/command_options.hpp"
 #include "dcservo/io/text_table.hpp"
 
 namespace dcservo::io {
@@ -391,6 +392,7 @@ void simulate_whole_log(Identification& id, const Params& p, const MotorLog& wor
 }  // namespace
 
 Identification identify(const MotorLog& log, const IdentificationOptions& options) {
+  require_options(options, "identify", Spelling::python);  // the edges check first, in their own spelling
   Identification id;
   const std::size_t n = log.size();
   const double ts = log.sample_time_s > 0.0 ? log.sample_time_s : (log.time_s[n - 1] - log.time_s[0]) / double(n - 1);

@@ -11,6 +11,7 @@
 #include <nlopt.hpp>
 #include <toml++/toml.h>
 
+#include "dcservo/io/command_options.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/parallel_for.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -117,6 +118,7 @@ double trampoline(const std::vector<double>& x, std::vector<double>& /*grad*/, v
 }  // namespace
 
 TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options) {
+  require_options(options, "tune", Spelling::python);  // the edges check first, in their own spelling
   const auto start = std::chrono::steady_clock::now();
   TuningResult result;
   result.options = options;

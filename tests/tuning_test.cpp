@@ -106,7 +106,7 @@ TEST(Tuning, NoFeasibleGainsExitsWithThreeAndWritesNothing) {
   std::ofstream(dir / "s.toml") << "name = \"starved\"\nduration_s = 0.3\n[plant]\nvoltage_limit_v = 0.01\n"
                                    "[reference]\ntype = \"ramp\"\n[[controller]]\ntype = \"pid\"\n";
   const auto r = dcservo::test::run_cli("tune \"" + (dir / "s.toml").string() +
-                                            "\" --global-evaluations 4 --local-evaluations 2 --no-plots --out \"" +
+                                            "\" --global-evaluations-per-gain 4 --local-evaluations-per-gain 2 --no-plots --out \"" +
                                             (dir / "out").string() + "\"", dir);
   EXPECT_EQ(r.status, 3);
   const std::string& text = r.err;

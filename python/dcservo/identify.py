@@ -18,6 +18,7 @@ A, B, C, d); ``tune`` returns tuning.json's object plus ``tuned_toml``
 """
 from __future__ import annotations
 
+import functools
 import io
 import os
 from typing import Any, Iterable, Mapping
@@ -47,6 +48,19 @@ def _options(**kw) -> dict:
     return {k: v for k, v in kw.items() if v is not None}
 
 
+def _refuses_renamed(command: str):
+    """An old keyword of ``command`` raises the ConfigError that names its new name (the CLI's, too)."""
+    def wrap(fn):
+        @functools.wraps(fn)
+        def inner(*args, **kw):
+            old = {k: v for k, v in kw.items() if k in _ext()._renamed_options(command)}
+            if old:
+                _ext()._check_options(command, old)
+            return fn(*args, **kw)
+        return inner
+    return wrap
+
+
 def _log_csv(columns: Mapping[str, Any]) -> str:
     names = [c for c in _LOG_COLUMNS if c in columns]
     data = [np.asarray(columns[c]) for c in names]
@@ -64,14 +78,15 @@ def _parse_log_csv(text: str) -> dict[str, np.ndarray]:
     return {n: (data[:, i].astype(np.int64) if n == "encoder_counts" else data[:, i]) for i, n in enumerate(names)}
 
 
-def excite(scenario: Any, *, signal: str = "prbs", duration_s: float | None = None, amplitude_v: float | None = None,
+def excite(scenario: Any, *, signal: str | None = None, duration_s: float | None = None, amplitude_v: float | None = None,
            bit_period_s: float | None = None, angle_range_rad: float | None = None,
            multisine_min_hz: float | None = None, multisine_max_hz: float | None = None,
            current_noise_a: float | None = None, seed: int | None = None, source: str | None = None) -> dict:
     """An open-loop PRBS or multisine excitation of the scenario's plant and sensor (like ``dcservo excite``).
 
     Returns ``{"log": {column: array}, "truth": {a_per_s, b_rad_per_s2_per_v, coulomb_rad_per_s2, load_rad_per_s2},
-    "csv": log.csv's text}``. Raises ConfigError for a bad scenario or option."""
+    "csv": log.csv's text}``. Raises ConfigError for a bad scenario or option. The keywords, their
+    ranges and defaults (None: the default) are those of docs/command-options.md."""
     arg, is_file, src = _scenario_arg(scenario, source)
     raw = _ext()._excite(arg, is_file, src, _options(
         signal=signal, duration_s=duration_s, amplitude_v=amplitude_v, bit_period_s=bit_period_s,
@@ -89,7 +104,8 @@ def identify(log_or_path: Any, *, counts_per_rev: int | None = None, holdout_fra
     ``log_or_path``: a path to a log CSV, or columns (a dict or a pandas
     DataFrame) named t_s, voltage_v, encoder_counts, angle_rad or theta_meas_rad [, current_a].
     Returns identification.json's object plus ``plant_toml`` and ``fit``.
-    Raises ValueError naming the row or column of a bad log."""
+    Raises ValueError naming the row or column of a bad log, ConfigError for an option out of
+    range (docs/command-options.md; None: the default)."""
     opts = _options(counts_per_rev=counts_per_rev, holdout_fraction=holdout_fraction, resistance_ohm=resistance_ohm,
                     inductance_h=inductance_h, torque_constant_nm_per_a=torque_constant_nm_per_a,
                     backemf_constant_v_s_per_rad=backemf_constant_v_s_per_rad, voltage_limit_v=voltage_limit_v)
@@ -107,17 +123,19 @@ def identify(log_or_path: Any, *, counts_per_rev: int | None = None, holdout_fra
     return out
 
 
+@_refuses_renamed("tune")
 def tune(scenario: Any, *, energy_weight: float | None = None, against: Iterable[Any] = (), seed: int | None = None,
-         jobs: int | None = None, max_saturation: float | None = None, global_evaluations: int | None = None,
-         local_evaluations: int | None = None, source: str | None = None) -> dict:
+         jobs: int | None = None, max_saturation: float | None = None, global_evaluations_per_gain: int | None = None,
+         local_evaluations_per_gain: int | None = None, source: str | None = None) -> dict:
     """Tunes every controller's gains (like ``dcservo tune``); ``against``: more scenario paths.
 
     Returns tuning.json's object plus ``tuned_toml`` (None if a controller
-    found no feasible gains) and ``feasible``."""
+    found no feasible gains) and ``feasible``. ConfigError for an option out of
+    range (docs/command-options.md; None: the default)."""
     arg, is_file, src = _scenario_arg(scenario, source)
     raw = _ext()._tune(arg, is_file, src, [os.fsdecode(a) for a in against], _options(
         energy_weight=energy_weight, seed=seed, jobs=jobs, max_saturation=max_saturation,
-        global_evaluations=global_evaluations, local_evaluations=local_evaluations))
+        global_evaluations_per_gain=global_evaluations_per_gain, local_evaluations_per_gain=local_evaluations_per_gain))
     out = dict(raw["tuning"])
     out["tuned_toml"] = raw["tuned_toml"]
     out["feasible"] = raw["feasible"]

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "options.hpp"
 #include "dcservo/io/excitation.hpp"
 #include "dcservo/io/results_writer.hpp"
 
@@ -22,8 +23,8 @@ using namespace dcservo::io;
 struct ExciteCliOptions {
   std::string scenario_path;
   std::filesystem::path out_dir = "results/excite";
-  std::string signal = "prbs";
   ExcitationOptions excitation;
+  FieldOptions<ExcitationOptions> fields;
   bool quiet = false;
 };
 
@@ -34,19 +35,11 @@ Command add_excite_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("excite", "Simulate an open-loop excitation on a scenario's plant; write a log for identify");
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file (its plant and sensor; controllers are ignored)")->required();
   cmd->add_option("--out", o->out_dir, "Output folder: log.csv, truth.json")->capture_default_str();
-  cmd->add_option("--signal", o->signal, "prbs | multisine")->check(CLI::IsMember({"prbs", "multisine"}))->capture_default_str();
-  cmd->add_option("--duration-s", o->excitation.duration_s, "Length of the log [s]")->capture_default_str();
-  cmd->add_option("--amplitude-v", o->excitation.amplitude_v, "Peak voltage [V] (default 0.6·V_max)");
-  cmd->add_option("--bit-period-s", o->excitation.bit_period_s, "PRBS bit period [s]")->capture_default_str();
-  cmd->add_option("--angle-range-rad", o->excitation.angle_range_rad, "Voltage turned towards 0 outside ±this angle [rad]")->capture_default_str();
-  cmd->add_option("--multisine-min-hz", o->excitation.multisine_min_hz, "Lowest multisine frequency")->capture_default_str();
-  cmd->add_option("--multisine-max-hz", o->excitation.multisine_max_hz, "Highest multisine frequency")->capture_default_str();
-  cmd->add_option("--current-noise-a", o->excitation.current_noise_a, "Std of Gaussian noise on the logged current [A]")->capture_default_str();
-  cmd->add_option("--seed", o->excitation.seed, "Seed of the PRBS and the current noise")->capture_default_str();
+  o->fields.bind(cmd, o->excitation, "excite");
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
   return {cmd, [o] {
+            o->fields.finish();
             const Scenario sc = load_scenario_file(o->scenario_path);
-            o->excitation.signal = o->signal == "multisine" ? ExcitationSignal::multisine : ExcitationSignal::prbs;
             const MotorLog log = excite(sc, o->excitation);
             const FirstOrderTruth truth = first_order_truth(sc.motor);
             OutputDirectory out(o->out_dir);
@@ -58,14 +51,14 @@ Command add_excite_command(CLI::App& app) {
                                       {"coulomb_rad_per_s2", truth.coulomb_rad_per_s2},
                                       {"load_rad_per_s2", truth.load_rad_per_s2},
                                       {"scenario", sc.name},
-                                      {"signal", o->signal},
+                                      {"signal", std::string(enum_text(o->excitation.signal))},
                                       {"seed", o->excitation.seed},
                                       {"samples", log.size()}};
             out.write_text("truth.json", j.dump(2) + "\n");
             out.commit();
             if (!o->quiet)
               std::cout << "wrote " << (o->out_dir / "log.csv").string() << " (" << log.size() << " samples, "
-                        << o->signal << ") and truth.json: A = " << truth.a_per_s << " 1/s, B = "
+                        << enum_text(o->excitation.signal) << ") and truth.json: A = " << truth.a_per_s << " 1/s, B = "
                         << truth.b_rad_per_s2_per_v << " rad/s²/V, C = " << truth.coulomb_rad_per_s2
                         << " rad/s², d = " << truth.load_rad_per_s2 << " rad/s²\n";
             return 0;

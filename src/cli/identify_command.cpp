@@ -11,6 +11,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "options.hpp"
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/identification.hpp"
@@ -25,9 +26,8 @@ using namespace dcservo::io;
 struct IdentifyCliOptions {
   std::string log_path;
   std::filesystem::path out_dir = "results/identify";
-  LogReadOptions read;
-  PlantConstants constants;
-  IdentificationOptions identification;
+  IdentifyOptions options;
+  FieldOptions<IdentifyOptions> fields;
   bool plots = true;
   std::string python = kDefaultPython;
   bool quiet = false;
@@ -49,30 +49,22 @@ Command add_identify_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("identify", "Fit A, B, Coulomb friction and load to a logged run; write a [plant] table");
   cmd->add_option("LOG", o->log_path, "Log CSV: t_s, voltage_v, encoder_counts or angle_rad [, current_a]")->required();
   cmd->add_option("--out", o->out_dir, "Output folder: identification.json, plant.toml, fit.csv, fit.png")->capture_default_str();
-  cmd->add_option("--counts-per-rev", o->read.counts_per_rev, "Encoder counts per revolution")->capture_default_str();
-  cmd->add_option("--voltage-limit-v", o->constants.voltage_limit_v, "V_max: samples at ±V_max count as saturated")->capture_default_str();
-  cmd->add_option("--resistance-ohm", o->constants.resistance_ohm, "Armature resistance R for plant.toml")->capture_default_str();
-  cmd->add_option("--inductance-h", o->constants.inductance_h, "Armature inductance L for plant.toml")->capture_default_str();
-  cmd->add_option("--torque-constant-nm-per-a", o->constants.torque_constant_nm_per_a, "Torque constant k_t")->capture_default_str();
-  cmd->add_option("--backemf-constant-v-s-per-rad", o->constants.backemf_constant_v_s_per_rad, "Back-EMF constant k_m")->capture_default_str();
-  cmd->add_option("--holdout-fraction", o->identification.holdout_fraction, "Share of the log's end kept out of the fit")
-      ->check(CLI::Range(0.05, 0.6))->capture_default_str();
+  o->fields.bind(cmd, o->options, "identify");
   cmd->add_flag("!--no-plots", o->plots, "Do not draw fit.png");
   cmd->add_option("--python", o->python, "Python interpreter with matplotlib")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
   return {cmd, [o] {
-            o->read.voltage_limit_v = o->constants.voltage_limit_v;
-            o->identification.electrical_time_constant_s = o->constants.inductance_h / o->constants.resistance_ohm;
-            o->identification.backemf_constant_v_s_per_rad = o->constants.backemf_constant_v_s_per_rad;
+            o->fields.finish();
+            const IdentifyOptions opt = o->options.resolved();
             MotorLog log;
             try {
-              log = read_motor_log(o->log_path, o->read);
+              log = read_motor_log(o->log_path, opt.read);
             } catch (const LogError& e) {
               std::cerr << "error: " << e.what() << "\n";
               return 2;
             }
-            Identification id = identify(log, o->identification);
-            const MotorParameters<double> motor = identified_motor(id, o->constants, &id.warnings);
+            Identification id = identify(log, opt.fit);
+            const MotorParameters<double> motor = identified_motor(id, opt.constants, &id.warnings);
             OutputDirectory out(o->out_dir);
             out.write_text("identification.json", identification_json(id).dump(2) + "\n");
             out.write_text("plant.toml", plant_toml(motor));
@@ -89,7 +81,7 @@ Command add_identify_command(CLI::App& app) {
               std::cout << "A = " << pm(id.a_per_s) << " 1/s\nB = " << pm(id.b_rad_per_s2_per_v)
                         << " rad/s²/V\nC = " << pm(id.coulomb_rad_per_s2) << " rad/s² (Coulomb)\nd = "
                         << pm(id.load_rad_per_s2) << " rad/s² (load)\nfit on the held-out "
-                        << std::lround(100 * o->identification.holdout_fraction) << " %: " << id.fit_percent << " %\n";
+                        << std::lround(100 * opt.fit.holdout_fraction) << " %: " << id.fit_percent << " %\n";
               for (const auto& w : id.warnings) std::cout << "warning: " << w << "\n";
               std::cout << "wrote " << (o->out_dir / "identification.json").string() << ", plant.toml, fit.csv"
                         << (plotted ? ", fit.png" : "") << "\n";

@@ -1,6 +1,7 @@
 // `dcservo keys`: every scenario key with its range and default, as the
 // Markdown reference (docs/scenario-keys.md) or, with --no-markdown, as one
-// plain aligned table for a terminal.
+// plain aligned table for a terminal; with --options, the commands' options
+// (docs/command-options.md, from their field lists: command_options.hpp).
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "dcservo/io/command_options.hpp"
 #include "dcservo/io/scenario_schema.hpp"
 #include "dcservo/io/text_table.hpp"
 
@@ -53,12 +55,19 @@ std::string schema_plain() {
 
 Command add_keys_command(CLI::App& app) {
   auto markdown = std::make_shared<bool>(true);
+  auto options = std::make_shared<bool>(false);
   auto* keys = app.add_subcommand("keys", "Print every scenario key with its range and default");
+  keys->add_flag("--options", *options,
+                 "Print the options of identify, tune and excite instead (docs/command-options.md, Markdown)");
   keys->add_flag_callback("--markdown", [markdown] { *markdown = true; },
                           "Print the Markdown reference of docs/scenario-keys.md (what runs without flags)");
   keys->add_flag_callback("--no-markdown", [markdown] { *markdown = false; },
                           "Print one plain table for a terminal instead (long cells wrap)");
-  return {keys, [markdown] {
+  return {keys, [markdown, options] {
+            if (*options) {
+              std::cout << io::options_markdown();
+              return 0;
+            }
             std::cout << (*markdown ? io::schema_markdown() : schema_plain());
             return 0;
           }};

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "options.hpp"
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/config_error.hpp"
@@ -39,6 +40,7 @@ struct TuneCliOptions {
   std::vector<std::string> against;
   std::filesystem::path out_dir = "results/tune";
   TuningOptions tuning;
+  FieldOptions<TuningOptions> fields;
   bool plots = true;
   std::string python = kDefaultPython;
   bool quiet = false;
@@ -67,20 +69,12 @@ Command add_tune_command(CLI::App& app) {
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file whose controllers are tuned")->required();
   cmd->add_option("--against", o->against, "More scenarios (motors, loads, sensors) the mean runs over");
   cmd->add_option("--out", o->out_dir, "Output folder: tuned.toml, tuning.json, pareto.csv, pareto.png")->capture_default_str();
-  cmd->add_option("--energy-weight", o->tuning.energy_weight, "W in J = rms_error_deg + W·energy_paper_j [deg/J]")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd->add_option("--max-saturation", o->tuning.max_saturation, "Largest saturation_fraction allowed")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--global-evaluations", o->tuning.global_evaluations_per_gain, "DIRECT-L evaluations per gain")
-      ->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--local-evaluations", o->tuning.local_evaluations_per_gain, "BOBYQA evaluations per gain")
-      ->check(CLI::Range(0, 100000))->capture_default_str();
-  cmd->add_option("--seed", o->tuning.seed, "Seed (nlopt::srand)")->capture_default_str();
-  cmd->add_option("--jobs", o->tuning.jobs, "Threads (0: all cores)")->capture_default_str();
+  o->fields.bind(cmd, o->tuning, "tune", io::options_of("tune").renamed);
   cmd->add_flag("!--no-plots", o->plots, "Do not draw pareto.png");
   cmd->add_option("--python", o->python, "Python interpreter with matplotlib")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
   return {cmd, [o] {
+            o->fields.finish();
             const std::string text = read_text(o->scenario_path);
             std::vector<Scenario> set{load_scenario_string(text, o->scenario_path)};
             for (const auto& path : o->against) set.push_back(load_scenario_file(path));

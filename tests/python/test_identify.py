@@ -61,10 +61,10 @@ def test_tune_matches_the_cli_and_its_toml_loads(cli, tmp_path):
     short = dict(LAB, duration_s=0.5, sensor={"model": "ideal"})
     scenario = tmp_path / "short.toml"
     scenario.write_text(dcservo.to_toml(short))
-    args = ("--global-evaluations", "6", "--local-evaluations", "3")
+    args = ("--global-evaluations-per-gain", "6", "--local-evaluations-per-gain", "3")
     run_cli(cli, "tune", str(scenario), *args, "--no-plots", "--out", str(tmp_path / "tune"))
     from_cli = load_json(tmp_path / "tune" / "tuning.json")
-    from_py = dcservo.tune(scenario, global_evaluations=6, local_evaluations=3)
+    from_py = dcservo.tune(scenario, global_evaluations_per_gain=6, local_evaluations_per_gain=3)
     for a, b in zip(from_py["controllers"], from_cli["controllers"]):
         assert a["tuned_gains"] == b["tuned_gains"]
         assert a["objective_after"] <= a["objective_before"]

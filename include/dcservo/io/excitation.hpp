@@ -21,6 +21,7 @@
 
 #include "dcservo/io/motor_log.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo::io {
 
@@ -38,6 +39,37 @@ struct ExcitationOptions {
   double current_noise_a = 0.0;
   std::uint64_t seed = 1;
 };
+
+constexpr auto enum_table(EnumTag<ExcitationSignal>) noexcept {
+  return std::array{EnumText<ExcitationSignal>{"prbs", ExcitationSignal::prbs},
+                    EnumText<ExcitationSignal>{"multisine", ExcitationSignal::multisine}};
+}
+
+/// The options of `dcservo excite` / dcservo.excite (command_options.hpp).
+constexpr auto fields(FieldsOf<ExcitationOptions>) noexcept {
+  using O = ExcitationOptions;
+  namespace r = ranges;
+  return std::tuple{
+      field("signal", &O::signal, "", r::real, "Excitation: a PRBS or a Schroeder multisine"),
+      field("duration_s", &O::duration_s, "s", r::positive, "Length of the log"),
+      field("amplitude_v", &O::amplitude_v, "V", r::nonnegative, "Peak voltage (0: 0.6·V_max)"),
+      field("bit_period_s", &O::bit_period_s, "s", r::positive, "PRBS bit period"),
+      field("angle_range_rad", &O::angle_range_rad, "rad", r::positive,
+            "Voltage turned towards 0 outside ±this angle"),
+      field("multisine_min_hz", &O::multisine_min_hz, "Hz", r::positive, "Lowest multisine frequency"),
+      field("multisine_max_hz", &O::multisine_max_hz, "Hz", r::positive, "Highest multisine frequency"),
+      field("current_noise_a", &O::current_noise_a, "A", r::nonnegative,
+            "Std of Gaussian noise on the logged current"),
+      field("seed", &O::seed, "", r::nonnegative, "Seed of the PRBS and the current noise"),
+  };
+}
+static_assert(lists_every_member<ExcitationOptions>());
+
+constexpr Violation relations(const ExcitationOptions& o) noexcept {
+  if (!(o.multisine_min_hz < o.multisine_max_hz))
+    return {"multisine_max_hz", o.multisine_max_hz, {}, "needs multisine_min_hz < multisine_max_hz"};
+  return {};
+}
 
 /// The first-order model of docs/model.md §11 that the plant implies (the identification's truth).
 struct FirstOrderTruth {

@@ -39,6 +39,7 @@
 
 #include "dcservo/io/motor_log.hpp"
 #include "dcservo/motor_parameters.hpp"
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo::io {
 
@@ -93,6 +94,61 @@ struct PlantConstants {
   double backemf_constant_v_s_per_rad = QubeServo2::backemf_constant_v_s_per_rad;
   double voltage_limit_v = QubeServo2::voltage_limit_v;
 };
+
+/// Everything `dcservo identify` / dcservo.identify takes: how the log is read,
+/// the motor constants, the fit. resolved() derives what the other parts take
+/// from the constants (V_max for the log, τ_e = L/R and k_m for the fit).
+struct IdentifyOptions {
+  LogReadOptions read;
+  PlantConstants constants;
+  IdentificationOptions fit;
+  [[nodiscard]] IdentifyOptions resolved() const noexcept {
+    IdentifyOptions o = *this;
+    o.read.voltage_limit_v = constants.voltage_limit_v;
+    o.fit.electrical_time_constant_s = constants.inductance_h / constants.resistance_ohm;
+    o.fit.backemf_constant_v_s_per_rad = constants.backemf_constant_v_s_per_rad;
+    return o;
+  }
+};
+
+/// The options of identify (command_options.hpp): the log's, the constants', the fit's.
+constexpr auto fields(FieldsOf<LogReadOptions>) noexcept {
+  using O = LogReadOptions;
+  return std::tuple{
+      field("counts_per_rev", &O::counts_per_rev, "", ranges::closed(1, 1 << 30), "Encoder counts per revolution"),
+      internal(&O::voltage_limit_v, "the constants' voltage_limit_v (IdentifyOptions::resolved)"),
+  };
+}
+constexpr auto fields(FieldsOf<PlantConstants>) noexcept {
+  using O = PlantConstants;
+  namespace r = ranges;
+  return std::tuple{
+      field("voltage_limit_v", &O::voltage_limit_v, "V", r::positive, "V_max: samples at ±V_max count as saturated"),
+      field("resistance_ohm", &O::resistance_ohm, "ohm", r::positive, "Armature resistance R for plant.toml"),
+      field("inductance_h", &O::inductance_h, "H", r::nonnegative, "Armature inductance L for plant.toml"),
+      field("torque_constant_nm_per_a", &O::torque_constant_nm_per_a, "N·m/A", r::positive, "Torque constant k_t"),
+      field("backemf_constant_v_s_per_rad", &O::backemf_constant_v_s_per_rad, "V·s/rad", r::positive,
+            "Back-EMF constant k_m"),
+  };
+}
+constexpr auto fields(FieldsOf<IdentificationOptions>) noexcept {
+  using O = IdentificationOptions;
+  return std::tuple{
+      field("holdout_fraction", &O::holdout_fraction, "", ranges::closed(0.05, 0.6),
+            "Share of the log's end kept out of the fit"),
+      internal(&O::filter_bandwidth_rad_per_s, "λ of the state variable filter"),
+      internal(&O::max_iterations, "Levenberg–Marquardt iterations at most"),
+      internal(&O::electrical_time_constant_s, "τ_e = L/R (IdentifyOptions::resolved)"),
+      internal(&O::backemf_constant_v_s_per_rad, "k_m (IdentifyOptions::resolved)"),
+  };
+}
+constexpr auto fields(FieldsOf<IdentifyOptions>) noexcept {
+  using O = IdentifyOptions;
+  return std::tuple{internal(&O::read, "how the log is read"), internal(&O::constants, "motor constants"),
+                    internal(&O::fit, "the fit")};
+}
+static_assert(lists_every_member<LogReadOptions>() && lists_every_member<PlantConstants>() &&
+              lists_every_member<IdentificationOptions>() && lists_every_member<IdentifyOptions>());
 
 /// Physical parameters from an identification: J = k_t/(B R), b = A J − k_t k_m/R,
 /// τ_c = C J, τ_load = d J (b and τ_c clipped at 0, with a warning added).

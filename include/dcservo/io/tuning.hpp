@@ -31,6 +31,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo::io {
 
@@ -47,6 +48,25 @@ struct TuningOptions {
   /// Called after each evaluation (from any thread, serialised): evaluations so far, total planned.
   std::function<void(int, int)> progress;
 };
+
+/// The options of `dcservo tune` / dcservo.tune (command_options.hpp).
+inline auto fields(FieldsOf<TuningOptions>) noexcept {
+  using O = TuningOptions;
+  namespace r = ranges;
+  return std::tuple{
+      field("energy_weight", &O::energy_weight, "deg/J", r::nonnegative,
+            "W in J = rms_error_deg + W·energy_paper_j"),
+      field("max_saturation", &O::max_saturation, "", r::closed(0.0, 1.0), "Largest saturation_fraction allowed"),
+      field("global_evaluations_per_gain", &O::global_evaluations_per_gain, "", r::closed(1, 100000),
+            "DIRECT-L evaluations per gain"),
+      field("local_evaluations_per_gain", &O::local_evaluations_per_gain, "", r::closed(0, 100000),
+            "BOBYQA evaluations per gain"),
+      field("seed", &O::seed, "", r::nonnegative, "Seed (nlopt::srand)"),
+      field("jobs", &O::jobs, "", r::closed(0, 4096), "Threads (0: every hardware thread)"),
+      internal(&O::pareto_weights, "W of the Pareto points reported"),
+      internal(&O::progress, "called after each evaluation"),
+  };
+}
 
 struct GainBound {
   std::string name;
