@@ -18,43 +18,55 @@
 
 namespace dcservo::io {
 
+namespace {
+using ControllerType::pid, ControllerType::lqr, ControllerType::smc_fixed, ControllerType::smc_adaptive;
+// The tunable gains of every controller type, once: name in reports, TOML key
+// (and element of an array key), search bounds, and the member it sets.
+// gain_bounds, get_gains, set_gains and tuned.toml all read this list.
+constexpr TunableGain kTunableGains[] = {
+    {pid, "kp", "kp", -1, 0.1, 100.0, [](ControllerSpec& s) -> double& { return s.pid()->kp; }},
+    {pid, "ki", "ki", -1, 0.01, 1000.0, [](ControllerSpec& s) -> double& { return s.pid()->ki; }},
+    {pid, "kd", "kd", -1, 0.001, 10.0, [](ControllerSpec& s) -> double& { return s.pid()->kd; }},
+    {lqr, "q[0]", "q", 0, 1.0, 1e7, [](ControllerSpec& s) -> double& { return s.lqr()->weights.q[0]; }},
+    {lqr, "q[1]", "q", 1, 1e-3, 1e4, [](ControllerSpec& s) -> double& { return s.lqr()->weights.q[1]; }},
+    {smc_fixed, "c", "c", -1, 1.0, 300.0, [](ControllerSpec& s) -> double& { return s.smc()->c; }},
+    {smc_fixed, "rho", "rho", -1, 1.0, 5000.0, [](ControllerSpec& s) -> double& { return s.smc()->rho; }},
+    {smc_adaptive, "c", "c", -1, 1.0, 300.0, [](ControllerSpec& s) -> double& { return s.smc()->c; }},
+    {smc_adaptive, "r", "r", -1, 0.01, 10.0,
+     [](ControllerSpec& s) -> double& { return s.smc()->self_tuning.increase_ratio; }},
+    {smc_adaptive, "alpha", "alpha", -1, 0.01, 1000.0,
+     [](ControllerSpec& s) -> double& { return s.smc()->self_tuning.reduction; }},
+    {smc_adaptive, "rho_min", "rho_min", -1, 0.01, 1000.0,
+     [](ControllerSpec& s) -> double& { return s.smc()->self_tuning.rho_min; }},
+};
+}  // namespace
+
+std::span<const TunableGain> tunable_gains(ControllerType type) noexcept {
+  const TunableGain* first = std::begin(kTunableGains);
+  while (first != std::end(kTunableGains) && first->type != type) ++first;
+  const TunableGain* last = first;
+  while (last != std::end(kTunableGains) && last->type == type) ++last;
+  return {first, last};
+}
+
 std::vector<GainBound> gain_bounds(ControllerType type) {
-  switch (type) {
-    case ControllerType::pid: return {{"kp", 0.1, 100.0}, {"ki", 0.01, 1000.0}, {"kd", 0.001, 10.0}};
-    case ControllerType::lqr: return {{"q[0]", 1.0, 1e7}, {"q[1]", 1e-3, 1e4}};
-    case ControllerType::smc_fixed: return {{"c", 1.0, 300.0}, {"rho", 1.0, 5000.0}};
-    case ControllerType::smc_adaptive:
-      return {{"c", 1.0, 300.0}, {"r", 0.01, 10.0}, {"alpha", 0.01, 1000.0}, {"rho_min", 0.01, 1000.0}};
-  }
-  return {};
+  std::vector<GainBound> out;
+  for (const auto& g : tunable_gains(type)) out.push_back({std::string(g.name), g.lower, g.upper});
+  return out;
 }
 
 std::vector<double> get_gains(const ControllerSpec& s) {
-  if (const auto* p = s.pid()) return {p->kp, p->ki, p->kd};
-  if (const auto* p = s.lqr()) return {p->weights.q[0], p->weights.q[1]};
-  const auto& p = *s.smc();
-  if (p.mode == SwitchingGainMode::fixed) return {p.c, p.rho};
-  return {p.c, p.self_tuning.increase_ratio, p.self_tuning.reduction, p.self_tuning.rho_min};
+  std::vector<double> out;
+  // The accessors only read here; one accessor per gain serves reading and writing.
+  for (const auto& g : tunable_gains(s.type())) out.push_back(g.member(const_cast<ControllerSpec&>(s)));
+  return out;
 }
 
 void set_gains(ControllerSpec& s, const std::vector<double>& g, const std::string& source) {
-  assert(g.size() == gain_bounds(s.type()).size());
-  if (auto* pid = s.pid()) {
-    pid->kp = g[0];
-    pid->ki = g[1];
-    pid->kd = g[2];
-  } else if (auto* lqr = s.lqr()) {
-    lqr->weights.q = {g[0], g[1]};
-    lqr->gains = nominal_lqr(lqr->weights, source);
-  } else if (auto* smc = s.smc(); smc->mode == SwitchingGainMode::fixed) {
-    smc->c = g[0];
-    smc->rho = g[1];
-  } else {
-    smc->c = g[0];
-    smc->self_tuning.increase_ratio = g[1];
-    smc->self_tuning.reduction = g[2];
-    smc->self_tuning.rho_min = g[3];
-  }
+  const auto gains = tunable_gains(s.type());
+  assert(g.size() == gains.size());
+  for (std::size_t i = 0; i < gains.size(); ++i) gains[i].member(s) = g[i];
+  if (auto* l = s.lqr()) l->gains = nominal_lqr(l->weights, source);  // K follows Q (resolved, not tuned)
 }
 
 bool TuningResult::any_infeasible() const {
@@ -211,25 +223,19 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
 
 namespace {
 
-/// TOML keys of the gains, in gain_bounds order (q[0], q[1] share the array q).
+/// The gains as the tunable_gains list names them in TOML (elements of one key form its array).
 void write_gains(toml::table& t, ControllerType type, const std::vector<double>& g) {
-  switch (type) {
-    case ControllerType::pid:
-      t.insert_or_assign("kp", g[0]);
-      t.insert_or_assign("ki", g[1]);
-      t.insert_or_assign("kd", g[2]);
-      break;
-    case ControllerType::lqr: t.insert_or_assign("q", toml::array{g[0], g[1]}); break;
-    case ControllerType::smc_fixed:
-      t.insert_or_assign("c", g[0]);
-      t.insert_or_assign("rho", g[1]);
-      break;
-    case ControllerType::smc_adaptive:
-      t.insert_or_assign("c", g[0]);
-      t.insert_or_assign("r", g[1]);
-      t.insert_or_assign("alpha", g[2]);
-      t.insert_or_assign("rho_min", g[3]);
-      break;
+  const auto gains = tunable_gains(type);
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    if (gains[i].element < 0) {
+      t.insert_or_assign(gains[i].toml_key, g[i]);
+      continue;
+    }
+    toml::array a;
+    const std::string_view key = gains[i].toml_key;
+    for (; i < gains.size() && gains[i].element >= 0 && gains[i].toml_key == key; ++i) a.push_back(g[i]);
+    --i;
+    t.insert_or_assign(gains[i].toml_key, std::move(a));
   }
 }
 

@@ -8,6 +8,7 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -112,6 +113,43 @@ TEST(Tuning, NoFeasibleGainsExitsWithThreeAndWritesNothing) {
   const std::string& text = r.err;
   EXPECT_NE(text.find("kp = "), std::string::npos) << text;  // the gains it tried
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace
+
+namespace {
+
+// The tunable-gain list (tunable_gains): each entry sets its own member (no two
+// entries share one), get_gains reads back what set_gains wrote, and tuned.toml
+// written from the list loads back through the scenario loader to the same gains.
+TEST(Tuning, EachTunableGainIsItsOwnMemberAndRoundTripsThroughToml) {
+  const std::string four = kScenario + "[[controller]]\ntype = \"smc-fixed\"\nname = \"smc-fixed\"\n";
+  Scenario sc = load_scenario_string(four, "s.toml");
+  TuningResult r;
+  for (auto& spec : sc.controllers) {
+    const auto gains = tunable_gains(spec.type());
+    ASSERT_FALSE(gains.empty());
+    ASSERT_EQ(gains.size(), gain_bounds(spec.type()).size());
+    std::vector<double> g;
+    for (std::size_t i = 0; i < gains.size(); ++i) g.push_back(std::sqrt(gains[i].lower * gains[i].upper) * (1.0 + 0.01 * i));
+    for (std::size_t i = 0; i < gains.size(); ++i) {  // changing gain i moves only get_gains()[i]
+      ControllerSpec s = spec;
+      std::vector<double> before = get_gains(s);
+      before[i] = g[i];
+      set_gains(s, before, "s.toml");
+      EXPECT_EQ(get_gains(s), before) << gains[i].name;
+    }
+    set_gains(spec, g, "s.toml");
+    EXPECT_EQ(get_gains(spec), g);
+    ControllerTuning ct;
+    ct.type = spec.type();
+    ct.tuned.gains = g;
+    r.controllers.push_back(ct);
+  }
+  const Scenario back = load_scenario_string(tuned_toml(four, r), "tuned.toml");
+  ASSERT_EQ(back.controllers.size(), sc.controllers.size());
+  for (std::size_t c = 0; c < back.controllers.size(); ++c)
+    EXPECT_EQ(get_gains(back.controllers[c]), r.controllers[c].tuned.gains) << c;
 }
 
 }  // namespace

@@ -25,7 +25,9 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -67,6 +69,20 @@ inline auto fields(FieldsOf<TuningOptions>) noexcept {
       internal(&O::progress, "called after each evaluation"),
   };
 }
+
+/// One tunable gain of a controller type: its name in reports ("q[0]"), its
+/// TOML key and element (−1: a scalar key), search bounds, and the member it is.
+/// The elements of an array key are listed together, in element order.
+struct TunableGain {
+  ControllerType type;
+  std::string_view name;
+  std::string_view toml_key;
+  int element;
+  double lower, upper;
+  double& (*member)(ControllerSpec&);
+};
+/// The tunable gains of `type`, in search order (the one list; src/tuning.cpp).
+[[nodiscard]] std::span<const TunableGain> tunable_gains(ControllerType type) noexcept;
 
 struct GainBound {
   std::string name;
