@@ -7,6 +7,7 @@
 #include "dcservo/io/identification.hpp"
 #include "dcservo/io/scenario_schema.hpp"
 #include "dcservo/io/tuning.hpp"
+#include "rt_option_fields.hpp"
 
 namespace dcservo::io {
 
@@ -110,6 +111,8 @@ const std::vector<CommandOptions>& command_options() {
        option_texts<TuningOptions>(),
        {{"global_evaluations", "global_evaluations_per_gain"}, {"local_evaluations", "local_evaluations_per_gain"}}},
       {"excite", option_texts<ExcitationOptions>(), {}},
+      {"rt", option_texts<rt::RtOptions>(), {}},
+      {"virtual-motor", option_texts<rt::VirtualMotorOptions>(), {}},
   };
   return all;
 }

@@ -64,7 +64,8 @@ class CommandOptionsTest : public ::testing::Test {
 };
 
 TEST_F(CommandOptionsTest, HelpListsExactlyTheFieldListsOptions) {
-  const std::set<std::string> cli_only = {"--help", "--out", "--python", "--quiet", "--no-plots", "--against"};
+  const std::set<std::string> cli_only = {"--help",     "--out",    "--python",      "--quiet",   "--no-plots",
+                                          "--against",  "--hardware", "--listen", "--no-realtime", "--lockstep"};
   for (const auto& c : command_options()) {
     const auto r = run(std::string(c.command) + " --help");
     ASSERT_EQ(r.status, 0) << c.command;

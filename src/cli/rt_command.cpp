@@ -4,32 +4,33 @@
 #include <memory>
 
 #include "command.hpp"
+#include "options.hpp"
+#include "rt_option_fields.hpp"
 #include "rt/runner.hpp"
 
 namespace dcservo::cli {
 
 Command add_rt_command(CLI::App& app) {
-  auto o = std::make_shared<rt::RtOptions>();
+  struct Options {
+    rt::RtOptions rt;
+    FieldOptions<rt::RtOptions> fields;
+  };
+  auto holder = std::make_shared<Options>();
+  rt::RtOptions* o = &holder->rt;
   auto* cmd = app.add_subcommand("rt", "Run the scenario's first controller against hardware in real time");
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file")->required();
   cmd->add_option("--hardware", o->hardware, "udp://HOST:PORT or serial://DEVICE[?baud=N] (docs/hardware.md)")
       ->required();
   cmd->add_option("--out", o->out_dir, "Output folder: log.csv, summary.json, fig_jitter.png")->capture_default_str();
-  cmd->add_option("--silent-periods", o->silent_periods, "Watchdog: periods without an answer before 0 V and stop")
-      ->capture_default_str();
-  cmd->add_option("--fault-periods", o->fault_periods, "Watchdog: periods in a row with a fault before 0 V and stop")
-      ->capture_default_str();
-  cmd->add_option("--lag-periods", o->lag_periods_max, "Stop when the loop falls this many periods behind")
-      ->capture_default_str();
-  cmd->add_option("--answer-timeout", o->answer_timeout_periods, "Wait for the encoder at most this share of Ts")
-      ->capture_default_str();
-  cmd->add_option("--hello-timeout", o->hello_timeout_s, "Seconds to wait for the board's hello")->capture_default_str();
-  cmd->add_option("--priority", o->priority, "SCHED_FIFO priority when permitted")->capture_default_str();
+  holder->fields.bind(cmd, holder->rt, "rt");
   cmd->add_flag("!--no-realtime", o->realtime, "Do not ask for SCHED_FIFO and mlockall");
   cmd->add_flag("!--no-plots", o->plots, "Do not draw fig_jitter.png");
   cmd->add_option("--python", o->python, "Python interpreter with matplotlib")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print only errors and notices");
-  return {cmd, [o] { return rt::run_rt(*o); }};
+  return {cmd, [holder] {
+            holder->fields.finish();
+            return rt::run_rt(holder->rt);
+          }};
 }
 
 }  // namespace dcservo::cli

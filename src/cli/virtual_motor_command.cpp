@@ -4,32 +4,32 @@
 #include <memory>
 
 #include "command.hpp"
+#include "options.hpp"
+#include "rt_option_fields.hpp"
 #include "rt/virtual_motor.hpp"
 
 namespace dcservo::cli {
 
 Command add_virtual_motor_command(CLI::App& app) {
-  auto o = std::make_shared<rt::VirtualMotorOptions>();
+  struct Options {
+    rt::VirtualMotorOptions motor;
+    FieldOptions<rt::VirtualMotorOptions> fields;
+  };
+  auto holder = std::make_shared<Options>();
+  rt::VirtualMotorOptions* o = &holder->motor;
   auto* cmd = app.add_subcommand("virtual-motor", "Serve a scenario's plant and encoder in real time over UDP");
   cmd->add_option("SCENARIO", o->scenario_path, "Scenario TOML file")->required();
   cmd->add_option("--listen", o->listen, "udp://HOST:PORT to listen on")->required();
-  cmd->add_option("--drop", o->drop_fraction, "Drop this fraction of incoming datagrams (seeded)")->capture_default_str();
-  cmd->add_option("--delay", o->delay_s, "Delay every answer by this many seconds")->capture_default_str();
-  cmd->add_option("--stop-after", o->stop_after, "Stop answering after N sample requests (-1: never)")
-      ->capture_default_str();
-  cmd->add_option("--die-after", o->die_after, "Kill this process (SIGKILL) at sample request N+1 (-1: never)")
-      ->capture_default_str();
-  cmd->add_option("--fault-after", o->fault_after, "Report a driver fault after N sample requests (-1: never)")
-      ->capture_default_str();
-  cmd->add_option("--idle-timeout", o->idle_timeout_s, "Exit after this many seconds without a datagram")
-      ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the packet dropper")->capture_default_str();
+  holder->fields.bind(cmd, holder->motor, "virtual-motor");
   cmd->add_option("--protocol-version", o->protocol_version, "Answer the hello with this version (tests)")
       ->group("");
   cmd->add_flag("--lockstep", o->lockstep, "Advance one period per sample request instead of per Ts of the clock");
   cmd->add_flag("!--no-realtime", o->realtime, "Do not ask for SCHED_FIFO");
   cmd->add_flag("--quiet", o->quiet, "Print nothing");
-  return {cmd, [o] { return rt::run_virtual_motor(*o); }};
+  return {cmd, [holder] {
+            holder->fields.finish();
+            return rt::run_virtual_motor(holder->motor);
+          }};
 }
 
 }  // namespace dcservo::cli
