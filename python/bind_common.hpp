@@ -1,5 +1,6 @@
 // python/bind_common.hpp — what the binding files share: number text, the
-// ValueError of a bad argument, and check() (parameter_fields.hpp) as that error.
+// ValueError of a bad argument, check() (parameter_fields.hpp) as that error,
+// and the one dict of a controller's signals.
 #pragma once
 
 #include <sstream>
@@ -7,6 +8,7 @@
 
 #include <pybind11/pybind11.h>
 
+#include "dcservo/control_input.hpp"
 #include "dcservo/io/scenario_schema.hpp"
 #include "dcservo/parameter_fields.hpp"
 
@@ -36,6 +38,15 @@ inline void require(const Violation& v) {
   std::string what = key + " = " + num(v.value) + " (allowed: " + io::allowed_text(s) + ")";
   if (!v.rule.empty()) what += ": " + std::string(v.rule);
   bad(what);
+}
+
+/// A controller's internal signals as the one Python dict both step APIs return
+/// (NaN: not a signal of that controller).
+inline py::dict signals_dict(const ControllerSignals<double>& s) {
+  using namespace pybind11::literals;
+  return py::dict("e1_rad"_a = s.angle_error_rad, "e2_rad_per_s"_a = s.velocity_error_rad_per_s,
+                  "sigma"_a = s.sliding_variable, "rho"_a = s.switching_gain, "a_hat_per_s"_a = s.estimate_a_per_s,
+                  "b_hat"_a = s.estimate_b, "d_hat_rad_per_s2"_a = s.load_estimate_rad_per_s2);
 }
 
 /// The value of E named `text`, else ValueError "what 'text' (allowed: a, b)".

@@ -42,13 +42,6 @@ RlsParameters<double> rls_parameters(Pair forgetting, Pair initial_estimate, Pai
   return p;
 }
 
-template <typename C>
-py::dict signals_dict(const C& c) {
-  const auto& s = c.signals();
-  return py::dict("e1_rad"_a = s.angle_error_rad, "e2_rad_per_s"_a = s.velocity_error_rad_per_s,
-                  "sigma"_a = s.sliding_variable, "rho"_a = s.switching_gain, "a_hat_per_s"_a = s.estimate_a_per_s,
-                  "b_hat"_a = s.estimate_b, "d_hat_rad_per_s2"_a = s.load_estimate_rad_per_s2);
-}
 
 template <typename C, typename Cls>
 void bind_update(Cls& cls) {
@@ -63,7 +56,7 @@ void bind_update(Cls& cls) {
   cls.def("step", fn, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3,
           "Same as update.");
   cls.def("reset", &C::reset, "Back to the initial state (parameters kept).");
-  cls.def("signals", [](const C& c) { return signals_dict(c); },
+  cls.def("signals", [](const C& c) { return signals_dict(c.signals()); },
           "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho, a_hat_per_s, b_hat, d_hat_rad_per_s2} (NaN: n/a).");
   cls.def_property_readonly("e1", [](const C& c) { return c.signals().angle_error_rad; }, "e₁ = θ_d − θ_m [rad]");
   cls.def_property_readonly("e2", [](const C& c) { return c.signals().velocity_error_rad_per_s; },

@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include "bind.hpp"
+#include "bind_common.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/controller.hpp"
 #include "dcservo/io/scenario.hpp"
@@ -28,12 +29,6 @@ struct StepController {
   io::ControllerSpec spec;
   AnyController<double> controller;
 };
-
-py::dict signal_dict(const ControllerSignals<double>& s) {
-  return py::dict("e1_rad"_a = s.angle_error_rad, "e2_rad_per_s"_a = s.velocity_error_rad_per_s,
-                  "sigma"_a = s.sliding_variable, "rho"_a = s.switching_gain, "a_hat_per_s"_a = s.estimate_a_per_s,
-                  "b_hat"_a = s.estimate_b);
-}
 
 const SlidingModeController<double>* smc_of(const StepController& c) {
   return std::get_if<SlidingModeController<double>>(&c.controller.variant());
@@ -99,7 +94,7 @@ void bind_notebook(py::module_& m) {
            "One sample k: v_cmd(k) [V] from θ_m [rad], ω_m [rad/s], the reference at t_k, the voltage v(k−1) [V] "
            "applied over the last period and Ts [s]. Clamp the result yourself (limit_voltage).")
       .def("reset", [](StepController& c) { c.controller.reset(); }, "Back to the initial state.")
-      .def("signals", [](const StepController& c) { return signal_dict(c.controller.signals()); },
+      .def("signals", [](const StepController& c) { return signals_dict(c.controller.signals()); },
            "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho [rad/s²], a_hat_per_s [1/s], "
            "b_hat [rad/s² per V]} (NaN: not defined for this controller).")
       .def_property_readonly("type", [](const StepController& c) { return std::string(io::to_string(c.spec.type())); },

@@ -24,9 +24,8 @@ namespace {
 // Keyword defaults are the structs' member initialisers.
 const EncoderParameters<double> kEncoder{};
 const ReferenceComponent<double> kComponent{};
-}  // namespace
 
-void bind_plant(py::module_& m) {
+void bind_motor(py::module_& m) {
   // ---------------------------------------------------------------- plant
   py::class_<MotorParameters<double>>(m, "MotorParameters",
                                       "Physical parameters of the motor (docs/model.md §1); defaults: qube-servo-2, "
@@ -112,6 +111,9 @@ void bind_plant(py::module_& m) {
       .def_property_readonly("current_a", [](const DcMotor<double>& d) { return d.state().current_a; })
       .def("stored_energy_j", &DcMotor<double>::stored_energy_j);
 
+}
+
+void bind_sensors(py::module_& m) {
   // ---------------------------------------------------------------- sensors
   py::class_<Measurement<double>>(m, "Measurement", "What a controller sees: θ_m [rad], ω_m [rad/s].")
       .def(py::init([](double a, double w) { return Measurement<double>{a, w}; }), "angle_rad"_a = 0.0,
@@ -148,6 +150,9 @@ void bind_plant(py::module_& m) {
       .def("quantise", &EncoderSensor<double>::quantise, "angle_rad"_a)
       .def_property_readonly("count_size_rad", &EncoderSensor<double>::count_size_rad);
 
+}
+
+void bind_references(py::module_& m) {
   // ---------------------------------------------------------------- references
   py::class_<ReferenceSample<double>>(m, "ReferenceSample", "θ_d [rad], ω_d [rad/s], ω̇_d [rad/s²] at one instant.")
       .def(py::init([](double a, double w, double dw) { return ReferenceSample<double>{a, w, dw}; }),
@@ -218,6 +223,9 @@ void bind_plant(py::module_& m) {
       .def_property_readonly("offset_rad", &Reference<double>::offset_rad)
       .def_property_readonly("size", &Reference<double>::size);
 
+}
+
+void bind_voltage_limit(py::module_& m) {
   // ---------------------------------------------------------------- voltage limit
   py::class_<LimitedVoltage<double>>(m, "LimitedVoltage", "The applied voltage and what the limiter did.")
       .def_readonly("voltage_v", &LimitedVoltage<double>::voltage_v)
@@ -231,6 +239,15 @@ void bind_plant(py::module_& m) {
       });
   m.def("limit_voltage", &limit_voltage<double>, "command_v"_a, "limit_v"_a = 5.0,
         "v = clamp(v_cmd, ±V_max); a non-finite command gives 0 V and non_finite_command (docs/model.md §4).");
+}
+
+}  // namespace
+
+void bind_plant(py::module_& m) {
+  bind_motor(m);
+  bind_sensors(m);
+  bind_references(m);
+  bind_voltage_limit(m);
 }
 
 }  // namespace dcservo::python

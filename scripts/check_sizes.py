@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Size limits of the C++ in include/ and src/: no class over 300 lines, no
+"""Size limits of the C++ in include/, src/ and python/ (the bindings): no class over 300 lines, no
 function over 120 lines (lines from the opening to the closing line, as
 universal-ctags reports them). Prints each breach; exit status 1 if any.
 
@@ -18,7 +18,7 @@ KNOWN: set[tuple[str, str]] = set()
 
 def main() -> int:
     root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).resolve().parent.parent)
-    files = sorted(str(p) for d in ("include", "src") for p in (root / d).rglob("*") if p.suffix in (".hpp", ".cpp"))
+    files = sorted(str(p) for d in ("include", "src", "python") for p in (root / d).rglob("*") if p.suffix in (".hpp", ".cpp"))
     out = subprocess.run(["ctags", "--output-format=json", "--fields=+ne", "--languages=C++", "-f", "-", *files],
                          check=True, capture_output=True, text=True).stdout
     breaches = []

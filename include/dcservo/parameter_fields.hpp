@@ -13,7 +13,8 @@
 //                      (cross-member rules of S); no allocation,
 //   the scenario schema, loader, `dcservo keys` and the Python keyword interface (src/, python/).
 // Enums convert to and from text through one table each, `enum_table(EnumTag<E>)`.
-// `static_assert(lists_every_member<S>())` checks that no member is left out.
+// `static_assert(lists_every_member<S>())` checks that no member is left out,
+// `members_distinct<S>()` that no member is listed twice.
 #pragma once
 
 #include <array>
@@ -244,6 +245,30 @@ template <Described S>
     if (f.first == 0) ++listed;
   });
   return listed == detail::aggregate_member_count<S>();
+}
+
+/// True when no two fields of S name the same member (the same element range
+/// of an array counts as the same): a copied line whose member pointer was not
+/// changed fails here, though lists_every_member's count may still match.
+template <Described S>
+[[nodiscard]] constexpr bool members_distinct() noexcept {
+  bool distinct = true;
+  const auto list = fields_of<S>();
+  std::apply(
+      [&](const auto&... a) {
+        auto count_same = [&](const auto& x) {
+          int same = 0;
+          auto compare = [&](const auto& y) {
+            if constexpr (std::is_same_v<decltype(x.member), decltype(y.member)>)
+              if (x.member == y.member && x.first == y.first) ++same;
+          };
+          (compare(a), ...);
+          if (same != 1) distinct = false;
+        };
+        (count_same(a), ...);
+      },
+      list);
+  return distinct;
 }
 
 }  // namespace dcservo

@@ -1,4 +1,4 @@
-# No class over 300 lines, no function over 120 lines in include/ and src/
+# No class over 300 lines, no function over 120 lines in include/, src/ and python/
 # (scripts/check_sizes.py, with universal-ctags).
 find_program(DCSERVO_CTAGS ctags)
 if(DCSERVO_CTAGS)

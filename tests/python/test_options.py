@@ -102,3 +102,11 @@ def test_cli_and_python_refuse_alike(cli, tmp_path, command, cli_args, kw):
     def spelt(text):
         return text.replace("--", "").replace("-", "_")
     assert spelt(cli_message) == spelt(py_message)
+
+
+def test_both_step_apis_give_one_signal_dict():
+    """dcservo.controller(...) (the notebook API) and the core classes return the same signal names."""
+    from_keys = dcservo.controller({"type": "smc-adaptive"}).signals()
+    core = dcservo.PidController().signals()
+    assert set(from_keys) == set(core)
+    assert "d_hat_rad_per_s2" in from_keys
