@@ -108,7 +108,7 @@ TEST(Tuning, NoFeasibleGainsExitsWithThreeAndWritesNothing) {
   std::ofstream(dir / "s.toml") << "name = \"starved\"\nduration_s = 0.3\n[plant]\nvoltage_limit_v = 0.01\n"
                                    "[reference]\ntype = \"ramp\"\n[[controller]]\ntype = \"pid\"\n";
   const auto r = dcservo::test::run_cli("tune \"" + (dir / "s.toml").string() +
-                                            "\" --global-evaluations 4 --local-evaluations 2 --no-plots --out \"" +
+                                            "\" --global-evaluations-per-gain 4 --local-evaluations-per-gain 2 --no-plots --out \"" +
                                             (dir / "out").string() + "\"", dir);
   EXPECT_EQ(r.status, 3);
   const std::string& text = r.err;
@@ -185,6 +185,43 @@ TEST(TunedToml, KeepsTheFilesCommentsAndOrderAndWritesShortestNumbers) {
   EXPECT_EQ(s.controllers[0].pid()->kp, 0.5376);
   EXPECT_EQ(s.controllers[0].pid()->ki, 12.25);
   EXPECT_EQ(s.controllers[1].lqr()->weights.q[0], 2.5e5);
+}
+
+}  // namespace
+
+namespace {
+
+// The tunable-gain list (tunable_gains): each entry sets its own member (no two
+// entries share one), get_gains reads back what set_gains wrote, and tuned.toml
+// written from the list loads back through the scenario loader to the same gains.
+TEST(Tuning, EachTunableGainIsItsOwnMemberAndRoundTripsThroughToml) {
+  const std::string four = kScenario + "[[controller]]\ntype = \"smc-fixed\"\nname = \"smc-fixed\"\n";
+  Scenario sc = load_scenario_string(four, "s.toml");
+  TuningResult r;
+  for (auto& spec : sc.controllers) {
+    const auto gains = tunable_gains(spec.type());
+    ASSERT_FALSE(gains.empty());
+    ASSERT_EQ(gains.size(), gain_bounds(spec.type()).size());
+    std::vector<double> g;
+    for (std::size_t i = 0; i < gains.size(); ++i) g.push_back(std::sqrt(gains[i].lower * gains[i].upper) * (1.0 + 0.01 * i));
+    for (std::size_t i = 0; i < gains.size(); ++i) {  // changing gain i moves only get_gains()[i]
+      ControllerSpec s = spec;
+      std::vector<double> before = get_gains(s);
+      before[i] = g[i];
+      set_gains(s, before, sc);
+      EXPECT_EQ(get_gains(s), before) << gains[i].name;
+    }
+    set_gains(spec, g, sc);
+    EXPECT_EQ(get_gains(spec), g);
+    ControllerTuning ct;
+    ct.type = spec.type();
+    ct.tuned.gains = g;
+    r.controllers.push_back(ct);
+  }
+  const Scenario back = load_scenario_string(tuned_toml(four, r), "tuned.toml");
+  ASSERT_EQ(back.controllers.size(), sc.controllers.size());
+  for (std::size_t c = 0; c < back.controllers.size(); ++c)
+    EXPECT_EQ(get_gains(back.controllers[c]), r.controllers[c].tuned.gains) << c;
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 // one plain aligned table for a terminal. SECTION ("controller", "plant",
 // "controller.estimator", "top" for the top level) keeps that section and its
 // subsections; an unknown one exits 2 with the list of sections.
+// With --options, the commands' options instead (docs/command-options.md, from
+// their field lists: command_options.hpp).
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "dcservo/io/command_options.hpp"
 #include "dcservo/io/did_you_mean.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario_schema.hpp"
@@ -62,11 +65,18 @@ Command add_keys_command(CLI::App& app) {
   auto section = std::make_shared<std::string>();
   auto* keys = app.add_subcommand("keys", "Print every scenario key with its range and default");
   keys->add_option("SECTION", *section, "Only this section and its subsections (controller, plant, ...; top: the top level)");
+  auto options = std::make_shared<bool>(false);
+  keys->add_flag("--options", *options,
+                 "Print the options of the commands instead (docs/command-options.md, Markdown)");
   keys->add_flag_callback("--markdown", [markdown] { *markdown = true; },
                           "Print the Markdown reference of docs/scenario-keys.md (what runs without flags)");
   keys->add_flag_callback("--no-markdown", [markdown] { *markdown = false; },
                           "Print one plain table for a terminal instead (long cells wrap)");
-  return {keys, [markdown, section, keys] {
+  return {keys, [markdown, section, keys, options] {
+            if (*options) {
+              std::cout << io::options_markdown();
+              return 0;
+            }
             std::optional<std::string_view> only;
             if (keys->count("SECTION") > 0) {
               const std::vector<std::string_view> sections = io::schema_sections();

@@ -25,13 +25,16 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "dcservo/io/run_warnings.hpp"
 #include "dcservo/io/scenario.hpp"
+#include "dcservo/parameter_fields.hpp"
 
 namespace dcservo::io {
 
@@ -41,6 +44,10 @@ inline constexpr double kInfeasible = 1e6;
 /// and step scenarios, the mean settling time of the moves [s] + W·energy_paper_j
 /// (W then in s/J; a segment that never settles counts its whole length).
 enum class TuningObjective { rms_energy, settling };
+constexpr auto enum_table(EnumTag<TuningObjective>) noexcept {
+  return std::array{EnumText<TuningObjective>{"rms-energy", TuningObjective::rms_energy},
+                    EnumText<TuningObjective>{"settling", TuningObjective::settling}};
+}
 
 struct TuningOptions {
   double energy_weight = 1.0;  // W [deg/J], or [s/J] with the settling objective
@@ -55,6 +62,42 @@ struct TuningOptions {
   std::function<void(int, int)> progress;
 };
 
+/// The options of `dcservo tune` / dcservo.tune (command_options.hpp).
+inline auto fields(FieldsOf<TuningOptions>) noexcept {
+  using O = TuningOptions;
+  namespace r = ranges;
+  return std::tuple{
+      field("energy_weight", &O::energy_weight, "deg/J", r::nonnegative,
+            "W in J = rms_error_deg + W·energy_paper_j (s/J with the settling objective)"),
+      field("objective", &O::objective, "", r::real,
+            "rms-energy: J = rms_error_deg + W·energy_paper_j; settling: J = mean settling time of the moves [s] "
+            "+ W·energy_paper_j (move or step scenarios)"),
+      field("max_saturation", &O::max_saturation, "", r::closed(0.0, 1.0), "Largest saturation_fraction allowed"),
+      field("global_evaluations_per_gain", &O::global_evaluations_per_gain, "", r::closed(1, 100000),
+            "DIRECT-L evaluations per gain"),
+      field("local_evaluations_per_gain", &O::local_evaluations_per_gain, "", r::closed(0, 100000),
+            "BOBYQA evaluations per gain"),
+      field("seed", &O::seed, "", r::nonnegative, "Seed (nlopt::srand)"),
+      field("jobs", &O::jobs, "", r::closed(0, 4096), "Threads (0: every hardware thread)"),
+      internal(&O::pareto_weights, "W of the Pareto points reported"),
+      internal(&O::progress, "called after each evaluation"),
+  };
+}
+
+/// One tunable gain of a controller type: its name in reports ("q[0]"), its
+/// TOML key and element (−1: a scalar key), search bounds, and the member it is.
+/// The elements of an array key are listed together, in element order.
+struct TunableGain {
+  ControllerType type;
+  std::string_view name;
+  std::string_view toml_key;
+  int element;
+  double lower, upper;
+  double& (*member)(ControllerSpec&);
+};
+/// The tunable gains of `type`, in search order (the one list; src/tuning.cpp).
+[[nodiscard]] std::span<const TunableGain> tunable_gains(ControllerType type) noexcept;
+
 struct GainBound {
   std::string name;
   double lower, upper;
@@ -63,7 +106,7 @@ struct GainBound {
 [[nodiscard]] std::vector<GainBound> gain_bounds(ControllerType type);
 [[nodiscard]] std::vector<double> get_gains(const ControllerSpec& spec);
 /// Sets the gains (in gain_bounds order); LQR's K is solved again. Throws ConfigError.
-void set_gains(ControllerSpec& spec, const std::vector<double>& gains, const std::string& source);
+void set_gains(ControllerSpec& spec, const std::vector<double>& gains, const Scenario& design);
 
 struct Evaluation {
   std::vector<double> gains;
