@@ -3,7 +3,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(NLopt REQUIRED)  # Debian libnlopt-cxx-dev (nlopt.hpp), for dcservo tune
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(sodium REQUIRED IMPORTED_TARGET libsodium)  # Debian libsodium-dev: the link's MAC (src/rt/auth_key.cpp)
+pkg_check_modules(sodium REQUIRED IMPORTED_TARGET GLOBAL libsodium)  # Debian libsodium-dev: the link's MAC (src/rt/auth_key.cpp)
 
 # Paper scenarios compiled into the binary so `dcservo paper` works from anywhere.
 # Every scenarios/paper/*.toml is a paper case; its file name is the case id.

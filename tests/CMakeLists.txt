@@ -30,6 +30,10 @@ foreach(source IN LISTS DCSERVO_TEST_SOURCES)
   gtest_discover_tests(${name} WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" DISCOVERY_TIMEOUT 60
                        PROPERTIES RUN_SERIAL ${serial})
 endforeach()
+# The protocol test checks the MAC's test vector against libsodium's own HMAC-SHA-512.
+if(TARGET protocol_test AND TARGET PkgConfig::sodium)
+  target_link_libraries(protocol_test PRIVATE PkgConfig::sodium)
+endif()
 
 # Further test groups add themselves here (each in its own file under tests/cmake/).
 file(GLOB DCSERVO_TEST_GROUPS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/*.cmake")
