@@ -65,7 +65,8 @@ class CommandOptionsTest : public ::testing::Test {
 
 TEST_F(CommandOptionsTest, HelpListsExactlyTheFieldListsOptions) {
   const std::set<std::string> cli_only = {"--help",     "--out",    "--python",      "--quiet",   "--no-plots",
-                                          "--against",  "--hardware", "--listen", "--no-realtime", "--lockstep"};
+                                          "--against",  "--hardware", "--listen", "--no-realtime", "--lockstep",
+                                          "--force",    "--scenario", "--duty-column", "--controller", "--key"};
   for (const auto& c : command_options()) {
     const auto r = run(std::string(c.command) + " --help");
     ASSERT_EQ(r.status, 0) << c.command;

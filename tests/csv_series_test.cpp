@@ -80,6 +80,7 @@ TEST(CsvSeries, StreamedRunEqualsTheInMemoryCsvByteForByte) {
       std::istringstream cells(line);
       std::string cell;
       for (std::size_t j = 0; std::getline(cells, cell, ','); ++j) {
+        if (j == kTerminalVoltageColumn) ++j;  // no driver and no gear: the CSV has no voltage_terminal_v
         const double want = c.trace.columns.at(j).at(k), got = std::strtod(cell.c_str(), nullptr);
         const bool same = std::isnan(want) ? cell == "nan" : std::abs(got - want) <= 1e-9 * std::abs(want);
         mismatches += !same;

@@ -398,7 +398,7 @@ TEST_F(OutputFolder, WithoutTheAtomicExchangeAKillBetweenTheRenamesLosesNothing)
   // gains (exit 3, nothing written) leaves the restored result in place ...
   const fs::path starved = file("starved.toml", "duration_s = 0.3\n[plant]\nvoltage_limit_v = 0.01\n[reference]\n"
                                                 "type = \"ramp\"\n[[controller]]\ntype = \"pid\"\n");
-  const Run r = run({"tune", starved, "--global-evaluations", "2", "--local-evaluations", "0", "--no-plots", "--out", out});
+  const Run r = run({"tune", starved, "--global-evaluations-per-gain", "2", "--local-evaluations-per-gain", "0", "--no-plots", "--out", out});
   EXPECT_EQ(r.status, 3) << r.err;
   ASSERT_TRUE(complete(out)) << "restored";
   EXPECT_EQ(nlohmann::json::parse(read(out / "summary.json"))["scenario"]["name"], "b");

@@ -150,7 +150,20 @@ std::string scenario_for(const KeySpec& s, const std::string& line) {
 
 TEST(ScenarioKeys, EveryKeyChangesExactlyTheParametersItNames) {
   int checked = 0;
+  // Keys this property does not reach yet (values_of reads the plant, sensor, reference components and
+  // controllers, not the [driver], datasheet, drivetrain-mode or move/table structs; the drivetrain modes are
+  // refused until they are simulated). Each has its own tests: driver_test, drivetrain_test,
+  // motion_profile_test, move_scenario_test, self_tuning_test.
+  const auto not_covered = [](const KeySpec& s) {
+    const std::string section(s.section), key(s.key);
+    if (section == "driver" || section == "plant.datasheet" || section == "reference.waypoint") return true;
+    if (section == "plant" && (key == "backlash_rad" || key == "gear_stiffness_nm_per_rad" || key == "gear_damping_nm_s_per_rad"))
+      return true;
+    if (section == "reference" && (key.rfind("max_", 0) == 0 || key == "path" || key == "settling_band_fraction")) return true;
+    return section == "controller" && key == "reaching_time_s";
+  };
   for (const KeySpec& s : scenario_schema()) {
+    if (not_covered(s)) continue;
     const std::string id = std::string(s.section) + "." + std::string(s.key) + " (" + std::string(s.applies_to) + ")";
     SCOPED_TRACE(id);
     const Values base = values_of(load_scenario_string(scenario_for(s, ""), "key.toml"));
@@ -176,7 +189,10 @@ TEST(ScenarioKeys, EveryKeyChangesExactlyTheParametersItNames) {
       const bool grouped = s.section == "plant.schedule" || s.section == "sensor.fault";
       for (const auto& k : changed) {
         // (a controller's default name is its type: the one derived value a key changes besides its own)
-        if (!grouped && !(s.section == "controller" && s.key == "type" && k.rfind("controller.name (", 0) == 0)) {
+        // (a preset is the defaults of the other [plant] keys: it changes those it sets)
+        const bool preset_default = s.section == "plant" && s.key == "preset" && k.rfind("plant.", 0) == 0;
+        if (!grouped && !preset_default &&
+            !(s.section == "controller" && s.key == "type" && k.rfind("controller.name (", 0) == 0)) {
           EXPECT_EQ(k.rfind(prefix, 0), 0u) << s.key << " = " << value << " also changed " << k;
         }
       }

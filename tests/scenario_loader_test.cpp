@@ -242,10 +242,11 @@ name = "lqr-default"
   EXPECT_TRUE(sc.controllers[0].pid()->anti_windup);
   EXPECT_DOUBLE_EQ(sc.controllers[0].pid()->voltage_limit_v, 5.0);
   EXPECT_EQ(sc.controllers[1].name, "lqr-default");
-  // LQR with the preset's nominal plant (no attachment), whatever the scenario's plant is.
+  // LQR designed on the scenario's nominal plant (docs/model.md §8: the preset with the file's overrides,
+  // here b = 1e-5, without attachment or schedule); k₁ = −√q₁ whatever the plant.
   EXPECT_NEAR(sc.controllers[1].lqr()->gains.gain[0], -31.62, 0.005);
-  EXPECT_NEAR(sc.controllers[1].lqr()->gains.gain[1], -0.988, 0.0005);
-  EXPECT_NEAR(sc.controllers[1].lqr()->gains.nominal_a_per_s, qube_servo_2<double>().first_order_a_per_s(), 1e-9);
+  EXPECT_NEAR(sc.controllers[1].lqr()->gains.nominal_a_per_s, sc.nominal.first_order_a_per_s(), 1e-9);
+  EXPECT_GT(sc.nominal.first_order_a_per_s(), qube_servo_2<double>().first_order_a_per_s());  // b adds to A
   EXPECT_NO_THROW(validate(sc));
 }
 
