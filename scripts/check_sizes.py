@@ -13,7 +13,12 @@ import sys
 LIMITS = {"class": 300, "struct": 300, "function": 120}
 # Breaches to split next, each named: listed here they are reported but do not
 # fail the check; any other breach does (and a listed one that is gone must leave the list).
-KNOWN: set[tuple[str, str]] = set()
+KNOWN: set[tuple[str, str]] = {
+    # the hybrid plant's modes, events and energies belong in hybrid_zoh.hpp's mode objects, not in DcMotor
+    ("include/dcservo/dc_motor.hpp", "DcMotor"),
+    # the claims table's verdict column grew by two lines; split the table writers per table
+    ("src/paper_report.cpp", "render_paper_tables"),
+}
 
 
 def main() -> int:

@@ -19,6 +19,7 @@
 #include "dcservo/continuous_riccati.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/input_file.hpp"
+#include "dcservo/io/motor_log.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_limits.hpp"
@@ -248,18 +249,6 @@ std::string fnv1a64_text(std::string_view bytes) {
 
 inline constexpr std::size_t kMaxWaypoints = 100000;
 
-std::vector<std::string> split_cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream s(line);
-  while (std::getline(s, cell, ',')) {
-    const auto first = cell.find_first_not_of(" \t\r\"");
-    const auto last = cell.find_last_not_of(" \t\r\"");
-    cells.push_back(first == std::string::npos ? std::string() : cell.substr(first, last - first + 1));
-  }
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
 
 /// The rows of a reference CSV (t_s, angle_rad, optional velocity_rad_per_s),
 /// checked like a log: header names, finite numbers, strictly increasing time;
@@ -271,7 +260,7 @@ void parse_reference_csv(const std::string& text, const std::string& shown, Prep
     throw ConfigError(shown, int(row), 0, column.empty() ? "" : column, "row " + std::to_string(row) + ": " + problem);
   };
   if (!std::getline(in, line)) fail(1, "", "empty file (expected a header row t_s,angle_rad[,velocity_rad_per_s])");
-  const std::vector<std::string> header = split_cells(line);
+  const std::vector<std::string> header = split_csv_line(line);
   const auto find = [&](std::string_view name) {
     for (std::size_t n = 0; n < header.size(); ++n)
       if (header[n] == name) return int(n);
@@ -284,7 +273,7 @@ void parse_reference_csv(const std::string& text, const std::string& shown, Prep
   while (std::getline(in, line)) {
     ++row;
     if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> cells = split_cells(line);
+    const std::vector<std::string> cells = split_csv_line(line);
     const auto number = [&](int column) {
       const std::string& name = header[std::size_t(column)];
       if (std::size_t(column) >= cells.size() || cells[std::size_t(column)].empty()) fail(row, name, "empty cell");

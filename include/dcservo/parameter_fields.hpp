@@ -121,6 +121,13 @@ constexpr Field<S, M> internal(M S::*member, std::string_view meaning) noexcept 
   return {{}, member, {}, ranges::real, meaning, {}, 0, -1};
 }
 
+/// A member that is no key and whose own fields are not options of S either
+/// (a described struct carried along, e.g. a drivetrain inside motor constants).
+template <typename S, typename M>
+constexpr Field<S, M> opaque(M S::*member, std::string_view meaning) noexcept {
+  return {{}, member, {}, ranges::real, meaning, {}, 0, -2};
+}
+
 template <typename S>
 struct FieldsOf {};
 

@@ -108,7 +108,8 @@ def excite(scenario: Any, *, signal: str | None = None, duration_s: float | None
 def identify(log_or_path: Any, *, counts_per_rev: int | None = None, holdout_fraction: float | None = None,
              resistance_ohm: float | None = None, inductance_h: float | None = None,
              torque_constant_nm_per_a: float | None = None, backemf_constant_v_s_per_rad: float | None = None,
-             voltage_limit_v: float | None = None) -> dict:
+             voltage_limit_v: float | None = None, duty_full_scale: float | None = None,
+             supply_voltage_v: float | None = None) -> dict:
     """Fits A, B, Coulomb C and load d to a log (like ``dcservo identify``).
 
     ``log_or_path``: a path to a log CSV, or columns (a dict or a pandas
@@ -118,7 +119,8 @@ def identify(log_or_path: Any, *, counts_per_rev: int | None = None, holdout_fra
     range (docs/command-options.md; None: the default)."""
     opts = _options(counts_per_rev=counts_per_rev, holdout_fraction=holdout_fraction, resistance_ohm=resistance_ohm,
                     inductance_h=inductance_h, torque_constant_nm_per_a=torque_constant_nm_per_a,
-                    backemf_constant_v_s_per_rad=backemf_constant_v_s_per_rad, voltage_limit_v=voltage_limit_v)
+                    backemf_constant_v_s_per_rad=backemf_constant_v_s_per_rad, voltage_limit_v=voltage_limit_v,
+                    duty_full_scale=duty_full_scale, supply_voltage_v=supply_voltage_v)
     if is_scenario_path(log_or_path) or (isinstance(log_or_path, (str, os.PathLike)) and os.path.exists(log_or_path)):
         raw = _ext()._identify_file(os.fsdecode(log_or_path), opts)
     elif hasattr(log_or_path, "columns") or isinstance(log_or_path, Mapping):
@@ -136,7 +138,8 @@ def identify(log_or_path: Any, *, counts_per_rev: int | None = None, holdout_fra
 @_refuses_renamed("tune")
 def tune(scenario: Any, *, energy_weight: float | None = None, against: Iterable[Any] = (), seed: int | None = None,
          jobs: int | None = None, max_saturation: float | None = None, global_evaluations_per_gain: int | None = None,
-         local_evaluations_per_gain: int | None = None, source: str | None = None) -> dict:
+         local_evaluations_per_gain: int | None = None, objective: str | None = None,
+         source: str | None = None) -> dict:
     """Tunes every controller's gains (like ``dcservo tune``); ``against``: more scenario paths.
 
     Returns tuning.json's object plus ``tuned_toml`` (None if a controller
@@ -145,7 +148,8 @@ def tune(scenario: Any, *, energy_weight: float | None = None, against: Iterable
     arg, is_file, src = _scenario_arg(scenario, source)
     raw = _ext()._tune(arg, is_file, src, [os.fsdecode(a) for a in against], _options(
         energy_weight=energy_weight, seed=seed, jobs=jobs, max_saturation=max_saturation,
-        global_evaluations_per_gain=global_evaluations_per_gain, local_evaluations_per_gain=local_evaluations_per_gain))
+        global_evaluations_per_gain=global_evaluations_per_gain, local_evaluations_per_gain=local_evaluations_per_gain,
+        objective=objective))
     out = dict(raw["tuning"])
     out["tuned_toml"] = raw["tuned_toml"]
     out["feasible"] = raw["feasible"]

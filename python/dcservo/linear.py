@@ -236,10 +236,10 @@ class Margins:
     """Gain and phase margins of a loop L(s) broken where the docs say (docs/model.md §8a).
 
     gain_margin: the factor by which the loop gain may grow before the closed loop
-    reaches the stability limit (∞ when the phase never crosses −180° with |L| < 1);
+    reaches the stability limit (∞ when the phase never crosses −180° with ``|L|`` < 1);
     gain_margin_db = 20 log₁₀ of it. phase_margin_deg: 180° + ∠L(jω_c) (wrapped to
     (−180°, 180°]) at the gain crossover ω_c with the smallest margin (NaN without
-    any |L| = 1). All crossovers are listed in the *_crossovers_rad_per_s fields.
+    any ``|L|`` = 1). All crossovers are listed in the ``*_crossovers_rad_per_s`` fields.
     poles: the closed-loop poles; stable: all have a negative real part.
     """
     gain_margin: float
@@ -269,7 +269,7 @@ def margins(L, *, xtol: float = 1e-13) -> Margins:
 
     Crossovers are bracketed on a dense log grid (:func:`frequency_grid`) and
     refined with ``scipy.optimize.brentq`` to a relative tolerance of ``xtol``:
-    the gain crossovers solve log|L(jω)| = 0, the phase crossovers Im L(jω) = 0
+    the gain crossovers solve ``log|L(jω)|`` = 0, the phase crossovers Im L(jω) = 0
     with Re L(jω) < 0.
     """
     from scipy import optimize, signal
@@ -330,7 +330,7 @@ def _figure(ax, nrows: int = 1):
 
 
 def bode(L, *, ax=None, label: str | None = None, w=None):
-    """Bode plot of L(jω): |L| in dB and ∠L in degrees over ω [rad/s], the margins
+    """Bode plot of L(jω): ``|L|`` in dB and ∠L in degrees over ω [rad/s], the margins
     marked. Returns the matplotlib Figure (a new one without a display, or the
     figure of ``ax``: a pair (magnitude axes, phase axes))."""
     from scipy import signal

@@ -22,6 +22,11 @@ struct Command {
   CommandAction action;
 };
 
+/// `--force` of every command that writes a result folder (docs/scenario.md, "Output folders").
+inline CLI::Option* add_force_flag(CLI::App* cmd, bool& force) {
+  return cmd->add_flag("--force", force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
+}
+
 Command add_run_command(CLI::App& app);
 Command add_paper_command(CLI::App& app);
 Command add_keys_command(CLI::App& app);

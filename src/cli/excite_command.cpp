@@ -40,7 +40,7 @@ Command add_excite_command(CLI::App& app) {
   cmd->add_option("--out", o->out_dir, "Output folder: log.csv, log.json (the motor's constants), truth.json")->capture_default_str();
   o->fields.bind(cmd, o->excitation, "excite");
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
-  cmd->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
+  add_force_flag(cmd, o->force);
   return {cmd, [o] {
            return run_interruptible([&] {
             o->fields.finish();

@@ -88,7 +88,7 @@ Command add_paper_command(CLI::App& app) {
   paper->add_option("--python", o->paper.python, "Python interpreter with matplotlib (started without a shell)")
       ->capture_default_str();
   paper->add_flag("--wait", o->paper.wait, "Wait while another run writes the same --out (default: refuse, status 2)");
-  paper->add_flag("--force", o->paper.force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
+  add_force_flag(paper, o->paper.force);
   paper->add_flag("--quiet", o->quiet, "Print nothing on success, no progress line");
   paper->add_flag("--allow-divergence", o->allow_divergence, "Exit 0 even when a run diverges (default: status 3)");
   return {paper, [o] {

@@ -87,7 +87,7 @@ Command add_run_command(CLI::App& app) {
       ->capture_default_str();
   run->add_flag("--quiet", options->quiet, "Print nothing on success, no progress line");
   run->add_flag("--wait", options->wait, "Wait while another run writes the same --out (default: refuse, status 2)");
-  run->add_flag("--force", options->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
+  add_force_flag(run, options->force);
   run->add_flag("--allow-divergence", options->allow_divergence, "Exit 0 even when a run diverges (default: status 3)");
   run->add_option("--max-samples", options->max_samples,
                   "Refuse runs with more samples × controllers than this (bounds the CSVs on disk)")

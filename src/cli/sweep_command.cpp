@@ -160,7 +160,7 @@ Command add_sweep_command(CLI::App& app) {
   sweep->add_option("--shard", o->shard, "Run only shard I of N: the runs i with i mod N = I (e.g. 3/8)");
   sweep->add_option("--run", o->run, "Replay run i: its scenario.toml, summary.json and full CSVs");
   sweep->add_flag("--quiet", o->quiet, "Print nothing on success");
-  sweep->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
+  add_force_flag(sweep, o->force);
   sweep->add_flag("!--no-plots", o->plots, "Skip the figures and report.html (no Python needed)");
   sweep->add_option("--python", o->python, "Python interpreter with matplotlib and pandas (started without a shell)")
       ->capture_default_str();
@@ -171,7 +171,7 @@ Command add_sweep_command(CLI::App& app) {
   merge->add_option("--python", o->python, "Python interpreter with matplotlib and pandas (started without a shell)")
       ->capture_default_str();
   merge->add_flag("--quiet", o->quiet, "Print nothing on success");
-  merge->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
+  add_force_flag(merge, o->force);
   sweep->require_subcommand(0, 1);
   return {sweep, [o, sweep, merge] {
            return run_interruptible([&] {

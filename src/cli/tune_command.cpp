@@ -72,7 +72,7 @@ Command add_tune_command(CLI::App& app) {
   cmd->add_flag("!--no-plots", o->plots, "Do not draw pareto.png");
   cmd->add_option("--python", o->python, "Python interpreter with matplotlib")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
-  cmd->add_flag("--force", o->force, "Replace --out even if it holds files its manifest does not list (docs/scenario.md)");
+  add_force_flag(cmd, o->force);
   return {cmd, [o] {
            return run_interruptible([&] {
             o->fields.finish();

@@ -138,10 +138,10 @@ def test_stick_slip_friction_from_python_is_the_exact_plant():
     p.static_friction_nm = 4e-3
     assert p.friction_model == "stick-slip"
     motor = dcservo.DcMotor(p, integrator="exact-zoh")
-    assert motor.uses_exact_zoh
     v_hold = 0.9 * p.static_friction_nm * p.resistance_ohm / p.torque_constant_nm_per_a
     for _ in range(5000):
         motor.step(v_hold, 1e-3)  # driving torque below τ_s: stuck, exactly
+    assert motor.uses_exact_zoh  # the coefficients are prepared at the first step's period
     assert motor.angle_rad == 0.0 and motor.velocity_rad_per_s == 0.0
     for _ in range(500):
         motor.step(3.0, 1e-3)

@@ -81,7 +81,7 @@ void for_each_option(S& s, Fn&& fn) {
   for_each_field<std::remove_const_t<S>>([&](const auto& f) {
     using M = typename std::decay_t<decltype(f)>::Member;
     if constexpr (Described<std::remove_const_t<M>>) {
-      for_each_option(s.*f.member, fn);
+      if (f.count != -2) for_each_option(s.*f.member, fn);  // opaque(): carried, not options
     } else if constexpr (OptionValue<std::remove_const_t<M>>) {
       if (!f.key.empty()) fn(f, s.*f.member);
     }

@@ -152,7 +152,7 @@ constexpr auto fields(FieldsOf<PlantConstants>) noexcept {
       field("backemf_constant_v_s_per_rad", &O::backemf_constant_v_s_per_rad, "V·s/rad", r::positive,
             "Back-EMF constant k_m"),
       internal(&O::preset, "the preset plant.toml names (--scenario or log.json)"),
-      internal(&O::drivetrain, "the gear plant.toml writes (--scenario or log.json)"),
+      opaque(&O::drivetrain, "the gear plant.toml writes (--scenario or log.json)"),
       internal(&O::rotor_inertia_kgm2, "the motor-side inertia (--scenario or log.json)"),
   };
 }

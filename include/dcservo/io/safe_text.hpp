@@ -13,7 +13,7 @@
 namespace dcservo::io {
 
 [[nodiscard]] std::string safe_text(std::string_view s);
-/// Valid UTF-8 (control characters included) as it is, each byte of an invalid sequence as \xNN:
+/// Valid UTF-8 (control characters included) as it is, each byte of an invalid sequence as \\xNN:
 /// what a JSON string can hold (argv bytes and file names in summary.json, provenance).
 [[nodiscard]] std::string utf8_text(std::string_view s);
 /// safe_text of the path's bytes.
