@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # CI stage: the whole C++ test suite built with clang and
 # -fsanitize=address,undefined -fno-sanitize-recover=all in its own build
-# folder (Python, benchmarks and examples off), run with CTest; appends
+# folder (Python, benchmarks and examples off; libdcservo static, so that every
+# object links the sanitizer runtime of the executable), run with CTest; appends
 # "PASSED FAILED" to $DCSERVO_TEST_TALLY via tally_ctest.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -11,6 +12,7 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-po
 mkdir -p "$build"
 if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDCSERVO_BUILD_TESTS=ON \
      -DDCSERVO_BUILD_PYTHON=OFF -DDCSERVO_BUILD_BENCHMARKS=OFF -DDCSERVO_BUILD_FUZZERS=OFF -DDCSERVO_BUILD_EXAMPLES=OFF \
+     -DDCSERVO_SHARED_LIBS=OFF \
      -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$build/configure.log" 2>&1; then
   tail -40 "$build/configure.log"; echo "0 1" >> "$tally"; exit 1
 fi
