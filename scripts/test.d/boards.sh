@@ -231,5 +231,5 @@ json.dump(summary, open(f"{out}/summary.json", "w"), indent=2)
 print(json.dumps(summary, indent=2))
 EOF
 echo "$passed $failed" >> "${DCSERVO_TEST_TALLY:-/dev/null}"
-echo "boards: $passed passed, $failed failed (${duration} s); issue 28 criteria: $(grep -c '|met' "$criteria") met, $(grep -c '|not met' "$criteria") not met"
+echo "boards: $passed passed, $failed failed (${duration} s); accuracy criteria: $(grep -c '|met' "$criteria") met, $(grep -c '|not met' "$criteria") not met"
 ((failed == 0))
