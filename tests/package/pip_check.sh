@@ -14,6 +14,10 @@ rm -rf "$work" && mkdir -p "$work/elsewhere" "$work/copy"
 # The tree as a user's copy of it: no build folders, no .git.
 (cd "$source" && tar --exclude='./build*' --exclude='./.git' --exclude='__pycache__' -cf - .) | tar -C "$work/copy" -xf -
 export DCSERVO_PIP_BUILD_DIR="$4"
+# Packaging is under test, not speed: the module is compiled without
+# optimisation (CMAKE_ARGS follows setup.py's own arguments), about half the
+# compile time of a Release build.
+export CMAKE_ARGS="-DCMAKE_BUILD_TYPE=None"
 "$python" -m pip install --no-build-isolation --no-deps --no-index --no-cache-dir --disable-pip-version-check \
   --quiet --target "$work/target" "$work/copy" > "$work/pip.log" 2>&1 || { tail -40 "$work/pip.log"; exit 1; }
 left=$(cd "$work/copy" && ls -d build-pip build *.egg-info python/*.egg-info 2>/dev/null || true)
