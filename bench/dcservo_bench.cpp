@@ -165,16 +165,6 @@ void BM_PaperSixteenClosedLoop(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperSixteenClosedLoop)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-/// The sixteen runs (exact ZOH) stepped in lockstep, arg = lanes per group
-/// (1: one after another through the same code).
-void BM_PaperSixteenLockstep(benchmark::State& state) {
-  const auto lanes = std::size_t(state.range(0));
-  (void)sixteen_loops<double>(Integrator::exact_zoh);
-  for (auto _ : state) benchmark::DoNotOptimize(run_sixteen_lockstep<double>(Integrator::exact_zoh, lanes));
-  state.SetLabel("exact_zoh");
-}
-BENCHMARK(BM_PaperSixteenLockstep)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
-
 /// The sixteen runs through the lean loop, both integrators.
 void BM_PaperSixteenLean(benchmark::State& state) {
   const auto integrator = state.range(0) == 1 ? Integrator::exact_zoh : Integrator::rk4;

@@ -10,20 +10,15 @@
 // machinery itself. Both give identical numbers for the same integrator.
 #pragma once
 
-#include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
 #include <string>
-#include <memory>
-#include <utility>
 #include <variant>
 #include <vector>
 
 #include "dcservo/closed_loop.hpp"
-#include "dcservo/lockstep.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -103,59 +98,6 @@ std::vector<Figures> run_case_closed_loop(const PaperCase& c, Integrator integra
   for (std::size_t k = 0; k < c.scenario.controllers.size(); ++k)
     out.push_back(run_closed_loop<Scalar>(c, k, integrator, duration_s, table));
   return out;
-}
-
-/// The sixteen runs as loops ready to step (exact ZOH or RK4, 10 s), built once:
-/// each case's reference tabulated and shared by its four controllers.
-/// Copies of these loops are the work of one benchmark iteration.
-template <typename Scalar>
-const std::vector<ClosedLoop<Scalar>>& sixteen_loops(Integrator integrator) {
-  struct Prepared {
-    std::vector<std::vector<ReferenceSample<Scalar>>> tables;
-    std::vector<ClosedLoop<Scalar>> loops;
-  };
-  static std::array<std::unique_ptr<Prepared>, 2> prepared;
-  auto& p = prepared[integrator == Integrator::exact_zoh ? 1 : 0];
-  if (!p) {
-    p = std::make_unique<Prepared>();
-    p->tables.reserve(paper_cases().size());
-    for (const auto& c : paper_cases()) {
-      const LoopSettings<Scalar> settings = paper_settings<Scalar>(c, integrator, 10.0);
-      p->tables.emplace_back(settings.sample_count());
-      tabulate(paper_reference<Scalar>(c), settings.sample_time_s, std::span<ReferenceSample<Scalar>>(p->tables.back()));
-      for (std::size_t k = 0; k < c.scenario.controllers.size(); ++k) {
-        p->loops.emplace_back(settings, IdealSensor<Scalar>(), paper_reference<Scalar>(c), paper_controller<Scalar>(c, k));
-        p->loops.back().use_reference_table(p->tables.back());
-      }
-    }
-  }
-  return p->loops;
-}
-
-/// Runs copies of the sixteen loops through run_lockstep (lockstep.hpp), the
-/// loops of one controller type (one per case) grouped `lanes` at a time
-/// (lanes = 1: one after another through ClosedLoop::run). Returns the loops
-/// after their runs, in case-major order.
-template <typename Scalar>
-std::vector<ClosedLoop<Scalar>> run_sixteen_lockstep(Integrator integrator, std::size_t lanes) {
-  std::vector<ClosedLoop<Scalar>> loops = sixteen_loops<Scalar>(integrator);
-  if (lanes <= 1) {
-    for (auto& loop : loops) loop.run();
-    return loops;
-  }
-  std::vector<std::size_t> order(loops.size());
-  for (std::size_t n = 0; n < order.size(); ++n) order[n] = n;
-  const auto type = [&](std::size_t n) { return loops[n].controller().variant().index(); };
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return type(a) < type(b); });
-  std::array<ClosedLoop<Scalar>*, kMaxLanes> group{};
-  for (std::size_t n = 0; n < order.size();) {
-    std::size_t size = 0;
-    const std::size_t t = type(order[n]);
-    while (n < order.size() && size < lanes && type(order[n]) == t) group[size++] = &loops[order[n++]];
-    run_lockstep<Scalar>(std::span<ClosedLoop<Scalar>* const>(group.data(), size),
-                         [](std::size_t, const SampleRecord<Scalar>&) noexcept {});
-  }
-  return loops;
 }
 
 struct LeanFigures {

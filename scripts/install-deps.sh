@@ -12,7 +12,7 @@ if [[ "${1:-}" == "--all" ]]; then
              gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm chromium
              simavr libsimavr-dev arduino-core-avr gcc-avr avr-libc
              python3-pandas python3-distributed python3-nbconvert python3-ipykernel python3-setuptools python3-pip
-             python3-wheel dpkg-dev pkg-config lintian doxygen python3-sphinx)
+             python3-wheel dpkg-dev pkg-config lintian doxygen python3-sphinx python3-numba)
 fi
 
 missing=()

@@ -98,7 +98,8 @@ def main():
         try:
             import numba_loop  # noqa: PLC0415  (needs python3-numba)
         except ImportError as e:
-            print(f"Numba peer skipped: {e}")
+            print(f"the Numba peer was asked for and cannot run: {e} (Debian: python3-numba)")
+            return 1
         else:
             numba_runs, numba_wall = numba_loop.run_all(args.duration, args.repeat)
             ok_numba, rows = compare(cpp_zoh, numba_runs, NUMBA_TOLERANCE)

@@ -26,11 +26,6 @@ class AnySensor {
   [[nodiscard]] Measurement<Scalar> sample(const MotorState<Scalar>& truth, Scalar period_s) noexcept {
     return std::visit([&](auto& s) { return s.sample(truth, period_s); }, held_);
   }
-  /// The held sensor if it is an S, else nullptr.
-  template <typename S>
-  [[nodiscard]] S* get_if() noexcept {
-    return std::get_if<S>(&held_);
-  }
   /// Calls f(held sensor) (see AnyController::visit).
   template <typename F>
   decltype(auto) visit(F&& f) {

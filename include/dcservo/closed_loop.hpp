@@ -138,26 +138,6 @@ class ClosedLoop {
     });
   }
 
-  /// Calls f(held sensor, held controller) as their own types.
-  template <typename F>
-  decltype(auto) visit_held(F&& f) {
-    return sensor_.visit([&](auto& sensor) -> decltype(auto) {
-      return controller_.visit([&](auto& controller) -> decltype(auto) { return f(sensor, controller); });
-    });
-  }
-  /// Whether the loop holds a Sensor and a Controller (step_as's precondition).
-  template <typename Sensor, typename Controller>
-  [[nodiscard]] bool holds() noexcept {
-    return sensor_.template get_if<Sensor>() != nullptr && controller_.template get_if<Controller>() != nullptr;
-  }
-  /// One sample k as step(), with the held sensor and controller taken as the
-  /// given types without a dispatch (lockstep.hpp steps several loops so).
-  /// Preconditions: !done() and holds<Sensor, Controller>().
-  template <typename Sensor, typename Controller>
-  DCSERVO_ALWAYS_INLINE SampleRecord<Scalar> step_as() noexcept {
-    return step_with(*sensor_.template get_if<Sensor>(), *controller_.template get_if<Controller>());
-  }
-
   /// Runs the remaining samples, handing each record to `sink`, which returns
   /// void, or bool: false ends the run after that sample.
   template <typename Sink>

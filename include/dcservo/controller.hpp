@@ -38,11 +38,6 @@ class AnyController {
     return std::get_if<SlidingModeController<Scalar>>(&held_);
   }
   [[nodiscard]] const Variant& variant() const noexcept { return held_; }
-  /// The held controller if it is a C, else nullptr.
-  template <typename C>
-  [[nodiscard]] C* get_if() noexcept {
-    return std::get_if<C>(&held_);
-  }
   /// Calls f(held controller); a loop that visits once and then steps the
   /// concrete type avoids one dispatch per sample.
   template <typename F>
