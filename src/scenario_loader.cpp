@@ -54,7 +54,7 @@ std::vector<SegmentTiming> Scenario::move_segments() const {
     for (std::size_t n = 0; n < steps.size(); ++n) {
       const auto& c = steps[n];
       const double end = n + 1 < steps.size() ? steps[n + 1].start_s : HUGE_VAL;
-      out.push_back({std::uint32_t(n + 1), c.start_s, c.start_s + c.rise_time_s, end, angle, angle + c.height_rad});
+      out.push_back({std::uint64_t(n + 1), c.start_s, c.start_s + c.rise_time_s, end, angle, angle + c.height_rad});
       angle += c.height_rad;
     }
   }

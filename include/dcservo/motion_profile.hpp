@@ -81,13 +81,13 @@ static_assert(lists_every_member<Waypoint>());
 struct ProfilePhase {
   double start_s = 0.0;
   double angle_rad = 0.0, velocity_rad_per_s = 0.0, acceleration_rad_per_s2 = 0.0, jerk_rad_per_s3 = 0.0;
-  std::uint32_t segment = 0;
+  std::uint64_t segment = 0;
   friend bool operator==(const ProfilePhase&, const ProfilePhase&) = default;
 };
 
 /// Where segment n starts, arrives (the profile at rest at the target) and ends (the next starts).
 struct SegmentTiming {
-  std::uint32_t segment = 0;
+  std::uint64_t segment = 0;
   double start_s = 0.0, arrive_s = 0.0, end_s = 0.0;
   double from_rad = 0.0, target_rad = 0.0;
 };
@@ -176,7 +176,7 @@ inline std::size_t build_profile(double start_rad, std::span<const Waypoint> way
   double t = 0.0, angle = start_rad;
   for (std::size_t n = 0; n < waypoints.size(); ++n) {
     const Waypoint& wp = waypoints[n];
-    const auto segment = std::uint32_t(n + 1);
+    const auto segment = std::uint64_t(n + 1);
     const MotionLimits m = limits_for(wp, defaults);
     const double d = wp.angle_rad - angle;
     const double sgn = d >= 0.0 ? 1.0 : -1.0;
@@ -223,7 +223,7 @@ inline std::size_t build_profile(double start_rad, std::span<const Waypoint> way
 /// θ_d, ω_d, ω̇_d of a prepared profile at t (θ of the first phase before it).
 struct ProfileValue {
   double angle_rad = 0.0, velocity_rad_per_s = 0.0, acceleration_rad_per_s2 = 0.0;
-  std::uint32_t segment = 0;
+  std::uint64_t segment = 0;
 };
 
 [[nodiscard]] inline ProfileValue evaluate_profile(std::span<const ProfilePhase> phases, double t_s) noexcept {

@@ -38,7 +38,11 @@ struct ReferenceSample {
   Scalar angle_rad = Scalar(0);
   Scalar velocity_rad_per_s = Scalar(0);
   Scalar acceleration_rad_per_s2 = Scalar(0);
-  std::uint32_t segment = 0;
+  // 64 bits, not 32: a ReferenceSample<double> of 32 bytes is copied as two
+  // aligned 16-byte halves; at 28 bytes GCC copied it with overlapping moves,
+  // and the controller's load of (θ_d, ω_d) waited on a failed store
+  // forwarding every sample (docs/performance.md, "Where the time goes").
+  std::uint64_t segment = 0;
   friend bool operator==(const ReferenceSample&, const ReferenceSample&) = default;
 };
 

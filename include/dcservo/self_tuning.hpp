@@ -78,7 +78,7 @@ class ReachingTerm {
   void reset() noexcept { *this = ReachingTerm{}; }
 
   /// ρ_R(k) for the segment index and σ of sample k, Ts and T_r.
-  [[nodiscard]] Scalar update(std::uint32_t segment, Scalar sigma, Scalar sample_time_s, Scalar reaching_time_s) noexcept {
+  [[nodiscard]] Scalar update(std::uint64_t segment, Scalar sigma, Scalar sample_time_s, Scalar reaching_time_s) noexcept {
     if (!started_ || segment != segment_) {
       started_ = true;
       segment_ = segment;
@@ -98,7 +98,7 @@ class ReachingTerm {
 
  private:
   bool started_ = false, reached_ = true;
-  std::uint32_t segment_ = 0;
+  std::uint64_t segment_ = 0;
   int sign_ = 0;
   Scalar elapsed_s_ = Scalar(0), initial_ = Scalar(0);
 };
