@@ -34,40 +34,29 @@ else()
   set(_dcservo_lib_type STATIC)
 endif()
 add_library(dcservo ${_dcservo_lib_type}
-  scenario_schema.cpp
-  figures_table.cpp
-  scenario_extends.cpp
-  scenario_loader.cpp
-  simulation.cpp
-  results_writer.cpp
-  csv_series.cpp
-  divergence_report.cpp
-  run_warnings.cpp
-  paper.cpp
-  paper_report.cpp
-  text_table.cpp
-  input_file.cpp
-  output_folder.cpp safe_text.cpp interrupt.cpp process.cpp scenario_limits.cpp
-  progress.cpp
-  did_you_mean.cpp
-  install_paths.cpp
-  provenance.cpp
-  sweep_spec.cpp
-  sweep_runner.cpp
-  sweep_report.cpp
-  motor_log.cpp
-  excitation.cpp
-  identification.cpp
-  tuning.cpp
-  plant_summary.cpp
-  command_options.cpp
+  # the scenario file: schema, loading, limits
+  scenario/scenario_schema.cpp scenario/scenario_extends.cpp scenario/scenario_loader.cpp scenario/scenario_limits.cpp
+  # one scenario's runs and what they write
+  run/simulation.cpp run/results_writer.cpp run/csv_series.cpp run/divergence_report.cpp run/run_warnings.cpp
+  run/figures_table.cpp run/text_table.cpp
+  # the paper reproduction
+  paper/paper.cpp paper/paper_report.cpp
+  # batches of runs
+  sweep/sweep_spec.cpp sweep/sweep_runner.cpp sweep/sweep_report.cpp
+  # the lab workflow: logs, excitation, identification, tuning, the plant's figures
+  lab/motor_log.cpp lab/excitation.cpp lab/identification.cpp lab/tuning.cpp lab/plant_summary.cpp
+  # the operating system: input files, the output folder, signals, processes, paths
+  os/input_file.cpp os/output_folder.cpp os/safe_text.cpp os/interrupt.cpp os/process.cpp os/progress.cpp
+  os/install_paths.cpp os/provenance.cpp os/did_you_mean.cpp
+  # the command options as field lists (the CLI and Python read them)
+  options/command_options.cpp
   "${_paper_cpp}")
 # The real-time edge (docs/hardware.md): links, runner, virtual motor.
 file(GLOB DCSERVO_RT_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp")
 target_sources(dcservo PRIVATE ${DCSERVO_RT_SOURCES})
 target_include_directories(dcservo PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>")
 add_library(dcservo::dcservo ALIAS dcservo)
-# The git revision in summary.json's provenance (src/provenance.cpp), refreshed at every build.
+# The git revision in summary.json's provenance (src/os/provenance.cpp), refreshed at every build.
 add_custom_target(dcservo_git_revision BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/generated/dcservo_git_revision.hpp"
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/dcservo_git_revision.hpp -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake)
 add_dependencies(dcservo dcservo_git_revision)
@@ -77,7 +66,7 @@ target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
 # The install layout reaches one file only, so a build reconfigured for another
 # prefix (scripts/test.d/packages.sh: /usr for the .debs) recompiles just it.
-set_source_files_properties(install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(os/install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
   "DCSERVO_SOURCE_PYTHON_DIR=\"${PROJECT_SOURCE_DIR}/python\";DCSERVO_INSTALL_BINDIR=\"${CMAKE_INSTALL_BINDIR}\";DCSERVO_INSTALL_PYTHONDIR=\"${DCSERVO_INSTALL_PYTHONDIR}\"")
 if(DCSERVO_SHARED_LIBS)
   set_target_properties(dcservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${DCSERVO_SOVERSION}

@@ -1,4 +1,4 @@
-// The output folder as one result (src/output_folder.cpp, docs/scenario.md
+// The output folder as one result (src/os/output_folder.cpp, docs/scenario.md
 // "Output files"), through the dcservo CLI started without a shell:
 // SIGKILL at random points leaves DIR holding exactly one complete result;
 // concurrent runs refuse (status 2) or wait; a folder dcservo did not write is

@@ -1,4 +1,4 @@
-// Tests of src/results_writer.cpp: what summary.json says of each controller.
+// Tests of src/run/results_writer.cpp: what summary.json says of each controller.
 #include "dcservo/io/results_writer.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// A scenario that extends another (src/scenario_extends.cpp): the base's keys
+// A scenario that extends another (src/scenario/scenario_extends.cpp): the base's keys
 // with the file's written over them. Checked against the same scenario written
 // out in full (the known truth), through every resolved key; messages name the
 // file that holds the bad key; cycles, missing bases and non-string paths are

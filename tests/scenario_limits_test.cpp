@@ -1,4 +1,4 @@
-// Load-time limits (src/scenario_limits.cpp), divergence (divergence.hpp),
+// Load-time limits (src/scenario/scenario_limits.cpp), divergence (divergence.hpp),
 // exact ZOH without overflow, and the small text fixes: each case is a
 // scenario the loader used to accept (or a message it used to garble).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests of src/simulation.cpp (dcservo/io/simulation.hpp): the poll schedule
+// Tests of src/run/simulation.cpp (dcservo/io/simulation.hpp): the poll schedule
 // of io::run_controller, a throwing poll, and the reference table the
 // controllers of a scenario share (io::reference_table): when there is one,
 // and that the runs are the same with and without it, in double and float,

@@ -1,4 +1,4 @@
-// Sweeps (src/sweep_spec.cpp, src/sweep_runner.cpp, src/cli/sweep_command.cpp):
+// Sweeps (src/sweep/sweep_spec.cpp, src/sweep/sweep_runner.cpp, src/cli/sweep_command.cpp):
 // draws follow their distributions and depend on (seed, run, key) only; rows
 // do not depend on jobs or shards; merge gives the whole sweep's files; the
 // statistics equal a direct sort; a replayed run gives its row; bad input is

@@ -25,7 +25,7 @@ class ConfigError(ValueError):
 
 
 class DcservoWarning(UserWarning):
-    """A result that is not what it looks like (src/run_warnings.cpp, docs/scenario.md
+    """A result that is not what it looks like (src/run/run_warnings.cpp, docs/scenario.md
     "Warnings"): ``code`` (estimate-off, voltage-saturation, current-limit,
     gain-on-bound), ``controller`` and the message, as in summary.json's "warnings"."""
 

@@ -2,7 +2,7 @@
 # CI stage: the Debian packages (docs/packaging.md). Reuses the main build
 # (build/): reconfigures it for the Debian layout (prefix /usr, multiarch
 # libdir, /usr/lib/python3/dist-packages), rebuilds the tool and the Python
-# module (one file recompiles: src/install_paths.cpp; the rest relinks),
+# module (one file recompiles: src/os/install_paths.cpp; the rest relinks),
 # writes the four .debs with `cpack -G DEB` and checks them:
 #   lintian reports no error (its warnings are printed; docs/packaging.md lists them),
 #   the Depends computed by dpkg-shlibdeps name toml++ and NLopt,

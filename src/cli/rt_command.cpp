@@ -5,7 +5,7 @@
 
 #include "command.hpp"
 #include "options.hpp"
-#include "rt_option_fields.hpp"
+#include "options/rt_option_fields.hpp"
 #include "rt/runner.hpp"
 
 namespace dcservo::cli {

@@ -1,4 +1,4 @@
-"""Run warnings in Python (src/run_warnings.cpp): RunResult.warnings and DcservoWarning."""
+"""Run warnings in Python (src/run/run_warnings.cpp): RunResult.warnings and DcservoWarning."""
 from __future__ import annotations
 
 import warnings

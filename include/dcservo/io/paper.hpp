@@ -134,7 +134,7 @@ PaperReport run_paper(const PaperOptions& options);
 /// The folder holding the Python package dcservo (for `-m dcservo.plot`), in
 /// this order: env DCSERVO_PYTHON_PATH; beside the running binary's install
 /// prefix (`<prefix>/<python dir>`, found from /proc/self/exe); the build tree
-/// (`<binary dir>/python`); the source tree. src/install_paths.cpp.
+/// (`<binary dir>/python`); the source tree. src/os/install_paths.cpp.
 [[nodiscard]] std::filesystem::path python_package_dir();
 
 }  // namespace dcservo::io

@@ -10,7 +10,7 @@
 //
 // run_python_module(python, module, args) runs `python -m module args...`
 // that way, with PYTHONPATH set to the folder of the dcservo package
-// (python_package_dir(), src/install_paths.cpp): how every command draws its
+// (python_package_dir(), src/os/install_paths.cpp): how every command draws its
 // figures. A failure to start counts as a non-zero status, never a throw.
 #pragma once
 

@@ -2,7 +2,7 @@
 // (docs/model.md §10) as compositions of the parameter structs' own field
 // lists (parameter_fields.hpp). A section lists which structs its keys go to
 // and where they apply; the keys themselves, their ranges and defaults stay
-// with the structs. The loader (src/scenario_loader.cpp), the key schema
+// with the structs. The loader (src/scenario/scenario_loader.cpp), the key schema
 // (scenario_schema.hpp, `dcservo keys`) and the tests walk these lists.
 //
 // A field whose member is itself described adds that struct's keys to the same

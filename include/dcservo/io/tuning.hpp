@@ -95,7 +95,7 @@ struct TunableGain {
   double lower, upper;
   double& (*member)(ControllerSpec&);
 };
-/// The tunable gains of `type`, in search order (the one list; src/tuning.cpp).
+/// The tunable gains of `type`, in search order (the one list; src/lab/tuning.cpp).
 [[nodiscard]] std::span<const TunableGain> tunable_gains(ControllerType type) noexcept;
 
 struct GainBound {

@@ -1,4 +1,4 @@
-// src/table_reader.hpp — reads one TOML table into a struct through its field
+// src/scenario/table_reader.hpp — reads one TOML table into a struct through its field
 // list (scenario_sections.hpp): every key known, applying where it is
 // written, of the right type and in its range, else a ConfigError with
 // FILE:LINE:COL, the key and the allowed values. Private to the loader.

@@ -14,7 +14,7 @@
 #include "dcservo/io/input_file.hpp"
 #include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/safe_text.hpp"
-#include "table_reader.hpp"
+#include "scenario/table_reader.hpp"
 
 namespace dcservo::io {
 

@@ -18,7 +18,7 @@
 #include "dcservo/io/scenario_schema.hpp"
 #include "dcservo/io/scenario_sections.hpp"
 #include "dcservo/io/sweep.hpp"
-#include "scenario_toml.hpp"
+#include "scenario/scenario_toml.hpp"
 
 namespace dcservo::io {
 

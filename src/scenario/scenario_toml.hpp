@@ -1,4 +1,4 @@
-// src/scenario_toml.hpp — the scenario loader's entry point from a parsed
+// src/scenario/scenario_toml.hpp — the scenario loader's entry point from a parsed
 // toml++ table (private to the library: toml++ is not part of the public
 // interface). Used by the sweep, which edits a parsed base scenario per run.
 #pragma once

@@ -19,7 +19,7 @@
 
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/safe_text.hpp"
-#include "scenario_toml.hpp"
+#include "scenario/scenario_toml.hpp"
 
 namespace dcservo::io {
 

@@ -1,4 +1,4 @@
-// src/rt_option_fields.hpp — the field lists of `dcservo rt` and `dcservo
+// src/options/rt_option_fields.hpp — the field lists of `dcservo rt` and `dcservo
 // virtual-motor` options (command_options.hpp): the numbers the CLI takes,
 // their ranges and meanings, from which the CLI11 options, `--help`, the
 // checks and docs/command-options.md follow. Keys keep the option names the

@@ -24,8 +24,8 @@
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_limits.hpp"
 #include "dcservo/io/scenario_sections.hpp"
-#include "scenario_toml.hpp"
-#include "table_reader.hpp"
+#include "scenario/scenario_toml.hpp"
+#include "scenario/table_reader.hpp"
 
 namespace dcservo::io {
 

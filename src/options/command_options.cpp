@@ -7,7 +7,7 @@
 #include "dcservo/io/identification.hpp"
 #include "dcservo/io/scenario_schema.hpp"
 #include "dcservo/io/tuning.hpp"
-#include "rt_option_fields.hpp"
+#include "options/rt_option_fields.hpp"
 
 namespace dcservo::io {
 
