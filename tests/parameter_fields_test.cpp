@@ -26,7 +26,7 @@
 #include "dcservo/robust_estimator_fields.hpp"
 #include "dcservo/self_tuning.hpp"
 #include "dcservo/sliding_mode.hpp"
-#include "rt_option_fields.hpp"
+#include "options/rt_option_fields.hpp"
 
 namespace dcservo {
 
