@@ -40,20 +40,21 @@ int main(int argc, char** argv) {
     }
     if (best) std::printf("\nmost accurate: %s\n", best->spec.name.c_str());
 
+    // The figures are drawn into the staged folder before the commit, so that
+    // they are part of the result (and of its manifest: the next run replaces
+    // them without --force).
     dcservo::io::OutputDirectory dir(out);
     dcservo::io::write_scenario_result(dir, result);
-    dir.commit();
-    std::printf("wrote %s/ (summary.json, CSVs)\n", out.c_str());
-
     if (plots) {  // the same plotting module `dcservo paper` uses
-      // An argument vector, no shell: `out` may hold any character.
-      if (dcservo::io::run_process({"/usr/bin/python3", "-m", "dcservo.plot", "run", out},
+      // An argument vector, no shell: the folder's path may hold any character.
+      if (dcservo::io::run_process({"/usr/bin/python3", "-m", "dcservo.plot", "run", dir.staging().string()},
                                    {"PYTHONPATH=" + dcservo::io::python_package_dir().string()}) != 0) {
         std::cerr << "error: plotting failed (/usr/bin/python3 -m dcservo.plot); install python3-matplotlib or pass --no-plots\n";
         return 1;
       }
-      std::printf("wrote %s/fig_*.png\n", out.c_str());
     }
+    dir.commit();
+    std::printf("wrote %s/ (summary.json, CSVs%s)\n", out.c_str(), plots ? ", fig_*.png" : "");
   } catch (const dcservo::io::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -79,15 +79,18 @@ bool TuningResult::any_infeasible() const {
   return std::any_of(controllers.begin(), controllers.end(), [](const ControllerTuning& c) { return !c.tuned.feasible; });
 }
 
-Evaluation evaluate(const ControllerSpec& spec, const std::vector<Scenario>& set, const TuningOptions& o) {
+Evaluation evaluate(const ControllerSpec& spec, const std::vector<Scenario>& set, const TuningOptions& o,
+                    std::span<const std::vector<ReferenceSample<double>>> tables) {
+  assert(tables.empty() || tables.size() == set.size());
   Evaluation e;
   e.gains = get_gains(spec);
   e.feasible = true;
   double excess = 0.0;
-  for (const Scenario& base : set) {
-    Scenario s = base;
+  for (std::size_t n = 0; n < set.size(); ++n) {
+    Scenario s = set[n];
     s.controllers = {spec};
-    const ControllerResult run = run_controller<double>(s, 0, false, [] { throw_if_interrupted(); });
+    const ControllerResult run = run_controller<double>(s, 0, false, [] { throw_if_interrupted(); },
+                                                        tables.empty() ? ReferenceTable<double>{} : tables[n]);
     const Figures& f = run.figures;
     double settling = 0.0;
     int moving = 0;
@@ -114,6 +117,7 @@ namespace {
 
 struct Search {
   const std::vector<Scenario>* set;
+  std::span<const std::vector<ReferenceSample<double>>> tables;  // tabulated_reference of each scenario of *set
   const TuningOptions* options;
   ControllerSpec spec;
   ControllerTuning* out;
@@ -128,7 +132,7 @@ struct Search {
     try {
       ControllerSpec s = spec;
       set_gains(s, g, set->front());
-      e = evaluate(s, *set, *options);
+      e = evaluate(s, *set, *options, tables);
     } catch (const ConfigError&) {
       e.gains = g;
       e.objective = 2.0 * kInfeasible;  // e.g. weights the Riccati solver refuses
@@ -174,6 +178,10 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
     options.progress(++done, planned);
   };
   nlopt::srand(options.seed);
+  // Every evaluation runs the same scenarios: their references are tabulated
+  // once for all evaluations (the values each run would compute).
+  std::vector<std::vector<ReferenceSample<double>>> tables;
+  for (const Scenario& s : set) tables.push_back(tabulated_reference<double>(s));
   result.threads = std::min<unsigned>(resolve_jobs(options.jobs), unsigned(main.controllers.size()));
   parallel_for(main.controllers.size(), options.jobs, [&](std::size_t index) {
     const ControllerSpec& spec = main.controllers[index];
@@ -191,7 +199,7 @@ TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options
       hi[i] = std::log(ct.bounds[i].upper);
       x0[i] = std::log(std::max(g0[i], 1e-300));
     }
-    Search search{&set, &options, spec, &ct, tick, {}};
+    Search search{&set, tables, &options, spec, &ct, tick, {}};
     search.best.objective = std::numeric_limits<double>::infinity();
     search(x0);
     ct.initial = search.best;

@@ -71,12 +71,17 @@ AnySensor<Scalar> make_sensor(const SensorSpec& spec) {
 }
 
 template <typename Scalar>
-std::vector<ReferenceSample<Scalar>> reference_table(const Scenario& sc) {
-  const LoopSettings<Scalar> settings = loop_settings<Scalar>(sc);
-  if (sc.controllers.size() < 2 || settings.sample_count() > kMaxTabulatedSamples) return {};
+std::vector<ReferenceSample<Scalar>> tabulated_reference(const Scenario& sc) {
+  const LoopSettings<double> settings = sc.loop_settings();
+  if (settings.sample_count() > kMaxTabulatedSamples) return {};
   std::vector<ReferenceSample<Scalar>> table(settings.sample_count());
   tabulate(convert_reference<Scalar>(sc.reference), settings.sample_time_s, std::span<ReferenceSample<Scalar>>(table));
   return table;
+}
+template <typename Scalar>
+std::vector<ReferenceSample<Scalar>> reference_table(const Scenario& sc) {
+  if (sc.controllers.size() < 2) return {};
+  return tabulated_reference<Scalar>(sc);
 }
 
 template <typename Scalar>
@@ -130,6 +135,8 @@ template AnyController<double> make_controller<double>(const ControllerSpec&);
 template AnyController<float> make_controller<float>(const ControllerSpec&);
 template AnySensor<double> make_sensor<double>(const SensorSpec&);
 template AnySensor<float> make_sensor<float>(const SensorSpec&);
+template std::vector<ReferenceSample<double>> tabulated_reference<double>(const Scenario&);
+template std::vector<ReferenceSample<float>> tabulated_reference<float>(const Scenario&);
 template std::vector<ReferenceSample<double>> reference_table<double>(const Scenario&);
 template std::vector<ReferenceSample<float>> reference_table<float>(const Scenario&);
 template ControllerResult run_controller<double>(const Scenario&, std::size_t, bool, const RunPoll&, ReferenceTable<double>);

@@ -74,8 +74,10 @@ template <typename Scalar>
 /// instead of sharing a table (24 MiB in double).
 inline constexpr std::uint64_t kMaxTabulatedSamples = std::uint64_t(1) << 20;
 /// The scenario's reference at every sample, tabulate() of reference.hpp;
-/// empty when there is nothing to share (one controller) or the run has more
-/// than kMaxTabulatedSamples samples.
+/// empty when the run has more than kMaxTabulatedSamples samples.
+template <typename Scalar>
+[[nodiscard]] std::vector<ReferenceSample<Scalar>> tabulated_reference(const Scenario& scenario);
+/// tabulated_reference when its runs share it (two controllers or more), else empty.
 template <typename Scalar>
 [[nodiscard]] std::vector<ReferenceSample<Scalar>> reference_table(const Scenario& scenario);
 /// A scenario's reference table as the runs take it.

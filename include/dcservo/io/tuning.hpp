@@ -146,8 +146,11 @@ struct TuningResult {
   [[nodiscard]] bool any_infeasible() const;
 };
 
-/// J for one controller spec over the scenario set.
-[[nodiscard]] Evaluation evaluate(const ControllerSpec& spec, const std::vector<Scenario>& set, const TuningOptions& o);
+/// J for one controller spec over the scenario set. `tables`, when not empty,
+/// holds tabulated_reference(set[n]) for every n (simulation.hpp): the runs
+/// read the reference from them instead of evaluating it (the same values).
+[[nodiscard]] Evaluation evaluate(const ControllerSpec& spec, const std::vector<Scenario>& set, const TuningOptions& o,
+                                  std::span<const std::vector<ReferenceSample<double>>> tables = {});
 
 /// Tunes every controller of set[0] over set (set[0] = the scenario, the rest `against`).
 [[nodiscard]] TuningResult tune(const std::vector<Scenario>& set, const TuningOptions& options);
