@@ -3,6 +3,7 @@
 // parameter structs' check() (parameter_fields.hpp), with the same ranges as
 // the scenario keys.
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -47,14 +48,17 @@ template <typename C, typename Cls>
 void bind_update(Cls& cls) {
   const char* doc =
       "One sample k: v_cmd(k) [V] from the measurement θ_m, ω_m, the reference at t_k, the voltage v(k−1)\n"
-      "actually applied over the last period (0 at k = 0) and Ts. Clamp the result yourself (limit_voltage).";
+      "actually applied over the last period (0 at k = 0), Ts and the voltage limit V_max in force (+inf: none;\n"
+      "PID's anti-windup reads it). Clamp the result yourself (limit_voltage).";
   auto fn = [](C& c, const dcservo::Measurement<double>& m, const dcservo::ReferenceSample<double>& r,
-               double previous_voltage_v, double sample_time_s) {
-    return c.update(dcservo::ControlInput<double>{m, r, previous_voltage_v, sample_time_s});
+               double previous_voltage_v, double sample_time_s, double voltage_limit_v) {
+    return c.update(dcservo::ControlInput<double>{m, r, previous_voltage_v, sample_time_s, voltage_limit_v});
   };
-  cls.def("update", fn, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3, doc);
+  const double none = std::numeric_limits<double>::infinity();
+  cls.def("update", fn, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3,
+          "voltage_limit_v"_a = none, doc);
   cls.def("step", fn, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3,
-          "Same as update.");
+          "voltage_limit_v"_a = none, "Same as update.");
   cls.def("reset", &C::reset, "Back to the initial state (parameters kept).");
   cls.def("signals", [](const C& c) { return signals_dict(c.signals()); },
           "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho, a_hat_per_s, b_hat, d_hat_rad_per_s2} (NaN: n/a).");
@@ -96,14 +100,13 @@ void bind_controllers(py::module_& m) {
   // ---------------------------------------------------------------- controllers
   py::class_<PidController<double>> pid(m, "PidController",
                                         "v = k_p e₁ + k_d e₂ + k_i ∫e₁ dt (Eq. 33); optional conditional-integration "
-                                        "anti-windup at ±voltage_limit_v.");
-  pid.def(py::init([](double kp, double ki, double kd, bool anti_windup, double limit) {
-            const PidParameters<double> p{kp, ki, kd, anti_windup, limit};
+                                        "anti-windup at ±voltage_limit_v of each update.");
+  pid.def(py::init([](double kp, double ki, double kd, bool anti_windup) {
+            const PidParameters<double> p{kp, ki, kd, anti_windup};
             require(check(p));
             return PidController<double>(p);
           }),
-          "kp"_a = kPid.kp, "ki"_a = kPid.ki, "kd"_a = kPid.kd, "anti_windup"_a = kPid.anti_windup,
-          "voltage_limit_v"_a = kPid.voltage_limit_v)
+          "kp"_a = kPid.kp, "ki"_a = kPid.ki, "kd"_a = kPid.kd, "anti_windup"_a = kPid.anti_windup)
       .def_property_readonly("integral", &PidController<double>::integral, "∫e₁ dt [rad·s]");
   bind_update<PidController<double>>(pid);
 

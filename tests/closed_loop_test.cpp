@@ -10,6 +10,7 @@
 #include <limits>
 #include <span>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "dcservo/closed_loop.hpp"
@@ -173,6 +174,39 @@ TEST(ClosedLoopSchedule, ChangeAppliesAtFirstSampleAtOrAfterItsTime) {
       }
     }
   }
+}
+
+// PID's anti-windup reads the voltage limit in force at each sample: after a
+// scheduled drop of V_max from 5 V to 1.5 V the integral is held exactly when the
+// output with the new integral would exceed 1.5 V and the error drives it out,
+// including samples where it is below the old 5 V (a stale copy of the limit
+// would integrate there).
+TEST(ClosedLoopSchedule, PidAntiWindupFollowsAScheduledVoltageLimit) {
+  LoopSettings<double> settings;
+  settings.duration_s = 3.0;
+  settings.motor = qube_servo_2<double>(Attachment::disk);
+  settings.integrator = Integrator::exact_zoh;
+  MotorParameters<double> dropped = settings.motor;
+  dropped.voltage_limit_v = 1.5;
+  const std::vector<PlantChange<double>> schedule = {{1.0, dropped}};
+  PidParameters<double> p;
+  p.anti_windup = true;
+  ClosedLoop<double> loop(settings, IdealSensor<double>(), paper_sine<double>(), PidController<double>(p), schedule);
+  const auto integral = [&] { return std::get<PidController<double>>(loop.controller().variant()).integral(); };
+  int held_below_old_limit = 0, held = 0;
+  while (!loop.done()) {
+    const double before = integral();
+    const auto r = loop.step();
+    const double limit = loop.motor().parameters().voltage_limit_v;
+    const double e1 = r.angle_error_rad, e2 = r.velocity_error_rad_per_s;
+    const double v_new = p.kp * e1 + p.kd * e2 + p.ki * (before + e1 * settings.sample_time_s);
+    const bool expect_held = std::abs(v_new) > limit && v_new * e1 * p.ki > 0.0;
+    ASSERT_EQ(integral() == before, expect_held) << "t = " << r.time_s << ", limit " << limit << ", v " << v_new;
+    held += expect_held;
+    if (expect_held && r.time_s >= 1.0 && std::abs(v_new) <= 5.0) ++held_below_old_limit;
+  }
+  EXPECT_GT(held, 0);
+  EXPECT_GT(held_below_old_limit, 100);
 }
 
 // A loop with sample-time jitter, a schedule, sensor faults, an encoder and

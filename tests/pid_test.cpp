@@ -17,8 +17,10 @@ using Scalars = ::testing::Types<float, double>;
 TYPED_TEST_SUITE(PidTest, Scalars);
 
 template <typename S>
-ControlInput<S> input(double theta_d, double omega_d, double theta_m, double omega_m, double ts = 1e-3) {
+ControlInput<S> input(double theta_d, double omega_d, double theta_m, double omega_m, double ts = 1e-3,
+                      double voltage_limit_v = 5.0) {
   ControlInput<S> in;
+  in.voltage_limit_v = S(voltage_limit_v);
   in.reference.angle_rad = S(theta_d);
   in.reference.velocity_rad_per_s = S(omega_d);
   in.measurement.angle_rad = S(theta_m);
@@ -78,7 +80,6 @@ TYPED_TEST(PidTest, AntiWindupStopsIntegrationAtTheLimit) {
   PidParameters<S> plain;
   PidParameters<S> guarded;
   guarded.anti_windup = true;
-  guarded.voltage_limit_v = S(5);
   PidController<S> a(plain), b(guarded);
   for (int k = 0; k < 2000; ++k) {  // 2 s at e₁ = 2 rad: k_p e₁ = 11 V > 5 V
     (void)a.update(input<S>(2.0, 0.0, 0.0, 0.0));

@@ -3,7 +3,10 @@
 //
 // Inputs: measurement θ_m(k), ω_m(k); reference θ_d, ω_d, ω̇_d at t_k; the
 // voltage v(k−1) actually applied over the previous period (clamped, never the
-// command; 0 at k = 0); the sample time Ts [s] of the period that just ended.
+// command; 0 at k = 0); the sample time Ts [s] of the period that just ended;
+// the voltage limit V_max [V] in force at t_k (the loop's clamp, which a
+// schedule may change; +∞ when the caller clamps nothing), which PID's
+// anti-windup reads.
 // Signals not defined for a controller are NaN (e.g. ρ for PID).
 #pragma once
 
@@ -20,6 +23,7 @@ struct ControlInput {
   ReferenceSample<Scalar> reference{};
   Scalar previous_voltage_v = Scalar(0);
   Scalar sample_time_s = Scalar(1e-3);
+  Scalar voltage_limit_v = std::numeric_limits<Scalar>::infinity();
 };
 
 template <typename Scalar>

@@ -34,7 +34,8 @@ template <typename Scalar, typename Controller>
                                                Scalar sample_time_s, Scalar voltage_limit_v) noexcept {
   ControlStep<Scalar> s;
   s.reference = reference;
-  s.command_v = controller.update(ControlInput<Scalar>{measured, s.reference, previous_voltage_v, sample_time_s});
+  s.command_v =
+      controller.update(ControlInput<Scalar>{measured, s.reference, previous_voltage_v, sample_time_s, voltage_limit_v});
   s.applied = limit_voltage(s.command_v, voltage_limit_v);
   return s;
 }

@@ -3,10 +3,11 @@
 //   I(k) = I(k−1) + e₁(k)·Ts,   v_cmd(k) = k_p e₁(k) + k_d e₂(k) + k_i I(k)
 // with e₁ = θ_d − θ_m, e₂ = ω_d − ω_m. Optional anti-windup (off in the paper
 // cases) by conditional integration: when the output with the new integral
-// would exceed ±voltage_limit_v and e₁ drives it further out, the integral
-// keeps its previous value.
-// Preconditions: finite gains (any sign is accepted, as in Drake's PID),
-// voltage_limit_v > 0 when anti-windup is on.
+// would exceed ±V_max and e₁ drives it further out, the integral keeps its
+// previous value. V_max is the input's voltage_limit_v, the limit in force at
+// this sample (control_input.hpp), so a scheduled change of the plant's limit
+// moves the anti-windup with the clamp; with +∞ (no limit given) it never acts.
+// Preconditions: finite gains (any sign is accepted, as in Drake's PID).
 #pragma once
 
 #include <cassert>
@@ -23,7 +24,6 @@ struct PidParameters {
   Scalar ki = Scalar(10);
   Scalar kd = Scalar(0.25);
   bool anti_windup = false;
-  Scalar voltage_limit_v = Scalar(5);
 };
 
 template <typename Scalar>
@@ -34,17 +34,9 @@ constexpr auto fields(FieldsOf<PidParameters<Scalar>>) noexcept {
       field("ki", &P::ki, "V/(rad·s)", ranges::real, "Integral gain k_i."),
       field("kd", &P::kd, "V·s/rad", ranges::real, "Derivative gain k_d."),
       field("anti_windup", &P::anti_windup, "", ranges::real, "Conditional integration at the voltage limit."),
-      internal(&P::voltage_limit_v, "The plant's V_max, for anti-windup."),
   };
 }
 static_assert(lists_every_member<PidParameters<double>>());
-
-template <typename Scalar>
-constexpr Violation relations(const PidParameters<Scalar>& p) noexcept {
-  if (p.anti_windup && !ranges::positive.contains(double(p.voltage_limit_v)))
-    return {"voltage_limit_v", double(p.voltage_limit_v), ranges::positive, "anti-windup needs V_max > 0"};
-  return {};
-}
 
 template <typename Scalar>
 class PidController {
@@ -63,7 +55,7 @@ class PidController {
     const auto& p = parameters_;
     Scalar integral = integral_ + e1 * in.sample_time_s;
     Scalar v = p.kp * e1 + p.kd * e2 + p.ki * integral;
-    if (p.anti_windup && std::abs(v) > p.voltage_limit_v && v * e1 * p.ki > Scalar(0)) {
+    if (p.anti_windup && std::abs(v) > in.voltage_limit_v && v * e1 * p.ki > Scalar(0)) {
       integral = integral_;
       v = p.kp * e1 + p.kd * e2 + p.ki * integral;
     }

@@ -371,7 +371,6 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
     c.read(keys, fields_of<ControllerKeys>(), {}, {"type"}, [](ControllerKeys& k) {
       k.smc.mode = k.type == ControllerType::smc_fixed ? SwitchingGainMode::fixed : SwitchingGainMode::adaptive;
     });
-    keys.pid.voltage_limit_v = sc.motor.voltage_limit_v;
     ControllerSpec spec = controller_spec(keys);
     const std::string type(enum_text(keys.type));
     if (c.has("name")) {
