@@ -76,6 +76,27 @@ struct LoopSettings {
   }
 };
 
+/// The same settings in another scalar type (the motor and driver parameters
+/// through their field lists, parameter_fields.hpp; times stay double).
+template <typename To, typename From>
+[[nodiscard]] LoopSettings<To> convert_loop_settings(const LoopSettings<From>& from) noexcept {
+  LoopSettings<To> to;
+  to.duration_s = from.duration_s;
+  to.sample_time_s = from.sample_time_s;
+  to.substeps = from.substeps;
+  to.integrator = from.integrator;
+  to.motor = convert<MotorParameters<To>>(from.motor);
+  to.nominal_resistance_ohm = from.nominal_resistance_ohm;
+  to.nominal_backemf_v_s_per_rad = from.nominal_backemf_v_s_per_rad;
+  to.has_driver = from.has_driver;
+  to.driver = convert<DriverParameters<To>>(from.driver);
+  to.initial_state = {To(from.initial_state.angle_rad), To(from.initial_state.velocity_rad_per_s),
+                      To(from.initial_state.current_a)};
+  to.jitter_max_s = from.jitter_max_s;
+  to.jitter_seed = from.jitter_seed;
+  return to;
+}
+
 template <typename Scalar>
 class ClosedLoop {
  public:

@@ -27,21 +27,10 @@ Reference<To> convert_reference(const Reference<double>& r) {
 
 namespace {
 
+/// The scenario's loop (Scenario::loop_settings, the one place) in Scalar.
 template <typename Scalar>
 LoopSettings<Scalar> loop_settings(const Scenario& sc) {
-  LoopSettings<Scalar> settings;
-  settings.duration_s = sc.duration_s;
-  settings.sample_time_s = sc.sample_time_s;
-  settings.substeps = sc.substeps;
-  settings.integrator = sc.integrator;
-  settings.motor = convert<MotorParameters<Scalar>>(sc.motor);
-  settings.nominal_resistance_ohm = sc.nominal.resistance_ohm;
-  settings.nominal_backemf_v_s_per_rad = sc.nominal.backemf_constant_v_s_per_rad;
-  settings.has_driver = sc.has_driver;
-  settings.driver = convert<DriverParameters<Scalar>>(sc.driver);
-  settings.jitter_max_s = sc.sensor.jitter_max_s;
-  settings.jitter_seed = sc.sensor.jitter_seed;
-  return settings;
+  return convert_loop_settings<Scalar>(sc.loop_settings());
 }
 
 }  // namespace
