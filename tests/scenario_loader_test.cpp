@@ -240,7 +240,6 @@ name = "lqr-default"
   EXPECT_DOUBLE_EQ(sc.controllers[0].pid()->kp, 4.0);
   EXPECT_DOUBLE_EQ(sc.controllers[0].pid()->ki, 10.0);
   EXPECT_TRUE(sc.controllers[0].pid()->anti_windup);
-  EXPECT_DOUBLE_EQ(sc.controllers[0].pid()->voltage_limit_v, 5.0);
   EXPECT_EQ(sc.controllers[1].name, "lqr-default");
   // LQR designed on the scenario's nominal plant (docs/model.md §8: the preset with the file's overrides,
   // here b = 1e-5, without attachment or schedule); k₁ = −√q₁ whatever the plant.

@@ -138,3 +138,23 @@ def test_diverged_summary_equals_the_json(tmp_path, cli):
             assert not (isinstance(v, float) and math.isnan(v)), "NaN is None, as null in the JSON"
     allowed = subprocess.run([str(cli), "run", str(sc), "--out", str(out), "--quiet", "--allow-divergence"])
     assert allowed.returncode == 0
+
+
+def test_rt_and_virtual_motor_refuse_from_python_as_from_the_cli(tmp_path):
+    """`python3 -m dcservo rt|virtual-motor` is the same CLI: a serial path that is
+    not a device is refused and left untouched, a bad timeout is refused, exit 2."""
+    from conftest import run_module
+    sc = tmp_path / "sc.toml"
+    sc.write_text(SCENARIO)
+    scratch = tmp_path / "scratch.txt"
+    scratch.write_text("keep me\n")
+    before = scratch.stat().st_mtime_ns
+    out = tmp_path / "out"
+    p = run_module("dcservo", "rt", str(sc), "--hardware", f"serial://{scratch}", "--out", str(out),
+                   "--hello-timeout", "0.3")
+    assert p.returncode == 2 and "not a serial device" in p.stderr, p.stderr
+    assert scratch.read_text() == "keep me\n" and scratch.stat().st_mtime_ns == before
+    assert not out.exists()
+    for t in ("inf", "nan", "-1"):
+        p = run_module("dcservo", "virtual-motor", str(sc), "--listen", "udp://127.0.0.1:45871", "--idle-timeout", t)
+        assert p.returncode == 2 and "--idle-timeout" in p.stderr, (t, p.stderr)
