@@ -105,7 +105,6 @@ TEST(MoveFigures, ClosedLoopPdMatchesSecondOrderClosedForm) {
   pd.kp = wn * wn / b;
   pd.kd = (2 * zeta * wn - a) / b;
   pd.ki = 0.0;
-  pd.voltage_limit_v = 1000.0;
   ReferenceComponent<double> step;
   step.kind = ReferenceKind::step;
   step.height_rad = 1.0;
