@@ -191,7 +191,11 @@ TEST(ClosedLoopSchedule, PidAntiWindupFollowsAScheduledVoltageLimit) {
   const std::vector<PlantChange<double>> schedule = {{1.0, dropped}};
   PidParameters<double> p;
   p.anti_windup = true;
-  ClosedLoop<double> loop(settings, IdealSensor<double>(), paper_sine<double>(), PidController<double>(p), schedule);
+  ReferenceComponent<double> sine;  // fast enough that PID needs more than 1.5 V
+  sine.kind = ReferenceKind::sine;
+  sine.amplitude_rad = 1.5;
+  sine.frequency_hz = 3.0;
+  ClosedLoop<double> loop(settings, IdealSensor<double>(), Reference<double>(sine), PidController<double>(p), schedule);
   const auto integral = [&] { return std::get<PidController<double>>(loop.controller().variant()).integral(); };
   int held_below_old_limit = 0, held = 0;
   while (!loop.done()) {
@@ -201,12 +205,13 @@ TEST(ClosedLoopSchedule, PidAntiWindupFollowsAScheduledVoltageLimit) {
     const double e1 = r.angle_error_rad, e2 = r.velocity_error_rad_per_s;
     const double v_new = p.kp * e1 + p.kd * e2 + p.ki * (before + e1 * settings.sample_time_s);
     const bool expect_held = std::abs(v_new) > limit && v_new * e1 * p.ki > 0.0;
-    ASSERT_EQ(integral() == before, expect_held) << "t = " << r.time_s << ", limit " << limit << ", v " << v_new;
+    ASSERT_EQ(integral(), expect_held ? before : before + e1 * settings.sample_time_s)
+        << "t = " << r.time_s << ", limit " << limit << ", v " << v_new;
     held += expect_held;
     if (expect_held && r.time_s >= 1.0 && std::abs(v_new) <= 5.0) ++held_below_old_limit;
   }
   EXPECT_GT(held, 0);
-  EXPECT_GT(held_below_old_limit, 100);
+  EXPECT_GT(held_below_old_limit, 100) << held << " held samples in all";
 }
 
 // A loop with sample-time jitter, a schedule, sensor faults, an encoder and
