@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <span>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {
@@ -226,7 +227,7 @@ struct ProfileValue {
   std::uint64_t segment = 0;
 };
 
-[[nodiscard]] inline ProfileValue evaluate_profile(std::span<const ProfilePhase> phases, double t_s) noexcept {
+[[nodiscard]] DCSERVO_NOINLINE inline ProfileValue evaluate_profile(std::span<const ProfilePhase> phases, double t_s) noexcept {
   if (phases.empty()) return {};
   const auto after = std::upper_bound(phases.begin(), phases.end(), t_s,
                                       [](double t, const ProfilePhase& p) { return t < p.start_s; });

@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/motion_profile.hpp"
 #include "dcservo/parameter_fields.hpp"
 #include "dcservo/reference_table.hpp"
@@ -142,7 +143,7 @@ class Reference {
   [[nodiscard]] std::span<const ProfilePhase> profile() const noexcept { return profile_; }
   [[nodiscard]] std::span<const TablePoint> table() const noexcept { return table_; }
 
-  [[nodiscard]] ReferenceSample<Scalar> evaluate(Scalar t_s) const noexcept {
+  [[nodiscard]] DCSERVO_ALWAYS_INLINE ReferenceSample<Scalar> evaluate(Scalar t_s) const noexcept {
     ReferenceSample<Scalar> r{offset_rad_, Scalar(0), Scalar(0)};
     for (int n = 0; n < count_; ++n) {
       const auto c = components_[n].evaluate(t_s);

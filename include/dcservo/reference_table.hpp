@@ -20,6 +20,8 @@
 #include <cstddef>
 #include <span>
 
+#include "dcservo/inline.hpp"
+
 namespace dcservo {
 
 struct TablePoint {
@@ -49,7 +51,7 @@ struct TableValue {
   double angle_rad = 0.0, velocity_rad_per_s = 0.0, acceleration_rad_per_s2 = 0.0;
 };
 
-[[nodiscard]] inline TableValue evaluate_table(std::span<const TablePoint> rows, double t_s) noexcept {
+[[nodiscard]] DCSERVO_NOINLINE inline TableValue evaluate_table(std::span<const TablePoint> rows, double t_s) noexcept {
   if (rows.empty()) return {};
   if (!(t_s > rows.front().t_s)) return {rows.front().angle_rad, 0.0, 0.0};
   if (!(t_s < rows.back().t_s)) return {rows.back().angle_rad, 0.0, 0.0};

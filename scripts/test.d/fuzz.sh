@@ -1,28 +1,43 @@
 #!/usr/bin/env bash
-# CI stage: builds the libFuzzer harnesses with clang (ASan + UBSan), runs each
+# CI stage: builds the libFuzzer harnesses with clang (ASan + UBSan, coverage
+# in every object), runs each
 # for a bounded time from the seed corpus (fuzz/corpus/), copies any crash into
 # fuzz/regressions/ (replayed by tests/fuzz_regressions_test.cpp), and appends
 # "PASSED FAILED" to $DCSERVO_TEST_TALLY (one count per harness).
-# FUZZ_SECONDS (default 60) bounds each run.
+# FUZZ_SECONDS (default 60) bounds each run; the two harnesses run at once.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${FUZZ_SECONDS:-60}
 build=build-fuzz
 tally=${DCSERVO_TEST_TALLY:-/dev/null}
 mkdir -p "$build"
-if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDCSERVO_BUILD_FUZZERS=ON \
-     -DDCSERVO_BUILD_TESTS=OFF -DDCSERVO_BUILD_PYTHON=OFF -DDCSERVO_BUILD_BENCHMARKS=OFF > "$build/configure.log" 2>&1 ||
+# Every object, libdcservo's too (static), carries libFuzzer's coverage
+# instrumentation and the sanitizers: the loader's own code (src/scenario/)
+# guides the search and is checked, not only the harness.
+flags="-O1 -gline-tables-only -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
+if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -DDCSERVO_BUILD_FUZZERS=ON \
+     -DDCSERVO_BUILD_TESTS=OFF -DDCSERVO_BUILD_PYTHON=OFF -DDCSERVO_BUILD_BENCHMARKS=OFF -DDCSERVO_BUILD_EXAMPLES=OFF \
+     -DDCSERVO_SHARED_LIBS=OFF -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+     > "$build/configure.log" 2>&1 ||
    ! cmake --build "$build" -j"$(nproc)" --target fuzz_loader fuzz_controller > "$build/build.log" 2>&1; then
   tail -40 "$build/configure.log" "$build/build.log"; echo "0 2" >> "$tally"; exit 1
 fi
-passed=0; failed=0
-for target in loader controller; do
-  work="$build/corpus-$target"; rm -rf "$build/artifacts-$target"; mkdir -p "$work" "$build/artifacts-$target"
-  log="$build/fuzz-$target.log"
-  seeds=("fuzz/corpus/$target"); [[ $target == loader ]] && seeds+=(scenarios/paper scenarios/robust scenarios/sweeps)
+# fuzz_one TARGET: one harness for $seconds from its seeds; its exit status in $build/fuzz-TARGET.rc.
+fuzz_one() {
+  local target=$1 work="$build/corpus-$1" log="$build/fuzz-$1.log"
+  rm -rf "$build/artifacts-$target"; mkdir -p "$work" "$build/artifacts-$target"
+  local seeds=("fuzz/corpus/$target"); [[ $target == loader ]] && seeds+=(scenarios/paper scenarios/robust scenarios/sweeps)
   "$build/fuzz/fuzz_$target" "$work" "${seeds[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$build/artifacts-$target/" -print_final_stats=1 > "$log" 2>&1
-  rc=$?
+  echo $? > "$build/fuzz-$target.rc"
+}
+# The harnesses run side by side, one per core.
+for target in loader controller; do fuzz_one "$target" & done
+wait
+passed=0; failed=0
+for target in loader controller; do
+  log="$build/fuzz-$target.log"
+  rc=$(cat "$build/fuzz-$target.rc" 2>/dev/null || echo 1)
   execs=$(grep -E "stat::number_of_executed_units" "$log" | awk '{print $2}')
   echo "fuzz_$target: exit $rc, ${execs:-?} executions in ${seconds} s"
   crashes=$(find "$build/artifacts-$target" -type f | wc -l)
