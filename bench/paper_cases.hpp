@@ -48,13 +48,9 @@ inline const PaperCase& busiest_case() {
 /// The case's loop in `Scalar` with the given integrator and duration.
 template <typename Scalar>
 LoopSettings<Scalar> paper_settings(const PaperCase& c, Integrator integrator, double duration_s) {
-  const LoopSettings<double> d = c.scenario.loop_settings();
-  LoopSettings<Scalar> s;
+  LoopSettings<Scalar> s = convert_loop_settings<Scalar>(c.scenario.loop_settings());
   s.duration_s = duration_s;
-  s.sample_time_s = d.sample_time_s;
-  s.substeps = d.substeps;
   s.integrator = integrator;
-  s.motor = convert<MotorParameters<Scalar>>(d.motor);
   return s;
 }
 
