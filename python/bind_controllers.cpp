@@ -52,6 +52,7 @@ void bind_update(Cls& cls) {
       "PID's anti-windup reads it). Clamp the result yourself (limit_voltage).";
   auto fn = [](C& c, const dcservo::Measurement<double>& m, const dcservo::ReferenceSample<double>& r,
                double previous_voltage_v, double sample_time_s, double voltage_limit_v) {
+    if (!(voltage_limit_v > 0.0)) bad("voltage_limit_v = " + num(voltage_limit_v) + " (allowed: number in (0, inf])");
     return c.update(dcservo::ControlInput<double>{m, r, previous_voltage_v, sample_time_s, voltage_limit_v});
   };
   const double none = std::numeric_limits<double>::infinity();
@@ -101,12 +102,16 @@ void bind_controllers(py::module_& m) {
   py::class_<PidController<double>> pid(m, "PidController",
                                         "v = k_p e₁ + k_d e₂ + k_i ∫e₁ dt (Eq. 33); optional conditional-integration "
                                         "anti-windup at ±voltage_limit_v of each update.");
-  pid.def(py::init([](double kp, double ki, double kd, bool anti_windup) {
+  pid.def(py::init([](double kp, double ki, double kd, bool anti_windup, std::optional<double> voltage_limit_v) {
+            if (voltage_limit_v)
+              bad("PidController takes no voltage_limit_v: anti-windup uses the limit in force at each sample, "
+                  "update(..., voltage_limit_v=V)");
             const PidParameters<double> p{kp, ki, kd, anti_windup};
             require(check(p));
             return PidController<double>(p);
           }),
-          "kp"_a = kPid.kp, "ki"_a = kPid.ki, "kd"_a = kPid.kd, "anti_windup"_a = kPid.anti_windup)
+          "kp"_a = kPid.kp, "ki"_a = kPid.ki, "kd"_a = kPid.kd, "anti_windup"_a = kPid.anti_windup,
+          "voltage_limit_v"_a = py::none())
       .def_property_readonly("integral", &PidController<double>::integral, "∫e₁ dt [rad·s]");
   bind_update<PidController<double>>(pid);
 

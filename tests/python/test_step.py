@@ -151,3 +151,18 @@ def test_stick_slip_friction_from_python_is_the_exact_plant():
     assert abs(balance) <= 1e-9 * e.electrical_j
     with pytest.raises(Exception):
         p.friction_model = "sticky"
+
+
+def test_pid_anti_windup_takes_the_limit_per_update():
+    """V_max is an input of each update (the limit in force), not a PID parameter."""
+    m, r = dcservo.Measurement(0.0, 0.0), dcservo.ReferenceSample(2.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="update\\(..., voltage_limit_v=V\\)"):
+        dcservo.PidController(anti_windup=True, voltage_limit_v=5.0)
+    for bad in (float("nan"), 0.0, -1.0):
+        with pytest.raises(ValueError, match="voltage_limit_v"):
+            dcservo.PidController(anti_windup=True).update(m, r, voltage_limit_v=bad)
+    held, free = dcservo.PidController(anti_windup=True), dcservo.PidController(anti_windup=True)
+    for _ in range(10):  # k_p e₁ = 11 V: beyond a 5 V limit, within an infinite one
+        held.update(m, r, voltage_limit_v=5.0)
+        free.update(m, r)
+    assert held.integral == 0.0 and free.integral > 0.0
