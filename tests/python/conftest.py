@@ -58,14 +58,15 @@ def run_cli(cli: Path, *args: str, check: bool = True, env: dict | None = None) 
     return proc
 
 
-def run_module(*args: str, env: dict | None = None, cwd: Path | None = None) -> subprocess.CompletedProcess:
+def run_module(*args: str, env: dict | None = None, cwd: Path | None = None,
+               timeout: float = 600) -> subprocess.CompletedProcess:
     """python3 -m <args> with this interpreter and the package under test on PYTHONPATH."""
     full_env = dict(os.environ)
     full_env["PYTHONPATH"] = str(PACKAGE_PARENT)
     full_env["PYTHONDONTWRITEBYTECODE"] = "1"
     full_env.update(env or {})
     return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True, env=full_env,
-                          cwd=cwd, timeout=600)
+                          cwd=cwd, timeout=timeout)
 
 
 @pytest.fixture(scope="session")

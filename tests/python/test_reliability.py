@@ -151,10 +151,10 @@ def test_rt_and_virtual_motor_refuse_from_python_as_from_the_cli(tmp_path):
     before = scratch.stat().st_mtime_ns
     out = tmp_path / "out"
     p = run_module("dcservo", "rt", str(sc), "--hardware", f"serial://{scratch}", "--out", str(out),
-                   "--hello-timeout", "0.3")
+                   "--hello-timeout", "0.3", timeout=60)
     assert p.returncode == 2 and "not a serial device" in p.stderr, p.stderr
     assert scratch.read_text() == "keep me\n" and scratch.stat().st_mtime_ns == before
     assert not out.exists()
     for t in ("inf", "nan", "-1"):
-        p = run_module("dcservo", "virtual-motor", str(sc), "--listen", "udp://127.0.0.1:45871", "--idle-timeout", t)
+        p = run_module("dcservo", "virtual-motor", str(sc), "--listen", "udp://127.0.0.1:45871", "--idle-timeout", t, timeout=60)
         assert p.returncode == 2 and "--idle-timeout" in p.stderr, (t, p.stderr)
