@@ -53,6 +53,23 @@
 //   Smooth friction with τ_c ≠ 0 (or coefficients that are not finite; the
 //   loader refuses those) makes `exact_zoh` fall back to RK4 with `substeps`
 //   and `uses_exact_zoh()` report false; then the RK4 precondition applies.
+// Driver current limit (`set_current_limit`, I_max; inf = none, the default):
+// the driver holds |i| ≤ I_max by lowering the voltage it applies. While held
+// at i = σ I_max (σ = ±1) the terminal voltage is v_a = R σI_max + k_m ω
+// (L di/dt = 0), the torque is constant and ω obeys J ω̇ = k_t σI_max − b ω −
+// τ_f − τ_load (first order, closed form); the hold lasts while the command
+// pushes outward, σ(v − σ R I_max − k_m ω) > 0, and |i| reaching I_max under v
+// starts it. With `exact_zoh` these are two more events of the hybrid
+// integrator (each located to kEventTolerance·Ts: |i| reaching I_max on the
+// closed form split at the zeros of di/dt; the push changing sign, ω being
+// monotone while held); electrical energy is ∫v_a i dt = R I_max² h + k_m σI_max Δθ
+// over a held piece, so the balance holds with the limit too. A state above
+// the limit at a step's start (an initial state, a lowered limit) is clamped
+// to ±I_max. RK4 holds the current per substep (di/dt := 0 while held, i clamped
+// to ±I_max after each substep): first order at the events. The linear plant
+// with a limit takes the hybrid path (its friction modes with τ_c = 0).
+// `last_step_current_limited()` and `last_terminal_voltage_v()` (the mean of
+// v_a over the last step) report what the driver did.
 // A parameter change (inertia, load) keeps θ, ω, i continuous in both modes.
 // `EnergyTerms::electrical` integrates only the electrical energy (what the
 // closed loop's figures use) and leaves resistive, friction and load at 0;
@@ -63,7 +80,9 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
+#include "dcservo/current_limit.hpp"
 #include "dcservo/hybrid_zoh.hpp"
 #include "dcservo/inline.hpp"
 #include "dcservo/matrix_exponential.hpp"
@@ -102,11 +121,13 @@ struct MotorEnergy {
   Scalar load_j = Scalar(0);
 };
 
-/// The mode changes inside the last step: time from the step's start [s] and the mode entered.
+/// The mode changes inside the last step: time from the step's start [s], the friction mode
+/// entered and the current hold entered (0 free, ±1 held at ±I_max).
 struct StepEvents {
   int count = 0;
   std::array<double, kMaxEventsPerSample> time_s{};
   std::array<FrictionMode, kMaxEventsPerSample> mode{};
+  std::array<signed char, kMaxEventsPerSample> current_held{};
 };
 
 /// F₄ on z = [ω, i, v, 1] of the linear plant (no Coulomb torque).
@@ -202,13 +223,28 @@ class DcMotor {
     hybrid_ok_ = false;
     if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
   }
+  /// The driver's current limit I_max [A] from now on (inf: none; header comment).
+  /// Precondition: I_max > 0 (or inf).
+  void set_current_limit(Scalar limit_a) noexcept {
+    current_limit_a_ = limit_a;
+    has_current_limit_ = std::isfinite(double(limit_a));
+    zoh_.ok = false;
+    hybrid_ok_ = false;
+    if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
+  }
+  [[nodiscard]] Scalar current_limit_a() const noexcept { return current_limit_a_; }
+  /// True when the driver held the current at ±I_max during part of the last step.
+  [[nodiscard]] bool last_step_current_limited() const noexcept { return limited_last_; }
+  /// The mean over the last step of the voltage the driver applied (v unless the current was held).
+  [[nodiscard]] Scalar last_terminal_voltage_v() const noexcept { return terminal_mean_v_; }
+
   /// Precomputes the `exact_zoh` coefficients for period Ts (otherwise done
   /// by the first `step` with that Ts): the linear plant's, or each friction
   /// mode's. No effect with `rk4`.
   void prepare(double period_s) noexcept {
     if (integrator_ != Integrator::exact_zoh) return;
     zoh_period_s_ = period_s;
-    zoh_ = exact_zoh_coefficients(parameters_, period_s);
+    zoh_ = has_current_limit_ ? ZohCoefficients<Scalar>{} : exact_zoh_coefficients(parameters_, period_s);
     hybrid_ok_ = false;
     if (zoh_.ok || !is_piecewise_linear(parameters_) || !(period_s > 0.0)) return;
     bool ok = true;
@@ -255,6 +291,10 @@ class DcMotor {
     }
     events_.count = 0;
     const Scalar h = period_s / Scalar(substeps_);
+    if (has_current_limit_) {
+      rk4_current_limited(voltage_v, h, period_s);
+      return;
+    }
     // With τ_c = 0 the friction term is skipped: τ_c·tanh(·) would add ±0, so the
     // result is bit-identical, only cheaper.
     const bool smooth = parameters_.friction_model == FrictionModel::smooth;
@@ -546,6 +586,10 @@ class DcMotor {
   }
 
   DCSERVO_NOINLINE void hybrid_step(Scalar v) noexcept {
+    if (has_current_limit_) {
+      hybrid_step_limited(v);
+      return;
+    }
     events_.count = 0;
     FrictionMode mode = entry_mode();
     if (mode != FrictionMode::stick && real_poles_) [[likely]] {
@@ -598,7 +642,240 @@ class DcMotor {
     }
   }
 
+  // ------------------------------------------------------------ current limit (current_limit.hpp)
+
+  [[nodiscard]] double limit_push(int sigma, double v, double omega) const noexcept {
+    return held_push(sigma, v, double(parameters_.resistance_ohm), double(parameters_.backemf_constant_v_s_per_rad),
+                     double(current_limit_a_), omega);
+  }
+  [[nodiscard]] HeldCurrentFlow held_flow(FrictionMode mode, int sigma) const noexcept {
+    const auto& p = parameters_;
+    const double j = double(p.inertia_kgm2);
+    const double s = mode == FrictionMode::slide_positive ? 1.0 : mode == FrictionMode::slide_negative ? -1.0 : 0.0;
+    HeldCurrentFlow flow;
+    flow.stuck = mode == FrictionMode::stick;
+    flow.beta = double(p.viscous_friction_nm_s_per_rad) / j;
+    flow.alpha = (double(p.torque_constant_nm_per_a) * sigma * double(current_limit_a_) - double(p.load_torque_nm) -
+                  s * double(p.coulomb_friction_nm)) / j;
+    flow.omega0 = double(state_.velocity_rad_per_s);
+    return flow;
+  }
+
+  /// The first event in (0, h] of a free (not held) mode: the friction event of `locate_event`
+  /// or |i| reaching I_max (the closed form split at the zeros of di/dt), whichever is first.
+  double locate_free_event(FrictionMode mode, double v, double h, bool full, FrictionMode& next_mode,
+                           int& next_held) const noexcept {
+    const double tol = kEventTolerance * zoh_period_s_;
+    const double lim = double(current_limit_a_);
+    FrictionMode after = mode;
+    double t_friction = locate_event(mode, v, h, full, after);
+    const SquareMatrix<4>& f4 = generators_[std::size_t(mode)];
+    const double w0 = double(state_.velocity_rad_per_s), i0 = double(state_.current_a);
+    double t_current = -1.0;
+    int sigma = 0;
+    const double horizon = t_friction >= 0.0 ? t_friction : h;  // nothing after the first event counts
+    if (mode == FrictionMode::stick) {
+      const double rate = -f4[1][1], i_inf = f4[1][2] * v / rate;
+      auto current = [&](double t) { return i_inf + (i0 - i_inf) * std::exp(-rate * t); };
+      const double i_end = current(horizon);
+      if (std::abs(i_end) >= lim) {
+        sigma = i_end > 0.0 ? 1 : -1;
+        auto value = [&](double t) { return sigma * current(t) - lim; };
+        auto escaped = [](double, double g) { return g >= 0.0; };
+        t_current = bracketed_event(value, escaped, 0.0, horizon, tol);
+      }
+    } else {
+      const AffineFlow2 flow(f4, w0, i0, v);
+      std::array<double, 8> extrema{};
+      const int n = flow.current_extrema(horizon, extrema);
+      double a = 0.0;
+      for (int k = 0; k <= n && t_current < 0.0; ++k) {
+        const double b = k < n ? extrema[std::size_t(k)] : horizon;
+        const double ib = flow.current(b);
+        if (std::abs(ib) >= lim) {
+          sigma = ib > 0.0 ? 1 : -1;
+          auto value = [&](double t) { return sigma * flow.current(t) - lim; };
+          auto escaped = [](double, double g) { return g >= 0.0; };
+          t_current = bracketed_event(value, escaped, a, b, tol);
+        }
+        a = b;
+      }
+    }
+    if (t_current >= 0.0 && (t_friction < 0.0 || t_current <= t_friction)) {
+      next_mode = mode;
+      next_held = sigma;
+      return t_current;
+    }
+    next_mode = after;
+    next_held = 0;
+    return t_friction;
+  }
+
+  /// The first event in (0, h] of a mode held at σ I_max: a slide reaching ω = 0, or the push
+  /// changing sign (the hold ends); ω is monotone while held, so each guard is tested at h.
+  double locate_held_event(FrictionMode mode, int sigma, double v, double h, FrictionMode& next_mode,
+                           int& next_held) const noexcept {
+    if (mode == FrictionMode::stick) return -1.0;  // ω ≡ 0 and the push is constant
+    const double tol = kEventTolerance * zoh_period_s_;
+    const HeldCurrentFlow flow = held_flow(mode, sigma);
+    const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
+    double t_stop = -1.0, t_release = -1.0;
+    if (!(s * flow.velocity(h) > 0.0)) {
+      auto value = [&](double t) { return -s * flow.velocity(t); };
+      auto escaped = [](double, double g) { return g >= 0.0; };
+      t_stop = bracketed_event(value, escaped, 0.0, h, tol);
+    }
+    if (!(limit_push(sigma, v, flow.velocity(h)) > 0.0)) {
+      auto value = [&](double t) { return -limit_push(sigma, v, flow.velocity(t)); };
+      auto escaped = [](double, double g) { return g >= 0.0; };
+      t_release = bracketed_event(value, escaped, 0.0, h, tol);
+    }
+    if (t_stop >= 0.0 && (t_release < 0.0 || t_stop <= t_release)) {
+      next_mode = after_slide(mode, sigma * double(current_limit_a_));
+      next_held = sigma;
+      return t_stop;
+    }
+    next_mode = mode;
+    next_held = 0;
+    return t_release;
+  }
+
+  /// Advances a piece of length h held at σ I_max (closed form); returns ∫v_a dt over it.
+  double advance_held(FrictionMode mode, int sigma, double h) noexcept {
+    const auto& p = parameters_;
+    const double held = sigma * double(current_limit_a_), r = double(p.resistance_ohm);
+    const HeldCurrentFlow flow = held_flow(mode, sigma);
+    const double d_angle = flow.angle(h);
+    const double s = mode == FrictionMode::slide_positive ? 1.0 : mode == FrictionMode::slide_negative ? -1.0 : 0.0;
+    double w1 = flow.velocity(h);
+    if (s * w1 < 0.0) w1 = 0.0;  // rounding only
+    state_.velocity_rad_per_s = Scalar(w1);
+    state_.current_a = Scalar(held);
+    state_.angle_rad += Scalar(d_angle);
+    const double km = double(p.backemf_constant_v_s_per_rad);
+    energy_.electrical_j += Scalar(held * (r * held * h + km * d_angle));
+    limited_last_ = limited_last_ || h > 0.0;
+    if (balance_terms_) {
+      energy_.resistive_j += Scalar(r * held * held * h);
+      energy_.friction_j += Scalar(double(p.viscous_friction_nm_s_per_rad) * flow.velocity_squared_integral(h) +
+                                   double(p.coulomb_friction_nm) * s * d_angle);
+      energy_.load_j += Scalar(double(p.load_torque_nm) * d_angle);
+    }
+    return r * held * h + km * d_angle;
+  }
+
+  /// `hybrid_step` with a current limit: the friction modes, each free or held (header comment).
+  void hybrid_step_limited(Scalar v) noexcept {
+    events_.count = 0;
+    limited_last_ = false;
+    const double lim = double(current_limit_a_), vd = double(v);
+    if (double(state_.current_a) > lim) state_.current_a = Scalar(lim);
+    if (double(state_.current_a) < -lim) state_.current_a = Scalar(-lim);
+    FrictionMode mode = entry_mode();
+    int held = held_entry(double(state_.current_a), double(state_.velocity_rad_per_s), vd,
+                          double(parameters_.resistance_ohm), double(parameters_.backemf_constant_v_s_per_rad), lim);
+    double left = zoh_period_s_, elapsed = 0.0, applied = 0.0;  // applied: ∫v_a dt
+    for (int e = 0;; ++e) {
+      FrictionMode next_mode = mode;
+      int next_held = held;
+      const bool full = e == 0;
+      double t = -1.0;
+      if (e < kMaxEventsPerSample)
+        t = held != 0 ? locate_held_event(mode, held, vd, left, next_mode, next_held)
+                      : locate_free_event(mode, vd, left, full, next_mode, next_held);
+      const double piece = t < 0.0 ? left : t;
+      if (held != 0) {
+        applied += advance_held(mode, held, piece);
+      } else if (piece > 0.0) {
+        if (full && t < 0.0) advance(mode, v, modes_[std::size_t(mode)]);
+        else advance_partial(mode, v, piece);
+        applied += vd * piece;
+      }
+      if (t < 0.0) break;
+      if (mode != FrictionMode::stick && next_mode != mode) state_.velocity_rad_per_s = Scalar(0);
+      if (next_held != 0) state_.current_a = Scalar(next_held * lim);
+      elapsed += t;
+      events_.time_s[std::size_t(events_.count)] = elapsed;
+      events_.mode[std::size_t(events_.count)] = next_mode;
+      events_.current_held[std::size_t(events_.count)] = static_cast<signed char>(next_held);
+      ++events_.count;
+      mode = next_mode;
+      held = next_held;
+      left = zoh_period_s_ - elapsed;
+      if (!(left > 0.0)) break;
+    }
+    terminal_mean_v_ = limited_last_ ? Scalar(applied / zoh_period_s_) : v;
+  }
+
+  /// RK4 with a current limit (header comment): per substep, held at ±I_max when i is there and
+  /// the command pushes outward (di/dt := 0, v_a = R i + k_m ω), i clamped to ±I_max after it.
+  void rk4_current_limited(Scalar v, Scalar h, Scalar period_s) noexcept {
+    const auto& p = parameters_;
+    const Scalar lim = current_limit_a_;
+    const bool stick_slip = p.friction_model == FrictionModel::stick_slip && p.has_coulomb_friction();
+    limited_last_ = false;
+    Scalar applied = Scalar(0);
+    for (int n = 0; n < substeps_; ++n) {
+      if (state_.current_a > lim) state_.current_a = lim;
+      if (state_.current_a < -lim) state_.current_a = -lim;
+      const FrictionMode mode = stick_slip ? entry_mode() : FrictionMode::slide_positive;
+      const Scalar sign = !stick_slip ? Scalar(0) : mode == FrictionMode::slide_positive ? Scalar(1)
+                          : mode == FrictionMode::slide_negative ? Scalar(-1) : Scalar(0);
+      const bool stuck = stick_slip && mode == FrictionMode::stick;
+      const int held = held_entry(double(state_.current_a), double(state_.velocity_rad_per_s), double(v),
+                                  double(p.resistance_ohm), double(p.backemf_constant_v_s_per_rad), double(lim));
+      auto f = [&](Scalar omega, Scalar i) noexcept {
+        Scalar friction_torque = p.viscous_friction_nm_s_per_rad * omega;
+        if (stick_slip) friction_torque = friction_torque + p.coulomb_friction_nm * sign;
+        else if (p.coulomb_friction_nm != Scalar(0))
+          friction_torque = friction_torque + p.coulomb_friction_nm * std::tanh(omega / p.coulomb_smoothing_rad_per_s);
+        const Scalar va = held != 0 ? p.resistance_ohm * i + p.backemf_constant_v_s_per_rad * omega : v;
+        Derivative d;
+        d.d_angle = omega;
+        d.d_velocity = stuck ? Scalar(0)
+                             : (p.torque_constant_nm_per_a * i - friction_torque - p.load_torque_nm) / p.inertia_kgm2;
+        d.d_current = held != 0 ? Scalar(0) : (v - p.resistance_ohm * i - p.backemf_constant_v_s_per_rad * omega) / p.inductance_h;
+        d.d_el = va * i;
+        d.d_res = p.resistance_ohm * i * i;
+        d.d_fric = friction_torque * omega;
+        d.d_load = p.load_torque_nm * omega;
+        return d;
+      };
+      const Scalar w0 = state_.velocity_rad_per_s, i0 = state_.current_a;
+      const Scalar half = Scalar(0.5) * h;
+      const Derivative k1 = f(w0, i0);
+      const Derivative k2 = f(w0 + half * k1.d_velocity, i0 + half * k1.d_current);
+      const Derivative k3 = f(w0 + half * k2.d_velocity, i0 + half * k2.d_current);
+      const Derivative k4 = f(w0 + h * k3.d_velocity, i0 + h * k3.d_current);
+      const Scalar sixth = h / Scalar(6);
+      auto comb = [&](auto member) {
+        return sixth * (k1.*member + Scalar(2) * (k2.*member + k3.*member) + k4.*member);
+      };
+      const Scalar d_angle = comb(&Derivative::d_angle);
+      state_.angle_rad += d_angle;
+      state_.velocity_rad_per_s += comb(&Derivative::d_velocity);
+      if (sign * state_.velocity_rad_per_s < Scalar(0)) state_.velocity_rad_per_s = Scalar(0);
+      state_.current_a += comb(&Derivative::d_current);
+      energy_.electrical_j += comb(&Derivative::d_el);
+      if (balance_terms_) {
+        energy_.resistive_j += comb(&Derivative::d_res);
+        energy_.friction_j += comb(&Derivative::d_fric);
+        energy_.load_j += comb(&Derivative::d_load);
+      }
+      applied += held != 0 ? p.resistance_ohm * i0 * h + p.backemf_constant_v_s_per_rad * d_angle : v * h;
+      limited_last_ = limited_last_ || held != 0;
+    }
+    if (state_.current_a > lim) state_.current_a = lim;
+    if (state_.current_a < -lim) state_.current_a = -lim;
+    terminal_mean_v_ = limited_last_ ? applied / period_s : v;
+  }
+
+
   MotorParameters<Scalar> parameters_{};
+  Scalar current_limit_a_ = std::numeric_limits<Scalar>::infinity();
+  bool has_current_limit_ = false;
+  bool limited_last_ = false;
+  Scalar terminal_mean_v_ = Scalar(0);
   int substeps_ = 10;
   Integrator integrator_ = Integrator::rk4;
   bool balance_terms_ = true;

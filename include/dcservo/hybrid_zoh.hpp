@@ -161,6 +161,7 @@ struct AffineFlow2 {
   double inf0 = 0, inf1 = 0;          // x∞
   double e0 = 0, e1 = 0;              // x₀ − x∞
   double p = 0, q = 0;                // ω̇(t) = c(t) p + s(t) q
+  double pc = 0, qc = 0;              // di/dt(t) = c(t) pc + s(t) qc
 
   AffineFlow2(const SquareMatrix<4>& f4, double omega0, double current0, double v) noexcept
       : a00(f4[0][0]), a01(f4[0][1]), a10(f4[1][0]), a11(f4[1][1]) {
@@ -177,6 +178,8 @@ struct AffineFlow2 {
     const double y0 = a00 * e0 + a01 * e1, y1 = a10 * e0 + a11 * e1;  // ẋ(0)
     p = y0;
     q = (a00 - mu) * y0 + a01 * y1;
+    pc = y1;
+    qc = a10 * y0 + (a11 - mu) * y1;
   }
   void cs(double t, double& c, double& s) const noexcept {
     if (disc > 0.0) {
@@ -228,13 +231,23 @@ struct AffineFlow2 {
   /// The zeros of ω̇ in (0, h), ascending, at most `out.size()`; returns their count.
   template <std::size_t N>
   int extrema(double h, std::array<double, N>& out) const noexcept {
+    return zeros_of_rate(p, q, h, out);
+  }
+  /// The zeros of di/dt in (0, h), ascending (the current guard of a driver limit).
+  template <std::size_t N>
+  int current_extrema(double h, std::array<double, N>& out) const noexcept {
+    return zeros_of_rate(pc, qc, h, out);
+  }
+  /// The zeros in (0, h) of c(t) p + s(t) q (a component's rate), ascending.
+  template <std::size_t N>
+  int zeros_of_rate(double rp, double rq, double h, std::array<double, N>& out) const noexcept {
     int n = 0;
     auto push = [&](double t) {
       if (t > 0.0 && t < h && n < int(N)) out[std::size_t(n++)] = t;
     };
     if (disc > 0.0) {
-      // c p + s q = 0  ⇔  e^{2δt} = −(pδ − q)/(pδ + q)
-      const double den = p * root + q, num = -(p * root - q);
+      // c p + s q = 0  ⇔  e^{2δt} = −(pδ − q)/(pδ + q)  (p, q: rp, rq)
+      const double den = rp * root + rq, num = -(rp * root - rq);
       if (den != 0.0) {
         const double ratio = num / den;
         if (ratio > 1.0) push(std::log(ratio) / (2.0 * root));
@@ -242,12 +255,12 @@ struct AffineFlow2 {
     } else if (disc < 0.0) {
       // p cos νt + (q/ν) sin νt = 0  ⇔  νt = atan2(−p, q/ν) + kπ
       constexpr double kPi = 3.14159265358979323846;
-      double phase = std::atan2(-p, q / root);
+      double phase = std::atan2(-rp, rq / root);
       if (phase <= 0.0) phase += kPi;
       if (phase <= 0.0) phase += kPi;
       for (double t = phase / root; t < h && n < int(N); t += kPi / root) push(t);
-    } else if (q != 0.0) {
-      push(-p / q);
+    } else if (rq != 0.0) {
+      push(-rp / rq);
     }
     return n;
   }
