@@ -107,6 +107,19 @@ void bind_motor(py::module_& m) {
       .def("reset", &DcMotor<double>::reset, "state"_a = MotorState<double>{}, "Sets the state, zeroes the energies.")
       .def("set_parameters", &DcMotor<double>::set_parameters, "parameters"_a,
            "New parameters from now on (state continuous).")
+      .def("set_current_limit",
+           [](DcMotor<double>& d, double limit_a) {
+             if (!(limit_a > 0.0)) bad("current_limit_a = " + num(limit_a) + " (allowed: > 0, or inf for none)");
+             d.set_current_limit(limit_a);
+           },
+           "current_limit_a"_a,
+           "The driver's current limit I_max [A] from now on: it holds |i| ≤ I_max by lowering the voltage it "
+           "applies (docs/model.md §1, Driver current limit); inf: none.")
+      .def_property_readonly("current_limit_a", &DcMotor<double>::current_limit_a)
+      .def_property_readonly("last_step_current_limited", &DcMotor<double>::last_step_current_limited,
+                             "True when the limit held the current during part of the last step.")
+      .def_property_readonly("last_terminal_voltage_v", &DcMotor<double>::last_terminal_voltage_v,
+                             "With a current limit: the mean over the last step of the voltage the driver applied.")
       .def("is_step_stable",
            [](const DcMotor<double>& d, double period_s) {
              return DcMotor<double>::is_step_stable(d.parameters(), period_s, d.substeps());

@@ -2,7 +2,9 @@
 // quantisation exactly as defined; in a run the terminal voltage is the
 // driver's function of v(k) at every sample, the plant is driven by it (a
 // deadband over V_max leaves the motor at rest), the controller's limit is
-// min(V_max, supply), and the CSV has voltage_terminal_v only with a driver or a gear.
+// min(V_max, supply), and the CSV has voltage_terminal_v only with a driver or a gear;
+// a current limit holds |i| ≤ I_max over a whole run, the samples where it acts
+// record the lower voltage the driver applied, and a run mostly at the limit warns.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +13,7 @@
 
 #include "dcservo/driver.hpp"
 #include "dcservo/io/results_writer.hpp"
+#include "dcservo/io/run_warnings.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
 
@@ -72,6 +75,35 @@ TEST(Driver, RunDrivesThePlantWithTheTerminalVoltage) {
   const ControllerResult d = run_controller<double>(dead, 0, true);
   for (double x : d.trace.column("theta_rad")) ASSERT_EQ(x, 0.0);
   EXPECT_EQ(d.figures.energy_electrical_j, 0.0);
+}
+
+TEST(Driver, ACurrentLimitHoldsTheCurrentOverARunAndWarnsWhenItActsOften) {
+  // PID on a 3 Hz sine against viscous friction of 1e-3 N·m·s/rad draws about 0.5 A; the driver allows 0.1 A.
+  const std::string base =
+      "duration_s = 1.0\n[reference]\ntype = \"sine\"\namplitude_rad = 1.0\nfrequency_hz = 3.0\n"
+      "[[controller]]\ntype = \"pid\"\n[plant]\nviscous_friction_nm_s_per_rad = 1e-3\n";
+  const Scenario sc = load_scenario_string(base + "[driver]\ncurrent_limit_a = 0.1\n", "limit");
+  EXPECT_EQ(sc.integrator, Integrator::exact_zoh);
+  const ControllerResult r = run_controller<double>(sc, 0, true);
+  const auto& i = r.trace.column("current_a");
+  const auto& v = r.trace.column("voltage_v");
+  const auto& vt = r.trace.column("voltage_terminal_v");
+  std::size_t lowered = 0;
+  for (std::size_t k = 0; k < i.size(); ++k) {
+    ASSERT_LE(std::abs(i[k]), 0.1 * (1.0 + 1e-12)) << k;
+    lowered += vt[k] != v[k];
+  }
+  EXPECT_GT(r.current_limit_fraction, 0.1);
+  EXPECT_EQ(double(lowered) / double(i.size()), r.current_limit_fraction);  // the held samples, and only they
+  bool warned = false;
+  for (const auto& w : controller_warnings(r, sc)) warned = warned || w.code == "current-limit";
+  EXPECT_TRUE(warned);
+  // The same plant without the limit draws more than the limit: the limit is what held it.
+  const ControllerResult f = run_controller<double>(load_scenario_string(base + "[driver]\n", "free"), 0, true);
+  double peak = 0.0;
+  for (double x : f.trace.column("current_a")) peak = std::max(peak, std::abs(x));
+  EXPECT_GT(peak, 0.3);
+  EXPECT_EQ(f.current_limit_fraction, 0.0);
 }
 
 std::string header_of(const Scenario& sc) {

@@ -161,7 +161,6 @@ TEST(Drivetrain, ModesNotSimulatedYetAreRefused) {
       EXPECT_NE(std::string(e.what()).find("not yet supported"), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW((void)load_scenario_string(std::string(kLoop) + "[driver]\ncurrent_limit_a = 1.0\n", "limit"), ConfigError);
 }
 
 TEST(DatasheetMotor, DerivationInvertsTheSteadyStateMotor) {

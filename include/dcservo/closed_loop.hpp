@@ -13,7 +13,10 @@
 //      terminal voltage: PWM resolution, then deadband; the controller and the
 //      estimator know only v(k)
 //   5. hold the terminal voltage over [t_k, t_{k+1}) and integrate the plant (over
-//      Ts + δ_{k+1} − δ_k when sample-time jitter is configured)
+//      Ts + δ_{k+1} − δ_k when sample-time jitter is configured); the driver's
+//      current limit acts inside the integration (dc_motor.hpp), and a sample
+//      where it held the current records the mean voltage it applied as
+//      voltage_terminal_v and counts in current_limited_samples()
 // Every sample with an injected fault, jitter, a non-finite or bad-limit
 // command, or a drop of V_max carries its flags in SampleRecord::faults.
 // Output per sample: a SampleRecord (sample_record.hpp); per run: Figures
@@ -74,6 +77,10 @@ struct LoopSettings {
   [[nodiscard]] std::uint64_t sample_count() const noexcept {
     return std::uint64_t(duration_s / sample_time_s + 0.5);
   }
+  /// The driver's current limit the plant integrates with (inf without a driver).
+  [[nodiscard]] Scalar current_limit_a() const noexcept {
+    return has_driver ? driver.current_limit_a : std::numeric_limits<Scalar>::infinity();
+  }
 };
 
 /// The same settings in another scalar type (the motor and driver parameters
@@ -117,6 +124,7 @@ class ClosedLoop {
   }
 
   void reset() noexcept {
+    motor_.set_current_limit(settings_.current_limit_a());
     motor_.set_parameters(settings_.motor);
     derive_first_order();
     motor_.reset(settings_.initial_state);
@@ -129,6 +137,7 @@ class ClosedLoop {
     metrics_ = MetricsAccumulator(sample_count_, settings_.nominal_resistance_ohm,
                                   settings_.nominal_backemf_v_s_per_rad);
     k_ = 0;
+    current_limited_samples_ = 0;
     next_change_ = 0;
     previous_voltage_ = Scalar(0);
   }
@@ -150,6 +159,8 @@ class ClosedLoop {
   [[nodiscard]] std::uint64_t sample_count() const noexcept { return sample_count_; }
 
   [[nodiscard]] bool done() const noexcept { return k_ >= sample_count_; }
+  /// Samples so far in which the driver's current limit held the current (step 5).
+  [[nodiscard]] std::uint64_t current_limited_samples() const noexcept { return current_limited_samples_; }
   [[nodiscard]] std::uint64_t sample_index() const noexcept { return k_; }
 
   /// One sample k (steps 0–5). Precondition: !done().
@@ -246,6 +257,10 @@ class ClosedLoop {
     r.period_s = Scalar(period);
 
     motor_.step(terminal, Scalar(period));
+    if (motor_.last_step_current_limited()) [[unlikely]] {
+      r.voltage_terminal_v = motor_.last_terminal_voltage_v();
+      ++current_limited_samples_;
+    }
     offset_s_ = next_offset;
     r.energy_electrical_j = motor_.energy().electrical_j;
     metrics_.add(r, applied.saturated, ts);
@@ -280,6 +295,7 @@ class ClosedLoop {
   std::uint64_t sample_count_ = 0;
   MetricsAccumulator metrics_;
   std::uint64_t k_ = 0;
+  std::uint64_t current_limited_samples_ = 0;
   std::size_t next_change_ = 0;
   Scalar previous_voltage_ = Scalar(0);
   Scalar true_a_per_s_ = Scalar(0), true_b_ = Scalar(0);

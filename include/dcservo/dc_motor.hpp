@@ -213,6 +213,7 @@ class DcMotor {
     state_ = state;
     energy_ = {};
     events_.count = 0;
+    limited_last_ = false;
   }
   /// Change parameters from now on; the state stays continuous. With
   /// `exact_zoh` the coefficients are recomputed here once Ts is known.
@@ -228,6 +229,7 @@ class DcMotor {
   void set_current_limit(Scalar limit_a) noexcept {
     current_limit_a_ = limit_a;
     has_current_limit_ = std::isfinite(double(limit_a));
+    limited_last_ = false;
     zoh_.ok = false;
     hybrid_ok_ = false;
     if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
@@ -235,7 +237,8 @@ class DcMotor {
   [[nodiscard]] Scalar current_limit_a() const noexcept { return current_limit_a_; }
   /// True when the driver held the current at ±I_max during part of the last step.
   [[nodiscard]] bool last_step_current_limited() const noexcept { return limited_last_; }
-  /// The mean over the last step of the voltage the driver applied (v unless the current was held).
+  /// With a current limit: the mean over the last step of the voltage the driver applied (v unless
+  /// the current was held). Without one it is not kept (the caller's v is the answer).
   [[nodiscard]] Scalar last_terminal_voltage_v() const noexcept { return terminal_mean_v_; }
 
   /// Precomputes the `exact_zoh` coefficients for period Ts (otherwise done

@@ -14,6 +14,7 @@
 #include "dcservo/control_input.hpp"
 #include "dcservo/control_step.hpp"
 #include "dcservo/controller.hpp"
+#include "dcservo/current_limit.hpp"
 #include "dcservo/datasheet_motor.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/divergence.hpp"

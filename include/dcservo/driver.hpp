@@ -8,8 +8,9 @@
 // Input: v(k), already within ±V_max (voltage_limiter.hpp), and V_s the
 // supply, already resolved (the loader takes V_max when the key is absent).
 // Output: the voltage on the motor over the sample. The controller and the
-// estimator know only v(k). `current_limit_a` is declared here; holding
-// |i| ≤ I_max inside the integration is not simulated yet (only inf is accepted).
+// estimator know only v(k). `current_limit_a` acts inside the plant's
+// integration (dc_motor.hpp, current_limit.hpp): the driver holds |i| ≤ I_max
+// by lowering the voltage it applies.
 // Preconditions: V_s > 0 finite, d ≥ 0, 0 ≤ n ≤ 24.
 #pragma once
 
@@ -39,7 +40,7 @@ constexpr auto fields(FieldsOf<DriverParameters<Scalar>>) noexcept {
             "V_s: the driver's supply, the full scale of its PWM; default (inf): plant.voltage_limit_v. "
             "The controller's limit is min(voltage_limit_v, V_s)."),
       field("current_limit_a", &P::current_limit_a, "A", r::positive_or_inf,
-            "I_max: the driver's current limit; only inf (no limit) is simulated so far (a finite value is refused)."),
+            "I_max: the driver holds |i| ≤ I_max by lowering the voltage it applies (docs/model.md §4, Driver); inf: no limit."),
       field("deadband_v", &P::deadband_v, "V", r::nonnegative,
             "d: terminal voltage = sign(v)·max(0, |v| − d)."),
       field("pwm_bits", &P::pwm_bits, "bits", r::closed(0, 24),

@@ -39,6 +39,7 @@ std::vector<RunWarning> controller_warnings(const ControllerResult& c, const Sce
                    "the voltage is saturated at ±V_max on " + pct(f.saturation_fraction) + " of the samples (more than " +
                        pct(kSaturationWarningFraction) + "): the figures describe the limit, not the controller"});
   }
+  if (auto w = current_limit_warning(c.spec.name, c.current_limit_fraction)) out.push_back(std::move(*w));
   return out;
 }
 
@@ -54,7 +55,7 @@ std::vector<RunWarning> run_warnings(const ScenarioResult& r) {
 std::optional<RunWarning> current_limit_warning(const std::string& controller, double active_fraction) {
   if (!(active_fraction > kCurrentLimitWarningFraction)) return std::nullopt;
   return RunWarning{"current-limit", controller,
-                    "the driver's current limit is active on " + pct(active_fraction) + " of the samples (more than " +
+                    "the driver's current limit held the current in " + pct(active_fraction) + " of the samples (more than " +
                         pct(kCurrentLimitWarningFraction) + ")"};
 }
 

@@ -203,8 +203,6 @@ void read_driver(const TableReader& top, Scenario& sc) {
   TableReader driver(sc.source, *t, "driver");
   driver.read(sc, section_fields(DriverSection{}), {}, {}, kNothing);
   sc.has_driver = true;
-  if (!std::isinf(sc.driver.current_limit_a))
-    driver.fail("current_limit_a", "not yet supported: the driver's current limit is not simulated so far (allowed: inf)");
 }
 
 void read_sensor(const TableReader& top, Scenario& sc, Places& places) {
@@ -392,7 +390,7 @@ void read_controllers(const TableReader& top, const toml::table& root, Scenario&
 }
 
 /// integrator = "auto": exact ZOH where the plant is piecewise linear over the sample somewhere (no
-/// friction, or stick-slip friction) and there is no jitter.
+/// friction, or stick-slip friction; a driver current limit adds modes, dc_motor.hpp) and there is no jitter.
 void resolve_integrator(Scenario& sc) {
   switch (sc.integrator_choice) {
     case IntegratorChoice::rk4: sc.integrator = Integrator::rk4; return;

@@ -166,3 +166,26 @@ def test_pid_anti_windup_takes_the_limit_per_update():
         held.update(m, r, voltage_limit_v=5.0)
         free.update(m, r)
     assert held.integral == 0.0 and free.integral > 0.0
+
+
+def test_dc_motor_current_limit_holds_the_current_and_refuses_a_bad_limit():
+    # A stalled rotor (static friction far above the torque): i rises as the RL closed form
+    # (V/R)(1 − e^{−Rt/L}) until it meets I_max, and stays there.
+    p = dcservo.qube_servo_2("disk")
+    p.static_friction_nm = 10.0
+    motor = dcservo.DcMotor(p, integrator="exact-zoh")
+    motor.set_current_limit(0.5)
+    assert motor.current_limit_a == 0.5
+    for _ in range(5):
+        motor.step(10.0, 1e-3)
+        assert abs(motor.current_a) <= 0.5
+    assert motor.current_a == 0.5
+    assert motor.last_step_current_limited
+    assert motor.last_terminal_voltage_v == pytest.approx(p.resistance_ohm * 0.5, rel=1e-12)
+    motor.set_current_limit(math.inf)
+    motor.step(10.0, 1e-3)
+    assert not motor.last_step_current_limited
+    assert motor.current_a > 0.5
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="current_limit_a"):
+            motor.set_current_limit(bad)

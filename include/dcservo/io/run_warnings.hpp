@@ -5,8 +5,8 @@
 //   estimate-off        an SMC's final Â or B̂ is more than HealthBounds::estimate_error_pct
 //                       from the plant's true A, B (the paper report's health bound)
 //   voltage-saturation  the voltage sat at ±V_max on more than kSaturationWarningFraction of the samples
-//   current-limit       the driver's current limit was active on more than kCurrentLimitWarningFraction
-//                       of the samples (current_limit_warning: for the driver model to call)
+//   current-limit       the driver's current limit held the current in more than kCurrentLimitWarningFraction
+//                       of the samples (ControllerResult::current_limit_fraction)
 //   gain-on-bound       a tuned gain sits on its search bound (tuning.cpp)
 //
 // Shown by `dcservo run` on stderr ("warning: NAME: MESSAGE"), written to
@@ -36,7 +36,7 @@ struct RunWarning {
   std::string message;     // one sentence with the numbers
 };
 
-/// The warnings of one controller's run (estimate-off, voltage-saturation), in that order.
+/// The warnings of one controller's run (estimate-off, voltage-saturation, current-limit), in that order.
 [[nodiscard]] std::vector<RunWarning> controller_warnings(const ControllerResult& c, const Scenario& s);
 /// The warnings of every controller of a run, in scenario order.
 [[nodiscard]] std::vector<RunWarning> run_warnings(const ScenarioResult& r);

@@ -38,6 +38,8 @@ struct ControllerResult {
   std::optional<RobustEstimatorCounters> robust_estimator_counters;
   /// Time of the first diverged sample (divergence.hpp), if the run diverged.
   std::optional<double> diverged_at_s;
+  /// Share of the samples in which the driver's current limit held the current (0 without one).
+  double current_limit_fraction = 0.0;
 };
 
 struct ScenarioResult {
