@@ -3,7 +3,7 @@
 // geared scenario runs exactly as its hand-reflected single-mass equivalent;
 // the SRV02 presets give the manual's first-order model; a motor-side encoder
 // has N times the counts; the datasheet derivation inverts the steady-state
-// motor; the modes not simulated yet are refused.
+// motor; backlash, not simulated yet, is refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -153,7 +153,7 @@ TEST(Drivetrain, MotorSideEncoderHasGearRatioTimesTheCounts) {
 }
 
 TEST(Drivetrain, ModesNotSimulatedYetAreRefused) {
-  for (const char* line : {"backlash_rad = 0.01", "gear_stiffness_nm_per_rad = 100.0", "gear_damping_nm_s_per_rad = 0.1"}) {
+  for (const char* line : {"backlash_rad = 0.01"}) {
     try {
       (void)load_scenario_string(std::string(kLoop) + "[plant]\ngear_ratio = 10.0\n" + line + "\n", "modes");
       ADD_FAILURE() << line << " was accepted";

@@ -69,6 +69,8 @@ struct LoopSettings {
   /// The driver stage 4b (off: the terminal voltage is v(k)).
   bool has_driver = false;
   DriverParameters<Scalar> driver{};
+  /// A compliant (two-mass) drive (drivetrain.hpp); inactive: rigid.
+  Compliance<Scalar> compliance{};
   MotorState<Scalar> initial_state{};
   /// Sample-time jitter: δ_k uniform in [−jitter_max_s, jitter_max_s] (< Ts/2).
   double jitter_max_s = 0.0;
@@ -82,6 +84,14 @@ struct LoopSettings {
     return has_driver ? driver.current_limit_a : std::numeric_limits<Scalar>::infinity();
   }
 };
+
+/// Gives a plant what of these settings acts inside its integration: the driver's current
+/// limit and the drivetrain's compliance (dc_motor.hpp).
+template <typename Scalar>
+void configure_plant(DcMotor<Scalar>& motor, const LoopSettings<Scalar>& s) noexcept {
+  motor.set_current_limit(s.current_limit_a());
+  motor.set_compliance(s.compliance);
+}
 
 /// The same settings in another scalar type (the motor and driver parameters
 /// through their field lists, parameter_fields.hpp; times stay double).
@@ -97,6 +107,7 @@ template <typename To, typename From>
   to.nominal_backemf_v_s_per_rad = from.nominal_backemf_v_s_per_rad;
   to.has_driver = from.has_driver;
   to.driver = convert<DriverParameters<To>>(from.driver);
+  to.compliance = from.compliance.template as<To>();
   to.initial_state = {To(from.initial_state.angle_rad), To(from.initial_state.velocity_rad_per_s),
                       To(from.initial_state.current_a)};
   to.jitter_max_s = from.jitter_max_s;
@@ -124,7 +135,7 @@ class ClosedLoop {
   }
 
   void reset() noexcept {
-    motor_.set_current_limit(settings_.current_limit_a());
+    configure_plant(motor_, settings_);
     motor_.set_parameters(settings_.motor);
     derive_first_order();
     motor_.reset(settings_.initial_state);

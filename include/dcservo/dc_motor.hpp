@@ -70,6 +70,15 @@
 // with a limit takes the hybrid path (its friction modes with τ_c = 0).
 // `last_step_current_limited()` and `last_terminal_voltage_v()` (the mean of
 // v_a over the last step) report what the driver did.
+// Compliant drive (`set_compliance`, drivetrain.hpp): with a finite gear
+// stiffness the plant is the two-mass drive [ω_m, i, ω_l, δ] of drivetrain.hpp,
+// linear, and integrates by its exact ZOH (the 8×8 exponential of its generator
+// with θ_l and q appended, once per Ts or parameter change) whatever the
+// integrator; the state's angle and velocity are the load's (θ_l, ω_l),
+// `motor_velocity_rad_per_s()` and `twist_rad()` the rest. Only the electrical
+// energy is integrated (v·Δq; the other accumulators stay 0). Preconditions
+// (the scenario loader checks them): no Coulomb or static friction, no current
+// limit, J_m' > 0 and J_l = J_eq − J_m' > 0.
 // A parameter change (inertia, load) keeps θ, ω, i continuous in both modes.
 // `EnergyTerms::electrical` integrates only the electrical energy (what the
 // closed loop's figures use) and leaves resistive, friction and load at 0;
@@ -83,6 +92,7 @@
 #include <limits>
 
 #include "dcservo/current_limit.hpp"
+#include "dcservo/drivetrain.hpp"
 #include "dcservo/hybrid_zoh.hpp"
 #include "dcservo/inline.hpp"
 #include "dcservo/matrix_exponential.hpp"
@@ -211,6 +221,8 @@ class DcMotor {
 
   void reset(const MotorState<Scalar>& state = {}) noexcept {
     state_ = state;
+    motor_velocity_ = state.velocity_rad_per_s;
+    twist_ = Scalar(0);
     energy_ = {};
     events_.count = 0;
     limited_last_ = false;
@@ -222,8 +234,30 @@ class DcMotor {
     parameters_ = parameters;
     zoh_.ok = false;
     hybrid_ok_ = false;
+    two_mass_ok_ = false;
     if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
   }
+  /// A compliant (two-mass) drive from now on; an inactive one (infinite stiffness) makes the plant rigid again.
+  void set_compliance(const Compliance<Scalar>& compliance) noexcept {
+    compliance_ = compliance;
+    two_mass_ok_ = false;
+    zoh_.ok = false;
+    hybrid_ok_ = false;
+    if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
+  }
+  [[nodiscard]] const Compliance<Scalar>& compliance() const noexcept { return compliance_; }
+  /// Sets the compliant drive's own states (after `reset`): rotor speed on the output scale, twist δ.
+  void set_two_mass_state(Scalar motor_velocity_rad_per_s, Scalar twist_rad) noexcept {
+    motor_velocity_ = motor_velocity_rad_per_s;
+    twist_ = twist_rad;
+  }
+  /// ω_m: the rotor's speed on the output scale (= ω_l when rigid).
+  [[nodiscard]] Scalar motor_velocity_rad_per_s() const noexcept {
+    return compliance_.active() ? motor_velocity_ : state_.velocity_rad_per_s;
+  }
+  /// δ = θ_m/N − θ_l: the twist of a compliant drive (0 when rigid).
+  [[nodiscard]] Scalar twist_rad() const noexcept { return compliance_.active() ? twist_ : Scalar(0); }
+
   /// The driver's current limit I_max [A] from now on (inf: none; header comment).
   /// Precondition: I_max > 0 (or inf).
   void set_current_limit(Scalar limit_a) noexcept {
@@ -247,6 +281,12 @@ class DcMotor {
   void prepare(double period_s) noexcept {
     if (integrator_ != Integrator::exact_zoh) return;
     zoh_period_s_ = period_s;
+    if (compliance_.active()) {
+      zoh_ = {};
+      hybrid_ok_ = false;
+      prepare_two_mass(period_s);
+      return;
+    }
     zoh_ = has_current_limit_ ? ZohCoefficients<Scalar>{} : exact_zoh_coefficients(parameters_, period_s);
     hybrid_ok_ = false;
     if (zoh_.ok || !is_piecewise_linear(parameters_) || !(period_s > 0.0)) return;
@@ -281,6 +321,11 @@ class DcMotor {
  private:
   /// `step` other than exact ZOH at the prepared period: a new period, or RK4.
   DCSERVO_NOINLINE void step_slow(Scalar voltage_v, Scalar period_s) noexcept {
+    if (compliance_.active()) {
+      if (!two_mass_ok_ || double(period_s) != two_mass_period_s_) prepare_two_mass(double(period_s));
+      two_mass_step(voltage_v);
+      return;
+    }
     if (integrator_ == Integrator::exact_zoh) {
       if (double(period_s) != zoh_period_s_) prepare(double(period_s));
       if (zoh_.ok) {
@@ -324,7 +369,7 @@ class DcMotor {
   /// True when the last `prepare` gave exact coefficients (integrator
   /// `exact_zoh`, a piecewise-linear plant); false means steps use RK4.
   [[nodiscard]] bool uses_exact_zoh() const noexcept {
-    return integrator_ == Integrator::exact_zoh && (zoh_.ok || hybrid_ok_);
+    return integrator_ == Integrator::exact_zoh && (zoh_.ok || hybrid_ok_ || two_mass_ok_);
   }
   [[nodiscard]] const ZohCoefficients<Scalar>& zoh_coefficients() const noexcept { return zoh_; }
   /// The mode changes located inside the last step (exact ZOH with stick-slip friction).
@@ -334,6 +379,13 @@ class DcMotor {
 
   /// ½Jω² + ½Li² [J].
   [[nodiscard]] Scalar stored_energy_j() const noexcept {
+    if (compliance_.active()) {
+      const Scalar jm = compliance_.motor_side_inertia_kgm2, jl = parameters_.inertia_kgm2 - jm;
+      return Scalar(0.5) * (jm * motor_velocity_ * motor_velocity_ +
+                            jl * state_.velocity_rad_per_s * state_.velocity_rad_per_s +
+                            compliance_.stiffness_nm_per_rad * twist_ * twist_ +
+                            parameters_.inductance_h * state_.current_a * state_.current_a);
+    }
     return Scalar(0.5) * parameters_.inertia_kgm2 * state_.velocity_rad_per_s *
                state_.velocity_rad_per_s +
            Scalar(0.5) * parameters_.inductance_h * state_.current_a * state_.current_a;
@@ -645,6 +697,41 @@ class DcMotor {
     }
   }
 
+  // ------------------------------------------------------------ compliant drive (drivetrain.hpp)
+
+  /// Rows of e^{F₈ Ts} for z = [ω_m, i, ω_l, δ, v, 1] with θ_l and q appended.
+  void prepare_two_mass(double period_s) noexcept {
+    two_mass_period_s_ = period_s;
+    const SquareMatrix<6> f6 = two_mass_generator(parameters_, compliance_);
+    SquareMatrix<8> f8{};
+    for (std::size_t n = 0; n < 6; ++n)
+      for (std::size_t m = 0; m < 6; ++m) f8[n][m] = f6[n][m] * period_s;
+    f8[6][2] = period_s;  // θ_l' = ω_l
+    f8[7][1] = period_s;  // q' = i
+    const auto e8 = matrix_exponential(f8);
+    two_mass_ok_ = e8.ok;
+    for (std::size_t m = 0; m < 6; ++m) {
+      for (std::size_t n = 0; n < 4; ++n) two_mass_rows_[n][m] = Scalar(e8.value[n][m]);
+      two_mass_rows_[4][m] = Scalar(e8.value[6][m]);
+      two_mass_rows_[5][m] = Scalar(e8.value[7][m]);
+    }
+  }
+  void two_mass_step(Scalar v) noexcept {
+    events_.count = 0;
+    const std::array<Scalar, 6> z{motor_velocity_, state_.current_a, state_.velocity_rad_per_s, twist_, v, Scalar(1)};
+    auto row = [&](std::size_t n) {
+      Scalar sum = Scalar(0);
+      for (std::size_t m = 0; m < 6; ++m) sum += two_mass_rows_[n][m] * z[m];
+      return sum;
+    };
+    motor_velocity_ = row(0);
+    state_.current_a = row(1);
+    state_.velocity_rad_per_s = row(2);
+    twist_ = row(3);
+    state_.angle_rad += row(4);
+    energy_.electrical_j += v * row(5);
+  }
+
   // ------------------------------------------------------------ current limit (current_limit.hpp)
 
   [[nodiscard]] double limit_push(int sigma, double v, double omega) const noexcept {
@@ -875,6 +962,11 @@ class DcMotor {
 
 
   MotorParameters<Scalar> parameters_{};
+  Compliance<Scalar> compliance_{};
+  bool two_mass_ok_ = false;
+  double two_mass_period_s_ = 0.0;
+  Scalar motor_velocity_ = Scalar(0), twist_ = Scalar(0);
+  std::array<std::array<Scalar, 6>, 6> two_mass_rows_{};  // ω_m⁺, i⁺, ω_l⁺, δ⁺, Δθ_l, Δq
   Scalar current_limit_a_ = std::numeric_limits<Scalar>::infinity();
   bool has_current_limit_ = false;
   bool limited_last_ = false;

@@ -12,14 +12,26 @@
 // the load and V_max unchanged. `reflect_to_output` is that map; with the
 // defaults (N = η_g = η_m = 1, J_l = b_l = τ_cl = 0) it returns its input bit
 // for bit, so the direct-drive plant is exactly section 1.
-// backlash_rad, gear_stiffness_nm_per_rad and gear_damping_nm_s_per_rad are
-// declared (their keys and defaults) but only their defaults (no play,
-// infinite stiffness) are simulated: `rigid()` says whether a drivetrain is.
+// A finite gear_stiffness_nm_per_rad k (with gear_damping_nm_s_per_rad c)
+// makes a two-mass drive (`Compliance`, `two_mass_generator`): the rotor side
+// on the output scale (ω_m = rotor speed / N, J_m' = η_g N² J_m,
+// b_m' = η_g N² b_m) and the load (J_l, b_l) coupled by the shaft torque
+// τ_s = k δ + c (ω_m − ω_l), δ the twist:
+//   L di/dt = v − R i − (N k_m) ω_m
+//   J_m' ω̇_m = (η_g η_m N k_t) i − b_m' ω_m − τ_s
+//   J_l ω̇_l = τ_s − b_l ω_l − τ_load,   δ̇ = ω_m − ω_l
+// As k → ∞ it tends to the reflected model above (J_m' + J_l = J_eq). J_l and
+// b_l are the reflected plant's J_eq − J_m' and b_eq − b_m', so an inertia or
+// load change of a schedule acts on the load side. backlash_rad is declared
+// (key and default) but only 0 is simulated: `rigid()` says whether a
+// drivetrain is.
 // Preconditions: N ≥ 1, η_g, η_m ∈ (0, 1], J_l, b_l, τ_cl ≥ 0.
 #pragma once
 
+#include <cmath>
 #include <limits>
 
+#include "dcservo/matrix_exponential.hpp"
 #include "dcservo/motor_parameters.hpp"
 #include "dcservo/parameter_fields.hpp"
 
@@ -70,9 +82,10 @@ constexpr auto fields(FieldsOf<Drivetrain<Scalar>>) noexcept {
       field("backlash_rad", &P::backlash_rad, "rad", r::nonnegative,
             "Total play between gear output and load; only 0 is simulated so far (a larger value is refused)."),
       field("gear_stiffness_nm_per_rad", &P::gear_stiffness_nm_per_rad, "N·m/rad", r::positive_or_inf,
-            "Torsional stiffness between gear output and load; only inf (rigid) is simulated so far."),
+            "k: torsional stiffness between gear output and load; finite: a two-mass drive with its resonance "
+            "(docs/model.md §1, Compliant drive); inf: rigid."),
       field("gear_damping_nm_s_per_rad", &P::gear_damping_nm_s_per_rad, "N·m·s/rad", r::nonnegative,
-            "Damping of that stiffness; only 0 is simulated so far."),
+            "c: damping of that stiffness (a compliant drive only)."),
   };
 }
 static_assert(lists_every_member<Drivetrain<double>>());
@@ -93,6 +106,56 @@ template <typename Scalar>
   out.viscous_friction_nm_s_per_rad = eta_n2 * motor.viscous_friction_nm_s_per_rad + gear.output_viscous_friction_nm_s_per_rad;
   out.coulomb_friction_nm = eta_n * motor.coulomb_friction_nm + gear.output_coulomb_friction_nm;
   return out;
+}
+
+/// The two-mass drive's split of a reflected plant (header comment): the rotor side on the
+/// output scale and the shaft. `active()` when the stiffness is finite.
+template <typename Scalar>
+struct Compliance {
+  Scalar motor_side_inertia_kgm2 = Scalar(0);          // J_m' = η_g N² J_m
+  Scalar motor_side_viscous_nm_s_per_rad = Scalar(0);  // b_m' = η_g N² b_m
+  Scalar stiffness_nm_per_rad = std::numeric_limits<Scalar>::infinity();
+  Scalar damping_nm_s_per_rad = Scalar(0);
+  [[nodiscard]] constexpr bool active() const noexcept {
+    return stiffness_nm_per_rad < std::numeric_limits<Scalar>::infinity();
+  }
+  /// ω_n = √(k (1/J_m' + 1/J_l)) [rad/s], J_l = J_eq − J_m': the two-mass resonance with the
+  /// motor's electrical coupling, b and c left out (the undamped shaft mode).
+  [[nodiscard]] Scalar resonance_rad_per_s(Scalar total_inertia_kgm2) const noexcept {
+    const Scalar jl = total_inertia_kgm2 - motor_side_inertia_kgm2;
+    return std::sqrt(stiffness_nm_per_rad * (Scalar(1) / motor_side_inertia_kgm2 + Scalar(1) / jl));
+  }
+  template <typename To>
+  [[nodiscard]] constexpr Compliance<To> as() const noexcept {
+    return {To(motor_side_inertia_kgm2), To(motor_side_viscous_nm_s_per_rad), To(stiffness_nm_per_rad),
+            To(damping_nm_s_per_rad)};
+  }
+};
+
+/// The compliance of `gear` with the motor-side constants `motor` (inertia_kgm2 = J_m).
+template <typename Scalar>
+[[nodiscard]] constexpr Compliance<Scalar> compliance_of(const MotorParameters<Scalar>& motor,
+                                                         const Drivetrain<Scalar>& gear) noexcept {
+  const Scalar eta_n2 = gear.gear_efficiency * gear.gear_ratio * gear.gear_ratio;
+  return {eta_n2 * motor.inertia_kgm2, eta_n2 * motor.viscous_friction_nm_s_per_rad, gear.gear_stiffness_nm_per_rad,
+          gear.gear_damping_nm_s_per_rad};
+}
+
+/// F on z = [ω_m, i, ω_l, δ, v, 1] of the two-mass drive (header comment) for the reflected plant p
+/// (J_l = J_eq − J_m', b_l = b_eq − b_m'). Precondition: c.active(), J_m' > 0, J_l > 0.
+template <typename Scalar>
+[[nodiscard]] SquareMatrix<6> two_mass_generator(const MotorParameters<Scalar>& p, const Compliance<Scalar>& c) noexcept {
+  const double jm = double(c.motor_side_inertia_kgm2), bm = double(c.motor_side_viscous_nm_s_per_rad);
+  const double jl = double(p.inertia_kgm2) - jm, bl = double(p.viscous_friction_nm_s_per_rad) - bm;
+  const double k = double(c.stiffness_nm_per_rad), d = double(c.damping_nm_s_per_rad);
+  const double kt = double(p.torque_constant_nm_per_a), km = double(p.backemf_constant_v_s_per_rad);
+  const double r = double(p.resistance_ohm), l = double(p.inductance_h), load = double(p.load_torque_nm);
+  SquareMatrix<6> f{};
+  f[0] = {-(bm + d) / jm, kt / jm, d / jm, -k / jm, 0.0, 0.0};
+  f[1] = {-km / l, -r / l, 0.0, 0.0, 1.0 / l, 0.0};
+  f[2] = {d / jl, 0.0, -(bl + d) / jl, k / jl, 0.0, -load / jl};
+  f[3] = {1.0, 0.0, -1.0, 0.0, 0.0, 0.0};
+  return f;
 }
 
 }  // namespace dcservo

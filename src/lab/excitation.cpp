@@ -76,7 +76,7 @@ MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
   const auto n = std::size_t(o.duration_s / ts + 0.5);
   const LoopSettings<double> settings = scenario.loop_settings();
   DcMotor<double> motor(settings.motor, settings.substeps, settings.integrator);
-  motor.set_current_limit(settings.current_limit_a());
+  configure_plant(motor, settings);
   motor.reset({});
   AnySensor<double> sensor = make_sensor<double>(scenario.sensor);
   sensor.reset();

@@ -24,6 +24,8 @@ PlantSummary plant_summary(const Scenario& sc) {
   const double free = stall - m.coulomb_friction_nm;
   p.no_load_speed_rad_per_s = free > 0.0 ? free / damping : 0.0;
   p.backlash_rad = sc.drivetrain.backlash_rad;
+  if (const Compliance<double> c = sc.compliance(); c.active())
+    p.resonance_hz = c.resonance_rad_per_s(m.inertia_kgm2) / 6.283185307179586;
   p.counts_per_output_rev = sc.sensor.model == SensorModel::encoder ? sc.counts_per_output_rev() : 0;
   p.nominal_a_per_s = sc.nominal.first_order_a_per_s();
   p.nominal_b_rad_per_s2_per_v = sc.nominal.first_order_b_rad_per_s2_per_v();
@@ -54,7 +56,8 @@ nlohmann::json plant_summary_json(const PlantSummary& p) {
 }
 
 std::string plant_summary_text(const PlantSummary& p) {
-  char buf[2048];
+  char buf[2048], resonance[64] = "none (rigid drive)";
+  if (p.resonance_hz) std::snprintf(resonance, sizeof resonance, "%.6g Hz (compliant drive)", *p.resonance_hz);
   std::snprintf(buf, sizeof buf,
                 "preset %s, gear ratio %.6g (output shaft)\n"
                 "J_eq  %.6g kg·m²       b_eq %.6g N·m·s/rad\n"
@@ -67,7 +70,7 @@ std::string plant_summary_text(const PlantSummary& p) {
                 p.preset.c_str(), p.gear_ratio, p.inertia_kgm2, p.viscous_nm_s_per_rad, p.a_per_s,
                 p.b_rad_per_s2_per_v, p.k_rad_per_v_s, p.tau_s, p.electrical_time_constant_s, p.voltage_limit_v,
                 p.stall_torque_nm, p.no_load_speed_rad_per_s, p.no_load_speed_rad_per_s * 60.0 / 6.283185307179586,
-                p.backlash_rad, p.resonance_hz ? "(compliant drive)" : "none (rigid drive)", p.nominal_a_per_s,
+                p.backlash_rad, resonance, p.nominal_a_per_s,
                 p.nominal_b_rad_per_s2_per_v);
   std::string out = buf;
   if (p.counts_per_output_rev > 0) out += "encoder: " + std::to_string(p.counts_per_output_rev) + " counts per output turn\n";

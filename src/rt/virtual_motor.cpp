@@ -51,7 +51,7 @@ class Server {
       : o_(o), sc_(sc), ts_ns_(std::int64_t(std::llround(sc.sample_time_s * 1e9))), rng_(o.seed),
         motor_(sc.motor, sc.substeps, Integrator::exact_zoh), encoder_(output_encoder(sc)),
         gate_(session_gone_after_ns(ts_ns_)) {
-    motor_.set_current_limit(sc.loop_settings().current_limit_a());
+    configure_plant(motor_, sc.loop_settings());
     if (key != nullptr) {
       has_key_ = true;
       key_ = *key;

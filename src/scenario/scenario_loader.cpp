@@ -74,6 +74,12 @@ MotorParameters<double> output_plant(const Scenario& sc, Attachment attachment, 
   return reflect_to_output(m, g);
 }
 
+Compliance<double> Scenario::compliance() const noexcept {
+  MotorParameters<double> m = motor_side;
+  m.inertia_kgm2 = inertia.rotor_inertia_kgm2;
+  return compliance_of(m, drivetrain);
+}
+
 int Scenario::counts_per_output_rev() const noexcept {
   const int cpr = sensor.encoder.counts_per_rev;
   if (sensor.mount == SensorMount::output) return cpr;
@@ -92,6 +98,7 @@ LoopSettings<double> Scenario::loop_settings() const noexcept {
   s.nominal_backemf_v_s_per_rad = nominal.backemf_constant_v_s_per_rad;
   s.has_driver = has_driver;
   s.driver = driver;
+  s.compliance = compliance();
   s.jitter_max_s = sensor.jitter_max_s;
   s.jitter_seed = sensor.jitter_seed;
   return s;
@@ -141,6 +148,32 @@ void apply_preset(Scenario& sc) {
   sc.drivetrain = g;
 }
 
+/// A finite gear stiffness: the two-mass drive (drivetrain.hpp) is linear, so it takes no friction
+/// mode, no current limit and no RK4, and it needs inertia on both sides of the shaft.
+void check_compliance(const TableReader& plant, const Scenario& sc) {
+  const Compliance<double> c = sc.compliance();
+  if (!c.active()) {
+    if (sc.drivetrain.gear_damping_nm_s_per_rad != 0.0)
+      plant.fail("gear_damping_nm_s_per_rad", "a damping without a finite gear_stiffness_nm_per_rad does nothing "
+                                              "(allowed: 0, or set the stiffness)");
+    return;
+  }
+  const std::string what = "not yet supported with a compliant drive (gear_stiffness_nm_per_rad finite): ";
+  for (auto [key, value] : {std::pair{"coulomb_friction_nm", sc.motor_side.coulomb_friction_nm},
+                            std::pair{"static_friction_nm", sc.motor_side.static_friction_nm},
+                            std::pair{"output_coulomb_friction_nm", sc.drivetrain.output_coulomb_friction_nm}})
+    if (value != 0.0) plant.fail(key, what + "Coulomb and static friction (allowed: 0)");
+  if (sc.has_driver && std::isfinite(sc.driver.current_limit_a))
+    plant.fail("gear_stiffness_nm_per_rad", what + "a driver current limit (allowed: [driver] current_limit_a = inf)");
+  if (sc.integrator_choice == IntegratorChoice::rk4 || sc.sensor.jitter_max_s > 0.0)
+    plant.fail("gear_stiffness_nm_per_rad", what + "integrator = \"rk4\" or sample-time jitter (it integrates by its exact ZOH)");
+  if (!(c.motor_side_inertia_kgm2 > 0.0) || !(sc.motor.inertia_kgm2 - c.motor_side_inertia_kgm2 > 0.0))
+    plant.fail("gear_stiffness_nm_per_rad", "a compliant drive needs inertia on both sides of the shaft: J_m' = " +
+                                                number_text(c.motor_side_inertia_kgm2) + ", J_l = " +
+                                                number_text(sc.motor.inertia_kgm2 - c.motor_side_inertia_kgm2) +
+                                                " kg·m² (allowed: both > 0)");
+}
+
 void read_plant(const TableReader& top, Scenario& sc) {
   const toml::table* t = top.subtable("plant");
   TableReader plant(sc.source, t ? *t : kEmpty, "plant");
@@ -164,15 +197,12 @@ void read_plant(const TableReader& top, Scenario& sc) {
     }
   }
   plant.read(sc, section_fields(PlantSection{}), {"schedule"}, {}, kNothing);
-  for (auto [key, ok] : {std::pair{"backlash_rad", sc.drivetrain.backlash_rad == 0.0},
-                         std::pair{"gear_stiffness_nm_per_rad", std::isinf(sc.drivetrain.gear_stiffness_nm_per_rad)},
-                         std::pair{"gear_damping_nm_s_per_rad", sc.drivetrain.gear_damping_nm_s_per_rad == 0.0}})
-    if (!ok)
-      plant.fail(key, "not yet supported: only the rigid drivetrain without play is simulated so far "
-                      "(allowed: backlash_rad = 0, gear_stiffness_nm_per_rad = inf, gear_damping_nm_s_per_rad = 0)");
+  if (sc.drivetrain.backlash_rad != 0.0)
+    plant.fail("backlash_rad", "not yet supported: backlash is not simulated so far (allowed: 0)");
   if (sc.has_driver && std::isinf(sc.driver.supply_voltage_v)) sc.driver.supply_voltage_v = sc.motor_side.voltage_limit_v;
   sc.motor = output_plant(sc, sc.attachment, sc.inertia.added_inertia_kgm2);
   sc.nominal = output_plant(sc, Attachment::none, 0.0);
+  check_compliance(plant, sc);
 
   struct Pending { double at; const toml::table* table; };
   std::vector<Pending> pending;

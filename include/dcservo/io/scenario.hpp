@@ -213,6 +213,8 @@ struct Scenario {
   [[nodiscard]] std::vector<SegmentTiming> move_segments() const;
   /// A gear or a [driver]: the CSV adds voltage_terminal_v (docs/model.md §10).
   [[nodiscard]] bool has_terminal_voltage() const noexcept { return has_driver || !drivetrain.direct(); }
+  /// The two-mass split of the drivetrain (drivetrain.hpp; inactive when rigid).
+  [[nodiscard]] Compliance<double> compliance() const noexcept;
   /// Encoder counts per output turn: counts_per_rev, × N for a motor-side encoder (rounded).
   [[nodiscard]] int counts_per_output_rev() const noexcept;
 };
