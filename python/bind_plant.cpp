@@ -2,6 +2,7 @@
 // voltage limit (double precision), for writing one's own loop.
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -91,6 +92,35 @@ void bind_motor(py::module_& m) {
       .def_readonly("friction_j", &MotorEnergy<double>::friction_j)
       .def_readonly("load_j", &MotorEnergy<double>::load_j);
 
+  py::class_<Compliance<double>>(m, "Compliance",
+                                 "A compliant (two-mass) drive: the rotor side on the output scale (J_m', b_m') and "
+                                 "the shaft (k, c) between it and the load (docs/model.md §1, Compliant drive).")
+      .def(py::init([](double jm, double bm, double k, double c) {
+             if (!(jm > 0.0)) bad("motor_side_inertia_kgm2 = " + num(jm) + " (allowed: > 0)");
+             if (!(bm >= 0.0)) bad("motor_side_viscous_nm_s_per_rad = " + num(bm) + " (allowed: ≥ 0)");
+             if (!(k > 0.0)) bad("stiffness_nm_per_rad = " + num(k) + " (allowed: > 0, inf for rigid)");
+             if (!(c >= 0.0) || !std::isfinite(c)) bad("damping_nm_s_per_rad = " + num(c) + " (allowed: ≥ 0, finite)");
+             return Compliance<double>{jm, bm, k, c};
+           }),
+           "motor_side_inertia_kgm2"_a, "motor_side_viscous_nm_s_per_rad"_a = 0.0, "stiffness_nm_per_rad"_a,
+           "damping_nm_s_per_rad"_a = 0.0)
+      .def_readonly("motor_side_inertia_kgm2", &Compliance<double>::motor_side_inertia_kgm2)
+      .def_readonly("motor_side_viscous_nm_s_per_rad", &Compliance<double>::motor_side_viscous_nm_s_per_rad)
+      .def_readonly("stiffness_nm_per_rad", &Compliance<double>::stiffness_nm_per_rad)
+      .def_readonly("damping_nm_s_per_rad", &Compliance<double>::damping_nm_s_per_rad)
+      .def_property_readonly("active", &Compliance<double>::active)
+      .def("resonance_rad_per_s", &Compliance<double>::resonance_rad_per_s, "total_inertia_kgm2"_a)
+      .def("generator",
+           [](const Compliance<double>& c, const MotorParameters<double>& p) {
+             if (!c.active() || !(p.inertia_kgm2 > c.motor_side_inertia_kgm2))
+               bad("a compliant drive needs a finite stiffness and J_eq > motor_side_inertia_kgm2");
+             const auto f = two_mass_generator(p, c);
+             std::vector<std::vector<double>> out;
+             for (const auto& row : f) out.emplace_back(row.begin(), row.end());
+             return out;
+           },
+           "parameters"_a, "F on z = [ω_m, i, ω_l, δ, v, 1] for the reflected plant (drivetrain.hpp).");
+
   py::class_<DcMotor<double>>(m, "DcMotor",
                               "The simulated motor (plant truth): L di/dt = v − R i − k_m ω, J dω/dt = k_t i − ..., "
                               "RK4 with `substeps` steps per period, or integrator=\"exact-zoh\": the exact "
@@ -116,6 +146,21 @@ void bind_motor(py::module_& m) {
            "The driver's current limit I_max [A] from now on: it holds |i| ≤ I_max by lowering the voltage it "
            "applies (docs/model.md §1, Driver current limit); inf: none.")
       .def_property_readonly("current_limit_a", &DcMotor<double>::current_limit_a)
+      .def("set_compliance",
+           [](DcMotor<double>& d, const Compliance<double>& c) {
+             if (!(d.parameters().inertia_kgm2 > c.motor_side_inertia_kgm2))
+               bad("J_eq = " + num(d.parameters().inertia_kgm2) + " must exceed motor_side_inertia_kgm2 = " +
+                   num(c.motor_side_inertia_kgm2));
+             if (d.parameters().has_coulomb_friction())
+               bad("a compliant drive with Coulomb or static friction is not yet supported");
+             d.set_compliance(c);
+           },
+           "compliance"_a, "A compliant (two-mass) drive from now on (exact ZOH; docs/model.md §1).")
+      .def_property_readonly("compliance", &DcMotor<double>::compliance)
+      .def_property_readonly("motor_velocity_rad_per_s", &DcMotor<double>::motor_velocity_rad_per_s,
+                             "ω_m: the rotor's speed on the output scale.")
+      .def_property_readonly("twist_rad", &DcMotor<double>::twist_rad, "δ = θ_m/N − θ_l of a compliant drive.")
+      .def("set_two_mass_state", &DcMotor<double>::set_two_mass_state, "motor_velocity_rad_per_s"_a, "twist_rad"_a)
       .def_property_readonly("last_step_current_limited", &DcMotor<double>::last_step_current_limited,
                              "True when the limit held the current during part of the last step.")
       .def_property_readonly("last_terminal_voltage_v", &DcMotor<double>::last_terminal_voltage_v,

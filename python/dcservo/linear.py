@@ -33,8 +33,14 @@ __all__ = ["state_space", "plant_tf", "loop", "margins", "closed_loop_poles", "M
            "analyze", "format_analysis"]
 
 
-def state_space(plant=None, *, as_control: bool | None = None):
+def state_space(plant=None, *, compliance=None, as_control: bool | None = None):
     """(A, B, C, D) of the linear plant with state (θ [rad], ω [rad/s], i [A]) and input v [V].
+
+    compliance: a ``dcservo.Compliance`` (or a ``DcMotor`` that has an active
+    one): the two-mass drive of docs/model.md §1 instead, with state
+    (θ_l [rad], ω_m [rad/s], i [A], ω_l [rad/s], δ [rad]) (ω_m the rotor side on
+    the output scale, δ the twist), A from the C++ generator
+    (``Compliance.generator``); A 5×5, B 5×1, C 5×5 identity, D 5×1 zeros.
 
     plant: a ``dcservo.MotorParameters`` (or anything with its fields:
     resistance_ohm [Ω], inductance_h [H], torque_constant_nm_per_a [N·m/A],
@@ -49,6 +55,19 @@ def state_space(plant=None, *, as_control: bool | None = None):
     if plant is None:
         from . import extension
         plant = extension().qube_servo_2()
+    if compliance is None and hasattr(plant, "compliance") and plant.compliance.active:
+        compliance = plant.compliance  # a DcMotor with a compliant drive
+    if compliance is not None:
+        parameters = plant.parameters if hasattr(plant, "parameters") and not hasattr(plant, "resistance_ohm") else plant
+        f = np.array(compliance.generator(parameters))  # on [ω_m, i, ω_l, δ, v, 1]
+        A = np.zeros((5, 5))
+        A[0, 3] = 1.0           # θ_l' = ω_l
+        A[1:, 1:] = f[:4, :4]
+        B = np.zeros((5, 1))
+        B[1:, 0] = f[:4, 4]
+        C = np.eye(5)
+        D = np.zeros((5, 1))
+        return _as_control(A, B, C, D) if as_control else (A, B, C, D)
     R, L, kt, km, J, b = _plant_numbers(plant, stacklevel=3)
     A = np.array([[0.0, 1.0, 0.0],
                   [0.0, -b / J, kt / J],
@@ -57,12 +76,16 @@ def state_space(plant=None, *, as_control: bool | None = None):
     C = np.eye(3)
     D = np.zeros((3, 1))
     if as_control:
-        try:
-            import control
-        except ImportError as e:
-            raise ImportError("as_control=True needs python-control (pip install control)") from e
-        return control.StateSpace(A, B, C, D)
+        return _as_control(A, B, C, D)
     return A, B, C, D
+
+
+def _as_control(A, B, C, D):
+    try:
+        import control
+    except ImportError as e:
+        raise ImportError("as_control=True needs python-control (pip install control)") from e
+    return control.StateSpace(A, B, C, D)
 
 
 def _plant_numbers(plant, stacklevel: int = 2):

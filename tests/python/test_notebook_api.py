@@ -180,3 +180,33 @@ def test_public_functions_have_docstrings_with_units():
     assert not missing, missing
     for fn in (dplot.plot_angle, dplot.plot_voltage, dcservo.state_space, dcservo.controller):
         assert "[" in inspect.getdoc(fn), f"{fn.__name__}: units in brackets"
+
+
+def test_state_space_of_a_compliant_drive_has_the_two_mass_resonance_and_matches_the_motor():
+    ext = dcservo.extension()
+    p = ext.qube_servo_2("disk")
+    p.torque_constant_nm_per_a = 1e-9   # the motor nearly decoupled: the shaft mode alone
+    p.backemf_constant_v_s_per_rad = 1e-9
+    p.viscous_friction_nm_s_per_rad = 0.0
+    jm = 0.4 * p.inertia_kgm2
+    c = dcservo.Compliance(motor_side_inertia_kgm2=jm, stiffness_nm_per_rad=50.0)
+    A, B, C, D = dcservo.state_space(p, compliance=c)
+    assert A.shape == (5, 5) and B.shape == (5, 1) and C.shape == (5, 5) and D.shape == (5, 1)
+    wn = np.sqrt(50.0 * (1.0 / jm + 1.0 / (p.inertia_kgm2 - jm)))
+    eig = np.linalg.eigvals(A)
+    assert np.max(np.abs(eig.imag)) == pytest.approx(wn, rel=0.005)
+    assert c.resonance_rad_per_s(p.inertia_kgm2) == pytest.approx(wn, rel=1e-12)
+    # A DcMotor with that compliance steps as the exact discretisation of (A, B).
+    from scipy.linalg import expm  # noqa: PLC0415
+    q = ext.qube_servo_2("disk")
+    motor = ext.DcMotor(q, integrator="exact-zoh")
+    motor.set_compliance(dcservo.Compliance(motor_side_inertia_kgm2=jm, stiffness_nm_per_rad=50.0,
+                                            damping_nm_s_per_rad=1e-4))
+    A, B, _, _ = dcservo.state_space(motor)
+    motor.step(2.0, 1e-3)
+    M = np.zeros((6, 6)); M[:5, :5] = A * 1e-3; M[:5, 5:] = B * 1e-3
+    x = (expm(M) @ np.array([0, 0, 0, 0, 0, 2.0]))[:5]  # the input v = 2 V held
+    assert [motor.angle_rad, motor.motor_velocity_rad_per_s, motor.current_a, motor.velocity_rad_per_s,
+            motor.twist_rad] == pytest.approx(list(x), rel=1e-9, abs=1e-15)
+    with pytest.raises(ValueError, match="stiffness_nm_per_rad"):
+        dcservo.Compliance(motor_side_inertia_kgm2=jm, stiffness_nm_per_rad=0.0)
