@@ -4,8 +4,8 @@
 # the tree was first built) into a scratch target (offline, Debian's
 # setuptools driving CMake), then: nothing written into the copy, the wheel's
 # metadata (license, dependencies, py.typed, bundled scenarios and example
-# motor), `import dcservo`, dcservo.data_path and the console command
-# `dcservo` from another folder.
+# motor), `import dcservo`, dcservo.data_path, the example notebooks and the
+# console command `dcservo` from another folder.
 # Usage: pip_check.sh PYTHON SOURCE WORK PIP_BUILD_BASE (PIP_BUILD_BASE is kept:
 # the copy's path is the same every run, so the next run only relinks)
 set -eu
@@ -43,6 +43,14 @@ r = dcservo.run({"duration_s": 0.2, "controller": [{"type": "lqr"}]})
 assert r[0].figures["samples"] == 200, r[0].figures["samples"]
 print("pip ok", dcservo.__version__, meta["License"], requires)
 PY
+# The example notebooks, run top to bottom from the installed package in a folder outside the
+# source tree (shortened runs; they find their scenarios with dcservo.data_path).
+for nb in "$source"/examples/*.ipynb; do
+  cp "$nb" "$work/elsewhere/"
+  DCSERVO_NOTEBOOK_DURATION_S=0.5 MPLBACKEND=Agg PYTHONDONTWRITEBYTECODE=1 "$python" -m nbconvert --to notebook \
+    --execute --ExecutePreprocessor.timeout=300 --output-dir "$work/elsewhere/executed" \
+    "$work/elsewhere/$(basename "$nb")" > "$work/notebook.log" 2>&1 || { tail -40 "$work/notebook.log"; exit 1; }
+done
 "$work/target/bin/dcservo" keys --no-markdown | grep -q "^duration_s " || { echo "console command dcservo failed"; exit 1; }
 "$python" -m dcservo rnu 2> err.txt && exit 1
 grep -q "did you mean 'run'" err.txt || { cat err.txt; exit 1; }
