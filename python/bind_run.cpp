@@ -104,8 +104,10 @@ py::dict linear_spec(const dcservo::io::Scenario& sc) {
     }
     controllers.append(d);
   }
+  const Compliance<double> compliance = sc.compliance();
   return py::dict("name"_a = sc.name, "plant"_a = py::cast(sc.motor), "sample_time_s"_a = sc.sample_time_s,
-                  "controllers"_a = controllers);
+                  "controllers"_a = controllers,
+                  "compliance"_a = compliance.active() ? py::cast(compliance) : py::object(py::none()));
 }
 
 }  // namespace

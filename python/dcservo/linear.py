@@ -38,9 +38,10 @@ def state_space(plant=None, *, compliance=None, as_control: bool | None = None):
 
     compliance: a ``dcservo.Compliance`` (or a ``DcMotor`` that has an active
     one): the two-mass drive of docs/model.md §1 instead, with state
-    (θ_l [rad], ω_m [rad/s], i [A], ω_l [rad/s], δ [rad]) (ω_m the rotor side on
-    the output scale, δ the twist), A from the C++ generator
-    (``Compliance.generator``); A 5×5, B 5×1, C 5×5 identity, D 5×1 zeros.
+    (θ_l [rad], ω_l [rad/s], i [A], ω_m [rad/s], δ [rad]) (the load's angle and
+    speed first, as in the rigid model; ω_m the rotor side on the output scale,
+    δ the twist), A from the C++ generator (``Compliance.generator``); A 5×5,
+    B 5×1, C 5×5 identity, D 5×1 zeros.
 
     plant: a ``dcservo.MotorParameters`` (or anything with its fields:
     resistance_ohm [Ω], inductance_h [H], torque_constant_nm_per_a [N·m/A],
@@ -60,11 +61,12 @@ def state_space(plant=None, *, compliance=None, as_control: bool | None = None):
     if compliance is not None:
         parameters = plant.parameters if hasattr(plant, "parameters") and not hasattr(plant, "resistance_ohm") else plant
         f = np.array(compliance.generator(parameters))  # on [ω_m, i, ω_l, δ, v, 1]
+        order = [2, 1, 0, 3]    # (ω_l, i, ω_m, δ) from the generator's (ω_m, i, ω_l, δ)
         A = np.zeros((5, 5))
-        A[0, 3] = 1.0           # θ_l' = ω_l
-        A[1:, 1:] = f[:4, :4]
+        A[0, 1] = 1.0           # θ_l' = ω_l
+        A[1:, 1:] = f[np.ix_(order, order)]
         B = np.zeros((5, 1))
-        B[1:, 0] = f[:4, 4]
+        B[1:, 0] = f[order, 4]
         C = np.eye(5)
         D = np.zeros((5, 1))
         return _as_control(A, B, C, D) if as_control else (A, B, C, D)
@@ -110,9 +112,19 @@ def _plant_numbers(plant, stacklevel: int = 2):
 
 # ----------------------------------------------------------------------------- loops
 
-def _mechanical_model(plant, inductance: bool):
+def _mechanical_model(plant, inductance: bool, compliance=None):
     """(A, B) of the state (θ, ω[, i]) with input v: the model above, or with L = 0
-    the first-order one θ̈ = −A θ̇ + B v (A = (k_t k_m/R + b)/J, B = k_t/(J R))."""
+    the first-order one θ̈ = −A θ̇ + B v (A = (k_t k_m/R + b)/J, B = k_t/(J R)).
+    With a compliance: the two-mass state (θ_l, ω_l[, i], ω_m, δ); with L = 0 the
+    current is eliminated (i = (v − k_m ω_m)/R, the quasi-steady state of L di/dt)."""
+    if compliance is not None or (hasattr(plant, "compliance") and plant.compliance.active):
+        A, B, _, _ = state_space(plant, compliance=compliance)
+        if inductance:
+            return A, B
+        keep = [0, 1, 3, 4]  # L → 0: 0 = A_ii i + A_io x + B_i v
+        A_red = A[np.ix_(keep, keep)] - np.outer(A[keep, 2], A[2, keep]) / A[2, 2]
+        B_red = B[keep] - A[keep, 2:3] * B[2, 0] / A[2, 2]
+        return A_red, B_red
     if inductance:
         A, B, _, _ = state_space(plant)
         return A, B
@@ -122,11 +134,12 @@ def _mechanical_model(plant, inductance: bool):
     return np.array([[0.0, 1.0], [0.0, -a]]), np.array([[0.0], [bb]])
 
 
-def plant_tf(plant=None, *, inductance: bool = True):
+def plant_tf(plant=None, *, inductance: bool = True, compliance=None):
     """P(s) = θ(s)/v(s) as a ``scipy.signal.TransferFunction``: with L,
-    k_t / (s ((J s + b)(L s + R) + k_t k_m)); without (``inductance=False``), B/(s(s + A))."""
+    k_t / (s ((J s + b)(L s + R) + k_t k_m)); without (``inductance=False``), B/(s(s + A)).
+    With a compliance (as for :func:`state_space`): θ_l(s)/v(s) of the two-mass drive."""
     from scipy import signal
-    A, B = _mechanical_model(plant, inductance)
+    A, B = _mechanical_model(plant, inductance, compliance)
     C = np.zeros((1, A.shape[0]))
     C[0, 0] = 1.0
     num, den = signal.ss2tf(A, B, C, np.zeros((1, 1)))
@@ -178,7 +191,7 @@ def _controller_dict(controller) -> dict:
     raise TypeError(f"not a PID or LQR controller: {controller!r}")
 
 
-def loop(controller, plant=None, *, inductance: bool = True):
+def loop(controller, plant=None, *, inductance: bool = True, compliance=None):
     """The loop transfer function L(s), broken at the plant input v (so that the
     loop closes as 1 + L(s) = 0), as a ``scipy.signal.TransferFunction``.
 
@@ -188,16 +201,17 @@ def loop(controller, plant=None, *, inductance: bool = True):
     (and 0 on the current i when ``inductance``). The reference terms do not
     enter the loop. ``controller``: a dict with "type" ("pid": kp, ki, kd;
     "lqr": gain, or q/r_weight to solve it), a ``PidController`` or an
-    ``LqrController``. ``plant``: as for :func:`state_space`.
+    ``LqrController``. ``plant``, ``compliance``: as for :func:`state_space` (a
+    compliant drive: the controller sees the load's θ_l and ω_l).
     """
     from scipy import signal
     c = _controller_dict(controller)
     if c["type"] == "pid":
-        p = plant_tf(plant, inductance=inductance)
+        p = plant_tf(plant, inductance=inductance, compliance=compliance)
         num = np.polymul([c["kd"], c["kp"], c["ki"]], p.num)
         den = np.polymul([1.0, 0.0], p.den)
         return signal.TransferFunction(*_cancel_origin(_trim(num), den))
-    A, B = _mechanical_model(plant, inductance)
+    A, B = _mechanical_model(plant, inductance, compliance)
     F = np.zeros((1, A.shape[0]))
     F[0, :2] = [-c["gain"][0], -c["gain"][1]]
     num, den = signal.ss2tf(A, B, F, np.zeros((1, 1)))
@@ -430,18 +444,21 @@ def analyze(scenario) -> list[dict]:
     One dict per controller, scenario order: name, type, and "models": a list of
     {"model", "margins" (Margins.as_dict()), "hold_phase_lag_deg"} for the plant with
     L ("plant"), with L = 0 ("plant, L = 0") and, for an LQR, the nominal error model
-    it was designed for ("LQR design model"). Sliding-mode controllers are not linear
-    and are left out.
+    it was designed for ("LQR design model"). A scenario with a compliant drive
+    (a finite gear stiffness) is analysed on its two-mass model (state_space's
+    five states). Sliding-mode controllers are not linear and are left out.
     """
     spec = _linear_spec(scenario)
     plant, ts = spec["plant"], float(spec["sample_time_s"])
+    compliance = spec.get("compliance")
     out = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # Coulomb friction: said once per model below
         for c in spec["controllers"]:
             if c["type"] not in ("pid", "lqr"):
                 continue
-            models = [("plant", loop(c, plant)), ("plant, L = 0", loop(c, plant, inductance=False))]
+            models = [("plant", loop(c, plant, compliance=compliance)),
+                      ("plant, L = 0", loop(c, plant, inductance=False, compliance=compliance))]
             if c["type"] == "lqr":
                 models.append(("LQR design model", lqr_design_loop(c)))
             rows = []

@@ -143,3 +143,36 @@ def test_the_cli_runs_the_python_analysis(cli):
         run_module("dcservo", "analyze", str(path), "--json").stdout)["controllers"]
     bad = run_cli(cli, "analyze", str(path) + ".missing", "--python", sys.executable, env=env, check=False)
     assert bad.returncode == 2
+
+
+def test_a_compliant_drive_tends_to_the_rigid_margins_and_its_poles_are_the_closed_loop_eigenvalues():
+    plant = dcservo.qube_servo_2("disk")
+    jm = 0.5 * plant.inertia_kgm2
+    pid = {"type": "pid", "kp": 5.5, "ki": 10.0, "kd": 0.25}
+    rigid = linear.margins(linear.loop(pid, plant))
+    stiff = linear.margins(linear.loop(pid, plant, compliance=dcservo.Compliance(
+        motor_side_inertia_kgm2=jm, stiffness_nm_per_rad=1e6, damping_nm_s_per_rad=1e-3)))
+    assert stiff.gain_crossover_rad_per_s == pytest.approx(rigid.gain_crossover_rad_per_s, rel=1e-4)
+    assert stiff.phase_margin_deg == pytest.approx(rigid.phase_margin_deg, abs=1e-2)
+    # A soft shaft (resonance ≈ 300 rad/s): the LQR loop's closed-loop poles are the eigenvalues
+    # of A − B K on (θ_l, ω_l), computed here without any transfer function.
+    soft = dcservo.Compliance(motor_side_inertia_kgm2=jm, stiffness_nm_per_rad=0.5, damping_nm_s_per_rad=1e-5)
+    k = (-31.62, -0.91)
+    m = linear.margins(linear.loop({"type": "lqr", "gain": k}, plant, compliance=soft))
+    A, B, _, _ = dcservo.state_space(plant, compliance=soft)
+    F = np.zeros((1, 5)); F[0, :2] = [-k[0], -k[1]]
+    expected = np.sort_complex(np.linalg.eigvals(A - B @ F))
+    assert np.allclose(np.sort_complex(m.poles), expected, rtol=1e-6, atol=1e-6)
+    # without L the current is eliminated: the loop still closes on four states
+    m0 = linear.margins(linear.loop(pid, plant, inductance=False, compliance=soft))
+    assert len(m0.poles) == 5  # four states and the PID's integrator
+
+
+def test_analyze_takes_a_compliant_drive_on_its_two_mass_model():
+    base = {"duration_s": 1.0, "plant": {"preset": "srv02-high-gear", "attachment": "disk"},
+            "controller": [{"type": "pid", "kp": 40.0, "ki": 0.0, "kd": 1.0}]}
+    rigid = linear.analyze(base)[0]["models"][0]["margins"]
+    soft = dict(base, plant=dict(base["plant"], gear_stiffness_nm_per_rad=2.0))
+    two_mass = linear.analyze(soft)[0]["models"][0]["margins"]
+    assert len(two_mass["poles"]) == len(rigid["poles"]) + 2  # the shaft's two states
+    assert two_mass["phase_margin_deg"] != pytest.approx(rigid["phase_margin_deg"], abs=1e-3)

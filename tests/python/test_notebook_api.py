@@ -206,7 +206,7 @@ def test_state_space_of_a_compliant_drive_has_the_two_mass_resonance_and_matches
     motor.step(2.0, 1e-3)
     M = np.zeros((6, 6)); M[:5, :5] = A * 1e-3; M[:5, 5:] = B * 1e-3
     x = (expm(M) @ np.array([0, 0, 0, 0, 0, 2.0]))[:5]  # the input v = 2 V held
-    assert [motor.angle_rad, motor.motor_velocity_rad_per_s, motor.current_a, motor.velocity_rad_per_s,
+    assert [motor.angle_rad, motor.velocity_rad_per_s, motor.current_a, motor.motor_velocity_rad_per_s,
             motor.twist_rad] == pytest.approx(list(x), rel=1e-9, abs=1e-15)
     with pytest.raises(ValueError, match="stiffness_nm_per_rad"):
         dcservo.Compliance(motor_side_inertia_kgm2=jm, stiffness_nm_per_rad=0.0)
