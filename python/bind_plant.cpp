@@ -1,6 +1,7 @@
 // python/bind_plant.cpp — step-level plant, sensors, references and the
 // voltage limit (double precision), for writing one's own loop.
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,77 @@ namespace {
 // Keyword defaults are the structs' member initialisers.
 const EncoderParameters<double> kEncoder{};
 const ReferenceComponent<double> kComponent{};
+
+void bind_compliance(py::module_& m) {
+  py::class_<Compliance<double>>(m, "Compliance",
+                                 "A compliant (two-mass) drive: the rotor side on the output scale (J_m', b_m') and "
+                                 "the shaft (k, c) between it and the load (docs/model.md §1, Compliant drive).")
+      .def(py::init([](double jm, double bm, double k, double c, double backlash) {
+             if (!(jm > 0.0)) bad("motor_side_inertia_kgm2 = " + num(jm) + " (allowed: > 0)");
+             if (!(bm >= 0.0)) bad("motor_side_viscous_nm_s_per_rad = " + num(bm) + " (allowed: ≥ 0)");
+             if (!(k > 0.0)) bad("stiffness_nm_per_rad = " + num(k) + " (allowed: > 0, inf for rigid)");
+             if (!(c >= 0.0) || !std::isfinite(c)) bad("damping_nm_s_per_rad = " + num(c) + " (allowed: ≥ 0, finite)");
+             if (!(backlash >= 0.0) || !std::isfinite(backlash)) bad("backlash_rad = " + num(backlash) + " (allowed: ≥ 0, finite)");
+             if (backlash > 0.0 && std::isfinite(k)) bad("backlash_rad with a finite stiffness_nm_per_rad is not yet supported");
+             return Compliance<double>{jm, bm, k, c, backlash};
+           }),
+           "motor_side_inertia_kgm2"_a, "motor_side_viscous_nm_s_per_rad"_a = 0.0,
+           "stiffness_nm_per_rad"_a = std::numeric_limits<double>::infinity(), "damping_nm_s_per_rad"_a = 0.0,
+           "backlash_rad"_a = 0.0)
+      .def_readonly("motor_side_inertia_kgm2", &Compliance<double>::motor_side_inertia_kgm2)
+      .def_readonly("motor_side_viscous_nm_s_per_rad", &Compliance<double>::motor_side_viscous_nm_s_per_rad)
+      .def_readonly("stiffness_nm_per_rad", &Compliance<double>::stiffness_nm_per_rad)
+      .def_readonly("damping_nm_s_per_rad", &Compliance<double>::damping_nm_s_per_rad)
+      .def_readonly("backlash_rad", &Compliance<double>::backlash_rad)
+      .def_property_readonly("active", &Compliance<double>::active)
+      .def_property_readonly("has_play", &Compliance<double>::has_play)
+      .def("resonance_rad_per_s", &Compliance<double>::resonance_rad_per_s, "total_inertia_kgm2"_a)
+      .def("generator",
+           [](const Compliance<double>& c, const MotorParameters<double>& p) {
+             if (!c.active() || !(p.inertia_kgm2 > c.motor_side_inertia_kgm2))
+               bad("a compliant drive needs a finite stiffness and J_eq > motor_side_inertia_kgm2");
+             const auto f = two_mass_generator(p, c);
+             std::vector<std::vector<double>> out;
+             for (const auto& row : f) out.emplace_back(row.begin(), row.end());
+             return out;
+           },
+           "parameters"_a, "F on z = [ω_m, i, ω_l, δ, v, 1] for the reflected plant (drivetrain.hpp).");
+
+}
+
+/// What of the driver and the drivetrain acts inside the plant: the current limit, a compliant drive, backlash.
+void bind_motor_drive(py::class_<DcMotor<double>>& motor) {
+  motor
+      .def("set_current_limit",
+           [](DcMotor<double>& d, double limit_a) {
+             if (!(limit_a > 0.0)) bad("current_limit_a = " + num(limit_a) + " (allowed: > 0, or inf for none)");
+             d.set_current_limit(limit_a);
+           },
+           "current_limit_a"_a,
+           "The driver's current limit I_max [A] from now on: it holds abs(i) ≤ I_max by lowering the voltage it "
+           "applies (docs/model.md §1, Driver current limit); inf: none.")
+      .def_property_readonly("current_limit_a", &DcMotor<double>::current_limit_a)
+      .def("set_compliance",
+           [](DcMotor<double>& d, const Compliance<double>& c) {
+             if (!(d.parameters().inertia_kgm2 > c.motor_side_inertia_kgm2))
+               bad("J_eq = " + num(d.parameters().inertia_kgm2) + " must exceed motor_side_inertia_kgm2 = " +
+                   num(c.motor_side_inertia_kgm2));
+             if (d.parameters().has_coulomb_friction())
+               bad("a compliant drive with Coulomb or static friction is not yet supported");
+             d.set_compliance(c);
+           },
+           "compliance"_a, "A compliant (two-mass) drive from now on (exact ZOH; docs/model.md §1).")
+      .def_property_readonly("compliance", &DcMotor<double>::compliance)
+      .def_property_readonly("motor_velocity_rad_per_s", &DcMotor<double>::motor_velocity_rad_per_s,
+                             "ω_m: the rotor's speed on the output scale.")
+      .def_property_readonly("twist_rad", &DcMotor<double>::twist_rad, "δ = θ_m/N − θ_l of a compliant drive.")
+      .def("set_two_mass_state", &DcMotor<double>::set_two_mass_state, "motor_velocity_rad_per_s"_a, "twist_rad"_a)
+      .def_property_readonly("contact_side", &DcMotor<double>::contact_side,
+                             "Backlash: the side of the play in contact (+1, −1), 0 inside it.")
+      .def_property_readonly("impacts", &DcMotor<double>::impacts)
+      .def_property_readonly("impact_loss_j", &DcMotor<double>::impact_loss_j,
+                             "Backlash: kinetic energy lost in the plastic impacts so far [J].");
+}
 
 void bind_motor(py::module_& m) {
   // ---------------------------------------------------------------- plant
@@ -92,39 +164,11 @@ void bind_motor(py::module_& m) {
       .def_readonly("friction_j", &MotorEnergy<double>::friction_j)
       .def_readonly("load_j", &MotorEnergy<double>::load_j);
 
-  py::class_<Compliance<double>>(m, "Compliance",
-                                 "A compliant (two-mass) drive: the rotor side on the output scale (J_m', b_m') and "
-                                 "the shaft (k, c) between it and the load (docs/model.md §1, Compliant drive).")
-      .def(py::init([](double jm, double bm, double k, double c) {
-             if (!(jm > 0.0)) bad("motor_side_inertia_kgm2 = " + num(jm) + " (allowed: > 0)");
-             if (!(bm >= 0.0)) bad("motor_side_viscous_nm_s_per_rad = " + num(bm) + " (allowed: ≥ 0)");
-             if (!(k > 0.0)) bad("stiffness_nm_per_rad = " + num(k) + " (allowed: > 0, inf for rigid)");
-             if (!(c >= 0.0) || !std::isfinite(c)) bad("damping_nm_s_per_rad = " + num(c) + " (allowed: ≥ 0, finite)");
-             return Compliance<double>{jm, bm, k, c};
-           }),
-           "motor_side_inertia_kgm2"_a, "motor_side_viscous_nm_s_per_rad"_a = 0.0, "stiffness_nm_per_rad"_a,
-           "damping_nm_s_per_rad"_a = 0.0)
-      .def_readonly("motor_side_inertia_kgm2", &Compliance<double>::motor_side_inertia_kgm2)
-      .def_readonly("motor_side_viscous_nm_s_per_rad", &Compliance<double>::motor_side_viscous_nm_s_per_rad)
-      .def_readonly("stiffness_nm_per_rad", &Compliance<double>::stiffness_nm_per_rad)
-      .def_readonly("damping_nm_s_per_rad", &Compliance<double>::damping_nm_s_per_rad)
-      .def_property_readonly("active", &Compliance<double>::active)
-      .def("resonance_rad_per_s", &Compliance<double>::resonance_rad_per_s, "total_inertia_kgm2"_a)
-      .def("generator",
-           [](const Compliance<double>& c, const MotorParameters<double>& p) {
-             if (!c.active() || !(p.inertia_kgm2 > c.motor_side_inertia_kgm2))
-               bad("a compliant drive needs a finite stiffness and J_eq > motor_side_inertia_kgm2");
-             const auto f = two_mass_generator(p, c);
-             std::vector<std::vector<double>> out;
-             for (const auto& row : f) out.emplace_back(row.begin(), row.end());
-             return out;
-           },
-           "parameters"_a, "F on z = [ω_m, i, ω_l, δ, v, 1] for the reflected plant (drivetrain.hpp).");
-
-  py::class_<DcMotor<double>>(m, "DcMotor",
+  py::class_<DcMotor<double>> motor(m, "DcMotor",
                               "The simulated motor (plant truth): L di/dt = v − R i − k_m ω, J dω/dt = k_t i − ..., "
                               "RK4 with `substeps` steps per period, or integrator=\"exact-zoh\": the exact "
-                              "zero-order hold, split at the stick-slip friction's mode changes (docs/model.md §1).")
+                              "zero-order hold, split at the stick-slip friction's mode changes (docs/model.md §1).");
+  motor
       .def(py::init([](const MotorParameters<double>& p, int substeps, const std::string& integrator) {
              require(check(p));
              if (substeps < 1) bad("substeps = " + std::to_string(substeps) + " (allowed: ≥ 1)");
@@ -137,30 +181,7 @@ void bind_motor(py::module_& m) {
       .def("reset", &DcMotor<double>::reset, "state"_a = MotorState<double>{}, "Sets the state, zeroes the energies.")
       .def("set_parameters", &DcMotor<double>::set_parameters, "parameters"_a,
            "New parameters from now on (state continuous).")
-      .def("set_current_limit",
-           [](DcMotor<double>& d, double limit_a) {
-             if (!(limit_a > 0.0)) bad("current_limit_a = " + num(limit_a) + " (allowed: > 0, or inf for none)");
-             d.set_current_limit(limit_a);
-           },
-           "current_limit_a"_a,
-           "The driver's current limit I_max [A] from now on: it holds |i| ≤ I_max by lowering the voltage it "
-           "applies (docs/model.md §1, Driver current limit); inf: none.")
-      .def_property_readonly("current_limit_a", &DcMotor<double>::current_limit_a)
-      .def("set_compliance",
-           [](DcMotor<double>& d, const Compliance<double>& c) {
-             if (!(d.parameters().inertia_kgm2 > c.motor_side_inertia_kgm2))
-               bad("J_eq = " + num(d.parameters().inertia_kgm2) + " must exceed motor_side_inertia_kgm2 = " +
-                   num(c.motor_side_inertia_kgm2));
-             if (d.parameters().has_coulomb_friction())
-               bad("a compliant drive with Coulomb or static friction is not yet supported");
-             d.set_compliance(c);
-           },
-           "compliance"_a, "A compliant (two-mass) drive from now on (exact ZOH; docs/model.md §1).")
-      .def_property_readonly("compliance", &DcMotor<double>::compliance)
-      .def_property_readonly("motor_velocity_rad_per_s", &DcMotor<double>::motor_velocity_rad_per_s,
-                             "ω_m: the rotor's speed on the output scale.")
-      .def_property_readonly("twist_rad", &DcMotor<double>::twist_rad, "δ = θ_m/N − θ_l of a compliant drive.")
-      .def("set_two_mass_state", &DcMotor<double>::set_two_mass_state, "motor_velocity_rad_per_s"_a, "twist_rad"_a)
+
       .def_property_readonly("last_step_current_limited", &DcMotor<double>::last_step_current_limited,
                              "True when the limit held the current during part of the last step.")
       .def_property_readonly("last_terminal_voltage_v", &DcMotor<double>::last_terminal_voltage_v,
@@ -178,6 +199,7 @@ void bind_motor(py::module_& m) {
       .def_property_readonly("velocity_rad_per_s", [](const DcMotor<double>& d) { return d.state().velocity_rad_per_s; })
       .def_property_readonly("current_a", [](const DcMotor<double>& d) { return d.state().current_a; })
       .def("stored_energy_j", &DcMotor<double>::stored_energy_j);
+  bind_motor_drive(motor);
 
 }
 
@@ -312,6 +334,7 @@ void bind_voltage_limit(py::module_& m) {
 }  // namespace
 
 void bind_plant(py::module_& m) {
+  bind_compliance(m);
   bind_motor(m);
   bind_sensors(m);
   bind_references(m);

@@ -3,7 +3,7 @@
 // geared scenario runs exactly as its hand-reflected single-mass equivalent;
 // the SRV02 presets give the manual's first-order model; a motor-side encoder
 // has N times the counts; the datasheet derivation inverts the steady-state
-// motor; backlash, not simulated yet, is refused.
+// motor (backlash and the compliant drive: backlash_test.cpp, two_mass_test.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -149,17 +149,6 @@ TEST(Drivetrain, MotorSideEncoderHasGearRatioTimesTheCounts) {
       distinct += std::abs(x) > 0.0;
     }
     EXPECT_GT(distinct, 100u);
-  }
-}
-
-TEST(Drivetrain, ModesNotSimulatedYetAreRefused) {
-  for (const char* line : {"backlash_rad = 0.01"}) {
-    try {
-      (void)load_scenario_string(std::string(kLoop) + "[plant]\ngear_ratio = 10.0\n" + line + "\n", "modes");
-      ADD_FAILURE() << line << " was accepted";
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("not yet supported"), std::string::npos) << e.what();
-    }
   }
 }
 

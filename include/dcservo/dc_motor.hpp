@@ -79,6 +79,20 @@
 // energy is integrated (v·Δq; the other accumulators stay 0). Preconditions
 // (the scenario loader checks them): no Coulomb or static friction, no current
 // limit, J_m' > 0 and J_l = J_eq − J_m' > 0.
+// Backlash (`set_compliance` with backlash_rad β > 0 and infinite stiffness):
+// the rotor side and the load are two bodies while the gear output is inside
+// the play (|δ| < β/2, δ = θ_m/N − θ_l; the two-mass generator with k = c = 0)
+// and one rigid body in contact (δ = ±β/2, the reflected plant, ω_l = ω_m).
+// In the play a sample is scanned at kBacklashScan points for a side being
+// reached and the instant is bracketed on the exact solution (to
+// kEventTolerance·Ts); the impact is plastic: both sides take the speed that
+// keeps J_m' ω_m + J_l ω_l, and the kinetic energy lost, ½ μ (ω_m − ω_l)² with
+// μ = J_m' J_l / J_eq, is booked in `impact_loss_j()`. Contact lasts while the
+// rotor side pushes, σ τ_c ≥ 0 with τ_c = J_l ω̇ + b_l ω + τ_load the torque it
+// passes on; its end is located on the rigid closed form split at the zeros of
+// dτ_c/dt. The play starts centred (δ = 0) at `reset`. A side reached and left
+// again between two scan points (a grazing inside Ts/16) is not seen. The
+// same preconditions as the compliant drive apply.
 // A parameter change (inertia, load) keeps θ, ω, i continuous in both modes.
 // `EnergyTerms::electrical` integrates only the electrical energy (what the
 // closed loop's figures use) and leaves resistive, friction and load at 0;
@@ -89,6 +103,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "dcservo/current_limit.hpp"
@@ -103,6 +118,14 @@ namespace dcservo {
 /// Largest (R/L)·h for which RK4 on the electrical pole is accepted. RK4's
 /// real-axis stability limit is ≈ 2.785; 2.5 keeps a margin (docs/model.md §1).
 inline constexpr double kMaxStableElectricalStep = 2.5;
+
+/// The sides of the play meet (DcMotor with backlash): speeds before and after, kinetic energy lost.
+struct BacklashImpact {
+  double motor_velocity_before_rad_per_s = 0.0, load_velocity_before_rad_per_s = 0.0;
+  double velocity_after_rad_per_s = 0.0, loss_j = 0.0;
+};
+/// A sample in the play is scanned at this many points for a side being reached (docs/model.md §1).
+inline constexpr int kBacklashScan = 16;
 
 /// How DcMotor::step integrates one period.
 enum class Integrator { rk4, exact_zoh };
@@ -222,7 +245,11 @@ class DcMotor {
   void reset(const MotorState<Scalar>& state = {}) noexcept {
     state_ = state;
     motor_velocity_ = state.velocity_rad_per_s;
-    twist_ = Scalar(0);
+    twist_ = Scalar(0);  // a compliant shaft untwisted; backlash: in the middle of the play
+    contact_ = 0;
+    impact_loss_j_ = 0.0;
+    impacts_ = 0;
+    last_impact_ = {};
     energy_ = {};
     events_.count = 0;
     limited_last_ = false;
@@ -253,10 +280,17 @@ class DcMotor {
   }
   /// ω_m: the rotor's speed on the output scale (= ω_l when rigid).
   [[nodiscard]] Scalar motor_velocity_rad_per_s() const noexcept {
-    return compliance_.active() ? motor_velocity_ : state_.velocity_rad_per_s;
+    return two_bodies() ? motor_velocity_ : state_.velocity_rad_per_s;
   }
   /// δ = θ_m/N − θ_l: the twist of a compliant drive (0 when rigid).
-  [[nodiscard]] Scalar twist_rad() const noexcept { return compliance_.active() ? twist_ : Scalar(0); }
+  [[nodiscard]] Scalar twist_rad() const noexcept { return two_bodies() ? twist_ : Scalar(0); }
+  /// True when the drive is two bodies: a finite stiffness or play (drivetrain.hpp).
+  [[nodiscard]] bool two_bodies() const noexcept { return compliance_.active() || compliance_.has_play(); }
+  /// Backlash: the side in contact (+1, −1) or 0 in the play; the impacts so far and their loss [J].
+  [[nodiscard]] int contact_side() const noexcept { return contact_; }
+  [[nodiscard]] std::uint64_t impacts() const noexcept { return impacts_; }
+  [[nodiscard]] double impact_loss_j() const noexcept { return impact_loss_j_; }
+  [[nodiscard]] const BacklashImpact& last_impact() const noexcept { return last_impact_; }
 
   /// The driver's current limit I_max [A] from now on (inf: none; header comment).
   /// Precondition: I_max > 0 (or inf).
@@ -281,7 +315,7 @@ class DcMotor {
   void prepare(double period_s) noexcept {
     if (integrator_ != Integrator::exact_zoh) return;
     zoh_period_s_ = period_s;
-    if (compliance_.active()) {
+    if (two_bodies()) {
       zoh_ = {};
       hybrid_ok_ = false;
       prepare_two_mass(period_s);
@@ -321,7 +355,7 @@ class DcMotor {
  private:
   /// `step` other than exact ZOH at the prepared period: a new period, or RK4.
   DCSERVO_NOINLINE void step_slow(Scalar voltage_v, Scalar period_s) noexcept {
-    if (compliance_.active()) {
+    if (two_bodies()) {
       if (!two_mass_ok_ || double(period_s) != two_mass_period_s_) prepare_two_mass(double(period_s));
       two_mass_step(voltage_v);
       return;
@@ -379,11 +413,11 @@ class DcMotor {
 
   /// ½Jω² + ½Li² [J].
   [[nodiscard]] Scalar stored_energy_j() const noexcept {
-    if (compliance_.active()) {
+    if (two_bodies()) {
       const Scalar jm = compliance_.motor_side_inertia_kgm2, jl = parameters_.inertia_kgm2 - jm;
+      const Scalar spring = compliance_.active() ? compliance_.stiffness_nm_per_rad * twist_ * twist_ : Scalar(0);
       return Scalar(0.5) * (jm * motor_velocity_ * motor_velocity_ +
-                            jl * state_.velocity_rad_per_s * state_.velocity_rad_per_s +
-                            compliance_.stiffness_nm_per_rad * twist_ * twist_ +
+                            jl * state_.velocity_rad_per_s * state_.velocity_rad_per_s + spring +
                             parameters_.inductance_h * state_.current_a * state_.current_a);
     }
     return Scalar(0.5) * parameters_.inertia_kgm2 * state_.velocity_rad_per_s *
@@ -697,31 +731,38 @@ class DcMotor {
     }
   }
 
-  // ------------------------------------------------------------ compliant drive (drivetrain.hpp)
+  // ------------------------------------------------------------ two bodies (drivetrain.hpp)
 
-  /// Rows of e^{F₈ Ts} for z = [ω_m, i, ω_l, δ, v, 1] with θ_l and q appended.
-  void prepare_two_mass(double period_s) noexcept {
-    two_mass_period_s_ = period_s;
-    const SquareMatrix<6> f6 = two_mass_generator(parameters_, compliance_);
+  /// Rows of e^{F₈ h} for z = [ω_m, i, ω_l, δ, v, 1] with θ_l and q appended: ω_m⁺, i⁺, ω_l⁺, δ⁺, Δθ_l, Δq.
+  struct BodyRows {
+    std::array<std::array<Scalar, 6>, 6> row{};
+    bool ok = false;
+  };
+  [[nodiscard]] static BodyRows body_rows(const SquareMatrix<6>& f6, double h) noexcept {
     SquareMatrix<8> f8{};
     for (std::size_t n = 0; n < 6; ++n)
-      for (std::size_t m = 0; m < 6; ++m) f8[n][m] = f6[n][m] * period_s;
-    f8[6][2] = period_s;  // θ_l' = ω_l
-    f8[7][1] = period_s;  // q' = i
+      for (std::size_t m = 0; m < 6; ++m) f8[n][m] = f6[n][m] * h;
+    f8[6][2] = h;  // θ_l' = ω_l
+    f8[7][1] = h;  // q' = i
     const auto e8 = matrix_exponential(f8);
-    two_mass_ok_ = e8.ok;
+    BodyRows out;
+    out.ok = e8.ok;
     for (std::size_t m = 0; m < 6; ++m) {
-      for (std::size_t n = 0; n < 4; ++n) two_mass_rows_[n][m] = Scalar(e8.value[n][m]);
-      two_mass_rows_[4][m] = Scalar(e8.value[6][m]);
-      two_mass_rows_[5][m] = Scalar(e8.value[7][m]);
+      for (std::size_t n = 0; n < 4; ++n) out.row[n][m] = Scalar(e8.value[n][m]);
+      out.row[4][m] = Scalar(e8.value[6][m]);
+      out.row[5][m] = Scalar(e8.value[7][m]);
     }
+    return out;
   }
-  void two_mass_step(Scalar v) noexcept {
-    events_.count = 0;
-    const std::array<Scalar, 6> z{motor_velocity_, state_.current_a, state_.velocity_rad_per_s, twist_, v, Scalar(1)};
+  [[nodiscard]] std::array<Scalar, 6> body_state(Scalar v) const noexcept {
+    return {motor_velocity_, state_.current_a, state_.velocity_rad_per_s, twist_, v, Scalar(1)};
+  }
+  /// Advances the two-body state by the rows of one piece.
+  void apply_body_rows(const BodyRows& r, Scalar v) noexcept {
+    const std::array<Scalar, 6> z = body_state(v);
     auto row = [&](std::size_t n) {
       Scalar sum = Scalar(0);
-      for (std::size_t m = 0; m < 6; ++m) sum += two_mass_rows_[n][m] * z[m];
+      for (std::size_t m = 0; m < 6; ++m) sum += r.row[n][m] * z[m];
       return sum;
     };
     motor_velocity_ = row(0);
@@ -730,6 +771,158 @@ class DcMotor {
     twist_ = row(3);
     state_.angle_rad += row(4);
     energy_.electrical_j += v * row(5);
+  }
+  /// δ (or the position in the play) after h from the current state, in double.
+  [[nodiscard]] double twist_after(const SquareMatrix<6>& f6, double h, Scalar v) const noexcept {
+    const BodyRows r = body_rows(f6, h);
+    const std::array<Scalar, 6> z = body_state(v);
+    double sum = 0.0;
+    for (std::size_t m = 0; m < 6; ++m) sum += double(r.row[3][m]) * double(z[m]);
+    return sum;
+  }
+
+  void prepare_two_mass(double period_s) noexcept {
+    two_mass_period_s_ = period_s;
+    if (compliance_.active()) {
+      two_mass_rows_ = body_rows(two_mass_generator(parameters_, compliance_), period_s);
+      two_mass_ok_ = two_mass_rows_.ok;
+      return;
+    }
+    // Backlash: in the play the two sides are free (the two-mass generator with k = c = 0); in
+    // contact they turn as the rigid reflected plant, ω_l's row a copy of ω_m's, δ constant.
+    Compliance<Scalar> free_sides = compliance_;
+    free_sides.stiffness_nm_per_rad = Scalar(0);
+    free_sides.damping_nm_s_per_rad = Scalar(0);
+    gap_generator_ = two_mass_generator(parameters_, free_sides);
+    const SquareMatrix<4> rigid = linear_generator(parameters_);
+    contact_generator_ = {};
+    contact_generator_[0] = {rigid[0][0], rigid[0][1], 0.0, 0.0, rigid[0][2], rigid[0][3]};
+    contact_generator_[1] = {rigid[1][0], rigid[1][1], 0.0, 0.0, rigid[1][2], rigid[1][3]};
+    contact_generator_[2] = contact_generator_[0];
+    gap_rows_ = body_rows(gap_generator_, period_s);
+    gap_scan_rows_ = body_rows(gap_generator_, period_s / kBacklashScan);
+    contact_rows_ = body_rows(contact_generator_, period_s);
+    two_mass_ok_ = gap_rows_.ok && gap_scan_rows_.ok && contact_rows_.ok;
+  }
+  void two_mass_step(Scalar v) noexcept {
+    events_.count = 0;
+    if (compliance_.active()) {
+      apply_body_rows(two_mass_rows_, v);
+      return;
+    }
+    backlash_step(v);
+  }
+
+  // ------------------------------------------------------------ backlash (docs/model.md §1)
+
+  /// τ_c: the torque the rotor side passes to the load in contact, from the rigid motion's ω̇:
+  /// τ_c = J_l ω̇ + b_l ω + τ_load, ω̇ = (k_t' i − b_eq ω − τ_load)/J_eq; as c_ω ω + c_i i + c_0.
+  void contact_torque_coefficients(double& cw, double& ci, double& c0) const noexcept {
+    const auto& p = parameters_;
+    const double jeq = double(p.inertia_kgm2), jl = jeq - double(compliance_.motor_side_inertia_kgm2);
+    const double bl = double(p.viscous_friction_nm_s_per_rad) - double(compliance_.motor_side_viscous_nm_s_per_rad);
+    const double load = double(p.load_torque_nm);
+    cw = bl - jl * double(p.viscous_friction_nm_s_per_rad) / jeq;
+    ci = jl * double(p.torque_constant_nm_per_a) / jeq;
+    c0 = load * (1.0 - jl / jeq);
+  }
+  /// Plastic impact at the side σ of the play: both sides take the common speed that keeps the
+  /// angular momentum, J_eq ω = J_m' ω_m + J_l ω_l; the kinetic energy lost is booked. Then contact
+  /// while the rotor pushes (σ τ_c ≥ 0), else the sides part with no relative speed.
+  void impact(int sigma) noexcept {
+    const double jm = double(compliance_.motor_side_inertia_kgm2), jeq = double(parameters_.inertia_kgm2),
+                 jl = jeq - jm;
+    const double wm = double(motor_velocity_), wl = double(state_.velocity_rad_per_s);
+    const double w = (jm * wm + jl * wl) / jeq;
+    last_impact_ = {wm, wl, w, 0.5 * (jm * wm * wm + jl * wl * wl - jeq * w * w)};
+    impact_loss_j_ += last_impact_.loss_j;
+    ++impacts_;
+    motor_velocity_ = Scalar(w);
+    state_.velocity_rad_per_s = Scalar(w);
+    twist_ = Scalar(sigma * 0.5 * double(compliance_.backlash_rad));
+    double cw, ci, c0;
+    contact_torque_coefficients(cw, ci, c0);
+    contact_ = sigma * (cw * w + ci * double(state_.current_a) + c0) >= 0.0 ? sigma : 0;
+  }
+  void record_event(double at_s) noexcept {
+    if (events_.count >= kMaxEventsPerSample) return;
+    events_.time_s[std::size_t(events_.count)] = at_s;
+    events_.mode[std::size_t(events_.count)] = FrictionMode::slide_positive;
+    events_.current_held[std::size_t(events_.count)] = static_cast<signed char>(contact_);
+    ++events_.count;
+  }
+  /// One sample of the backlash plant: in the play, the sample is scanned in kBacklashScan steps
+  /// for the side being reached, then the instant is bracketed on the exact solution; in contact,
+  /// the release (σ τ_c turning negative) is found on the rigid closed form split at the zeros of
+  /// dτ_c/dt. Each piece advances by its exact exponential.
+  void backlash_step(Scalar v) noexcept {
+    const double ts = two_mass_period_s_, tol = kEventTolerance * ts, half = 0.5 * double(compliance_.backlash_rad);
+    double elapsed = 0.0;
+    for (int e = 0; e <= kMaxEventsPerSample; ++e) {
+      const double left = ts - elapsed;
+      if (!(left > 0.0)) return;
+      const bool last = e == kMaxEventsPerSample;
+      if (contact_ == 0) {
+        const bool full = elapsed == 0.0;
+        const double h = left / kBacklashScan;
+        const BodyRows scan = full ? gap_scan_rows_ : body_rows(gap_generator_, h);
+        int sigma = 0, n = 0;
+        if (!last) {
+          // Probe the scan points on a copy, then advance the real state to the last one inside.
+          DcMotor probe = *this;
+          for (; n < kBacklashScan; ++n) {
+            probe.apply_body_rows(scan, v);
+            if (std::abs(double(probe.twist_)) >= half) {
+              sigma = probe.twist_ > Scalar(0) ? 1 : -1;
+              break;
+            }
+          }
+        }
+        if (sigma == 0) {
+          if (full) apply_body_rows(gap_rows_, v);
+          else apply_body_rows(body_rows(gap_generator_, left), v);
+          return;
+        }
+        for (int k = 0; k < n; ++k) apply_body_rows(scan, v);
+        auto value = [&](double t) { return sigma * twist_after(gap_generator_, t, v) - half; };
+        auto escaped = [](double, double g) { return g >= 0.0; };
+        const double t = bracketed_event(value, escaped, 0.0, h, tol);
+        if (t > 0.0) apply_body_rows(body_rows(gap_generator_, t), v);
+        elapsed += double(n) * h + t;
+        impact(sigma);
+        record_event(elapsed);
+        continue;
+      }
+      const int sigma = contact_;
+      double cw, ci, c0;
+      contact_torque_coefficients(cw, ci, c0);
+      const AffineFlow2 flow(linear_generator(parameters_), double(motor_velocity_), double(state_.current_a), double(v));
+      auto torque = [&](double t) { return cw * flow.velocity(t) + ci * flow.current(t) + c0; };
+      std::array<double, 8> extrema{};
+      const int m = last ? 0 : flow.zeros_of_rate(cw * flow.p + ci * flow.pc, cw * flow.q + ci * flow.qc, left, extrema);
+      double t_release = -1.0, a = 0.0;
+      for (int k = 0; k <= m && !last; ++k) {
+        const double b = k < m ? extrema[std::size_t(k)] : left;
+        if (sigma * torque(b) < 0.0) {
+          auto value = [&](double t) { return -sigma * torque(t); };
+          auto escaped = [](double, double g) { return g > 0.0; };
+          t_release = bracketed_event(value, escaped, a, b, tol);
+          break;
+        }
+        a = b;
+      }
+      if (t_release < 0.0) {
+        if (elapsed == 0.0) apply_body_rows(contact_rows_, v);
+        else apply_body_rows(body_rows(contact_generator_, left), v);
+        return;
+      }
+      if (t_release > 0.0) apply_body_rows(body_rows(contact_generator_, t_release), v);
+      state_.velocity_rad_per_s = motor_velocity_;  // one speed at the release
+      twist_ = Scalar(sigma * half);
+      contact_ = 0;
+      elapsed += t_release;
+      record_event(elapsed);
+    }
   }
 
   // ------------------------------------------------------------ current limit (current_limit.hpp)
@@ -966,7 +1159,14 @@ class DcMotor {
   bool two_mass_ok_ = false;
   double two_mass_period_s_ = 0.0;
   Scalar motor_velocity_ = Scalar(0), twist_ = Scalar(0);
-  std::array<std::array<Scalar, 6>, 6> two_mass_rows_{};  // ω_m⁺, i⁺, ω_l⁺, δ⁺, Δθ_l, Δq
+  BodyRows two_mass_rows_{};
+  // Backlash: the play's and the contact's generators and rows, the side in contact (0: in the play).
+  SquareMatrix<6> gap_generator_{}, contact_generator_{};
+  BodyRows gap_rows_{}, gap_scan_rows_{}, contact_rows_{};
+  int contact_ = 0;
+  double impact_loss_j_ = 0.0;
+  std::uint64_t impacts_ = 0;
+  BacklashImpact last_impact_{};
   Scalar current_limit_a_ = std::numeric_limits<Scalar>::infinity();
   bool has_current_limit_ = false;
   bool limited_last_ = false;

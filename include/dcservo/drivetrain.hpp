@@ -22,9 +22,10 @@
 //   J_l ω̇_l = τ_s − b_l ω_l − τ_load,   δ̇ = ω_m − ω_l
 // As k → ∞ it tends to the reflected model above (J_m' + J_l = J_eq). J_l and
 // b_l are the reflected plant's J_eq − J_m' and b_eq − b_m', so an inertia or
-// load change of a schedule acts on the load side. backlash_rad is declared
-// (key and default) but only 0 is simulated: `rigid()` says whether a
-// drivetrain is.
+// load change of a schedule acts on the load side. backlash_rad β > 0 with
+// infinite stiffness is play: the same two bodies with k = c = 0 inside it,
+// one rigid body in contact (dc_motor.hpp, Backlash). `rigid()` says whether a
+// drivetrain is neither.
 // Preconditions: N ≥ 1, η_g, η_m ∈ (0, 1], J_l, b_l, τ_cl ≥ 0.
 #pragma once
 
@@ -80,7 +81,7 @@ constexpr auto fields(FieldsOf<Drivetrain<Scalar>>) noexcept {
       field("output_coulomb_friction_nm", &P::output_coulomb_friction_nm, "N·m", r::nonnegative,
             "τ_cl: Coulomb friction on the output shaft."),
       field("backlash_rad", &P::backlash_rad, "rad", r::nonnegative,
-            "Total play between gear output and load; only 0 is simulated so far (a larger value is refused)."),
+            "β: total play between gear output and load, at the output; plastic contact (docs/model.md §1, Backlash)."),
       field("gear_stiffness_nm_per_rad", &P::gear_stiffness_nm_per_rad, "N·m/rad", r::positive_or_inf,
             "k: torsional stiffness between gear output and load; finite: a two-mass drive with its resonance "
             "(docs/model.md §1, Compliant drive); inf: rigid."),
@@ -116,9 +117,14 @@ struct Compliance {
   Scalar motor_side_viscous_nm_s_per_rad = Scalar(0);  // b_m' = η_g N² b_m
   Scalar stiffness_nm_per_rad = std::numeric_limits<Scalar>::infinity();
   Scalar damping_nm_s_per_rad = Scalar(0);
+  /// β: total play between gear output and load (with infinite stiffness; dc_motor.hpp, Backlash).
+  Scalar backlash_rad = Scalar(0);
+  /// A finite stiffness: the two-mass drive.
   [[nodiscard]] constexpr bool active() const noexcept {
     return stiffness_nm_per_rad < std::numeric_limits<Scalar>::infinity();
   }
+  /// Play in a rigid drive: the backlash modes.
+  [[nodiscard]] constexpr bool has_play() const noexcept { return backlash_rad > Scalar(0) && !active(); }
   /// ω_n = √(k (1/J_m' + 1/J_l)) [rad/s], J_l = J_eq − J_m': the two-mass resonance with the
   /// motor's electrical coupling, b and c left out (the undamped shaft mode).
   [[nodiscard]] Scalar resonance_rad_per_s(Scalar total_inertia_kgm2) const noexcept {
@@ -128,7 +134,7 @@ struct Compliance {
   template <typename To>
   [[nodiscard]] constexpr Compliance<To> as() const noexcept {
     return {To(motor_side_inertia_kgm2), To(motor_side_viscous_nm_s_per_rad), To(stiffness_nm_per_rad),
-            To(damping_nm_s_per_rad)};
+            To(damping_nm_s_per_rad), To(backlash_rad)};
   }
 };
 
@@ -138,7 +144,7 @@ template <typename Scalar>
                                                          const Drivetrain<Scalar>& gear) noexcept {
   const Scalar eta_n2 = gear.gear_efficiency * gear.gear_ratio * gear.gear_ratio;
   return {eta_n2 * motor.inertia_kgm2, eta_n2 * motor.viscous_friction_nm_s_per_rad, gear.gear_stiffness_nm_per_rad,
-          gear.gear_damping_nm_s_per_rad};
+          gear.gear_damping_nm_s_per_rad, gear.backlash_rad};
 }
 
 /// F on z = [ω_m, i, ω_l, δ, v, 1] of the two-mass drive (header comment) for the reflected plant p

@@ -148,27 +148,31 @@ void apply_preset(Scenario& sc) {
   sc.drivetrain = g;
 }
 
-/// A finite gear stiffness: the two-mass drive (drivetrain.hpp) is linear, so it takes no friction
-/// mode, no current limit and no RK4, and it needs inertia on both sides of the shaft.
+/// Two bodies (drivetrain.hpp): a finite gear stiffness (the two-mass drive) or backlash. Each is
+/// simulated by its exact linear modes, so it takes no friction mode, no current limit and no RK4,
+/// not both at once, and it needs inertia on both sides.
 void check_compliance(const TableReader& plant, const Scenario& sc) {
   const Compliance<double> c = sc.compliance();
-  if (!c.active()) {
-    if (sc.drivetrain.gear_damping_nm_s_per_rad != 0.0)
-      plant.fail("gear_damping_nm_s_per_rad", "a damping without a finite gear_stiffness_nm_per_rad does nothing "
-                                              "(allowed: 0, or set the stiffness)");
-    return;
-  }
-  const std::string what = "not yet supported with a compliant drive (gear_stiffness_nm_per_rad finite): ";
+  if (!c.active() && sc.drivetrain.gear_damping_nm_s_per_rad != 0.0)
+    plant.fail("gear_damping_nm_s_per_rad", "a damping without a finite gear_stiffness_nm_per_rad does nothing "
+                                            "(allowed: 0, or set the stiffness)");
+  if (!c.active() && !c.has_play()) return;
+  if (c.active() && c.backlash_rad > 0.0)
+    plant.fail("backlash_rad", "not yet supported: backlash together with a finite gear_stiffness_nm_per_rad "
+                               "(allowed: one of them)");
+  const std::string what = c.active() ? "not yet supported with a compliant drive (gear_stiffness_nm_per_rad finite): "
+                                      : "not yet supported with backlash (backlash_rad > 0): ";
+  const char* own_key = c.active() ? "gear_stiffness_nm_per_rad" : "backlash_rad";
   for (auto [key, value] : {std::pair{"coulomb_friction_nm", sc.motor_side.coulomb_friction_nm},
                             std::pair{"static_friction_nm", sc.motor_side.static_friction_nm},
                             std::pair{"output_coulomb_friction_nm", sc.drivetrain.output_coulomb_friction_nm}})
     if (value != 0.0) plant.fail(key, what + "Coulomb and static friction (allowed: 0)");
   if (sc.has_driver && std::isfinite(sc.driver.current_limit_a))
-    plant.fail("gear_stiffness_nm_per_rad", what + "a driver current limit (allowed: [driver] current_limit_a = inf)");
+    plant.fail(own_key, what + "a driver current limit (allowed: [driver] current_limit_a = inf)");
   if (sc.integrator_choice == IntegratorChoice::rk4 || sc.sensor.jitter_max_s > 0.0)
-    plant.fail("gear_stiffness_nm_per_rad", what + "integrator = \"rk4\" or sample-time jitter (it integrates by its exact ZOH)");
+    plant.fail(own_key, what + "integrator = \"rk4\" or sample-time jitter (it integrates by its exact ZOH)");
   if (!(c.motor_side_inertia_kgm2 > 0.0) || !(sc.motor.inertia_kgm2 - c.motor_side_inertia_kgm2 > 0.0))
-    plant.fail("gear_stiffness_nm_per_rad", "a compliant drive needs inertia on both sides of the shaft: J_m' = " +
+    plant.fail(own_key, "a two-body drive needs inertia on both sides of the shaft: J_m' = " +
                                                 number_text(c.motor_side_inertia_kgm2) + ", J_l = " +
                                                 number_text(sc.motor.inertia_kgm2 - c.motor_side_inertia_kgm2) +
                                                 " kg·m² (allowed: both > 0)");
@@ -197,8 +201,6 @@ void read_plant(const TableReader& top, Scenario& sc) {
     }
   }
   plant.read(sc, section_fields(PlantSection{}), {"schedule"}, {}, kNothing);
-  if (sc.drivetrain.backlash_rad != 0.0)
-    plant.fail("backlash_rad", "not yet supported: backlash is not simulated so far (allowed: 0)");
   if (sc.has_driver && std::isinf(sc.driver.supply_voltage_v)) sc.driver.supply_voltage_v = sc.motor_side.voltage_limit_v;
   sc.motor = output_plant(sc, sc.attachment, sc.inertia.added_inertia_kgm2);
   sc.nominal = output_plant(sc, Attachment::none, 0.0);

@@ -189,3 +189,20 @@ def test_dc_motor_current_limit_holds_the_current_and_refuses_a_bad_limit():
     for bad in (0.0, -1.0, math.nan):
         with pytest.raises(ValueError, match="current_limit_a"):
             motor.set_current_limit(bad)
+
+
+def test_dc_motor_with_backlash_leaves_the_load_still_until_the_play_closes_and_books_the_impact():
+    p = dcservo.qube_servo_2("disk")
+    motor = dcservo.DcMotor(p, integrator="exact-zoh")
+    motor.set_compliance(dcservo.Compliance(motor_side_inertia_kgm2=0.3 * p.inertia_kgm2, backlash_rad=0.2))
+    steps = 0
+    while motor.impacts == 0:
+        assert motor.angle_rad == 0.0 and motor.velocity_rad_per_s == 0.0
+        motor.step(2.0, 1e-3)
+        steps += 1
+        assert steps < 1000
+    assert motor.contact_side == 1
+    assert motor.impact_loss_j > 0.0
+    assert motor.twist_rad == pytest.approx(0.1, abs=1e-15)
+    with pytest.raises(ValueError, match="backlash_rad"):
+        dcservo.Compliance(motor_side_inertia_kgm2=1e-6, stiffness_nm_per_rad=10.0, backlash_rad=0.1)
