@@ -33,7 +33,6 @@ This module needs numpy and matplotlib only, never the compiled extension.
 from __future__ import annotations
 
 import argparse
-import base64
 import html
 import json
 import math
@@ -46,11 +45,12 @@ from typing import Iterable, Mapping
 import warnings
 
 import numpy as np
-import matplotlib
 import matplotlib.pyplot as plt
 
-# No backend is chosen on import (notebooks keep inline plots); the command line
-# below selects Agg itself, and matplotlib picks Agg on its own without a display.
+# The backend policy is _plotting's: none chosen on import, Agg from the command line.
+from ._plotting import CHECK_JS, CONTROLLER_ORDER, CSS, controller_color, img, use_file_backend
+# A sweep's figures, re-exported (plot_sweep imports _plotting, never this module).
+from .plot_sweep import plot_sweep_dir, plot_sweep_histograms, plot_sweep_scatter, write_sweep_report
 
 __all__ = [
     "FIGURES", "CONTROLLER_ORDER", "REQUIRED_COLUMNS", "MissingColumnsError",
@@ -69,9 +69,6 @@ FIGURES = (
     ("fig_phase", "Phase portrait e₁ against e₂"),
     ("fig_energy", "Cumulative energy (Eq. 40)"),
 )
-CONTROLLER_ORDER = ("smc-fixed", "smc-adaptive", "lqr", "pid")
-_COLORS = {"smc-fixed": "tab:red", "smc-adaptive": "tab:blue", "lqr": "tab:green", "pid": "tab:orange"}
-_FALLBACK = ("tab:purple", "tab:brown", "tab:pink", "tab:gray", "tab:olive", "tab:cyan")
 _RAD2DEG = 180.0 / math.pi
 _DPI = 100
 _SIZE = (6.4, 3.6)
@@ -199,10 +196,6 @@ def _prepare(figure: str, results, optional: bool = False) -> tuple[dict[str, Si
     return data, names
 
 
-def _color(name: str, n: int) -> str:
-    return _COLORS.get(name, _FALLBACK[n % len(_FALLBACK)])
-
-
 def _has(sig: Signals, key: str) -> bool:
     v = sig.get(key)
     return v is not None and len(v) > 0 and bool(np.isfinite(v).any())
@@ -257,7 +250,7 @@ def plot_angle(results, ax=None, fig=None, title: str = "angle"):
         s = data[name]
         if n == 0 and "theta_ref_rad" in s:
             ax.plot(s["t_s"], s["theta_ref_rad"] * _RAD2DEG, color="black", lw=1.6, ls="--", label="desired")
-        ax.plot(s["t_s"], s["theta_rad"] * _RAD2DEG, color=_color(name, n), lw=1.0, label=name)
+        ax.plot(s["t_s"], s["theta_rad"] * _RAD2DEG, color=controller_color(name, n), lw=1.0, label=name)
     _legend(ax)
     return fig
 
@@ -268,7 +261,7 @@ def plot_error(results, ax=None, fig=None, title: str = "angle error"):
     fig, ax = _axes(ax, fig, title, "θ_d − θ [deg]")
     for n, name in enumerate(names):
         s = data[name]
-        ax.plot(s["t_s"], s["true_error_deg"], color=_color(name, n), lw=0.9, label=name)
+        ax.plot(s["t_s"], s["true_error_deg"], color=controller_color(name, n), lw=0.9, label=name)
     ax.axhline(0.0, color="black", lw=0.6)
     _legend(ax)
     return fig
@@ -298,8 +291,8 @@ def plot_estimates(results, ax=None, fig=None, title: str = "RLS estimates"):
             ax_a.plot(s["t_s"], s["a_true_per_s"], color="black", lw=1.6, ls="--", label="true A")
             ax_b.plot(s["t_s"], s["b_true"], color="black", lw=1.6, ls="--", label="true B")
             truth_drawn = True
-        ax_a.plot(s["t_s"], s["a_hat_per_s"], color=_color(name, n), lw=1.0, label=f"Â {name}")
-        ax_b.plot(s["t_s"], s["b_hat"], color=_color(name, n), lw=1.0, label=f"B̂ {name}")
+        ax_a.plot(s["t_s"], s["a_hat_per_s"], color=controller_color(name, n), lw=1.0, label=f"Â {name}")
+        ax_b.plot(s["t_s"], s["b_hat"], color=controller_color(name, n), lw=1.0, label=f"B̂ {name}")
     for a, lab in ((ax_a, "Â [1/s]"), (ax_b, "B̂ [rad/s² per V]")):
         a.set_xlabel("time [s]")
         a.set_ylabel(lab)
@@ -324,7 +317,7 @@ def plot_rho(results, ax=None, fig=None, title: str = "switching gain ρ"):
     for n, name in enumerate(names):
         s = data[name]
         if _has(s, "rho"):
-            ax.plot(s["t_s"], s["rho"], color=_color(name, n), lw=1.0, label=name)
+            ax.plot(s["t_s"], s["rho"], color=controller_color(name, n), lw=1.0, label=name)
             drawn = True
     if not drawn:
         ax.text(0.5, 0.5, "no sliding mode controller in this run", ha="center", va="center", transform=ax.transAxes)
@@ -353,10 +346,10 @@ def plot_voltage(results, ax=None, fig=None, title: str = "input voltage"):
     z0, z1 = 0.5 * t_end, 0.55 * t_end
     for n, name in enumerate(names):
         s = data[name]
-        ax.plot(s["t_s"], s["voltage_v"], color=_color(name, n), lw=0.6, alpha=0.85, label=name)
+        ax.plot(s["t_s"], s["voltage_v"], color=controller_color(name, n), lw=0.6, alpha=0.85, label=name)
         if ax_z is not None:
             sel = (s["t_s"] >= z0) & (s["t_s"] <= z1)
-            ax_z.plot(s["t_s"][sel], s["voltage_v"][sel], color=_color(name, n), lw=0.8, alpha=0.9)
+            ax_z.plot(s["t_s"][sel], s["voltage_v"][sel], color=controller_color(name, n), lw=0.8, alpha=0.9)
     ax.set_ylabel("v [V]")
     for a in (ax, ax_z):
         if a is not None:
@@ -374,9 +367,9 @@ def plot_phase(results, ax=None, fig=None, title: str = "phase portrait"):
     fig, ax = _axes(ax, fig, title, "e₂ [rad/s]", xlabel="e₁ [rad]")
     for n, name in enumerate(names):
         s = data[name]
-        ax.plot(s["e1_rad"], s["e2_rad_per_s"], color=_color(name, n), lw=0.7, label=name)
+        ax.plot(s["e1_rad"], s["e2_rad_per_s"], color=controller_color(name, n), lw=0.7, label=name)
         if len(s["e1_rad"]):
-            ax.plot(s["e1_rad"][:1], s["e2_rad_per_s"][:1], "o", color=_color(name, n), ms=3)
+            ax.plot(s["e1_rad"][:1], s["e2_rad_per_s"][:1], "o", color=controller_color(name, n), ms=3)
     _legend(ax)
     return fig
 
@@ -387,7 +380,7 @@ def plot_energy(results, ax=None, fig=None, title: str = "cumulative energy (Eq.
     fig, ax = _axes(ax, fig, title, "energy [J]")
     for n, name in enumerate(names):
         s = data[name]
-        ax.plot(s["t_s"], s["energy_paper_j"], color=_color(name, n), lw=1.0, label=name)
+        ax.plot(s["t_s"], s["energy_paper_j"], color=controller_color(name, n), lw=1.0, label=name)
     _legend(ax)
     return fig
 
@@ -421,7 +414,7 @@ def plot_moves(results, ax=None, fig=None, title: str = "moves", band_fraction: 
         ax.fill_between([m["start_s"], end], tgt - half, tgt + half, color="0.6", alpha=0.25, lw=0,
                         label=f"±{100 * band_fraction:g} % band" if m is first.moves[0] else None)
     for n, c in enumerate(controllers):
-        color = _color(c.name, n)
+        color = controller_color(c.name, n)
         ax.plot(c.signals["t_s"], np.asarray(c.signals["theta_rad"]) * _RAD2DEG, color=color, lw=1.0, label=c.name)
         for m in c.moves:
             if m.get("settling_time_s") is None:
@@ -530,59 +523,6 @@ def plot_paper_dir(folder: str | os.PathLike, jobs: int | None = None) -> list[P
 
 
 # --------------------------------------------------------------------------- report
-_CSS = """
-:root { --fg:#1d2330; --muted:#5b6475; --line:#d8dde6; --ok:#1a7f37; --bad:#b42318; --warn:#b54708; }
-* { box-sizing: border-box; }
-body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif;
-       color: var(--fg); margin: 0 auto; padding: 1.2rem 1.5rem 3rem; max-width: 1400px; }
-h1 { font-size: 1.6rem; margin: .2rem 0 .4rem; }
-h2 { font-size: 1.25rem; margin: 2rem 0 .6rem; border-bottom: 2px solid var(--line); padding-bottom: .2rem; }
-h3 { font-size: 1.05rem; margin: 1.4rem 0 .5rem; }
-p.note, .muted { color: var(--muted); }
-nav { position: sticky; top: 0; background: #fff; padding: .4rem 0; border-bottom: 1px solid var(--line); z-index: 2; }
-nav a { margin-right: .9rem; color: #1f5fbf; text-decoration: none; white-space: nowrap; }
-.tables { display: grid; grid-template-columns: repeat(auto-fit, minmax(420px, 1fr)); gap: 0 2rem; }
-table { border-collapse: collapse; margin: .3rem 0 1rem; font-variant-numeric: tabular-nums; }
-th, td { border: 1px solid var(--line); padding: .25rem .6rem; text-align: right; }
-th:first-child, td:first-child { text-align: left; }
-thead th { background: #f3f5f9; }
-table.claims td, table.claims th { text-align: left; vertical-align: top; }
-table.claims td:nth-child(7), table.claims td:nth-child(8) { font-size: .85rem; color: var(--muted); }
-table.claims td:nth-child(3) { font-weight: 600; }
-table.claims tr.holds td:nth-child(3) { color: var(--ok); }
-table.claims tr.holds-but td:nth-child(3) { color: var(--warn); }
-table.claims tr.fails td:nth-child(3), p.fails { color: var(--bad); }
-table.provenance td, table.stated td:first-child { text-align: left; font-size: .9rem; }
-table.figures { display: inline-table; margin-right: 1.5rem; vertical-align: top; }
-p.shortened, p.plot-error { background: #fff4e5; border-left: 4px solid var(--warn); padding: .4rem .7rem; font-weight: 600; }
-.figs { display: grid; grid-template-columns: repeat(auto-fill, minmax(440px, 1fr)); gap: .8rem; }
-figure { margin: 0; border: 1px solid var(--line); border-radius: 6px; padding: .3rem; background: #fff; }
-figure.wide { grid-column: span 2; }
-figure img { width: 100%; height: auto; display: block; }
-figcaption { font-size: .85rem; color: var(--muted); padding: .2rem .3rem 0; }
-@media (max-width: 940px) { figure.wide { grid-column: auto; } }
-"""
-
-# Marks the page once every embedded image has decoded (headless checks read it).
-_CHECK_JS = """
-window.addEventListener('load', function () {
-  var imgs = document.images, ok = 0;
-  for (var n = 0; n < imgs.length; n++) if (imgs[n].complete && imgs[n].naturalWidth > 0) ok++;
-  var el = document.getElementById('render-check');
-  el.setAttribute('data-images-total', imgs.length);
-  el.setAttribute('data-images-decoded', ok);
-  el.textContent = ok + ' of ' + imgs.length + ' figures decoded';
-});
-"""
-
-
-def _img(path: Path, caption: str, wide: bool = False) -> str:
-    data = base64.b64encode(path.read_bytes()).decode("ascii")
-    cls = ' class="wide"' if wide else ""
-    return (f'<figure{cls}><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
-            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
-
-
 def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None) -> Path:
     """DIR/report.html for a `dcservo paper` folder: Tables 7–8, the claims, every figure.
 
@@ -600,7 +540,7 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
     parts = ['<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
              '<meta name="viewport" content="width=device-width, initial-scale=1">',
              f"<title>dcservo — paper reproduction report{html.escape(mark)}</title>",
-             f"<style>{_CSS}</style></head><body>",
+             f"<style>{CSS}</style></head><body>",
              "" if tables.exists() else f"<h1>dcservo — paper reproduction report{html.escape(mark)}</h1>",
              '<p class="note">RLS-based sliding mode position control of a DC motor with a self-tuning rule '
              "(J. Mech. Sci. Technol. 2020), simulated on the QUBE-Servo 2 model with the defaults of docs/model.md. "
@@ -628,17 +568,14 @@ def write_report(folder: str | os.PathLike, out: str | os.PathLike | None = None
             for stem, caption in FIGURES:
                 png = d / f"{stem}.png"
                 if png.exists():
-                    parts.append(_img(png, caption, wide=(stem in ("fig_estimates", "fig_voltage"))))
+                    parts.append(img(png, caption, wide=(stem in ("fig_estimates", "fig_voltage"))))
                 else:
                     parts.append(f'<p class="muted">{html.escape(stem)}.png missing</p>')
             parts.append("</div>")
-    parts.append(f"<script>{_CHECK_JS}</script></body></html>\n")
+    parts.append(f"<script>{CHECK_JS}</script></body></html>\n")
     target = Path(out) if out is not None else folder / "report.html"
     target.write_text("".join(parts), encoding="utf-8")
     return target
-
-
-from .plot_sweep import plot_sweep_dir, plot_sweep_histograms, plot_sweep_scatter, write_sweep_report  # noqa: E402
 
 
 # --------------------------------------------------------------------------- CLI
@@ -658,7 +595,7 @@ def main(argv: list[str] | None = None) -> int:
     for p in (pp, ps, pr):
         p.add_argument("--quiet", action="store_true", help="print nothing on success")
     args = ap.parse_args(argv)
-    matplotlib.use("Agg")  # files only, from the command line
+    use_file_backend()  # files only, from the command line
     start = time.perf_counter()
     if not Path(args.dir).is_dir():
         print(f"error: {args.dir} is not a folder", file=sys.stderr)

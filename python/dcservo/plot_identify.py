@@ -18,10 +18,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import matplotlib
+import matplotlib.pyplot as plt
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from ._plotting import use_file_backend  # the one backend policy: none on import, Agg from main()
 
 
 def _read_csv(path: Path) -> dict[str, np.ndarray]:
@@ -95,6 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     if len(argv) != 2 or argv[0] not in ("fit", "pareto"):
         print("usage: python3 -m dcservo.plot_identify fit|pareto DIR", file=sys.stderr)
         return 2
+    use_file_backend()
     (plot_fit if argv[0] == "fit" else plot_pareto)(argv[1])
     return 0
 

@@ -11,16 +11,16 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import matplotlib
+import matplotlib.pyplot as plt
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from ._plotting import use_file_backend  # the one backend policy: none on import, Agg from main()
 
 
 def main(argv):
     if len(argv) != 1:
         print(__doc__, file=sys.stderr)
         return 2
+    use_file_backend()
     d = Path(argv[0])
     log = np.genfromtxt(d / "log.csv", delimiter=",", names=True)
     ts_us = 1e6 * float(np.median(np.diff(log["t_s"]))) if log.size > 1 else 1000.0

@@ -34,6 +34,8 @@ from typing import Iterable, Sequence
 import numpy as np
 import matplotlib.pyplot as plt
 
+from ._plotting import CHECK_JS, CSS, controller_color, img
+
 __all__ = ["SWEEP_FIGURES", "load_sweep_rows", "varied_keys", "figure_columns", "worst_runs",
            "plot_sweep_histograms", "plot_sweep_scatter", "plot_sweep_dir", "write_sweep_report"]
 
@@ -87,9 +89,7 @@ def worst_runs(rows, figure: str) -> dict[str, int]:
 
 
 def _colors(names: Sequence[str]) -> dict[str, str]:
-    from .plot import _color
-
-    return {n: _color(n, i) for i, n in enumerate(names)}
+    return {n: controller_color(n, i) for i, n in enumerate(names)}
 
 
 def _grid(n: int, fig, size=(4.2, 3.2)):
@@ -190,8 +190,6 @@ def plot_sweep_dir(folder: str | os.PathLike, figures: Iterable[str] | None = No
 
 def write_sweep_report(folder: str | os.PathLike, out: str | os.PathLike | None = None) -> Path:
     """DIR/report.html for a sweep folder: provenance, the statistics tables, every figure."""
-    from .plot import _CHECK_JS, _CSS, _img
-
     folder = Path(folder)
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     meta = summary.get("sweep", {})
@@ -202,7 +200,7 @@ def write_sweep_report(folder: str | os.PathLike, out: str | os.PathLike | None 
             ("dcservo", summary.get("dcservo_version"))]
     parts = ['<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
              '<meta name="viewport" content="width=device-width, initial-scale=1">',
-             f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>",
+             f"<title>{html.escape(title)}</title><style>{CSS}</style></head><body>",
              f"<h1>{html.escape(title)}</h1>",
              '<p class="note">Every run is a simulation of the base scenario with the varied keys drawn as the '
              "sweep file says (docs/sweeps.md); the statistics are over all rows of each controller.</p>",
@@ -215,7 +213,7 @@ def write_sweep_report(folder: str | os.PathLike, out: str | os.PathLike | None 
     for stem in ["fig_sweep_histograms"] + [f"fig_sweep_{f}" for f, _ in SWEEP_FIGURES]:
         png = folder / f"{stem}.png"
         if png.exists():
-            parts.append(_img(png, stem.replace("fig_sweep_", "").replace("_", " "), wide=True))
+            parts.append(img(png, stem.replace("fig_sweep_", "").replace("_", " "), wide=True))
     parts.append("</div>")
     tables = folder / "tables.html"
     parts.append('<h2 id="statistics">Statistics per controller and figure</h2>')
@@ -224,7 +222,7 @@ def write_sweep_report(folder: str | os.PathLike, out: str | os.PathLike | None 
     else:
         parts.append('<p class="muted">tables.html missing: `dcservo sweep` writes it; summary.json holds '
                      "the same statistics.</p>")
-    parts.append(f"<script>{_CHECK_JS}</script></body></html>\n")
+    parts.append(f"<script>{CHECK_JS}</script></body></html>\n")
     target = Path(out) if out is not None else folder / "report.html"
     target.write_text("".join(parts), encoding="utf-8")
     return target
