@@ -71,3 +71,23 @@ def test_tune_matches_the_cli_and_its_toml_loads(cli, tmp_path):
     assert from_py["tuned_toml"] == (tmp_path / "tune" / "tuned.toml").read_text()
     result = dcservo.run(tmp_path / "tune" / "tuned.toml")  # the normal loader accepts it
     assert result.names == ["pid", "smc-adaptive"]
+
+
+@pytest.mark.parametrize("gain", ["kp", "ki", "kd"])
+def test_tune_refuses_a_negative_gain_as_the_cli_does(cli, tmp_path, gain):
+    """tune searches log(gain): a negative gain in the scenario is refused with a ConfigError naming
+    controller.NAME.KEY (tests/tuning_test.cpp), the CLI's message word for word, and nothing is tuned."""
+    pd = {"name": "pd", "duration_s": 0.3, "reference": {"type": "sine"},
+          "controller": [{"type": "pid", "kp": 5.0, "ki": 0.0, "kd": 0.2}]}
+    pd["controller"][0][gain] = -1.0
+    path = tmp_path / "neg.toml"
+    path.write_text(dcservo.to_toml(pd))
+    dcservo.load(path)  # a negative gain is a valid scenario: only tune refuses it
+    proc = run_cli(cli, "tune", str(path), "--no-plots", "--out", str(tmp_path / "out"), check=False)
+    assert proc.returncode == 2 and not (tmp_path / "out").exists()
+    with pytest.raises(dcservo.ConfigError) as e:
+        dcservo.tune(path, global_evaluations_per_gain=2, local_evaluations_per_gain=1)
+    assert f"key 'controller.pid.{gain}': tune searches log(gain)" in str(e.value)
+    assert str(e.value) == proc.stderr.strip().removeprefix("error: ")
+    with pytest.raises(ValueError, match=rf"key 'controller\.pid\.{gain}'.*cannot be tuned"):  # a dict, too
+        dcservo.tune(pd, global_evaluations_per_gain=2, local_evaluations_per_gain=1)
