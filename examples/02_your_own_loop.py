@@ -29,7 +29,7 @@ class Hardware:
 
 
 hw = Hardware()
-controller = dcservo.SlidingModeController(mode="adaptive", c=20.0, r=0.5, alpha=20.0, rho_min=20.0)
+controller = dcservo.SlidingModeController(type="smc-adaptive", c=20.0, r=0.5, alpha=20.0, rho_min=20.0)
 reference = dcservo.Reference.sine(amplitude_rad=math.pi / 2, frequency_hz=0.5)
 
 previous_v, sum_sq, samples = 0.0, 0.0, 5000

@@ -1,7 +1,8 @@
 // python/bind_controllers.cpp — step-level RLS estimator and the PID, LQR and
 // sliding mode controllers (double precision). Arguments are checked by the
 // parameter structs' check() (parameter_fields.hpp), with the same ranges as
-// the scenario keys.
+// the scenario keys; the sliding mode controller is built from the scenario
+// keys themselves (the loader's schema), like dcservo.controller.
 #include <array>
 #include <limits>
 #include <optional>
@@ -14,6 +15,7 @@
 #include "bind.hpp"
 #include "bind_common.hpp"
 
+#include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/lqr_controller.hpp"
 #include "dcservo/pid.hpp"
@@ -26,7 +28,6 @@ namespace {
 using namespace pybind11::literals;
 using Pair = std::array<double, 2>;
 // Keyword defaults are the structs' member initialisers.
-const SlidingModeParameters<double> kSmc{};
 const RlsParameters<double> kRls{};
 const PidParameters<double> kPid{};
 const LqrWeights<double> kLqr{};
@@ -143,31 +144,39 @@ void bind_controllers(py::module_& m) {
 
   py::class_<SlidingModeController<double>> smc(
       m, "SlidingModeController",
-      "σ = e₂ + c e₁, v = (c e₂ + ρ sign σ)/B̂ (Eq. 30) with live RLS estimates; mode 'fixed' (ρ = rho) or "
-      "'adaptive' (ρ = max((1 + r)|ω̇_d + Â ω_m| + α/2, ρ_min), Table 1).");
-  smc.def(py::init([](const std::string& mode, double c, double rho, double r, double alpha, double rho_min,
-                      Pair forgetting, Pair initial_estimate, Pair initial_covariance, std::optional<Pair> cov_max,
-                      double b_min, double b_max) {
-            SlidingModeParameters<double> p;
-            p.mode = enum_argument<SwitchingGainMode>("mode", mode);
-            p.c = c;
-            p.rho = rho;
-            p.self_tuning = {r, alpha, rho_min};
-            p.estimator.rls = rls_parameters(forgetting, initial_estimate, initial_covariance, cov_max);
-            p.estimator.b_min = b_min;
-            p.estimator.b_max = b_max;
-            require(check(p));
-            return SlidingModeController<double>(p);
+      "σ = e₂ + c e₁, v = (c e₂ + ρ sign σ)/B̂ (Eq. 30) with live estimates; type 'smc-fixed' (ρ = rho) or "
+      "'smc-adaptive' (ρ = max((1 + r)|ω̇_d + Â ω_m| + α/2, ρ_min), Table 1). Built from the keys of a sliding mode "
+      "[[controller]] table, validated by the same schema; dcservo.controller(type='smc-…') gives the same object.");
+  smc.def(py::init([](const py::args& args, const py::kwargs& keys) {
+            if (!args.empty())
+              bad("SlidingModeController takes keywords only, the keys of a [[controller]] table: "
+                  "SlidingModeController(type=\"smc-adaptive\", c=20.0, estimator={\"forgetting\": [0.995, 0.995]})");
+            const std::string text =
+                py::module_::import("dcservo.steps").attr("_sliding_mode_toml")(keys).cast<std::string>();
+            const io::Scenario sc = io::load_scenario_string(text, "<dcservo.SlidingModeController>");
+            return SlidingModeController<double>(*sc.controllers.at(0).smc());
           }),
-          "mode"_a = std::string(enum_text(kSmc.mode)), "c"_a = kSmc.c, "rho"_a = kSmc.rho,
-          "r"_a = kSmc.self_tuning.increase_ratio, "alpha"_a = kSmc.self_tuning.reduction,
-          "rho_min"_a = kSmc.self_tuning.rho_min, "forgetting"_a = kRls.forgetting,
-          "initial_estimate"_a = kRls.initial_estimate, "initial_covariance"_a = kRls.initial_covariance,
-          "covariance_max"_a = py::none(), "b_min"_a = kSmc.estimator.b_min, "b_max"_a = kSmc.estimator.b_max)
-      .def_property_readonly("mode",
+          "SlidingModeController(**keys): type ('smc-adaptive', the default, or 'smc-fixed'), c [1/s], rho, r, alpha, "
+          "rho_min, reaching, reaching_time_s and estimator (a dict of [controller.estimator] keys: method, forgetting, "
+          "initial_estimate, ..., b_min, b_max), as in docs/scenario-keys.md.")
+      .def_property_readonly("type",
                              [](const SlidingModeController<double>& s) {
-                               return std::string(enum_text(s.parameters().mode));
-                             })
+                               return std::string(s.parameters().mode == SwitchingGainMode::fixed ? "smc-fixed"
+                                                                                                  : "smc-adaptive");
+                             },
+                             "'smc-fixed' or 'smc-adaptive', the [[controller]] type")
+      .def_property_readonly("mode",
+                             [](const SlidingModeController<double>&) -> std::string {
+                               throw py::attribute_error(
+                                   "SlidingModeController.mode is renamed: .type ('smc-fixed' or 'smc-adaptive')");
+                             },
+                             "Renamed: type")
+      .def_property_readonly("estimator_method",
+                             [](const SlidingModeController<double>& s) {
+                               return std::string(s.parameters().estimator.method == EstimatorMethod::robust ? "robust"
+                                                                                                             : "paper");
+                             },
+                             "'paper' (Eqs. 5–15) or 'robust' (docs/robust-estimation.md)")
       .def_property_readonly("sigma", [](const SlidingModeController<double>& s) { return s.signals().sliding_variable; },
                              "σ of the last update")
       .def_property_readonly("rho", [](const SlidingModeController<double>& s) { return s.signals().switching_gain; },
@@ -177,12 +186,21 @@ void bind_controllers(py::module_& m) {
                                const auto e = s.estimator().estimate();
                                return py::make_tuple(e.a_per_s, e.b);
                              },
-                             "(Â, B̂) now (B̂ before projection)")
+                             "(Â [1/s], B̂ [rad/s² per V]) now (B̂ before projection)")
       .def_property_readonly("a_hat", [](const SlidingModeController<double>& s) { return s.estimator().estimate().a_per_s; })
       .def_property_readonly("b_hat", [](const SlidingModeController<double>& s) { return s.estimator().estimate().b; })
       .def_property_readonly("b_for_control",
                              [](const SlidingModeController<double>& s) { return s.estimator().b_for_control(); },
                              "B̂ projected to [b_min, b_max], the value the law divides by")
+      .def_property_readonly("load_estimate",
+                             [](const SlidingModeController<double>& s) { return s.estimator().load_estimate(); },
+                             "d̂ [rad/s²] of the robust estimator (0 for the paper's)")
+      .def_property_readonly("robust_counters",
+                             [](const SlidingModeController<double>& s) -> py::object {
+                               if (s.parameters().estimator.method != EstimatorMethod::robust) return py::none();
+                               return to_python(io::robust_counters_json(s.estimator().robust().counters()));
+                             },
+                             "What the robust estimator did with its samples, under summary.json's keys (None: paper)")
       .def_property_readonly("covariance", [](const SlidingModeController<double>& s) { return s.estimator().covariance(); });
   bind_update<SlidingModeController<double>>(smc);
 }

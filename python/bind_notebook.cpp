@@ -1,6 +1,7 @@
 // dcservo._dcservo: the pieces notebooks and the report need from the edge —
 // the one table formatter (text_table.hpp) and any controller of the scenario
 // schema as a step-level object (every type, both estimator methods).
+#include <limits>
 #include <memory>
 #include <string>
 #include <variant>
@@ -83,16 +84,20 @@ void bind_notebook(py::module_& m) {
       "The run table of `dcservo run` (figures_table.hpp) from controller summaries ({name, type, ...figures}).");
 
   py::class_<StepController>(m, "Controller",
-                             "Any controller of the scenario schema (PID, LQR, fixed/adaptive-ρ SMC with the paper's or "
-                             "the robust estimator), stepped one sample at a time. Build it with dcservo.controller().")
+                             "A PID or LQR of the scenario schema, stepped one sample at a time. Build it with "
+                             "dcservo.controller(), which gives a SlidingModeController for the smc-* types.")
       .def("update",
            [](StepController& c, const Measurement<double>& meas, const ReferenceSample<double>& ref,
-              double previous_voltage_v, double sample_time_s) {
-             return c.controller.update(ControlInput<double>{meas, ref, previous_voltage_v, sample_time_s});
+              double previous_voltage_v, double sample_time_s, double voltage_limit_v) {
+             if (!(voltage_limit_v > 0.0)) bad("voltage_limit_v = " + num(voltage_limit_v) + " (allowed: number in (0, inf])");
+             return c.controller.update(
+                 ControlInput<double>{meas, ref, previous_voltage_v, sample_time_s, voltage_limit_v});
            },
            "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3,
+           "voltage_limit_v"_a = std::numeric_limits<double>::infinity(),
            "One sample k: v_cmd(k) [V] from θ_m [rad], ω_m [rad/s], the reference at t_k, the voltage v(k−1) [V] "
-           "applied over the last period and Ts [s]. Clamp the result yourself (limit_voltage).")
+           "applied over the last period, Ts [s] and the voltage limit V_max in force (+inf: none; PID's "
+           "anti-windup reads it), as the core classes' update. Clamp the result yourself (limit_voltage).")
       .def("reset", [](StepController& c) { c.controller.reset(); }, "Back to the initial state.")
       .def("signals", [](const StepController& c) { return signals_dict(c.controller.signals()); },
            "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho [rad/s²], a_hat_per_s [1/s], "
@@ -130,11 +135,14 @@ void bind_notebook(py::module_& m) {
                              "What the robust estimator did with its samples (None for other controllers)");
   m.def(
       "_controller_from_scenario",
-      [](const std::string& toml_text, const std::string& source) {
+      [](const std::string& toml_text, const std::string& source) -> py::object {
         const io::Scenario sc = io::load_scenario_string(toml_text, source);
-        return StepController{sc.controllers.at(0), io::make_controller<double>(sc.controllers.at(0))};
+        const io::ControllerSpec& spec = sc.controllers.at(0);
+        if (const auto* p = spec.smc()) return py::cast(SlidingModeController<double>(*p));  // the one SMC class
+        return py::cast(StepController{spec, io::make_controller<double>(spec)});
       },
-      "text"_a, "source"_a, "The first [[controller]] of a scenario text as a step-level Controller.");
+      "text"_a, "source"_a,
+      "The first [[controller]] of a scenario text, step-level: a SlidingModeController for smc-*, else a Controller.");
 }
 
 }  // namespace dcservo::python

@@ -4,20 +4,55 @@ step yourself, and readable ``repr()`` for every compiled step-level class.
 :func:`controller` builds PID, LQR, fixed- or adaptive-ρ sliding mode control
 with the paper's RLS or the robust estimator (docs/robust-estimation.md) from
 the same keys as a scenario's ``[[controller]]`` table (validated by the same
-schema: a bad key raises ConfigError with the allowed range).
+schema: a bad key raises ConfigError with the allowed range). There is one
+sliding mode class: ``dcservo.SlidingModeController(**keys)`` takes the same
+keys, and ``controller(type="smc-…")`` returns one.
 """
 from __future__ import annotations
 
 import math
 from typing import Any, Mapping
 
+from .errors import ConfigError
 from .scenario import to_toml
 
 __all__ = ["controller", "install_reprs"]
 
+_SMC_TYPES = ("smc-fixed", "smc-adaptive")
+# SlidingModeController's keywords before it took the [[controller]] keys (CHANGELOG.md).
+_ESTIMATOR_KEYWORDS = ("forgetting", "initial_estimate", "initial_covariance", "covariance_max", "b_min", "b_max")
+
+
+def _controller_toml(table: Mapping[str, Any], source: str) -> str:
+    return to_toml({"name": source, "duration_s": 0.001, "controller": [dict(table)]})
+
+
+def _sliding_mode_toml(keys: Mapping[str, Any]) -> str:
+    """The scenario text of ``SlidingModeController(**keys)``; an old keyword raises the
+    ConfigError that names its new spelling."""
+    table = dict(keys)
+    if "mode" in table:
+        mode = table["mode"]
+        new = f"smc-{mode}" if mode in ("fixed", "adaptive") else "smc-adaptive' or 'smc-fixed"
+        raise ConfigError(f"SlidingModeController(mode={mode!r}) is renamed: SlidingModeController(type='{new}'), "
+                          "the [[controller]] key", key="mode", problem="renamed: type")
+    flat = [k for k in _ESTIMATOR_KEYWORDS if k in table]
+    if flat:
+        raise ConfigError(f"SlidingModeController({flat[0]}=...) is renamed: "
+                          f"SlidingModeController(estimator={{{flat[0]!r}: ...}}), the [controller.estimator] key",
+                          key=flat[0], problem=f"renamed: estimator.{flat[0]}")
+    table.setdefault("type", "smc-adaptive")
+    if table["type"] not in _SMC_TYPES:
+        raise ConfigError(f"SlidingModeController(type={table['type']!r}): a sliding mode type (allowed: "
+                          f"{', '.join(_SMC_TYPES)}); dcservo.controller(type=...) builds any controller",
+                          key="type", problem="not a sliding mode type")
+    return _controller_toml(table, "dcservo.SlidingModeController")
+
 
 def controller(spec: Mapping[str, Any] | None = None, /, **keys):
-    """A step-level ``dcservo.Controller`` from ``[[controller]]`` keys.
+    """A step-level controller from ``[[controller]]`` keys: a ``dcservo.SlidingModeController``
+    for the smc-* types (the same object ``SlidingModeController(**keys)`` builds), else a
+    ``dcservo.Controller`` (PID, LQR).
 
     Examples::
 
@@ -26,17 +61,15 @@ def controller(spec: Mapping[str, Any] | None = None, /, **keys):
 
     Units are those of the keys (docs/scenario-keys.md): c [1/s], rho [rad/s²],
     kp [V/rad], ki [V/(rad·s)], kd [V·s/rad], ... The returned object has
-    ``update(measurement, reference, previous_voltage_v [V], sample_time_s [s])``
-    → v_cmd [V], ``reset()``, ``signals()``, ``estimate`` (Â [1/s], B̂ [rad/s² per V]),
-    ``load_estimate`` [rad/s²] and ``robust_counters``. Plant-dependent keys
-    (the voltage limit of PID's anti-windup) take the QUBE-Servo 2 defaults.
+    ``update(measurement, reference, previous_voltage_v [V], sample_time_s [s], voltage_limit_v [V])``
+    → v_cmd [V], ``reset()``, ``signals()``, ``estimate`` (Â [1/s], B̂ [rad/s² per V]; None
+    without an estimator), ``load_estimate`` [rad/s²] and ``robust_counters``.
     """
     from . import extension
     table = dict(spec or {})
     table.update(keys)
     table.setdefault("type", "smc-adaptive")
-    text = to_toml({"name": "dcservo.controller", "duration_s": 0.001, "controller": [table]})
-    return extension()._controller_from_scenario(text, "<dcservo.controller>")
+    return extension()._controller_from_scenario(_controller_toml(table, "dcservo.controller"), "<dcservo.controller>")
 
 
 def _num(x) -> str:
@@ -66,8 +99,8 @@ def install_reprs(ext) -> None:
                                        f"skipped_updates={r.skipped_updates})"))
     setrepr("PidController", lambda c: f"PidController(integral={_num(c.integral)}, e1={_num(c.e1)})")
     setrepr("LqrController", lambda c: f"LqrController(gain=({_num(c.gain[0])}, {_num(c.gain[1])}), e1={_num(c.e1)})")
-    setrepr("SlidingModeController", lambda c: (f"SlidingModeController(mode={c.mode!r}, a_hat={_num(c.a_hat)}, "
-                                                f"b_hat={_num(c.b_hat)}, rho={_num(c.rho)})"))
+    setrepr("SlidingModeController", lambda c: (f"SlidingModeController(type={c.type!r}, estimator={c.estimator_method!r}, "
+                                                f"a_hat={_num(c.a_hat)}, b_hat={_num(c.b_hat)}, rho={_num(c.rho)})"))
 
     def controller_repr(c):
         est = c.estimate

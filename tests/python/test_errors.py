@@ -100,12 +100,12 @@ def test_python_main_exit_code_and_message(cli, tmp_path):
 
 
 def test_step_level_parameters_are_validated():
-    with pytest.raises(ValueError, match=r"c = -1"):
+    with pytest.raises(ValueError, match=r"key 'controller.c': value -1 out of range"):
         dcservo.SlidingModeController(c=-1.0)
     with pytest.raises(ValueError, match=r"forgetting\[1\] = 1.5"):
         dcservo.RlsEstimator(forgetting=(0.99, 1.5))
-    with pytest.raises(ValueError, match="mode 'slow'"):
-        dcservo.SlidingModeController(mode="slow")
+    with pytest.raises(ValueError, match="type.*slow"):
+        dcservo.SlidingModeController(type="slow")
     with pytest.raises(ValueError, match="counts_per_rev"):
         dcservo.EncoderSensor(counts_per_rev=0)
     with pytest.raises(TypeError, match="no field 'resistance'"):

@@ -38,12 +38,58 @@ def test_hand_written_loop_reproduces_run_exactly(sensor_model):
                 "controller": [{"type": "smc-adaptive"}, {"type": "smc-fixed"}, {"type": "pid"}, {"type": "lqr"}]}
     results = dcservo.run(scenario)
     make_sensor = dcservo.IdealSensor if sensor_model == "ideal" else dcservo.EncoderSensor
-    controllers = [dcservo.SlidingModeController(mode="adaptive"), dcservo.SlidingModeController(mode="fixed"),
+    controllers = [dcservo.SlidingModeController(type="smc-adaptive"), dcservo.SlidingModeController(type="smc-fixed"),
                    dcservo.PidController(), dcservo.LqrController()]
     for controller, r in zip(controllers, results):
         mine = hand_loop(controller, make_sensor(), dcservo.Reference.sine(), 1.0, attachment="disk")
         for key in ("voltage_v", "theta_rad", "rho", "a_hat_per_s", "sigma"):
             np.testing.assert_array_equal(mine[key], r.signals[key], err_msg=f"{r.name} {key}")
+
+
+# Keys of a sliding mode [[controller]] table away from the defaults: every one reaches the law.
+SMC_TABLES = [
+    {"type": "smc-adaptive", "c": 14.0, "r": 0.8, "alpha": 35.0, "rho_min": 12.0,
+     "estimator": {"forgetting": [0.99, 0.998], "initial_estimate": [3.0, 150.0], "b_min": 20.0}},
+    {"type": "smc-adaptive", "reaching": "aware", "reaching_time_s": 0.05, "estimator": {"method": "robust"}},
+    {"type": "smc-fixed", "c": 25.0, "rho": 120.0, "estimator": {"initial_covariance": [1e3, 1e6], "b_max": 400.0}},
+]
+
+
+@pytest.mark.filterwarnings("ignore::dcservo.errors.DcservoWarning")  # the estimate-off and saturation notes of run
+@pytest.mark.parametrize("table", SMC_TABLES, ids=["adaptive-paper", "adaptive-robust-aware", "fixed"])
+def test_one_sliding_mode_api_stepped_by_hand_reproduces_run(table):
+    """SlidingModeController(**keys) from a [[controller]] table's keys, stepped by hand, gives
+    dcservo.run's voltage column for that table bit for bit; dcservo.controller(**keys) is the same class."""
+    scenario = {"duration_s": 0.4, "integrator": "rk4", "plant": {"attachment": "disk"},
+                "sensor": {"model": "encoder"}, "reference": {"type": "sine"}, "controller": [table]}
+    run = dcservo.run(scenario)[0].signals
+    by_class = dcservo.SlidingModeController(**table)
+    by_keys = dcservo.controller(table)
+    assert type(by_keys) is type(by_class) is dcservo.SlidingModeController
+    assert by_class.type == table["type"]
+    assert by_class.estimator_method == table["estimator"].get("method", "paper")
+    for c in (by_class, by_keys):
+        mine = hand_loop(c, dcservo.EncoderSensor(), dcservo.Reference.sine(), 0.4, attachment="disk")
+        assert len(mine["voltage_v"]) == 400
+        for key in ("voltage_v", "theta_rad", "rho", "a_hat_per_s", "sigma"):
+            np.testing.assert_array_equal(mine[key], run[key], err_msg=f"{table} {key}")
+    assert np.ptp(run["voltage_v"]) > 1.0  # a loop that moves, not a constant column
+
+
+def test_the_old_sliding_mode_keywords_name_their_new_spelling():
+    with pytest.raises(dcservo.ConfigError, match=r"mode='adaptive'\) is renamed: SlidingModeController\(type='smc-adaptive'\)"):
+        dcservo.SlidingModeController(mode="adaptive")
+    with pytest.raises(dcservo.ConfigError, match=r"estimator=\{'forgetting': \.\.\.\}"):
+        dcservo.SlidingModeController(forgetting=(0.99, 0.99))
+    with pytest.raises(dcservo.ConfigError, match="b_min"):
+        dcservo.SlidingModeController(type="smc-fixed", b_min=2.0)
+    with pytest.raises(dcservo.ConfigError, match=r"dcservo.controller\(type=\.\.\.\) builds any controller"):
+        dcservo.SlidingModeController(type="pid")
+    with pytest.raises(ValueError, match="keywords only"):
+        dcservo.SlidingModeController("adaptive")
+    with pytest.raises(AttributeError, match=r"\.type"):
+        dcservo.SlidingModeController().mode
+    assert dcservo.SlidingModeController(type="smc-fixed", estimator={"b_min": 2.0}).type == "smc-fixed"
 
 
 def test_reset_repeats_the_run():
@@ -87,7 +133,7 @@ def test_rls_converges_on_the_discrete_model():
 
 
 def test_sliding_mode_signals_follow_the_law():
-    smc = dcservo.SlidingModeController(mode="adaptive", c=20.0, r=0.5, alpha=20.0, rho_min=20.0)
+    smc = dcservo.SlidingModeController(type="smc-adaptive", c=20.0, r=0.5, alpha=20.0, rho_min=20.0)
     m = dcservo.Measurement(angle_rad=0.1, velocity_rad_per_s=2.0)
     ref = dcservo.ReferenceSample(0.3, 1.0, 50.0)
     v = smc.update(m, ref, 0.0, 1e-3)
@@ -97,9 +143,9 @@ def test_sliding_mode_signals_follow_the_law():
     d = 50.0 + smc.a_hat * 2.0
     assert smc.rho == pytest.approx(max(1.5 * abs(d) + 10.0, 20.0))
     assert v == pytest.approx((20.0 * e2 + smc.rho * math.copysign(1.0, smc.sigma)) / smc.b_for_control)
-    fixed = dcservo.SlidingModeController(mode="fixed", rho=200.0)
+    fixed = dcservo.SlidingModeController(type="smc-fixed", rho=200.0)
     fixed.update(m, ref)
-    assert fixed.rho == 200.0 and fixed.mode == "fixed"
+    assert fixed.rho == 200.0 and fixed.type == "smc-fixed"
 
 
 def test_pid_lqr_and_limiter():
@@ -166,6 +212,15 @@ def test_pid_anti_windup_takes_the_limit_per_update():
         held.update(m, r, voltage_limit_v=5.0)
         free.update(m, r)
     assert held.integral == 0.0 and free.integral > 0.0
+    # dcservo.controller's PID takes the limit the same way
+    held, free = dcservo.controller(type="pid", anti_windup=True), dcservo.controller(type="pid", anti_windup=True)
+    for _ in range(10):
+        held.update(m, r, voltage_limit_v=5.0)
+        free.update(m, r)
+    assert held.signals()["e1_rad"] == 2.0
+    assert held.update(m, r, voltage_limit_v=5.0) < free.update(m, r)  # the held integral stayed at 0
+    with pytest.raises(ValueError, match="voltage_limit_v"):
+        held.update(m, r, voltage_limit_v=float("nan"))
 
 
 def test_dc_motor_current_limit_holds_the_current_and_refuses_a_bad_limit():
