@@ -69,10 +69,8 @@ void bind_update(Cls& cls) {
                             "e₂ = ω_d − ω_m [rad/s]");
 }
 
-}  // namespace
-
-void bind_controllers(py::module_& m) {
-  // ---------------------------------------------------------------- estimator
+/// RlsEstimator: the paper's estimator stepped on its own.
+void bind_estimator(py::module_& m) {
   py::class_<RlsMultiForgetting<double>>(m, "RlsEstimator",
                                          "RLS with one forgetting factor per parameter (Eqs. 5–15, docs/model.md §5): "
                                          "θ̂ = [Â, B̂] of ω̇ + Aω = Bv.")
@@ -98,8 +96,10 @@ void bind_controllers(py::module_& m) {
       .def_property_readonly("covariance", &RlsMultiForgetting<double>::covariance)
       .def_property_readonly("last_determinant", &RlsMultiForgetting<double>::last_determinant)
       .def_property_readonly("skipped_updates", &RlsMultiForgetting<double>::skipped_updates);
+}
 
-  // ---------------------------------------------------------------- controllers
+/// PidController, LqrController and nominal_lqr_gain.
+void bind_pid_lqr(py::module_& m) {
   py::class_<PidController<double>> pid(m, "PidController",
                                         "v = k_p e₁ + k_d e₂ + k_i ∫e₁ dt (Eq. 33); optional conditional-integration "
                                         "anti-windup at ±voltage_limit_v of each update.");
@@ -141,7 +141,10 @@ void bind_controllers(py::module_& m) {
         "q"_a = kLqr.q, "r_weight"_a = kLqr.r_weight, "plant"_a = py::none(),
         "K of docs/model.md §8 for the nominal plant `plant` (a MotorParameters, e.g. dcservo.plant(s)['nominal_parameters']; "
         "default: the qube-servo-2 without attachment).");
+}
 
+/// SlidingModeController, built from a [[controller]] table's keys.
+void bind_sliding_mode(py::module_& m) {
   py::class_<SlidingModeController<double>> smc(
       m, "SlidingModeController",
       "σ = e₂ + c e₁, v = (c e₂ + ρ sign σ)/B̂ (Eq. 30) with live estimates; type 'smc-fixed' (ρ = rho) or "
@@ -203,6 +206,14 @@ void bind_controllers(py::module_& m) {
                              "What the robust estimator did with its samples, under summary.json's keys (None: paper)")
       .def_property_readonly("covariance", [](const SlidingModeController<double>& s) { return s.estimator().covariance(); });
   bind_update<SlidingModeController<double>>(smc);
+}
+
+}  // namespace
+
+void bind_controllers(py::module_& m) {
+  bind_estimator(m);
+  bind_pid_lqr(m);
+  bind_sliding_mode(m);
 }
 
 }  // namespace dcservo::python
