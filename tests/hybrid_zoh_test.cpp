@@ -154,6 +154,36 @@ TEST(StickSlip, SplittingTheSampleChangesNothingEvenAcrossADoubleZeroCrossing) {
   EXPECT_NEAR(coarse.state().velocity_rad_per_s, fine.state().velocity_rad_per_s, 1e-8);
 }
 
+TEST(StickSlip, ASampleWithoutEventsNeverDipsToZeroInside) {
+  // A chattering voltage (±V flipping every sample, as a sliding-mode law gives near rest) turns ω̇
+  // around inside most samples. The plant excludes a zero there by a bound on the minimum of s·ω,
+  // without exponentials; that bound must never hide one. Every sliding sample that reports no event
+  // is checked on the closed form: s·ω > 0 at every zero of ω̇ inside the sample and at its end.
+  const auto p = friction_plant<double>(1e-3, 0.0, 0.0, 1e-5);
+  const double ts = 1e-3;
+  DcMotor<double> motor(p, 10, Integrator::exact_zoh);
+  int with_minimum = 0, events = 0;
+  for (int k = 0; k < 6000; ++k) {
+    const double t = double(k) * ts;
+    const double v = (k % 2 ? 1.0 : -1.0) * (0.2 + 0.6 * std::abs(std::sin(3.0 * t))) + 0.4 * std::sin(5.0 * t);
+    const MotorState<double> before = motor.state();
+    motor.step(v, ts);
+    events += motor.last_events().count;
+    if (motor.last_events().count != 0 || before.velocity_rad_per_s == 0.0) continue;
+    const double s = before.velocity_rad_per_s > 0.0 ? 1.0 : -1.0;
+    const FrictionMode mode = s > 0.0 ? FrictionMode::slide_positive : FrictionMode::slide_negative;
+    const AffineFlow2 flow(mode_generator(p, mode), before.velocity_rad_per_s, before.current_a, v);
+    std::array<double, 8> extrema{};
+    const int n = flow.extrema(ts, extrema);
+    for (int e = 0; e < n; ++e) ASSERT_GT(s * flow.velocity(extrema[std::size_t(e)]), 0.0) << "sample " << k;
+    ASSERT_GT(s * flow.velocity(ts), 0.0) << "sample " << k;
+    with_minimum += n > 0;
+  }
+  if (std::getenv("DCSERVO_TEST_VERBOSE")) std::printf("minimum inside %d, events %d\n", with_minimum, events);
+  EXPECT_GT(with_minimum, 1000) << "the run exercises the exclusion";
+  EXPECT_GT(events, 100) << "and the located zeros";
+}
+
 TEST(StickSlip, SmoothFrictionConvergesToStickSlipWithOrderOne) {
   // τ_s = τ_c (the limit of tanh). Error: max over the samples of |θ_smooth − θ_stick-slip|, with RK4
   // fine enough (r·h ≤ 0.05) that the integration error is far below the model difference.

@@ -574,34 +574,66 @@ class DcMotor {
     return FrictionMode::stick;
   }
 
+  /// True when a slide surely keeps s·ω > 0 over a full sample from (ω₀, i₀) to the end (ω₁, i₁) of
+  /// the cached rows, tested without exponentials (real poles only). With real poles ω̇ and ω̈ are
+  /// sums of two exponentials, each with at most one zero, so s·ω has a minimum inside only if s·ω̇
+  /// goes from < 0 to > 0; then, if s·ω̈(0) > 0, s·ω̇ rises up to the minimum t_m and
+  ///   s·ω(t_m) ≥ s·(ω₀ + ω̇₀ t_m) ≥ s·(ω₀ + ω̇₀ Ts),
+  /// and if also s·ω̈(Ts) > 0, s·ω is convex and lies above both end tangents, whose crossing
+  /// bounds it more tightly. A bound > 0 excludes the zero; otherwise the closed form decides.
+  [[nodiscard]] bool slide_stays(FrictionMode mode, double w0, double i0, double v, double w1, double i1) const noexcept {
+    const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
+    if (!(s * w1 > 0.0)) return false;
+    const SquareMatrix<4>& f = generators_[std::size_t(mode)];
+    const double rate0 = f[0][0] * w0 + f[0][1] * i0 + f[0][2] * v + f[0][3];
+    const double rate1 = f[0][0] * w1 + f[0][1] * i1 + f[0][2] * v + f[0][3];
+    if (!(s * rate0 < 0.0 && s * rate1 > 0.0)) return true;
+    const double accel0 = f[0][0] * rate0 + f[0][1] * (f[1][0] * w0 + f[1][1] * i0 + f[1][2] * v + f[1][3]);
+    if (!(s * accel0 > 0.0)) return false;
+    const double h = zoh_period_s_;
+    double bound = s * (w0 + rate0 * h);
+    const double accel1 = f[0][0] * rate1 + f[0][1] * (f[1][0] * w1 + f[1][1] * i1 + f[1][2] * v + f[1][3]);
+    if (s * accel1 > 0.0) {
+      const double t = (w1 - w0 - rate1 * h) / (rate0 - rate1);  // s(ω₀ + ω̇₀ t) = s(ω₁ + ω̇₁ (t − Ts))
+      if (t > 0.0 && t < h) bound = std::max(bound, s * (w0 + rate0 * t));
+    }
+    return bound > 0.0;
+  }
+
   /// The first event of `mode` in (0, h] from the current state, or −1: time and successor.
   double locate_event(FrictionMode mode, double v, double h, bool full, FrictionMode& next) const noexcept {
     const double w0 = double(state_.velocity_rad_per_s), i0 = double(state_.current_a);
     const double tol = kEventTolerance * zoh_period_s_;
     const SquareMatrix<4>& f4 = generators_[std::size_t(mode)];
     if (mode == FrictionMode::stick) {
-      // i(t) = i∞ + (i₀ − i∞) e^{−(R/L)t}: the driving torque is monotone over the piece.
+      // i(t) = i∞ + (i₀ − i∞) e^{−(R/L)t}: the driving torque is monotone over the piece. Over the
+      // full sample the cached rows give i(Ts) without an exponential.
       const double rate = -f4[1][1], i_inf = f4[1][2] * v / rate;
       auto current = [&](double t) { return i_inf + (i0 - i_inf) * std::exp(-rate * t); };
-      const double d_end = driving_torque(current(h));
+      const std::array<Scalar, 4> z{Scalar(0), state_.current_a, Scalar(v), Scalar(1)};
+      const double i_end = full ? double(dot(modes_[std::size_t(mode)].current, z)) : current(h);
+      const double d_end = driving_torque(i_end);
       const double static_nm = double(parameters_.static_friction_or_coulomb_nm());
       if (!(std::abs(d_end) > static_nm)) return -1.0;
       const double sigma = d_end > 0.0 ? 1.0 : -1.0;
       auto value = [&](double t) { return sigma * driving_torque(current(t)) - static_nm; };
       auto escaped = [](double, double g) { return g > 0.0; };
       next = sigma > 0.0 ? FrictionMode::slide_positive : FrictionMode::slide_negative;
-      return bracketed_event(value, escaped, 0.0, h, tol);
+      // The breakaway in closed form: i(t_b) = i* with k_t i* − τ_load = σ τ_s, so
+      // t_b = ln((i₀ − i∞)/(i* − i∞))/(R/L); rounding can leave g(t_b) ≤ 0, so it steps on by tol/4.
+      const double i_star = (sigma * static_nm + double(parameters_.load_torque_nm)) /
+                            double(parameters_.torque_constant_nm_per_a);
+      const double ratio = (i_star - i_inf) / (i0 - i_inf);
+      double t = ratio > 0.0 && ratio <= 1.0 ? std::min(h, -std::log(ratio) / rate) : h;
+      for (int k = 0; k < 8 && !(value(t) > 0.0) && t < h; ++k) t = std::min(h, t + 0.25 * tol);
+      return value(t) > 0.0 ? t : bracketed_event(value, escaped, 0.0, h, tol);
     }
     const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
     if (full && real_poles_) {
-      // Cheap exclusion on the cached full-sample rows: with real poles ω̇ has at most one zero,
-      // so ω can dip to 0 inside only if it ends at ≤ 0 or has a minimum (in s·ω) inside.
+      // Cheap exclusion on the cached full-sample rows (slide_stays).
       const ZohCoefficients<Scalar>& c = modes_[std::size_t(mode)];
       const std::array<Scalar, 4> z{state_.velocity_rad_per_s, state_.current_a, Scalar(v), Scalar(1)};
-      const double w1 = double(dot(c.velocity, z)), i1 = double(dot(c.current, z));
-      const double rate0 = f4[0][0] * w0 + f4[0][1] * i0 + f4[0][3];
-      const double rate1 = f4[0][0] * w1 + f4[0][1] * i1 + f4[0][3];
-      if (s * w1 > 0.0 && !(s * rate0 < 0.0 && s * rate1 > 0.0)) return -1.0;
+      if (slide_stays(mode, w0, i0, v, double(dot(c.velocity, z)), double(dot(c.current, z)))) return -1.0;
     }
     const AffineFlow2 flow(f4, w0, i0, v);
     std::array<double, 8> extrema{};
@@ -611,9 +643,14 @@ class DcMotor {
       const double b = k < n ? extrema[std::size_t(k)] : h;
       const double wb = s * flow.velocity(b);
       if (wa > 0.0 && !(wb > 0.0)) {
-        auto value = [&](double t) { return -s * flow.velocity(t); };
-        auto escaped = [](double, double g) { return g >= 0.0; };
-        const double t = bracketed_event(value, escaped, a, b, tol);
+        // g = −s ω, g' = −s ω̇: s ω is monotone on [a, b], so Newton on the closed form is safe.
+        auto eval = [&](double t, double& g, double& slope) {
+          double w = 0.0, rate = 0.0;
+          flow.velocity_and_rate(t, w, rate);
+          g = -s * w;
+          slope = -s * rate;
+        };
+        const double t = newton_event(eval, a, b, -wa, -wb, tol);
         next = after_slide(mode, flow.current(t));
         return t;
       }
@@ -655,14 +692,11 @@ class DcMotor {
     const double w0 = double(z[0]), i0 = double(z[1]);
     double w1 = 0.0, i1 = 0.0, d_angle = 0.0, d_charge = 0.0;
     if (mode == FrictionMode::stick) {
-      const double rate = -f4[1][1], i_inf = f4[1][2] * double(v) / rate;
-      i1 = i_inf + (i0 - i_inf) * std::exp(-rate * h);
-      d_charge = i_inf * h - (i0 - i_inf) * std::expm1(-rate * h) / rate;
+      const double rate = -f4[1][1], i_inf = f4[1][2] * double(v) / rate, decay = std::expm1(-rate * h);
+      i1 = i0 + (i0 - i_inf) * decay;
+      d_charge = i_inf * h - (i0 - i_inf) * decay / rate;
     } else {
-      const AffineFlow2 flow(f4, w0, i0, double(v));
-      w1 = flow.velocity(h);
-      i1 = flow.current(h);
-      flow.integral(h, d_angle, d_charge);
+      AffineFlow2(f4, w0, i0, double(v)).at(h, w1, i1, d_angle, d_charge);
     }
     if (balance_terms_) {
       const ZohCoefficients<Scalar> c = mode_coefficients<Scalar>(f4, double(parameters_.resistance_ohm),
@@ -704,10 +738,7 @@ class DcMotor {
       const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
       if (s * double(w1) > 0.0) {
         const Scalar i1 = dot(c.current, z);
-        const SquareMatrix<4>& f4 = generators_[std::size_t(mode)];
-        const double rate0 = f4[0][0] * double(z[0]) + f4[0][1] * double(z[1]) + f4[0][3];
-        const double rate1 = f4[0][0] * double(w1) + f4[0][1] * double(i1) + f4[0][3];
-        if (!(s * rate0 < 0.0 && s * rate1 > 0.0)) [[likely]] {
+        if (slide_stays(mode, double(z[0]), double(z[1]), double(v), double(w1), double(i1))) [[likely]] {
           const Scalar d_angle = dot(c.angle, z);
           state_.velocity_rad_per_s = w1;
           state_.current_a = i1;

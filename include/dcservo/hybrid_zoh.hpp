@@ -169,11 +169,12 @@ struct AffineFlow2 {
   double mu = 0, disc = 0, root = 0;  // root = δ (disc > 0) or ν (disc < 0)
   double inf0 = 0, inf1 = 0;          // x∞
   double e0 = 0, e1 = 0;              // x₀ − x∞
+  double x0 = 0, x1 = 0;              // x₀
   double p = 0, q = 0;                // ω̇(t) = c(t) p + s(t) q
   double pc = 0, qc = 0;              // di/dt(t) = c(t) pc + s(t) qc
 
   AffineFlow2(const SquareMatrix<4>& f4, double omega0, double current0, double v) noexcept
-      : a00(f4[0][0]), a01(f4[0][1]), a10(f4[1][0]), a11(f4[1][1]) {
+      : a00(f4[0][0]), a01(f4[0][1]), a10(f4[1][0]), a11(f4[1][1]), x0(omega0), x1(current0) {
     const double u0 = f4[0][2] * v + f4[0][3], u1 = f4[1][2] * v + f4[1][3];
     const double det = a00 * a11 - a01 * a10;
     inf0 = -(a11 * u0 - a01 * u1) / det;
@@ -210,6 +211,13 @@ struct AffineFlow2 {
     cs(t, c, s);
     return inf0 + c * e0 + s * ((a00 - mu) * e0 + a01 * e1);
   }
+  /// ω(t) and ω̇(t) = c(t) p + s(t) q from one evaluation of c and s (the slope Newton's step needs).
+  void velocity_and_rate(double t, double& omega, double& rate) const noexcept {
+    double c, s;
+    cs(t, c, s);
+    omega = inf0 + c * e0 + s * ((a00 - mu) * e0 + a01 * e1);
+    rate = c * p + s * q;
+  }
   [[nodiscard]] double current(double t) const noexcept {
     double c, s;
     cs(t, c, s);
@@ -233,6 +241,32 @@ struct AffineFlow2 {
     }
     const double d0 = c1 * e0 + s * ((a00 - mu) * e0 + a01 * e1);  // (e^{At} − I)(x₀ − x∞)
     const double d1 = c1 * e1 + s * (a10 * e0 + (a11 - mu) * e1);
+    const double det = a00 * a11 - a01 * a10;
+    angle = inf0 * t + (a11 * d0 - a01 * d1) / det;
+    charge = inf1 * t + (-a10 * d0 + a00 * d1) / det;
+  }
+  /// The whole piece at t: ω, i, Δθ = ∫ω and Δq = ∫i, from one set of exponentials (those of
+  /// `velocity`, `current` and `integral` together: c − 1 and the e^{λt} − 1 by expm1).
+  void at(double t, double& omega, double& current_a, double& angle, double& charge) const noexcept {
+    double c1, s;  // c − 1, s
+    if (disc > 0.0) {
+      const double m1 = std::expm1((mu + root) * t), m2 = std::expm1((mu - root) * t);
+      const double e_1 = 1.0 + m1, e_2 = 1.0 + m2;
+      c1 = 0.5 * (m1 + m2);
+      s = root * t > 0.25 ? (e_1 - e_2) / (2.0 * root) : -e_1 * std::expm1(-2.0 * root * t) / (2.0 * root);
+    } else if (disc < 0.0) {
+      const double em1 = std::expm1(mu * t), ph = root * t, half = std::sin(0.5 * ph);
+      c1 = em1 * std::cos(ph) - 2.0 * half * half;
+      s = (1.0 + em1) * std::sin(ph) / root;
+    } else {
+      const double em1 = std::expm1(mu * t);
+      c1 = em1;
+      s = t * (1.0 + em1);
+    }
+    const double k0 = (a00 - mu) * e0 + a01 * e1, k1 = a10 * e0 + (a11 - mu) * e1;
+    const double d0 = c1 * e0 + s * k0, d1 = c1 * e1 + s * k1;  // (e^{At} − I)(x₀ − x∞)
+    omega = x0 + d0;
+    current_a = x1 + d1;
     const double det = a00 * a11 - a01 * a10;
     angle = inf0 * t + (a11 * d0 - a01 * d1) / det;
     charge = inf1 * t + (-a10 * d0 + a00 * d1) / det;
@@ -274,6 +308,42 @@ struct AffineFlow2 {
     return n;
   }
 };
+
+/// Bracketed root of a smooth event function g on [lo, hi] by safeguarded Newton: `eval(t, g, dg)`
+/// gives g(t) and g'(t); g < 0 (not escaped) at lo, g ≥ 0 (escaped) at hi, with g_lo and g_hi their
+/// values (the first point is their false position). Each iterate shrinks the bracket; a Newton step
+/// that leaves it, or one after which |g| did not halve, is replaced by bisection, and once a step is
+/// shorter than tol/2 the next point is placed tol/2 across it, so the bracket closes from both sides. Returns the escaped end hi with
+/// hi − lo ≤ tol. Near a simple root the error squares per step: ≈ 3–5 evaluations from Ts to
+/// 1e-12·Ts, against 10–20 for false position.
+template <typename Eval>
+[[nodiscard]] double newton_event(const Eval& eval, double lo, double hi, double g_lo, double g_hi,
+                                  double tol) noexcept {
+  if (!(g_lo < 0.0)) g_lo = -1e-300;
+  if (!(g_hi >= 0.0)) g_hi = 1e-300;
+  double t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo), g_before = 0.0;
+  for (int it = 0; it < 200 && hi - lo > tol; ++it) {
+    if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+    double g = 0.0, dg = 0.0;
+    eval(t, g, dg);
+    if (g >= 0.0) {
+      hi = t;
+    } else {
+      lo = t;
+    }
+    if (!(hi - lo > tol)) break;
+    const bool slow = it > 0 && !(std::abs(g) <= 0.5 * g_before);  // |g| not halved: bisect
+    g_before = std::abs(g);
+    double next = t - g / dg;
+    if (slow || !(next > lo && next < hi)) {
+      next = 0.5 * (lo + hi);
+    } else if (std::abs(next - t) < 0.5 * tol) {
+      next = g >= 0.0 ? t - 0.5 * tol : t + 0.5 * tol;
+    }
+    t = next;
+  }
+  return hi;
+}
 
 /// Bracketed root of an event function on [lo, hi]: `escaped(t)` is false at lo and true at hi;
 /// returns the smallest time found where it is true, with hi − lo ≤ tol (Illinois false position on
