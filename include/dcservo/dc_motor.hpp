@@ -359,7 +359,7 @@ class DcMotor {
         return;
       }
       if (hybrid_ok_) {
-        hybrid_step(voltage_v);
+        if (!slide_sample(voltage_v)) hybrid_step(voltage_v);
         return;
       }
     }
@@ -527,7 +527,7 @@ class DcMotor {
     add_increment<kBalance>(d);
   }
 
-  static Scalar dot(const typename ZohCoefficients<Scalar>::Row& row, const std::array<Scalar, 4>& z) noexcept {
+  DCSERVO_ALWAYS_INLINE static Scalar dot(const typename ZohCoefficients<Scalar>::Row& row, const std::array<Scalar, 4>& z) noexcept {
     return row[0] * z[0] + row[1] * z[1] + row[2] * z[2] + row[3] * z[3];
   }
   static Scalar quadratic(const std::array<typename ZohCoefficients<Scalar>::Row, 4>& w,
@@ -581,7 +581,7 @@ class DcMotor {
   ///   s·ω(t_m) ≥ s·(ω₀ + ω̇₀ t_m) ≥ s·(ω₀ + ω̇₀ Ts),
   /// and if also s·ω̈(Ts) > 0, s·ω is convex and lies above both end tangents, whose crossing
   /// bounds it more tightly. A bound > 0 excludes the zero; otherwise the closed form decides.
-  [[nodiscard]] bool slide_stays(FrictionMode mode, double w0, double i0, double v, double w1, double i1) const noexcept {
+  [[nodiscard]] DCSERVO_ALWAYS_INLINE bool slide_stays(FrictionMode mode, double w0, double i0, double v, double w1, double i1) const noexcept {
     const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
     if (!(s * w1 > 0.0)) return false;
     const SquareMatrix<4>& f = generators_[std::size_t(mode)];
@@ -721,38 +721,42 @@ class DcMotor {
     energy_.load_j += parameters_.load_torque_nm * Scalar(d_angle);
   }
 
+  /// The common stick-slip sample, inline in `step`: sliding throughout (ω ≠ 0, real poles, no
+  /// current limit) and cleared by slide_stays, so the cached full-sample rows are the answer.
+  /// False when the sample needs hybrid_step's events (the state is then unchanged).
+  DCSERVO_ALWAYS_INLINE bool slide_sample(Scalar v) noexcept {
+    const Scalar w0 = state_.velocity_rad_per_s;
+    if (has_current_limit_ || !real_poles_ || w0 == Scalar(0)) return false;
+    const FrictionMode mode = w0 > Scalar(0) ? FrictionMode::slide_positive : FrictionMode::slide_negative;
+    const ZohCoefficients<Scalar>& c = modes_[std::size_t(mode)];
+    const std::array<Scalar, 4> z{w0, state_.current_a, v, Scalar(1)};
+    const Scalar w1 = dot(c.velocity, z);
+    const Scalar i1 = dot(c.current, z);
+    if (!slide_stays(mode, double(z[0]), double(z[1]), double(v), double(w1), double(i1))) return false;
+    events_.count = 0;
+    const Scalar d_angle = dot(c.angle, z);
+    state_.velocity_rad_per_s = w1;
+    state_.current_a = i1;
+    state_.angle_rad += d_angle;
+    energy_.electrical_j += v * dot(c.charge, z);
+    if (!balance_terms_) return true;
+    const Scalar s = mode == FrictionMode::slide_positive ? Scalar(1) : Scalar(-1);
+    energy_.resistive_j += quadratic(c.resistive, z);
+    if (c.has_friction) energy_.friction_j += quadratic(c.friction, z);
+    energy_.friction_j += parameters_.coulomb_friction_nm * s * d_angle;
+    energy_.load_j += parameters_.load_torque_nm * d_angle;
+    return true;
+  }
+
+  /// One stick-slip sample with its events (hybrid_zoh.hpp); the current-limited one branches off.
   DCSERVO_NOINLINE void hybrid_step(Scalar v) noexcept {
     if (has_current_limit_) {
       hybrid_step_limited(v);
       return;
     }
+    if (slide_sample(v)) return;
     events_.count = 0;
     FrictionMode mode = entry_mode();
-    if (mode != FrictionMode::stick && real_poles_) [[likely]] {
-      // The common sample: sliding throughout. With real poles ω̇ has at most one zero, so ω
-      // can reach 0 inside only if it ends at ≤ 0 or has a minimum (of s·ω) inside; otherwise the
-      // cached full-sample rows are the answer (locate_event makes the same test).
-      const ZohCoefficients<Scalar>& c = modes_[std::size_t(mode)];
-      const std::array<Scalar, 4> z{state_.velocity_rad_per_s, state_.current_a, v, Scalar(1)};
-      const Scalar w1 = dot(c.velocity, z);
-      const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
-      if (s * double(w1) > 0.0) {
-        const Scalar i1 = dot(c.current, z);
-        if (slide_stays(mode, double(z[0]), double(z[1]), double(v), double(w1), double(i1))) [[likely]] {
-          const Scalar d_angle = dot(c.angle, z);
-          state_.velocity_rad_per_s = w1;
-          state_.current_a = i1;
-          state_.angle_rad += d_angle;
-          energy_.electrical_j += v * dot(c.charge, z);
-          if (!balance_terms_) return;
-          energy_.resistive_j += quadratic(c.resistive, z);
-          if (c.has_friction) energy_.friction_j += quadratic(c.friction, z);
-          energy_.friction_j += parameters_.coulomb_friction_nm * Scalar(s) * d_angle;
-          energy_.load_j += parameters_.load_torque_nm * d_angle;
-          return;
-        }
-      }
-    }
     double left = zoh_period_s_, elapsed = 0.0;
     for (int e = 0;; ++e) {
       FrictionMode next = mode;
