@@ -154,8 +154,7 @@ void bind_controllers(py::module_& m) {
             p.rho = rho;
             p.self_tuning = {r, alpha, rho_min};
             p.estimator.rls = rls_parameters(forgetting, initial_estimate, initial_covariance, cov_max);
-            p.estimator.b_min = b_min;
-            p.estimator.b_max = b_max;
+            p.estimator.b_bounds = {b_min, b_max};
             require(check(p));
             return SlidingModeController<double>(p);
           }),
@@ -163,7 +162,7 @@ void bind_controllers(py::module_& m) {
           "r"_a = kSmc.self_tuning.increase_ratio, "alpha"_a = kSmc.self_tuning.reduction,
           "rho_min"_a = kSmc.self_tuning.rho_min, "forgetting"_a = kRls.forgetting,
           "initial_estimate"_a = kRls.initial_estimate, "initial_covariance"_a = kRls.initial_covariance,
-          "covariance_max"_a = py::none(), "b_min"_a = kSmc.estimator.b_min, "b_max"_a = kSmc.estimator.b_max)
+          "covariance_max"_a = py::none(), "b_min"_a = kSmc.estimator.b_bounds.b_min, "b_max"_a = kSmc.estimator.b_bounds.b_max)
       .def_property_readonly("mode",
                              [](const SlidingModeController<double>& s) {
                                return std::string(enum_text(s.parameters().mode));

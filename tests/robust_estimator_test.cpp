@@ -58,6 +58,41 @@ OpenLoopResult run_open_loop(double load_nm, double seconds, bool disk, std::uin
 
 }  // namespace
 
+// B̂'s bounds are the estimator's one pair (BBounds, b_min/b_max of
+// [controller.estimator]): with method robust, b_max below the true B clamps
+// B̂ itself, not only the law's copy; the same data without the bound find B.
+TEST(RobustEstimator, ProjectsBHatToTheEstimatorsBounds) {
+  const auto final_b = [](double b_max) {
+    EstimatorParameters<double> p;
+    p.method = EstimatorMethod::robust;
+    p.b_bounds.b_max = b_max;
+    Estimator<double> est(p);
+    EXPECT_EQ(est.robust().b_bounds().b_max, b_max);
+    MotorParameters<double> m;
+    DcMotor<double> motor(m, 10);
+    EncoderSensor<double> encoder;
+    GaussianNoise rng(21);
+    const double ts = 1e-3;
+    double v = 0.0, previous = 0.0;
+    int hold = 0;
+    for (int k = 0; k < 5000; ++k) {
+      est.update(encoder.sample(motor.state(), ts), previous, ts);
+      if (hold-- <= 0) {
+        v = 1.5 + 1.2 * (2.0 * rng.uniform() - 1.0);
+        hold = 20 + int(60 * rng.uniform());
+      }
+      motor.step(v, ts);
+      previous = v;
+    }
+    EXPECT_LE(est.b_for_control(), b_max);
+    return std::pair{est.estimate().b, m.first_order_b_rad_per_s2_per_v()};
+  };
+  const auto [free_b, b_true] = final_b(INFINITY);
+  EXPECT_NEAR(free_b, b_true, 0.05 * b_true);
+  const auto [clamped_b, unused] = final_b(50.0);
+  EXPECT_EQ(clamped_b, 50.0) << "B̂ itself is projected to b_max";
+}
+
 TEST(RobustEstimator, ConvergesOnEncoderDataWithoutLoad) {
   for (bool disk : {false, true}) {
     const auto r = run_open_loop<double>(0.0, 10.0, disk, 11);

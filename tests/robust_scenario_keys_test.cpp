@@ -53,8 +53,9 @@ TEST(RobustKeys, DefaultsAndValues) {
   EXPECT_EQ(r.robust.a_min, 1.0);
   EXPECT_EQ(r.robust.a_max, 500.0);
   EXPECT_EQ(r.robust.initial_estimate[2], 3.0);
-  EXPECT_EQ(r.b_min, 2.0);
-  EXPECT_EQ(robust_with_b_bounds(r).b_min, 2.0);  // the robust estimator projects to the same bounds
+  EXPECT_EQ(r.b_bounds.b_min, 2.0);
+  // the robust estimator projects to the same bounds (one pair, no copy)
+  EXPECT_EQ(Estimator<double>(r).robust().b_bounds().b_min, 2.0);
   EXPECT_FALSE(r.load_in_self_tuning);
   // the paper method keeps its defaults
   EXPECT_EQ(load(smc("")).controllers[0].smc()->estimator.method, EstimatorMethod::paper);

@@ -41,7 +41,7 @@ TEST(SlidingMode, BHatIsProjectedAboveBMin) {
   SlidingModeParameters<double> p;
   p.mode = SwitchingGainMode::fixed;
   p.estimator.rls.initial_estimate = {1.0, -5.0};  // a sign-wrong B̂
-  p.estimator.b_min = 2.0;
+  p.estimator.b_bounds.b_min = 2.0;
   SlidingModeController<double> smc(p);
   ControlInput<double> in;
   in.reference = {1.0, 0.0, 0.0};

@@ -14,7 +14,8 @@
 // Guard (both methods): a sample whose θ_m and ω_m are bit-identical to the
 // previous one while ω_m ≠ 0 is a held or stuck measurement (no sensor model
 // produces it) and is not used for an update.
-// Preconditions: those of the selected method; 0 < b_min ≤ b_max.
+// Preconditions: those of the selected method; 0 < b_min ≤ b_max (BBounds,
+// parameter_estimate.hpp: the one pair both methods' projections use).
 #pragma once
 
 #include <array>
@@ -40,8 +41,8 @@ struct EstimatorParameters {
   EstimatorMethod method = EstimatorMethod::paper;
   RlsParameters<Scalar> rls{};
   RobustEstimatorParameters<Scalar> robust{};
-  Scalar b_min = Scalar(1);
-  Scalar b_max = std::numeric_limits<Scalar>::infinity();
+  /// B̂'s bounds: the law's projection (both methods) and the robust estimator's own.
+  BBounds<Scalar> b_bounds{};
   /// robust only: D(k) = ω̇_d + Â ω_m + d̂ in the self-tuning rule (extension).
   bool load_in_self_tuning = true;
   /// robust only: d̂ as equivalent control in the law, v = (c e₂ + d̂ + ρ sgn σ)/B̂
@@ -58,10 +59,7 @@ constexpr auto fields(FieldsOf<EstimatorParameters<Scalar>>) noexcept {
             "Estimator: `paper` is Eqs. 5–15 as published; `robust` is docs/robust-estimation.md."),
       field("", &P::rls, "", r::real, "The paper's RLS.", "paper"),
       field("", &P::robust, "", r::real, "The robust estimator.", "robust"),
-      field("b_min", &P::b_min, "rad/(s²·V)", r::positive,
-            "B̂ used by the law is projected to ≥ b_min (robust: also B̂ itself)."),
-      field("b_max", &P::b_max, "rad/(s²·V)", r::positive_or_inf,
-            "B̂ used by the law is projected to ≤ b_max (robust: also B̂ itself)."),
+      field("", &P::b_bounds, "", r::real, "B̂'s bounds b_min, b_max (parameter_estimate.hpp)."),
       field("load_in_self_tuning", &P::load_in_self_tuning, "", r::real,
             "The self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "robust|smc-adaptive"),
       field("load_feedforward", &P::load_feedforward, "", r::real,
@@ -71,28 +69,13 @@ constexpr auto fields(FieldsOf<EstimatorParameters<Scalar>>) noexcept {
 }
 static_assert(lists_every_member<EstimatorParameters<double>>());
 
-template <typename Scalar>
-constexpr Violation relations(const EstimatorParameters<Scalar>& p) noexcept {
-  if (!(p.b_max >= p.b_min))
-    return {"b_max", double(p.b_max), {double(p.b_min), ranges::kInf, false, false}, "b_max must be ≥ b_min"};
-  return {};
-}
-
-/// The robust estimator projects B̂ to the estimator's [b_min, b_max] (one pair of bounds).
-template <typename Scalar>
-constexpr RobustEstimatorParameters<Scalar> robust_with_b_bounds(const EstimatorParameters<Scalar>& p) noexcept {
-  RobustEstimatorParameters<Scalar> out = p.robust;
-  out.b_min = p.b_min;
-  out.b_max = p.b_max;
-  return out;
-}
 
 template <typename Scalar>
 class Estimator {
  public:
   Estimator() = default;
   explicit Estimator(const EstimatorParameters<Scalar>& p) noexcept
-      : parameters_(p), rls_(p.rls), robust_(robust_with_b_bounds(p)) {
+      : parameters_(p), rls_(p.rls), robust_(p.robust, p.b_bounds) {
     assert(check(p).ok());
     reset();
   }
@@ -120,7 +103,7 @@ class Estimator {
     return parameters_.method == EstimatorMethod::paper ? rls_.estimate() : robust_.estimate();
   }
   [[nodiscard]] Scalar b_for_control() const noexcept {
-    return project_b(estimate().b, parameters_.b_min, parameters_.b_max);
+    return project_b(estimate().b, parameters_.b_bounds);
   }
   /// d̂ [rad/s²] (robust; 0 for paper).
   [[nodiscard]] Scalar load_estimate() const noexcept {

@@ -32,7 +32,7 @@
 // no allocation. Every tunable is in seconds, rad/s or a pure number; the
 // sample counts follow from the Ts passed in.
 // Preconditions: λ_f > 0, λ_f·Ts ≤ 1, λ_d·Ts ≤ 1, 0 < λ ≤ 1, P₀ > 0,
-// a_min ≤ a_max, 0 < b_min ≤ b_max, d_max ≥ 0, tr_max > 0, change_memory_s ≥ Ts,
+// a_min ≤ a_max, 0 < b_min ≤ b_max (the BBounds passed in), d_max ≥ 0, tr_max > 0, change_memory_s ≥ Ts,
 // change_holdoff_s ≥ 0, max_glitch_run_s ≥ 0, settle_time_constants ≥ 0,
 // 0 < restart_settle_level < 1 (c_f rises towards 1 and must reach it).
 #pragma once
@@ -65,7 +65,6 @@ struct RobustEstimatorParameters {
   std::array<Scalar, 3> initial_covariance{Scalar(100), Scalar(1e4), Scalar(1e4)};  // P₀ (diagonal prior)
   Scalar information_trace_max = Scalar(1e9);       // tr_max
   Scalar a_min = Scalar(0), a_max = Scalar(1e4);
-  Scalar b_min = Scalar(1), b_max = std::numeric_limits<Scalar>::infinity();
   Scalar d_max = Scalar(1e5);
   Scalar voltage_gate_v = Scalar(0.002);            // v_gate
   Scalar velocity_gate_rad_per_s = Scalar(0.05);    // ω_gate
@@ -130,8 +129,10 @@ class RobustEstimator {
   using Matrix = std::array<std::array<Scalar, 3>, 3>;
 
   RobustEstimator() noexcept { reset(); }
-  explicit RobustEstimator(const RobustEstimatorParameters<Scalar>& p) noexcept : p_(p) {
-    assert(check(p).ok());
+  /// B̂ is projected to `b` (the estimator's b_min, b_max; the default BBounds without one).
+  explicit RobustEstimator(const RobustEstimatorParameters<Scalar>& p, const BBounds<Scalar>& b = {}) noexcept
+      : p_(p), b_(b) {
+    assert(check(p).ok() && check(b).ok());
     reset();
   }
 
@@ -214,6 +215,8 @@ class RobustEstimator {
   [[nodiscard]] const Matrix& information() const noexcept { return core_.information(); }
   [[nodiscard]] const RobustEstimatorCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const RobustEstimatorParameters<Scalar>& parameters() const noexcept { return p_; }
+  /// The bounds B̂ is projected to.
+  [[nodiscard]] const BBounds<Scalar>& b_bounds() const noexcept { return b_; }
   [[nodiscard]] RobustPhase phase() const noexcept { return phase_; }
 
  private:
@@ -401,13 +404,15 @@ class RobustEstimator {
     if (observer_.observe(bank, theta[0], theta[1], screen_.last_angle())) guard_.observed(observer_.load());
   }
 
-  static robust::LeastSquaresSettings<Scalar> settings(const RobustEstimatorParameters<Scalar>& p) noexcept {
+  static robust::LeastSquaresSettings<Scalar> settings(const RobustEstimatorParameters<Scalar>& p,
+                                                        const BBounds<Scalar>& b) noexcept {
     return {p.initial_estimate, p.initial_covariance, p.forgetting, p.information_trace_max,
-            {p.a_min, p.b_min, -p.d_max}, {p.a_max, p.b_max, p.d_max}};
+            {p.a_min, b.b_min, -p.d_max}, {p.a_max, b.b_max, p.d_max}};
   }
 
   RobustEstimatorParameters<Scalar> p_{};
-  robust::DirectionalLeastSquares<Scalar> core_{settings(p_)};
+  BBounds<Scalar> b_{};
+  robust::DirectionalLeastSquares<Scalar> core_{settings(p_, b_)};
   robust::StateVariableFilterBank<Scalar> bank_{p_.filter_bandwidth_rad_per_s};
   robust::StateVariableFilterBank<Scalar> load_bank_{p_.load_filter_bandwidth_rad_per_s};
   robust::LoadHighPass<Scalar> high_pass_{};

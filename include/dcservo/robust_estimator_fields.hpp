@@ -1,7 +1,8 @@
 // dcservo/robust_estimator_fields.hpp — the keys of RobustEstimatorParameters
 // (robust_estimator.hpp; docs/robust-estimation.md), one entry per member, in
 // the form of parameter_fields.hpp. Â and B̂ start at θ̂(0) of `initial_estimate`;
-// B̂'s bounds are the estimator's b_min and b_max (estimator.hpp), so they are no key here.
+// B̂'s bounds are no member here: the constructor takes the estimator's BBounds
+// (b_min, b_max of [controller.estimator]; parameter_estimate.hpp).
 #pragma once
 
 #include "dcservo/parameter_fields.hpp"
@@ -27,8 +28,6 @@ constexpr auto fields(FieldsOf<RobustEstimatorParameters<Scalar>>) noexcept {
             "Bound on the trace of the information above the prior."),
       field("a_min", &P::a_min, "1/s", r::nonnegative, "Â is projected to ≥ a_min."),
       field("a_max", &P::a_max, "1/s", r::nonnegative, "Â is projected to ≤ a_max."),
-      internal(&P::b_min, "B̂ ≥ b_min of [controller.estimator]."),
-      internal(&P::b_max, "B̂ ≤ b_max of [controller.estimator]."),
       field("load_max_rad_per_s2", &P::d_max, "rad/s²", r::nonnegative, "|d̂| is projected to ≤ this."),
       field("voltage_gate_v", &P::voltage_gate_v, "V", r::nonnegative,
             "No update while |v_f| and |ω_f| are both below their gates."),
