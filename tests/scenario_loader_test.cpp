@@ -249,6 +249,28 @@ name = "lqr-default"
   EXPECT_NO_THROW(validate(sc));
 }
 
+// Checking is pure and the derived values are resolved once: a load solves the
+// Riccati equation once per LQR controller (not again in validate()), and
+// validate() solves nothing; resolve() after editing the weights gives the new K.
+TEST(ScenarioLoader, RiccatiIsSolvedOncePerLoad) {
+  const std::string text =
+      "[[controller]]\ntype = \"lqr\"\nname = \"a\"\n"
+      "[[controller]]\ntype = \"lqr\"\nname = \"b\"\nq = [400.0, 1.0]\n"
+      "[[controller]]\ntype = \"pid\"\n";
+  const std::uint64_t before = riccati_solves();
+  Scenario sc = load_scenario_string(text, "once.toml");
+  EXPECT_EQ(riccati_solves() - before, 2u) << "one solve per LQR controller per load";
+  EXPECT_NEAR(sc.controllers[0].lqr()->gains.gain[0], -std::sqrt(1000.0), 1e-6);  // k₁ = −√q₁
+  EXPECT_NEAR(sc.controllers[1].lqr()->gains.gain[0], -20.0, 1e-6);
+  const std::uint64_t loaded = riccati_solves();
+  validate(sc);
+  EXPECT_EQ(riccati_solves(), loaded) << "validate() checks, it solves nothing";
+  sc.controllers[1].lqr()->weights.q[0] = 900.0;
+  resolve(sc);
+  EXPECT_EQ(riccati_solves() - loaded, 2u);
+  EXPECT_NEAR(sc.controllers[1].lqr()->gains.gain[0], -30.0, 1e-6);
+}
+
 TEST(ScenarioLoader, PaperCasesLoad) {
   for (const char* id : {"1-1", "1-2", "2-1", "2-2"}) {
     const Scenario sc =

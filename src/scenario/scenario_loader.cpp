@@ -1,8 +1,11 @@
 // Scenario loading: toml++ parse, then one reader per section, each reading
 // its table through the field lists of the parameter structs (table_reader.hpp),
-// then the rules between keys (check_relations). Every failure is a
-// ConfigError naming file, line, key and the allowed values.
+// then the rules between keys (check_relations: pure, it derives nothing), then
+// the derived values (resolve_derived: each LQR's K from its weights and the
+// nominal plant, docs/model.md §8, one Riccati solve per LQR per load). Every
+// failure is a ConfigError naming file, line, key and the allowed values.
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -476,9 +479,10 @@ void check_stability(const Scenario& sc, const MotorParameters<double>& m, const
 
 /// Every rule between keys of a scenario, in one place: duration and Ts,
 /// the plant (every member in range, RK4 stability before and after each
-/// change), each controller's parameters (check(), LQR solvable) and the
-/// robust filters' λ·Ts ≤ 1.
-void check_relations(Scenario& sc, const Places& at, const Fail& fail) {
+/// change), each controller's parameters (check()) and the robust filters'
+/// λ·Ts ≤ 1. Pure: it reads the scenario and derives nothing (the LQR's K is
+/// resolve_derived's).
+void check_relations(const Scenario& sc, const Places& at, const Fail& fail) {
   if (sc.duration_s < sc.sample_time_s)
     fail(at.top, "duration_s", "shorter than one sample (sample_time_s = " + number_text(sc.sample_time_s) + ")");
   if (const Violation v = check(sc.motor); !v.ok()) fail(at.top, "plant", "plant." + std::string(v.key) + ": " + violation_text(v));
@@ -486,17 +490,10 @@ void check_relations(Scenario& sc, const Places& at, const Fail& fail) {
   for (const auto& change : sc.schedule)
     check_stability(sc, change.parameters, " after the change at " + number_text(change.at_s) + " s", at.top, fail);
   for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-    ControllerSpec& spec = sc.controllers[n];
+    const ControllerSpec& spec = sc.controllers[n];
     const TableReader* c = n < at.controllers.size() ? &at.controllers[n] : nullptr;
     const TableReader* e = n < at.estimators.size() ? &at.estimators[n] : nullptr;
-    if (LqrSpec* lqr = spec.lqr()) {
-      try {
-        lqr->gains = nominal_lqr(lqr->weights, sc.nominal, sc.source);
-      } catch (const ConfigError& err) {
-        fail(c, c && c->has("q") ? "q" : "r_weight", err.problem());
-      }
-      continue;
-    }
+    if (spec.lqr()) continue;  // its weights are in range (read); K is resolved, not checked
     if (const PidParameters<double>* pid = spec.pid()) {
       if (const Violation v = check(*pid); !v.ok()) fail(c, v.key, violation_text(v));
       continue;
@@ -518,6 +515,25 @@ void check_relations(Scenario& sc, const Places& at, const Fail& fail) {
       fail(e, "filter_bandwidth_rad_per_s",
            "λ_f·Ts = " + number_text(rb.filter_bandwidth_rad_per_s * ts) +
                " is too large (allowed: λ_f ≤ 1/sample_time_s = " + number_text(1.0 / ts) + ")");
+  }
+}
+
+// ---------------------------------------------------------------- derived values
+
+/// What the keys determine, computed once per load after check_relations: each
+/// LQR's K from its weights Q, R and the nominal plant sc.nominal (docs/model.md
+/// §8, one continuous Riccati solve each). A weight pair without a stabilising
+/// solution fails at the controller's q (or r_weight).
+void resolve_derived(Scenario& sc, const Places& at, const Fail& fail) {
+  for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+    LqrSpec* lqr = sc.controllers[n].lqr();
+    if (lqr == nullptr) continue;
+    const TableReader* c = n < at.controllers.size() ? &at.controllers[n] : nullptr;
+    try {
+      lqr->gains = nominal_lqr(lqr->weights, sc.nominal, sc.source);
+    } catch (const ConfigError& err) {
+      fail(c, c && c->has("q") ? "q" : "r_weight", err.problem());
+    }
   }
 }
 
@@ -561,17 +577,13 @@ Scenario parse(const toml::table& given_root, const std::string& file) {
   resolve_integrator(sc);
   if (auto_substeps) resolve_auto_substeps(sc);
   read_reference(top, sc);
-  read_controllers(top, root, sc, places);
-  for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
-    SlidingModeParameters<double>* smc = sc.controllers[n].smc();
-    if (smc == nullptr) continue;
-    places.estimators[n].read(smc->estimator, fields_of<EstimatorParameters<double>>(), {}, {}, kNothing,
-                              "smc-fixed|smc-adaptive");
-  }
-  check_relations(sc, places, [](const TableReader* r, std::string_view key, const std::string& problem) {
+  read_controllers(top, root, sc, places);  // [controller.estimator] too, read once with its controller
+  const Fail at_key = [](const TableReader* r, std::string_view key, const std::string& problem) {
     if (r == nullptr) throw ConfigError("", 0, 0, std::string(key), problem);
     r->fail(key, problem);
-  });
+  };
+  check_relations(sc, places, at_key);
+  resolve_derived(sc, places, at_key);
   return sc;
 }
 
@@ -599,8 +611,15 @@ ControllerKeys controller_keys(const ControllerSpec& spec) {
   return keys;
 }
 
+namespace {
+std::atomic<std::uint64_t> g_riccati_solves{0};
+}  // namespace
+
+std::uint64_t riccati_solves() noexcept { return g_riccati_solves.load(std::memory_order_relaxed); }
+
 LqrParameters<double> nominal_lqr(const LqrWeights<double>& w, const MotorParameters<double>& nominal,
                                   const std::string& source) {
+  g_riccati_solves.fetch_add(1, std::memory_order_relaxed);
   // A_n = (k_t k_m/R + b)/J written as (k_t k_m + b R)/(J R): for b = 0 the paper's k_t k_m/(J R) bit for bit.
   const double jn = nominal.inertia_kgm2, r = nominal.resistance_ohm;
   const double an = (nominal.torque_constant_nm_per_a * nominal.backemf_constant_v_s_per_rad +
@@ -654,9 +673,14 @@ void validate(const Scenario& s) {
   check_scenario_limits(s);  // scenario_limits.hpp: sizes, derived quantities, schedule, stability
   if (!(s.sample_time_s > 0)) throw ConfigError(s.source, 0, 0, "sample_time_s", "must be > 0");
   if (s.controllers.empty()) throw ConfigError(s.source, 0, 0, "controller", "no controller");
-  Scenario copy = s;
-  check_relations(copy, Places{}, [&](const TableReader*, std::string_view key, const std::string& problem) {
+  check_relations(s, Places{}, [&](const TableReader*, std::string_view key, const std::string& problem) {
     throw ConfigError(s.source, 0, 0, std::string(key), problem);
+  });
+}
+
+void resolve(Scenario& s) {
+  resolve_derived(s, Places{}, [&](const TableReader*, std::string_view key, const std::string& problem) {
+    throw ConfigError(s.source, 0, 0, "controller." + std::string(key), problem);
   });
 }
 

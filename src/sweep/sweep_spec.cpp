@@ -618,8 +618,7 @@ Scenario sweep_scenario(const Sweep& sw, std::uint64_t run) {
     Scenario sc = load_scenario_table(t, sw.scenario_source);
     // The design model is the base scenario's nominal plant, without the run's variation (docs/model.md §8).
     sc.nominal = sw.base.nominal;
-    for (ControllerSpec& c : sc.controllers)
-      if (LqrSpec* lqr = c.lqr()) lqr->gains = nominal_lqr(lqr->weights, sc.nominal, sc.source);
+    resolve(sc);  // K again, on that plant
     return sc;
   } catch (const ConfigError& e) {
     throw ConfigError(sw.source, 0, 0, "", run_label(sw, run, values) + " does not load: " + e.what());

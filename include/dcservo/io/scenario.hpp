@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -240,8 +241,19 @@ inline constexpr int kMaxExtendsDepth = 8;
                                             ExtendsPolicy extends = ExtendsPolicy::resolve);
 
 /// Re-validates everything a scenario's run depends on (after programmatic
-/// edits such as the paper command's sensor profile). Throws ConfigError.
+/// edits such as the paper command's sensor profile). Pure: it checks and
+/// derives nothing (no Riccati solve). Throws ConfigError.
 void validate(const Scenario& s);
+
+/// Derives what the keys determine, as a load does once: each LQR's K from its
+/// weights and s.nominal (nominal_lqr, docs/model.md §8). Call it after editing
+/// LQR weights or the nominal plant. Throws ConfigError if a Riccati equation
+/// has no stabilising solution.
+void resolve(Scenario& s);
+
+/// Continuous Riccati solves by nominal_lqr in this process (a counter for
+/// tests: a load solves once per LQR controller).
+[[nodiscard]] std::uint64_t riccati_solves() noexcept;
 
 /// LQR gain for the paper's error model with the nominal plant `nominal`
 /// (docs/model.md §8: A_n, B_n of Eq. 4 from it). Throws ConfigError if the
