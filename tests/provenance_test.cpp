@@ -79,12 +79,48 @@ TEST(Provenance, ResolvedScenarioHasEverySchemaKeyWithTheValueThatRan) {
   EXPECT_EQ(smc["estimator"]["method"], "robust");
   EXPECT_EQ(smc["estimator"]["directional_forgetting"], sc.controllers[1].smc()->estimator.robust.forgetting);
   EXPECT_EQ(smc["estimator"]["b_max"], "inf");
+  // The keys that apply by the field lists' selector words: the type's, and
+  // reaching_time_s only with reaching = "aware" (here "paper").
+  EXPECT_FALSE(smc.contains("reaching_time_s"));
   std::size_t applicable = 0;
   for (const auto& s : scenario_schema())
     if (s.section == "controller" && (s.applies_to.empty() || s.applies_to.find("smc-adaptive") != std::string_view::npos))
       ++applicable;
-  EXPECT_EQ(smc.size(), applicable + 1) << "every applicable controller key, plus the estimator";
+  EXPECT_EQ(smc.size(), applicable) << "every applicable controller key but reaching_time_s, plus the estimator";
+  // The robust method's keys, and none of the paper RLS's.
+  for (const auto& s : scenario_schema())
+    if (s.section == "controller.estimator") {
+      const bool robust_only = s.applies_to.find("method=robust") != std::string_view::npos;
+      const bool paper_only = s.applies_to.find("method=paper") != std::string_view::npos;
+      if (robust_only) EXPECT_TRUE(smc["estimator"].contains(std::string(s.key))) << s.key;
+      if (paper_only && s.key != "initial_estimate") EXPECT_FALSE(smc["estimator"].contains(std::string(s.key))) << s.key;
+    }
+  EXPECT_FALSE(smc["estimator"].contains("forgetting"));
+  EXPECT_FALSE(smc["estimator"].contains("covariance_max"));
   EXPECT_LE(smc["estimator"].size(), keys_in("controller.estimator"));
+}
+
+// The estimator's keys by its method, from the field lists' `method=` words
+// (not from doc text): the paper RLS lists its own keys and no robust one; an
+// SMC with reaching = "aware" lists reaching_time_s.
+TEST(Provenance, EstimatorKeysFollowTheMethod) {
+  const Scenario sc = load_scenario_string(
+      "[[controller]]\ntype = \"smc-adaptive\"\nreaching = \"aware\"\n[controller.estimator]\n"
+      "forgetting = [0.99, 0.99]\n[[controller]]\ntype = \"smc-fixed\"\n",
+      "method.toml");
+  const auto j = resolved_scenario_json(sc);
+  const auto& aware = j["controller"][0];
+  EXPECT_TRUE(aware.contains("reaching_time_s"));
+  const auto& est = aware["estimator"];
+  EXPECT_EQ(est["method"], "paper");
+  EXPECT_EQ(est["forgetting"], nlohmann::json::array({0.99, 0.99}));
+  EXPECT_TRUE(est.contains("covariance_max"));
+  EXPECT_TRUE(est.contains("b_min"));
+  for (const char* robust_key : {"directional_forgetting", "filter_bandwidth_rad_per_s", "load_in_self_tuning",
+                                 "load_feedforward", "prior_covariance"})
+    EXPECT_FALSE(est.contains(robust_key)) << robust_key;
+  EXPECT_FALSE(j["controller"][1].contains("reaching_time_s"));
+  EXPECT_FALSE(j["controller"][1]["estimator"].contains("load_in_self_tuning"));
 }
 
 TEST(Provenance, IntegratorThatRan) {

@@ -124,7 +124,7 @@ std::vector<std::string> other_values(const KeySpec& s) {
 std::string scenario_for(const KeySpec& s, const std::string& line) {
   const std::string_view a = s.applies_to, sec = s.section;
   std::string type = first_of(a, {"pid", "lqr", "smc-fixed", "smc-adaptive"}, "smc-adaptive");
-  const std::string method = first_of(a, {"paper", "robust"}, "paper");
+  const std::string method = first_of(a, {"method=paper", "method=robust"}, "method=paper").substr(7);
   const std::string model = first_of(a, {"encoder"}, "ideal");
   const std::string shape = first_of(a, {"ramp", "sine", "step"}, "ramp");
   const std::string kind = first_of(a, {"nan", "inf", "-inf", "stuck", "glitch"}, "nan");

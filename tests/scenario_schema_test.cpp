@@ -48,6 +48,47 @@ TEST(ScenarioSchema, EmptyFileLoadsTheCoreDefaults) {
   EXPECT_DOUBLE_EQ(r.angle_rad, paper_ramp<double>().evaluate(2.0).angle_rad);
 }
 
+// `applies` words are selector values, never doc text: every `key=word` names an
+// enum key of its section or an enclosing one and one of that key's choices,
+// every bare word is a choice of one of them; the estimator's method-specific
+// keys name their method explicitly, and those words are exactly the methods.
+TEST(ScenarioSchema, AppliesWordsAreTheSelectorsValues) {
+  const auto selectors_over = [](std::string_view section) {
+    std::vector<const KeySpec*> out;
+    for (const KeySpec& k : scenario_schema())
+      if (k.kind == ValueKind::string && !k.choices.empty() &&
+          (k.section == section || (section.starts_with(k.section) && (k.section.empty() || section[k.section.size()] == '.'))))
+        out.push_back(&k);
+    return out;
+  };
+  std::set<std::string> method_words;
+  for (const KeySpec& s : scenario_schema()) {
+    const std::string id = std::string(s.section) + "." + std::string(s.key) + " (" + std::string(s.applies_to) + ")";
+    if (s.applies_to.empty()) continue;
+    const auto selectors = selectors_over(s.section);
+    for_each_word(s.applies_to, [&](std::string_view w) {
+      const auto eq = w.find('=');
+      bool valid = false;
+      for (const KeySpec* k : selectors)
+        valid = valid || (eq == std::string_view::npos ? in_bar_list(k->choices, w)
+                                                        : k->key == w.substr(0, eq) && in_bar_list(k->choices, w.substr(eq + 1)));
+      EXPECT_TRUE(valid) << id << ": '" << w << "' is no value of a selector here";
+      if (s.section == "controller.estimator" && eq != std::string_view::npos && w.substr(0, eq) == "method")
+        method_words.insert(std::string(w.substr(eq + 1)));
+      if (s.section == "controller.estimator")
+        EXPECT_FALSE(w == "paper" || w == "robust") << id << ": a method word without its selector (method=" << w << ")";
+    });
+  }
+  std::set<std::string> methods;
+  for (const auto& e : enum_table(EnumTag<EstimatorMethod>{})) methods.insert(std::string(e.text));
+  EXPECT_EQ(method_words, methods);
+  // The selector decides, not the word alone: "paper" is also a reaching mode, so
+  // the paper RLS's keys are read under reaching = "aware".
+  EXPECT_NO_THROW((void)load_scenario_string("[[controller]]\ntype = \"smc-adaptive\"\nreaching = \"aware\"\n"
+                                             "[controller.estimator]\nforgetting = [0.99, 0.99]\n",
+                                             "aware.toml"));
+}
+
 // Invariants of the table itself.
 TEST(ScenarioSchema, EveryKeyIsWellFormed) {
   std::set<std::string> seen;

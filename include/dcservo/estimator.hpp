@@ -57,14 +57,14 @@ constexpr auto fields(FieldsOf<EstimatorParameters<Scalar>>) noexcept {
   return std::tuple{
       field("method", &P::method, "", r::real,
             "Estimator: `paper` is Eqs. 5–15 as published; `robust` is docs/robust-estimation.md."),
-      field("", &P::rls, "", r::real, "The paper's RLS.", "paper"),
-      field("", &P::robust, "", r::real, "The robust estimator.", "robust"),
+      field("", &P::rls, "", r::real, "The paper's RLS.", "method=paper"),
+      field("", &P::robust, "", r::real, "The robust estimator.", "method=robust"),
       field("", &P::b_bounds, "", r::real, "B̂'s bounds b_min, b_max (parameter_estimate.hpp)."),
       field("load_in_self_tuning", &P::load_in_self_tuning, "", r::real,
-            "The self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "robust|smc-adaptive"),
+            "The self-tuning rule uses D = ω̇_d + Â ω_m + d̂ (extension of Eq. 31).", "method=robust|smc-adaptive"),
       field("load_feedforward", &P::load_feedforward, "", r::real,
             "d̂ as equivalent control, v = (c e₂ + d̂ + ρ sgn σ)/B̂ (extension of Eq. 30); D then leaves d̂ out.",
-            "robust"),
+            "method=robust"),
   };
 }
 static_assert(lists_every_member<EstimatorParameters<double>>());

@@ -3,8 +3,10 @@
 // Each parameter struct S lists its members once, in `fields(FieldsOf<S>)`
 // (found by argument-dependent lookup next to S): for every member its key,
 // member pointer, unit, allowed range with open or closed ends, one-line
-// meaning and where it applies (words of the section's selectors, e.g. an
-// estimator method, a sensor model). The default of a key is the member's
+// meaning and where it applies (words of the section's selectors: a bare word
+// names a value of the selector whose choices hold it, e.g. a controller type;
+// `key=word` names the selector explicitly, e.g. `method=robust`, where a word
+// is a value of more than one selector). The default of a key is the member's
 // initialiser, read from S{}. A member that is not a key (set by the edge or
 // derived) is listed with an empty key, so that it is still converted.
 // From that list follow, with no second list anywhere:
@@ -99,7 +101,7 @@ struct Field {
   std::string_view unit{};
   Range range = ranges::real;
   std::string_view meaning{};
-  std::string_view applies{};  // '|'-separated selector words; empty: everywhere
+  std::string_view applies{};  // '|'-separated selector words (bare, or key=word); empty: everywhere
   int first = 0;
   int count = 0;
 };

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <type_traits>
+#include <vector>
 
 #include <toml++/toml.h>
 
@@ -74,40 +76,57 @@ std::string_view leaf(std::string_view section) {
   return dot == std::string_view::npos ? section : section.substr(dot + 1);
 }
 
-json section_json(const toml::table* t, std::string_view section, const std::string& controller_type) {
+/// A selector of the tables being written: an enum key, its choices and the value that ran.
+struct Selector {
+  std::string_view key, choices;
+  std::string value;
+};
+
+/// Whether a key's `applies` words hold for the selectors (the loader's rule, selector_words).
+bool applies_under(std::string_view applies, const std::vector<Selector>& selectors) {
+  for (const Selector& s : selectors) {
+    const std::string words = selector_words(applies, s.key, s.choices);
+    if (!words.empty() && !in_bar_list(words, s.value)) return false;
+  }
+  return true;
+}
+
+/// The keys of `section` as they ran. With `selectors` (the controllers and their
+/// sub-tables), only the keys that apply there, by the field lists' `applies`
+/// words: a controller's type, an estimator's method, a reaching mode. The
+/// other sections list every key.
+json section_json(const toml::table* t, std::string_view section, const std::vector<Selector>* selectors) {
   json j = json::object();
-  std::string method;
+  std::vector<Selector> mine;
+  if (selectors) {
+    mine = *selectors;
+    for (const auto& s : scenario_schema())
+      if (s.section == section && s.kind == ValueKind::string && !s.choices.empty()) {
+        const toml::node* n = t ? t->get(s.key) : nullptr;
+        const auto written = n ? n->value<std::string>() : std::nullopt;
+        mine.push_back({s.key, s.choices, written ? *written : std::string(s.default_text)});
+      }
+  }
   for (const auto& s : scenario_schema()) {
     if (s.section != section) continue;
-    if (!controller_type.empty() && !s.applies_to.empty() && !in_bar_list(s.applies_to, controller_type)) continue;
+    if (selectors && !applies_under(s.applies_to, mine)) continue;
     const toml::node* n = t ? t->get(s.key) : nullptr;
     j[std::string(s.key)] = n ? node_json(*n) : default_json(s);
-  }
-  // An estimator key documented "paper: …" / "robust: …" applies to that method only.
-  if (j.contains("method") && j["method"].is_string()) {
-    method = j["method"].get<std::string>();
-    for (const auto& s : scenario_schema())
-      if (s.section == section && ((s.doc.starts_with("paper:") && method != "paper") ||
-                                   (s.doc.starts_with("robust:") && method != "robust")))
-        j.erase(std::string(s.key));
   }
   for (std::string_view child : children(section)) {
     const std::string key(leaf(child));
     const toml::node* n = t ? t->get(key) : nullptr;
+    const bool controllers = child == "controller";
     if (is_table_array(child)) {
       json arr = json::array();
+      const std::vector<Selector> none;
       if (n && n->as_array())
         for (const auto& x : *n->as_array())
-          if (const auto* sub = x.as_table()) {
-            const std::string type = child == "controller" && sub->get_as<std::string>("type")
-                                         ? sub->get_as<std::string>("type")->get()
-                                         : controller_type;
-            arr.push_back(section_json(sub, child, type));
-          }
+          if (const auto* sub = x.as_table()) arr.push_back(section_json(sub, child, controllers ? &none : selectors));
       j[key] = arr;
     } else {
-      json sub = section_json(n ? n->as_table() : nullptr, child, controller_type);
-      if (!sub.empty()) j[key] = sub;
+      json sub = section_json(n ? n->as_table() : nullptr, child, selectors ? &mine : nullptr);
+      if (!sub.empty()) j[key] = sub;  // none applies (a PID's estimator): not written
     }
   }
   return j;
@@ -157,7 +176,7 @@ json resolved_scenario_json(const Scenario& s) {
   } catch (const toml::parse_error&) {
     // A Scenario built in code has no text: every key at its default.
   }
-  json j = section_json(&root, "", "");
+  json j = section_json(&root, "", nullptr);
   j["name"] = utf8_text(s.name);
   // [plant] keys the file does not write hold the preset's (or the datasheet's)
   // value, which is not the schema's default; a table not written is no part of the scenario.

@@ -37,19 +37,18 @@ inline std::string violation_text(const Violation& v) {
 
 /// A selector of the tables being read: an enum member and its current text.
 struct Selector {
+  std::string key;      // "type", "method", ... ("" for a member that is no key)
   std::string label;    // "controller type", "estimator method", ...
   std::string choices;  // "a|b|c"
   std::string value;
 };
 
-/// Why `applies` words do not hold for the selectors ("" when they do).
+/// Why `applies` words do not hold for the selectors ("" when they do): the
+/// words of each selector (selector_words, scenario_schema.hpp) must name its value.
 inline std::string not_applying(std::string_view applies, const std::vector<Selector>& selectors) {
   if (applies.empty()) return {};
   for (const Selector& s : selectors) {
-    std::string mine;
-    for_each_word(applies, [&](std::string_view w) {
-      if (in_bar_list(s.choices, w) && !in_bar_list(mine, w)) (mine += mine.empty() ? "" : "|") += w;
-    });
+    const std::string mine = selector_words(applies, s.key, s.choices);
     if (!mine.empty() && !in_bar_list(mine, s.value))
       return "does not apply to " + s.label + " '" + s.value + "' (applies to: " + bar_list(mine) + ")";
   }
@@ -196,7 +195,7 @@ class TableReader {
         const std::string what = v.key.empty()        ? std::string("switching gain")
                                  : last_part().empty() ? std::string(v.key)
                                                        : last_part() + " " + std::string(v.key);
-        out.push_back({what, choices_of<M>(), std::string(enum_text(m))});
+        out.push_back({std::string(v.key), what, choices_of<M>(), std::string(enum_text(m))});
       }
     }, [](auto&&...) {});
     return out;

@@ -32,7 +32,7 @@ struct KeySpec {
   double default_second = 0.0;      // pair second element
   std::string_view default_text{};  // strings; "" with required=true means no default
   bool required = false;
-  std::string_view applies_to{};    // '|'-separated selector words; empty: all
+  std::string_view applies_to{};    // '|'-separated selector words (bare, or key=word); empty: all
   std::string_view doc{};
   std::string_view unit{};
 };
@@ -59,6 +59,26 @@ void for_each_word(std::string_view list, F&& f) {
   bool found = false;
   for_each_word(list, [&](std::string_view w) { found = found || w == word; });
   return found;
+}
+/// The words of an `applies` list that name values of one selector (the enum
+/// key `key` of a section, with `choices`): each `key=word` (an explicit
+/// selector, e.g. `method=robust` for an estimator method) and each bare word
+/// among the choices (e.g. a controller type), as "a|b"; "" when none does, and
+/// then the selector does not restrict the key.
+[[nodiscard]] inline std::string selector_words(std::string_view applies, std::string_view key,
+                                                std::string_view choices) {
+  std::string out;
+  for_each_word(applies, [&](std::string_view w) {
+    const auto eq = w.find('=');
+    if (eq != std::string_view::npos) {
+      if (w.substr(0, eq) != key) return;
+      w = w.substr(eq + 1);
+    } else if (!in_bar_list(choices, w)) {
+      return;
+    }
+    if (!in_bar_list(out, w)) (out += out.empty() ? "" : "|") += w;
+  });
+  return out;
 }
 [[nodiscard]] std::string default_as_text(const KeySpec& spec);
 /// Interns text for the table's string_views (the edge, at start-up).

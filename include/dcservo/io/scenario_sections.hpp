@@ -8,8 +8,9 @@
 // A field whose member is itself described adds that struct's keys to the same
 // table when its key is empty, or opens the sub-table of that name
 // ([controller.estimator]). `applies` words are the choices of the section's
-// enum keys (its selectors): a key applies when, for every selector its words
-// name, the selector's value is among them.
+// enum keys (its selectors), bare or as `key=word` (selector_words,
+// scenario_schema.hpp): a key applies when, for every selector its words name,
+// the selector's value is among them. The loader and provenance use that one rule.
 #pragma once
 
 #include <algorithm>
@@ -177,7 +178,7 @@ struct KeyView {
 
 /// The words of a nested field's `applies` joined with its enclosing field's.
 /// Words of another selector add a condition (an SMC's estimator key that
-/// needs method "robust": "smc-fixed|smc-adaptive|robust"); words the outer
+/// needs method "robust": "smc-fixed|smc-adaptive|method=robust"); words the outer
 /// list already has narrow it (the SMC's `rho`, "smc-fixed" inside
 /// "smc-fixed|smc-adaptive", applies to smc-fixed only).
 inline std::string join_applies(const std::string& outer, std::string_view inner) {
