@@ -129,9 +129,8 @@ class RobustEstimator {
   using Matrix = std::array<std::array<Scalar, 3>, 3>;
 
   RobustEstimator() noexcept { reset(); }
-  /// B̂ is projected to `b` (the estimator's b_min, b_max; the default BBounds without one).
   explicit RobustEstimator(const RobustEstimatorParameters<Scalar>& p, const BBounds<Scalar>& b = {}) noexcept
-      : p_(p), b_(b) {
+      : p_(p), b_(b) {  // B̂ is projected to b: the estimator's b_min, b_max
     assert(check(p).ok() && check(b).ok());
     reset();
   }
@@ -215,8 +214,7 @@ class RobustEstimator {
   [[nodiscard]] const Matrix& information() const noexcept { return core_.information(); }
   [[nodiscard]] const RobustEstimatorCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const RobustEstimatorParameters<Scalar>& parameters() const noexcept { return p_; }
-  /// The bounds B̂ is projected to.
-  [[nodiscard]] const BBounds<Scalar>& b_bounds() const noexcept { return b_; }
+  [[nodiscard]] const BBounds<Scalar>& b_bounds() const noexcept { return b_; }  // B̂'s projection
   [[nodiscard]] RobustPhase phase() const noexcept { return phase_; }
 
  private:
@@ -404,15 +402,14 @@ class RobustEstimator {
     if (observer_.observe(bank, theta[0], theta[1], screen_.last_angle())) guard_.observed(observer_.load());
   }
 
-  static robust::LeastSquaresSettings<Scalar> settings(const RobustEstimatorParameters<Scalar>& p,
-                                                        const BBounds<Scalar>& b) noexcept {
-    return {p.initial_estimate, p.initial_covariance, p.forgetting, p.information_trace_max,
-            {p.a_min, b.b_min, -p.d_max}, {p.a_max, b.b_max, p.d_max}};
+  robust::LeastSquaresSettings<Scalar> settings() const noexcept {  // from p_ and b_, declared before core_
+    return {p_.initial_estimate, p_.initial_covariance, p_.forgetting, p_.information_trace_max,
+            {p_.a_min, b_.b_min, -p_.d_max}, {p_.a_max, b_.b_max, p_.d_max}};
   }
 
   RobustEstimatorParameters<Scalar> p_{};
   BBounds<Scalar> b_{};
-  robust::DirectionalLeastSquares<Scalar> core_{settings(p_, b_)};
+  robust::DirectionalLeastSquares<Scalar> core_{settings()};
   robust::StateVariableFilterBank<Scalar> bank_{p_.filter_bandwidth_rad_per_s};
   robust::StateVariableFilterBank<Scalar> load_bank_{p_.load_filter_bandwidth_rad_per_s};
   robust::LoadHighPass<Scalar> high_pass_{};
