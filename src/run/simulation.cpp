@@ -89,9 +89,11 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, const Sam
   MoveFiguresAccumulator moves(result.moves, sc.settling_band_fraction, settings.nominal_resistance_ohm,
                                settings.nominal_backemf_v_s_per_rad);
   if (poll && !loop.done()) poll();
-  result.figures = loop.run([&](const SampleRecord<Scalar>& r) {
+  const bool has_moves = !result.moves.empty();
+  // Inlined into the loop: a call per sample cost more than the checks it makes.
+  result.figures = loop.run([&](const SampleRecord<Scalar>& r) __attribute__((always_inline)) {
     if (sink) sink(signal_values(r));
-    moves.add(r, settings.sample_time_s);
+    if (has_moves) moves.add(r, settings.sample_time_s);
     const Divergence d = divergence(r, loop.motor().state());
     if (d != Divergence::none && !result.diverged_at_s) result.diverged_at_s = double(r.time_s);
     if (d == Divergence::non_finite) return false;

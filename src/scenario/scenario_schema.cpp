@@ -28,7 +28,7 @@ struct Builder {
   void add(std::string_view section, const KeyView& v, const M& value, bool required, bool unchanged) {
     if (v.count < 0) return;  // internal member
     KeySpec s = key_spec(section, v, value);
-    s.applies_to = keep_text(v.applies);
+    s.applies_to = keep_text(std::string(v.applies));
     s.required = required;
     if (unchanged) s.default_text = "(unchanged)";
     rows.push_back(s);

@@ -48,9 +48,9 @@ struct Selector {
 inline std::string not_applying(std::string_view applies, const std::vector<Selector>& selectors) {
   if (applies.empty()) return {};
   for (const Selector& s : selectors) {
-    const std::string mine = selector_words(applies, s.key, s.choices);
-    if (!mine.empty() && !in_bar_list(mine, s.value))
-      return "does not apply to " + s.label + " '" + s.value + "' (applies to: " + bar_list(mine) + ")";
+    if (selector_allows(applies, s.key, s.choices, s.value)) continue;
+    return "does not apply to " + s.label + " '" + s.value + "' (applies to: " +
+           bar_list(selector_words(applies, s.key, s.choices)) + ")";
   }
   return {};
 }
@@ -204,20 +204,16 @@ class TableReader {
   template <typename Obj, typename Tuple>
   void check_known(Obj& obj, const Tuple& fields, const std::vector<std::string_view>& arrays,
                    const std::string& applies) {
-    std::vector<std::string> known;
+    std::vector<std::string_view> known;  // the field lists' names: static text
     walk_fields(obj, fields, applies, [&](const KeyView& v, auto&) {
-      if (!v.key.empty() && std::find(known.begin(), known.end(), v.key) == known.end()) known.emplace_back(v.key);
-    }, [&](std::string_view name, auto&, const std::string&) { known.emplace_back(name); });
-    for (auto a : arrays) known.emplace_back(a);
+      if (!v.key.empty() && std::find(known.begin(), known.end(), v.key) == known.end()) known.push_back(v.key);
+    }, [&](std::string_view name, auto&, const std::string&) { known.push_back(name); });
+    for (auto a : arrays) known.push_back(a);
     for (auto&& [k, node] : table_) {
       if (std::find(known.begin(), known.end(), k.str()) != known.end()) continue;
       std::string list;
-      std::vector<std::string_view> names;
-      for (const auto& name : known) {
-        list += (list.empty() ? "" : ", ") + name;
-        names.push_back(name);
-      }
-      fail_at(k.source(), k.str(), "unknown key" + did_you_mean(k.str(), names) + " (known here: " + list + ")");
+      for (const auto name : known) (list += list.empty() ? "" : ", ") += name;
+      fail_at(k.source(), k.str(), "unknown key" + did_you_mean(k.str(), known) + " (known here: " + list + ")");
     }
   }
 

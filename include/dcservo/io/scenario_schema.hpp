@@ -65,20 +65,34 @@ void for_each_word(std::string_view list, F&& f) {
 /// selector, e.g. `method=robust` for an estimator method) and each bare word
 /// among the choices (e.g. a controller type), as "a|b"; "" when none does, and
 /// then the selector does not restrict the key.
+/// The value one word of an `applies` list names for that selector: the text
+/// after `key=`, or a bare word among the choices; "" when it names another.
+[[nodiscard]] inline std::string_view selector_word(std::string_view w, std::string_view key,
+                                                    std::string_view choices) {
+  const auto eq = w.find('=');
+  if (eq != std::string_view::npos) return w.substr(0, eq) == key ? w.substr(eq + 1) : std::string_view{};
+  return in_bar_list(choices, w) ? w : std::string_view{};
+}
 [[nodiscard]] inline std::string selector_words(std::string_view applies, std::string_view key,
                                                 std::string_view choices) {
   std::string out;
   for_each_word(applies, [&](std::string_view w) {
-    const auto eq = w.find('=');
-    if (eq != std::string_view::npos) {
-      if (w.substr(0, eq) != key) return;
-      w = w.substr(eq + 1);
-    } else if (!in_bar_list(choices, w)) {
-      return;
-    }
-    if (!in_bar_list(out, w)) (out += out.empty() ? "" : "|") += w;
+    const std::string_view value = selector_word(w, key, choices);
+    if (!value.empty() && !in_bar_list(out, value)) (out += out.empty() ? "" : "|") += value;
   });
   return out;
+}
+/// True when `value` is allowed for that selector: no word names the selector,
+/// or one names `value` (selector_words without building the list).
+[[nodiscard]] inline bool selector_allows(std::string_view applies, std::string_view key, std::string_view choices,
+                                          std::string_view value) {
+  bool named = false, allowed = false;
+  for_each_word(applies, [&](std::string_view w) {
+    const std::string_view v = selector_word(w, key, choices);
+    named = named || !v.empty();
+    allowed = allowed || (!v.empty() && v == value);
+  });
+  return !named || allowed;
 }
 [[nodiscard]] std::string default_as_text(const KeySpec& spec);
 /// Interns text for the table's string_views (the edge, at start-up).

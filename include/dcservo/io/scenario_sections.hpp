@@ -171,7 +171,7 @@ struct KeyView {
   std::string_view unit;
   std::string_view meaning;
   Range range;
-  std::string applies;
+  std::string_view applies;  // valid during the walk's call only
   int first = 0;
   int count = 0;  // −1: an internal member (no key)
 };
@@ -204,7 +204,8 @@ void walk_fields(Obj& obj, const Tuple& list, const std::string& applies, OnKey&
         auto one = [&](const auto& fd) {
           using M = typename std::decay_t<decltype(fd)>::Member;
           auto& member = obj.*fd.member;
-          const std::string a = join_applies(applies, fd.applies);
+          std::string joined;  // allocated only where the field narrows or adds a condition
+          const std::string& a = fd.applies.empty() ? applies : (joined = join_applies(applies, fd.applies));
           if constexpr (Described<M>) {
             if (fd.key.empty())
               walk_fields(member, fields_of<M>(), a, on_key, on_table);
