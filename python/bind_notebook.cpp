@@ -83,21 +83,26 @@ void bind_notebook(py::module_& m) {
       "summaries"_a, "format"_a = "text", "css_class"_a = "",
       "The run table of `dcservo run` (figures_table.hpp) from controller summaries ({name, type, ...figures}).");
 
+  const auto step_controller_update = [](StepController& c, const Measurement<double>& meas,
+                                         const ReferenceSample<double>& ref, double previous_voltage_v,
+                                         double sample_time_s, double voltage_limit_v) {
+    if (!(voltage_limit_v > 0.0)) bad("voltage_limit_v = " + num(voltage_limit_v) + " (allowed: number in (0, inf])");
+    return c.controller.update(ControlInput<double>{meas, ref, previous_voltage_v, sample_time_s, voltage_limit_v});
+  };
   py::class_<StepController>(m, "Controller",
                              "A PID or LQR of the scenario schema, stepped one sample at a time. Build it with "
                              "dcservo.controller(), which gives a SlidingModeController for the smc-* types.")
-      .def("update",
-           [](StepController& c, const Measurement<double>& meas, const ReferenceSample<double>& ref,
-              double previous_voltage_v, double sample_time_s, double voltage_limit_v) {
-             if (!(voltage_limit_v > 0.0)) bad("voltage_limit_v = " + num(voltage_limit_v) + " (allowed: number in (0, inf])");
-             return c.controller.update(
-                 ControlInput<double>{meas, ref, previous_voltage_v, sample_time_s, voltage_limit_v});
-           },
-           "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3,
-           "voltage_limit_v"_a = std::numeric_limits<double>::infinity(),
+      .def("update", step_controller_update, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0,
+           "sample_time_s"_a = 1e-3, "voltage_limit_v"_a = std::numeric_limits<double>::infinity(),
            "One sample k: v_cmd(k) [V] from θ_m [rad], ω_m [rad/s], the reference at t_k, the voltage v(k−1) [V] "
            "applied over the last period, Ts [s] and the voltage limit V_max in force (+inf: none; PID's "
            "anti-windup reads it), as the core classes' update. Clamp the result yourself (limit_voltage).")
+      .def("step", step_controller_update, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0,
+           "sample_time_s"_a = 1e-3, "voltage_limit_v"_a = std::numeric_limits<double>::infinity(), "Same as update.")
+      .def_property_readonly("e1", [](const StepController& c) { return c.controller.signals().angle_error_rad; },
+                             "e₁ = θ_d − θ_m [rad] of the last update")
+      .def_property_readonly("e2", [](const StepController& c) { return c.controller.signals().velocity_error_rad_per_s; },
+                             "e₂ = ω_d − ω_m [rad/s] of the last update")
       .def("reset", [](StepController& c) { c.controller.reset(); }, "Back to the initial state.")
       .def("signals", [](const StepController& c) { return signals_dict(c.controller.signals()); },
            "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho [rad/s²], a_hat_per_s [1/s], "

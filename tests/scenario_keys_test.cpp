@@ -47,7 +47,7 @@ void collect(Values& out, const std::string& section, const Obj& obj, const Tupl
     } else if constexpr (std::is_arithmetic_v<M> || std::is_enum_v<M>) {
       x.push_back(double(m));
     }
-    out[section + "." + std::string(v.key) + " (" + v.applies + ")"] = x;
+    out[section + "." + std::string(v.key) + " (" + std::string(v.applies) + ")"] = x;
   }, [&](std::string_view name, const auto& sub, const std::string&) {
     collect(out, section + "." + std::string(name), sub, fields_of<std::decay_t<decltype(sub)>>());
   });

@@ -221,6 +221,12 @@ def test_pid_anti_windup_takes_the_limit_per_update():
     assert held.update(m, r, voltage_limit_v=5.0) < free.update(m, r)  # the held integral stayed at 0
     with pytest.raises(ValueError, match="voltage_limit_v"):
         held.update(m, r, voltage_limit_v=float("nan"))
+    # Every controller has step (update's alias), e1 and e2 (docs/python.md)
+    for make in (lambda: dcservo.controller(type="pid", ki=3.0), lambda: dcservo.controller(type="lqr")):
+        a, b = make(), make()
+        for _ in range(5):
+            assert a.step(m, r, voltage_limit_v=5.0) == b.update(m, r, voltage_limit_v=5.0)
+        assert (a.e1, a.e2) == (a.signals()["e1_rad"], a.signals()["e2_rad_per_s"]) and a.e1 == 2.0
 
 
 def test_dc_motor_current_limit_holds_the_current_and_refuses_a_bad_limit():
