@@ -106,7 +106,7 @@ void bind_notebook(py::module_& m) {
       .def("reset", [](StepController& c) { c.controller.reset(); }, "Back to the initial state.")
       .def("signals", [](const StepController& c) { return signals_dict(c.controller.signals()); },
            "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho [rad/s²], a_hat_per_s [1/s], "
-           "b_hat [rad/s² per V]} (NaN: not defined for this controller).")
+           "b_hat [rad/s² per V], d_hat_rad_per_s2} (NaN: not defined for this controller).")
       .def_property_readonly("type", [](const StepController& c) { return std::string(io::to_string(c.spec.type())); },
                              "smc-fixed, smc-adaptive, pid or lqr")
       .def_property_readonly("name", [](const StepController& c) { return c.spec.name; })

@@ -381,7 +381,7 @@ class DcMotor {
         return;
       }
       if (hybrid_ok_) {
-        hybrid_step(voltage_v);
+        if (!slide_sample(voltage_v)) hybrid_step(voltage_v);
         return;
       }
     }
@@ -620,13 +620,19 @@ class DcMotor {
       auto escaped = [](double, double g) { return g > 0.0; };
       next = sigma > 0.0 ? FrictionMode::slide_positive : FrictionMode::slide_negative;
       // The breakaway in closed form: i(t_b) = i* with k_t i* − τ_load = σ τ_s, so
-      // t_b = ln((i₀ − i∞)/(i* − i∞))/(R/L); rounding can leave g(t_b) ≤ 0, so it steps on by tol/4.
+      // t_b = ln((i₀ − i∞)/(i* − i∞))/(R/L) (a ratio ≥ 1 by rounding: at once). Rounding can leave
+      // g(t_b) ≤ 0, so it steps on by tol/4; the instant is kept only where [t_b − tol, t_b] brackets
+      // the escape, else (a slow drift through i*, where the logarithm loses digits) the bracketed
+      // search decides. The end test above used the cached rows: if the closed form says the shaft
+      // is still held at h, it is (no event), as `value` sees it.
       const double i_star = (sigma * static_nm + double(parameters_.load_torque_nm)) /
                             double(parameters_.torque_constant_nm_per_a);
       const double ratio = (i_star - i_inf) / (i0 - i_inf);
-      double t = ratio > 0.0 && ratio <= 1.0 ? std::min(h, -std::log(ratio) / rate) : h;
+      double t = ratio >= 1.0 ? 0.0 : ratio > 0.0 ? std::min(h, -std::log(ratio) / rate) : h;
       for (int k = 0; k < 8 && !(value(t) > 0.0) && t < h; ++k) t = std::min(h, t + 0.25 * tol);
-      return value(t) > 0.0 ? t : bracketed_event(value, escaped, 0.0, h, tol);
+      const bool bracketed = value(t) > 0.0 && (t == 0.0 || !(value(std::max(0.0, t - tol)) > 0.0));
+      if (bracketed) return t;
+      return value(h) > 0.0 ? bracketed_event(value, escaped, 0.0, h, tol) : -1.0;
     }
     const double s = mode == FrictionMode::slide_positive ? 1.0 : -1.0;
     if (full && real_poles_) {
@@ -748,13 +754,13 @@ class DcMotor {
     return true;
   }
 
-  /// One stick-slip sample with its events (hybrid_zoh.hpp); the current-limited one branches off.
+  /// One stick-slip sample with its events (hybrid_zoh.hpp), after slide_sample declined it; the
+  /// current-limited one branches off.
   DCSERVO_NOINLINE void hybrid_step(Scalar v) noexcept {
     if (has_current_limit_) {
       hybrid_step_limited(v);
       return;
     }
-    if (slide_sample(v)) return;
     events_.count = 0;
     FrictionMode mode = entry_mode();
     double left = zoh_period_s_, elapsed = 0.0;

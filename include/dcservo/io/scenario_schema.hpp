@@ -60,11 +60,6 @@ void for_each_word(std::string_view list, F&& f) {
   for_each_word(list, [&](std::string_view w) { found = found || w == word; });
   return found;
 }
-/// The words of an `applies` list that name values of one selector (the enum
-/// key `key` of a section, with `choices`): each `key=word` (an explicit
-/// selector, e.g. `method=robust` for an estimator method) and each bare word
-/// among the choices (e.g. a controller type), as "a|b"; "" when none does, and
-/// then the selector does not restrict the key.
 /// The value one word of an `applies` list names for that selector: the text
 /// after `key=`, or a bare word among the choices; "" when it names another.
 [[nodiscard]] inline std::string_view selector_word(std::string_view w, std::string_view key,
@@ -73,6 +68,11 @@ void for_each_word(std::string_view list, F&& f) {
   if (eq != std::string_view::npos) return w.substr(0, eq) == key ? w.substr(eq + 1) : std::string_view{};
   return in_bar_list(choices, w) ? w : std::string_view{};
 }
+/// The words of an `applies` list that name values of one selector (the enum
+/// key `key` of a section, with `choices`): each `key=word` (an explicit
+/// selector, e.g. `method=robust` for an estimator method) and each bare word
+/// among the choices (e.g. a controller type), as "a|b"; "" when none does, and
+/// then the selector does not restrict the key.
 [[nodiscard]] inline std::string selector_words(std::string_view applies, std::string_view key,
                                                 std::string_view choices) {
   std::string out;
