@@ -14,6 +14,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/gaussian_noise.hpp"
@@ -45,10 +46,13 @@ class FilteredDerivative {
   /// ω_m(k) for θ_q(k), `period_s` after θ_q(k−1); the first call gives 0.
   [[nodiscard]] Scalar update(Scalar quantised_rad, Scalar period_s) noexcept {
     if (has_previous_) {
-      const Scalar wc_ts = cutoff_ * period_s;
-      const Scalar a = (Scalar(2) - wc_ts) / (Scalar(2) + wc_ts);
-      const Scalar g = Scalar(2) * cutoff_ / (Scalar(2) + wc_ts);
-      velocity_ = a * velocity_ + g * (quantised_rad - previous_angle_);
+      if (!(period_s == period_s_)) {  // the coefficients of this period, kept until it changes
+        const Scalar wc_ts = cutoff_ * period_s;
+        a_ = (Scalar(2) - wc_ts) / (Scalar(2) + wc_ts);
+        g_ = Scalar(2) * cutoff_ / (Scalar(2) + wc_ts);
+        period_s_ = period_s;
+      }
+      velocity_ = a_ * velocity_ + g_ * (quantised_rad - previous_angle_);
     }
     previous_angle_ = quantised_rad;
     has_previous_ = true;
@@ -57,6 +61,8 @@ class FilteredDerivative {
 
  private:
   Scalar cutoff_ = Scalar(50);
+  Scalar period_s_ = std::numeric_limits<Scalar>::quiet_NaN();  // the period a_ and g_ are for
+  Scalar a_ = Scalar(0), g_ = Scalar(0);
   Scalar previous_angle_ = Scalar(0);
   Scalar velocity_ = Scalar(0);
   bool has_previous_ = false;
@@ -83,7 +89,10 @@ class EncoderSensor {
  public:
   EncoderSensor() = default;
   explicit EncoderSensor(const EncoderParameters<Scalar>& p) noexcept
-      : parameters_(p), derivative_(p.cutoff_rad_per_s), noise_(p.noise_seed) {
+      : parameters_(p),
+        count_size_rad_(Scalar(6.283185307179586) / Scalar(p.counts_per_rev)),
+        derivative_(p.cutoff_rad_per_s),
+        noise_(p.noise_seed) {
     assert(check(p).ok());
   }
 
@@ -91,9 +100,8 @@ class EncoderSensor {
     derivative_.reset();
     noise_.reset(parameters_.noise_seed);
   }
-  [[nodiscard]] Scalar count_size_rad() const noexcept {
-    return Scalar(6.283185307179586) / Scalar(parameters_.counts_per_rev);
-  }
+  /// Δ = 2π/counts_per_rev.
+  [[nodiscard]] Scalar count_size_rad() const noexcept { return count_size_rad_; }
   /// Quantised angle θ_q for a true angle (with noise added before quantising).
   [[nodiscard]] Scalar quantise(Scalar angle_rad) const noexcept {
     const Scalar delta = count_size_rad();
@@ -111,6 +119,7 @@ class EncoderSensor {
 
  private:
   EncoderParameters<Scalar> parameters_{};
+  Scalar count_size_rad_ = Scalar(6.283185307179586) / Scalar(parameters_.counts_per_rev);
   FilteredDerivative<Scalar> derivative_{parameters_.cutoff_rad_per_s};
   GaussianNoise noise_{1};
 };
