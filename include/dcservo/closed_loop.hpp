@@ -22,8 +22,10 @@
 // Output per sample: a SampleRecord (sample_record.hpp); per run: Figures
 // (metrics.hpp). `step` is noexcept and allocation-free; the schedule is a
 // caller-owned span, sorted by at_s (precondition); so is the fault list.
-// `run` dispatches on the sensor and controller types once and then steps the
-// concrete types; `step` dispatches every sample. Both give the same records.
+// `run` dispatches on the sensor and controller types once, and on whether the
+// loop is plain (no schedule, sensor faults, jitter, driver or motor-side
+// sensor: those stages compiled out), and then steps the concrete types; `step`
+// dispatches every sample. Both give the same records.
 // With a reference table (use_reference_table) step 3 reads sample k of it
 // instead of evaluating the reference; the records are the same.
 // The plant integrates only the electrical energy (EnergyTerms::electrical):
@@ -181,7 +183,7 @@ class ClosedLoop {
   /// One sample k (steps 0–5). Precondition: !done().
   SampleRecord<Scalar> step() noexcept {
     return sensor_.visit([&](auto& sensor) noexcept {
-      return controller_.visit([&](auto& controller) noexcept { return step_with(sensor, controller); });
+      return controller_.visit([&](auto& controller) noexcept { return step_with<false>(sensor, controller); });
     });
   }
 
@@ -191,18 +193,22 @@ class ClosedLoop {
   Figures run(Sink&& sink) noexcept(noexcept(sink(std::declval<const SampleRecord<Scalar>&>()))) {
     using Result = decltype(sink(std::declval<const SampleRecord<Scalar>&>()));
     static_assert(std::is_void_v<Result> || std::is_same_v<Result, bool>, "a run sink returns void or bool");
-    sensor_.visit([&](auto& sensor) {
-      controller_.visit([&](auto& controller) {
-        while (!done()) {
-          const SampleRecord<Scalar> r = step_with(sensor, controller);
-          if constexpr (std::is_same_v<Result, bool>) {
-            if (!sink(r)) break;
-          } else {
-            sink(r);
+    auto samples = [&](auto plain) {
+      sensor_.visit([&](auto& sensor) {
+        controller_.visit([&](auto& controller) {
+          while (!done()) {
+            const SampleRecord<Scalar> r = step_with<decltype(plain)::value>(sensor, controller);
+            if constexpr (std::is_same_v<Result, bool>) {
+              if (!sink(r)) break;
+            } else {
+              sink(r);
+            }
           }
-        }
+        });
       });
-    });
+    };
+    if (plain()) samples(std::true_type{});
+    else samples(std::false_type{});
     return figures();
   }
   Figures run() noexcept {
@@ -216,20 +222,31 @@ class ClosedLoop {
   [[nodiscard]] const LoopSettings<Scalar>& settings() const noexcept { return settings_; }
 
  private:
-  /// Steps 0–5 of sample k with the held sensor and controller, as their own types.
-  template <typename Sensor, typename Controller>
+  /// A loop without a schedule, sensor faults, jitter, a driver or a motor-side sensor: `run`
+  /// steps it with those stages compiled out (kPlain), giving the same records.
+  [[nodiscard]] bool plain() const noexcept {
+    return schedule_.empty() && !injector_.has_faults() && !(settings_.jitter_max_s > 0.0) && !settings_.has_driver &&
+           !settings_.sensor_on_motor_side;
+  }
+
+  /// Steps 0–5 of sample k with the held sensor and controller, as their own types; with kPlain
+  /// (precondition: plain()) without the stages plain() excludes.
+  template <bool kPlain, typename Sensor, typename Controller>
   DCSERVO_ALWAYS_INLINE SampleRecord<Scalar> step_with(Sensor& sensor, Controller& controller) noexcept {
     const double ts = settings_.sample_time_s;
     const double t = double(k_) * ts;
-    const Scalar limit_before = motor_.parameters().voltage_limit_v;
-    while (next_change_ < schedule_.size() && schedule_[next_change_].at_s <= t + 1e-9 * ts) {
-      motor_.set_parameters(schedule_[next_change_].parameters);
-      derive_first_order();
-      ++next_change_;
+    bool limit_dropped = false;
+    if constexpr (!kPlain) {
+      const Scalar limit_before = motor_.parameters().voltage_limit_v;
+      while (next_change_ < schedule_.size() && schedule_[next_change_].at_s <= t + 1e-9 * ts) {
+        motor_.set_parameters(schedule_[next_change_].parameters);
+        derive_first_order();
+        ++next_change_;
+      }
+      limit_dropped = motor_.parameters().voltage_limit_v < limit_before;
     }
-    const bool limit_dropped = motor_.parameters().voltage_limit_v < limit_before;
     const MotorState<Scalar> truth = motor_.state();
-    const MotorState<Scalar> seen = settings_.sensor_on_motor_side ? motor_.motor_side_state() : truth;
+    const MotorState<Scalar> seen = !kPlain && settings_.sensor_on_motor_side ? motor_.motor_side_state() : truth;
     const InjectedMeasurement<Scalar> injected = injector_.apply(k_, sensor.sample(seen, Scalar(ts)));
     const Measurement<Scalar> measured = guard_.apply(injected.measurement);
     const auto& plant = motor_.parameters();
@@ -239,8 +256,8 @@ class ClosedLoop {
     const ReferenceSample<Scalar>& ref = control.reference;
     const Scalar command = control.command_v;
     const LimitedVoltage<Scalar>& applied = control.applied;
-    const double next_offset = jitter_.next();
-    const double period = ts + next_offset - offset_s_;
+    const double next_offset = kPlain ? 0.0 : jitter_.next();
+    const double period = kPlain ? ts : ts + next_offset - offset_s_;
 
     SampleRecord<Scalar> r{};
     r.time_s = Scalar(t);
@@ -255,7 +272,7 @@ class ClosedLoop {
     r.voltage_command_v = command;
     r.voltage_v = applied.voltage_v;
     const Scalar terminal =
-        settings_.has_driver ? driver_terminal_voltage(applied.voltage_v, settings_.driver) : applied.voltage_v;
+        !kPlain && settings_.has_driver ? driver_terminal_voltage(applied.voltage_v, settings_.driver) : applied.voltage_v;
     r.voltage_terminal_v = terminal;
     const auto& s = controller.signals();
     r.angle_error_rad = s.angle_error_rad;
@@ -268,7 +285,7 @@ class ClosedLoop {
     r.true_b = true_b_;
     r.faults = (applied.non_finite_command ? kFaultNonFiniteCommand : 0u) |
                (applied.bad_limit ? kFaultBadVoltageLimit : 0u) | injected.faults |
-               (offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
+               (!kPlain && offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
     r.load_estimate_rad_per_s2 = s.load_estimate_rad_per_s2;
     r.period_s = Scalar(period);
 

@@ -68,6 +68,7 @@ class SensorFaultInjector {
   explicit SensorFaultInjector(std::span<const SensorFault> faults) noexcept : faults_(faults) {}
 
   void reset() noexcept { last_ = {}; }
+  [[nodiscard]] bool has_faults() const noexcept { return !faults_.empty(); }
 
   [[nodiscard]] DCSERVO_ALWAYS_INLINE InjectedMeasurement<Scalar> apply(std::uint64_t k,
                                                                        const Measurement<Scalar>& m) noexcept {
