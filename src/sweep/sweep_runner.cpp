@@ -81,27 +81,43 @@ void append_field(std::string& s, std::string_view text) {
   s += '"';
 }
 
-/// Splits one CSV line (RFC 4180 quoting) into fields.
-void split_csv(std::string_view line, std::vector<std::string>& fields) {
+/// Splits one CSV line (RFC 4180 quoting) into fields, as views: into `line` for an unquoted field,
+/// else into `unquoted`, which holds the unquoted text of the quoted fields (reused across lines).
+void split_csv(std::string_view line, std::vector<std::string_view>& fields, std::string& unquoted) {
   fields.clear();
-  std::string cur;
+  if (line.find('"') == std::string_view::npos) {  // the common line: views into it, no copy
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = line.find(',', start)) != std::string_view::npos; start = comma + 1)
+      fields.push_back(line.substr(start, comma - start));
+    fields.push_back(line.substr(start));
+    return;
+  }
+  unquoted.clear();
+  unquoted.reserve(line.size());  // no reallocation below: the views stay valid
+  std::size_t begin = 0;
   bool quoted = false;
   for (std::size_t n = 0; n < line.size(); ++n) {
     const char c = line[n];
     if (quoted) {
-      if (c == '"' && n + 1 < line.size() && line[n + 1] == '"') { cur += '"'; ++n; }
+      if (c == '"' && n + 1 < line.size() && line[n + 1] == '"') { unquoted += '"'; ++n; }
       else if (c == '"') quoted = false;
-      else cur += c;
+      else unquoted += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
-      fields.push_back(std::move(cur));
-      cur.clear();
+      fields.push_back(std::string_view(unquoted).substr(begin));
+      begin = unquoted.size();
     } else {
-      cur += c;
+      unquoted += c;
     }
   }
-  fields.push_back(std::move(cur));
+  fields.push_back(std::string_view(unquoted).substr(begin));
+}
+void split_csv(std::string_view line, std::vector<std::string>& fields) {
+  std::vector<std::string_view> views;
+  std::string unquoted;
+  split_csv(line, views, unquoted);
+  fields.assign(views.begin(), views.end());
 }
 
 bool diverged(const Figures& f) {
@@ -257,17 +273,18 @@ RunsFile read_header(const std::string& path) {
 
 /// Calls row(controller index, run, fields) for every data row.
 template <typename Row>
-void for_each_row(const std::string& path, const std::map<std::string, std::size_t>& controllers, Row&& row) {
+void for_each_row(const std::string& path, const std::map<std::string, std::size_t, std::less<>>& controllers, Row&& row) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   std::getline(in, line);
-  std::vector<std::string> fields;
+  std::vector<std::string_view> fields;
+  std::string unquoted;
   std::uint64_t line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    split_csv(line, fields);
-    const auto it = controllers.find(fields.size() > 1 ? fields[1] : std::string());
+    split_csv(line, fields, unquoted);
+    const auto it = controllers.find(fields.size() > 1 ? fields[1] : std::string_view());
     std::uint64_t run = 0;
     const auto r = std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), run);
     if (it == controllers.end() || r.ec != std::errc())
@@ -277,7 +294,7 @@ void for_each_row(const std::string& path, const std::map<std::string, std::size
   }
 }
 
-bool parse_value(const std::string& text, double& x) {
+bool parse_value(std::string_view text, double& x) {
   if (text.empty()) return false;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), x);
   return r.ec == std::errc() && std::isfinite(x);
@@ -289,7 +306,7 @@ nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::js
 struct RunsTable {
   RunsFile file;
   std::string path;
-  std::map<std::string, std::size_t> index;  // controller name → position in the metadata
+  std::map<std::string, std::size_t, std::less<>> index;  // controller name → position in the metadata
   std::size_t controllers = 0;
 };
 
@@ -306,7 +323,7 @@ SweepTally count_pass(const RunsTable& t) {
                  std::vector<std::uint64_t>(t.controllers, 0)};
   const std::size_t diverged_col = t.file.header.size() - 1;
   double x = 0;
-  for_each_row(t.path, t.index, [&](std::size_t c, std::uint64_t run, const std::vector<std::string>& f) {
+  for_each_row(t.path, t.index, [&](std::size_t c, std::uint64_t run, const std::vector<std::string_view>& f) {
     ++out.rows[c];
     if (diverged_col < f.size() && f[diverged_col] == "1") ++out.diverged_rows[c];
     for (std::size_t j = 0; j < nf; ++j) {
@@ -356,7 +373,7 @@ bool prepare_targets(std::vector<ColumnStats>& stats) {
 void scan_pass(const RunsTable& table, std::vector<ColumnStats>& stats, bool first) {
   const std::size_t nf = kFigureNames.size();
   double x = 0;
-  for_each_row(table.path, table.index, [&](std::size_t c, std::uint64_t, const std::vector<std::string>& f) {
+  for_each_row(table.path, table.index, [&](std::size_t c, std::uint64_t, const std::vector<std::string_view>& f) {
     for (std::size_t j = 0; j < nf; ++j) {
       ColumnStats& s = stats[c * nf + j];
       if (s.n == 0 || table.file.figure_columns[j] >= f.size() || !parse_value(f[table.file.figure_columns[j]], x)) continue;
