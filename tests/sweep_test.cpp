@@ -272,6 +272,34 @@ high = 0.999
   EXPECT_NE(replay.motor.resistance_ohm, sw.base.motor.resistance_ohm);
 }
 
+// A run designs on the base's nominal plant and solves each LQR's Riccati
+// equation once: its load is given that plant before it resolves (not solved
+// on the run's own plant and then again). K is the one of the base's nominal,
+// not of the varied plant, and a whole sweep solves once per run and LQR.
+TEST(Sweep, EachRunSolvesTheRiccatiEquationOncePerLqr) {
+  std::string base = kBase;
+  base += "[[controller]]\ntype = \"lqr\"\nname = \"a\"\n[[controller]]\ntype = \"lqr\"\nname = \"b\"\nq = [400.0, 1.0]\n";
+  const Sweep sw = load(R"(runs = 4
+[[vary]]
+key = "plant.resistance_ohm"
+distribution = "uniform"
+relative = [-0.2, 0.2]
+)", base);
+  const LqrParameters<double> at_base = nominal_lqr(sw.base.controllers[2].lqr()->weights, sw.base.nominal, "base");
+  for (std::uint64_t run = 0; run < sw.runs; ++run) {
+    const std::uint64_t before = riccati_solves();
+    const Scenario sc = sweep_scenario(sw, run);
+    EXPECT_EQ(riccati_solves() - before, 2u) << "run " << run << ": one solve per LQR controller";
+    EXPECT_NE(sc.motor.resistance_ohm, sw.base.motor.resistance_ohm);
+    EXPECT_EQ(sc.nominal.resistance_ohm, sw.base.nominal.resistance_ohm);
+    EXPECT_EQ(sc.controllers[2].lqr()->gains.gain, at_base.gain);
+  }
+  std::ostringstream rows;
+  const std::uint64_t before = riccati_solves();
+  run_sweep(sw, {}, 2, rows);
+  EXPECT_EQ(riccati_solves() - before, 2 * sw.runs);
+}
+
 // The base scenario's reference table is shared only by runs whose reference,
 // sample time and duration are the base's: every row equals the row of the run
 // tabulating its own reference, whichever of those keys the sweep varies. On

@@ -546,7 +546,7 @@ void resolve_auto_substeps(Scenario& sc) {
   sc.substeps = int(std::clamp<long long>(need, 1, 100000));
 }
 
-Scenario parse(const toml::table& given_root, const std::string& file) {
+Scenario parse(const toml::table& given_root, const std::string& file, const MotorParameters<double>* design_nominal) {
   Scenario sc;
   sc.source = file;
   // substeps = "auto" is read here; the field list reads the integer form.
@@ -583,6 +583,7 @@ Scenario parse(const toml::table& given_root, const std::string& file) {
     r->fail(key, problem);
   };
   check_relations(sc, places, at_key);
+  if (design_nominal != nullptr) sc.nominal = *design_nominal;  // before the one Riccati solve per LQR
   resolve_derived(sc, places, at_key);
   return sc;
 }
@@ -645,14 +646,15 @@ MotorParameters<double> preset_nominal_plant(PlantPreset preset) {
   return output_plant(sc, Attachment::none, 0.0);
 }
 
-Scenario load_scenario_table(const toml::table& root, const std::string& source_name) {
-  return parse(root, source_name);
+Scenario load_scenario_table(const toml::table& root, const std::string& source_name,
+                             const MotorParameters<double>* design_nominal) {
+  return parse(root, source_name, design_nominal);
 }
 
 namespace {
 Scenario load_text(std::string_view text, const std::string& source_name, const fs::path& location, ExtendsPolicy extends) {
   const ScenarioDocument doc = parse_scenario_toml(text, source_name, location, extends);
-  Scenario sc = parse(doc.root, source_name);
+  Scenario sc = parse(doc.root, source_name, nullptr);
   sc.toml_text = scenario_text(doc, text);
   validate(sc);
   return sc;

@@ -38,7 +38,12 @@ struct ScenarioDocument {
 [[nodiscard]] std::string scenario_text(const ScenarioDocument& d, std::string_view written);
 
 /// Loads and validates a scenario from a parsed table; `source_name` stands
-/// for the file in messages (lines are the table's source regions). Throws ConfigError.
-[[nodiscard]] Scenario load_scenario_table(const toml::table& root, const std::string& source_name);
+/// for the file in messages (lines are the table's source regions). With
+/// `design_nominal`, that plant is the scenario's nominal (its LQRs are
+/// designed and Eq. 40 priced on it) in place of the one the table gives, set
+/// before the load's one Riccati solve per LQR (a sweep run designs on its
+/// base's nominal plant, docs/model.md §8). Throws ConfigError.
+[[nodiscard]] Scenario load_scenario_table(const toml::table& root, const std::string& source_name,
+                                           const MotorParameters<double>* design_nominal = nullptr);
 
 }  // namespace dcservo::io

@@ -615,11 +615,9 @@ Scenario sweep_scenario(const Sweep& sw, std::uint64_t run) {
   std::vector<double> values;
   const toml::table t = run_table(sw, run, values);
   try {
-    Scenario sc = load_scenario_table(t, sw.scenario_source);
-    // The design model is the base scenario's nominal plant, without the run's variation (docs/model.md §8).
-    sc.nominal = sw.base.nominal;
-    resolve(sc);  // K again, on that plant
-    return sc;
+    // The design model is the base scenario's nominal plant, without the run's variation (docs/model.md §8),
+    // given to the load so that each LQR's K is solved once, on that plant.
+    return load_scenario_table(t, sw.scenario_source, &sw.base.nominal);
   } catch (const ConfigError& e) {
     throw ConfigError(sw.source, 0, 0, "", run_label(sw, run, values) + " does not load: " + e.what());
   }
