@@ -6,6 +6,7 @@
 #include <variant>
 
 #include "dcservo/divergence.hpp"
+#include "dcservo/inline.hpp"
 
 namespace dcservo::io {
 
@@ -91,7 +92,7 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, const Sam
   if (poll && !loop.done()) poll();
   const bool has_moves = !result.moves.empty();
   // Inlined into the loop: a call per sample cost more than the checks it makes.
-  result.figures = loop.run([&](const SampleRecord<Scalar>& r) __attribute__((always_inline)) {
+  result.figures = loop.run([&](const SampleRecord<Scalar>& r) DCSERVO_ALWAYS_INLINE_LAMBDA {
     if (sink) sink(signal_values(r));
     if (has_moves) moves.add(r, settings.sample_time_s);
     const Divergence d = divergence(r, loop.motor().state());
