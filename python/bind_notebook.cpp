@@ -1,17 +1,16 @@
 // dcservo._dcservo: the pieces notebooks and the report need from the edge —
 // the one table formatter (text_table.hpp) and any controller of the scenario
-// schema as a step-level object (every type, both estimator methods).
+// schema as a step-level object (a PID or LQR as Controller; the smc-* types,
+// both estimator methods, as bind_controllers.cpp's SlidingModeController).
 #include <limits>
 #include <memory>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include <pybind11/stl.h>
 
 #include "bind.hpp"
 #include "bind_common.hpp"
-#include "dcservo/io/results_writer.hpp"
 #include "dcservo/controller.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -25,15 +24,12 @@ namespace dcservo::python {
 
 namespace {
 
-/// A controller built from scenario keys, with the spec it came from.
+/// A PID or LQR built from scenario keys, with the spec it came from (a sliding
+/// mode type is a SlidingModeController, with its estimator's properties).
 struct StepController {
   io::ControllerSpec spec;
   AnyController<double> controller;
 };
-
-const SlidingModeController<double>* smc_of(const StepController& c) {
-  return std::get_if<SlidingModeController<double>>(&c.controller.variant());
-}
 
 /// A table in one of the formats of text_table.hpp.
 std::string render(const io::TextTable& t, const std::string& format, const std::string& css_class) {
@@ -90,7 +86,8 @@ void bind_notebook(py::module_& m) {
     return c.controller.update(ControlInput<double>{meas, ref, previous_voltage_v, sample_time_s, voltage_limit_v});
   };
   py::class_<StepController>(m, "Controller",
-                             "A PID or LQR of the scenario schema, stepped one sample at a time. Build it with "
+                             "A PID or LQR of the scenario schema, stepped one sample at a time (no estimator: "
+                             "estimate, load_estimate and robust_counters are SlidingModeController's). Build it with "
                              "dcservo.controller(), which gives a SlidingModeController for the smc-* types.")
       .def("update", step_controller_update, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0,
            "sample_time_s"_a = 1e-3, "voltage_limit_v"_a = std::numeric_limits<double>::infinity(),
@@ -108,36 +105,8 @@ void bind_notebook(py::module_& m) {
            "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho [rad/s²], a_hat_per_s [1/s], "
            "b_hat [rad/s² per V], d_hat_rad_per_s2} (NaN: not defined for this controller).")
       .def_property_readonly("type", [](const StepController& c) { return std::string(io::to_string(c.spec.type())); },
-                             "smc-fixed, smc-adaptive, pid or lqr")
-      .def_property_readonly("name", [](const StepController& c) { return c.spec.name; })
-      .def_property_readonly("estimator_method",
-                             [](const StepController& c) -> py::object {
-                               if (!smc_of(c)) return py::none();
-                               return py::str(c.spec.smc()->estimator.method == EstimatorMethod::robust ? "robust" : "paper");
-                             },
-                             "'paper' or 'robust' for a sliding mode controller, None otherwise")
-      .def_property_readonly("estimate",
-                             [](const StepController& c) -> py::object {
-                               const auto* s = smc_of(c);
-                               if (!s) return py::none();
-                               const auto e = s->estimator().estimate();
-                               return py::make_tuple(e.a_per_s, e.b);
-                             },
-                             "(Â [1/s], B̂ [rad/s² per V]) of a sliding mode controller's estimator now, else None")
-      .def_property_readonly("load_estimate",
-                             [](const StepController& c) -> py::object {
-                               const auto* s = smc_of(c);
-                               if (!s) return py::none();
-                               return py::float_(s->estimator().load_estimate());
-                             },
-                             "d̂ [rad/s²] of the robust estimator (0 for the paper's), None without an estimator")
-      .def_property_readonly("robust_counters",
-                             [](const StepController& c) -> py::object {
-                               const auto* s = smc_of(c);
-                               if (!s || c.spec.smc()->estimator.method != EstimatorMethod::robust) return py::none();
-                               return to_python(io::robust_counters_json(s->estimator().robust().counters()));
-                             },
-                             "What the robust estimator did with its samples (None for other controllers)");
+                             "pid or lqr")
+      .def_property_readonly("name", [](const StepController& c) { return c.spec.name; });
   m.def(
       "_controller_from_scenario",
       [](const std::string& toml_text, const std::string& source) -> py::object {

@@ -60,10 +60,12 @@ def controller(spec: Mapping[str, Any] | None = None, /, **keys):
         dcservo.controller(type="smc-adaptive", estimator={"method": "robust"})
 
     Units are those of the keys (docs/scenario-keys.md): c [1/s], rho [rad/s²],
-    kp [V/rad], ki [V/(rad·s)], kd [V·s/rad], ... The returned object has
+    kp [V/rad], ki [V/(rad·s)], kd [V·s/rad], ... Either object has
     ``update(measurement, reference, previous_voltage_v [V], sample_time_s [s], voltage_limit_v [V])``
-    → v_cmd [V], ``reset()``, ``signals()``, ``estimate`` (Â [1/s], B̂ [rad/s² per V]; None
-    without an estimator), ``load_estimate`` [rad/s²] and ``robust_counters``.
+    → v_cmd [V] (alias ``step``), ``reset()``, ``signals()``, ``e1``, ``e2`` and ``type``; the
+    estimator's ``estimate`` (Â [1/s], B̂ [rad/s² per V]), ``estimator_method``,
+    ``load_estimate`` [rad/s²] and ``robust_counters`` are the SlidingModeController's (a PID or
+    LQR has no estimator).
     """
     from . import extension
     table = dict(spec or {})
@@ -102,8 +104,4 @@ def install_reprs(ext) -> None:
     setrepr("SlidingModeController", lambda c: (f"SlidingModeController(type={c.type!r}, estimator={c.estimator_method!r}, "
                                                 f"a_hat={_num(c.a_hat)}, b_hat={_num(c.b_hat)}, rho={_num(c.rho)})"))
 
-    def controller_repr(c):
-        est = c.estimate
-        tail = "" if est is None else f", estimator={c.estimator_method!r}, a_hat={_num(est[0])}, b_hat={_num(est[1])}"
-        return f"Controller(type={c.type!r}{tail})"
-    setrepr("Controller", controller_repr)
+    setrepr("Controller", lambda c: f"Controller(type={c.type!r}, name={c.name!r}, e1={_num(c.e1)})")

@@ -137,7 +137,11 @@ def test_every_controller_and_the_robust_estimator_step_level():
     # the same counters, under the same keys, as summary.json's "robust_estimator"
     run = dcservo.run({"duration_s": 0.05, "controller": [{"type": "smc-adaptive", "estimator": {"method": "robust"}}]})
     assert set(robust.robust_counters) == set(run.summary()["controllers"][0]["robust_estimator"])
-    assert dcservo.controller(type="pid").estimate is None
+    for spec in ({"type": "pid"}, {"type": "lqr"}):  # no estimator, so none of its properties
+        c = dcservo.controller(spec)
+        assert type(c) is dcservo.Controller
+        for name in ("estimate", "estimator_method", "load_estimate", "robust_counters"):
+            assert not hasattr(c, name), (spec, name)
     with pytest.raises(dcservo.ConfigError, match="kp"):
         dcservo.controller(type="pid", kp="fast")
 
