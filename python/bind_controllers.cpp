@@ -124,6 +124,7 @@ void bind_pid_lqr(py::module_& m) {
             require(check(w));
             LqrParameters<double> p = io::nominal_lqr(w, "LqrController");
             if (gain) p.gain = *gain;
+            require(check(p));  // a given K finite (lqr_controller.hpp's relations)
             return LqrController<double>(p);
           }),
           "q"_a = kLqr.q, "r_weight"_a = kLqr.r_weight, "gain"_a = py::none())

@@ -9,7 +9,12 @@ foreach(source IN LISTS DCSERVO_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
-  if(TARGET dcservo)
+  if(name STREQUAL "core_preconditions_test")
+    # The core's asserts, compiled in (-UNDEBUG after the build type's -DNDEBUG), in a program
+    # of this source, the core headers and GoogleTest only (the test's first comment: one definition rule).
+    set_source_files_properties("${source}" PROPERTIES COMPILE_OPTIONS -UNDEBUG)
+    target_link_libraries(${name} PRIVATE dcservo::core)
+  elseif(TARGET dcservo)
     target_link_libraries(${name} PRIVATE dcservo::dcservo)
   elseif(TARGET dcservo_riccati)
     target_link_libraries(${name} PRIVATE dcservo::riccati)

@@ -33,6 +33,20 @@ constexpr auto fields(FieldsOf<LqrParameters<Scalar>>) noexcept {
 }
 static_assert(lists_every_member<LqrParameters<double>>());
 
+/// What the law needs of its (internal, keyless) members: K and A_n finite,
+/// B_n finite and > 0 (the feed-forward divides by it).
+template <typename Scalar>
+constexpr Violation relations(const LqrParameters<Scalar>& p) noexcept {
+  for (int n = 0; n < 2; ++n)
+    if (!ranges::real.contains(double(p.gain[n])))
+      return {"gain", double(p.gain[n]), ranges::real, "K must be finite", n};
+  if (!ranges::real.contains(double(p.nominal_a_per_s)))
+    return {"nominal_a_per_s", double(p.nominal_a_per_s), ranges::real, "A_n must be finite"};
+  if (!ranges::positive.contains(double(p.nominal_b)))
+    return {"nominal_b", double(p.nominal_b), ranges::positive, "B_n must be finite and > 0"};
+  return {};
+}
+
 /// The weights K is solved for: Q = diag(q₁, q₂), R = r_weight.
 template <typename Scalar>
 struct LqrWeights {

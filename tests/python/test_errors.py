@@ -108,5 +108,8 @@ def test_step_level_parameters_are_validated():
         dcservo.SlidingModeController(type="slow")
     with pytest.raises(ValueError, match="counts_per_rev"):
         dcservo.EncoderSensor(counts_per_rev=0)
+    with pytest.raises(ValueError, match=r"gain\[1\] = nan.*K must be finite"):
+        dcservo.LqrController(gain=(-30.0, float("nan")))
+    assert dcservo.LqrController(gain=(-30.0, -2.0)).gain == [-30.0, -2.0]
     with pytest.raises(TypeError, match="no field 'resistance'"):
         dcservo.MotorParameters(resistance=1.0)
