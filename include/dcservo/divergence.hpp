@@ -14,6 +14,7 @@
 
 #include <cmath>
 
+#include "dcservo/all_finite.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/inline.hpp"
 #include "dcservo/sample_record.hpp"
@@ -27,8 +28,7 @@ enum class Divergence { none, error_bound, non_finite };
 /// How sample `r` (with the plant state `after` its step) counts for divergence.
 template <typename Scalar>
 [[nodiscard]] DCSERVO_ALWAYS_INLINE Divergence divergence(const SampleRecord<Scalar>& r, const MotorState<Scalar>& after) noexcept {
-  if (!std::isfinite(double(after.angle_rad)) || !std::isfinite(double(after.velocity_rad_per_s)) ||
-      !std::isfinite(double(after.current_a)))
+  if (!all_finite(double(after.angle_rad), double(after.velocity_rad_per_s), double(after.current_a)))
     return Divergence::non_finite;
   const double error = double(r.reference_angle_rad) - double(r.angle_rad);
   return std::abs(error) <= kDivergedErrorRad ? Divergence::none : Divergence::error_bound;

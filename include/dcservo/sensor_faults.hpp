@@ -23,6 +23,7 @@
 #include <limits>
 #include <span>
 
+#include "dcservo/all_finite.hpp"
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/inline.hpp"
 #include "dcservo/measurement.hpp"
@@ -78,7 +79,7 @@ class SensorFaultInjector {
 
  private:
   static std::uint32_t non_finite_flag(const Measurement<Scalar>& m) noexcept {
-    return std::isfinite(m.angle_rad) && std::isfinite(m.velocity_rad_per_s) ? kFaultNone : kFaultNonFiniteMeasurement;
+    return all_finite(m.angle_rad, m.velocity_rad_per_s) ? kFaultNone : kFaultNonFiniteMeasurement;
   }
   DCSERVO_NOINLINE InjectedMeasurement<Scalar> inject(std::uint64_t k, const Measurement<Scalar>& m) noexcept {
     InjectedMeasurement<Scalar> out{m, kFaultNone};
@@ -120,6 +121,10 @@ class MeasurementGuard {
  public:
   void reset() noexcept { last_ = {}; }
   [[nodiscard]] DCSERVO_ALWAYS_INLINE Measurement<Scalar> apply(const Measurement<Scalar>& m) noexcept {
+    if (all_finite(m.angle_rad, m.velocity_rad_per_s)) [[likely]] {
+      last_ = m;
+      return m;
+    }
     Measurement<Scalar> out = m;
     if (std::isfinite(m.angle_rad)) last_.angle_rad = m.angle_rad; else out.angle_rad = last_.angle_rad;
     if (std::isfinite(m.velocity_rad_per_s)) last_.velocity_rad_per_s = m.velocity_rad_per_s;
