@@ -259,7 +259,7 @@ class ClosedLoop {
     const double next_offset = kPlain ? 0.0 : jitter_.next();
     const double period = kPlain ? ts : ts + next_offset - offset_s_;
 
-    SampleRecord<Scalar> r{};
+    SampleRecord<Scalar> r;  // every member is set below
     r.time_s = Scalar(t);
     r.reference_angle_rad = ref.angle_rad;
     r.reference_velocity_rad_per_s = ref.velocity_rad_per_s;
