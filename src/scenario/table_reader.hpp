@@ -36,11 +36,12 @@ inline std::string violation_text(const Violation& v) {
 }
 
 /// A selector of the tables being read: an enum member and its current text.
+/// The views are of static text: the field lists' keys, the enum tables and choices_of.
 struct Selector {
-  std::string key;      // "type", "method", ... ("" for a member that is no key)
-  std::string label;    // "controller type", "estimator method", ...
-  std::string choices;  // "a|b|c"
-  std::string value;
+  std::string_view key;      // "type", "method", ... ("" for a member that is no key)
+  std::string label;         // "controller type", "estimator method", ...
+  std::string_view choices;  // "a|b|c"
+  std::string_view value;
 };
 
 /// Why `applies` words do not hold for the selectors ("" when they do): the
@@ -49,7 +50,7 @@ inline std::string not_applying(std::string_view applies, const std::vector<Sele
   if (applies.empty()) return {};
   for (const Selector& s : selectors) {
     if (selector_allows(applies, s.key, s.choices, s.value)) continue;
-    return "does not apply to " + s.label + " '" + s.value + "' (applies to: " +
+    return "does not apply to " + s.label + " '" + std::string(s.value) + "' (applies to: " +
            bar_list(selector_words(applies, s.key, s.choices)) + ")";
   }
   return {};
@@ -195,7 +196,8 @@ class TableReader {
         const std::string what = v.key.empty()        ? std::string("switching gain")
                                  : last_part().empty() ? std::string(v.key)
                                                        : last_part() + " " + std::string(v.key);
-        out.push_back({std::string(v.key), what, choices_of<M>(), std::string(enum_text(m))});
+        static const std::string choices = choices_of<M>();
+        out.push_back({v.key, what, choices, enum_text(m)});
       }
     }, [](auto&&...) {});
     return out;
