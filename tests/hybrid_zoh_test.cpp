@@ -254,3 +254,37 @@ TEST(StickSlip, ZeroFrictionIsTheLinearPlantBitForBit) {
 }
 
 }  // namespace
+
+// halley_event on closed forms with known roots: the returned end is escaped (g ≥ 0), within tol
+// of the root, and near a simple root the steps converge at order three, so a sample-wide bracket
+// closes to 1e-12 in a handful of evaluations (Newton squaring its error would need more).
+TEST(EventSearch, HalleyClosesOnKnownRootsInFewEvaluations) {
+  struct Case {
+    double lo, hi, root;
+    double (*g)(double);
+    double (*dg)(double);
+    double (*d2g)(double);
+  };
+  const Case cases[] = {
+      {0.0, 1.0, std::log(2.0), [](double t) { return std::exp(t) - 2.0; }, [](double t) { return std::exp(t); },
+       [](double t) { return std::exp(t); }},
+      // ω(t) of a slide decaying through zero: 1 − 3 (1 − e^{−t/0.4}), root at 0.4 ln 1.5
+      {0.0, 1.0, 0.4 * std::log(1.5), [](double t) { return -(1.0 - 3.0 * (1.0 - std::exp(-t / 0.4))); },
+       [](double t) { return 3.0 / 0.4 * std::exp(-t / 0.4); },
+       [](double t) { return -3.0 / 0.16 * std::exp(-t / 0.4); }},
+  };
+  const double tol = 1e-12;
+  for (const Case& c : cases) {
+    int evaluations = 0;
+    auto eval = [&](double t, double& g, double& dg, double& d2g) {
+      ++evaluations;
+      g = c.g(t);
+      dg = c.dg(t);
+      d2g = c.d2g(t);
+    };
+    const double t = halley_event(eval, c.lo, c.hi, c.g(c.lo), c.g(c.hi), tol);
+    EXPECT_GE(c.g(t), 0.0);
+    EXPECT_NEAR(t, c.root, tol);
+    EXPECT_LE(evaluations, 5) << "root " << c.root;
+  }
+}

@@ -649,14 +649,16 @@ class DcMotor {
       const double b = k < n ? extrema[std::size_t(k)] : h;
       const double wb = s * flow.velocity(b);
       if (wa > 0.0 && !(wb > 0.0)) {
-        // g = −s ω, g' = −s ω̇: s ω is monotone on [a, b], so Newton on the closed form is safe.
-        auto eval = [&](double t, double& g, double& slope) {
-          double w = 0.0, rate = 0.0;
-          flow.velocity_and_rate(t, w, rate);
+        // g = −s ω, g' = −s ω̇, g'' = −s ω̈: s ω is monotone on [a, b], so Halley's steps on the
+        // closed form are safe.
+        auto eval = [&](double t, double& g, double& slope, double& curvature) {
+          double w = 0.0, rate = 0.0, acceleration = 0.0;
+          flow.velocity_rate_acceleration(t, w, rate, acceleration);
           g = -s * w;
           slope = -s * rate;
+          curvature = -s * acceleration;
         };
-        const double t = newton_event(eval, a, b, -wa, -wb, tol);
+        const double t = halley_event(eval, a, b, -wa, -wb, tol);
         next = after_slide(mode, flow.current(t));
         return t;
       }

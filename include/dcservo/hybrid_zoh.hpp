@@ -172,6 +172,7 @@ struct AffineFlow2 {
   double x0 = 0, x1 = 0;              // x₀
   double p = 0, q = 0;                // ω̇(t) = c(t) p + s(t) q
   double pc = 0, qc = 0;              // di/dt(t) = c(t) pc + s(t) qc
+  double pa = 0, qa = 0;              // ω̈(t) = c(t) pa + s(t) qa
 
   AffineFlow2(const SquareMatrix<4>& f4, double omega0, double current0, double v) noexcept
       : a00(f4[0][0]), a01(f4[0][1]), a10(f4[1][0]), a11(f4[1][1]), x0(omega0), x1(current0) {
@@ -190,6 +191,9 @@ struct AffineFlow2 {
     q = (a00 - mu) * y0 + a01 * y1;
     pc = y1;
     qc = a10 * y0 + (a11 - mu) * y1;
+    // ẍ(t) = A ẋ(t): the first row of A applied to (p, pc) and (q, qc).
+    pa = a00 * p + a01 * pc;
+    qa = a00 * q + a01 * qc;
   }
   void cs(double t, double& c, double& s) const noexcept {
     if (disc > 0.0) {
@@ -211,12 +215,14 @@ struct AffineFlow2 {
     cs(t, c, s);
     return inf0 + c * e0 + s * ((a00 - mu) * e0 + a01 * e1);
   }
-  /// ω(t) and ω̇(t) = c(t) p + s(t) q from one evaluation of c and s (the slope Newton's step needs).
-  void velocity_and_rate(double t, double& omega, double& rate) const noexcept {
+  /// ω(t), ω̇(t) = c(t) p + s(t) q and ω̈(t) = c(t) pa + s(t) qa from one evaluation of c and s
+  /// (what a Halley step needs).
+  void velocity_rate_acceleration(double t, double& omega, double& rate, double& acceleration) const noexcept {
     double c, s;
     cs(t, c, s);
     omega = inf0 + c * e0 + s * ((a00 - mu) * e0 + a01 * e1);
     rate = c * p + s * q;
+    acceleration = c * pa + s * qa;
   }
   [[nodiscard]] double current(double t) const noexcept {
     double c, s;
@@ -309,23 +315,24 @@ struct AffineFlow2 {
   }
 };
 
-/// Bracketed root of a smooth event function g on [lo, hi] by safeguarded Newton: `eval(t, g, dg)`
-/// gives g(t) and g'(t); g < 0 (not escaped) at lo, g ≥ 0 (escaped) at hi, with g_lo and g_hi their
-/// values (the first point is their false position). Each iterate shrinks the bracket; a Newton step
-/// that leaves it, or one after which |g| did not halve, is replaced by bisection, and once a step is
-/// shorter than tol/2 the next point is placed tol/2 across it, so the bracket closes from both sides. Returns the escaped end hi with
-/// hi − lo ≤ tol. Near a simple root the error squares per step: ≈ 3–5 evaluations from Ts to
-/// 1e-12·Ts, against 10–20 for false position.
+/// Bracketed root of a smooth event function g on [lo, hi] by safeguarded Halley steps:
+/// `eval(t, g, dg, d2g)` gives g(t), g'(t) and g''(t); g < 0 (not escaped) at lo, g ≥ 0 (escaped)
+/// at hi, with g_lo and g_hi their values (the first point is their false position). Each iterate
+/// shrinks the bracket; the step t − 2 g g'/(2 g'² − g g'') that leaves it (or is not a number), or
+/// one after which |g| did not halve, is replaced by bisection, and once a step is shorter than
+/// tol/2 the next point is placed tol/2 across it, so the bracket closes from both sides. Returns
+/// the escaped end hi with hi − lo ≤ tol. Near a simple root the error is cubed per step: ≈ 3–4
+/// evaluations from Ts to 1e-12·Ts (Newton's squaring took ≈ 6, false position 10–20).
 template <typename Eval>
-[[nodiscard]] double newton_event(const Eval& eval, double lo, double hi, double g_lo, double g_hi,
+[[nodiscard]] double halley_event(const Eval& eval, double lo, double hi, double g_lo, double g_hi,
                                   double tol) noexcept {
   if (!(g_lo < 0.0)) g_lo = -1e-300;
   if (!(g_hi >= 0.0)) g_hi = 1e-300;
   double t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo), g_before = 0.0;
   for (int it = 0; it < 200 && hi - lo > tol; ++it) {
     if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
-    double g = 0.0, dg = 0.0;
-    eval(t, g, dg);
+    double g = 0.0, dg = 0.0, d2g = 0.0;
+    eval(t, g, dg, d2g);
     if (g >= 0.0) {
       hi = t;
     } else {
@@ -334,7 +341,7 @@ template <typename Eval>
     if (!(hi - lo > tol)) break;
     const bool slow = it > 0 && !(std::abs(g) <= 0.5 * g_before);  // |g| not halved: bisect
     g_before = std::abs(g);
-    double next = t - g / dg;
+    double next = t - 2.0 * g * dg / (2.0 * dg * dg - g * d2g);
     if (slow || !(next > lo && next < hi)) {
       next = 0.5 * (lo + hi);
     } else if (std::abs(next - t) < 0.5 * tol) {
