@@ -1,6 +1,6 @@
 // python/bind_common.hpp — what the binding files share: number text, the
 // ValueError of a bad argument, check() (parameter_fields.hpp) as that error,
-// and the one dict of a controller's signals.
+// and the one dict of a controller's signals (named by sample_record.hpp's list).
 #pragma once
 
 #include <sstream>
@@ -11,6 +11,7 @@
 #include "dcservo/control_input.hpp"
 #include "dcservo/io/scenario_schema.hpp"
 #include "dcservo/parameter_fields.hpp"
+#include "dcservo/sample_record.hpp"
 
 namespace dcservo::python {
 
@@ -40,13 +41,22 @@ inline void require(const Violation& v) {
   bad(what);
 }
 
-/// A controller's internal signals as the one Python dict both step APIs return
-/// (NaN: not a signal of that controller).
+/// A controller's internal signals as the one Python dict both step APIs return,
+/// keyed by their CSV column names (sample_record.hpp; NaN: not a signal of that controller).
 inline py::dict signals_dict(const ControllerSignals<double>& s) {
-  using namespace pybind11::literals;
-  return py::dict("e1_rad"_a = s.angle_error_rad, "e2_rad_per_s"_a = s.velocity_error_rad_per_s,
-                  "sigma"_a = s.sliding_variable, "rho"_a = s.switching_gain, "a_hat_per_s"_a = s.estimate_a_per_s,
-                  "b_hat"_a = s.estimate_b, "d_hat_rad_per_s2"_a = s.load_estimate_rad_per_s2);
+  py::dict d;
+  for (const auto& c : kControllerSignalColumns<double>) d[py::str(std::string(signal_name(c.to)))] = s.*c.from;
+  return d;
+}
+
+/// "{e1_rad [rad], e2_rad_per_s [rad/s], …}": the keys of signals_dict with their units, for docstrings.
+inline std::string signals_dict_keys() {
+  std::string text = "{";
+  for (const auto& c : kControllerSignalColumns<double>) {
+    const std::size_t n = signal_index(c.to);
+    text += (text.size() > 1 ? ", " : "") + std::string(kSignalNames[n]) + " [" + std::string(kSignalUnits[n]) + "]";
+  }
+  return text + "}";
 }
 
 /// The value of E named `text`, else ValueError "what 'text' (allowed: a, b)".

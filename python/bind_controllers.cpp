@@ -62,8 +62,8 @@ void bind_update(Cls& cls) {
   cls.def("step", fn, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0, "sample_time_s"_a = 1e-3,
           "voltage_limit_v"_a = none, "Same as update.");
   cls.def("reset", &C::reset, "Back to the initial state (parameters kept).");
-  cls.def("signals", [](const C& c) { return signals_dict(c.signals()); },
-          "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho, a_hat_per_s, b_hat, d_hat_rad_per_s2} (NaN: n/a).");
+  static const std::string signals_doc = "Internal signals of the last update " + signals_dict_keys() + " (NaN: n/a).";
+  cls.def("signals", [](const C& c) { return signals_dict(c.signals()); }, signals_doc.c_str());
   cls.def_property_readonly("e1", [](const C& c) { return c.signals().angle_error_rad; }, "e₁ = θ_d − θ_m [rad]");
   cls.def_property_readonly("e2", [](const C& c) { return c.signals().velocity_error_rad_per_s; },
                             "e₂ = ω_d − ω_m [rad/s]");

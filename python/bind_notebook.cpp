@@ -89,6 +89,8 @@ void bind_notebook(py::module_& m) {
     if (!(voltage_limit_v > 0.0)) bad("voltage_limit_v = " + num(voltage_limit_v) + " (allowed: number in (0, inf])");
     return c.controller.update(ControlInput<double>{meas, ref, previous_voltage_v, sample_time_s, voltage_limit_v});
   };
+  static const std::string signals_doc =
+      "Internal signals of the last update " + signals_dict_keys() + " (NaN: not defined for this controller).";
   py::class_<StepController>(m, "Controller",
                              "A PID or LQR of the scenario schema, stepped one sample at a time. Build it with "
                              "dcservo.controller(), which gives a SlidingModeController for the smc-* types.")
@@ -105,8 +107,7 @@ void bind_notebook(py::module_& m) {
                              "e₂ = ω_d − ω_m [rad/s] of the last update")
       .def("reset", [](StepController& c) { c.controller.reset(); }, "Back to the initial state.")
       .def("signals", [](const StepController& c) { return signals_dict(c.controller.signals()); },
-           "Internal signals of the last update {e1_rad, e2_rad_per_s, sigma, rho [rad/s²], a_hat_per_s [1/s], "
-           "b_hat [rad/s² per V], d_hat_rad_per_s2} (NaN: not defined for this controller).")
+           signals_doc.c_str())
       .def_property_readonly("type", [](const StepController& c) { return std::string(io::to_string(c.spec.type())); },
                              "smc-fixed, smc-adaptive, pid or lqr")
       .def_property_readonly("name", [](const StepController& c) { return c.spec.name; })

@@ -257,19 +257,12 @@ class ClosedLoop {
     const Scalar terminal =
         settings_.has_driver ? driver_terminal_voltage(applied.voltage_v, settings_.driver) : applied.voltage_v;
     r.voltage_terminal_v = terminal;
-    const auto& s = controller.signals();
-    r.angle_error_rad = s.angle_error_rad;
-    r.velocity_error_rad_per_s = s.velocity_error_rad_per_s;
-    r.sliding_variable = s.sliding_variable;
-    r.switching_gain = s.switching_gain;
-    r.estimate_a_per_s = s.estimate_a_per_s;
-    r.estimate_b = s.estimate_b;
+    copy_controller_signals(r, controller.signals());
     r.true_a_per_s = true_a_per_s_;
     r.true_b = true_b_;
     r.faults = (applied.non_finite_command ? kFaultNonFiniteCommand : 0u) |
                (applied.bad_limit ? kFaultBadVoltageLimit : 0u) | injected.faults |
                (offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
-    r.load_estimate_rad_per_s2 = s.load_estimate_rad_per_s2;
     r.period_s = Scalar(period);
 
     motor_.step(terminal, Scalar(period));
