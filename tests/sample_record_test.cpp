@@ -24,6 +24,13 @@ namespace {
 using Record = SampleRecord<double>;
 
 /// Calls fn(column, index) for every column.
+/// `text` as a Markdown table cell ('|' escaped).
+std::string markdown_cell(std::string_view text) {
+  std::string out;
+  for (char ch : text) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
+  return out;
+}
+
 template <typename Fn>
 void each_column(Fn&& fn) {
   std::size_t n = 0;
@@ -142,7 +149,7 @@ TEST(SampleRecord, ScenarioDocTableIsTheList) {
   std::ostringstream text;
   text << in.rdbuf();
   for (std::size_t n = 0; n < kSignalCount; ++n) {
-    const std::string row = "| `" + std::string(kSignalNames[n]) + "` | " + std::string(kSignalMeanings[n]) + " | " +
+    const std::string row = "| `" + std::string(kSignalNames[n]) + "` | " + markdown_cell(kSignalMeanings[n]) + " | " +
                             std::string(kSignalUnits[n]) + " |\n";
     EXPECT_NE(text.str().find(row), std::string::npos) << "docs/scenario.md has no row\n" << row;
   }

@@ -18,7 +18,6 @@
 #include "dcservo/pid.hpp"
 #include "dcservo/reference.hpp"
 #include "dcservo/robust_estimator.hpp"
-#include "dcservo/sample_record.hpp"
 #include "dcservo/sliding_mode.hpp"
 
 namespace dcservo::io {
@@ -138,20 +137,6 @@ TEST(ScenarioSchema, DocsAreUpToDate) {
   EXPECT_TRUE(text.str() == schema_markdown())
       << "docs/scenario-keys.md is out of date with the parameter structs' field lists; regenerate it with:\n"
          "  build/dcservo keys > docs/scenario-keys.md";
-}
-
-// docs/scenario.md documents every CSV column (kSignalNames) with its unit.
-TEST(ScenarioSchema, ScenarioDocListsEveryCsvColumn) {
-  const std::string path = std::string(DCSERVO_SOURCE_DIR) + "/docs/scenario.md";
-  std::ifstream in(path, std::ios::binary);
-  ASSERT_TRUE(in) << path;
-  std::ostringstream text;
-  text << in.rdbuf();
-  for (std::string_view name : kSignalNames)
-    EXPECT_NE(text.str().find("| `" + std::string(name) + "` |"), std::string::npos)
-        << "docs/scenario.md has no row for the CSV column " << name;
-  for (const char* key : {"rms_error_deg", "max_abs_error_deg", "energy_paper_j", "energy_electrical_j"})
-    EXPECT_NE(text.str().find("| `" + std::string(key) + "` |"), std::string::npos) << key;
 }
 
 }  // namespace

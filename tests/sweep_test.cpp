@@ -61,6 +61,7 @@ Sweep load(const std::string& body, const std::string& base = kBase) {
   return load_sweep_string("scenario = \"base.toml\"\n" + body, "sweep.toml", base, "base.toml");
 }
 
+// The same names; that each column reads its own member is tests/figures_test.cpp.
 TEST(Sweep, FigureColumnsAreTheKeysOfSummaryJson) {
   Figures f;
   f.has_estimates = true;

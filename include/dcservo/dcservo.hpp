@@ -22,6 +22,7 @@
 #include "dcservo/drivetrain.hpp"
 #include "dcservo/encoder_sensor.hpp"
 #include "dcservo/estimator.hpp"
+#include "dcservo/figures.hpp"
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/hardware_interface.hpp"
 #include "dcservo/hardware_loop.hpp"

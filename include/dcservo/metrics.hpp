@@ -1,5 +1,5 @@
-// dcservo/metrics.hpp — figures of merit of a run (docs/model.md §9), streamed
-// sample by sample without storage.
+// dcservo/metrics.hpp — figures of merit of a run (docs/model.md §9; the
+// Figures struct and its list: figures.hpp), streamed sample by sample without storage.
 //
 //   rms_error_deg      = √(mean_k (θ_d(t_k) − θ(t_k))²)·180/π   (true θ)
 //   max_abs_error_deg  = max_k |θ_d(t_k) − θ(t_k)|·180/π
@@ -21,22 +21,11 @@
 #include <cstdint>
 #include <limits>
 
+#include "dcservo/figures.hpp"
 #include "dcservo/inline.hpp"
 #include "dcservo/sample_record.hpp"
 
 namespace dcservo {
-
-struct Figures {
-  double rms_error_deg = 0, max_abs_error_deg = 0;
-  double energy_paper_j = 0, energy_electrical_j = 0;
-  double mean_abs_voltage_v = 0, chattering_v = 0, saturation_fraction = 0;
-  bool has_estimates = false;
-  double final_a_hat_per_s = 0, final_b_hat = 0, mean_a_hat_per_s = 0, mean_b_hat = 0;
-  double final_a_error_pct = 0, final_b_error_pct = 0, mean_a_error_pct = 0, mean_b_error_pct = 0;
-  double estimate_error_a_pct = 0, estimate_error_b_pct = 0;
-  std::uint64_t fault_count = 0;
-  std::uint64_t samples = 0;
-};
 
 class MetricsAccumulator {
  public:

@@ -500,9 +500,9 @@ std::string draw_jitter_figure(const RtOptions& o, const io::OutputDirectory& ou
 /// §9 figures from the measured angle, without those the measured run cannot give.
 json measured_figures_json(const Figures& f) {
   json j = io::figures_json(f);
-  for (const char* key : {"energy_electrical_j", "final_a_error_pct", "final_b_error_pct", "mean_a_error_pct",
-                          "mean_b_error_pct", "estimate_error_a_pct", "estimate_error_b_pct"})
-    j.erase(key);
+  for_each_figure([&](const auto& c) {
+    if (c.needs_truth()) j.erase(std::string(c.name));
+  });
   return j;
 }
 

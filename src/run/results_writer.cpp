@@ -24,26 +24,10 @@ nlohmann::json robust_counters_json(const RobustEstimatorCounters& c) {
 
 nlohmann::json figures_json(const Figures& f) {
   nlohmann::json j;
-  j["rms_error_deg"] = f.rms_error_deg;
-  j["max_abs_error_deg"] = f.max_abs_error_deg;
-  j["energy_paper_j"] = f.energy_paper_j;
-  j["energy_electrical_j"] = f.energy_electrical_j;
-  j["mean_abs_voltage_v"] = f.mean_abs_voltage_v;
-  j["chattering_v"] = f.chattering_v;
-  j["saturation_fraction"] = f.saturation_fraction;
-  auto est = [&](const char* key, double v) { j[key] = f.has_estimates ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  est("final_a_hat_per_s", f.final_a_hat_per_s);
-  est("final_b_hat", f.final_b_hat);
-  est("mean_a_hat_per_s", f.mean_a_hat_per_s);
-  est("mean_b_hat", f.mean_b_hat);
-  est("final_a_error_pct", f.final_a_error_pct);
-  est("final_b_error_pct", f.final_b_error_pct);
-  est("mean_a_error_pct", f.mean_a_error_pct);
-  est("mean_b_error_pct", f.mean_b_error_pct);
-  est("estimate_error_a_pct", f.estimate_error_a_pct);
-  est("estimate_error_b_pct", f.estimate_error_b_pct);
-  j["fault_count"] = f.fault_count;
-  j["samples"] = f.samples;
+  for_each_figure([&](const auto& c) {
+    const bool undefined = c.needs_estimator() && !f.has_estimates;
+    j[std::string(c.name)] = undefined ? nlohmann::json(nullptr) : nlohmann::json(f.*c.member);
+  });
   return j;
 }
 

@@ -23,40 +23,10 @@ namespace dcservo::io {
 
 namespace {
 
-enum class FigureKind { real, estimate, count };
-struct FigureColumn {
-  std::string_view name;
-  FigureKind kind;
-  double Figures::*real = nullptr;
-  std::uint64_t Figures::*count = nullptr;
-};
-
-// The keys of figures_json, in its order (tests/sweep_test.cpp checks they agree).
-constexpr FigureColumn kFigureColumns[] = {
-    {"rms_error_deg", FigureKind::real, &Figures::rms_error_deg},
-    {"max_abs_error_deg", FigureKind::real, &Figures::max_abs_error_deg},
-    {"energy_paper_j", FigureKind::real, &Figures::energy_paper_j},
-    {"energy_electrical_j", FigureKind::real, &Figures::energy_electrical_j},
-    {"mean_abs_voltage_v", FigureKind::real, &Figures::mean_abs_voltage_v},
-    {"chattering_v", FigureKind::real, &Figures::chattering_v},
-    {"saturation_fraction", FigureKind::real, &Figures::saturation_fraction},
-    {"final_a_hat_per_s", FigureKind::estimate, &Figures::final_a_hat_per_s},
-    {"final_b_hat", FigureKind::estimate, &Figures::final_b_hat},
-    {"mean_a_hat_per_s", FigureKind::estimate, &Figures::mean_a_hat_per_s},
-    {"mean_b_hat", FigureKind::estimate, &Figures::mean_b_hat},
-    {"final_a_error_pct", FigureKind::estimate, &Figures::final_a_error_pct},
-    {"final_b_error_pct", FigureKind::estimate, &Figures::final_b_error_pct},
-    {"mean_a_error_pct", FigureKind::estimate, &Figures::mean_a_error_pct},
-    {"mean_b_error_pct", FigureKind::estimate, &Figures::mean_b_error_pct},
-    {"estimate_error_a_pct", FigureKind::estimate, &Figures::estimate_error_a_pct},
-    {"estimate_error_b_pct", FigureKind::estimate, &Figures::estimate_error_b_pct},
-    {"fault_count", FigureKind::count, nullptr, &Figures::fault_count},
-    {"samples", FigureKind::count, nullptr, &Figures::samples},
-};
-
 constexpr auto kFigureNames = [] {
-  std::array<std::string_view, std::size(kFigureColumns)> a{};
-  for (std::size_t n = 0; n < a.size(); ++n) a[n] = kFigureColumns[n].name;
+  std::array<std::string_view, kFigureCount> a{};
+  std::size_t n = 0;
+  for_each_figure([&](const auto& c) { a[n++] = c.name; });
   return a;
 }();
 
@@ -117,6 +87,14 @@ std::uint64_t shard_size(std::uint64_t runs, SweepShard s) {
 
 std::span<const std::string_view> sweep_figure_names() noexcept { return kFigureNames; }
 
+void append_figure_cells(std::string& s, const Figures& f) {
+  for_each_figure([&](const auto& c) {
+    s += ',';
+    if constexpr (std::is_same_v<std::decay_t<decltype(f.*c.member)>, std::uint64_t>) append_integer(s, f.*c.member);
+    else if (!c.needs_estimator() || f.has_estimates) append_number(s, f.*c.member);
+  });
+}
+
 std::string sweep_csv_header(const Sweep& sw) {
   std::string s = "run,controller";
   for (const auto& k : sw.vary) {
@@ -149,11 +127,7 @@ std::string sweep_run_rows(const Sweep& sw, std::uint64_t run, std::size_t* dive
       s += ',';
       append_number(s, values[k]);
     }
-    for (const auto& c : kFigureColumns) {
-      s += ',';
-      if (c.kind == FigureKind::count) append_integer(s, f.*c.count);
-      else if (c.kind == FigureKind::real || f.has_estimates) append_number(s, f.*c.real);
-    }
+    append_figure_cells(s, f);
     const bool d = diverged(f);
     flagged += d ? 1 : 0;
     s += d ? ",1\n" : ",0\n";

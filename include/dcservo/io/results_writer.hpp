@@ -15,7 +15,7 @@
 
 namespace dcservo::io {
 
-/// Every figure of docs/model.md §9 (and the robust estimator's counters) under its key; estimates are null without an estimator.
+/// Every figure of figure_columns() (figures.hpp; docs/model.md §9) under its key; estimates are null without an estimator.
 [[nodiscard]] nlohmann::json figures_json(const Figures& f);
 /// summary.json's "robust_estimator": what the robust estimator did with its samples.
 [[nodiscard]] nlohmann::json robust_counters_json(const RobustEstimatorCounters& c);

@@ -31,6 +31,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dcservo/figures.hpp"
 #include "dcservo/io/output_folder.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
@@ -86,8 +87,11 @@ inline constexpr std::uint64_t kMaxSweepRuns = 1'000'000'000;
 /// The scenario of run i as TOML text (what `--run i` writes; loads to sweep_scenario(run)).
 [[nodiscard]] std::string sweep_scenario_toml(const Sweep& sweep, std::uint64_t run);
 
-/// Figure columns of runs.csv, in order (the keys of figures_json).
+/// Figure columns of runs.csv, in order (the names of figures.hpp's list, the keys of figures_json).
 [[nodiscard]] std::span<const std::string_view> sweep_figure_names() noexcept;
+/// Appends the figure cells of a runs.csv row, each after a ',': a count as an
+/// integer, a number in its shortest exact text, an estimate empty without an estimator.
+void append_figure_cells(std::string& row, const Figures& f);
 /// The header line of runs.csv (with '\n').
 [[nodiscard]] std::string sweep_csv_header(const Sweep& sweep);
 /// The rows of run i (one per controller, each ending in '\n'); `diverged` counts flagged rows.
