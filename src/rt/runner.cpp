@@ -35,6 +35,7 @@
 #include "dcservo/metrics.hpp"
 #include "rt/clock.hpp"
 #include "rt/link.hpp"
+#include "rt/log_columns.hpp"
 #include "rt/protocol.hpp"
 #include "rt/realtime.hpp"
 #include "rt/ring_buffer.hpp"
@@ -56,12 +57,6 @@ struct Row {
   std::int64_t deadline_ns = 0; // t₀ + k·Ts
   std::int64_t done_ns = 0;     // when read, compute and write were done
 };
-
-/// log.csv columns: §11 first (t_s, voltage_v, encoder_counts, angle_rad), then the rest.
-constexpr const char* kLogHeader =
-    "t_s,voltage_v,encoder_counts,angle_rad,omega_meas_rad_per_s,theta_ref_rad,omega_ref_rad_per_s,"
-    "error_rad,voltage_cmd_v,sigma,rho,a_hat_per_s,b_hat,hw_time_s,wake_latency_us,period_us,work_us,link_status,"
-    "hw_faults,faults\n";
 
 /// Median cost of one controller update [ns] over n updates on a sine input.
 double measure_step_cost_ns(AnyController<double> c, const Reference<double>& ref, double ts, int n) {
@@ -98,12 +93,13 @@ class LogWriter {
       : ring_(16384), metrics_(samples, nominal.resistance_ohm, nominal.backemf_constant_v_s_per_rad), ts_(ts) {
     fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (fd_ < 0) throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(errno));
-    if (!write_all(kLogHeader, std::strlen(kLogHeader))) {
+    const std::string header = log_header();
+    if (!write_all(header.data(), header.size())) {
       const int e = errno;
       ::close(fd_);
       throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(e));
     }
-    offset_ = std::strlen(kLogHeader);
+    offset_ = header.size();
     period_us_.reserve(std::size_t(samples));
     latency_us_.reserve(std::size_t(samples));
     thread_ = std::thread([this] { loop(); });
@@ -166,16 +162,31 @@ class LogWriter {
     const double latency_us = double(r.wake_ns - r.deadline_ns) * 1e-3;
     const double period_us = rows > 0 ? double(r.wake_ns - previous_wake_ns_) * 1e-3 : ts_ * 1e6;
     const bool answered = s.reading.status == HardwareStatus::ok;
+    LogValues v;
+    v.time_s = s.time_s;
+    v.voltage_v = s.voltage_v;
+    v.encoder_counts = last_counts(s);
+    v.angle_rad = s.measured.angle_rad;
+    v.velocity_rad_per_s = s.measured.velocity_rad_per_s;
+    v.reference_angle_rad = s.reference.angle_rad;
+    v.reference_velocity_rad_per_s = s.reference.velocity_rad_per_s;
+    v.error_rad = s.reference.angle_rad - s.measured.angle_rad;
+    v.command_v = s.command_v;
+    v.sliding_variable = s.signals.sliding_variable;
+    v.switching_gain = s.signals.switching_gain;
+    v.estimate_a_per_s = s.signals.estimate_a_per_s;
+    v.estimate_b = s.signals.estimate_b;
+    v.hw_time_s = answered ? double(s.reading.time_ns) * 1e-9 : NAN;
+    v.wake_latency_us = latency_us;
+    v.period_us = period_us;
+    v.work_us = double(r.done_ns - r.wake_ns) * 1e-3;
+    v.link_status = int(s.reading.status);
+    v.hw_faults = s.reading.faults;
+    v.faults = s.faults;
     char line[1024];
-    const int n = std::snprintf(line, sizeof line,
-                 "%.10g,%.9g,%" PRId64 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.3f,%.3f,%.3f,%d,%u,%u\n",
-                 s.time_s, s.voltage_v, last_counts(s), s.measured.angle_rad, s.measured.velocity_rad_per_s,
-                 s.reference.angle_rad, s.reference.velocity_rad_per_s, s.reference.angle_rad - s.measured.angle_rad,
-                 s.command_v, s.signals.sliding_variable, s.signals.switching_gain, s.signals.estimate_a_per_s,
-                 s.signals.estimate_b, answered ? double(s.reading.time_ns) * 1e-9 : NAN, latency_us, period_us,
-                 double(r.done_ns - r.wake_ns) * 1e-3, int(s.reading.status), s.reading.faults, s.faults);
-    if (n <= 0 || std::size_t(n) >= sizeof line || !write_all(line, std::size_t(n))) {
-      const int e = n <= 0 || std::size_t(n) >= sizeof line ? EOVERFLOW : errno;
+    const int n = format_log_row(v, line, sizeof line);
+    if (n < 0 || !write_all(line, std::size_t(n))) {
+      const int e = n < 0 ? EOVERFLOW : errno;
       // Keep only whole rows: cut a partly written one off (shrinking a file needs no space).
       (void)::ftruncate(fd_, off_t(offset_));
       fail(e);
