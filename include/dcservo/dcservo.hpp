@@ -9,6 +9,7 @@
 // dcservo/io/* (scenario files and results, component `io`).
 #pragma once
 
+#include "dcservo/all_finite.hpp"
 #include "dcservo/any_sensor.hpp"
 #include "dcservo/closed_loop.hpp"
 #include "dcservo/control_input.hpp"
