@@ -67,11 +67,12 @@ struct SignalColumn {
   std::string_view meaning;
 };
 
-/// One signal computed from the whole of S (no member of its own).
-template <typename S>
+/// One signal computed from the whole of S (no member of its own) by `value`,
+/// a stateless callable (so that the compiler inlines it).
+template <typename S, typename F>
 struct ComputedColumn {
   std::string_view name;
-  double (*value)(const S&) noexcept;
+  F value;
   std::string_view unit;
   std::string_view meaning;
 };
@@ -80,6 +81,12 @@ template <typename S, typename M>
 constexpr SignalColumn<S, M> signal_column(std::string_view name, M S::*member, std::string_view unit,
                                            std::string_view meaning) noexcept {
   return {name, member, unit, meaning};
+}
+
+template <typename S, typename F>
+constexpr ComputedColumn<S, F> computed_column(std::string_view name, F value, std::string_view unit,
+                                               std::string_view meaning) noexcept {
+  return {name, value, unit, meaning};
 }
 
 /// true_error_deg: (θ_d(t_k) − θ(t_k))·180/π of the true angle.
@@ -118,7 +125,8 @@ template <typename Scalar>
              "cumulative Eq. 40: Σ_{j≤k} v(j)(v(j) − k_m ω_m(j))/R · Ts"),
       signal_column("energy_electrical_j", &R::energy_electrical_j, "J",
              "cumulative ∫₀^{t_{k+1}} v·i dt (after the hold of v(k))"),
-      ComputedColumn<R>{"true_error_deg", &true_error_deg<Scalar>, "°", "(θ_d(t_k) − θ(t_k))·180/π"},
+      computed_column<R>("true_error_deg", [](const R& r) noexcept { return true_error_deg(r); }, "°",
+                         "(θ_d(t_k) − θ(t_k))·180/π"),
       signal_column("faults", &R::faults, "1",
              "bitmask of `FaultFlag` (sample_record.hpp): 1 non-finite command, 2 bad voltage limit, 4 non-finite "
              "measurement, 8 stuck, 16 glitch, 32 sample jitter, 64 voltage-limit drop"),
@@ -137,8 +145,8 @@ template <typename S, typename M>
 [[nodiscard]] constexpr double column_value(const SignalColumn<S, M>& c, const S& r) noexcept {
   return double(r.*c.member);
 }
-template <typename S>
-[[nodiscard]] constexpr double column_value(const ComputedColumn<S>& c, const S& r) noexcept {
+template <typename S, typename F>
+[[nodiscard]] constexpr double column_value(const ComputedColumn<S, F>& c, const S& r) noexcept {
   return c.value(r);
 }
 
@@ -163,8 +171,8 @@ template <typename S, typename M, typename N>
   if constexpr (std::is_same_v<M, N>) return c.member == member;
   return false;
 }
-template <typename S, typename N>
-[[nodiscard]] constexpr bool reads(const ComputedColumn<S>&, N S::*) noexcept {
+template <typename S, typename F, typename N>
+[[nodiscard]] constexpr bool reads(const ComputedColumn<S, F>&, N S::*) noexcept {
   return false;
 }
 

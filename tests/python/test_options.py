@@ -110,3 +110,5 @@ def test_both_step_apis_give_one_signal_dict():
     core = dcservo.PidController().signals()
     assert set(from_keys) == set(core)
     assert "d_hat_rad_per_s2" in from_keys
+    # Each key is the name of the CSV column the signal fills (sample_record.hpp's one list), in column order.
+    assert list(from_keys) == [n for n in dcservo.SIGNAL_NAMES if n in from_keys]
