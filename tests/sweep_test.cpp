@@ -273,32 +273,80 @@ high = 0.999
   EXPECT_NE(replay.motor.resistance_ohm, sw.base.motor.resistance_ohm);
 }
 
-// A run designs on the base's nominal plant and solves each LQR's Riccati
-// equation once: its load is given that plant before it resolves (not solved
-// on the run's own plant and then again). K is the one of the base's nominal,
-// not of the varied plant, and a whole sweep solves once per run and LQR.
-TEST(Sweep, EachRunSolvesTheRiccatiEquationOncePerLqr) {
+// A run designs on the base's nominal plant. When no [[vary]] key is a
+// controller's (nor the sample time), the runs reuse the base's loaded
+// controllers: the sweep solves each LQR's Riccati equation once, at its load,
+// and never per run. When one is, each run reads its controllers and solves
+// once per LQR, on the base's nominal (not on the varied plant, and not twice).
+TEST(Sweep, EachLqrIsSolvedOncePerSweepOrOncePerRunWhenItsKeysVary) {
   std::string base = kBase;
   base += "[[controller]]\ntype = \"lqr\"\nname = \"a\"\n[[controller]]\ntype = \"lqr\"\nname = \"b\"\nq = [400.0, 1.0]\n";
-  const Sweep sw = load(R"(runs = 4
+  const std::string plant_only = R"(runs = 4
 [[vary]]
 key = "plant.resistance_ohm"
 distribution = "uniform"
 relative = [-0.2, 0.2]
-)", base);
-  const LqrParameters<double> at_base = nominal_lqr(sw.base.controllers[2].lqr()->weights, sw.base.nominal, "base");
-  for (std::uint64_t run = 0; run < sw.runs; ++run) {
+)";
+  for (const bool controller_varies : {false, true}) {
+    const std::uint64_t at_load = riccati_solves();
+    const Sweep sw = load(plant_only + (controller_varies ? "[[vary]]\nkey = \"controller.b.r_weight\"\n"
+                                                            "distribution = \"uniform\"\nlow = 0.5\nhigh = 2.0\n"
+                                                          : ""), base);
+    // the base's load, and run 0's when it reads its controllers
+    EXPECT_EQ(riccati_solves() - at_load, controller_varies ? 4u : 2u);
+    const std::uint64_t per_run = controller_varies ? 2 : 0;
+    const LqrParameters<double> a_at_base = nominal_lqr(sw.base.controllers[2].lqr()->weights, sw.base.nominal, "base");
+    for (std::uint64_t run = 0; run < sw.runs; ++run) {
+      const std::uint64_t before = riccati_solves();
+      const Scenario sc = sweep_scenario(sw, run);
+      EXPECT_EQ(riccati_solves() - before, per_run) << "run " << run;
+      EXPECT_NE(sc.motor.resistance_ohm, sw.base.motor.resistance_ohm);
+      EXPECT_EQ(sc.nominal.resistance_ohm, sw.base.nominal.resistance_ohm);
+      EXPECT_EQ(sc.controllers[2].lqr()->gains.gain, a_at_base.gain);
+      const LqrSpec& b = *sc.controllers[3].lqr();
+      EXPECT_EQ(b.gains.gain, nominal_lqr(b.weights, sw.base.nominal, "run").gain);
+      if (controller_varies) {
+        EXPECT_NE(b.weights.r_weight, sw.base.controllers[3].lqr()->weights.r_weight);
+      }
+    }
+    std::ostringstream rows;
     const std::uint64_t before = riccati_solves();
-    const Scenario sc = sweep_scenario(sw, run);
-    EXPECT_EQ(riccati_solves() - before, 2u) << "run " << run << ": one solve per LQR controller";
-    EXPECT_NE(sc.motor.resistance_ohm, sw.base.motor.resistance_ohm);
-    EXPECT_EQ(sc.nominal.resistance_ohm, sw.base.nominal.resistance_ohm);
-    EXPECT_EQ(sc.controllers[2].lqr()->gains.gain, at_base.gain);
+    run_sweep(sw, {}, 2, rows);
+    EXPECT_EQ(riccati_solves() - before, per_run * sw.runs);
   }
-  std::ostringstream rows;
-  const std::uint64_t before = riccati_solves();
-  run_sweep(sw, {}, 2, rows);
-  EXPECT_EQ(riccati_solves() - before, 2 * sw.runs);
+}
+
+// Reusing the base's controllers is a shortcut, not a different load: a sweep
+// whose controllers are read on every run (a controller key varied over the
+// one value the base gives it) writes the same figures in every row.
+TEST(Sweep, ReusedControllersGiveTheRowsOfControllersReadEveryRun) {
+  std::string base = kBase;
+  base += "[[controller]]\ntype = \"lqr\"\nname = \"a\"\n";
+  const std::string plant = R"(runs = 6
+[[vary]]
+key = "plant.resistance_ohm"
+distribution = "uniform"
+relative = [-0.2, 0.2]
+)";
+  const Sweep reused = load(plant, base);
+  std::ostringstream r_weight;
+  r_weight << std::setprecision(17) << reused.base.controllers[2].lqr()->weights.r_weight;
+  const Sweep read = load(plant + "[[vary]]\nkey = \"controller.a.r_weight\"\ndistribution = \"grid\"\nvalues = [" +
+                              r_weight.str() + "]\n", base);
+  std::ostringstream a, b;
+  run_sweep(reused, {}, 1, a);
+  run_sweep(read, {}, 1, b);
+  // drop the second run's extra column (the constant r_weight, the 4th field)
+  std::istringstream in(b.str());
+  std::string line, stripped;
+  while (std::getline(in, line)) {
+    std::size_t c = 0;
+    for (int n = 0; n < 3; ++n) c = line.find(',', c) + 1;
+    stripped += line.substr(0, c) + line.substr(line.find(',', c) + 1) + "\n";
+  }
+  const std::string rows = a.str();
+  EXPECT_EQ(rows, stripped);
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 6 * 3);
 }
 
 // The base scenario's reference table is shared only by runs whose reference,

@@ -546,7 +546,8 @@ void resolve_auto_substeps(Scenario& sc) {
   sc.substeps = int(std::clamp<long long>(need, 1, 100000));
 }
 
-Scenario parse(const toml::table& given_root, const std::string& file, const MotorParameters<double>* design_nominal) {
+Scenario parse(const toml::table& given_root, const std::string& file, const MotorParameters<double>* design_nominal,
+               const std::vector<ControllerSpec>* loaded_controllers) {
   Scenario sc;
   sc.source = file;
   // substeps = "auto" is read here; the field list reads the integer form.
@@ -577,14 +578,15 @@ Scenario parse(const toml::table& given_root, const std::string& file, const Mot
   resolve_integrator(sc);
   if (auto_substeps) resolve_auto_substeps(sc);
   read_reference(top, sc);
-  read_controllers(top, root, sc, places);  // [controller.estimator] too, read once with its controller
+  if (loaded_controllers != nullptr) sc.controllers = *loaded_controllers;
+  else read_controllers(top, root, sc, places);  // [controller.estimator] too, read once with its controller
   const Fail at_key = [](const TableReader* r, std::string_view key, const std::string& problem) {
     if (r == nullptr) throw ConfigError("", 0, 0, std::string(key), problem);
     r->fail(key, problem);
   };
   check_relations(sc, places, at_key);
   if (design_nominal != nullptr) sc.nominal = *design_nominal;  // before the one Riccati solve per LQR
-  resolve_derived(sc, places, at_key);
+  if (loaded_controllers == nullptr) resolve_derived(sc, places, at_key);  // loaded ones carry their K
   return sc;
 }
 
@@ -647,14 +649,15 @@ MotorParameters<double> preset_nominal_plant(PlantPreset preset) {
 }
 
 Scenario load_scenario_table(const toml::table& root, const std::string& source_name,
-                             const MotorParameters<double>* design_nominal) {
-  return parse(root, source_name, design_nominal);
+                             const MotorParameters<double>* design_nominal,
+                             const std::vector<ControllerSpec>* loaded_controllers) {
+  return parse(root, source_name, design_nominal, loaded_controllers);
 }
 
 namespace {
 Scenario load_text(std::string_view text, const std::string& source_name, const fs::path& location, ExtendsPolicy extends) {
   const ScenarioDocument doc = parse_scenario_toml(text, source_name, location, extends);
-  Scenario sc = parse(doc.root, source_name, nullptr);
+  Scenario sc = parse(doc.root, source_name, nullptr, nullptr);
   sc.toml_text = scenario_text(doc, text);
   validate(sc);
   return sc;

@@ -42,8 +42,14 @@ struct ScenarioDocument {
 /// `design_nominal`, that plant is the scenario's nominal (its LQRs are
 /// designed and Eq. 40 priced on it) in place of the one the table gives, set
 /// before the load's one Riccati solve per LQR (a sweep run designs on its
-/// base's nominal plant, docs/model.md §8). Throws ConfigError.
+/// base's nominal plant, docs/model.md §8). With `loaded_controllers`, the
+/// table's [[controller]] array is not read: those specs, loaded (and each
+/// LQR's K solved) from the same tables on the same design nominal, are the
+/// scenario's controllers; they are still checked against its sample time (a
+/// sweep whose [[vary]] keys leave the controllers alone reads them once).
+/// Throws ConfigError.
 [[nodiscard]] Scenario load_scenario_table(const toml::table& root, const std::string& source_name,
-                                           const MotorParameters<double>* design_nominal = nullptr);
+                                           const MotorParameters<double>* design_nominal = nullptr,
+                                           const std::vector<ControllerSpec>* loaded_controllers = nullptr);
 
 }  // namespace dcservo::io

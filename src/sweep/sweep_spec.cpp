@@ -39,6 +39,9 @@ struct SweepTables {
   toml::table base;
   std::vector<KeyPath> paths;  // one per sweep.vary entry
   std::vector<std::size_t> grid_strides;  // per vary entry (grid only; 0 otherwise)
+  // Some [[vary]] key is a controller's, or the sample time (which the robust filters are checked
+  // against, at their keys): each run reads its [[controller]] tables. Otherwise runs reuse the base's.
+  bool controllers_vary = false;
 };
 
 namespace {
@@ -545,6 +548,8 @@ Sweep parse_sweep(std::string_view sweep_text, const std::string& sweep_source, 
       }
       sw.vary.push_back(read_vary(r, *t, sweep_source, path, base_value_of(tables->base, path, sw.base)));
       tables->paths.push_back(path);
+      tables->controllers_vary = tables->controllers_vary || path.steps.front().key == "controller" ||
+                                 path.steps.front().key == "sample_time_s";
       std::size_t stride = 0;
       if (sw.vary.back().distribution == SweepDistribution::grid) {
         stride = grid_stride;
@@ -596,9 +601,15 @@ std::vector<double> sweep_draw(const Sweep& sw, std::uint64_t run) {
 
 namespace {
 
-toml::table run_table(const Sweep& sw, std::uint64_t run, std::vector<double>& values) {
+/// The base table with run `run`'s values applied. `with_controllers = false`
+/// leaves the [[controller]] array out (the run reuses the base's loaded controllers).
+toml::table run_table(const Sweep& sw, std::uint64_t run, std::vector<double>& values, bool with_controllers = true) {
   values = sweep_draw(sw, run);
-  toml::table t = sw.tables->base;
+  toml::table t;
+  if (with_controllers) t = sw.tables->base;
+  else
+    for (auto&& [key, node] : sw.tables->base)
+      if (key != "controller") t.insert(key, node);
   for (std::size_t k = 0; k < values.size(); ++k) apply(t, sw.tables->paths[k], values[k]);
   return t;
 }
@@ -613,11 +624,13 @@ std::string run_label(const Sweep& sw, std::uint64_t run, const std::vector<doub
 
 Scenario sweep_scenario(const Sweep& sw, std::uint64_t run) {
   std::vector<double> values;
-  const toml::table t = run_table(sw, run, values);
+  const bool reuse = !sw.tables->controllers_vary;
+  const toml::table t = run_table(sw, run, values, !reuse);
   try {
     // The design model is the base scenario's nominal plant, without the run's variation (docs/model.md §8),
-    // given to the load so that each LQR's K is solved once, on that plant.
-    return load_scenario_table(t, sw.scenario_source, &sw.base.nominal);
+    // given to the load so that each LQR's K is solved on that plant: once per run when a controller key
+    // varies, else once for the sweep (the base's controllers, loaded on the same nominal, are reused).
+    return load_scenario_table(t, sw.scenario_source, &sw.base.nominal, reuse ? &sw.base.controllers : nullptr);
   } catch (const ConfigError& e) {
     throw ConfigError(sw.source, 0, 0, "", run_label(sw, run, values) + " does not load: " + e.what());
   }
