@@ -202,23 +202,25 @@ relative_std = 0.05
 }
 
 TEST(Sweep, StatisticsEqualADirectSortOfTheColumn) {
-  // A synthetic runs.csv, heavy-tailed (exp(8z)) with ties, large enough for the histogram refinement.
-  const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / "stats";
-  fs::create_directories(dir);
-  const Sweep sw = load("runs = 1\n");
-  const std::size_t n = 150012;  // (n − 1)·q not an integer: interpolation matters
-  std::vector<double> values;
-  {
-    std::ofstream csv(dir / "runs.csv", std::ios::binary);
-    csv << sweep_csv_header(sw);
-    GaussianNoise g(5);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double x = i % 7 == 0 ? 1.0 : std::exp(8.0 * g.normal());
-      values.push_back(x);
-      csv << i << ",smc-adaptive," << std::setprecision(17) << x;
-      for (std::size_t j = 1; j < sweep_figure_names().size(); ++j) csv << ",0";
-      csv << ",0\n";
-    }
+  // A synthetic runs.csv, heavy-tailed (exp(8z)) with ties: long enough for the histogram refinement
+  // (more than 2¹⁶ values), and short (collected at once). (n − 1)·q not an integer: interpolation matters.
+  for (const std::size_t n : {std::size_t(150012), std::size_t(1001)}) {
+    SCOPED_TRACE(n);
+    const fs::path dir = fs::path(DCSERVO_BINARY_DIR) / "sweep_test" / ("stats" + std::to_string(n));
+    fs::create_directories(dir);
+    const Sweep sw = load("runs = 1\n");
+    std::vector<double> values;
+    {
+      std::ofstream csv(dir / "runs.csv", std::ios::binary);
+      csv << sweep_csv_header(sw);
+      GaussianNoise g(5);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double x = i % 7 == 0 ? 1.0 : std::exp(8.0 * g.normal());
+        values.push_back(x);
+        csv << i << ",smc-adaptive," << std::setprecision(17) << x;
+        for (std::size_t j = 1; j < sweep_figure_names().size(); ++j) csv << ",0";
+        csv << ",0\n";
+      }
   }
   auto meta = sweep_metadata(sw, {});
   const auto s = sweep_summary(meta, (dir / "runs.csv").string());
@@ -242,6 +244,7 @@ TEST(Sweep, StatisticsEqualADirectSortOfTheColumn) {
   mean /= double(n);
   EXPECT_DOUBLE_EQ(rms["mean"].get<double>(), mean);
   EXPECT_EQ(s["controllers"][1]["rows"].get<std::size_t>(), 0U);
+  }
 }
 
 TEST(Sweep, AReplayedRunGivesItsRow) {

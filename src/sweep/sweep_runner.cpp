@@ -312,7 +312,8 @@ SweepTally count_pass(const RunsTable& t) {
   return out;
 }
 
-/// The two ranks each quantile of kQuantiles interpolates between, as targets within [min, max].
+/// The two ranks each quantile of kQuantiles interpolates between, as targets within [min, max]; a column
+/// of at most kCollectMax values collects them in the next pass, a longer one narrows by histograms first.
 void add_quantile_targets(ColumnStats& s) {
   if (s.n == 0) return;
   for (double q : kQuantiles) {
@@ -324,6 +325,7 @@ void add_quantile_targets(ColumnStats& s) {
       t.lo = s.min;
       t.hi = s.max;
       if (s.min == s.max) { t.done = true; t.value = s.min; }
+      else if (s.n <= kCollectMax) t.collect = true;  // few values: collected at once, no histogram pass
       s.targets.push_back(std::move(t));
     }
   }
