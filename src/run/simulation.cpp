@@ -3,6 +3,7 @@
 #include "dcservo/io/simulation.hpp"
 
 #include <stdexcept>
+#include <type_traits>
 #include <variant>
 
 #include "dcservo/divergence.hpp"
@@ -90,17 +91,28 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, const Sam
   MoveFiguresAccumulator moves(result.moves, sc.settling_band_fraction, settings.nominal_resistance_ohm,
                                settings.nominal_backemf_v_s_per_rad);
   if (poll && !loop.done()) poll();
-  const bool has_moves = !result.moves.empty();
-  // Inlined into the loop: a call per sample cost more than the checks it makes.
-  result.figures = loop.run([&](const SampleRecord<Scalar>& r) DCSERVO_ALWAYS_INLINE_LAMBDA {
-    if (sink) sink(signal_values(r));
-    if (has_moves) moves.add(r, settings.sample_time_s);
+  // Inlined into the loop: a call per sample cost more than the checks it makes. A run that writes
+  // no series and has no moves gets a loop of its own, in which no call takes the record's address,
+  // so that it lives in registers (the figures are the same).
+  const auto on_sample = [&](const SampleRecord<Scalar>& r, auto writes) DCSERVO_ALWAYS_INLINE_LAMBDA {
+    if constexpr (decltype(writes)::value) {
+      if (sink) sink(signal_values(r));
+      if (!result.moves.empty()) moves.add(r, settings.sample_time_s);
+    }
     const Divergence d = divergence(r, loop.motor().state());
     if (d != Divergence::none && !result.diverged_at_s) result.diverged_at_s = double(r.time_s);
     if (d == Divergence::non_finite) return false;
     if (poll && loop.sample_index() % kPollSamples == 0 && !loop.done()) poll();
     return true;
-  });
+  };
+  if (sink || !result.moves.empty())
+    result.figures = loop.run([&](const SampleRecord<Scalar>& r) DCSERVO_ALWAYS_INLINE_LAMBDA {
+      return on_sample(r, std::true_type{});
+    });
+  else
+    result.figures = loop.run([&](const SampleRecord<Scalar>& r) DCSERVO_ALWAYS_INLINE_LAMBDA {
+      return on_sample(r, std::false_type{});
+    });
   moves.finish();
   if (loop.sample_index() > 0)
     result.current_limit_fraction = double(loop.current_limited_samples()) / double(loop.sample_index());
