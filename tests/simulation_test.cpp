@@ -2,7 +2,9 @@
 // of io::run_controller, a throwing poll, and the reference table the
 // controllers of a scenario share (io::reference_table): when there is one,
 // and that the runs are the same with and without it, in double and float,
-// with sensor faults, sample-time jitter and a plant schedule.
+// with sensor faults, sample-time jitter and a plant schedule; and that a run
+// that records nothing (its own loop, the record in registers) has the figures
+// of the same run recorded.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "dcservo/io/results_writer.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/simulation.hpp"
 
@@ -107,6 +110,43 @@ void expect_same_runs_with_and_without_the_table() {
 }
 TEST(ReferenceTable, RunsAreTheSameWithAndWithoutItDouble) { expect_same_runs_with_and_without_the_table<double>(); }
 TEST(ReferenceTable, RunsAreTheSameWithAndWithoutItFloat) { expect_same_runs_with_and_without_the_table<float>(); }
+
+// A run without a series or moves steps in a loop of its own (simulation.cpp):
+// every figure equals that of the run recorded, on the busy scenario, on a
+// stick-slip plant (events inside samples) and on a move (the recorded side
+// also feeds the move figures).
+TEST(RunController, FiguresAreTheSameRecordedOrNot) {
+  std::string stick_slip = busy_scenario(1.0);
+  stick_slip.replace(stick_slip.find("[plant]\n"), 8, "[plant]\ncoulomb_friction_nm = 0.004\nstatic_friction_nm = 0.006\n");
+  const std::string move = R"(duration_s = 1.0
+[plant]
+coulomb_friction_nm = 0.002
+[reference]
+type = "move"
+max_velocity_rad_per_s = 20.0
+max_acceleration_rad_per_s2 = 400.0
+[[reference.waypoint]]
+angle_rad = 1.0
+dwell_s = 0.3
+[[reference.waypoint]]
+angle_rad = -0.5
+[[controller]]
+type = "smc-adaptive"
+[[controller]]
+type = "pid"
+)";
+  for (const std::string& text : {busy_scenario(1.0), stick_slip, move}) {
+    const Scenario sc = load_scenario_string(text, "case");
+    for (std::size_t n = 0; n < sc.controllers.size(); ++n) {
+      SCOPED_TRACE(sc.controllers[n].name);
+      const ControllerResult recorded = run_controller<double>(sc, n, true);
+      const ControllerResult quiet = run_controller<double>(sc, n, false);
+      EXPECT_GT(recorded.trace.columns[0].size(), 0u);
+      EXPECT_EQ(figures_json(quiet.figures).dump(), figures_json(recorded.figures).dump());
+      EXPECT_EQ(quiet.diverged_at_s, recorded.diverged_at_s);
+    }
+  }
+}
 
 // A table of another reference, sample time or duration is not used: the run
 // evaluates its own reference instead of reading wrong values.
