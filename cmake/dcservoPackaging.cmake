@@ -2,14 +2,16 @@
 # top-level CMakeLists.txt. docs/packaging.md explains the choices.
 #   dcservo.pc      the header-only core (no dependency)
 #   dcservo-io.pc   the edge library libdcservo: core + Eigen, nlohmann_json
-#                   (its headers use them); toml++ and NLopt are linked into the
-#                   shared library (its DT_NEEDED), or listed in Libs when the
-#                   library is static, so `pkg-config --libs dcservo-io` links.
+#                   (its headers use them); toml++ and libsodium are linked into
+#                   the shared library (its DT_NEEDED), or listed in Requires when
+#                   the library is static, so `pkg-config --libs dcservo-io` links.
+#   dcservo-lab.pc  the lab library libdcservo_lab.a (always static): dcservo-io
+#                   + toml++ and NLopt, the tuner's optimiser.
 # `cpack -G DEB` in a build configured with -DCMAKE_INSTALL_PREFIX=/usr writes
 # one .deb per install component (scripts/test.d/packages.sh):
 #   dcservo                  tool     bin/dcservo, share/dcservo (scenarios, the example motor)
 #   libdcservo<SOVERSION>    lib      libdcservo.so.<SOVERSION>
-#   libdcservo-dev           dev      headers, libdcservo.so, CMake and pkg-config files
+#   libdcservo-dev           dev      headers, libdcservo.so, libdcservo_lab.a, CMake and pkg-config files
 #   python3-dcservo          python   the Python package (pure Python + dcservo._dcservo)
 set(_pc_dir "${CMAKE_CURRENT_BINARY_DIR}/pkgconfig")
 # ${pcfiledir} is <prefix>/<libdir>/pkgconfig: one ".." per component of libdir, one for pkgconfig.
@@ -32,11 +34,14 @@ if(DCSERVO_BUILD_APPS)
     set(_pc_io "Requires: dcservo = ${PROJECT_VERSION}, eigen3, nlohmann_json\nLibs: -L\${libdir} -ldcservo\n")
   else()
     # A static libdcservo.a: everything it calls is on the link line.
-    set(_pc_io "Requires: dcservo = ${PROJECT_VERSION}, eigen3, nlohmann_json, tomlplusplus, nlopt\nLibs: -L\${libdir} -ldcservo\n")
+    set(_pc_io "Requires: dcservo = ${PROJECT_VERSION}, eigen3, nlohmann_json, tomlplusplus, libsodium\nLibs: -L\${libdir} -ldcservo\n")
   endif()
   file(WRITE "${_pc_dir}/dcservo-io.pc"
     "${_pc_head}Name: dcservo-io\nDescription: dcservo scenario files, simulation and results\n"
     "Version: ${PROJECT_VERSION}\n${_pc_io}")
+  file(WRITE "${_pc_dir}/dcservo-lab.pc"
+    "${_pc_head}Name: dcservo-lab\nDescription: dcservo logs, excitation, identification and tuning\n"
+    "Version: ${PROJECT_VERSION}\nRequires: dcservo-io = ${PROJECT_VERSION}, tomlplusplus, nlopt\nLibs: -L\${libdir} -ldcservo_lab\n")
 endif()
 install(DIRECTORY "${_pc_dir}/" DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT dev FILES_MATCHING PATTERN "*.pc")
 
@@ -154,11 +159,12 @@ dcservo simulates an RLS estimator with one forgetting factor per parameter
 feeding a sliding mode position controller with a self-tuning switching gain.
 
 This package holds libdcservo: scenario files, simulation, results,
-identification and tuning.")
+sweeps and the real-time edge.")
 
 set(CPACK_COMPONENT_DEV_DEPENDS lib)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
-# The CMake package (dcservoConfig.cmake) and dcservo-io.pc need these headers and libraries.
+# The CMake package (dcservoConfig.cmake), dcservo-io.pc and dcservo-lab.pc need these headers and
+# libraries (libnlopt-cxx-dev for the static lab library, libdcservo_lab.a).
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev, nlohmann-json3-dev, libtomlplusplus-dev, libnlopt-cxx-dev")
 set(CPACK_DEBIAN_DEV_PACKAGE_SUGGESTS "pkg-config, cmake")
 set(CPACK_COMPONENT_DEV_DESCRIPTION "adaptive position control of DC motors - development files
@@ -166,8 +172,9 @@ dcservo simulates an RLS estimator with one forgetting factor per parameter
 feeding a sliding mode position controller with a self-tuning switching gain.
 
 This package holds the headers (the header-only numeric core and the
-library's interface), the CMake package (find_package(dcservo)) and the
-pkg-config files dcservo.pc and dcservo-io.pc.")
+library's interface), the static lab library libdcservo_lab.a (logs,
+identification, tuning), the CMake package (find_package(dcservo)) and the
+pkg-config files dcservo.pc, dcservo-io.pc and dcservo-lab.pc.")
 
 if(TARGET dcservo_python)
   execute_process(COMMAND "${DCSERVO_PYTHON_EXECUTABLE}" -c "import sys; print('%d.%d' % sys.version_info[:2], '%d.%d' % (sys.version_info[0], sys.version_info[1] + 1))"

@@ -9,7 +9,7 @@ target_link_libraries(example_02_your_own_loop PRIVATE dcservo::core)  # header-
 add_executable(example_03_compare_controllers 03_compare_controllers.cpp)
 target_link_libraries(example_03_compare_controllers PRIVATE dcservo::dcservo)
 add_executable(example_04_geared_motor 04_geared_motor.cpp)
-target_link_libraries(example_04_geared_motor PRIVATE dcservo::dcservo)
+target_link_libraries(example_04_geared_motor PRIVATE dcservo::lab)  # excitation, identification: the lab library
 foreach(t example_01_simulate_paper_case example_02_your_own_loop example_03_compare_controllers example_04_geared_motor)
   target_compile_options(${t} PRIVATE ${DCSERVO_WARNINGS})
   target_compile_definitions(${t} PRIVATE DCSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

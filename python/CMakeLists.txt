@@ -16,7 +16,7 @@ pybind11_add_module(dcservo_python MODULE NO_EXTRAS ${_bind_sources})
 set_target_properties(dcservo_python PROPERTIES
   OUTPUT_NAME _dcservo
   LIBRARY_OUTPUT_DIRECTORY "${_pkg_out}")
-target_link_libraries(dcservo_python PRIVATE dcservo::dcservo dcservo_commands)
+target_link_libraries(dcservo_python PRIVATE dcservo::lab dcservo_commands)
 target_compile_options(dcservo_python PRIVATE -Wall -Wextra)
 target_compile_definitions(dcservo_python PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
 

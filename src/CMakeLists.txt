@@ -1,7 +1,7 @@
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(NLopt REQUIRED)  # Debian libnlopt-cxx-dev (nlopt.hpp), for dcservo tune
+find_package(NLopt REQUIRED)  # Debian libnlopt-cxx-dev (nlopt.hpp), for dcservo tune (the lab library only)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(sodium REQUIRED IMPORTED_TARGET GLOBAL libsodium)  # Debian libsodium-dev: the link's MAC (src/rt/auth_key.cpp)
 
@@ -23,7 +23,7 @@ file(GENERATE OUTPUT "${_paper_cpp}" CONTENT "${_paper_body}")
 # -DDCSERVO_SHARED_LIBS=OFF (the pip build links it into the Python module).
 # Only the edge changes: the numeric core is header-only and compiled into
 # whoever uses it. The shared library exports the names in namespace dcservo
-# and hides the rest (toml++, NLopt and template instantiations of other
+# and hides the rest (toml++ and template instantiations of other
 # libraries): cmake/dcservo.map; -fno-semantic-interposition and
 # -Bsymbolic-functions let calls inside it be inlined and bound directly, as
 # in the static build (no PLT hop between its own functions).
@@ -36,6 +36,7 @@ endif()
 add_library(dcservo ${_dcservo_lib_type}
   # the scenario file: schema, loading, limits
   scenario/scenario_schema.cpp scenario/scenario_extends.cpp scenario/scenario_loader.cpp scenario/scenario_limits.cpp
+  scenario/log_constants.cpp
   # one scenario's runs and what they write
   run/simulation.cpp run/results_writer.cpp run/csv_series.cpp run/divergence_report.cpp run/run_warnings.cpp
   run/figures_table.cpp run/text_table.cpp
@@ -43,8 +44,6 @@ add_library(dcservo ${_dcservo_lib_type}
   paper/paper.cpp paper/paper_report.cpp
   # batches of runs
   sweep/sweep_spec.cpp sweep/sweep_runner.cpp sweep/sweep_report.cpp
-  # the lab workflow: logs, excitation, identification, tuning, the plant's figures
-  lab/motor_log.cpp lab/excitation.cpp lab/identification.cpp lab/tuning.cpp lab/plant_summary.cpp
   # the operating system: input files, the output folder, signals, processes, paths
   os/input_file.cpp os/output_folder.cpp os/safe_text.cpp os/interrupt.cpp os/process.cpp os/progress.cpp
   os/install_paths.cpp os/provenance.cpp os/did_you_mean.cpp
@@ -61,7 +60,7 @@ add_custom_target(dcservo_git_revision BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/g
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/dcservo_git_revision.hpp -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake)
 add_dependencies(dcservo dcservo_git_revision)
 target_include_directories(dcservo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
-target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt PkgConfig::sodium)
+target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus PkgConfig::sodium)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
 # The install layout reaches one file only, so a build reconfigured for another
@@ -76,12 +75,26 @@ if(DCSERVO_SHARED_LIBS)
     "LINKER:--no-undefined" "LINKER:--as-needed" "LINKER:-Bsymbolic-functions")
 endif()
 
+# The lab workflow (src/lab: logs, excitation, identification, tuning, the
+# plant's figures) is its own library, dcservo_lab, so that NLopt (the tuner's
+# optimiser) is its dependency and not libdcservo's. It is static whether
+# libdcservo is shared or not (position-independent, like every target here),
+# and linked into the commands, the Python module and the tests; libdcservo-dev
+# installs libdcservo_lab.a as dcservo::lab (find_package component lab,
+# pkg-config dcservo-lab): no second shared library, SONAME or Debian package.
+add_library(dcservo_lab STATIC
+  lab/motor_log.cpp lab/excitation.cpp lab/identification.cpp lab/tuning.cpp lab/plant_summary.cpp)
+add_library(dcservo::lab ALIAS dcservo_lab)
+set_target_properties(dcservo_lab PROPERTIES EXPORT_NAME lab)
+target_link_libraries(dcservo_lab PUBLIC dcservo PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt)
+target_compile_options(dcservo_lab PRIVATE ${DCSERVO_WARNINGS})
+
 # The commands (dcservo_commands: run_cli and the subcommands) are linked into
 # the program and into the Python module (`python3 -m dcservo`, the same CLI).
 file(GLOB DCSERVO_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
 list(REMOVE_ITEM DCSERVO_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/cli/process_main.cpp")
 add_library(dcservo_commands STATIC ${DCSERVO_CLI_SOURCES})
-target_link_libraries(dcservo_commands PUBLIC dcservo CLI11::CLI11)
+target_link_libraries(dcservo_commands PUBLIC dcservo_lab dcservo CLI11::CLI11)
 target_compile_options(dcservo_commands PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo_commands PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
 add_executable(dcservo_cli cli/process_main.cpp)
@@ -94,6 +107,7 @@ target_compile_options(dcservo_cli PRIVATE ${DCSERVO_WARNINGS})
 install(TARGETS dcservo EXPORT dcservoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib NAMELINK_COMPONENT dev
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+install(TARGETS dcservo_lab EXPORT dcservoLabTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 dcservo_install_rpath(dcservo_cli "${CMAKE_INSTALL_BINDIR}")
 install(TARGETS dcservo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tool)
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/python/dcservo" DESTINATION ${DCSERVO_INSTALL_PYTHONDIR} COMPONENT python

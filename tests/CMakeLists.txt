@@ -1,5 +1,6 @@
 # Every tests/<name>_test.cpp is one GoogleTest executable, registered with CTest.
-# Tests of the numeric core link only dcservo::core; the rest link dcservo::dcservo.
+# Tests of the numeric core link only dcservo::core; the rest link dcservo::lab
+# (the lab workflow, src/lab) and through it dcservo::dcservo.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -15,7 +16,7 @@ foreach(source IN LISTS DCSERVO_TEST_SOURCES)
     set_source_files_properties("${source}" PROPERTIES COMPILE_OPTIONS -UNDEBUG)
     target_link_libraries(${name} PRIVATE dcservo::core)
   elseif(TARGET dcservo)
-    target_link_libraries(${name} PRIVATE dcservo::dcservo)
+    target_link_libraries(${name} PRIVATE dcservo::lab)
   elseif(TARGET dcservo_riccati)
     target_link_libraries(${name} PRIVATE dcservo::riccati)
   else()

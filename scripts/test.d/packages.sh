@@ -5,7 +5,8 @@
 # module (one file recompiles: src/os/install_paths.cpp; the rest relinks),
 # writes the four .debs with `cpack -G DEB` and checks them:
 #   lintian reports no error (its warnings are printed; docs/packaging.md lists them),
-#   the Depends computed by dpkg-shlibdeps name toml++ and NLopt,
+#   the Depends computed by dpkg-shlibdeps: the library's name toml++ and not
+#   NLopt (the lab library's dependency, docs/packaging.md), the tool's name NLopt,
 #   unpacked with `dpkg-deb -x` into a scratch root: `dcservo run` writes
 #   summary.json, `dcservo paper --duration 2 --no-plots` runs, the plotting code
 #   `dcservo paper` hands to Python is the unpacked one, the Python package
@@ -66,12 +67,14 @@ run_lintian() {
   return $rc
 }
 depends() {
-  local lib deps
+  local lib deps tool
   lib=$(ls "$work"/debs/libdcservo[0-9]*.deb)
   deps=$(dpkg-deb -f "$lib" Depends)
+  tool=$(dpkg-deb -f "$(ls "$work"/debs/dcservo_*.deb)" Depends)
   echo "    $(basename "$lib"): Depends: $deps"
+  echo "    dcservo: Depends: $tool"
   echo "    libdcservo-dev: Depends: $(dpkg-deb -f "$work"/debs/libdcservo-dev_*.deb Depends)"
-  [[ $deps == *libtomlplusplus* && $deps == *libnlopt* && $deps == *libstdc++6* ]]
+  [[ $deps == *libtomlplusplus* && $deps != *libnlopt* && $deps == *libstdc++6* && $tool == *libnlopt* ]]
 }
 unpack() {
   local deb
@@ -114,7 +117,7 @@ echo "-- Debian packages from the main build (prefix /usr)"
 start=$SECONDS
 if check "cpack -G DEB writes the four packages" build_debs; then
   check "lintian: no errors" run_lintian
-  check "shlibdeps: Depends name libtomlplusplus, libnlopt, libstdc++6" depends
+  check "shlibdeps: the library's Depends name libtomlplusplus, libstdc++6, not libnlopt; the tool's libnlopt" depends
   if check "dpkg-deb -x into a scratch root" unpack; then
     check "the unpacked dcservo and python3-dcservo run (paper --duration 2)" from_root
   else

@@ -39,19 +39,6 @@ std::string where(const std::string& source, std::size_t row, const std::string&
 
 }  // namespace
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream s(line);
-  while (std::getline(s, cell, ',')) {
-    const auto first = cell.find_first_not_of(" \t\r\"");
-    const auto last = cell.find_last_not_of(" \t\r\"");
-    cells.push_back(first == std::string::npos ? std::string() : cell.substr(first, last - first + 1));
-  }
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
 MotorLog parse_motor_log(std::istream& in, const std::string& source, const LogReadOptions& options) {
   std::string line;
   if (!std::getline(in, line)) throw LogError(source + ": row 1: empty file (expected a header row t_s,voltage_v,encoder_counts|angle_rad[,current_a])");

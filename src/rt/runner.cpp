@@ -26,7 +26,7 @@
 #include "dcservo/hardware_loop.hpp"
 #include "rt/auth_key.hpp"
 #include "rt/refusal.hpp"
-#include "dcservo/io/identification.hpp"
+#include "dcservo/io/log_constants.hpp"
 #include "dcservo/io/paper.hpp"
 #include "dcservo/io/process.hpp"
 #include "dcservo/io/results_writer.hpp"

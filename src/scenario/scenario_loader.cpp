@@ -22,7 +22,6 @@
 #include "dcservo/continuous_riccati.hpp"
 #include "dcservo/io/config_error.hpp"
 #include "dcservo/io/input_file.hpp"
-#include "dcservo/io/motor_log.hpp"
 #include "dcservo/io/safe_text.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/scenario_limits.hpp"

@@ -1,10 +1,11 @@
 # Installs the current build into a fresh prefix, then configures, builds and
 # runs tests/consumer against it with find_package(dcservo): the core alone
-# (COMPONENTS core, no Eigen) and the library; checks that a component that
+# (COMPONENTS core, no Eigen), the library and the lab library; checks that a component that
 # cannot be loaded says what is missing, that pkg-config's dcservo.pc builds
 # the umbrella header alone, and that the installed Python package imports.
 # Then a consumer built with nothing but `pkg-config --cflags --libs dcservo-io`
-# links and runs, and the shared library exports dcservo's names only.
+# (and one with dcservo-lab) links and runs, and the shared library exports
+# dcservo's names only and does not need NLopt (the lab library's alone).
 # Inputs (-D): BUILD_DIR, SOURCE_DIR (tests/consumer), WORK_DIR, GENERATOR,
 # PYTHON, PYTHONDIR (relative to the prefix; empty: no Python module), LIBDIR.
 foreach(var BUILD_DIR SOURCE_DIR WORK_DIR)
@@ -46,6 +47,7 @@ step(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${consumer_build}" ${generator_args
 step(${CMAKE_COMMAND} --build "${consumer_build}")
 step("${consumer_build}/core_only")
 step("${consumer_build}/consumer")
+step("${consumer_build}/lab")
 step("${prefix}/bin/dcservo" --version)
 
 # A component that cannot be loaded: the message names it and what it needs.
@@ -60,6 +62,7 @@ function(expect_missing components extra expected)
 endfunction()
 expect_missing("riccati" "-DCMAKE_DISABLE_FIND_PACKAGE_Eigen3=TRUE" "riccati: needs Eigen3 \\(Debian: libeigen3-dev\\)")
 expect_missing("io" "-DCMAKE_DISABLE_FIND_PACKAGE_tomlplusplus=TRUE" "io: needs tomlplusplus")
+expect_missing("lab" "-DCMAKE_DISABLE_FIND_PACKAGE_NLopt=TRUE" "lab: needs NLopt \\(Debian: libnlopt-cxx-dev\\)")
 expect_missing("gui" "" "gui: unknown component")
 
 # pkg-config: the core's flags alone build the umbrella header.
@@ -90,6 +93,14 @@ if(PKG_CONFIG)
   # A prefix outside the linker's search path: the consumer finds libdcservo.so.* like any user's program would.
   set(ENV{LD_LIBRARY_PATH} "${prefix}/${LIBDIR}")
   step("${WORK_DIR}/consumer_pc")
+  execute_process(COMMAND ${PKG_CONFIG} --cflags --libs dcservo-lab OUTPUT_VARIABLE lab_flags
+                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "pkg-config --cflags --libs dcservo-lab failed:\n${err}")
+  endif()
+  separate_arguments(lab_flags UNIX_COMMAND "${lab_flags}")
+  step(${CXX_LAUNCHER} ${CXX_COMPILER} -O1 "${SOURCE_DIR}/lab.cpp" ${lab_flags} -o "${WORK_DIR}/lab_pc")
+  step("${WORK_DIR}/lab_pc")
   unset(ENV{LD_LIBRARY_PATH})
 endif()
 
@@ -105,6 +116,15 @@ if(shared_lib AND NM)
   if(NOT leaked STREQUAL "" OR NOT api GREATER 0)
     string(SUBSTRING "${leaked}" 0 1000 leaked)
     message(FATAL_ERROR "libdcservo exports names outside dcservo (or not io::run_scenario: ${api}):\n${leaked}")
+  endif()
+endif()
+# NLopt is the lab library's dependency: libdcservo.so needs no libnlopt (its DT_NEEDED), the tool does.
+find_program(READELF readelf)
+if(shared_lib AND READELF)
+  execute_process(COMMAND ${READELF} -d ${shared_lib} OUTPUT_VARIABLE needed RESULT_VARIABLE rc)
+  execute_process(COMMAND ${READELF} -d "${prefix}/bin/dcservo" OUTPUT_VARIABLE tool_needed)
+  if(NOT rc EQUAL 0 OR needed MATCHES "libnlopt" OR NOT needed MATCHES "NEEDED" OR NOT tool_needed MATCHES "libnlopt")
+    message(FATAL_ERROR "libdcservo should not need libnlopt and bin/dcservo should:\n${needed}\nbin/dcservo:\n${tool_needed}")
   endif()
 endif()
 

@@ -38,6 +38,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dcservo/drivetrain.hpp"
+#include "dcservo/io/log_constants.hpp"
 #include "dcservo/io/motor_log.hpp"
 #include "dcservo/motor_parameters.hpp"
 #include "dcservo/parameter_fields.hpp"
@@ -183,10 +184,6 @@ static_assert(lists_every_member<LogReadOptions>() && lists_every_member<PlantCo
 [[nodiscard]] MotorParameters<double> identified_motor(const Identification& id, const PlantConstants& k,
                                                        std::vector<std::string>* warnings = nullptr);
 
-/// The constants `log.json` records beside a log (excite, rt), as JSON:
-/// preset, the motor side's R, L, k_t, k_m, V_max, J_m, the gear keys, the
-/// sensor's model, mount, counts_per_rev and counts_per_output_rev.
-[[nodiscard]] nlohmann::json log_constants_json(const struct Scenario& sc);
 /// The constants of a scenario's motor (its nominal plant's motor side and gear).
 [[nodiscard]] PlantConstants plant_constants(const struct Scenario& sc);
 /// PlantConstants from a log.json (log_constants_json); counts per output turn

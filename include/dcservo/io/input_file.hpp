@@ -49,4 +49,8 @@ void check_input_file(const std::filesystem::path& path, const InputKind& kind);
 [[nodiscard]] std::vector<std::filesystem::path> inputs_read();
 void clear_inputs_read();
 
+/// The cells of one CSV line, each trimmed of blanks and quotes (a trailing comma gives an
+/// empty last cell): the logs' and reference tables' rows.
+[[nodiscard]] std::vector<std::string> split_csv_line(const std::string& line);
+
 }  // namespace dcservo::io

@@ -75,7 +75,4 @@ void measure_time_steps(MotorLog& log);
 /// Writes the log CSV: t_s, voltage_v, encoder_counts (when counts_per_rev is set) or angle_rad, current_a if present.
 void write_motor_log(std::ostream& out, const MotorLog& log);
 
-/// The cells of one CSV line, each trimmed of blanks and quotes (a trailing comma gives an empty last cell).
-[[nodiscard]] std::vector<std::string> split_csv_line(const std::string& line);
-
 }  // namespace dcservo::io
