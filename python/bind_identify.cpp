@@ -20,6 +20,7 @@
 #include "dcservo/io/input_file.hpp"
 #include "dcservo/io/excitation.hpp"
 #include "dcservo/io/identification.hpp"
+#include "dcservo/io/motor_log.hpp"
 #include "dcservo/io/plant_summary.hpp"
 #include "dcservo/io/scenario.hpp"
 #include "dcservo/io/tuning.hpp"
@@ -57,6 +58,18 @@ io::IdentifyOptions identify_options(const py::dict& o) {
 }  // namespace
 
 void bind_identify(py::module_& m) {
+  // The log's columns (motor_log.hpp kLogColumns): LOG_COLUMNS their names in order,
+  // _log_columns each one's name, unit ("count": integer encoder counts) and meaning.
+  py::tuple names(io::kLogColumns.size()), columns(io::kLogColumns.size());
+  for (std::size_t n = 0; n < io::kLogColumns.size(); ++n) {
+    const io::MotorLogColumn& c = io::kLogColumns[n];
+    names[n] = py::str(std::string(c.name));
+    columns[n] = py::dict("name"_a = std::string(c.name), "unit"_a = std::string(c.unit),
+                          "meaning"_a = std::string(c.meaning));
+  }
+  m.attr("LOG_COLUMNS") = names;
+  m.attr("_log_columns") = columns;
+
   m.def(
       "_identify_file",
       [](const std::string& path, const py::dict& o) {

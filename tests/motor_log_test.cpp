@@ -1,6 +1,7 @@
 // Tests of motor_log.hpp: a log round-trips through CSV (counts → the middle
 // of the count); every bad input of docs/model.md §11 is refused with a
-// message naming its row or column.
+// message naming its row or column; every column of kLogColumns is read, and
+// docs/model.md §11's table is that list.
 #include <gtest/gtest.h>
 #include <iomanip>
 
@@ -85,6 +86,70 @@ TEST(MotorLog, ARunCsvIsALogThroughItsMeasuredAngle) {
   const FirstOrderTruth truth = first_order_truth(load_scenario_file((dir / "s.toml").string()).motor);
   EXPECT_NEAR(id.a_per_s.value, truth.a_per_s, 0.01 * truth.a_per_s);
   EXPECT_NEAR(id.b_rad_per_s2_per_v.value, truth.b_rad_per_s2_per_v, 0.01 * truth.b_rad_per_s2_per_v);
+}
+
+// Each angle source of kLogColumns, alone beside the time and the voltage, is the angle
+// (counts as the middle of the count, radians as they are); the current column is read.
+TEST(MotorLog, EveryListedColumnIsRead) {
+  const MotorLogColumn& time = motor_log_column(LogColumnRole::time);
+  const MotorLogColumn& voltage = motor_log_column(LogColumnRole::voltage);
+  const MotorLogColumn& current = motor_log_column(LogColumnRole::current);
+  int sources = 0;
+  for (const MotorLogColumn& c : kLogColumns) {
+    if (!is_angle_source(c.role)) continue;
+    ++sources;
+    const bool counts = c.role == LogColumnRole::counts;
+    std::string text = std::string(time.name) + ",extra," + std::string(c.name) + "," + std::string(voltage.name) +
+                       "," + std::string(current.name) + "\n";
+    for (int k = 0; k < 150; ++k)
+      text += std::to_string(k * 0.002) + ",7," + (counts ? std::to_string(k) : std::to_string(0.01 * k)) + "," +
+              (k % 7 ? "1" : "-1") + ",0.25\n";
+    std::istringstream in(text);
+    const MotorLog log = parse_motor_log(in, "log.csv");
+    ASSERT_EQ(log.size(), 150u) << c.name;
+    EXPECT_EQ(log.counts_per_rev.has_value(), counts) << c.name;
+    const double expected = counts ? (100 + 0.5) * 2 * std::numbers::pi / 2048 : 1.0;
+    EXPECT_NEAR(log.angle_rad[100], expected, 1e-12) << c.name;
+    EXPECT_DOUBLE_EQ(log.voltage_v[7], -1.0) << c.name;
+    EXPECT_DOUBLE_EQ(log.time_s[100], 0.2) << c.name;
+    ASSERT_EQ(log.current_a.size(), 150u) << c.name;
+    EXPECT_DOUBLE_EQ(log.current_a[3], 0.25) << c.name;
+  }
+  EXPECT_EQ(sources, 3);
+  // The order of preference: with every source present, the first listed is the angle.
+  std::string all = "t_s,voltage_v,theta_meas_rad,angle_rad,encoder_counts\n";
+  for (int k = 0; k < 150; ++k)
+    all += std::to_string(k * 0.002) + "," + (k % 7 ? "1" : "-1") + ",5," + std::to_string((k + 0.5) * 2 * std::numbers::pi / 2048) + "," + std::to_string(k) + "\n";
+  std::istringstream in(all);
+  EXPECT_TRUE(parse_motor_log(in, "log.csv").counts_per_rev.has_value());
+}
+
+// docs/model.md §11's column table has one row per column of kLogColumns, in its order.
+TEST(MotorLog, TheDocsTableIsTheList) {
+  std::ifstream f(std::string(DCSERVO_SOURCE_DIR) + "/docs/model.md");
+  std::stringstream text;
+  text << f.rdbuf();
+  std::size_t at = 0;
+  for (const MotorLogColumn& c : kLogColumns) {
+    const std::string row = log_column_doc_row(c);
+    const std::size_t found = text.str().find("\n" + row + "\n");
+    EXPECT_NE(found, std::string::npos) << "docs/model.md has no row\n" << row;
+    if (found != std::string::npos) {
+      EXPECT_GT(found, at) << "out of the list's order: " << row;
+      at = found;
+    }
+  }
+}
+
+// The messages name the columns as the list does.
+TEST(MotorLog, MessagesNameTheListedColumns) {
+  EXPECT_EQ(log_angle_sources(), "encoder_counts, angle_rad or theta_meas_rad");
+  const std::string r = refusal("");
+  EXPECT_NE(r.find("expected a header row t_s,voltage_v,encoder_counts|angle_rad|theta_meas_rad[,current_a]"),
+            std::string::npos) << r;
+  const std::string m = refusal(replace_line(good_log(), 1, "t_s,encoder_counts,current_a"));
+  EXPECT_NE(m.find("the header must name t_s, voltage_v and encoder_counts, angle_rad or theta_meas_rad"),
+            std::string::npos) << m;
 }
 
 TEST(MotorLog, AnUnreadableFileGivesTheReason) {

@@ -45,7 +45,7 @@ del annotations  # the __future__ feature object: not part of the module's names
 
 # Names served by the compiled extension (loaded lazily, PEP 562).
 _EXTENSION_NAMES = frozenset({
-    "SIGNAL_NAMES", "MotorParameters", "MotorState", "MotorEnergy", "DcMotor", "Compliance", "Measurement",
+    "SIGNAL_NAMES", "LOG_COLUMNS", "MotorParameters", "MotorState", "MotorEnergy", "DcMotor", "Compliance", "Measurement",
     "IdealSensor", "EncoderSensor", "ReferenceSample", "Reference", "RlsEstimator",
     "PidController", "LqrController", "SlidingModeController", "LimitedVoltage", "limit_voltage", "Controller",
     "qube_servo_2", "nominal_lqr_gain", "version",

@@ -27,13 +27,17 @@ import numpy as np
 
 from .scenario import is_scenario_path, to_toml
 
-_LOG_COLUMNS = ("t_s", "voltage_v", "encoder_counts", "angle_rad", "theta_meas_rad", "current_a")
 
 
 def _ext():
     from . import extension
 
     return extension()
+
+
+def _integer_columns() -> frozenset[str]:
+    """The log columns that hold integers (encoder counts), from the C++ list (dcservo.LOG_COLUMNS)."""
+    return frozenset(c["name"] for c in _ext()._log_columns if c["unit"] == "count")
 
 
 def _scenario_arg(scenario: Any, source: str | None) -> tuple[str, bool, str]:
@@ -62,12 +66,13 @@ def _refuses_renamed(command: str):
 
 
 def _log_csv(columns: Mapping[str, Any]) -> str:
-    names = [c for c in _LOG_COLUMNS if c in columns]
+    names = [c for c in _ext().LOG_COLUMNS if c in columns]
+    integers = _integer_columns()
     data = [np.asarray(columns[c]) for c in names]
     out = io.StringIO()
     out.write(",".join(names) + "\n")
     for row in zip(*data):
-        out.write(",".join(str(int(x)) if n == "encoder_counts" else repr(float(x)) for n, x in zip(names, row)) + "\n")
+        out.write(",".join(str(int(x)) if n in integers else repr(float(x)) for n, x in zip(names, row)) + "\n")
     return out.getvalue()
 
 
@@ -75,7 +80,8 @@ def _parse_log_csv(text: str) -> dict[str, np.ndarray]:
     lines = text.splitlines()
     names = lines[0].split(",")
     data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
-    return {n: (data[:, i].astype(np.int64) if n == "encoder_counts" else data[:, i]) for i, n in enumerate(names)}
+    integers = _integer_columns()
+    return {n: (data[:, i].astype(np.int64) if n in integers else data[:, i]) for i, n in enumerate(names)}
 
 
 def plant(scenario: Any, *, source: str | None = None) -> dict:
@@ -113,7 +119,8 @@ def identify(log_or_path: Any, *, counts_per_rev: int | None = None, holdout_fra
     """Fits A, B, Coulomb C and load d to a log (like ``dcservo identify``).
 
     ``log_or_path``: a path to a log CSV, or columns (a dict or a pandas
-    DataFrame) named t_s, voltage_v, encoder_counts, angle_rad or theta_meas_rad [, current_a].
+    DataFrame) named as in ``dcservo.LOG_COLUMNS`` (docs/model.md §11: the time, the
+    voltage, one of the angle sources, optionally the current; other columns are ignored).
     Returns identification.json's object plus ``plant_toml`` and ``fit``.
     Raises ValueError naming the row or column of a bad log, ConfigError for an option out of
     range (docs/command-options.md; None: the default)."""

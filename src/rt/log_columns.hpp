@@ -3,8 +3,10 @@
 // is printed, meaning. The header, every row and docs/hardware.md's table (a
 // test compares it) follow from it. A column that is a signal of a simulated
 // run takes that signal's name from sample_record.hpp's list (one name per
-// quantity); the log's own columns are docs/model.md §11's (`encoder_counts`,
-// `angle_rad`: the measured angle) and the loop's timing and link.
+// quantity); the measured angle's columns (`encoder_counts`, `angle_rad`) take
+// theirs from the identify log's list (dcservo/io/motor_log.hpp kLogColumns,
+// docs/model.md §11), so the log is one `dcservo identify` reads; the rest are
+// the loop's timing and link.
 // Formatting is allocation-free (the log writer's thread formats each row into a fixed buffer).
 #pragma once
 
@@ -17,6 +19,7 @@
 #include <tuple>
 #include <type_traits>
 
+#include "dcservo/io/motor_log.hpp"
 #include "dcservo/sample_record.hpp"
 
 namespace dcservo::rt {
@@ -57,8 +60,9 @@ constexpr LogColumn<M> log_column(std::string_view name, M LogValues::*member, s
   return std::tuple{
       log_column(signal_name(&R::time_s), &V::time_s, "k·Ts", 10),
       log_column(signal_name(&R::voltage_v), &V::voltage_v, "the voltage the board holds over [t_k, t_{k+1})"),
-      log_column("encoder_counts", &V::encoder_counts, "counts read at sample k (the last ones when no answer came)"),
-      log_column("angle_rad", &V::angle_rad, "θ_m = counts·2π/counts_per_rev"),
+      log_column(io::motor_log_column(io::LogColumnRole::counts).name, &V::encoder_counts,
+                 "counts read at sample k (the last ones when no answer came)"),
+      log_column(io::motor_log_column(io::LogColumnRole::angle).name, &V::angle_rad, "θ_m = counts·2π/counts_per_rev"),
       log_column(signal_name(&R::measured_velocity_rad_per_s), &V::velocity_rad_per_s, "ω_m from the encoder filter"),
       log_column(signal_name(&R::reference_angle_rad), &V::reference_angle_rad, "θ_d"),
       log_column(signal_name(&R::reference_velocity_rad_per_s), &V::reference_velocity_rad_per_s, "ω_d"),

@@ -91,3 +91,38 @@ def test_tune_refuses_a_negative_gain_as_the_cli_does(cli, tmp_path, gain):
     assert str(e.value) == proc.stderr.strip().removeprefix("error: ")
     with pytest.raises(ValueError, match=rf"key 'controller\.pid\.{gain}'.*cannot be tuned"):  # a dict, too
         dcservo.tune(pd, global_evaluations_per_gain=2, local_evaluations_per_gain=1)
+
+
+def _docs_log_table() -> list[list[str]]:
+    """docs/model.md §11's column table (a C++ test checks it is motor_log.hpp's kLogColumns): its rows' cells."""
+    from conftest import SOURCE_DIR
+
+    text = (SOURCE_DIR / "docs" / "model.md").read_text()
+    start = text.index("| column | unit | need | meaning |")
+    rows = []
+    for line in text[start:].splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([cell.strip() for cell in line.strip("|").split("|")])
+    return rows
+
+
+def test_log_columns_are_the_cpp_list_and_each_is_read():
+    table = _docs_log_table()
+    assert dcservo.LOG_COLUMNS == tuple(row[0].strip("`") for row in table)
+    assert [c["name"] for c in dcservo.extension()._log_columns] == list(dcservo.LOG_COLUMNS)
+    # Each angle source alone gives the fit of the counts it was made from (the middle of each count).
+    ex = dcservo.excite(LAB, duration_s=3.0, seed=5)
+    counts = ex["log"]["encoder_counts"]
+    base = {"t_s": ex["log"]["t_s"], "voltage_v": ex["log"]["voltage_v"]}
+    sources = [row[0].strip("`") for row in table if row[2].startswith("the angle")]
+    assert len(sources) == 3 and sources[0] == "encoder_counts"
+    from_counts = dcservo.identify({**base, "encoder_counts": counts})
+    for name in sources[1:]:
+        angle = (counts + 0.5) * (2 * np.pi / 2048)
+        ident = dcservo.identify({**base, name: angle})
+        assert ident["a_per_s"] == pytest.approx(from_counts["a_per_s"], rel=1e-9), name
+        assert ident["b_rad_per_s2_per_v"] == pytest.approx(from_counts["b_rad_per_s2_per_v"], rel=1e-9), name
+    # A column the list does not name is not an angle: without a listed one the log is refused.
+    with pytest.raises(ValueError, match="none of encoder_counts, angle_rad, theta_meas_rad"):
+        dcservo.identify({**base, "theta_rad": counts * 1.0})

@@ -1,30 +1,94 @@
 // dcservo/io/motor_log.hpp — the log CSV of docs/model.md §11: what a lab
 // records from an open-loop excitation or a closed-loop run.
 //
-// Columns (header row, any order, extra columns ignored):
-//   t_s        sample instant [s], strictly increasing; steps may be uneven (a
-//              board's loop), but a gap over 5× the median step is refused
-//   voltage_v  voltage applied over [t_k, t_k+1) [V]
-//   encoder_counts (integer counts), else angle_rad [rad], else
-//              theta_meas_rad [rad] (the measured angle of a `dcservo run` CSV)
-//   current_a  optional armature current [A]
-//   or, instead of voltage_v, a signed PWM duty column (LogReadOptions::duty_column):
-//              voltage = duty / duty_full_scale · supply_voltage_v
+// Columns (header row, any order, extra columns ignored): the one list
+// kLogColumns below (name, unit, role, meaning). The reader's look-ups, its
+// messages, write_motor_log's header, docs/model.md §11's table (a test
+// compares it) and Python's dcservo.LOG_COLUMNS follow from it. In short:
+// t_s and voltage_v, the angle from the first of encoder_counts, angle_rad,
+// theta_meas_rad present, current_a optional; or, instead of voltage_v, a
+// signed PWM duty column (LogReadOptions::duty_column):
+//   voltage = duty / duty_full_scale · supply_voltage_v.
+// A column that is a signal of a simulated run takes that signal's name from
+// sample_record.hpp's list, so the CSV `dcservo run` writes is a log.
 // Counts become angles as (counts + ½)·2π/counts_per_rev: the middle of the
 // count, since an encoder reports floor(θ/Δ).
 // read_motor_log throws LogError naming the file, row (1 = header) and column
 // of the first problem; a returned MotorLog is valid for identification.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <iosfwd>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "dcservo/sample_record.hpp"
+
 namespace dcservo::io {
+
+/// What a log column is to the reader.
+enum class LogColumnRole {
+  time,     // required: the sample instants
+  voltage,  // required, unless a duty column replaces it
+  counts,   // an angle source: integer encoder counts
+  angle,    // an angle source: radians
+  current,  // optional
+};
+
+/// One column of a log the reader knows.
+struct MotorLogColumn {
+  std::string_view name;
+  std::string_view unit;
+  LogColumnRole role;
+  std::string_view meaning;
+};
+
+/// Every column the reader knows, in the order a log is written; the angle
+/// sources (counts, angle) in the order of preference: the first present is
+/// the angle, and an angle_rad beside encoder_counts must agree with it.
+inline constexpr std::array kLogColumns{
+    MotorLogColumn{signal_name(&SampleRecord<double>::time_s), "s", LogColumnRole::time,
+              "sample instant t_k, increasing; steps may be uneven, a gap over 5× the median step is refused"},
+    MotorLogColumn{signal_name(&SampleRecord<double>::voltage_v), "V", LogColumnRole::voltage,
+              "the voltage applied over [t_k, t_{k+1})"},
+    MotorLogColumn{"encoder_counts", "count", LogColumnRole::counts,
+              "integer counts, `--counts-per-rev` per turn (default 2048)"},
+    MotorLogColumn{"angle_rad", "rad", LogColumnRole::angle, "the measured angle"},
+    MotorLogColumn{signal_name(&SampleRecord<double>::measured_angle_rad), "rad", LogColumnRole::angle,
+              "the measured angle of a `dcservo run` CSV"},
+    MotorLogColumn{signal_name(&SampleRecord<double>::current_a), "A", LogColumnRole::current, "armature current"},
+};
+
+/// The first column of `role` in kLogColumns (every role has one).
+[[nodiscard]] constexpr const MotorLogColumn& motor_log_column(LogColumnRole role) noexcept {
+  for (const MotorLogColumn& c : kLogColumns)
+    if (c.role == role) return c;
+  return kLogColumns.front();  // not reached: the static_assert below
+}
+static_assert([] {
+  for (LogColumnRole r : {LogColumnRole::time, LogColumnRole::voltage, LogColumnRole::counts, LogColumnRole::angle,
+                          LogColumnRole::current}) {
+    bool found = false;
+    for (const MotorLogColumn& c : kLogColumns) found = found || (c.role == r && !c.name.empty());
+    if (!found) return false;
+  }
+  return true;
+}(), "every role has a named column in kLogColumns");
+[[nodiscard]] constexpr bool is_angle_source(LogColumnRole role) noexcept {
+  return role == LogColumnRole::counts || role == LogColumnRole::angle;
+}
+/// The angle sources' names in order of preference, for messages: "encoder_counts, angle_rad or theta_meas_rad".
+[[nodiscard]] std::string log_angle_sources(std::string_view separator = ", ", std::string_view last_separator = " or ");
+/// What the reader needs of a column, as docs/model.md §11's table says it: "required",
+/// "required, unless --duty-column", "the angle, choice 2 of 3", "optional".
+[[nodiscard]] std::string log_column_need(const MotorLogColumn& column);
+/// docs/model.md §11's table row of a column: | `name` | unit | need | meaning |
+[[nodiscard]] std::string log_column_doc_row(const MotorLogColumn& column);
 
 /// Fewest rows identification accepts.
 inline constexpr std::size_t kMinLogRows = 100;
@@ -72,7 +136,8 @@ void validate_motor_log(const MotorLog& log, const std::string& source, double v
 /// validate_motor_log, then the step statistics (step_*_s, even) and sample_time_s (the mean step) set.
 void measure_time_steps(MotorLog& log);
 
-/// Writes the log CSV: t_s, voltage_v, encoder_counts (when counts_per_rev is set) or angle_rad, current_a if present.
+/// Writes the log CSV: the time, the voltage, the counts (when counts_per_rev is set) or the radian angle,
+/// the current if present (kLogColumns' names).
 void write_motor_log(std::ostream& out, const MotorLog& log);
 
 }  // namespace dcservo::io
