@@ -14,6 +14,7 @@ if(TARGET dcservo_cli)
       "-DLINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
       "-DPYTHON=${DCSERVO_PYTHON_INTERPRETER}"
       "-DLIBDIR=${CMAKE_INSTALL_LIBDIR}"
+      "-DLIBRARY_ARCHITECTURE=${CMAKE_LIBRARY_ARCHITECTURE}"
       "-DPYTHONDIR=$<$<TARGET_EXISTS:dcservo_python>:${DCSERVO_INSTALL_PYTHONDIR}>"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
   set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS install)

@@ -7,7 +7,9 @@
 # (and one with dcservo-lab) links and runs, and the shared library exports
 # dcservo's names only and does not need NLopt (the lab library's alone).
 # Inputs (-D): BUILD_DIR, SOURCE_DIR (tests/consumer), WORK_DIR, GENERATOR,
-# PYTHON, PYTHONDIR (relative to the prefix; empty: no Python module), LIBDIR.
+# PYTHON, PYTHONDIR (relative to the prefix; empty: no Python module), LIBDIR,
+# LIBRARY_ARCHITECTURE (the multiarch triplet: tests/consumer/missing enables no
+# language, so CMake would not look in /usr/lib/<triplet>/cmake by itself).
 foreach(var BUILD_DIR SOURCE_DIR WORK_DIR)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run_consumer.cmake needs -D${var}=...")
@@ -62,7 +64,9 @@ function(expect_missing components extra expected)
 endfunction()
 expect_missing("riccati" "-DCMAKE_DISABLE_FIND_PACKAGE_Eigen3=TRUE" "riccati: needs Eigen3 \\(Debian: libeigen3-dev\\)")
 expect_missing("io" "-DCMAKE_DISABLE_FIND_PACKAGE_tomlplusplus=TRUE" "io: needs tomlplusplus")
-expect_missing("lab" "-DCMAKE_DISABLE_FIND_PACKAGE_NLopt=TRUE" "lab: needs NLopt \\(Debian: libnlopt-cxx-dev\\)")
+# lab needs io, whose toml++ is found under /usr/lib/<triplet>/cmake: the triplet is given.
+expect_missing("lab" "-DCMAKE_DISABLE_FIND_PACKAGE_NLopt=TRUE;-DCMAKE_LIBRARY_ARCHITECTURE=${LIBRARY_ARCHITECTURE}"
+               "lab: needs NLopt \\(Debian: libnlopt-cxx-dev\\)")
 expect_missing("gui" "" "gui: unknown component")
 
 # pkg-config: the core's flags alone build the umbrella header.
