@@ -53,14 +53,14 @@ struct MotorLogColumn {
 /// the angle, and an angle_rad beside encoder_counts must agree with it.
 inline constexpr std::array kLogColumns{
     MotorLogColumn{signal_name(&SampleRecord<double>::time_s), "s", LogColumnRole::time,
-              "sample instant t_k, increasing; steps may be uneven, a gap over 5× the median step is refused"},
+        "sample instant t_k, increasing; steps may be uneven, a gap over 5× the median step is refused"},
     MotorLogColumn{signal_name(&SampleRecord<double>::voltage_v), "V", LogColumnRole::voltage,
-              "the voltage applied over [t_k, t_{k+1})"},
+        "the voltage applied over [t_k, t_{k+1})"},
     MotorLogColumn{"encoder_counts", "count", LogColumnRole::counts,
-              "integer counts, `--counts-per-rev` per turn (default 2048)"},
+        "integer counts, `--counts-per-rev` per turn (default 2048)"},
     MotorLogColumn{"angle_rad", "rad", LogColumnRole::angle, "the measured angle"},
     MotorLogColumn{signal_name(&SampleRecord<double>::measured_angle_rad), "rad", LogColumnRole::angle,
-              "the measured angle of a `dcservo run` CSV"},
+        "the measured angle of a `dcservo run` CSV"},
     MotorLogColumn{signal_name(&SampleRecord<double>::current_a), "A", LogColumnRole::current, "armature current"},
 };
 
@@ -79,6 +79,7 @@ static_assert([] {
   }
   return true;
 }(), "every role has a named column in kLogColumns");
+/// Whether a column of this role can be the log's angle.
 [[nodiscard]] constexpr bool is_angle_source(LogColumnRole role) noexcept {
   return role == LogColumnRole::counts || role == LogColumnRole::angle;
 }
