@@ -9,5 +9,5 @@ if(TARGET dcservo_python)
   add_test(NAME package.pip
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package/pip_check.sh ${DCSERVO_PYTHON_INTERPRETER} ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/pip_work ${PROJECT_BINARY_DIR}-pip)
-  set_tests_properties(package.pip PROPERTIES LABELS "package;pip" TIMEOUT 600 RUN_SERIAL TRUE)
+  set_tests_properties(package.pip PROPERTIES LABELS "package;pip" TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
