@@ -121,7 +121,7 @@ void fuzz_controller_scalar(ByteReader& in, bool raw_values) {
       p.estimator.rls.initial_covariance = {Scalar(in.in(1e-6, 1e4)), Scalar(in.in(1e-6, 1e8))};
       p.estimator.rls.covariance_max = {Scalar(1e4), Scalar(1e8)};
       p.estimator.robust.initial_estimate = {Scalar(in.in(0, 1e3)), Scalar(in.in(1, 1e4)), Scalar(in.in(-1e3, 1e3))};
-      p.estimator.robust.initial_covariance = {Scalar(in.in(1e-3, 1e4)), Scalar(in.in(1e-3, 1e6)), Scalar(in.in(1e-3, 1e6))};
+      p.estimator.robust.prior_covariance = {Scalar(in.in(1e-3, 1e4)), Scalar(in.in(1e-3, 1e6)), Scalar(in.in(1e-3, 1e6))};
       check_controller<Scalar>(SlidingModeController<Scalar>(p), in, raw_values, true);
     }
 }

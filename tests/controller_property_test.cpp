@@ -43,7 +43,7 @@ void property(std::uint32_t seed) {
       p.estimator.rls.initial_estimate = {u(-1e3, 1e3), u(-1e4, 1e4)};
       p.estimator.rls.initial_covariance = {lu(-6, 4), lu(-6, 8)};
       p.estimator.robust.initial_estimate = {u(0, 1e3), u(1, 1e4), u(-1e4, 1e4)};
-      p.estimator.robust.initial_covariance = {lu(-3, 4), lu(-3, 6), lu(-3, 6)};
+      p.estimator.robust.prior_covariance = {lu(-3, 4), lu(-3, 6), lu(-3, 6)};
       if (n % 3 == 0) {  // the load-rejection configuration (docs/robust-estimation.md)
         p.estimator.load_feedforward = true;
         p.estimator.robust.load_filter_bandwidth_rad_per_s = u(0, 100);

@@ -51,7 +51,7 @@ TEST(LeastSquares, ForgettingActsAlongTheDataOnly) {
       for (int n = 0; n < 3; ++n) {
         ASSERT_TRUE(std::isfinite(c[n])) << k;
         ASSERT_GT(c[n], 0.0) << k;
-        ASSERT_LE(c[n], 10.0 * settings().initial_covariance[n]) << k;
+        ASSERT_LE(c[n], 10.0 * settings().prior_covariance[n]) << k;
       }
     }
     // unchanged up to the rounding of 10⁶ updates of the much larger information along φ
@@ -109,7 +109,7 @@ TEST(LeastSquares, ResetInformationKeepsTheEstimate) {
   const auto theta = ls.estimate();
   ls.reset_information();
   EXPECT_EQ(ls.estimate(), theta);
-  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(ls.covariance_diagonal()[i], settings().initial_covariance[i]);
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(ls.covariance_diagonal()[i], settings().prior_covariance[i]);
 }
 
 // forget_scale: R − R₀ forgets what it knew along θ̂ and keeps the rest. So

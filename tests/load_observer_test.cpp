@@ -1,6 +1,6 @@
 // LoadObserver (robust/load_observer.hpp): on the exact first-order plant
 // ω̇ = −Aω + Bv − d, with the true A and B, d̂ is d (for both filter
-// bandwidths); d̂ is clipped to ±d_max; the trend and its snapshots give the
+// bandwidths); d̂ is clipped to ±load_max; the trend and its snapshots give the
 // load as it was 0.2–0.4 s before a restart.
 #include <gtest/gtest.h>
 

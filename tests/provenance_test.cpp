@@ -77,7 +77,7 @@ TEST(Provenance, ResolvedScenarioHasEverySchemaKeyWithTheValueThatRan) {
   const auto& smc = j["controller"][1];
   EXPECT_EQ(smc["c"], sc.controllers[1].smc()->c);
   EXPECT_EQ(smc["estimator"]["method"], "robust");
-  EXPECT_EQ(smc["estimator"]["directional_forgetting"], sc.controllers[1].smc()->estimator.robust.forgetting);
+  EXPECT_EQ(smc["estimator"]["directional_forgetting"], sc.controllers[1].smc()->estimator.robust.directional_forgetting);
   EXPECT_EQ(smc["estimator"]["b_max"], "inf");
   // The keys that apply by the field lists' selector words: the type's, and
   // reaching_time_s only with reaching = "aware" (here "paper").

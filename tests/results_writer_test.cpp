@@ -52,8 +52,8 @@ TEST(ResultsWriter, RobustEstimatorCountersAccountForEverySample) {
   EXPECT_EQ(n("settling"), counters.settling);
   EXPECT_EQ(n("rejected"), counters.rejected);
   EXPECT_EQ(n("clipped"), counters.clipped);
-  EXPECT_EQ(n("filter_restarts"), counters.restarts);
-  EXPECT_EQ(n("information_resets"), counters.resets);
+  EXPECT_EQ(n("filter_restarts"), counters.filter_restarts);
+  EXPECT_EQ(n("information_resets"), counters.information_resets);
   EXPECT_EQ(n("load_guarded"), counters.load_guarded);
   EXPECT_EQ(n("change_restarts"), counters.change_restarts);
   EXPECT_EQ(n("load_steps"), counters.load_steps);

@@ -165,7 +165,7 @@ TEST(RobustEstimator, PhasesOnFaultsAndGlitches) {
     EXPECT_EQ(est.phase(), RobustPhase::faulted);
     good();
     EXPECT_EQ(est.phase(), RobustPhase::settling);
-    EXPECT_EQ(est.counters().restarts, 1u);
+    EXPECT_EQ(est.counters().filter_restarts, 1u);
     const auto settling = est.counters().settling;
     int n = 0;
     while (est.phase() == RobustPhase::settling && n < 100000) { good(); ++n; }
@@ -177,14 +177,14 @@ TEST(RobustEstimator, PhasesOnFaultsAndGlitches) {
     EXPECT_FALSE(est.update({angle, 1.0}, 0.5, ts));
     angle -= 0.2;
     EXPECT_EQ(est.phase(), RobustPhase::settling);
-    EXPECT_EQ(est.counters().restarts, 1u);
+    EXPECT_EQ(est.counters().filter_restarts, 1u);
     // before the first sample, a fault has nothing to restart
     RobustEstimator<double> fresh;
     fresh.update({NAN, 0.0}, 0.0, ts);
     EXPECT_EQ(fresh.phase(), RobustPhase::idle);
     fresh.update({0.0, 0.0}, 0.0, ts);
     EXPECT_EQ(fresh.phase(), RobustPhase::running);
-    EXPECT_EQ(fresh.counters().restarts, 0u);
+    EXPECT_EQ(fresh.counters().filter_restarts, 0u);
   }
 }
 
@@ -207,7 +207,7 @@ void no_excitation_run(EstimatorMethod method) {
       max_p[n] = std::max(max_p[n], cov[n]);
     }
   }
-  const auto bound = method == EstimatorMethod::paper ? p.rls.covariance_max : std::array<Scalar, 2>{p.robust.initial_covariance[0], p.robust.initial_covariance[1]};
+  const auto bound = method == EstimatorMethod::paper ? p.rls.covariance_max : std::array<Scalar, 2>{p.robust.prior_covariance[0], p.robust.prior_covariance[1]};
   EXPECT_LE(max_p[0], bound[0] * Scalar(1.0001));
   EXPECT_LE(max_p[1], bound[1] * Scalar(1.0001));
   EXPECT_TRUE(std::isfinite(est.estimate().a_per_s));

@@ -33,14 +33,14 @@ TEST(RobustKeys, DefaultsAndValues) {
   EXPECT_EQ(e.method, EstimatorMethod::robust);
   const RobustEstimatorParameters<double> core;
   EXPECT_EQ(e.robust.filter_bandwidth_rad_per_s, core.filter_bandwidth_rad_per_s);
-  EXPECT_EQ(e.robust.forgetting, core.forgetting);
-  EXPECT_EQ(e.robust.initial_covariance, core.initial_covariance);
+  EXPECT_EQ(e.robust.directional_forgetting, core.directional_forgetting);
+  EXPECT_EQ(e.robust.prior_covariance, core.prior_covariance);
   EXPECT_EQ(e.robust.voltage_gate_v, core.voltage_gate_v);
   EXPECT_EQ(e.robust.velocity_gate_rad_per_s, core.velocity_gate_rad_per_s);
   EXPECT_EQ(e.robust.glitch_threshold_rad, core.glitch_threshold_rad);
   EXPECT_EQ(e.robust.outlier_threshold, core.outlier_threshold);
   EXPECT_EQ(e.robust.a_max, core.a_max);
-  EXPECT_EQ(e.robust.d_max, core.d_max);
+  EXPECT_EQ(e.robust.load_max_rad_per_s2, core.load_max_rad_per_s2);
   EXPECT_TRUE(e.load_in_self_tuning);
 
   const auto s = load(smc("method = \"robust\"\nfilter_bandwidth_rad_per_s = 25.0\ndirectional_forgetting = 0.99\n"
@@ -48,8 +48,8 @@ TEST(RobustKeys, DefaultsAndValues) {
                           "load_in_self_tuning = false\ninitial_load_estimate = 3.0\nb_min = 2.0\n"));
   const auto& r = s.controllers[0].smc()->estimator;
   EXPECT_EQ(r.robust.filter_bandwidth_rad_per_s, 25.0);
-  EXPECT_EQ(r.robust.forgetting, 0.99);
-  EXPECT_EQ(r.robust.initial_covariance, (std::array<double, 3>{10.0, 1000.0, 50.0}));
+  EXPECT_EQ(r.robust.directional_forgetting, 0.99);
+  EXPECT_EQ(r.robust.prior_covariance, (std::array<double, 3>{10.0, 1000.0, 50.0}));
   EXPECT_EQ(r.robust.a_min, 1.0);
   EXPECT_EQ(r.robust.a_max, 500.0);
   EXPECT_EQ(r.robust.initial_estimate[2], 3.0);

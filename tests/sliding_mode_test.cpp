@@ -140,7 +140,7 @@ LoadRun load_run(double ts, bool feedforward) {
   if (feedforward) {
     p.estimator.method = EstimatorMethod::robust;
     p.estimator.robust.initial_estimate = {m.first_order_a_per_s(), m.first_order_b_rad_per_s2_per_v(), 0.0};
-    p.estimator.robust.initial_covariance = {1e-9, 1e-9, 1e4};
+    p.estimator.robust.prior_covariance = {1e-9, 1e-9, 1e4};
     p.estimator.load_feedforward = true;
     p.estimator.load_in_self_tuning = false;
   }

@@ -32,8 +32,8 @@
 // no allocation. Every tunable is in seconds, rad/s or a pure number; the
 // sample counts follow from the Ts passed in.
 // Preconditions: λ_f > 0, λ_f·Ts ≤ 1, λ_d·Ts ≤ 1, 0 < λ ≤ 1, P₀ > 0,
-// a_min ≤ a_max, 0 < b_min ≤ b_max (the BBounds passed in), d_max ≥ 0, tr_max > 0, change_memory_s ≥ Ts,
-// change_holdoff_s ≥ 0, max_glitch_run_s ≥ 0, settle_time_constants ≥ 0,
+// a_min ≤ a_max, 0 < b_min ≤ b_max (the BBounds passed in), load_max_rad_per_s2 ≥ 0, tr_max > 0,
+// change_memory_s ≥ Ts, change_holdoff_s ≥ 0, max_glitch_run_s ≥ 0, settle_time_constants ≥ 0,
 // 0 < restart_settle_level < 1 (c_f rises towards 1 and must reach it).
 #pragma once
 
@@ -60,12 +60,12 @@ namespace dcservo {
 template <typename Scalar>
 struct RobustEstimatorParameters {
   Scalar filter_bandwidth_rad_per_s = Scalar(10);   // λ_f
-  Scalar forgetting = Scalar(0.995);                // λ (directional)
+  Scalar directional_forgetting = Scalar(0.995);    // λ
   std::array<Scalar, 3> initial_estimate{Scalar(1), Scalar(100), Scalar(0)};      // Â, B̂, d̂
-  std::array<Scalar, 3> initial_covariance{Scalar(100), Scalar(1e4), Scalar(1e4)};  // P₀ (diagonal prior)
+  std::array<Scalar, 3> prior_covariance{Scalar(100), Scalar(1e4), Scalar(1e4)};  // P₀ (diagonal prior)
   Scalar information_trace_max = Scalar(1e9);       // tr_max
   Scalar a_min = Scalar(0), a_max = Scalar(1e4);
-  Scalar d_max = Scalar(1e5);
+  Scalar load_max_rad_per_s2 = Scalar(1e5);         // |d̂| ≤ this
   Scalar voltage_gate_v = Scalar(0.002);            // v_gate
   Scalar velocity_gate_rad_per_s = Scalar(0.05);    // ω_gate
   Scalar outlier_threshold = Scalar(4);             // κ
@@ -108,8 +108,8 @@ struct RobustEstimatorParameters {
 
 /// Counters of what the robust estimator did with its samples.
 struct RobustEstimatorCounters {
-  std::uint64_t updates = 0, unexcited = 0, settling = 0, rejected = 0, clipped = 0, restarts = 0, resets = 0,
-                load_guarded = 0, change_restarts = 0,
+  std::uint64_t updates = 0, unexcited = 0, settling = 0, rejected = 0, clipped = 0, filter_restarts = 0,
+                information_resets = 0, load_guarded = 0, change_restarts = 0,
                 load_steps = 0;  // detections the restart's classifier took for a load step
 };
 
@@ -153,7 +153,7 @@ class RobustEstimator {
     const Scalar angle = m.angle_rad, velocity = m.velocity_rad_per_s;
     if (!robust::MeasurementScreen<Scalar>::usable(m, previous_voltage_v, ts)) return fault();
     if (phase_ == RobustPhase::idle || phase_ == RobustPhase::faulted) {
-      if (phase_ == RobustPhase::faulted) ++counters_.restarts;
+      if (phase_ == RobustPhase::faulted) ++counters_.filter_restarts;
       restart(angle, velocity, ts);
       return false;
     }
@@ -161,7 +161,7 @@ class RobustEstimator {
     switch (screen_.check(angle, velocity, timing.max_glitch_run)) {
       case robust::SampleVerdict::held: return fault();
       case robust::SampleVerdict::glitch_run:
-        ++counters_.restarts;
+        ++counters_.filter_restarts;
         restart(angle, velocity, ts);
         return false;
       case robust::SampleVerdict::glitch:
@@ -358,7 +358,7 @@ class RobustEstimator {
         forget_scale();  // the filters remember the old plant for ~6/λ_f: they start again
       } else {
         core_.reset_information();
-        ++counters_.resets;
+        ++counters_.information_resets;
       }
     }
     if (!core_.update(phi, error)) {
@@ -379,7 +379,7 @@ class RobustEstimator {
   /// A change of (A, B) with the restart: R forgets the scale of θ̂, s starts again.
   void forget_scale() noexcept {
     core_.forget_scale();
-    ++counters_.resets;
+    ++counters_.information_resets;
     clip_.restart();  // the error scale of the old plant no longer applies
   }
   /// The load-step test (change_detector.hpp) with d̂ from the λ_f bank: the fast d̂
@@ -403,8 +403,8 @@ class RobustEstimator {
   }
 
   robust::LeastSquaresSettings<Scalar> settings() const noexcept {  // from p_ and b_, declared before core_
-    return {p_.initial_estimate, p_.initial_covariance, p_.forgetting, p_.information_trace_max,
-            {p_.a_min, b_.b_min, -p_.d_max}, {p_.a_max, b_.b_max, p_.d_max}};
+    return {p_.initial_estimate, p_.prior_covariance, p_.directional_forgetting, p_.information_trace_max,
+            {p_.a_min, b_.b_min, -p_.load_max_rad_per_s2}, {p_.a_max, b_.b_max, p_.load_max_rad_per_s2}};
   }
 
   RobustEstimatorParameters<Scalar> p_{};
@@ -413,7 +413,7 @@ class RobustEstimator {
   robust::StateVariableFilterBank<Scalar> bank_{p_.filter_bandwidth_rad_per_s};
   robust::StateVariableFilterBank<Scalar> load_bank_{p_.load_filter_bandwidth_rad_per_s};
   robust::LoadHighPass<Scalar> high_pass_{};
-  robust::LoadObserver<Scalar> observer_{p_.d_max};
+  robust::LoadObserver<Scalar> observer_{p_.load_max_rad_per_s2};
   robust::LoadStepGuard<Scalar> guard_{p_.load_step_threshold};
   robust::MeasurementScreen<Scalar> screen_{p_.glitch_threshold_rad};
   robust::OutlierClip<Scalar> clip_{p_.outlier_threshold};

@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 nlohmann::json robust_counters_json(const RobustEstimatorCounters& c) {
   return {{"updates", c.updates},           {"unexcited", c.unexcited},
           {"settling", c.settling},         {"rejected", c.rejected},
-          {"clipped", c.clipped},           {"filter_restarts", c.restarts},
-          {"information_resets", c.resets}, {"load_guarded", c.load_guarded},
+          {"clipped", c.clipped},           {"filter_restarts", c.filter_restarts},
+          {"information_resets", c.information_resets}, {"load_guarded", c.load_guarded},
           {"change_restarts", c.change_restarts}, {"load_steps", c.load_steps}};
 }
 

@@ -29,8 +29,8 @@ namespace dcservo::robust {
 template <typename Scalar>
 struct LeastSquaresSettings {
   std::array<Scalar, 3> initial_estimate{};    // θ̂(0)
-  std::array<Scalar, 3> initial_covariance{};  // P₀ (diagonal prior)
-  Scalar forgetting{};                         // λ
+  std::array<Scalar, 3> prior_covariance{};    // P₀ (diagonal prior)
+  Scalar directional_forgetting{};             // λ
   Scalar information_trace_max{};              // tr_max
   std::array<Scalar, 3> lower{}, upper{};      // the box of Π
 };
@@ -48,7 +48,7 @@ class DirectionalLeastSquares {
   void reset() noexcept {
     theta_ = s_.initial_estimate;
     project();
-    for (int i = 0; i < 3; ++i) prior_[i] = Scalar(1) / s_.initial_covariance[i];
+    for (int i = 0; i < 3; ++i) prior_[i] = Scalar(1) / s_.prior_covariance[i];
     reset_information();
   }
   /// φᵀθ̂.
@@ -60,7 +60,7 @@ class DirectionalLeastSquares {
     if (!solve(information_, phi, p_phi)) return false;
     const Scalar r = dot(phi, p_phi);
     Scalar keep = Scalar(1);
-    if (r > Scalar(0) && std::isfinite(r)) keep = Scalar(1) - (Scalar(1) - s_.forgetting) / r;
+    if (r > Scalar(0) && std::isfinite(r)) keep = Scalar(1) - (Scalar(1) - s_.directional_forgetting) / r;
     Matrix e = information_;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) e[i][j] += keep * phi[i] * phi[j];

@@ -2,7 +2,7 @@
 // d̄_t (docs/robust-estimation.md, "Load decoupled from (A, B)").
 //
 // d̂ is the load that closes the filtered model with the current Â, B̂:
-//   d̂ = (B̂ v_f − Â ω_f − (ω̇_f − ω₀ ċ_f))/c_f,   |d̂| ≤ d_max   [rad/s²]
+//   d̂ = (B̂ v_f − Â ω_f − (ω̇_f − ω₀ ċ_f))/c_f,   |d̂| ≤ load_max   [rad/s²]
 // taken from a filter bank (state_variable_filter.hpp) once c_f > 0.5 (before,
 // c_f is still rising after a restart and d̂ keeps its last value).
 // The trend follows d̂ through the low-pass of the (A, B) regression's
@@ -12,7 +12,7 @@
 // before (before the change that caused the restart was detected) gives the
 // load's transient d̄_t·c_h in the high-passed output (load_high_pass.hpp).
 // Inputs: α, snapshot period [samples]; the bank, Â [1/s], B̂ [rad/s²/V],
-// θ_m(k) [rad]. Preconditions: d_max ≥ 0.
+// θ_m(k) [rad]. Preconditions: load_max ≥ 0.
 #pragma once
 
 #include <cmath>
@@ -30,7 +30,7 @@ class LoadObserver {
   LoadObserver() = default;
   explicit LoadObserver(Scalar load_max) noexcept : load_max_(load_max) {}
 
-  /// d̂ = d̄_t = the snapshots = the initial load (clipped to ±d_max).
+  /// d̂ = d̄_t = the snapshots = the initial load (clipped to ±load_max).
   void reset(Scalar initial_load) noexcept {
     load_ = clip(initial_load);
     trend_ = load_at_restart_ = recent_ = old_ = load_;
