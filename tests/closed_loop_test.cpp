@@ -223,7 +223,7 @@ ClosedLoop<double> busy_loop(std::span<const PlantChange<double>> schedule) {
   settings.duration_s = 2.0;
   settings.motor = qube_servo_2<double>(Attachment::none);
   settings.integrator = Integrator::exact_zoh;
-  settings.jitter_max_s = 1e-4;
+  settings.jitter_s = 1e-4;
   settings.jitter_seed = 7;
   return ClosedLoop<double>(settings, EncoderSensor<double>(), paper_sine<double>(),
                             SlidingModeController<double>(SlidingModeParameters<double>{}), schedule, kBusyFaults);

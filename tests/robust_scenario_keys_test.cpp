@@ -86,7 +86,7 @@ TEST(RobustKeys, SensorFaultsAndJitter) {
   EXPECT_EQ(s.sensor.faults[1].kind, SensorFaultKind::glitch);
   EXPECT_NEAR(s.sensor.faults[1].angle_offset_rad, 50 * 6.283185307179586 / 1000, 1e-12);
   EXPECT_EQ(s.sensor.faults[1].sample_count, 1u);
-  EXPECT_EQ(s.sensor.jitter_max_s, 0.0002);
+  EXPECT_EQ(s.sensor.jitter_s, 0.0002);
   EXPECT_EQ(s.loop_settings().jitter_seed, 9u);
 
   EXPECT_NE(error_of("[sensor]\njitter_s = 0.0006\n" + smc("")).find("key 'sensor.jitter_s'"), std::string::npos);

@@ -77,8 +77,8 @@ struct LoopSettings {
   /// it reads θ_m/N, not θ_l (DcMotor::motor_side_state).
   bool sensor_on_motor_side = false;
   MotorState<Scalar> initial_state{};
-  /// Sample-time jitter: δ_k uniform in [−jitter_max_s, jitter_max_s] (< Ts/2).
-  double jitter_max_s = 0.0;
+  /// Sample-time jitter: δ_k uniform in [−jitter_s, jitter_s] (< Ts/2).
+  double jitter_s = 0.0;
   std::uint64_t jitter_seed = 1;
 
   [[nodiscard]] std::uint64_t sample_count() const noexcept {
@@ -116,7 +116,7 @@ template <typename To, typename From>
   to.sensor_on_motor_side = from.sensor_on_motor_side;
   to.initial_state = {To(from.initial_state.angle_rad), To(from.initial_state.velocity_rad_per_s),
                       To(from.initial_state.current_a)};
-  to.jitter_max_s = from.jitter_max_s;
+  to.jitter_s = from.jitter_s;
   to.jitter_seed = from.jitter_seed;
   return to;
 }
@@ -134,7 +134,7 @@ class ClosedLoop {
         controller_(controller),
         schedule_(schedule),
         injector_(faults),
-        jitter_(settings.jitter_max_s, settings.jitter_seed),
+        jitter_(settings.jitter_s, settings.jitter_seed),
         sample_count_(settings.sample_count()),
         metrics_(sample_count_, settings.nominal_resistance_ohm, settings.nominal_backemf_v_s_per_rad) {
     reset();
@@ -225,7 +225,7 @@ class ClosedLoop {
   /// A loop without a schedule, sensor faults, jitter, a driver or a motor-side sensor: `run`
   /// steps it with those stages compiled out (kPlain), giving the same records.
   [[nodiscard]] bool plain() const noexcept {
-    return schedule_.empty() && !injector_.has_faults() && !(settings_.jitter_max_s > 0.0) && !settings_.has_driver &&
+    return schedule_.empty() && !injector_.has_faults() && !(settings_.jitter_s > 0.0) && !settings_.has_driver &&
            !settings_.sensor_on_motor_side;
   }
 

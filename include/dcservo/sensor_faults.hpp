@@ -7,14 +7,14 @@
 //   stuck:               both signals repeat the last value read before the fault
 //   glitch:              θ_m + angle_offset_rad (an encoder count jump), ω_m unchanged
 // Sample-time jitter: the true sampling instant is t_k + δ_k, δ_k uniform in
-// [−jitter_max_s, jitter_max_s] (seeded, δ_0 = 0); the plant is integrated over
+// [−jitter_s, jitter_s] (seeded, δ_0 = 0); the plant is integrated over
 // the true period Ts + δ_{k+1} − δ_k while the controller assumes Ts.
 // MeasurementGuard: a non-finite θ_m or ω_m is replaced by the last finite
 // value of that signal (0 before any), so every controller sees finite data
 // (a held sample, which the estimators recognise and skip).
 // Output flags: kFaultNonFiniteMeasurement, kFaultStuckMeasurement,
 // kFaultGlitchMeasurement (sample_record.hpp). noexcept, allocation-free; the
-// fault list is a caller-owned span. Preconditions: jitter_max_s < Ts/2.
+// fault list is a caller-owned span. Preconditions: jitter_s < Ts/2.
 #pragma once
 
 #include <array>

@@ -296,7 +296,7 @@ void announce(const io::Scenario& sc, const BoardInfo& board, const HardwareLoop
     std::cerr << " (the board's; the scenario's " << sc.motor.voltage_limit_v << " V)";
   std::vector<std::string> unused;
   if (sc.sensor.encoder.noise_std_rad > 0) unused.emplace_back("noise_std_rad");
-  if (sc.sensor.jitter_max_s > 0) unused.emplace_back("jitter_s");
+  if (sc.sensor.jitter_s > 0) unused.emplace_back("jitter_s");
   if (!sc.sensor.faults.empty()) unused.emplace_back("[[sensor.fault]]");
   for (std::size_t n = 0; n < unused.size(); ++n) std::cerr << (n == 0 ? "; the host does not apply the scenario's " : ", ") << unused[n];
   std::cerr << "\n";

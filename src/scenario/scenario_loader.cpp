@@ -103,7 +103,7 @@ LoopSettings<double> Scenario::loop_settings() const noexcept {
   s.driver = driver;
   s.compliance = compliance();
   s.sensor_on_motor_side = sensor.mount == SensorMount::motor;
-  s.jitter_max_s = sensor.jitter_max_s;
+  s.jitter_s = sensor.jitter_s;
   s.jitter_seed = sensor.jitter_seed;
   return s;
 }
@@ -173,7 +173,7 @@ void check_compliance(const TableReader& plant, const Scenario& sc) {
     if (value != 0.0) plant.fail(key, what + "Coulomb and static friction (allowed: 0)");
   if (sc.has_driver && std::isfinite(sc.driver.current_limit_a))
     plant.fail(own_key, what + "a driver current limit (allowed: [driver] current_limit_a = inf)");
-  if (sc.integrator_choice == IntegratorChoice::rk4 || sc.sensor.jitter_max_s > 0.0)
+  if (sc.integrator_choice == IntegratorChoice::rk4 || sc.sensor.jitter_s > 0.0)
     plant.fail(own_key, what + "integrator = \"rk4\" or sample-time jitter (it integrates by its exact ZOH)");
   if (!(c.motor_side_inertia_kgm2 > 0.0) || !(sc.motor.inertia_kgm2 - c.motor_side_inertia_kgm2 > 0.0))
     plant.fail(own_key, "a two-body drive needs inertia on both sides of the shaft: J_m' = " +
@@ -270,8 +270,8 @@ void read_sensor(const TableReader& top, Scenario& sc, Places& places) {
   TableReader sensor(sc.source, t ? *t : kEmpty, "sensor");
   sensor.read(sc.sensor, fields_of<SensorSpec>(), {"fault"}, {}, kNothing);
   sc.sensor.counts_per_output_rev = sc.counts_per_output_rev();
-  if (!(sc.sensor.jitter_max_s < 0.5 * sc.sample_time_s))
-    sensor.fail("jitter_s", "value " + number_text(sc.sensor.jitter_max_s) +
+  if (!(sc.sensor.jitter_s < 0.5 * sc.sample_time_s))
+    sensor.fail("jitter_s", "value " + number_text(sc.sensor.jitter_s) +
                                 " out of range (allowed: number in [0, " + number_text(0.5 * sc.sample_time_s) +
                                 "), below sample_time_s/2)");
   const double count_rad = 6.283185307179586 / double(sc.counts_per_output_rev());
@@ -460,7 +460,7 @@ void resolve_integrator(Scenario& sc) {
   bool linear_somewhere = DcMotor<double>::is_piecewise_linear(sc.motor);
   for (const auto& ev : sc.schedule)
     linear_somewhere = linear_somewhere || DcMotor<double>::is_piecewise_linear(ev.parameters);
-  sc.integrator = sc.sensor.jitter_max_s > 0.0 || !linear_somewhere ? Integrator::rk4 : Integrator::exact_zoh;
+  sc.integrator = sc.sensor.jitter_s > 0.0 || !linear_somewhere ? Integrator::rk4 : Integrator::exact_zoh;
 }
 
 // ---------------------------------------------------------------- rules between keys

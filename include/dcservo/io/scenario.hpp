@@ -130,7 +130,7 @@ struct SensorSpec {
   SensorMount mount = SensorMount::output;
   EncoderParameters<double> encoder{};
   /// Sample-time jitter (sensor_faults.hpp): max |δ_k| [s] and seed.
-  double jitter_max_s = 0.0;
+  double jitter_s = 0.0;
   std::uint64_t jitter_seed = 1;
   /// Counts per output turn (Scenario::counts_per_output_rev), set by the loader; the simulated encoder's resolution.
   int counts_per_output_rev = 0;  // 0: encoder.counts_per_rev

@@ -50,7 +50,7 @@ constexpr auto fields(FieldsOf<SensorSpec>) noexcept {
             "Where the encoder turns: on the output shaft, or on the motor shaft (gear_ratio × counts_per_rev counts "
             "per output turn).", "encoder"),
       field("", &P::encoder, "", ranges::real, "The encoder.", "encoder"),
-      field("jitter_s", &P::jitter_max_s, "s", ranges::nonnegative,
+      field("jitter_s", &P::jitter_s, "s", ranges::nonnegative,
             "Sample-time jitter: each sampling instant is off by δ_k uniform in [−jitter_s, jitter_s] "
             "(< sample_time_s/2); the controller assumes Ts. Every jittered sample is flagged."),
       field("jitter_seed", &P::jitter_seed, "1", ranges::closed(0, 9.007199254740992e15),
