@@ -230,7 +230,7 @@ void bind_sensors(py::module_& m) {
              require(check(p));
              return EncoderSensor<double>(p);
            }),
-           "counts_per_rev"_a = kEncoder.counts_per_rev, "cutoff_rad_per_s"_a = kEncoder.cutoff_rad_per_s,
+           "counts_per_rev"_a = kEncoder.counts_per_rev, "cutoff_rad_per_s"_a = kEncoder.velocity_cutoff_rad_per_s,
            "noise_std_rad"_a = kEncoder.noise_std_rad, "noise_seed"_a = kEncoder.noise_seed)
       .def("reset", &EncoderSensor<double>::reset)
       .def("sample", [](EncoderSensor<double>& s, const MotorState<double>& x, double ts) { return s.sample(x, ts); },

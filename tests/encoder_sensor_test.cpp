@@ -108,7 +108,7 @@ TEST(EncoderSensorFilter, CutoffSetsTheTimeConstant) {
   for (double wc : {20.0, 50.0, 200.0}) {
     EncoderParameters<double> p;
     p.counts_per_rev = 1 << 30;
-    p.cutoff_rad_per_s = wc;
+    p.velocity_cutoff_rad_per_s = wc;
     EncoderSensor<double> sensor(p);
     const double ts = 1e-4, omega = 2.0;
     const int k_tau = int(std::round(1.0 / wc / ts));  // one time constant

@@ -69,7 +69,7 @@ HardwareLoopSettings<double> settings_of(const io::Scenario& sc) {
   HardwareLoopSettings<double> s;
   s.sample_time_s = sc.sample_time_s;
   s.counts_per_rev = sc.sensor.encoder.counts_per_rev;
-  s.cutoff_rad_per_s = sc.sensor.encoder.cutoff_rad_per_s;
+  s.velocity_cutoff_rad_per_s = sc.sensor.encoder.velocity_cutoff_rad_per_s;
   s.voltage_limit_v = sc.motor.voltage_limit_v;
   s.silent_samples_max = 5;
   s.fault_samples_max = 4;

@@ -180,7 +180,7 @@ int run(const char* name, const Controller& controller) {
   dcservo::HardwareLoopSettings<float> s;
   s.sample_time_s = 2e-3;
   s.counts_per_rev = int(counts_per_rev);
-  s.cutoff_rad_per_s = 50.0f;  // the encoder's default velocity filter (docs/model.md §2)
+  s.velocity_cutoff_rad_per_s = 50.0f;  // the encoder's default velocity filter (docs/model.md §2)
   s.voltage_limit_v = float(limit_mv) * 1e-3f < 5.0f ? float(limit_mv) * 1e-3f : 5.0f;
   dcservo::HardwareLoop<float, Controller> loop(s, dcservo::paper_sine<float>(), controller);
   const int samples = 1500;  // 3 s

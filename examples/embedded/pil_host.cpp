@@ -43,7 +43,7 @@ void run(const char* name, const Controller& controller) {
   dcservo::HardwareLoopSettings<float> s;
   s.sample_time_s = kTs;
   s.counts_per_rev = 2048;
-  s.cutoff_rad_per_s = 50.0f;
+  s.velocity_cutoff_rad_per_s = 50.0f;
   s.voltage_limit_v = 5.0f;
   dcservo::HardwareLoop<float, Controller> loop(s, dcservo::paper_sine<float>(), controller);
   float sum_sq = 0, max_abs = 0;

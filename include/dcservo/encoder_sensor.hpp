@@ -8,7 +8,7 @@
 //   ω_m(k) = a ω_m(k−1) + g (θ_q(k) − θ_q(k−1)),  a = (2 − ω_c Ts)/(2 + ω_c Ts),
 //                                                  g = 2 ω_c / (2 + ω_c Ts).
 // The first sample initialises the filter (ω_m(0) = 0).
-// Preconditions: counts_per_rev ≥ 1, cutoff_rad_per_s > 0, noise_std_rad ≥ 0.
+// Preconditions: counts_per_rev ≥ 1, velocity_cutoff_rad_per_s > 0, noise_std_rad ≥ 0.
 #pragma once
 
 #include <cassert>
@@ -26,7 +26,7 @@ namespace dcservo {
 template <typename Scalar>
 struct EncoderParameters {
   int counts_per_rev = 2048;
-  Scalar cutoff_rad_per_s = Scalar(50);
+  Scalar velocity_cutoff_rad_per_s = Scalar(50);
   Scalar noise_std_rad = Scalar(0);
   std::uint64_t noise_seed = 1;
 };
@@ -74,7 +74,7 @@ constexpr auto fields(FieldsOf<EncoderParameters<Scalar>>) noexcept {
   return std::tuple{
       field("counts_per_rev", &P::counts_per_rev, "1", ranges::closed(1, 2147483647),
             "Encoder counts per revolution (quadrature)."),
-      field("velocity_cutoff_rad_per_s", &P::cutoff_rad_per_s, "rad/s", ranges::positive,
+      field("velocity_cutoff_rad_per_s", &P::velocity_cutoff_rad_per_s, "rad/s", ranges::positive,
             "ω_c of the velocity filter ω_c s/(s+ω_c)."),
       field("noise_std_rad", &P::noise_std_rad, "rad", ranges::nonnegative,
             "Gaussian angle noise added before quantisation."),
@@ -91,7 +91,7 @@ class EncoderSensor {
   explicit EncoderSensor(const EncoderParameters<Scalar>& p) noexcept
       : parameters_(p),
         count_size_rad_(Scalar(6.283185307179586) / Scalar(p.counts_per_rev)),
-        derivative_(p.cutoff_rad_per_s),
+        derivative_(p.velocity_cutoff_rad_per_s),
         noise_(p.noise_seed) {
     assert(check(p).ok());
   }
@@ -120,7 +120,7 @@ class EncoderSensor {
  private:
   EncoderParameters<Scalar> parameters_{};
   Scalar count_size_rad_ = Scalar(6.283185307179586) / Scalar(parameters_.counts_per_rev);
-  FilteredDerivative<Scalar> derivative_{parameters_.cutoff_rad_per_s};
+  FilteredDerivative<Scalar> derivative_{parameters_.velocity_cutoff_rad_per_s};
   GaussianNoise noise_{1};
 };
 

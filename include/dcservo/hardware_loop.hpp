@@ -30,7 +30,7 @@ template <typename Scalar>
 struct HardwareLoopSettings {
   double sample_time_s = 1e-3;
   int counts_per_rev = 2048;
-  Scalar cutoff_rad_per_s = Scalar(50);
+  Scalar velocity_cutoff_rad_per_s = Scalar(50);
   Scalar voltage_limit_v = Scalar(5);
   int silent_samples_max = 10;
   int fault_samples_max = 10;
@@ -57,7 +57,7 @@ class HardwareLoop {
  public:
   HardwareLoop(const HardwareLoopSettings<Scalar>& settings, const Reference<Scalar>& reference,
                const Controller& controller) noexcept
-      : settings_(settings), reference_(reference), controller_(controller), derivative_(settings.cutoff_rad_per_s) {
+      : settings_(settings), reference_(reference), controller_(controller), derivative_(settings.velocity_cutoff_rad_per_s) {
     reset();
   }
 

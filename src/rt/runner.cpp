@@ -272,7 +272,7 @@ HardwareLoopSettings<double> loop_settings(const io::Scenario& sc, const BoardIn
   HardwareLoopSettings<double> settings;
   settings.sample_time_s = sc.sample_time_s;
   settings.counts_per_rev = board.counts_per_rev;
-  settings.cutoff_rad_per_s = sc.sensor.encoder.cutoff_rad_per_s;
+  settings.velocity_cutoff_rad_per_s = sc.sensor.encoder.velocity_cutoff_rad_per_s;
   settings.voltage_limit_v = std::min(sc.motor.voltage_limit_v, board.voltage_limit_v);
   settings.silent_samples_max = o.silent_periods;
   settings.fault_samples_max = o.fault_periods;
@@ -291,7 +291,7 @@ void announce(const io::Scenario& sc, const BoardInfo& board, const HardwareLoop
     std::cerr << " (the scenario's [sensor]: " << io::to_string(sc.sensor.model)
               << (sc.sensor.model == io::SensorModel::encoder ? ", " + std::to_string(sc.sensor.encoder.counts_per_rev) + " counts/rev" : std::string())
               << ")";
-  std::cerr << ", velocity filter " << settings.cutoff_rad_per_s << " rad/s; V_max " << settings.voltage_limit_v << " V";
+  std::cerr << ", velocity filter " << settings.velocity_cutoff_rad_per_s << " rad/s; V_max " << settings.voltage_limit_v << " V";
   if (settings.voltage_limit_v < sc.motor.voltage_limit_v)
     std::cerr << " (the board's; the scenario's " << sc.motor.voltage_limit_v << " V)";
   std::vector<std::string> unused;
