@@ -33,8 +33,8 @@ constexpr std::array<EnumText<ReachingMode>, 2> enum_table(EnumTag<ReachingMode>
 
 template <typename Scalar>
 struct SelfTuningParameters {
-  Scalar increase_ratio = Scalar(0.5);    // r
-  Scalar reduction = Scalar(20);          // α
+  Scalar r = Scalar(0.5);                 // increase ratio r
+  Scalar alpha = Scalar(20);              // reduction α
   Scalar rho_min = Scalar(20);            // ρ_min
   ReachingMode reaching = ReachingMode::paper;
   Scalar reaching_time_s = Scalar(0.1);   // T_r (docs/model.md §6: why 0.1 s)
@@ -44,8 +44,8 @@ template <typename Scalar>
 constexpr auto fields(FieldsOf<SelfTuningParameters<Scalar>>) noexcept {
   using P = SelfTuningParameters<Scalar>;
   return std::tuple{
-      field("r", &P::increase_ratio, "1", ranges::nonnegative, "Increase ratio r of the self-tuning rule."),
-      field("alpha", &P::reduction, "rad/s²", ranges::nonnegative, "Reduction α of the self-tuning rule."),
+      field("r", &P::r, "1", ranges::nonnegative, "Increase ratio r of the self-tuning rule."),
+      field("alpha", &P::alpha, "rad/s²", ranges::nonnegative, "Reduction α of the self-tuning rule."),
       field("rho_min", &P::rho_min, "rad/s²", ranges::nonnegative, "Lower bound ρ_min of the self-tuned ρ."),
       field("reaching", &P::reaching, "", ranges::real,
             "paper: ρ by Eq. 32 alone; aware: plus a reaching term restarted at each new segment of the "
@@ -67,7 +67,7 @@ template <typename Scalar>
 template <typename Scalar>
 [[nodiscard]] inline Scalar self_tuned_rho(const SelfTuningParameters<Scalar>& p,
                                            Scalar disturbance) noexcept {
-  const Scalar rho = (Scalar(1) + p.increase_ratio) * std::abs(disturbance) + p.reduction / Scalar(2);
+  const Scalar rho = (Scalar(1) + p.r) * std::abs(disturbance) + p.alpha / Scalar(2);
   return rho >= p.rho_min ? rho : p.rho_min;  // NaN → ρ_min
 }
 

@@ -38,9 +38,9 @@ constexpr TunableGain kTunableGains[] = {
     {smc_fixed, "rho", "rho", -1, 1.0, 5000.0, [](ControllerSpec& s) -> double& { return s.smc()->rho; }},
     {smc_adaptive, "c", "c", -1, 1.0, 300.0, [](ControllerSpec& s) -> double& { return s.smc()->c; }},
     {smc_adaptive, "r", "r", -1, 0.01, 10.0,
-     [](ControllerSpec& s) -> double& { return s.smc()->self_tuning.increase_ratio; }},
+     [](ControllerSpec& s) -> double& { return s.smc()->self_tuning.r; }},
     {smc_adaptive, "alpha", "alpha", -1, 0.01, 1000.0,
-     [](ControllerSpec& s) -> double& { return s.smc()->self_tuning.reduction; }},
+     [](ControllerSpec& s) -> double& { return s.smc()->self_tuning.alpha; }},
     {smc_adaptive, "rho_min", "rho_min", -1, 0.01, 1000.0,
      [](ControllerSpec& s) -> double& { return s.smc()->self_tuning.rho_min; }},
 };
