@@ -257,7 +257,7 @@ void bind_references(py::module_& m) {
 
   auto component = [](ReferenceKind kind, double start) {
     ReferenceComponent<double> c;
-    c.kind = kind;
+    c.type = kind;
     c.start_s = start;
     return c;
   };

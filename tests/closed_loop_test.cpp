@@ -192,7 +192,7 @@ TEST(ClosedLoopSchedule, PidAntiWindupFollowsAScheduledVoltageLimit) {
   PidParameters<double> p;
   p.anti_windup = true;
   ReferenceComponent<double> sine;  // fast enough that PID needs more than 1.5 V
-  sine.kind = ReferenceKind::sine;
+  sine.type = ReferenceKind::sine;
   sine.amplitude_rad = 1.5;
   sine.frequency_hz = 3.0;
   ClosedLoop<double> loop(settings, IdealSensor<double>(), Reference<double>(sine), PidController<double>(p), schedule);

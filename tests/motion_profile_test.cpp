@@ -156,7 +156,7 @@ TEST(MotionProfile, TooSmallSpanGivesZero) {
 TEST(MotionProfile, ReferenceCarriesSegmentAndDerivatives) {
   const Built b = build(0.0, {{1.0, 0.2, {}}, {0.0, 0.0, {}}}, {2.0, 8.0, 100.0});
   ReferenceComponent<double> c;
-  c.kind = ReferenceKind::move;
+  c.type = ReferenceKind::move;
   Reference<double> ref(c, 0.25);
   ref.set_profile(b.phases);
   const double h = 1e-6;

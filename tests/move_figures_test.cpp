@@ -106,7 +106,7 @@ TEST(MoveFigures, ClosedLoopPdMatchesSecondOrderClosedForm) {
   pd.kd = (2 * zeta * wn - a) / b;
   pd.ki = 0.0;
   ReferenceComponent<double> step;
-  step.kind = ReferenceKind::step;
+  step.type = ReferenceKind::step;
   step.height_rad = 1.0;
   ClosedLoop<double> loop(st, IdealSensor<double>(), Reference<double>(step), PidController<double>(pd));
   std::vector<MoveFigures> rows{MoveFigures{SegmentTiming{1, 0.0, 0.0, 1.5, 0.0, 1.0}}};

@@ -28,7 +28,7 @@ void expect_consistent_derivatives(const Ref& ref, double t0, double t1, int poi
 
 TEST(Reference, RampDerivatives) {
   ReferenceComponent<double> c;
-  c.kind = ReferenceKind::ramp;
+  c.type = ReferenceKind::ramp;
   c.slope_rad_per_s = 1.25;
   c.start_s = 0.5;
   const Reference<double> ref(c);
@@ -40,7 +40,7 @@ TEST(Reference, RampDerivatives) {
 
 TEST(Reference, SineDerivatives) {
   ReferenceComponent<double> c;
-  c.kind = ReferenceKind::sine;
+  c.type = ReferenceKind::sine;
   c.amplitude_rad = 0.8;
   c.frequency_hz = 1.7;
   c.phase_rad = 0.3;
@@ -55,7 +55,7 @@ TEST(Reference, SineDerivatives) {
 
 TEST(Reference, SmoothedStepIsMinimumJerk) {
   ReferenceComponent<double> c;
-  c.kind = ReferenceKind::step;
+  c.type = ReferenceKind::step;
   c.height_rad = 2.0;
   c.rise_time_s = 0.4;
   c.start_s = 1.0;
@@ -84,7 +84,7 @@ TEST(Reference, SmoothedStepIsMinimumJerk) {
 
 TEST(Reference, IdealStepHasNoDerivatives) {
   ReferenceComponent<double> c;
-  c.kind = ReferenceKind::step;
+  c.type = ReferenceKind::step;
   c.height_rad = 0.5;
   c.start_s = 0.25;
   const Reference<double> ref(c);
@@ -97,13 +97,13 @@ TEST(Reference, IdealStepHasNoDerivatives) {
 
 TEST(Reference, SumOfComponentsIsSumOfValues) {
   ReferenceComponent<double> ramp, sine, step;
-  ramp.kind = ReferenceKind::ramp;
+  ramp.type = ReferenceKind::ramp;
   ramp.slope_rad_per_s = -0.5;
-  sine.kind = ReferenceKind::sine;
+  sine.type = ReferenceKind::sine;
   sine.amplitude_rad = 0.3;
   sine.frequency_hz = 2.0;
   sine.start_s = 0.5;
-  step.kind = ReferenceKind::step;
+  step.type = ReferenceKind::step;
   step.height_rad = 1.0;
   step.rise_time_s = 1.0;
   step.start_s = 1.0;

@@ -210,7 +210,7 @@ TEST(SerialHardware, ClosedLoopThroughTheLineTracksTheSine) {
   s.voltage_limit_v = info.voltage_limit_v;
   Reference<double> ref;
   ReferenceComponent<double> sine;
-  sine.kind = ReferenceKind::sine;
+  sine.type = ReferenceKind::sine;
   sine.amplitude_rad = 1.5707963267948966;
   sine.frequency_hz = 0.5;
   ref.add(sine);

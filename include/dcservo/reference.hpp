@@ -58,7 +58,7 @@ constexpr std::array<EnumText<ReferenceKind>, 5> enum_table(EnumTag<ReferenceKin
 
 template <typename Scalar>
 struct ReferenceComponent {
-  ReferenceKind kind = ReferenceKind::ramp;
+  ReferenceKind type = ReferenceKind::ramp;
   Scalar start_s = Scalar(0);
   Scalar slope_rad_per_s = Scalar(1.5707963267948966);  // ramp
   Scalar amplitude_rad = Scalar(1.5707963267948966);    // sine
@@ -71,7 +71,7 @@ struct ReferenceComponent {
   [[nodiscard]] ReferenceSample<Scalar> evaluate(Scalar t_s) const noexcept {
     const Scalar tau = t_s - start_s;
     if (!(tau >= Scalar(0))) return {};
-    switch (kind) {
+    switch (type) {
       case ReferenceKind::ramp:
         return {slope_rad_per_s * tau, slope_rad_per_s, Scalar(0)};
       case ReferenceKind::sine: {
@@ -103,7 +103,7 @@ constexpr auto fields(FieldsOf<ReferenceComponent<Scalar>>) noexcept {
   using P = ReferenceComponent<Scalar>;
   namespace r = ranges;
   return std::tuple{
-      field("type", &P::kind, "", r::real, "Shape (docs/model.md §3)."),
+      field("type", &P::type, "", r::real, "Shape (docs/model.md §3)."),
       field("start_s", &P::start_s, "s", r::nonnegative, "Time the component starts."),
       field("slope_rad_per_s", &P::slope_rad_per_s, "rad/s", r::real, "Ramp slope.", "ramp"),
       field("amplitude_rad", &P::amplitude_rad, "rad", r::real, "Sine amplitude.", "sine"),
@@ -199,13 +199,13 @@ void tabulate(const Reference<Scalar>& reference, double sample_time_s,
 template <typename Scalar>
 Reference<Scalar> paper_ramp() noexcept {
   ReferenceComponent<Scalar> c;
-  c.kind = ReferenceKind::ramp;
+  c.type = ReferenceKind::ramp;
   return Reference<Scalar>(c);
 }
 template <typename Scalar>
 Reference<Scalar> paper_sine() noexcept {
   ReferenceComponent<Scalar> c;
-  c.kind = ReferenceKind::sine;
+  c.type = ReferenceKind::sine;
   return Reference<Scalar>(c);
 }
 

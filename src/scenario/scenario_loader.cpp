@@ -51,7 +51,7 @@ std::vector<SegmentTiming> Scenario::move_segments() const {
   } else if (reference_type == ReferenceKind::step) {
     std::vector<ReferenceComponent<double>> steps;
     for (int n = 0; n < reference.size(); ++n)
-      if (reference.component(n).kind == ReferenceKind::step) steps.push_back(reference.component(n));
+      if (reference.component(n).type == ReferenceKind::step) steps.push_back(reference.component(n));
     std::stable_sort(steps.begin(), steps.end(), [](const auto& a, const auto& b) { return a.start_s < b.start_s; });
     double angle = reference.offset_rad();
     for (std::size_t n = 0; n < steps.size(); ++n) {
@@ -359,25 +359,25 @@ void read_reference(const TableReader& top, Scenario& sc) {
   TableReader ref(sc.source, t ? *t : kEmpty, "reference");
   ReferenceSpec spec;
   ref.read(spec, fields_of<ReferenceSpec>(), {"add", "waypoint"}, {}, kNothing);
-  sc.reference_type = spec.component.kind;
+  sc.reference_type = spec.component.type;
   sc.settling_band_fraction = spec.settling_band_fraction;
   sc.reference = Reference<double>(spec.component, spec.offset_rad);
   for (const toml::table* e : ref.table_array("add")) {
     TableReader add(sc.source, *e, "reference.add");
     ReferenceComponent<double> c;
     add.read(c, fields_of<ReferenceComponent<double>>(), {}, {"type"}, kNothing);
-    if (c.kind == ReferenceKind::move || c.kind == ReferenceKind::table)
-      add.fail("type", "'" + std::string(enum_text(c.kind)) +
+    if (c.type == ReferenceKind::move || c.type == ReferenceKind::table)
+      add.fail("type", "'" + std::string(enum_text(c.type)) +
                            "' is a [reference] type only (allowed here: ramp, sine, step)");
     if (!sc.reference.add(c))
       add.fail_at(e->source(), "type", "too many components (allowed: at most " +
                                            std::to_string(Reference<double>::kMaxComponents) + " in all)");
   }
   const auto waypoints = ref.table_array("waypoint");
-  if (spec.component.kind != ReferenceKind::move && !waypoints.empty())
+  if (spec.component.type != ReferenceKind::move && !waypoints.empty())
     ref.fail("waypoint", "[[reference.waypoint]] does not apply to reference type '" +
-                             std::string(enum_text(spec.component.kind)) + "' (applies to: move)");
-  if (spec.component.kind == ReferenceKind::move) {
+                             std::string(enum_text(spec.component.type)) + "' (applies to: move)");
+  if (spec.component.type == ReferenceKind::move) {
     if (!(spec.limits.max_velocity_rad_per_s > 0.0))
       ref.fail("max_velocity_rad_per_s", "required > 0 for type = \"move\" (allowed: number in (0, inf))");
     if (!(spec.limits.max_acceleration_rad_per_s2 > 0.0))
@@ -400,7 +400,7 @@ void read_reference(const TableReader& top, Scenario& sc) {
     sc.reference.set_profile(prepared->phases);
     sc.prepared_reference = std::move(prepared);
   }
-  if (spec.component.kind == ReferenceKind::table) {
+  if (spec.component.type == ReferenceKind::table) {
     if (!ref.has("path")) ref.fail("path", "required for type = \"table\" (a CSV file, relative to the scenario file)");
     const toml::node* node = ref.table().get("path");
     const toml::source_region& where = node->source();
