@@ -237,13 +237,13 @@ const char* status_name(LoopStop s) {
 /// Refuses options that make the run impossible: counts below one period, an answer timeout
 /// outside (0, 1) periods.
 void refuse_bad_options(const RtOptions& o) {
-  if (o.silent_periods < 1 || o.fault_periods < 1 || o.lag_periods_max < 1)
+  if (o.silent_periods < 1 || o.fault_periods < 1 || o.lag_periods < 1)
     throw refusal("--silent-periods, --fault-periods and --lag-periods must be ≥ 1");
-  if (!(o.answer_timeout_periods > 0 && o.answer_timeout_periods < 1))
-    throw refusal("--answer-timeout " + std::to_string(o.answer_timeout_periods) +
+  if (!(o.answer_timeout > 0 && o.answer_timeout < 1))
+    throw refusal("--answer-timeout " + std::to_string(o.answer_timeout) +
                           ": allowed range (0, 1) periods");
-  if (!(o.hello_timeout_s > 0 && o.hello_timeout_s <= 3600))
-    throw refusal("--hello-timeout " + std::to_string(o.hello_timeout_s) + ": allowed range (0, 3600] s");
+  if (!(o.hello_timeout > 0 && o.hello_timeout <= 3600))
+    throw refusal("--hello-timeout " + std::to_string(o.hello_timeout) + ": allowed range (0, 3600] s");
 }
 
 /// The key for --key, or none; refuses a non-loopback UDP address without one.
@@ -308,7 +308,7 @@ void warm_up(Link& link, std::int64_t ts_ns, const RtOptions& o) {
   for (int n = 0; n < 20; ++n) {
     const std::int64_t t = now_ns();
     if (o.lockstep) {
-      (void)link.read_encoder(t + std::int64_t(o.hello_timeout_s * 1e9));
+      (void)link.read_encoder(t + std::int64_t(o.hello_timeout * 1e9));
       continue;
     }
     (void)link.read_encoder(t + ts_ns);
@@ -387,10 +387,10 @@ PeriodicRun run_periodic(Loop& loop, Link& link, LogWriter& writer, const RtOpti
                          std::uint64_t samples) {
   PeriodicRun run;
   const std::int64_t t0 = now_ns() + 2 * ts_ns;
-  const auto timeout_ns = std::int64_t(o.answer_timeout_periods * double(ts_ns));
+  const auto timeout_ns = std::int64_t(o.answer_timeout * double(ts_ns));
   std::uint64_t k = 0;
   int signal = 0;
-  const auto lockstep_timeout_ns = std::int64_t(o.hello_timeout_s * 1e9);
+  const auto lockstep_timeout_ns = std::int64_t(o.hello_timeout * 1e9);
   std::int64_t lockstep_clock = t0;  // lockstep: deadline = wake-up, so latency is 0 and period_us the real one
   for (; k < samples; ++k) {
     std::int64_t deadline = t0 + std::int64_t(k) * ts_ns;
@@ -398,7 +398,7 @@ PeriodicRun run_periodic(Loop& loop, Link& link, LogWriter& writer, const RtOpti
     else sleep_until_ns(deadline, [] { return g_signal.load(std::memory_order_relaxed) != 0; });
     if ((signal = g_signal.load(std::memory_order_relaxed)) != 0) break;
     const std::int64_t wake = now_ns();
-    if (!o.lockstep && wake - deadline > std::int64_t(o.lag_periods_max) * ts_ns) {
+    if (!o.lockstep && wake - deadline > std::int64_t(o.lag_periods) * ts_ns) {
       run.reason = "lag";
       break;
     }
@@ -493,7 +493,7 @@ std::string stop_message(const PeriodicRun& run, const LogWriter& writer, const 
     return "the hardware reported a fault for " + std::to_string(o.fault_periods) + " periods in a row";
   if (reason == "SIGINT" || reason == "SIGTERM") return "stopped by " + reason;
   if (reason == "lag")
-    return "the loop fell more than " + std::to_string(o.lag_periods_max) + " periods behind schedule";
+    return "the loop fell more than " + std::to_string(o.lag_periods) + " periods behind schedule";
   return "";
 }
 
@@ -555,7 +555,7 @@ int run_rt(const RtOptions& o) {
   io::OutputDirectory out(o.out_dir);
   auto writer = std::make_unique<LogWriter>(out.stage("log.csv"), samples, ts, sc.nominal);
   std::unique_ptr<Link> link = open_link(endpoint, key ? &*key : nullptr);
-  const BoardInfo board = link->hello(std::uint64_t(ts_ns), o.hello_timeout_s);
+  const BoardInfo board = link->hello(std::uint64_t(ts_ns), o.hello_timeout);
   if (board.counts_per_rev < 1)  // int: a u32 ≥ 2^31 wrapped (each link refuses it too)
     throw refusal("--hardware '" + o.hardware + "': the board reports counts_per_rev outside 1 to " +
                   std::to_string(kMaxCountsPerRev));

@@ -13,7 +13,7 @@
 // no file I/O in the periodic thread. SCHED_FIFO + mlockall when permitted.
 // Overrun policy: a sample whose work ends after the next period's start is
 // an overrun; the next sample starts at once (no sample is skipped, t_k stays
-// k·Ts); more than `lag_periods_max` periods behind schedule stops the run.
+// k·Ts); more than `lag_periods` periods behind schedule stops the run.
 // Stops (0 V written, bye sent, log and summary written, exit 1): the
 // watchdog (hardware silent or faulted for a few periods), SIGINT/SIGTERM,
 // the lag limit, a failed write of log.csv (the rows written are kept).
@@ -23,7 +23,7 @@
 // Lockstep (`lockstep`, for a simulated board that keeps its own simulated
 // time, e.g. the simavr Arduino or a `virtual-motor --lockstep`): no sleep,
 // period k starts as soon as voltage k−1 is written, each answer is awaited
-// up to hello_timeout_s of the wall clock, and there are no overruns or lag.
+// up to hello_timeout [s] of the wall clock, and there are no overruns or lag.
 #pragma once
 
 #include <filesystem>
@@ -41,12 +41,12 @@ struct RtOptions {
   std::filesystem::path out_dir = "results/rt";
   int silent_periods = 20;
   int fault_periods = 10;
-  int lag_periods_max = 50;
-  double answer_timeout_periods = 0.8;
-  double hello_timeout_s = 2.0;
+  int lag_periods = 50;         // --lag-periods: the most periods behind schedule
+  double answer_timeout = 0.8;  // --answer-timeout [periods]: share of Ts to wait for the encoder
+  double hello_timeout = 2.0;   // --hello-timeout [s]
   int priority = 80;
   bool realtime = true;
-  bool lockstep = false;  // period k starts once voltage k−1 is written; answers awaited up to hello_timeout_s
+  bool lockstep = false;  // period k starts once voltage k−1 is written; answers awaited up to hello_timeout
   bool plots = true;
   std::string python = io::kDefaultPython;
   bool quiet = false;

@@ -70,7 +70,7 @@ class Server {
 
   int run() {
     std::int64_t last_packet = now_ns();
-    const auto idle_ns = std::int64_t(o_.idle_timeout_s * 1e9);
+    const auto idle_ns = std::int64_t(o_.idle_timeout * 1e9);
     for (;;) {
       const std::int64_t now = now_ns();
       if (session_ && !o_.lockstep) {
@@ -80,7 +80,7 @@ class Server {
       }
       flush_replies(now);
       if (now - last_packet > idle_ns) {
-        report("no datagram of a session for " + std::to_string(o_.idle_timeout_s) + " s, stopping");
+        report("no datagram of a session for " + std::to_string(o_.idle_timeout) + " s, stopping");
         return 0;
       }
       std::int64_t wake = now + 100'000'000;
@@ -113,7 +113,7 @@ class Server {
       if (admission == Admission::reject) continue;
       last_packet = now_ns();
       if (admission == Admission::bind) peer_ = from;
-      if (m.type != MessageType::hello && o_.drop_fraction > 0 && uniform_(rng_) < o_.drop_fraction) {
+      if (m.type != MessageType::hello && o_.drop > 0 && uniform_(rng_) < o_.drop) {
         ++dropped_;
         continue;
       }
@@ -262,7 +262,7 @@ class Server {
   }
 
   void queue(const Message& r) {
-    if (o_.delay_s <= 0) {
+    if (o_.delay <= 0) {
       send(r);
       return;
     }
@@ -270,7 +270,7 @@ class Server {
       ++dropped_;
       return;
     }
-    pending_[(pending_head_ + pending_count_) % pending_.size()] = {now_ns() + std::int64_t(o_.delay_s * 1e9), r};
+    pending_[(pending_head_ + pending_count_) % pending_.size()] = {now_ns() + std::int64_t(o_.delay * 1e9), r};
     ++pending_count_;
   }
   void flush_replies(std::int64_t now) {
@@ -339,12 +339,12 @@ int run_virtual_motor(const VirtualMotorOptions& o) {
   const io::Scenario sc = io::load_scenario_file(o.scenario_path);
   const Endpoint listen = parse_endpoint(o.listen, "--listen");
   if (listen.kind != Endpoint::Kind::udp) throw refusal("--listen '" + o.listen + "': must be udp://HOST:PORT");
-  if (!(o.drop_fraction >= 0 && o.drop_fraction < 1))
-    throw refusal("--drop " + std::to_string(o.drop_fraction) + ": allowed range [0, 1)");
-  if (!(o.idle_timeout_s > 0 && o.idle_timeout_s <= kMaxIdleTimeoutS))
-    throw refusal("--idle-timeout " + std::to_string(o.idle_timeout_s) + ": allowed range (0, " +
+  if (!(o.drop >= 0 && o.drop < 1))
+    throw refusal("--drop " + std::to_string(o.drop) + ": allowed range [0, 1)");
+  if (!(o.idle_timeout > 0 && o.idle_timeout <= kMaxIdleTimeoutS))
+    throw refusal("--idle-timeout " + std::to_string(o.idle_timeout) + ": allowed range (0, " +
                   std::to_string(kMaxIdleTimeoutS) + "] s");
-  if (!(o.delay_s >= 0 && o.delay_s <= 10)) throw refusal("--delay " + std::to_string(o.delay_s) + ": allowed range [0, 10] s");
+  if (!(o.delay >= 0 && o.delay <= 10)) throw refusal("--delay " + std::to_string(o.delay) + ": allowed range [0, 10] s");
   std::optional<AuthKey> key;
   if (!o.key_file.empty()) key = read_key_file(o.key_file, "--key");
   if (!key && !is_loopback(listen))

@@ -33,12 +33,12 @@ struct VirtualMotorOptions {
   std::string scenario_path;
   std::string listen;
   std::string key_file;        // --key: authenticate every datagram (required off loopback)
-  double drop_fraction = 0.0;
-  double delay_s = 0.0;
+  double drop = 0.0;           // --drop: fraction of incoming datagrams dropped
+  double delay = 0.0;          // --delay [s] before each answer
   long long stop_after = -1;   // requests answered before going silent (−1: never)
   long long die_after = -1;    // requests answered before SIGKILL (−1: never)
   long long fault_after = -1;  // requests answered before reporting kHardwareFaultDriver
-  double idle_timeout_s = 5.0;
+  double idle_timeout = 5.0;   // --idle-timeout [s]
   std::uint64_t seed = 1;
   int protocol_version = 0;    // 0: this build's version (tests set another)
   bool realtime = true;
@@ -46,7 +46,7 @@ struct VirtualMotorOptions {
   bool quiet = false;
 };
 
-/// Runs until a bye or idle_timeout_s without an admitted datagram. Returns
+/// Runs until a bye or idle_timeout [s] without an admitted datagram. Returns
 /// the exit status. Refuses (ConfigError) an idle timeout outside (0, 1 day],
 /// a key file that is not one (auth_key.hpp), a non-loopback address without a key.
 int run_virtual_motor(const VirtualMotorOptions& options);

@@ -60,7 +60,7 @@ void open_pty(Stream& s, const std::string& listen, const std::string& path, boo
   if (!quiet) std::cerr << "virtual-motor: serial line " << path << " -> " << slave << std::endl;
 }
 
-void open_tcp(Stream& s, const std::string& listen, double idle_timeout_s, bool quiet) {
+void open_tcp(Stream& s, const std::string& listen, double idle_timeout, bool quiet) {
   const std::string rest = listen.substr(6);
   const auto colon = rest.rfind(':');
   std::string host = colon == std::string::npos ? "" : rest.substr(0, colon);
@@ -87,7 +87,7 @@ void open_tcp(Stream& s, const std::string& listen, double idle_timeout_s, bool 
               << ", not a loopback address: the protocol has no authentication (docs/hardware.md)" << std::endl;
   if (!quiet) std::cerr << "virtual-motor: listening on " << listen << std::endl;
   pollfd p{s.listener, POLLIN, 0};
-  if (::poll(&p, 1, int(idle_timeout_s * 1000)) <= 0) return;  // nobody came
+  if (::poll(&p, 1, int(idle_timeout * 1000)) <= 0) return;  // nobody came
   s.fd = ::accept4(s.listener, nullptr, nullptr, SOCK_CLOEXEC);
   ::setsockopt(s.fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
 }
@@ -100,11 +100,11 @@ class LineServer {
 
   int run() {
     std::string pending;
-    const auto idle_ms = int(o_.idle_timeout_s * 1000);
+    const auto idle_ms = int(o_.idle_timeout * 1000);
     for (;;) {
       pollfd p{fd_, POLLIN, 0};
       const int r = ::poll(&p, 1, idle_ms);
-      if (r == 0) return stop("no byte for " + std::to_string(o_.idle_timeout_s) + " s");
+      if (r == 0) return stop("no byte for " + std::to_string(o_.idle_timeout) + " s");
       char chunk[512];
       const ssize_t n = ::read(fd_, chunk, sizeof chunk);
       if (n <= 0) {
@@ -250,9 +250,9 @@ int run_virtual_motor_stream(const VirtualMotorOptions& o) {
     const Endpoint e = parse_endpoint(o.listen, "--listen");
     open_pty(s, o.listen, e.device, o.quiet);
   } else {
-    open_tcp(s, o.listen, o.idle_timeout_s, o.quiet);
+    open_tcp(s, o.listen, o.idle_timeout, o.quiet);
     if (s.fd < 0) {
-      if (!o.quiet) std::cerr << "virtual-motor: nobody connected within " << o.idle_timeout_s << " s" << std::endl;
+      if (!o.quiet) std::cerr << "virtual-motor: nobody connected within " << o.idle_timeout << " s" << std::endl;
       return 0;
     }
   }

@@ -13,7 +13,7 @@
 // voltage held; time_us = n·Ts. Session rules as the board's: the first
 // valid hello binds its id, lines of another id are ignored, a repeated
 // hello is answered again, another version or sample time gets this side's
-// own H line and does not bind. B (or the peer closing, or idle_timeout_s
+// own H line and does not bind. B (or the peer closing, or idle_timeout [s]
 // without a byte) ends the run.
 #pragma once
 
