@@ -15,9 +15,9 @@ using dcservo::robust::LeastSquaresSettings;
 using Vector = std::array<double, 3>;
 
 namespace {
-LeastSquaresSettings<double> settings(double forgetting = 0.995) {
+LeastSquaresSettings<double> settings(double directional_forgetting = 0.995) {
   const double inf = std::numeric_limits<double>::infinity();
-  return {{1.0, 100.0, 0.0}, {100.0, 1e4, 1e4}, forgetting, 1e9, {0.0, 1.0, -1e5}, {1e4, inf, 1e5}};
+  return {{1.0, 100.0, 0.0}, {100.0, 1e4, 1e4}, directional_forgetting, 1e9, {0.0, 1.0, -1e5}, {1e4, inf, 1e5}};
 }
 double quadratic(const DirectionalLeastSquares<double>::Matrix& r, const Vector& w) {
   double s = 0.0;
