@@ -192,7 +192,7 @@ TEST(ClosedLoopSchedule, PidAntiWindupFollowsAScheduledVoltageLimit) {
   PidParameters<double> p;
   p.anti_windup = true;
   ReferenceComponent<double> sine;  // fast enough that PID needs more than 1.5 V
-  sine.kind = ReferenceKind::sine;
+  sine.type = ReferenceKind::sine;
   sine.amplitude_rad = 1.5;
   sine.frequency_hz = 3.0;
   ClosedLoop<double> loop(settings, IdealSensor<double>(), Reference<double>(sine), PidController<double>(p), schedule);
@@ -223,7 +223,7 @@ ClosedLoop<double> busy_loop(std::span<const PlantChange<double>> schedule) {
   settings.duration_s = 2.0;
   settings.motor = qube_servo_2<double>(Attachment::none);
   settings.integrator = Integrator::exact_zoh;
-  settings.jitter_max_s = 1e-4;
+  settings.jitter_s = 1e-4;
   settings.jitter_seed = 7;
   return ClosedLoop<double>(settings, EncoderSensor<double>(), paper_sine<double>(),
                             SlidingModeController<double>(SlidingModeParameters<double>{}), schedule, kBusyFaults);

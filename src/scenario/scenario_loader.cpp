@@ -50,7 +50,7 @@ std::vector<SegmentTiming> Scenario::move_segments() const {
   } else if (reference_type == ReferenceKind::step) {
     std::vector<ReferenceComponent<double>> steps;
     for (int n = 0; n < reference.size(); ++n)
-      if (reference.component(n).kind == ReferenceKind::step) steps.push_back(reference.component(n));
+      if (reference.component(n).type == ReferenceKind::step) steps.push_back(reference.component(n));
     std::stable_sort(steps.begin(), steps.end(), [](const auto& a, const auto& b) { return a.start_s < b.start_s; });
     double angle = reference.offset_rad();
     for (std::size_t n = 0; n < steps.size(); ++n) {
@@ -102,7 +102,7 @@ LoopSettings<double> Scenario::loop_settings() const noexcept {
   s.driver = driver;
   s.compliance = compliance();
   s.sensor_on_motor_side = sensor.mount == SensorMount::motor;
-  s.jitter_max_s = sensor.jitter_max_s;
+  s.jitter_s = sensor.jitter_s;
   s.jitter_seed = sensor.jitter_seed;
   return s;
 }
@@ -172,7 +172,7 @@ void check_compliance(const TableReader& plant, const Scenario& sc) {
     if (value != 0.0) plant.fail(key, what + "Coulomb and static friction (allowed: 0)");
   if (sc.has_driver && std::isfinite(sc.driver.current_limit_a))
     plant.fail(own_key, what + "a driver current limit (allowed: [driver] current_limit_a = inf)");
-  if (sc.integrator_choice == IntegratorChoice::rk4 || sc.sensor.jitter_max_s > 0.0)
+  if (sc.integrator_choice == IntegratorChoice::rk4 || sc.sensor.jitter_s > 0.0)
     plant.fail(own_key, what + "integrator = \"rk4\" or sample-time jitter (it integrates by its exact ZOH)");
   if (!(c.motor_side_inertia_kgm2 > 0.0) || !(sc.motor.inertia_kgm2 - c.motor_side_inertia_kgm2 > 0.0))
     plant.fail(own_key, "a two-body drive needs inertia on both sides of the shaft: J_m' = " +
@@ -269,8 +269,8 @@ void read_sensor(const TableReader& top, Scenario& sc, Places& places) {
   TableReader sensor(sc.source, t ? *t : kEmpty, "sensor");
   sensor.read(sc.sensor, fields_of<SensorSpec>(), {"fault"}, {}, kNothing);
   sc.sensor.counts_per_output_rev = sc.counts_per_output_rev();
-  if (!(sc.sensor.jitter_max_s < 0.5 * sc.sample_time_s))
-    sensor.fail("jitter_s", "value " + number_text(sc.sensor.jitter_max_s) +
+  if (!(sc.sensor.jitter_s < 0.5 * sc.sample_time_s))
+    sensor.fail("jitter_s", "value " + number_text(sc.sensor.jitter_s) +
                                 " out of range (allowed: number in [0, " + number_text(0.5 * sc.sample_time_s) +
                                 "), below sample_time_s/2)");
   const double count_rad = 6.283185307179586 / double(sc.counts_per_output_rev());
@@ -358,25 +358,25 @@ void read_reference(const TableReader& top, Scenario& sc) {
   TableReader ref(sc.source, t ? *t : kEmpty, "reference");
   ReferenceSpec spec;
   ref.read(spec, fields_of<ReferenceSpec>(), {"add", "waypoint"}, {}, kNothing);
-  sc.reference_type = spec.component.kind;
+  sc.reference_type = spec.component.type;
   sc.settling_band_fraction = spec.settling_band_fraction;
   sc.reference = Reference<double>(spec.component, spec.offset_rad);
   for (const toml::table* e : ref.table_array("add")) {
     TableReader add(sc.source, *e, "reference.add");
     ReferenceComponent<double> c;
     add.read(c, fields_of<ReferenceComponent<double>>(), {}, {"type"}, kNothing);
-    if (c.kind == ReferenceKind::move || c.kind == ReferenceKind::table)
-      add.fail("type", "'" + std::string(enum_text(c.kind)) +
+    if (c.type == ReferenceKind::move || c.type == ReferenceKind::table)
+      add.fail("type", "'" + std::string(enum_text(c.type)) +
                            "' is a [reference] type only (allowed here: ramp, sine, step)");
     if (!sc.reference.add(c))
       add.fail_at(e->source(), "type", "too many components (allowed: at most " +
                                            std::to_string(Reference<double>::kMaxComponents) + " in all)");
   }
   const auto waypoints = ref.table_array("waypoint");
-  if (spec.component.kind != ReferenceKind::move && !waypoints.empty())
+  if (spec.component.type != ReferenceKind::move && !waypoints.empty())
     ref.fail("waypoint", "[[reference.waypoint]] does not apply to reference type '" +
-                             std::string(enum_text(spec.component.kind)) + "' (applies to: move)");
-  if (spec.component.kind == ReferenceKind::move) {
+                             std::string(enum_text(spec.component.type)) + "' (applies to: move)");
+  if (spec.component.type == ReferenceKind::move) {
     if (!(spec.limits.max_velocity_rad_per_s > 0.0))
       ref.fail("max_velocity_rad_per_s", "required > 0 for type = \"move\" (allowed: number in (0, inf))");
     if (!(spec.limits.max_acceleration_rad_per_s2 > 0.0))
@@ -399,7 +399,7 @@ void read_reference(const TableReader& top, Scenario& sc) {
     sc.reference.set_profile(prepared->phases);
     sc.prepared_reference = std::move(prepared);
   }
-  if (spec.component.kind == ReferenceKind::table) {
+  if (spec.component.type == ReferenceKind::table) {
     if (!ref.has("path")) ref.fail("path", "required for type = \"table\" (a CSV file, relative to the scenario file)");
     const toml::node* node = ref.table().get("path");
     const toml::source_region& where = node->source();
@@ -459,7 +459,7 @@ void resolve_integrator(Scenario& sc) {
   bool linear_somewhere = DcMotor<double>::is_piecewise_linear(sc.motor);
   for (const auto& ev : sc.schedule)
     linear_somewhere = linear_somewhere || DcMotor<double>::is_piecewise_linear(ev.parameters);
-  sc.integrator = sc.sensor.jitter_max_s > 0.0 || !linear_somewhere ? Integrator::rk4 : Integrator::exact_zoh;
+  sc.integrator = sc.sensor.jitter_s > 0.0 || !linear_somewhere ? Integrator::rk4 : Integrator::exact_zoh;
 }
 
 // ---------------------------------------------------------------- rules between keys
