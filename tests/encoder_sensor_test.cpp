@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <vector>
 
 #include "dcservo/encoder_sensor.hpp"
+#include "dcservo/gaussian_noise.hpp"
 
 namespace dcservo {
 namespace {
@@ -35,6 +39,48 @@ TYPED_TEST(EncoderSensorTest, QuantisationErrorWithinOneCount) {
   // Exactly on a count edge stays on it; just below falls to the previous count.
   EXPECT_EQ(double(sensor.quantise(S(0))), 0.0);
   EXPECT_LT(double(sensor.quantise(S(-1e-6))), 0.0);
+}
+
+// quantise skips the division where θ·(1/Δ) is clearly between two integers; it must equal
+// Δ·floor(θ/Δ) bit for bit everywhere: on count edges and the neighbouring floats, across
+// magnitudes up to 10⁷ counts, for several resolutions, and at 0, ±inf and NaN.
+TYPED_TEST(EncoderSensorTest, QuantiseIsTheDivisionsFloorBitForBit) {
+  using S = TypeParam;
+  std::uint64_t checked = 0, on_edge = 0;
+  for (const int counts : {1, 3, 500, 1024, 2048, 4096, 100000}) {
+    EncoderParameters<S> p;
+    p.counts_per_rev = counts;
+    const EncoderSensor<S> sensor(p);
+    const S delta = sensor.count_size_rad();
+    auto expect_same = [&](S theta) {
+      const S want = delta * std::floor(theta / delta), got = sensor.quantise(theta);
+      ++checked;
+      if (std::isnan(want)) {
+        EXPECT_TRUE(std::isnan(got)) << theta;
+        return;
+      }
+      ASSERT_EQ(std::memcmp(&want, &got, sizeof(S)), 0) << "counts " << counts << " θ " << double(theta);
+    };
+    GaussianNoise g(7);
+    for (int n = 0; n < 20000; ++n) {
+      // an edge k·Δ at magnitudes from 1 to 10⁷ counts, then the floats around it
+      const double k = std::round(std::exp(16.0 * g.uniform()) * (g.uniform() < 0.5 ? -1.0 : 1.0));
+      S theta = S(k) * delta;
+      for (int step = 0; step < 4; ++step) theta = std::nextafter(theta, -std::numeric_limits<S>::infinity());
+      for (int step = 0; step < 9; ++step) {
+        if (std::floor(theta / delta) * delta == theta) ++on_edge;
+        expect_same(theta);
+        theta = std::nextafter(theta, std::numeric_limits<S>::infinity());
+      }
+      expect_same(S(g.normal() * 1e3));
+    }
+    for (const S theta : {S(0), S(-0.0), std::numeric_limits<S>::infinity(), -std::numeric_limits<S>::infinity(),
+                          std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::denorm_min(),
+                          -std::numeric_limits<S>::denorm_min(), std::numeric_limits<S>::max()})
+      expect_same(theta);
+  }
+  EXPECT_GT(on_edge, 1000u);  // the edges themselves were among the angles
+  EXPECT_GT(checked, 1000000u);
 }
 
 TYPED_TEST(EncoderSensorTest, MeasuredAngleIsQuantisedTruth) {

@@ -102,9 +102,17 @@ class EncoderSensor {
   }
   /// Δ = 2π/counts_per_rev.
   [[nodiscard]] Scalar count_size_rad() const noexcept { return count_size_rad_; }
-  /// Quantised angle θ_q for a true angle (with noise added before quantising).
+  /// Quantised angle θ_q = Δ·floor(θ/Δ) for a true angle (with noise added before quantising),
+  /// bit for bit, with the division off the common path (it is on the loop's chain from θ to v):
+  /// q = θ·(1/Δ) and the rounded quotient fl(θ/Δ) differ by at most 3 units of rounding of |q|, so
+  /// where q lies farther than 8 of them (4ε|q|) from both neighbouring integers the two have the same
+  /// floor; nearer (and for θ = 0, ±inf or NaN) the division decides.
   [[nodiscard]] Scalar quantise(Scalar angle_rad) const noexcept {
     const Scalar delta = count_size_rad();
+    const Scalar q = angle_rad * inverse_count_size_;
+    const Scalar f = std::floor(q);
+    const Scalar margin = Scalar(4) * std::numeric_limits<Scalar>::epsilon() * std::abs(q);
+    if (q - f > margin && (f + Scalar(1)) - q > margin) [[likely]] return delta * f;
     return delta * std::floor(angle_rad / delta);
   }
 
@@ -120,6 +128,7 @@ class EncoderSensor {
  private:
   EncoderParameters<Scalar> parameters_{};
   Scalar count_size_rad_ = Scalar(6.283185307179586) / Scalar(parameters_.counts_per_rev);
+  Scalar inverse_count_size_ = Scalar(1) / count_size_rad_;  // 1/Δ, for quantise's common path
   FilteredDerivative<Scalar> derivative_{parameters_.velocity_cutoff_rad_per_s};
   GaussianNoise noise_{1};
 };
