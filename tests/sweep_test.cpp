@@ -276,6 +276,12 @@ high = 0.999
   EXPECT_NE(replay.motor.resistance_ohm, sw.base.motor.resistance_ohm);
 }
 
+/// A sweep of `runs` runs that varies only the plant's resistance, ±20 %.
+std::string resistance_sweep(int runs) {
+  return "runs = " + std::to_string(runs) +
+         "\n[[vary]]\nkey = \"plant.resistance_ohm\"\ndistribution = \"uniform\"\nrelative = [-0.2, 0.2]\n";
+}
+
 // A run designs on the base's nominal plant. When no [[vary]] key is a
 // controller's (nor the sample time), the runs reuse the base's loaded
 // controllers: the sweep solves each LQR's Riccati equation once, at its load,
@@ -284,12 +290,7 @@ high = 0.999
 TEST(Sweep, EachLqrIsSolvedOncePerSweepOrOncePerRunWhenItsKeysVary) {
   std::string base = kBase;
   base += "[[controller]]\ntype = \"lqr\"\nname = \"a\"\n[[controller]]\ntype = \"lqr\"\nname = \"b\"\nq = [400.0, 1.0]\n";
-  const std::string plant_only = R"(runs = 4
-[[vary]]
-key = "plant.resistance_ohm"
-distribution = "uniform"
-relative = [-0.2, 0.2]
-)";
+  const std::string plant_only = resistance_sweep(4);
   for (const bool controller_varies : {false, true}) {
     const std::uint64_t at_load = riccati_solves();
     const Sweep sw = load(plant_only + (controller_varies ? "[[vary]]\nkey = \"controller.b.r_weight\"\n"
@@ -325,12 +326,7 @@ relative = [-0.2, 0.2]
 TEST(Sweep, ReusedControllersGiveTheRowsOfControllersReadEveryRun) {
   std::string base = kBase;
   base += "[[controller]]\ntype = \"lqr\"\nname = \"a\"\n";
-  const std::string plant = R"(runs = 6
-[[vary]]
-key = "plant.resistance_ohm"
-distribution = "uniform"
-relative = [-0.2, 0.2]
-)";
+  const std::string plant = resistance_sweep(6);
   const Sweep reused = load(plant, base);
   std::ostringstream r_weight;
   r_weight << std::setprecision(17) << reused.base.controllers[2].lqr()->weights.r_weight;

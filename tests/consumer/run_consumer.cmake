@@ -69,6 +69,17 @@ expect_missing("lab" "-DCMAKE_DISABLE_FIND_PACKAGE_NLopt=TRUE;-DCMAKE_LIBRARY_AR
                "lab: needs NLopt \\(Debian: libnlopt-cxx-dev\\)")
 expect_missing("gui" "" "gui: unknown component")
 
+# `pkg-config --cflags --libs MODULE`, split into a list in OUT; a failure stops the test.
+function(pkg_config_flags module out)
+  execute_process(COMMAND ${PKG_CONFIG} --cflags --libs ${module} OUTPUT_VARIABLE flags
+                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "pkg-config --cflags --libs ${module} failed:\n${err}")
+  endif()
+  separate_arguments(flags UNIX_COMMAND "${flags}")
+  set(${out} "${flags}" PARENT_SCOPE)
+endfunction()
+
 # pkg-config: the core's flags alone build the umbrella header.
 find_program(PKG_CONFIG pkg-config)
 if(PKG_CONFIG)
@@ -87,22 +98,12 @@ if(PKG_CONFIG)
   step(${CXX_LAUNCHER} ${CXX_COMPILER} ${cflags} -O1 "${SOURCE_DIR}/core_only.cpp" -o "${WORK_DIR}/core_only_pc")
   step("${WORK_DIR}/core_only_pc")
   # The library with nothing but pkg-config's flags: `g++ main.cpp $(pkg-config --cflags --libs dcservo-io)`.
-  execute_process(COMMAND ${PKG_CONFIG} --cflags --libs dcservo-io OUTPUT_VARIABLE io_flags
-                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "pkg-config --cflags --libs dcservo-io failed:\n${err}")
-  endif()
-  separate_arguments(io_flags UNIX_COMMAND "${io_flags}")
+  pkg_config_flags(dcservo-io io_flags)
   step(${CXX_LAUNCHER} ${CXX_COMPILER} -O1 "${SOURCE_DIR}/main.cpp" ${io_flags} -o "${WORK_DIR}/consumer_pc")
   # A prefix outside the linker's search path: the consumer finds libdcservo.so.* like any user's program would.
   set(ENV{LD_LIBRARY_PATH} "${prefix}/${LIBDIR}")
   step("${WORK_DIR}/consumer_pc")
-  execute_process(COMMAND ${PKG_CONFIG} --cflags --libs dcservo-lab OUTPUT_VARIABLE lab_flags
-                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "pkg-config --cflags --libs dcservo-lab failed:\n${err}")
-  endif()
-  separate_arguments(lab_flags UNIX_COMMAND "${lab_flags}")
+  pkg_config_flags(dcservo-lab lab_flags)
   step(${CXX_LAUNCHER} ${CXX_COMPILER} -O1 "${SOURCE_DIR}/lab.cpp" ${lab_flags} -o "${WORK_DIR}/lab_pc")
   step("${WORK_DIR}/lab_pc")
   unset(ENV{LD_LIBRARY_PATH})
