@@ -8,10 +8,10 @@
 
 #include "paper_cases.hpp"
 
-#include "dcservo/io/csv_series.hpp"
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/run/csv_series.hpp"
+#include "dcservo/paper/paper.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 namespace {
 

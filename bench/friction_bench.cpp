@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 using namespace dcservo;
 using namespace dcservo::io;

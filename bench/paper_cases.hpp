@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "dcservo/closed_loop.hpp"
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/paper/paper.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 namespace dcservo::bench {
 

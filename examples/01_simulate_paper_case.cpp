@@ -9,10 +9,10 @@
 #include <iostream>
 #include <string>
 
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 int main(int argc, char** argv) {
   std::string file = std::string(DCSERVO_SOURCE_DIR) + "/scenarios/paper/case-2-2.toml";

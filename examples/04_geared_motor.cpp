@@ -14,12 +14,12 @@
 #include <iostream>
 #include <string>
 
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/excitation.hpp"
-#include "dcservo/io/identification.hpp"
-#include "dcservo/io/plant_summary.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/lab/excitation.hpp"
+#include "dcservo/lab/identification.hpp"
+#include "dcservo/lab/plant_summary.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 int main(int argc, char** argv) {
   namespace io = dcservo::io;

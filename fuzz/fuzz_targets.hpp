@@ -1,5 +1,5 @@
 // fuzz/fuzz_targets.hpp — the bodies of the libFuzzer harnesses, shared with
-// tests/fuzz_regressions_test.cpp which replays fuzz/regressions/.
+// tests/scenario/fuzz_regressions_test.cpp which replays fuzz/regressions/.
 //
 // loader:     bytes → load_scenario_string; anything but ConfigError is a bug.
 // controller: bytes → measurement, reference, previous voltage, Ts and
@@ -19,8 +19,8 @@
 #include <string_view>
 
 #include "dcservo/controller.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/scenario/scenario.hpp"
 #include "dcservo/voltage_limiter.hpp"
 
 namespace dcservo::fuzz {

@@ -9,7 +9,7 @@
 #include <pybind11/pybind11.h>
 
 #include "dcservo/control_input.hpp"
-#include "dcservo/io/scenario_schema.hpp"
+#include "dcservo/scenario/scenario_schema.hpp"
 #include "dcservo/parameter_fields.hpp"
 #include "dcservo/sample_record.hpp"
 

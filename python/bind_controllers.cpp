@@ -15,8 +15,8 @@
 #include "bind.hpp"
 #include "bind_common.hpp"
 
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/scenario/scenario.hpp"
 #include "dcservo/lqr_controller.hpp"
 #include "dcservo/pid.hpp"
 #include "dcservo/rls_multi_forgetting.hpp"

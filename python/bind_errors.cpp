@@ -4,7 +4,7 @@
 #include <pybind11/pybind11.h>
 
 #include "bind.hpp"
-#include "dcservo/io/config_error.hpp"
+#include "dcservo/os/config_error.hpp"
 
 namespace dcservo::python {
 

@@ -18,7 +18,7 @@
 
 #include <pybind11/pybind11.h>
 
-#include "dcservo/io/interrupt.hpp"
+#include "dcservo/os/interrupt.hpp"
 
 namespace dcservo::python {
 

@@ -12,10 +12,10 @@
 #include "bind.hpp"
 #include "bind_common.hpp"
 #include "dcservo/controller.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
-#include "dcservo/io/figures_table.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
+#include "dcservo/run/figures_table.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;

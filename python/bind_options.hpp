@@ -1,5 +1,5 @@
 // python/bind_options.hpp — a command's options struct from Python keywords,
-// by its field list (dcservo/io/command_options.hpp): the keyword is the key,
+// by its field list (dcservo/options/command_options.hpp): the keyword is the key,
 // an unknown or renamed keyword is refused (naming the new name or the
 // closest), each value is checked against its range before it is stored
 // (NaN, ±inf, 1.5 for an integer, −1 for a count), enum texts convert through
@@ -15,7 +15,7 @@
 
 #include <pybind11/pybind11.h>
 
-#include "dcservo/io/command_options.hpp"
+#include "dcservo/options/command_options.hpp"
 
 namespace dcservo::python {
 

@@ -12,11 +12,11 @@
 #include "bind.hpp"
 #include "bind_common.hpp"
 
-#include "dcservo/io/provenance.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/run_warnings.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/os/provenance.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/run/run_warnings.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 #include "dcservo/sample_record.hpp"
 
 namespace dcservo::python {

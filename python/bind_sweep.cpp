@@ -9,8 +9,8 @@
 
 #include "bind.hpp"
 #include "bind_interrupt.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/sweep.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/sweep/sweep.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;

@@ -1,15 +1,19 @@
-# Every tests/<name>_test.cpp is one GoogleTest executable, registered with CTest.
+# Every tests/**/<name>_test.cpp is one GoogleTest executable, registered with CTest.
+# The folders mirror include/dcservo/: the core's tests at the top, an edge
+# folder's (scenario/, run/, sweep/, lab/, os/, ...) in the folder of that name,
+# the real-time edge's in rt/, the application's in cli/.
 # Tests of the numeric core link only dcservo::core; the rest link dcservo::lab
 # (the lab workflow, src/lab) and through it dcservo::dcservo.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(DCSERVO_REAL_TIME_TESTS rt_test)
-file(GLOB DCSERVO_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+file(GLOB_RECURSE DCSERVO_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 foreach(source IN LISTS DCSERVO_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")  # test_files.hpp
   if(name STREQUAL "core_preconditions_test")
     # The core's asserts, compiled in (-UNDEBUG after the build type's -DNDEBUG), in a program
     # of this source, the core headers and GoogleTest only (the test's first comment: one definition rule).

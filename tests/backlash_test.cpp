@@ -17,10 +17,10 @@
 
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/drivetrain.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/excitation.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/lab/excitation.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 namespace {
 

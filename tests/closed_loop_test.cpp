@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "dcservo/closed_loop.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 namespace dcservo {
 namespace {

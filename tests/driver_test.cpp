@@ -12,10 +12,10 @@
 #include <string>
 
 #include "dcservo/driver.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/run_warnings.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/run/run_warnings.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 namespace {
 

@@ -13,10 +13,10 @@
 
 #include "dcservo/datasheet_motor.hpp"
 #include "dcservo/drivetrain.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/plant_summary.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/lab/plant_summary.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 namespace {
 

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "dcservo/figures.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/sweep.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/sweep/sweep.hpp"
 #include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {

@@ -12,8 +12,8 @@
 
 #include "dcservo/closed_loop.hpp"
 #include "dcservo/hardware_loop.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 namespace dcservo {
 namespace {

@@ -237,8 +237,8 @@ TEST(Estimator, PaperMethodIsTheLiteralRls) {
 // A load applied while the motor holds position: with d decoupled from the
 // (A, B) regression the adaptive SMC keeps the position (no runaway), while
 // the literal paper estimator, which has no load term, loses it.
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 namespace {
 

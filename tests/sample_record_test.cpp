@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "dcservo/io/csv_series.hpp"
+#include "dcservo/run/csv_series.hpp"
 #include "dcservo/parameter_fields.hpp"
 #include "dcservo/sample_record.hpp"
 

@@ -7,8 +7,8 @@
 #include <limits>
 #include <string>
 
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 #include "dcservo/sensor_faults.hpp"
 
 using namespace dcservo;

@@ -5,8 +5,9 @@
 // library only: it builds on a microcontroller.
 //
 // Not included: dcservo/continuous_riccati.hpp (the LQR gain design, run at
-// configuration time; needs Eigen, CMake component `riccati`) and
-// dcservo/io/* (scenario files and results, component `io`).
+// configuration time; needs Eigen, CMake component `riccati`) and the edge
+// headers: dcservo/{scenario,run,paper,sweep,os,options}/* (scenario files and
+// results, component `io`) and dcservo/lab/* (component `lab`).
 #pragma once
 
 #include "dcservo/all_finite.hpp"

@@ -2,7 +2,7 @@
 # CI stage: builds the libFuzzer harnesses with clang (ASan + UBSan, coverage
 # in every object), runs each
 # for a bounded time from the seed corpus (fuzz/corpus/), copies any crash into
-# fuzz/regressions/ (replayed by tests/fuzz_regressions_test.cpp), and appends
+# fuzz/regressions/ (replayed by tests/scenario/fuzz_regressions_test.cpp), and appends
 # "PASSED FAILED" to $DCSERVO_TEST_TALLY (one count per harness).
 # FUZZ_SECONDS (default 60) bounds each run; the two harnesses run at once.
 set -uo pipefail

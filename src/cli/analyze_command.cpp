@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "command.hpp"
-#include "dcservo/io/process.hpp"
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/process.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 namespace dcservo::cli {
 

@@ -12,10 +12,10 @@
 
 #include "command.hpp"
 #include "options.hpp"
-#include "dcservo/io/excitation.hpp"
-#include "dcservo/io/identification.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/results_writer.hpp"
+#include "dcservo/lab/excitation.hpp"
+#include "dcservo/lab/identification.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/run/results_writer.hpp"
 
 namespace dcservo::cli {
 namespace {

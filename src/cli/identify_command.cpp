@@ -13,15 +13,15 @@
 #include <fstream>
 
 #include "command.hpp"
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/scenario/scenario.hpp"
 #include "options.hpp"
-#include "dcservo/io/process.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/identification.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/results_writer.hpp"
+#include "dcservo/os/process.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/lab/identification.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/paper/paper.hpp"
+#include "dcservo/run/results_writer.hpp"
 
 namespace dcservo::cli {
 namespace {

@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "command.hpp"
-#include "dcservo/io/command_options.hpp"
-#include "dcservo/io/did_you_mean.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/scenario_schema.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/options/command_options.hpp"
+#include "dcservo/os/did_you_mean.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/scenario/scenario_schema.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::cli {
 namespace {

@@ -11,10 +11,10 @@
 #include <CLI/CLI.hpp>
 
 #include "command.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/provenance.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/os/provenance.hpp"
 
 int dcservo::cli::run_cli(int argc, char** argv) {
   using namespace dcservo::cli;

@@ -1,5 +1,5 @@
 // dcservo/src/cli/options.hpp — a command's CLI11 options from its options
-// struct's field list (dcservo/io/command_options.hpp): `--key-with-dashes`,
+// struct's field list (dcservo/options/command_options.hpp): `--key-with-dashes`,
 // help "meaning [unit] (allowed: …)" with the default, a hidden option per
 // renamed one. No CLI11 check: finish() converts enum texts and validates
 // every option (io::require_options), so the CLI refuses exactly what Python
@@ -14,7 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "dcservo/io/command_options.hpp"
+#include "dcservo/options/command_options.hpp"
 
 namespace dcservo::cli {
 

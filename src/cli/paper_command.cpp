@@ -10,10 +10,10 @@
 #include <string>
 
 #include "command.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/progress.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/paper/paper.hpp"
+#include "dcservo/os/progress.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::cli {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "command.hpp"
-#include "dcservo/io/plant_summary.hpp"
+#include "dcservo/lab/plant_summary.hpp"
 
 namespace dcservo::cli {
 

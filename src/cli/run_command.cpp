@@ -13,19 +13,19 @@
 #include <vector>
 
 #include "command.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/csv_series.hpp"
-#include "dcservo/io/divergence_report.hpp"
-#include "dcservo/io/run_warnings.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/progress.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/scenario_limits.hpp"
-#include "dcservo/io/simulation.hpp"
-#include "dcservo/io/figures_table.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/run/csv_series.hpp"
+#include "dcservo/run/divergence_report.hpp"
+#include "dcservo/run/run_warnings.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/os/progress.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/scenario/scenario_limits.hpp"
+#include "dcservo/run/simulation.hpp"
+#include "dcservo/run/figures_table.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::cli {
 namespace {

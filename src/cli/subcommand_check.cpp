@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "command.hpp"
-#include "dcservo/io/did_you_mean.hpp"
+#include "dcservo/os/did_you_mean.hpp"
 
 namespace dcservo::cli {
 

@@ -14,15 +14,15 @@
 #include <vector>
 
 #include "command.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/parallel_for.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/simulation.hpp"
-#include "dcservo/io/process.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/sweep.hpp"
-#include "dcservo/io/sweep_report.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/os/parallel_for.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/run/simulation.hpp"
+#include "dcservo/os/process.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/sweep/sweep.hpp"
+#include "dcservo/sweep/sweep_report.hpp"
 
 namespace dcservo::cli {
 namespace {

@@ -22,17 +22,17 @@
 
 #include "command.hpp"
 #include "options.hpp"
-#include "dcservo/io/process.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/parallel_for.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/text_table.hpp"
-#include "dcservo/io/tuning.hpp"
+#include "dcservo/os/process.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/os/parallel_for.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/paper/paper.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/text_table.hpp"
+#include "dcservo/lab/tuning.hpp"
 
 namespace dcservo::cli {
 namespace {

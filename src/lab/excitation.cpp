@@ -1,4 +1,4 @@
-#include "dcservo/io/excitation.hpp"
+#include "dcservo/lab/excitation.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -8,11 +8,11 @@
 #include "dcservo/any_sensor.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/gaussian_noise.hpp"
-#include "dcservo/io/command_options.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/scenario_limits.hpp"
-#include "dcservo/io/simulation.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/options/command_options.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/scenario/scenario_limits.hpp"
+#include "dcservo/run/simulation.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::io {
 

@@ -1,4 +1,4 @@
-#include "dcservo/io/identification.hpp"
+#include "dcservo/lab/identification.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +11,9 @@
 
 #include <Eigen/Dense>
 
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/command_options.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/options/command_options.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::io {
 

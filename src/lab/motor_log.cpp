@@ -1,4 +1,4 @@
-#include "dcservo/io/motor_log.hpp"
+#include "dcservo/lab/motor_log.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -13,9 +13,9 @@
 #include <ostream>
 #include <sstream>
 
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::io {
 

@@ -1,4 +1,4 @@
-#include "dcservo/io/plant_summary.hpp"
+#include "dcservo/lab/plant_summary.hpp"
 
 #include <cstdio>
 

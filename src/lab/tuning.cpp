@@ -1,4 +1,4 @@
-#include "dcservo/io/tuning.hpp"
+#include "dcservo/lab/tuning.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -13,13 +13,13 @@
 #include <nlopt.hpp>
 #include <toml++/toml.h>
 
-#include "dcservo/io/command_options.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/parallel_for.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/simulation.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/options/command_options.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/os/parallel_for.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/run/simulation.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::io {
 

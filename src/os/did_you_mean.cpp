@@ -1,4 +1,4 @@
-#include "dcservo/io/did_you_mean.hpp"
+#include "dcservo/os/did_you_mean.hpp"
 
 #include <algorithm>
 #include <vector>

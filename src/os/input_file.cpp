@@ -1,4 +1,4 @@
-#include "dcservo/io/input_file.hpp"
+#include "dcservo/os/input_file.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -9,9 +9,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 namespace dcservo::io {
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "dcservo/io/paper.hpp"
+#include "dcservo/paper/paper.hpp"
 
 namespace dcservo::io {
 

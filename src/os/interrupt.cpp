@@ -1,4 +1,4 @@
-#include "dcservo/io/interrupt.hpp"
+#include "dcservo/os/interrupt.hpp"
 
 #include <atomic>
 #include <csignal>

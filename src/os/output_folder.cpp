@@ -1,4 +1,4 @@
-#include "dcservo/io/output_folder.hpp"
+#include "dcservo/os/output_folder.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -19,10 +19,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 namespace dcservo::io {
 

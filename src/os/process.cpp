@@ -1,4 +1,4 @@
-#include "dcservo/io/process.hpp"
+#include "dcservo/os/process.hpp"
 
 #include <cerrno>
 #include <csignal>
@@ -9,9 +9,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/paper/paper.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 extern char** environ;
 

@@ -1,4 +1,4 @@
-#include "dcservo/io/progress.hpp"
+#include "dcservo/os/progress.hpp"
 
 #include <algorithm>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 #include <cstdio>
 

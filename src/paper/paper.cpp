@@ -1,18 +1,18 @@
-#include "dcservo/io/paper.hpp"
+#include "dcservo/paper/paper.hpp"
 
 #include <cmath>
 #include <cstdlib>
 #include <map>
 #include <sstream>
 
-#include "dcservo/io/csv_series.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/process.hpp"
-#include "dcservo/io/provenance.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/run/csv_series.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/os/process.hpp"
+#include "dcservo/os/provenance.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/text_table.hpp"
 
 #include <toml++/toml.h>
 

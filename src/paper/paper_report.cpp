@@ -7,8 +7,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/paper/paper.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::io {
 

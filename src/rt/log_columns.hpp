@@ -4,7 +4,7 @@
 // test compares it) follow from it. A column that is a signal of a simulated
 // run takes that signal's name from sample_record.hpp's list (one name per
 // quantity); the measured angle's columns (`encoder_counts`, `angle_rad`) take
-// theirs from the identify log's list (dcservo/io/motor_log.hpp kLogColumns,
+// theirs from the identify log's list (dcservo/lab/motor_log.hpp kLogColumns,
 // docs/model.md §11), so the log is one `dcservo identify` reads; the rest are
 // the loop's timing and link.
 // Formatting is allocation-free (the log writer's thread formats each row into a fixed buffer).
@@ -19,7 +19,7 @@
 #include <tuple>
 #include <type_traits>
 
-#include "dcservo/io/motor_log.hpp"
+#include "dcservo/lab/motor_log.hpp"
 #include "dcservo/sample_record.hpp"
 
 namespace dcservo::rt {

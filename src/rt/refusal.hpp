@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "dcservo/io/config_error.hpp"
+#include "dcservo/os/config_error.hpp"
 
 namespace dcservo::rt {
 

@@ -1,8 +1,8 @@
 #include "rt/runner.hpp"
 
-#include "dcservo/io/did_you_mean.hpp"
-#include "dcservo/io/process.hpp"
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/did_you_mean.hpp"
+#include "dcservo/os/process.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -26,12 +26,12 @@
 #include "dcservo/hardware_loop.hpp"
 #include "rt/auth_key.hpp"
 #include "rt/refusal.hpp"
-#include "dcservo/io/log_constants.hpp"
-#include "dcservo/io/paper.hpp"
-#include "dcservo/io/process.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/scenario/log_constants.hpp"
+#include "dcservo/paper/paper.hpp"
+#include "dcservo/os/process.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 #include "dcservo/metrics.hpp"
 #include "rt/clock.hpp"
 #include "rt/link.hpp"

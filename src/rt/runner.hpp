@@ -29,7 +29,7 @@
 #include <filesystem>
 #include <string>
 
-#include "dcservo/io/process.hpp"
+#include "dcservo/os/process.hpp"
 
 namespace dcservo::rt {
 

@@ -21,7 +21,7 @@
 #include "dcservo/encoder_sensor.hpp"
 #include "dcservo/hardware_interface.hpp"
 #include "rt/refusal.hpp"
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/scenario/scenario.hpp"
 #include "rt/auth_key.hpp"
 #include "rt/board_session.hpp"
 #include "rt/clock.hpp"

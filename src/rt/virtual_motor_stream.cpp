@@ -19,7 +19,7 @@
 #include <iostream>
 #include <string>
 
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/scenario/scenario.hpp"
 #include "rt/clock.hpp"
 #include "rt/endpoint.hpp"
 #include "rt/refusal.hpp"

@@ -21,7 +21,7 @@
 #include "dcservo/closed_loop.hpp"
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/encoder_sensor.hpp"
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/scenario/scenario.hpp"
 
 namespace dcservo::rt {
 

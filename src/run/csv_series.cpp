@@ -1,4 +1,4 @@
-#include "dcservo/io/csv_series.hpp"
+#include "dcservo/run/csv_series.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -6,8 +6,8 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 namespace dcservo::io {
 

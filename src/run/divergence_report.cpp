@@ -1,8 +1,8 @@
-#include "dcservo/io/divergence_report.hpp"
+#include "dcservo/run/divergence_report.hpp"
 
 #include <ostream>
 
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 namespace dcservo::io {
 

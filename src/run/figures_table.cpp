@@ -1,9 +1,9 @@
-#include "dcservo/io/figures_table.hpp"
+#include "dcservo/run/figures_table.hpp"
 
 #include <string>
 #include <string_view>
 
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/safe_text.hpp"
 
 namespace dcservo::io {
 

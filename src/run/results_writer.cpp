@@ -1,9 +1,9 @@
-#include "dcservo/io/results_writer.hpp"
+#include "dcservo/run/results_writer.hpp"
 
-#include "dcservo/io/csv_series.hpp"
-#include "dcservo/io/provenance.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/run_warnings.hpp"
+#include "dcservo/run/csv_series.hpp"
+#include "dcservo/os/provenance.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/run/run_warnings.hpp"
 
 #include <cmath>
 #include <fstream>

@@ -1,9 +1,9 @@
-#include "dcservo/io/run_warnings.hpp"
+#include "dcservo/run/run_warnings.hpp"
 
 #include <cmath>
 
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::io {
 namespace {

@@ -1,6 +1,6 @@
 // Runs a loaded scenario: the spec's double parameters become the core's
 // Scalar ones through the one conversion of parameter_fields.hpp.
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/run/simulation.hpp"
 
 #include <stdexcept>
 #include <type_traits>

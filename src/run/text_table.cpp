@@ -1,4 +1,4 @@
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/run/text_table.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
-#include "dcservo/io/log_constants.hpp"
+#include "dcservo/scenario/log_constants.hpp"
 
 #include <string>
 
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/scenario/scenario.hpp"
 
 namespace dcservo::io {
 

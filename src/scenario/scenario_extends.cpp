@@ -17,8 +17,8 @@
 #include <sstream>
 #include <vector>
 
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/safe_text.hpp"
 #include "scenario/scenario_toml.hpp"
 
 namespace dcservo::io {

@@ -1,4 +1,4 @@
-#include "dcservo/io/scenario_limits.hpp"
+#include "dcservo/scenario/scenario_limits.hpp"
 
 #include <atomic>
 #include <cerrno>
@@ -10,10 +10,10 @@
 #include <sys/stat.h>
 
 #include "dcservo/dc_motor.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/safe_text.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/os/safe_text.hpp"
 #include "scenario/table_reader.hpp"
 
 namespace dcservo::io {

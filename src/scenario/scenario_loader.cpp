@@ -20,12 +20,12 @@
 #include <toml++/toml.h>
 
 #include "dcservo/continuous_riccati.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/scenario_limits.hpp"
-#include "dcservo/io/scenario_sections.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/scenario/scenario_limits.hpp"
+#include "dcservo/scenario/scenario_sections.hpp"
 #include "scenario/scenario_toml.hpp"
 #include "scenario/table_reader.hpp"
 

@@ -9,7 +9,7 @@
 
 #include <toml++/toml.h>
 
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/scenario/scenario.hpp"
 
 namespace dcservo::io {
 

@@ -14,9 +14,9 @@
 
 #include <toml++/toml.h>
 
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/did_you_mean.hpp"
-#include "dcservo/io/scenario_sections.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/did_you_mean.hpp"
+#include "dcservo/scenario/scenario_sections.hpp"
 
 namespace dcservo::io::detail {
 

@@ -1,10 +1,10 @@
-#include "dcservo/io/sweep_report.hpp"
+#include "dcservo/sweep/sweep_report.hpp"
 
 #include <cmath>
 #include <limits>
 
-#include "dcservo/io/sweep.hpp"
-#include "dcservo/io/text_table.hpp"
+#include "dcservo/sweep/sweep.hpp"
+#include "dcservo/run/text_table.hpp"
 
 namespace dcservo::io {
 namespace {

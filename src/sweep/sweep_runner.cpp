@@ -10,14 +10,14 @@
 #include <map>
 #include <set>
 
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/safe_text.hpp"
-#include "dcservo/io/interrupt.hpp"
-#include "dcservo/io/parallel_for.hpp"
-#include "dcservo/io/results_writer.hpp"
-#include "dcservo/io/simulation.hpp"
-#include "dcservo/io/sweep.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/os/safe_text.hpp"
+#include "dcservo/os/interrupt.hpp"
+#include "dcservo/os/parallel_for.hpp"
+#include "dcservo/run/results_writer.hpp"
+#include "dcservo/run/simulation.hpp"
+#include "dcservo/sweep/sweep.hpp"
 
 namespace dcservo::io {
 

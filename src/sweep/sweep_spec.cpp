@@ -13,11 +13,11 @@
 #include <toml++/toml.h>
 
 #include "dcservo/gaussian_noise.hpp"
-#include "dcservo/io/config_error.hpp"
-#include "dcservo/io/input_file.hpp"
-#include "dcservo/io/scenario_schema.hpp"
-#include "dcservo/io/scenario_sections.hpp"
-#include "dcservo/io/sweep.hpp"
+#include "dcservo/os/config_error.hpp"
+#include "dcservo/os/input_file.hpp"
+#include "dcservo/scenario/scenario_schema.hpp"
+#include "dcservo/scenario/scenario_sections.hpp"
+#include "dcservo/sweep/sweep.hpp"
 #include "scenario/scenario_toml.hpp"
 
 namespace dcservo::io {

@@ -5,8 +5,8 @@
 #include <sstream>
 #include <string>
 
-#include "dcservo/io/identification.hpp"
-#include "dcservo/io/motor_log.hpp"
+#include "dcservo/lab/identification.hpp"
+#include "dcservo/lab/motor_log.hpp"
 
 int main() {
   using namespace dcservo::io;

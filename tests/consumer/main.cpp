@@ -5,8 +5,8 @@
 
 #include "dcservo/closed_loop.hpp"
 #include "dcservo/continuous_riccati.hpp"
-#include "dcservo/io/scenario.hpp"
-#include "dcservo/io/simulation.hpp"
+#include "dcservo/scenario/scenario.hpp"
+#include "dcservo/run/simulation.hpp"
 
 int main() {
   using namespace dcservo;

@@ -76,7 +76,7 @@ def test_tune_matches_the_cli_and_its_toml_loads(cli, tmp_path):
 @pytest.mark.parametrize("gain", ["kp", "ki", "kd"])
 def test_tune_refuses_a_negative_gain_as_the_cli_does(cli, tmp_path, gain):
     """tune searches log(gain): a negative gain in the scenario is refused with a ConfigError naming
-    controller.NAME.KEY (tests/tuning_test.cpp), the CLI's message word for word, and nothing is tuned."""
+    controller.NAME.KEY (tests/lab/tuning_test.cpp), the CLI's message word for word, and nothing is tuned."""
     pd = {"name": "pd", "duration_s": 0.3, "reference": {"type": "sine"},
           "controller": [{"type": "pid", "kp": 5.0, "ki": 0.0, "kd": 0.2}]}
     pd["controller"][0][gain] = -1.0

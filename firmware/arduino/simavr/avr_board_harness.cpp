@@ -51,7 +51,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "dcservo/io/scenario.hpp"
+#include "dcservo/scenario/scenario.hpp"
 #include "rt/virtual_plant.hpp"
 #include "../dcservo_board/dcservo_board_config.h"
 
