@@ -2,7 +2,8 @@
 // virtual motor: the same HardwareLoop<float, …> and controllers, against the
 // plant the virtual motor serves in lockstep (DcMotor, exact ZOH over Ts,
 // counts floor(θ/Δ), 2048 counts/rev) with the voltage rounded to whole
-// millivolts as the serial line carries it. scripts/test.d/boards.sh checks
+// millivolts as the serial line carries it, then through the scenarios'
+// bridge (scenarios/boards/*.toml [driver]: 12 V supply, 8-bit PWM). scripts/test.d/boards.sh checks
 // that the firmware's figures equal these (the same float arithmetic).
 //   servo_pil_host pid|smc   → "pil-host <controller> rms_error_deg=…"
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <cstring>
 
 #include "dcservo/dc_motor.hpp"
+#include "dcservo/driver.hpp"
 #include "dcservo/hardware_loop.hpp"
 #include "dcservo/pid.hpp"
 #include "dcservo/reference.hpp"
@@ -20,6 +22,14 @@ namespace {
 
 constexpr double kTs = 2e-3;
 constexpr int kSamples = 1500;
+
+/// The [driver] of scenarios/boards/*.toml, which the virtual motor applies.
+dcservo::DriverParameters<double> board_bridge() {
+  dcservo::DriverParameters<double> d;
+  d.supply_voltage_v = 12.0;
+  d.pwm_bits = 8;
+  return d;
+}
 
 struct LockstepPlant final : dcservo::HardwareInterface<float> {
   dcservo::DcMotor<double> motor{dcservo::qube_servo_2<double>(dcservo::Attachment::none), 10,
@@ -31,7 +41,7 @@ struct LockstepPlant final : dcservo::HardwareInterface<float> {
     return r;
   }
   dcservo::HardwareStatus write_voltage(float v) noexcept override {
-    motor.step(double(std::lround(v * 1000.0f)) * 1e-3, kTs);
+    motor.step(dcservo::driver_terminal_voltage(double(std::lround(v * 1000.0f)) * 1e-3, board_bridge()), kTs);
     return dcservo::HardwareStatus::ok;
   }
 };

@@ -14,11 +14,14 @@
 #   answer, no encoder count lost against the plant's true angle, the RMS
 #   error below 3 × the simulation's (a loop that works); PIL completes and its
 #   figures equal those of the same float loop built for the host
-#   (servo_pil_host, the voltage rounded to mV as the line carries it).
+#   (servo_pil_host, the voltage rounded to mV as the line carries it, then
+#   the boards' 12 V 8-bit bridge).
 #   Issue 28's criteria (Arduino RMS ≤ 1.5 × simulation, PIL within 2 %) are
 #   measured and printed as "met"/"NOT MET", recorded in summary.json
-#   ("criteria"), not counted: the adaptive SMC misses both for reasons of the
-#   serial link, not of the firmware (docs/hardware.md "Known limits").
+#   ("criteria"), not counted: the simulation has the board's 8-bit PWM (the
+#   scenarios' [driver]), and the adaptive SMC through the Arduino misses the
+#   1.5x for the serial line's delay, not the firmware (docs/hardware.md
+#   "Known limits").
 # - Kill test: SIGKILL of `dcservo rt` mid-run; the simulated board's PWM is
 #   0 V 50-51.5 ms of simulated time after the last byte of its last V line
 #   (the 50 ms watchdog, checked on the 1.024 ms timer tick, after the line

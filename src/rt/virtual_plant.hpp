@@ -5,7 +5,9 @@
 // the start, and the encoder of docs/model.md §2 (the scenario's counts/rev
 // and noise; an `ideal` scenario is read through the default encoder).
 //
-// step(v) integrates one step_s with v held; time_s() = steps·step_s. With
+// step(v) integrates one step_s with v held, through the scenario's
+// `[driver]` when it has one (driver.hpp: PWM steps, deadband; the current
+// limit acts inside the plant); time_s() = steps·step_s. With
 // step_s = Ts this is the virtual motor's period; the simulated Arduino
 // (firmware/arduino/simavr) steps it in a fraction of Ts and drives its
 // encoder pins from true_counts() = floor(θ/Δ), Δ = 2π/counts_per_rev.
@@ -20,6 +22,7 @@
 
 #include "dcservo/closed_loop.hpp"
 #include "dcservo/dc_motor.hpp"
+#include "dcservo/driver.hpp"
 #include "dcservo/encoder_sensor.hpp"
 #include "dcservo/scenario/scenario.hpp"
 
@@ -51,7 +54,7 @@ class VirtualPlant {
   }
   /// One step_s with voltage_v held, then the schedule's changes due by the new time.
   void step(double voltage_v) noexcept {
-    motor_.step(voltage_v, step_s_);
+    motor_.step(sc_.has_driver ? driver_terminal_voltage(voltage_v, sc_.driver) : voltage_v, step_s_);
     ++steps_;
     const double t = time_s();
     while (next_change_ < sc_.schedule.size() && sc_.schedule[next_change_].at_s <= t + 1e-9 * sc_.sample_time_s)

@@ -9,6 +9,11 @@
 // OC1A), and the encoder pins PD2 (A, INT0) and PD3 (B, INT1) move one
 // quadrature state toward n = floor(θ/Δ) (one count per 10 µs at most; the
 // lag is reported). Pins and supply come from dcservo_board_config.h.
+// The scenario's `[driver]` must be this board's bridge (supply_voltage_v =
+// DCSERVO_SUPPLY_MV, pwm_bits = 8: OCR1A's 255 steps), so that `dcservo run`
+// of the same file simulates the board's PWM; the plant takes the board's
+// voltage through it (VirtualPlant::step: the steps are the board's own, a
+// deadband or current limit it states acts as in the closed loop).
 //
 //   serve SCENARIO ELF --link PATH [--summary FILE]
 //     The UART is a pseudo-terminal (PATH: a symlink to its slave) for
@@ -74,9 +79,21 @@ constexpr std::uint16_t kTCCR1A = 0x80, kOCR1AL = 0x88;
 
 double ms(avr_cycle_count_t cycles) { return double(cycles) * 1e3 / kClockHz; }
 
+/// Refuses a scenario whose [driver] is not this board's bridge (header comment).
+void check_board_driver(const dcservo::io::Scenario& sc) {
+  if (!sc.has_driver) return;
+  const double supply_v = DCSERVO_SUPPLY_MV * 1e-3;
+  if (sc.driver.pwm_bits != 8 || std::abs(sc.driver.supply_voltage_v - supply_v) > 1e-9 * supply_v)
+    throw std::runtime_error("the scenario's [driver] is not this board's bridge: it needs supply_voltage_v = " +
+                             std::to_string(supply_v) + " and pwm_bits = 8 (dcservo_board_config.h), it has " +
+                             std::to_string(sc.driver.supply_voltage_v) + " and " +
+                             std::to_string(sc.driver.pwm_bits));
+}
+
 class Board {
  public:
   Board(const std::string& elf, const dcservo::io::Scenario& sc) : plant_(sc, kPlantStepS) {
+    check_board_driver(sc);
     elf_firmware_t f{};
     if (elf_read_firmware(elf.c_str(), &f) != 0) throw std::runtime_error("cannot read " + elf);
     std::strcpy(f.mmcu, "atmega328p");
