@@ -59,7 +59,7 @@ int main() {
     if (k % 500 == 0) {
       const auto& s = controller.signals();
       std::printf("%6.2f %10.4f %10.4f %8.3f %8.2f %8.1f %8.1f\n", t, r.angle_rad, m.angle_rad, v,
-                  s.estimate_a_per_s, s.estimate_b, s.switching_gain);
+                  s.a_hat_per_s, s.b_hat, s.rho);
     }
   }
   const double rms_deg = std::sqrt(sum_sq_error / samples) * 57.29577951308232;

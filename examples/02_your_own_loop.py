@@ -45,7 +45,7 @@ for k in range(samples):
     sum_sq += (r.angle_rad - m.angle_rad) ** 2
     if k % 500 == 0:
         print(f"{t:6.2f} {r.angle_rad:10.4f} {m.angle_rad:10.4f} {v:8.3f} "
-              f"{controller.a_hat:8.2f} {controller.b_hat:8.1f} {controller.rho:8.1f}")
+              f"{controller.a_hat_per_s:8.2f} {controller.b_hat:8.1f} {controller.rho:8.1f}")
 
 rms_deg = math.degrees(math.sqrt(sum_sq / samples))
 print(f"\nRMS error (measured angle) {rms_deg:.3f} deg")

@@ -87,7 +87,7 @@ void check_controller(AnyController<Scalar> c, ByteReader& in, bool raw_values, 
                      std::abs(ci.measurement.velocity_rad_per_s) <= Scalar(1e6);
     if (const auto* s = c.sliding_mode()) {
       const auto e = s->estimator().estimate();
-      plausible = plausible && std::abs(e.a_per_s) <= Scalar(1e12) && std::abs(s->estimator().load_estimate()) <= Scalar(1e12);
+      plausible = plausible && std::abs(e.a_hat_per_s) <= Scalar(1e12) && std::abs(s->estimator().load_estimate()) <= Scalar(1e12);
     }
     if (smc && plausible && !std::isfinite(command)) {
       std::fprintf(stderr, "SMC command %g non-finite: theta %g omega %g ref %g %g %g ts %g v %g\n", double(command),

@@ -1,10 +1,13 @@
 // python/bind_common.hpp — what the binding files share: number text, the
 // ValueError of a bad argument, check() (parameter_fields.hpp) as that error,
-// and the one dict of a controller's signals (named by sample_record.hpp's list).
+// the one dict of a controller's signals (named by sample_record.hpp's list),
+// and the errors of a renamed attribute or keyword (docs/names.md).
 #pragma once
 
+#include <initializer_list>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <pybind11/pybind11.h>
 
@@ -57,6 +60,35 @@ inline std::string signals_dict_keys() {
     text += (text.size() > 1 ? ", " : "") + std::string(kSignalNames[n]) + " [" + std::string(kSignalUnits[n]) + "]";
   }
   return text + "}";
+}
+
+/// "Where.old is renamed: .new": the one text of a renamed Python name (docs/names.md).
+inline std::string renamed_text(const std::string& where, const std::string& old_name, const std::string& new_name) {
+  return where + "." + old_name + " is renamed: ." + new_name;
+}
+
+/// Keeps the old name of an attribute of `cls` as a read-only property whose
+/// reading raises AttributeError naming the new one (hasattr is then false).
+template <typename Class>
+void renamed_attribute(Class& cls, const char* old_name, const char* new_name, const std::string& note = "") {
+  std::string what = renamed_text(py::str(cls.attr("__name__")), old_name, new_name);
+  if (!note.empty()) what += " " + note;
+  cls.def_property_readonly(
+      old_name, [what](const py::object&) -> py::object { throw py::attribute_error(what); },
+      "Renamed: reading it raises AttributeError naming the new name (docs/names.md).");
+}
+
+/// For a function that takes **keys after its named arguments: TypeError for any
+/// key in `keys`, naming the new spelling where the key is a renamed one.
+inline void refuse_keywords(const std::string& where, const py::kwargs& keys,
+                            std::initializer_list<std::pair<const char*, const char*>> renamed) {
+  for (const auto& item : keys) {
+    const std::string key = py::str(item.first);
+    for (const auto& [old_name, new_name] : renamed)
+      if (key == old_name)
+        throw py::type_error(where + "(" + key + "=...) is renamed: " + where + "(" + new_name + "=...)");
+    throw py::type_error(where + "() got an unexpected keyword argument '" + key + "'");
+  }
 }
 
 /// The value of E named `text`, else ValueError "what 'text' (allowed: a, b)".

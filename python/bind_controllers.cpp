@@ -64,17 +64,19 @@ void bind_update(Cls& cls) {
   cls.def("reset", &C::reset, "Back to the initial state (parameters kept).");
   static const std::string signals_doc = "Internal signals of the last update " + signals_dict_keys() + " (NaN: n/a).";
   cls.def("signals", [](const C& c) { return signals_dict(c.signals()); }, signals_doc.c_str());
-  cls.def_property_readonly("e1", [](const C& c) { return c.signals().angle_error_rad; }, "e₁ = θ_d − θ_m [rad]");
-  cls.def_property_readonly("e2", [](const C& c) { return c.signals().velocity_error_rad_per_s; },
+  cls.def_property_readonly("e1_rad", [](const C& c) { return c.signals().e1_rad; }, "e₁ = θ_d − θ_m [rad]");
+  cls.def_property_readonly("e2_rad_per_s", [](const C& c) { return c.signals().e2_rad_per_s; },
                             "e₂ = ω_d − ω_m [rad/s]");
+  renamed_attribute(cls, "e1", "e1_rad");
+  renamed_attribute(cls, "e2", "e2_rad_per_s");
 }
 
 /// RlsEstimator: the paper's estimator stepped on its own.
 void bind_estimator(py::module_& m) {
-  py::class_<RlsMultiForgetting<double>>(m, "RlsEstimator",
+  py::class_<RlsMultiForgetting<double>> rls(m, "RlsEstimator",
                                          "RLS with one forgetting factor per parameter (Eqs. 5–15, docs/model.md §5): "
-                                         "θ̂ = [Â, B̂] of ω̇ + Aω = Bv.")
-      .def(py::init([](Pair forgetting, Pair initial_estimate, Pair initial_covariance, std::optional<Pair> cov_max) {
+                                         "θ̂ = [Â, B̂] of ω̇ + Aω = Bv.");
+  rls.def(py::init([](Pair forgetting, Pair initial_estimate, Pair initial_covariance, std::optional<Pair> cov_max) {
              return RlsMultiForgetting<double>(rls_parameters(forgetting, initial_estimate, initial_covariance, cov_max));
            }),
            "forgetting"_a = kRls.forgetting, "initial_estimate"_a = kRls.initial_estimate,
@@ -88,14 +90,17 @@ void bind_estimator(py::module_& m) {
       .def_property_readonly("estimate",
                              [](const RlsMultiForgetting<double>& r) {
                                const auto e = r.estimate();
-                               return py::make_tuple(e.a_per_s, e.b);
+                               return py::make_tuple(e.a_hat_per_s, e.b_hat);
                              },
                              "(Â [1/s], B̂ [rad/s² per V])")
-      .def_property_readonly("a_hat", [](const RlsMultiForgetting<double>& r) { return r.estimate().a_per_s; })
-      .def_property_readonly("b_hat", [](const RlsMultiForgetting<double>& r) { return r.estimate().b; })
+      .def_property_readonly("a_hat_per_s", [](const RlsMultiForgetting<double>& r) { return r.estimate().a_hat_per_s; },
+                             "Â [1/s]")
+      .def_property_readonly("b_hat", [](const RlsMultiForgetting<double>& r) { return r.estimate().b_hat; },
+                             "B̂ [rad/s² per V]")
       .def_property_readonly("covariance", &RlsMultiForgetting<double>::covariance)
       .def_property_readonly("last_determinant", &RlsMultiForgetting<double>::last_determinant)
       .def_property_readonly("skipped_updates", &RlsMultiForgetting<double>::skipped_updates);
+  renamed_attribute(rls, "a_hat", "a_hat_per_s");
 }
 
 /// PidController, LqrController and nominal_lqr_gain.
@@ -130,7 +135,9 @@ void bind_pid_lqr(py::module_& m) {
           "q"_a = kLqr.q, "r_weight"_a = kLqr.r_weight, "gain"_a = py::none())
       .def_property_readonly("gain", [](const LqrController<double>& c) { return c.parameters().gain; }, "K = [k₁, k₂]")
       .def_property_readonly("nominal_a_per_s", [](const LqrController<double>& c) { return c.parameters().nominal_a_per_s; })
-      .def_property_readonly("nominal_b", [](const LqrController<double>& c) { return c.parameters().nominal_b; });
+      .def_property_readonly("nominal_b_rad_per_s2_per_v", [](const LqrController<double>& c) { return c.parameters().nominal_b; },
+                             "B_n of the nominal model [rad/s² per V]");
+  renamed_attribute(lqr, "nominal_b", "nominal_b_rad_per_s2_per_v");
   bind_update<LqrController<double>>(lqr);
   m.def("nominal_lqr_gain",
         [](Pair q, double r_weight, std::optional<MotorParameters<double>> plant) {
@@ -169,34 +176,31 @@ void bind_sliding_mode(py::module_& m) {
                                                                                                   : "smc-adaptive");
                              },
                              "'smc-fixed' or 'smc-adaptive', the [[controller]] type")
-      .def_property_readonly("mode",
-                             [](const SlidingModeController<double>&) -> std::string {
-                               throw py::attribute_error(
-                                   "SlidingModeController.mode is renamed: .type ('smc-fixed' or 'smc-adaptive')");
-                             },
-                             "Renamed: type")
       .def_property_readonly("estimator_method",
                              [](const SlidingModeController<double>& s) {
                                return std::string(s.parameters().estimator.method == EstimatorMethod::robust ? "robust"
                                                                                                              : "paper");
                              },
                              "'paper' (Eqs. 5–15) or 'robust' (docs/robust-estimation.md)")
-      .def_property_readonly("sigma", [](const SlidingModeController<double>& s) { return s.signals().sliding_variable; },
+      .def_property_readonly("sigma", [](const SlidingModeController<double>& s) { return s.signals().sigma; },
                              "σ of the last update")
-      .def_property_readonly("rho", [](const SlidingModeController<double>& s) { return s.signals().switching_gain; },
+      .def_property_readonly("rho", [](const SlidingModeController<double>& s) { return s.signals().rho; },
                              "ρ of the last update [rad/s²]")
       .def_property_readonly("estimate",
                              [](const SlidingModeController<double>& s) {
                                const auto e = s.estimator().estimate();
-                               return py::make_tuple(e.a_per_s, e.b);
+                               return py::make_tuple(e.a_hat_per_s, e.b_hat);
                              },
                              "(Â [1/s], B̂ [rad/s² per V]) now (B̂ before projection)")
-      .def_property_readonly("a_hat", [](const SlidingModeController<double>& s) { return s.estimator().estimate().a_per_s; })
-      .def_property_readonly("b_hat", [](const SlidingModeController<double>& s) { return s.estimator().estimate().b; })
+      .def_property_readonly("a_hat_per_s",
+                             [](const SlidingModeController<double>& s) { return s.estimator().estimate().a_hat_per_s; },
+                             "Â [1/s] now")
+      .def_property_readonly("b_hat", [](const SlidingModeController<double>& s) { return s.estimator().estimate().b_hat; },
+                             "B̂ [rad/s² per V] now (before projection)")
       .def_property_readonly("b_for_control",
                              [](const SlidingModeController<double>& s) { return s.estimator().b_for_control(); },
                              "B̂ projected to [b_min, b_max], the value the law divides by")
-      .def_property_readonly("load_estimate",
+      .def_property_readonly("d_hat_rad_per_s2",
                              [](const SlidingModeController<double>& s) { return s.estimator().load_estimate(); },
                              "d̂ [rad/s²] of the robust estimator (0 for the paper's)")
       .def_property_readonly("robust_counters",
@@ -206,6 +210,9 @@ void bind_sliding_mode(py::module_& m) {
                              },
                              "What the robust estimator did with its samples, under summary.json's keys (None: paper)")
       .def_property_readonly("covariance", [](const SlidingModeController<double>& s) { return s.estimator().covariance(); });
+  renamed_attribute(smc, "mode", "type", "('smc-fixed' or 'smc-adaptive')");
+  renamed_attribute(smc, "a_hat", "a_hat_per_s");
+  renamed_attribute(smc, "load_estimate", "d_hat_rad_per_s2");
   bind_update<SlidingModeController<double>>(smc);
 }
 

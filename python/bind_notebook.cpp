@@ -87,20 +87,20 @@ void bind_notebook(py::module_& m) {
   };
   static const std::string signals_doc =
       "Internal signals of the last update " + signals_dict_keys() + " (NaN: not defined for this controller).";
-  py::class_<StepController>(m, "Controller",
+  py::class_<StepController> controller(m, "Controller",
                              "A PID or LQR of the scenario schema, stepped one sample at a time (no estimator: "
-                             "estimate, load_estimate and robust_counters are SlidingModeController's). Build it with "
-                             "dcservo.controller(), which gives a SlidingModeController for the smc-* types.")
-      .def("update", step_controller_update, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0,
+                             "estimate, d_hat_rad_per_s2 and robust_counters are SlidingModeController's). Build it "
+                             "with dcservo.controller(), which gives a SlidingModeController for the smc-* types.");
+  controller.def("update", step_controller_update, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0,
            "sample_time_s"_a = 1e-3, "voltage_limit_v"_a = std::numeric_limits<double>::infinity(),
            "One sample k: v_cmd(k) [V] from θ_m [rad], ω_m [rad/s], the reference at t_k, the voltage v(k−1) [V] "
            "applied over the last period, Ts [s] and the voltage limit V_max in force (+inf: none; PID's "
            "anti-windup reads it), as the core classes' update. Clamp the result yourself (limit_voltage).")
       .def("step", step_controller_update, "measurement"_a, "reference"_a, "previous_voltage_v"_a = 0.0,
            "sample_time_s"_a = 1e-3, "voltage_limit_v"_a = std::numeric_limits<double>::infinity(), "Same as update.")
-      .def_property_readonly("e1", [](const StepController& c) { return c.controller.signals().angle_error_rad; },
+      .def_property_readonly("e1_rad", [](const StepController& c) { return c.controller.signals().e1_rad; },
                              "e₁ = θ_d − θ_m [rad] of the last update")
-      .def_property_readonly("e2", [](const StepController& c) { return c.controller.signals().velocity_error_rad_per_s; },
+      .def_property_readonly("e2_rad_per_s", [](const StepController& c) { return c.controller.signals().e2_rad_per_s; },
                              "e₂ = ω_d − ω_m [rad/s] of the last update")
       .def("reset", [](StepController& c) { c.controller.reset(); }, "Back to the initial state.")
       .def("signals", [](const StepController& c) { return signals_dict(c.controller.signals()); },
@@ -108,6 +108,8 @@ void bind_notebook(py::module_& m) {
       .def_property_readonly("type", [](const StepController& c) { return std::string(io::to_string(c.spec.type())); },
                              "pid or lqr")
       .def_property_readonly("name", [](const StepController& c) { return c.spec.name; });
+  renamed_attribute(controller, "e1", "e1_rad");
+  renamed_attribute(controller, "e2", "e2_rad_per_s");
   m.def(
       "_controller_from_scenario",
       [](const std::string& toml_text, const std::string& source) -> py::object {

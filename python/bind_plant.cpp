@@ -100,15 +100,16 @@ void bind_motor_drive(py::class_<DcMotor<double>>& motor) {
 
 void bind_motor(py::module_& m) {
   // ---------------------------------------------------------------- plant
-  py::class_<MotorParameters<double>>(m, "MotorParameters",
-                                      "Physical parameters of the motor (docs/model.md §1); defaults: qube-servo-2, "
-                                      "no attachment. Keyword arguments set fields.")
-      .def(py::init([](const py::kwargs& kw) {
+  py::class_<MotorParameters<double>> parameters(m, "MotorParameters",
+                                                 "Physical parameters of the motor (docs/model.md §1); defaults: "
+                                                 "qube-servo-2, no attachment. Keyword arguments set fields.");
+  parameters.def(py::init([](const py::kwargs& kw) {
         auto p = std::make_unique<MotorParameters<double>>();
         py::object self = py::cast(p.get(), py::return_value_policy::reference);
         for (auto item : kw) {
           const std::string key = py::str(item.first);
-          if (!py::hasattr(self, key.c_str()) || key == "first_order_a_per_s" || key == "first_order_b")
+          if (!py::hasattr(self, key.c_str()) || key == "first_order_a_per_s" ||
+              key == "first_order_b_rad_per_s2_per_v")
             throw py::type_error("MotorParameters has no field '" + key + "'");
           py::setattr(self, key.c_str(), item.second);
         }
@@ -134,7 +135,7 @@ void bind_motor(py::module_& m) {
       .def_readwrite("voltage_limit_v", &MotorParameters<double>::voltage_limit_v)
       .def_property_readonly("first_order_a_per_s", &MotorParameters<double>::first_order_a_per_s,
                              "A of Eq. 4 [1/s]")
-      .def_property_readonly("first_order_b", &MotorParameters<double>::first_order_b_rad_per_s2_per_v,
+      .def_property_readonly("first_order_b_rad_per_s2_per_v", &MotorParameters<double>::first_order_b_rad_per_s2_per_v,
                              "B of Eq. 4 [rad/s² per V]")
       .def("is_valid", &MotorParameters<double>::is_valid)
       .def("__repr__", [](const MotorParameters<double>& p) {
@@ -142,6 +143,7 @@ void bind_motor(py::module_& m) {
                num(p.inertia_kgm2) + ", A=" + num(p.first_order_a_per_s()) +
                ", B=" + num(p.first_order_b_rad_per_s2_per_v()) + ")";
       });
+  renamed_attribute(parameters, "first_order_b", "first_order_b_rad_per_s2_per_v");
   m.def("qube_servo_2",
         [](const std::string& attachment) {
           return qube_servo_2<double>(enum_argument<Attachment>("attachment", attachment));
@@ -225,12 +227,13 @@ void bind_sensors(py::module_& m) {
   py::class_<EncoderSensor<double>>(m, "EncoderSensor",
                                     "Quantised angle (2π/counts_per_rev) and the filtered derivative "
                                     "ω_c s/(s+ω_c) (Tustin) for the velocity; optional seeded angle noise.")
-      .def(py::init([](int counts, double cutoff, double noise, std::uint64_t seed) {
+      .def(py::init([](int counts, double cutoff, double noise, std::uint64_t seed, const py::kwargs& other) {
+             refuse_keywords("EncoderSensor", other, {{"cutoff_rad_per_s", "velocity_cutoff_rad_per_s"}});
              const EncoderParameters<double> p{counts, cutoff, noise, seed};
              require(check(p));
              return EncoderSensor<double>(p);
            }),
-           "counts_per_rev"_a = kEncoder.counts_per_rev, "cutoff_rad_per_s"_a = kEncoder.velocity_cutoff_rad_per_s,
+           "counts_per_rev"_a = kEncoder.counts_per_rev, "velocity_cutoff_rad_per_s"_a = kEncoder.velocity_cutoff_rad_per_s,
            "noise_std_rad"_a = kEncoder.noise_std_rad, "noise_seed"_a = kEncoder.noise_seed)
       .def("reset", &EncoderSensor<double>::reset)
       .def("sample", [](EncoderSensor<double>& s, const MotorState<double>& x, double ts) { return s.sample(x, ts); },

@@ -100,7 +100,7 @@ py::dict linear_spec(const dcservo::io::Scenario& sc) {
     } else if (const auto* l = c.lqr()) {
       d["gain"] = py::make_tuple(l->gains.gain[0], l->gains.gain[1]);
       d["nominal_a_per_s"] = l->gains.nominal_a_per_s;
-      d["nominal_b"] = l->gains.nominal_b;
+      d["nominal_b_rad_per_s2_per_v"] = l->gains.nominal_b;
     }
     controllers.append(d);
   }

@@ -128,15 +128,15 @@ TEST(ClosedLoopOrder, MatchesSpecSection4StepByStep) {
     const double wrong = with_command.update({m, ref, previous_cmd, settings.sample_time_s});
     const LimitedVoltage<double> v = limit_voltage(cmd, settings.motor.voltage_limit_v);
     const SampleRecord<double> r = loop.step();
-    ASSERT_EQ(r.time_s, t);
-    ASSERT_EQ(r.angle_rad, truth.angle_rad) << "k = " << k;
-    ASSERT_EQ(r.velocity_rad_per_s, truth.velocity_rad_per_s) << "k = " << k;
-    ASSERT_EQ(r.measured_angle_rad, m.angle_rad) << "k = " << k;
-    ASSERT_EQ(r.measured_velocity_rad_per_s, m.velocity_rad_per_s) << "k = " << k;
-    ASSERT_EQ(r.reference_angle_rad, ref.angle_rad);
-    ASSERT_EQ(r.voltage_command_v, cmd) << "k = " << k;
+    ASSERT_EQ(r.t_s, t);
+    ASSERT_EQ(r.theta_rad, truth.angle_rad) << "k = " << k;
+    ASSERT_EQ(r.omega_rad_per_s, truth.velocity_rad_per_s) << "k = " << k;
+    ASSERT_EQ(r.theta_meas_rad, m.angle_rad) << "k = " << k;
+    ASSERT_EQ(r.omega_meas_rad_per_s, m.velocity_rad_per_s) << "k = " << k;
+    ASSERT_EQ(r.theta_ref_rad, ref.angle_rad);
+    ASSERT_EQ(r.voltage_cmd_v, cmd) << "k = " << k;
     ASSERT_EQ(r.voltage_v, v.voltage_v) << "k = " << k;
-    ASSERT_EQ(r.estimate_b, mine.signals().estimate_b) << "k = " << k;
+    ASSERT_EQ(r.b_hat, mine.signals().b_hat) << "k = " << k;
     motor.step(v.voltage_v, settings.sample_time_s);
     ASSERT_EQ(r.energy_electrical_j, motor.energy().electrical_j);
     saturated += v.saturated;
@@ -165,12 +165,12 @@ TEST(ClosedLoopSchedule, ChangeAppliesAtFirstSampleAtOrAfterItsTime) {
     for (int k = 0; !loop.done(); ++k) {
       const auto r = loop.step();
       const auto u = unchanged.step();
-      ASSERT_EQ(r.true_b, k < first_k ? b_light : b_heavy) << "at_s = " << at << ", k = " << k;
+      ASSERT_EQ(r.b_true, k < first_k ? b_light : b_heavy) << "at_s = " << at << ", k = " << k;
       if (k <= first_k) {
-        ASSERT_EQ(r.angle_rad, u.angle_rad) << "at_s = " << at << ", k = " << k;
-        ASSERT_EQ(r.velocity_rad_per_s, u.velocity_rad_per_s) << "at_s = " << at << ", k = " << k;
+        ASSERT_EQ(r.theta_rad, u.theta_rad) << "at_s = " << at << ", k = " << k;
+        ASSERT_EQ(r.omega_rad_per_s, u.omega_rad_per_s) << "at_s = " << at << ", k = " << k;
       } else if (k > first_k + 1) {
-        ASSERT_NE(r.velocity_rad_per_s, u.velocity_rad_per_s) << "at_s = " << at << ", k = " << k;
+        ASSERT_NE(r.omega_rad_per_s, u.omega_rad_per_s) << "at_s = " << at << ", k = " << k;
       }
     }
   }
@@ -202,13 +202,13 @@ TEST(ClosedLoopSchedule, PidAntiWindupFollowsAScheduledVoltageLimit) {
     const double before = integral();
     const auto r = loop.step();
     const double limit = loop.motor().parameters().voltage_limit_v;
-    const double e1 = r.angle_error_rad, e2 = r.velocity_error_rad_per_s;
+    const double e1 = r.e1_rad, e2 = r.e2_rad_per_s;
     const double v_new = p.kp * e1 + p.kd * e2 + p.ki * (before + e1 * settings.sample_time_s);
     const bool expect_held = std::abs(v_new) > limit && v_new * e1 * p.ki > 0.0;
     ASSERT_EQ(integral(), expect_held ? before : before + e1 * settings.sample_time_s)
-        << "t = " << r.time_s << ", limit " << limit << ", v " << v_new;
+        << "t = " << r.t_s << ", limit " << limit << ", v " << v_new;
     held += expect_held;
-    if (expect_held && r.time_s >= 1.0 && std::abs(v_new) <= 5.0) ++held_below_old_limit;
+    if (expect_held && r.t_s >= 1.0 && std::abs(v_new) <= 5.0) ++held_below_old_limit;
   }
   EXPECT_GT(held, 0);
   EXPECT_GT(held_below_old_limit, 100) << held << " held samples in all";
@@ -284,14 +284,14 @@ TEST(ClosedLoopRun, EstimateFiguresEqualTheFormulasAcrossAChangeOfTheTruth) {
   const double km = loop.settings().nominal_backemf_v_s_per_rad, r_ohm = loop.settings().nominal_resistance_ohm;
   const double ts = loop.settings().sample_time_s;
   const Figures f = loop.run([&](const SampleRecord<double>& r) {
-    const double ea = 100.0 * std::abs(r.estimate_a_per_s - r.true_a_per_s) / std::abs(r.true_a_per_s);
-    const double eb = 100.0 * std::abs(r.estimate_b - r.true_b) / std::abs(r.true_b);
+    const double ea = 100.0 * std::abs(r.a_hat_per_s - r.a_true_per_s) / std::abs(r.a_true_per_s);
+    const double eb = 100.0 * std::abs(r.b_hat - r.b_true) / std::abs(r.b_true);
     sum_ea += ea;
     sum_eb += eb;
     if (2 * n >= 2000) { half_ea += ea; ++half; }
-    paper += r.voltage_v * (r.voltage_v - km * r.measured_velocity_rad_per_s) / r_ohm * ts;
-    changes += n > 0 && r.true_a_per_s != last_a;
-    last_a = r.true_a_per_s;
+    paper += r.voltage_v * (r.voltage_v - km * r.omega_meas_rad_per_s) / r_ohm * ts;
+    changes += n > 0 && r.a_true_per_s != last_a;
+    last_a = r.a_true_per_s;
     ++n;
   });
   EXPECT_EQ(changes, 1u);

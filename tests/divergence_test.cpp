@@ -28,12 +28,12 @@ TEST(Divergence, AFiniteStateIsJudgedByTheTrackingError) {
   SampleRecord<double> r{};
   const MotorState<double> extreme{huge, -huge, std::numeric_limits<double>::denorm_min()};
   EXPECT_EQ(divergence(r, extreme), Divergence::none);  // r's angles are 0: no error
-  r.reference_angle_rad = kDivergedErrorRad;
+  r.theta_ref_rad = kDivergedErrorRad;
   EXPECT_EQ(divergence(r, extreme), Divergence::none);  // the bound itself is still inside
-  r.reference_angle_rad = std::nextafter(kDivergedErrorRad, 1e300);
+  r.theta_ref_rad = std::nextafter(kDivergedErrorRad, 1e300);
   EXPECT_EQ(divergence(r, extreme), Divergence::error_bound);
-  r.angle_rad = -huge;
-  r.reference_angle_rad = huge;
+  r.theta_rad = -huge;
+  r.theta_ref_rad = huge;
   EXPECT_EQ(divergence(r, extreme), Divergence::error_bound);  // the error overflows to +inf
 }
 

@@ -93,9 +93,9 @@ TEST(LogColumns, RowsAndHeaderAreTheFormatOfTheLog) {
   char want[1024];
   std::snprintf(want, sizeof want,
                 "%.10g,%.9g,%" PRId64 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.3f,%.3f,%.3f,%d,%u,%u\n",
-                v.time_s, v.voltage_v, v.encoder_counts, v.angle_rad, v.velocity_rad_per_s, v.reference_angle_rad,
-                v.reference_velocity_rad_per_s, v.error_rad, v.command_v, v.sliding_variable, v.switching_gain,
-                v.estimate_a_per_s, v.estimate_b, v.hw_time_s, v.wake_latency_us, v.period_us, v.work_us,
+                v.t_s, v.voltage_v, v.encoder_counts, v.angle_rad, v.omega_meas_rad_per_s, v.theta_ref_rad,
+                v.omega_ref_rad_per_s, v.error_rad, v.voltage_cmd_v, v.sigma, v.rho,
+                v.a_hat_per_s, v.b_hat, v.hw_time_s, v.wake_latency_us, v.period_us, v.work_us,
                 v.link_status, v.hw_faults, v.faults);
   EXPECT_EQ(row(v), want);
 }

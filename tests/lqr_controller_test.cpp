@@ -43,8 +43,8 @@ TYPED_TEST(LqrControllerTest, LawIsMinusKePlusFeedForward) {
   const double ff = (double(p.nominal_a_per_s) * 2.0 - 3.0) / double(p.nominal_b);
   const double expected = -(double(p.gain[0]) * e1 + double(p.gain[1]) * e2) + ff;
   EXPECT_NEAR(double(lqr.update(in)), expected, 1e-5);
-  EXPECT_NEAR(double(lqr.signals().angle_error_rad), e1, 1e-6);
-  EXPECT_NEAR(double(lqr.signals().velocity_error_rad_per_s), e2, 1e-6);
+  EXPECT_NEAR(double(lqr.signals().e1_rad), e1, 1e-6);
+  EXPECT_NEAR(double(lqr.signals().e2_rad_per_s), e2, 1e-6);
 }
 
 // With zero error the command is exactly the feed-forward that makes the nominal

@@ -52,8 +52,8 @@ struct SecondOrder {
 
 SampleRecord<double> record(double t, double theta) {
   SampleRecord<double> r{};
-  r.time_s = t;
-  r.angle_rad = theta;
+  r.t_s = t;
+  r.theta_rad = theta;
   return r;
 }
 

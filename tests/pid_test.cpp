@@ -45,8 +45,8 @@ TYPED_TEST(PidTest, IntegralAccumulatedBeforeUse) {
   const S v = pid.update(input<S>(1.0, 0.0, 0.0, 0.0));
   EXPECT_NEAR(double(v), 5.5 + 10.0 * 1e-3, 1e-6);
   EXPECT_NEAR(double(pid.integral()), 1e-3, 1e-9);
-  EXPECT_NEAR(double(pid.signals().angle_error_rad), 1.0, 0.0);
-  EXPECT_TRUE(std::isnan(pid.signals().switching_gain));  // not a PID signal
+  EXPECT_NEAR(double(pid.signals().e1_rad), 1.0, 0.0);
+  EXPECT_TRUE(std::isnan(pid.signals().rho));  // not a PID signal
 }
 
 TYPED_TEST(PidTest, MatchesEquation33OnRandomErrors) {
@@ -66,7 +66,7 @@ TYPED_TEST(PidTest, MatchesEquation33OnRandomErrors) {
     const double expected = 3.0 * e1 + 0.7 * e2 - 2.0 * integral;
     const S v = pid.update(input<S>(td, wd, tm, wm, ts));
     ASSERT_NEAR(double(v), expected, sizeof(S) == 8 ? 1e-12 : 1e-4) << "k = " << k;
-    ASSERT_NEAR(double(pid.signals().velocity_error_rad_per_s), e2, 1e-6);
+    ASSERT_NEAR(double(pid.signals().e2_rad_per_s), e2, 1e-6);
   }
   pid.reset();
   EXPECT_EQ(pid.integral(), S(0));

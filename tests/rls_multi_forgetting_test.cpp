@@ -38,8 +38,8 @@ TYPED_TEST(RlsTyped, ConvergesWithinOnePercentUnderPersistentExcitation) {
     v_prev = volts(rng);
   }
   const auto est = rls.estimate();
-  EXPECT_NEAR(double(est.a_per_s), 45.13, 0.01 * 45.13);
-  EXPECT_NEAR(double(est.b), 1074.6, 0.01 * 1074.6);
+  EXPECT_NEAR(double(est.a_hat_per_s), 45.13, 0.01 * 45.13);
+  EXPECT_NEAR(double(est.b_hat), 1074.6, 0.01 * 1074.6);
 }
 
 TEST(Rls, ReconvergesAfterAStepInInertia) {
@@ -56,15 +56,15 @@ TEST(Rls, ReconvergesAfterAStepInInertia) {
     }
   };
   run(10000);
-  ASSERT_NEAR(rls.estimate().b, 1074.6, 0.01 * 1074.6);
+  ASSERT_NEAR(rls.estimate().b_hat, 1074.6, 0.01 * 1074.6);
   motor.a = 10.02;  // disk added: J grows, A and B drop
   motor.b = 238.6;
   run(500);
-  EXPECT_GT(std::abs(rls.estimate().b - 238.6), 0.05 * 238.6) << "the change must be visible before re-convergence";
+  EXPECT_GT(std::abs(rls.estimate().b_hat - 238.6), 0.05 * 238.6) << "the change must be visible before re-convergence";
   run(1500);  // λ = 0.995: memory ~ 200 samples; the coupled update needs ~1.5 s here
 
-  EXPECT_NEAR(rls.estimate().a_per_s, 10.02, 0.01 * 10.02);
-  EXPECT_NEAR(rls.estimate().b, 238.6, 0.01 * 238.6);
+  EXPECT_NEAR(rls.estimate().a_hat_per_s, 10.02, 0.01 * 10.02);
+  EXPECT_NEAR(rls.estimate().b_hat, 238.6, 0.01 * 238.6);
 }
 
 TEST(Rls, CovarianceStaysBoundedWithoutExcitation) {
@@ -76,7 +76,7 @@ TEST(Rls, CovarianceStaysBoundedWithoutExcitation) {
     EXPECT_LE(rls.covariance()[n], p.covariance_max[n]);
     EXPECT_GT(rls.covariance()[n], 0.0);
   }
-  EXPECT_DOUBLE_EQ(rls.estimate().a_per_s, p.initial_estimate[0]);
+  EXPECT_DOUBLE_EQ(rls.estimate().a_hat_per_s, p.initial_estimate[0]);
   // Without the bound, P would have grown by 1/λ per sample: the guard is what holds it.
   EXPECT_EQ(rls.covariance()[0], p.covariance_max[0]);
 }
@@ -89,7 +89,7 @@ TEST(Rls, DeterminantOfCoupledSystemStaysPositiveOnRandomInputs) {
     const std::array<double, 2> phi{big(rng) * 1e-3, big(rng) * 1e-2};
     (void)rls.update_regression(phi, big(rng) * 1e-2);
     ASSERT_GT(rls.last_determinant(), 0.0) << "k = " << k;
-    ASSERT_TRUE(std::isfinite(rls.estimate().a_per_s) && std::isfinite(rls.estimate().b));
+    ASSERT_TRUE(std::isfinite(rls.estimate().a_hat_per_s) && std::isfinite(rls.estimate().b_hat));
     ASSERT_GT(rls.covariance()[0], 0.0);
     ASSERT_GT(rls.covariance()[1], 0.0);
   }
@@ -109,8 +109,8 @@ TEST(Rls, EquationFourteenByHand) {
   const double l1 = 10.0 * -0.3 / (0.9 + 0.09 * 10.0), l2 = 1000.0 * 0.02 / (0.8 + 0.0004 * 1000.0);
   const double r1 = 2.0 + l1 * (y - phi[0] * 2.0), r2 = 50.0 + l2 * (y - phi[1] * 50.0);
   const double det = 1.0 - l1 * phi[1] * l2 * phi[0];
-  EXPECT_NEAR(rls.estimate().a_per_s, (r1 - l1 * phi[1] * r2) / det, 1e-12);
-  EXPECT_NEAR(rls.estimate().b, (r2 - l2 * phi[0] * r1) / det, 1e-12);
+  EXPECT_NEAR(rls.estimate().a_hat_per_s, (r1 - l1 * phi[1] * r2) / det, 1e-12);
+  EXPECT_NEAR(rls.estimate().b_hat, (r2 - l2 * phi[0] * r1) / det, 1e-12);
   EXPECT_NEAR(rls.covariance()[0], (1 - l1 * phi[0]) * 10.0 / 0.9, 1e-12);
   EXPECT_NEAR(rls.covariance()[1], (1 - l2 * phi[1]) * 1000.0 / 0.8, 1e-9);
 }
@@ -144,7 +144,7 @@ TEST(Rls, CommonDenominatorsKeepPrecisionWhereTheGainsNearOne) {
     const Long t1 = (r1 - k1 * f2 * r2) / det, t2 = (r2 - k2 * f1 * r1) / det;
     const Long q1 = (1 - k1 * f1) * p1 / l1, q2 = (1 - k2 * f2) * p2 / l2;
     auto relative = [](double got, Long want) { return double(std::fabs(Long(got) - want) / std::fabs(want)); };
-    worst_theta = std::max({worst_theta, relative(rls.estimate().a_per_s, t1), relative(rls.estimate().b, t2)});
+    worst_theta = std::max({worst_theta, relative(rls.estimate().a_hat_per_s, t1), relative(rls.estimate().b_hat, t2)});
     worst_covariance =
         std::max({worst_covariance, relative(rls.covariance()[0], q1), relative(rls.covariance()[1], q2)});
   }
@@ -165,10 +165,10 @@ TEST(Rls, AParameterWithoutExcitationKeepsItsEstimateBitForBit) {
     (void)rest.update_regression({0.0, 0.0}, 0.0);
     (void)stalled.update_regression({0.0, volts(rng) * 1e-3}, volts(rng) * 1e-2);  // ω_m = 0, v varies
   }
-  EXPECT_EQ(rest.estimate().a_per_s, 12.5);
-  EXPECT_EQ(rest.estimate().b, 345.0);
-  EXPECT_EQ(stalled.estimate().a_per_s, 12.5);
-  EXPECT_NE(stalled.estimate().b, 345.0);
+  EXPECT_EQ(rest.estimate().a_hat_per_s, 12.5);
+  EXPECT_EQ(rest.estimate().b_hat, 345.0);
+  EXPECT_EQ(stalled.estimate().a_hat_per_s, 12.5);
+  EXPECT_NE(stalled.estimate().b_hat, 345.0);
 }
 
 TEST(Rls, ANearlySingularUpdateIsSkippedAndALargeCovarianceIsNot) {
@@ -182,14 +182,14 @@ TEST(Rls, ANearlySingularUpdateIsSkippedAndALargeCovarianceIsNot) {
   EXPECT_FALSE(singular.update_regression(phi, 0.3));
   EXPECT_NEAR(singular.last_determinant(), 2e-7, 1e-12);
   EXPECT_EQ(singular.skipped_updates(), 1u);
-  EXPECT_EQ(singular.estimate().a_per_s, p.initial_estimate[0]);
+  EXPECT_EQ(singular.estimate().a_hat_per_s, p.initial_estimate[0]);
   // d₁d₂ overflows double, the determinant (≈ 1/11) does not: the update runs.
   p.initial_covariance = {1e304, 1e3};
   p.covariance_max = {1e306, 1e306};
   RlsMultiForgetting<double> large{p};
   ASSERT_TRUE(large.update_regression({100.0, 0.1}, 0.5));
   EXPECT_NEAR(large.last_determinant(), 1.0 / 11.0, 1e-12);
-  EXPECT_TRUE(std::isfinite(large.estimate().a_per_s) && std::isfinite(large.estimate().b));
+  EXPECT_TRUE(std::isfinite(large.estimate().a_hat_per_s) && std::isfinite(large.estimate().b_hat));
   EXPECT_GT(large.covariance()[0], 0.0);
 }
 
@@ -200,8 +200,8 @@ TEST(Rls, NonFiniteInputsSkipTheUpdate) {
   const auto before = rls.estimate();
   EXPECT_FALSE(rls.update(std::nan(""), 0.5, 1e-3));
   EXPECT_FALSE(rls.update(1.2, INFINITY, 1e-3));
-  EXPECT_EQ(rls.estimate().a_per_s, before.a_per_s);
-  EXPECT_EQ(rls.estimate().b, before.b);
+  EXPECT_EQ(rls.estimate().a_hat_per_s, before.a_hat_per_s);
+  EXPECT_EQ(rls.estimate().b_hat, before.b_hat);
   EXPECT_EQ(rls.skipped_updates(), 2u);
 }
 

@@ -85,7 +85,7 @@ TEST(RobustEstimator, ProjectsBHatToTheEstimatorsBounds) {
       previous = v;
     }
     EXPECT_LE(est.b_for_control(), b_max);
-    return std::pair{est.estimate().b, m.first_order_b_rad_per_s2_per_v()};
+    return std::pair{est.estimate().b_hat, m.first_order_b_rad_per_s2_per_v()};
   };
   const auto [free_b, b_true] = final_b(INFINITY);
   EXPECT_NEAR(free_b, b_true, 0.05 * b_true);
@@ -210,8 +210,8 @@ void no_excitation_run(EstimatorMethod method) {
   const auto bound = method == EstimatorMethod::paper ? p.rls.covariance_max : std::array<Scalar, 2>{p.robust.prior_covariance[0], p.robust.prior_covariance[1]};
   EXPECT_LE(max_p[0], bound[0] * Scalar(1.0001));
   EXPECT_LE(max_p[1], bound[1] * Scalar(1.0001));
-  EXPECT_TRUE(std::isfinite(est.estimate().a_per_s));
-  EXPECT_TRUE(std::isfinite(est.estimate().b));
+  EXPECT_TRUE(std::isfinite(est.estimate().a_hat_per_s));
+  EXPECT_TRUE(std::isfinite(est.estimate().b_hat));
 }
 
 TEST(Estimator, NoExcitationMillionStepsCovarianceBoundedPaper) { no_excitation_run<double>(EstimatorMethod::paper); }
@@ -228,8 +228,8 @@ TEST(Estimator, PaperMethodIsTheLiteralRls) {
     est.update({0.0, w}, v, 1e-3);
     rls.update(w, v, 1e-3);
   }
-  EXPECT_EQ(est.estimate().a_per_s, rls.estimate().a_per_s);
-  EXPECT_EQ(est.estimate().b, rls.estimate().b);
+  EXPECT_EQ(est.estimate().a_hat_per_s, rls.estimate().a_hat_per_s);
+  EXPECT_EQ(est.estimate().b_hat, rls.estimate().b_hat);
   EXPECT_EQ(est.load_estimate(), 0.0);
   EXPECT_EQ(est.self_tuning_load(), 0.0);
 }
@@ -314,7 +314,7 @@ TEST(RobustEstimator, LoadStepGuardHoldsAAndBWhileTheLoadMoves) {
     plain.update(meas, previous, ts);
     if (k >= 3000 && k < 4000) {
       auto departure = [&](const RobustEstimator<double>& e) {
-        return std::max(std::abs(e.estimate().a_per_s / a - 1.0), std::abs(e.estimate().b / b - 1.0));
+        return std::max(std::abs(e.estimate().a_hat_per_s / a - 1.0), std::abs(e.estimate().b_hat / b - 1.0));
       };
       guarded_departure = std::max(guarded_departure, departure(guarded));
       plain_departure = std::max(plain_departure, departure(plain));
@@ -336,8 +336,8 @@ TEST(RobustEstimator, LoadStepGuardHoldsAAndBWhileTheLoadMoves) {
   const double load = 0.002 / m.inertia_kgm2;
   EXPECT_NEAR(load_sum / 1500.0, load, 0.02 * load);
   // 3 s after the step (the guard has let go and (A, B) learn again) still inside ±5 %
-  EXPECT_NEAR(guarded.estimate().a_per_s, a, 0.05 * a);
-  EXPECT_NEAR(guarded.estimate().b, b, 0.05 * b);
+  EXPECT_NEAR(guarded.estimate().a_hat_per_s, a, 0.05 * a);
+  EXPECT_NEAR(guarded.estimate().b_hat, b, 0.05 * b);
 }
 
 }  // namespace
@@ -372,7 +372,7 @@ ChangeRun inertia_change_run(bool add_disk, bool restart) {
     est.update({motor.state().angle_rad, motor.state().velocity_rad_per_s}, previous, ts);
     if (est.phase() == RobustPhase::rising) ++rising;
     const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
-    if (k >= 5000 && (std::abs(est.estimate().a_per_s / a - 1.0) > 0.15 || std::abs(est.estimate().b / b - 1.0) > 0.15))
+    if (k >= 5000 && (std::abs(est.estimate().a_hat_per_s / a - 1.0) > 0.15 || std::abs(est.estimate().b_hat / b - 1.0) > 0.15))
       last_out = t;
     const double w = 0.5 * pi * pi * std::cos(pi * t), w_dot = -0.5 * pi * pi * pi * std::sin(pi * t);
     const double v = a / b * w + w_dot / b;
@@ -573,7 +573,7 @@ TEST(RobustEstimator, LoadStepGuardLetsGoAfterTenHighPassTimeConstants) {
   EXPECT_GT(est.counters().load_guarded - guarded_at_change, 0.5 * five_s);  // the guard did hold after the change
   EXPECT_GT(est.counters().updates - updates_at_change, 2000u);               // and let go
   const double a = m.first_order_a_per_s(), b = m.first_order_b_rad_per_s2_per_v();
-  EXPECT_NEAR(est.estimate().a_per_s, a, 0.15 * a);
-  EXPECT_NEAR(est.estimate().b, b, 0.15 * b);
+  EXPECT_NEAR(est.estimate().a_hat_per_s, a, 0.15 * a);
+  EXPECT_NEAR(est.estimate().b_hat, b, 0.15 * b);
 }
 

@@ -99,20 +99,20 @@ TEST(SampleRecord, ListNamesEveryMemberOnceAndEveryNameOnce) {
   for (std::size_t i = 0; i < kSignalCount; ++i)
     for (std::size_t j = i + 1; j < kSignalCount; ++j) EXPECT_NE(kSignalNames[i], kSignalNames[j]);
   EXPECT_EQ(kSignalNames[kTerminalVoltageColumn], "voltage_terminal_v");
-  EXPECT_EQ(signal_name(&Record::measured_velocity_rad_per_s), "omega_meas_rad_per_s");
+  EXPECT_EQ(signal_name(&Record::omega_meas_rad_per_s), "omega_meas_rad_per_s");
 }
 
 TEST(SampleRecord, TrueErrorIsComputedFromTheTrueAngle) {
   Record r{};
-  r.reference_angle_rad = 1.0;
-  r.angle_rad = 0.25;
-  r.measured_angle_rad = 0.5;  // not the measured one
+  r.theta_ref_rad = 1.0;
+  r.theta_rad = 0.25;
+  r.theta_meas_rad = 0.5;  // not the measured one
   const std::size_t n = std::size_t(std::find(kSignalNames.begin(), kSignalNames.end(), "true_error_deg") - kSignalNames.begin());
   ASSERT_LT(n, kSignalCount);
   EXPECT_DOUBLE_EQ(signal_values(r)[n], 0.75 * 180.0 / 3.141592653589793);
   SampleRecord<float> f{};
-  f.reference_angle_rad = 1.0f;
-  f.angle_rad = 0.25f;
+  f.theta_ref_rad = 1.0f;
+  f.theta_rad = 0.25f;
   EXPECT_DOUBLE_EQ(signal_values(f)[n], 0.75 * 180.0 / 3.141592653589793);
 }
 

@@ -87,9 +87,9 @@ TEST(ReachingTerm, AwareNeverBelowPaperAndPaperUnchanged) {
     in.measurement.angle_rad = 0.002 * k;
     (void)cp.update(in);
     (void)ca.update(in);
-    EXPECT_GE(ca.signals().switching_gain, cp.signals().switching_gain) << k;
+    EXPECT_GE(ca.signals().rho, cp.signals().rho) << k;
     if (k == 0 || k == 150) {
-      EXPECT_GT(ca.signals().switching_gain, cp.signals().switching_gain) << k;
+      EXPECT_GT(ca.signals().rho, cp.signals().rho) << k;
     }
   }
 }

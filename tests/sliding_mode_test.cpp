@@ -33,7 +33,7 @@ TEST(SlidingMode, Equation30WithGivenEstimate) {
   in.reference = {0.2, 1.0, 0.0};
   const double v = smc.update(in);  // first sample: the estimator only stores ω_m
   const double e1 = 0.1, e2 = 0.5, sigma = e2 + 20.0 * e1;
-  EXPECT_NEAR(smc.signals().sliding_variable, sigma, 1e-15);
+  EXPECT_NEAR(smc.signals().sigma, sigma, 1e-15);
   EXPECT_NEAR(v, (20.0 * e2 + 200.0) / 1000.0, 1e-15);
 }
 
@@ -47,7 +47,7 @@ TEST(SlidingMode, BHatIsProjectedAboveBMin) {
   in.reference = {1.0, 0.0, 0.0};
   const double v = smc.update(in);
   EXPECT_NEAR(v, (0.0 + p.rho) / 2.0, 1e-12);  // divided by b_min, not by −5
-  EXPECT_EQ(smc.signals().estimate_b, -5.0);   // the signal shows the raw estimate
+  EXPECT_EQ(smc.signals().b_hat, -5.0);   // the signal shows the raw estimate
 }
 
 // Exact parameters, ρ above the disturbance bound, ideal sensor, no saturation:
@@ -81,7 +81,7 @@ TEST(SlidingMode, ReachesTheSurfaceInFiniteTimeAndLyapunovDecreases) {
     ControlInput<double> in{{x.angle_rad, x.velocity_rad_per_s}, {target, 0.0, 0.0}, v_prev, ts};
     const double v_cmd = smc.update(in);
     ASSERT_LT(std::abs(v_cmd), m.voltage_limit_v) << "saturation would void the test";
-    sigma.push_back(smc.signals().sliding_variable);
+    sigma.push_back(smc.signals().sigma);
     max_disturbance = std::max(max_disturbance, std::abs(a * x.velocity_rad_per_s));
     motor.step(v_cmd, ts);
     v_prev = v_cmd;
@@ -111,7 +111,7 @@ TEST(SlidingMode, AdaptiveModeUsesTheSelfTunedRho) {
   in.reference = {0.0, 3.0, 50.0};
   (void)smc.update(in);
   const double d = 50.0 + 40.0 * 3.0;
-  EXPECT_DOUBLE_EQ(smc.signals().switching_gain, 1.5 * d + 10.0);
+  EXPECT_DOUBLE_EQ(smc.signals().rho, 1.5 * d + 10.0);
 }
 
 // Why a constant load costs the paper law accuracy however good the estimates

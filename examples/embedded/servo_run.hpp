@@ -59,8 +59,8 @@ RunFigures<Scalar> run_case_1_1(dcservo::Integrator integrator, int samples = 10
   f.max_abs_error_deg = max_abs * deg;
   f.energy_paper_j = energy_paper;
   f.energy_electrical_j = motor.energy().electrical_j;
-  f.final_a_hat = controller.estimator().estimate().a_per_s;
-  f.final_b_hat = controller.estimator().estimate().b;
+  f.final_a_hat = controller.estimator().estimate().a_hat_per_s;
+  f.final_b_hat = controller.estimator().estimate().b_hat;
   return f;
 }
 

@@ -260,23 +260,23 @@ class ClosedLoop {
     const double period = kPlain ? ts : ts + next_offset - offset_s_;
 
     SampleRecord<Scalar> r;  // every member is set below
-    r.time_s = Scalar(t);
-    r.reference_angle_rad = ref.angle_rad;
-    r.reference_velocity_rad_per_s = ref.velocity_rad_per_s;
-    r.reference_acceleration_rad_per_s2 = ref.acceleration_rad_per_s2;
-    r.angle_rad = truth.angle_rad;
-    r.velocity_rad_per_s = truth.velocity_rad_per_s;
+    r.t_s = Scalar(t);
+    r.theta_ref_rad = ref.angle_rad;
+    r.omega_ref_rad_per_s = ref.velocity_rad_per_s;
+    r.alpha_ref_rad_per_s2 = ref.acceleration_rad_per_s2;
+    r.theta_rad = truth.angle_rad;
+    r.omega_rad_per_s = truth.velocity_rad_per_s;
     r.current_a = truth.current_a;
-    r.measured_angle_rad = measured.angle_rad;
-    r.measured_velocity_rad_per_s = measured.velocity_rad_per_s;
-    r.voltage_command_v = command;
+    r.theta_meas_rad = measured.angle_rad;
+    r.omega_meas_rad_per_s = measured.velocity_rad_per_s;
+    r.voltage_cmd_v = command;
     r.voltage_v = applied.voltage_v;
     const Scalar terminal =
         !kPlain && settings_.has_driver ? driver_terminal_voltage(applied.voltage_v, settings_.driver) : applied.voltage_v;
     r.voltage_terminal_v = terminal;
     copy_controller_signals(r, controller.signals());
-    r.true_a_per_s = true_a_per_s_;
-    r.true_b = true_b_;
+    r.a_true_per_s = true_a_per_s_;
+    r.b_true = true_b_;
     r.faults = (applied.non_finite_command ? kFaultNonFiniteCommand : 0u) |
                (applied.bad_limit ? kFaultBadVoltageLimit : 0u) | injected.faults |
                (!kPlain && offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);

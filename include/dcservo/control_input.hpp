@@ -29,13 +29,13 @@ struct ControlInput {
 template <typename Scalar>
 struct ControllerSignals {
   static constexpr Scalar kUndefined = std::numeric_limits<Scalar>::quiet_NaN();
-  Scalar angle_error_rad = kUndefined;        // e₁ = θ_d − θ_m
-  Scalar velocity_error_rad_per_s = kUndefined;  // e₂ = ω_d − ω_m
-  Scalar sliding_variable = kUndefined;       // σ = e₂ + c e₁
-  Scalar switching_gain = kUndefined;         // ρ
-  Scalar estimate_a_per_s = kUndefined;       // Â
-  Scalar estimate_b = kUndefined;             // B̂ as estimated (before projection)
-  Scalar load_estimate_rad_per_s2 = kUndefined;  // d̂ (robust estimator only)
+  Scalar e1_rad = kUndefined;            // e₁ = θ_d − θ_m
+  Scalar e2_rad_per_s = kUndefined;      // e₂ = ω_d − ω_m
+  Scalar sigma = kUndefined;             // σ = e₂ + c e₁
+  Scalar rho = kUndefined;               // ρ
+  Scalar a_hat_per_s = kUndefined;       // Â
+  Scalar b_hat = kUndefined;             // B̂ as estimated (before projection)
+  Scalar d_hat_rad_per_s2 = kUndefined;  // d̂ (robust estimator only)
 };
 
 }  // namespace dcservo

@@ -30,7 +30,7 @@ template <typename Scalar>
 [[nodiscard]] DCSERVO_ALWAYS_INLINE Divergence divergence(const SampleRecord<Scalar>& r, const MotorState<Scalar>& after) noexcept {
   if (!all_finite(double(after.angle_rad), double(after.velocity_rad_per_s), double(after.current_a)))
     return Divergence::non_finite;
-  const double error = double(r.reference_angle_rad) - double(r.angle_rad);
+  const double error = double(r.theta_ref_rad) - double(r.theta_rad);
   return std::abs(error) <= kDivergedErrorRad ? Divergence::none : Divergence::error_bound;
 }
 

@@ -103,7 +103,7 @@ class Estimator {
     return parameters_.method == EstimatorMethod::paper ? rls_.estimate() : robust_.estimate();
   }
   [[nodiscard]] Scalar b_for_control() const noexcept {
-    return project_b(estimate().b, parameters_.b_bounds);
+    return project_b(estimate().b_hat, parameters_.b_bounds);
   }
   /// d̂ [rad/s²] (robust; 0 for paper).
   [[nodiscard]] Scalar load_estimate() const noexcept {

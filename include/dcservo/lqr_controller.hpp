@@ -72,8 +72,8 @@ class LqrController {
   [[nodiscard]] Scalar update(const ControlInput<Scalar>& in) noexcept {
     const Scalar e1 = in.reference.angle_rad - in.measurement.angle_rad;
     const Scalar e2 = in.reference.velocity_rad_per_s - in.measurement.velocity_rad_per_s;
-    signals_.angle_error_rad = e1;
-    signals_.velocity_error_rad_per_s = e2;
+    signals_.e1_rad = e1;
+    signals_.e2_rad_per_s = e2;
     const auto& p = parameters_;
     const Scalar feed_forward =
         (p.nominal_a_per_s * in.reference.velocity_rad_per_s + in.reference.acceleration_rad_per_s2) /

@@ -45,7 +45,7 @@ class MetricsAccumulator {
 
   template <typename Scalar>
   DCSERVO_ALWAYS_INLINE void add(const SampleRecord<Scalar>& r, bool saturated, double sample_time_s) noexcept {
-    const double err = double(r.reference_angle_rad) - double(r.angle_rad);
+    const double err = double(r.theta_ref_rad) - double(r.theta_rad);
     sum_sq_error_ += err * err;
     max_abs_error_ = std::max(max_abs_error_, std::abs(err));
     const double v = double(r.voltage_v);
@@ -54,12 +54,12 @@ class MetricsAccumulator {
     previous_v_ = v;
     if (saturated) ++saturated_;
     if (r.faults != kFaultNone) ++faults_;
-    energy_paper_ += paper_power_w(v, double(r.measured_velocity_rad_per_s)) * sample_time_s;
-    const double a_hat = double(r.estimate_a_per_s), b_hat = double(r.estimate_b);
+    energy_paper_ += paper_power_w(v, double(r.omega_meas_rad_per_s)) * sample_time_s;
+    const double a_hat = double(r.a_hat_per_s), b_hat = double(r.b_hat);
     if (std::isfinite(a_hat) || std::isfinite(b_hat)) {
       has_estimates_ = true;
-      const double ea = error_a_.pct(a_hat, double(r.true_a_per_s));
-      const double eb = error_b_.pct(b_hat, double(r.true_b));
+      const double ea = error_a_.pct(a_hat, double(r.a_true_per_s));
+      const double eb = error_b_.pct(b_hat, double(r.b_true));
       sum_a_ += a_hat; sum_b_ += b_hat; sum_ea_ += ea; sum_eb_ += eb;
       if (2 * k_ >= total_) { sum_ea_half_ += ea; sum_eb_half_ += eb; ++half_; }
       final_a_ = a_hat; final_b_ = b_hat; final_ea_ = ea; final_eb_ = eb;

@@ -51,7 +51,7 @@ class MoveFiguresAccumulator {
 
   template <typename Scalar>
   void add(const SampleRecord<Scalar>& rec, double sample_time_s) noexcept {
-    const double t = double(rec.time_s);
+    const double t = double(rec.t_s);
     const double v = double(rec.voltage_v);
     const double previous_electrical = electrical_;
     electrical_ = double(rec.energy_electrical_j);
@@ -62,7 +62,7 @@ class MoveFiguresAccumulator {
     State& st = state_;
     if (row.samples == 0) st = State{};
     ++row.samples;
-    const double theta = double(rec.angle_rad), tau = t - s.start_s;
+    const double theta = double(rec.theta_rad), tau = t - s.start_s;
     const double d = s.target_rad - s.from_rad;
     const double dir = d >= 0.0 ? 1.0 : -1.0, size = std::abs(d);
     if (size > 0.0) {
@@ -81,7 +81,7 @@ class MoveFiguresAccumulator {
       st.sum_abs_error += std::abs(s.target_rad - theta);
       ++st.error_samples;
     }
-    row.energy_paper_j += v * (v - km_ * double(rec.measured_velocity_rad_per_s)) * inverse_r_ * sample_time_s;
+    row.energy_paper_j += v * (v - km_ * double(rec.omega_meas_rad_per_s)) * inverse_r_ * sample_time_s;
     row.energy_electrical_j += electrical_ - previous_electrical;
     row.peak_voltage_v = std::max(row.peak_voltage_v, std::abs(v));
     row.peak_current_a = std::max(row.peak_current_a, std::abs(double(rec.current_a)));

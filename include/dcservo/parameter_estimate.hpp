@@ -20,8 +20,8 @@ namespace dcservo {
 
 template <typename Scalar>
 struct ParameterEstimate {
-  Scalar a_per_s = Scalar(1);
-  Scalar b = Scalar(100);
+  Scalar a_hat_per_s = Scalar(1);
+  Scalar b_hat = Scalar(100);
 };
 
 /// B̂'s bounds [b_min, b_max] [rad/(s²·V)].

@@ -49,8 +49,8 @@ class PidController {
   [[nodiscard]] Scalar update(const ControlInput<Scalar>& in) noexcept {
     const Scalar e1 = in.reference.angle_rad - in.measurement.angle_rad;
     const Scalar e2 = in.reference.velocity_rad_per_s - in.measurement.velocity_rad_per_s;
-    signals_.angle_error_rad = e1;
-    signals_.velocity_error_rad_per_s = e2;
+    signals_.e1_rad = e1;
+    signals_.e2_rad_per_s = e2;
     if (!std::isfinite(e1) || !std::isfinite(e2)) return e1 + e2;  // non-finite: caller faults
     const auto& p = parameters_;
     Scalar integral = integral_ + e1 * in.sample_time_s;

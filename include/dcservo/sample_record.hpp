@@ -40,18 +40,18 @@ enum FaultFlag : std::uint32_t {
 
 template <typename Scalar>
 struct SampleRecord {
-  Scalar time_s;
-  Scalar reference_angle_rad, reference_velocity_rad_per_s, reference_acceleration_rad_per_s2;
-  Scalar angle_rad, velocity_rad_per_s, current_a;               // truth at t_k
-  Scalar measured_angle_rad, measured_velocity_rad_per_s;        // what the controller saw
-  Scalar voltage_command_v, voltage_v;                           // v_cmd(k), applied v(k)
-  Scalar angle_error_rad, velocity_error_rad_per_s;              // controller's e₁, e₂
-  Scalar sliding_variable, switching_gain;                       // σ, ρ (NaN if n/a)
-  Scalar estimate_a_per_s, estimate_b;                           // Â, B̂ (NaN if n/a)
-  Scalar true_a_per_s, true_b;                                   // A, B in force at t_k
+  Scalar t_s;
+  Scalar theta_ref_rad, omega_ref_rad_per_s, alpha_ref_rad_per_s2;
+  Scalar theta_rad, omega_rad_per_s, current_a;                  // truth at t_k
+  Scalar theta_meas_rad, omega_meas_rad_per_s;                   // what the controller saw
+  Scalar voltage_cmd_v, voltage_v;                               // v_cmd(k), applied v(k)
+  Scalar e1_rad, e2_rad_per_s;                                   // controller's e₁, e₂
+  Scalar sigma, rho;                                             // σ, ρ (NaN if n/a)
+  Scalar a_hat_per_s, b_hat;                                     // Â, B̂ (NaN if n/a)
+  Scalar a_true_per_s, b_true;                                   // A, B in force at t_k
   Scalar energy_paper_j, energy_electrical_j;                    // cumulative
   std::uint32_t faults;
-  Scalar load_estimate_rad_per_s2;                               // d̂ (robust estimator; NaN if n/a)
+  Scalar d_hat_rad_per_s2;                                       // d̂ (robust estimator; NaN if n/a)
   Scalar period_s;                                               // true period integrated (Ts + jitter)
   Scalar voltage_terminal_v;                                     // what the driver put on the motor
 };
@@ -92,7 +92,7 @@ constexpr ComputedColumn<S, F> computed_column(std::string_view name, F value, s
 /// true_error_deg: (θ_d(t_k) − θ(t_k))·180/π of the true angle.
 template <typename Scalar>
 [[nodiscard]] constexpr double true_error_deg(const SampleRecord<Scalar>& r) noexcept {
-  return (double(r.reference_angle_rad) - double(r.angle_rad)) * 57.29577951308232;
+  return (double(r.theta_ref_rad) - double(r.theta_rad)) * 57.29577951308232;
 }
 
 /// The signals of a sample, in CSV column order.
@@ -100,27 +100,27 @@ template <typename Scalar>
 [[nodiscard]] constexpr auto signal_columns() noexcept {
   using R = SampleRecord<Scalar>;
   return std::tuple{
-      signal_column("t_s", &R::time_s, "s", "t_k = k·Ts"),
-      signal_column("theta_ref_rad", &R::reference_angle_rad, "rad", "θ_d(t_k)"),
-      signal_column("omega_ref_rad_per_s", &R::reference_velocity_rad_per_s, "rad/s", "ω_d(t_k)"),
-      signal_column("alpha_ref_rad_per_s2", &R::reference_acceleration_rad_per_s2, "rad/s²", "ω̇_d(t_k)"),
-      signal_column("theta_rad", &R::angle_rad, "rad", "true θ(t_k)"),
-      signal_column("omega_rad_per_s", &R::velocity_rad_per_s, "rad/s", "true ω(t_k)"),
+      signal_column("t_s", &R::t_s, "s", "t_k = k·Ts"),
+      signal_column("theta_ref_rad", &R::theta_ref_rad, "rad", "θ_d(t_k)"),
+      signal_column("omega_ref_rad_per_s", &R::omega_ref_rad_per_s, "rad/s", "ω_d(t_k)"),
+      signal_column("alpha_ref_rad_per_s2", &R::alpha_ref_rad_per_s2, "rad/s²", "ω̇_d(t_k)"),
+      signal_column("theta_rad", &R::theta_rad, "rad", "true θ(t_k)"),
+      signal_column("omega_rad_per_s", &R::omega_rad_per_s, "rad/s", "true ω(t_k)"),
       signal_column("current_a", &R::current_a, "A", "true i(t_k)"),
-      signal_column("theta_meas_rad", &R::measured_angle_rad, "rad", "θ_m(k), what the controller saw"),
-      signal_column("omega_meas_rad_per_s", &R::measured_velocity_rad_per_s, "rad/s", "ω_m(k), what the controller saw"),
-      signal_column("voltage_cmd_v", &R::voltage_command_v, "V", "v_cmd(k)"),
+      signal_column("theta_meas_rad", &R::theta_meas_rad, "rad", "θ_m(k), what the controller saw"),
+      signal_column("omega_meas_rad_per_s", &R::omega_meas_rad_per_s, "rad/s", "ω_m(k), what the controller saw"),
+      signal_column("voltage_cmd_v", &R::voltage_cmd_v, "V", "v_cmd(k)"),
       signal_column("voltage_v", &R::voltage_v, "V", "applied v(k) = clamp(v_cmd(k), ±V_max)"),
       signal_column("voltage_terminal_v", &R::voltage_terminal_v, "V",
              "what the driver puts on the motor (docs/model.md §4, Driver); only with a `[driver]` or a gear"),
-      signal_column("e1_rad", &R::angle_error_rad, "rad", "e₁ = θ_d − θ_m as the controller computed it"),
-      signal_column("e2_rad_per_s", &R::velocity_error_rad_per_s, "rad/s", "e₂ = ω_d − ω_m"),
-      signal_column("sigma", &R::sliding_variable, "rad/s", "σ = e₂ + c e₁ (SMC)"),
-      signal_column("rho", &R::switching_gain, "rad/s²", "switching gain ρ (SMC)"),
-      signal_column("a_hat_per_s", &R::estimate_a_per_s, "1/s", "Â (SMC)"),
-      signal_column("b_hat", &R::estimate_b, "rad/s²/V", "B̂ as estimated, before projection (SMC)"),
-      signal_column("a_true_per_s", &R::true_a_per_s, "1/s", "A of the plant in force at t_k"),
-      signal_column("b_true", &R::true_b, "rad/s²/V", "B of the plant in force at t_k"),
+      signal_column("e1_rad", &R::e1_rad, "rad", "e₁ = θ_d − θ_m as the controller computed it"),
+      signal_column("e2_rad_per_s", &R::e2_rad_per_s, "rad/s", "e₂ = ω_d − ω_m"),
+      signal_column("sigma", &R::sigma, "rad/s", "σ = e₂ + c e₁ (SMC)"),
+      signal_column("rho", &R::rho, "rad/s²", "switching gain ρ (SMC)"),
+      signal_column("a_hat_per_s", &R::a_hat_per_s, "1/s", "Â (SMC)"),
+      signal_column("b_hat", &R::b_hat, "rad/s²/V", "B̂ as estimated, before projection (SMC)"),
+      signal_column("a_true_per_s", &R::a_true_per_s, "1/s", "A of the plant in force at t_k"),
+      signal_column("b_true", &R::b_true, "rad/s²/V", "B of the plant in force at t_k"),
       signal_column("energy_paper_j", &R::energy_paper_j, "J",
              "cumulative Eq. 40: Σ_{j≤k} v(j)(v(j) − k_m ω_m(j))/R · Ts"),
       signal_column("energy_electrical_j", &R::energy_electrical_j, "J",
@@ -130,7 +130,7 @@ template <typename Scalar>
       signal_column("faults", &R::faults, "1",
              "bitmask of `FaultFlag` (sample_record.hpp): 1 non-finite command, 2 bad voltage limit, 4 non-finite "
              "measurement, 8 stuck, 16 glitch, 32 sample jitter, 64 voltage-limit drop"),
-      signal_column("d_hat_rad_per_s2", &R::load_estimate_rad_per_s2, "rad/s²", "load estimate d̂ of the `robust` estimator"),
+      signal_column("d_hat_rad_per_s2", &R::d_hat_rad_per_s2, "rad/s²", "load estimate d̂ of the `robust` estimator"),
       signal_column("period_s", &R::period_s, "s", "the period actually integrated for this sample (Ts, or Ts plus jitter)"),
   };
 }
@@ -212,13 +212,13 @@ template <typename Scalar>
   using C = ControllerSignals<Scalar>;
   using R = SampleRecord<Scalar>;
   return std::array{
-      ControllerSignalColumn<Scalar>{&C::angle_error_rad, &R::angle_error_rad},
-      ControllerSignalColumn<Scalar>{&C::velocity_error_rad_per_s, &R::velocity_error_rad_per_s},
-      ControllerSignalColumn<Scalar>{&C::sliding_variable, &R::sliding_variable},
-      ControllerSignalColumn<Scalar>{&C::switching_gain, &R::switching_gain},
-      ControllerSignalColumn<Scalar>{&C::estimate_a_per_s, &R::estimate_a_per_s},
-      ControllerSignalColumn<Scalar>{&C::estimate_b, &R::estimate_b},
-      ControllerSignalColumn<Scalar>{&C::load_estimate_rad_per_s2, &R::load_estimate_rad_per_s2},
+      ControllerSignalColumn<Scalar>{&C::e1_rad, &R::e1_rad},
+      ControllerSignalColumn<Scalar>{&C::e2_rad_per_s, &R::e2_rad_per_s},
+      ControllerSignalColumn<Scalar>{&C::sigma, &R::sigma},
+      ControllerSignalColumn<Scalar>{&C::rho, &R::rho},
+      ControllerSignalColumn<Scalar>{&C::a_hat_per_s, &R::a_hat_per_s},
+      ControllerSignalColumn<Scalar>{&C::b_hat, &R::b_hat},
+      ControllerSignalColumn<Scalar>{&C::d_hat_rad_per_s2, &R::d_hat_rad_per_s2},
   };
 }
 

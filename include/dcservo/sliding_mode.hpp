@@ -88,18 +88,18 @@ class SlidingModeController {
             ? p.rho
             : self_tuned_rho(p.self_tuning,
                              disturbance_estimate(in.reference.acceleration_rad_per_s2,
-                                                  theta_hat.a_per_s, in.measurement.velocity_rad_per_s) +
+                                                  theta_hat.a_hat_per_s, in.measurement.velocity_rad_per_s) +
                                  estimator_.self_tuning_load()) +
                   (p.mode == SwitchingGainMode::adaptive && p.self_tuning.reaching == ReachingMode::aware
                        ? reaching_.update(in.reference.segment, sigma, in.sample_time_s, p.self_tuning.reaching_time_s)
                        : Scalar(0));
-    signals_.angle_error_rad = e1;
-    signals_.velocity_error_rad_per_s = e2;
-    signals_.sliding_variable = sigma;
-    signals_.switching_gain = rho;
-    signals_.estimate_a_per_s = theta_hat.a_per_s;
-    signals_.estimate_b = theta_hat.b;
-    signals_.load_estimate_rad_per_s2 = p.estimator.method == EstimatorMethod::robust
+    signals_.e1_rad = e1;
+    signals_.e2_rad_per_s = e2;
+    signals_.sigma = sigma;
+    signals_.rho = rho;
+    signals_.a_hat_per_s = theta_hat.a_hat_per_s;
+    signals_.b_hat = theta_hat.b_hat;
+    signals_.d_hat_rad_per_s2 = p.estimator.method == EstimatorMethod::robust
                                             ? estimator_.load_estimate()
                                             : ControllerSignals<Scalar>::kUndefined;
     return (p.c * e2 + estimator_.load_feedforward() + rho * sign_of(sigma)) / b_hat;

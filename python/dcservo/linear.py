@@ -182,7 +182,7 @@ def _controller_dict(controller) -> dict:
                 d["gain"] = tuple(extension().nominal_lqr_gain(**kw))
             return {"type": "lqr", "gain": tuple(float(g) for g in d["gain"])}
         raise ValueError(f"a linear controller is of type 'pid' or 'lqr', got {typ!r}")
-    if hasattr(controller, "gain") and hasattr(controller, "nominal_b"):
+    if hasattr(controller, "gain") and hasattr(controller, "nominal_b_rad_per_s2_per_v"):
         return {"type": "lqr", "gain": tuple(float(g) for g in controller.gain)}
     params = getattr(controller, "parameters", None)
     for src in (controller, params):
@@ -221,12 +221,14 @@ def loop(controller, plant=None, *, inductance: bool = True, compliance=None):
 def lqr_design_loop(controller):
     """The LQR's loop on the model it was designed for (docs/model.md §8: the error model
     ė = A_e e + B_e v with the preset's nominal A_n, B_n), broken at v: L = K (sI − A_e)⁻¹ B_e.
-    ``controller``: an ``LqrController`` or a dict with gain, nominal_a_per_s, nominal_b."""
+    ``controller``: an ``LqrController`` or a dict with gain, nominal_a_per_s, nominal_b_rad_per_s2_per_v."""
     from scipy import signal
     if isinstance(controller, dict):
-        k, a, b = controller["gain"], controller["nominal_a_per_s"], controller["nominal_b"]
+        if "nominal_b" in controller and "nominal_b_rad_per_s2_per_v" not in controller:
+            raise KeyError("lqr_design_loop: the key nominal_b is renamed: nominal_b_rad_per_s2_per_v")
+        k, a, b = controller["gain"], controller["nominal_a_per_s"], controller["nominal_b_rad_per_s2_per_v"]
     else:
-        k, a, b = controller.gain, controller.nominal_a_per_s, controller.nominal_b
+        k, a, b = controller.gain, controller.nominal_a_per_s, controller.nominal_b_rad_per_s2_per_v
     Ae = np.array([[0.0, 1.0], [0.0, -float(a)]])
     Be = np.array([[0.0], [-float(b)]])
     num, den = signal.ss2tf(Ae, Be, np.array([[float(k[0]), float(k[1])]]), np.zeros((1, 1)))

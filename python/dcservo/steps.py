@@ -62,9 +62,9 @@ def controller(spec: Mapping[str, Any] | None = None, /, **keys):
     Units are those of the keys (docs/scenario-keys.md): c [1/s], rho [rad/s²],
     kp [V/rad], ki [V/(rad·s)], kd [V·s/rad], ... Either object has
     ``update(measurement, reference, previous_voltage_v [V], sample_time_s [s], voltage_limit_v [V])``
-    → v_cmd [V] (alias ``step``), ``reset()``, ``signals()``, ``e1``, ``e2`` and ``type``; the
+    → v_cmd [V] (alias ``step``), ``reset()``, ``signals()``, ``e1_rad``, ``e2_rad_per_s`` and ``type``; the
     estimator's ``estimate`` (Â [1/s], B̂ [rad/s² per V]), ``estimator_method``,
-    ``load_estimate`` [rad/s²] and ``robust_counters`` are the SlidingModeController's (a PID or
+    ``d_hat_rad_per_s2`` and ``robust_counters`` are the SlidingModeController's (a PID or
     LQR has no estimator).
     """
     from . import extension
@@ -97,11 +97,11 @@ def install_reprs(ext) -> None:
     setrepr("IdealSensor", lambda s: "IdealSensor()")
     setrepr("EncoderSensor", lambda s: f"EncoderSensor(count_size_rad={_num(s.count_size_rad)})")
     setrepr("Reference", lambda r: f"Reference(components={r.size}, offset_rad={_num(r.offset_rad)})")
-    setrepr("RlsEstimator", lambda r: (f"RlsEstimator(a_hat={_num(r.a_hat)}, b_hat={_num(r.b_hat)}, "
+    setrepr("RlsEstimator", lambda r: (f"RlsEstimator(a_hat_per_s={_num(r.a_hat_per_s)}, b_hat={_num(r.b_hat)}, "
                                        f"skipped_updates={r.skipped_updates})"))
-    setrepr("PidController", lambda c: f"PidController(integral={_num(c.integral)}, e1={_num(c.e1)})")
-    setrepr("LqrController", lambda c: f"LqrController(gain=({_num(c.gain[0])}, {_num(c.gain[1])}), e1={_num(c.e1)})")
+    setrepr("PidController", lambda c: f"PidController(integral={_num(c.integral)}, e1_rad={_num(c.e1_rad)})")
+    setrepr("LqrController", lambda c: f"LqrController(gain=({_num(c.gain[0])}, {_num(c.gain[1])}), e1_rad={_num(c.e1_rad)})")
     setrepr("SlidingModeController", lambda c: (f"SlidingModeController(type={c.type!r}, estimator={c.estimator_method!r}, "
-                                                f"a_hat={_num(c.a_hat)}, b_hat={_num(c.b_hat)}, rho={_num(c.rho)})"))
+                                                f"a_hat_per_s={_num(c.a_hat_per_s)}, b_hat={_num(c.b_hat)}, rho={_num(c.rho)})"))
 
-    setrepr("Controller", lambda c: f"Controller(type={c.type!r}, name={c.name!r}, e1={_num(c.e1)})")
+    setrepr("Controller", lambda c: f"Controller(type={c.type!r}, name={c.name!r}, e1_rad={_num(c.e1_rad)})")

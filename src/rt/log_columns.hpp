@@ -26,11 +26,11 @@ namespace dcservo::rt {
 
 /// One row of log.csv as values: a HardwareLoop sample and when it ran.
 struct LogValues {
-  double time_s = 0, voltage_v = 0;
+  double t_s = 0, voltage_v = 0;
   std::int64_t encoder_counts = 0;
-  double angle_rad = 0, velocity_rad_per_s = 0;
-  double reference_angle_rad = 0, reference_velocity_rad_per_s = 0, error_rad = 0;
-  double command_v = 0, sliding_variable = 0, switching_gain = 0, estimate_a_per_s = 0, estimate_b = 0;
+  double angle_rad = 0, omega_meas_rad_per_s = 0;
+  double theta_ref_rad = 0, omega_ref_rad_per_s = 0, error_rad = 0;
+  double voltage_cmd_v = 0, sigma = 0, rho = 0, a_hat_per_s = 0, b_hat = 0;
   double hw_time_s = 0, wake_latency_us = 0, period_us = 0, work_us = 0;
   int link_status = 0;
   std::uint32_t hw_faults = 0, faults = 0;
@@ -58,20 +58,20 @@ constexpr LogColumn<M> log_column(std::string_view name, M LogValues::*member, s
   using V = LogValues;
   using R = SampleRecord<double>;
   return std::tuple{
-      log_column(signal_name(&R::time_s), &V::time_s, "k·Ts", 10),
+      log_column(signal_name(&R::t_s), &V::t_s, "k·Ts", 10),
       log_column(signal_name(&R::voltage_v), &V::voltage_v, "the voltage the board holds over [t_k, t_{k+1})"),
       log_column(io::motor_log_column(io::LogColumnRole::counts).name, &V::encoder_counts,
                  "counts read at sample k (the last ones when no answer came)"),
       log_column(io::motor_log_column(io::LogColumnRole::angle).name, &V::angle_rad, "θ_m = counts·2π/counts_per_rev"),
-      log_column(signal_name(&R::measured_velocity_rad_per_s), &V::velocity_rad_per_s, "ω_m from the encoder filter"),
-      log_column(signal_name(&R::reference_angle_rad), &V::reference_angle_rad, "θ_d"),
-      log_column(signal_name(&R::reference_velocity_rad_per_s), &V::reference_velocity_rad_per_s, "ω_d"),
+      log_column(signal_name(&R::omega_meas_rad_per_s), &V::omega_meas_rad_per_s, "ω_m from the encoder filter"),
+      log_column(signal_name(&R::theta_ref_rad), &V::theta_ref_rad, "θ_d"),
+      log_column(signal_name(&R::omega_ref_rad_per_s), &V::omega_ref_rad_per_s, "ω_d"),
       log_column("error_rad", &V::error_rad, "θ_d − θ_m"),
-      log_column(signal_name(&R::voltage_command_v), &V::command_v, "the controller's v_cmd (before the limiter)"),
-      log_column(signal_name(&R::sliding_variable), &V::sliding_variable, "σ (NaN where undefined)"),
-      log_column(signal_name(&R::switching_gain), &V::switching_gain, "ρ (NaN where undefined)"),
-      log_column(signal_name(&R::estimate_a_per_s), &V::estimate_a_per_s, "Â (NaN where undefined)"),
-      log_column(signal_name(&R::estimate_b), &V::estimate_b, "B̂ (NaN where undefined)"),
+      log_column(signal_name(&R::voltage_cmd_v), &V::voltage_cmd_v, "the controller's v_cmd (before the limiter)"),
+      log_column(signal_name(&R::sigma), &V::sigma, "σ (NaN where undefined)"),
+      log_column(signal_name(&R::rho), &V::rho, "ρ (NaN where undefined)"),
+      log_column(signal_name(&R::a_hat_per_s), &V::a_hat_per_s, "Â (NaN where undefined)"),
+      log_column(signal_name(&R::b_hat), &V::b_hat, "B̂ (NaN where undefined)"),
       log_column("hw_time_s", &V::hw_time_s, "when the board latched the counts (its clock)"),
       log_column("wake_latency_us", &V::wake_latency_us, "wake-up − (t₀ + k·Ts)", 3, true),
       log_column("period_us", &V::period_us, "wake-up(k) − wake-up(k−1)", 3, true),

@@ -163,19 +163,19 @@ class LogWriter {
     const double period_us = rows > 0 ? double(r.wake_ns - previous_wake_ns_) * 1e-3 : ts_ * 1e6;
     const bool answered = s.reading.status == HardwareStatus::ok;
     LogValues v;
-    v.time_s = s.time_s;
+    v.t_s = s.time_s;
     v.voltage_v = s.voltage_v;
     v.encoder_counts = last_counts(s);
     v.angle_rad = s.measured.angle_rad;
-    v.velocity_rad_per_s = s.measured.velocity_rad_per_s;
-    v.reference_angle_rad = s.reference.angle_rad;
-    v.reference_velocity_rad_per_s = s.reference.velocity_rad_per_s;
+    v.omega_meas_rad_per_s = s.measured.velocity_rad_per_s;
+    v.theta_ref_rad = s.reference.angle_rad;
+    v.omega_ref_rad_per_s = s.reference.velocity_rad_per_s;
     v.error_rad = s.reference.angle_rad - s.measured.angle_rad;
-    v.command_v = s.command_v;
-    v.sliding_variable = s.signals.sliding_variable;
-    v.switching_gain = s.signals.switching_gain;
-    v.estimate_a_per_s = s.signals.estimate_a_per_s;
-    v.estimate_b = s.signals.estimate_b;
+    v.voltage_cmd_v = s.command_v;
+    v.sigma = s.signals.sigma;
+    v.rho = s.signals.rho;
+    v.a_hat_per_s = s.signals.a_hat_per_s;
+    v.b_hat = s.signals.b_hat;
     v.hw_time_s = answered ? double(s.reading.time_ns) * 1e-9 : NAN;
     v.wake_latency_us = latency_us;
     v.period_us = period_us;
@@ -198,13 +198,13 @@ class LogWriter {
     if (rows > 0) period_us_.push_back(period_us);
     latency_us_.push_back(latency_us);
     SampleRecord<double> m{};
-    m.reference_angle_rad = s.reference.angle_rad;
-    m.angle_rad = s.measured.angle_rad;
-    m.measured_velocity_rad_per_s = s.measured.velocity_rad_per_s;
+    m.theta_ref_rad = s.reference.angle_rad;
+    m.theta_rad = s.measured.angle_rad;
+    m.omega_meas_rad_per_s = s.measured.velocity_rad_per_s;
     m.voltage_v = s.voltage_v;
-    m.estimate_a_per_s = s.signals.estimate_a_per_s;
-    m.estimate_b = s.signals.estimate_b;
-    m.true_a_per_s = m.true_b = NAN;
+    m.a_hat_per_s = s.signals.a_hat_per_s;
+    m.b_hat = s.signals.b_hat;
+    m.a_true_per_s = m.b_true = NAN;
     m.faults = s.faults | (s.reading.faults != 0 || !answered ? 1u << 31 : 0u);
     metrics_.add(m, s.saturated, ts_);
     ++rows;
@@ -368,13 +368,13 @@ std::string divergence_of(const HardwareSample<double>& s) {
   if (s.reading.counts > kMaxExactCounts || s.reading.counts < -kMaxExactCounts)
     return "the encoder reported " + std::to_string(s.reading.counts) + " counts, beyond ±2^53";
   SampleRecord<double> r{};
-  r.reference_angle_rad = s.reference.angle_rad;
-  r.angle_rad = s.measured.angle_rad;
+  r.theta_ref_rad = s.reference.angle_rad;
+  r.theta_rad = s.measured.angle_rad;
   const MotorState<double> measured{s.measured.angle_rad, s.measured.velocity_rad_per_s, 0.0};
   switch (divergence(r, measured)) {
     case Divergence::non_finite: return "the measured state is not finite";
     case Divergence::error_bound:
-      return "the tracking error |θ_d − θ_m| = " + std::to_string(std::abs(r.reference_angle_rad - r.angle_rad)) +
+      return "the tracking error |θ_d − θ_m| = " + std::to_string(std::abs(r.theta_ref_rad - r.theta_rad)) +
              " rad exceeds " + std::to_string(int(kDivergedErrorRad)) + " rad";
     case Divergence::none: break;
   }

@@ -100,7 +100,7 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, const Sam
       if (!result.moves.empty()) moves.add(r, settings.sample_time_s);
     }
     const Divergence d = divergence(r, loop.motor().state());
-    if (d != Divergence::none && !result.diverged_at_s) result.diverged_at_s = double(r.time_s);
+    if (d != Divergence::none && !result.diverged_at_s) result.diverged_at_s = double(r.t_s);
     if (d == Divergence::non_finite) return false;
     if (poll && loop.sample_index() % kPollSamples == 0 && !loop.done()) poll();
     return true;

@@ -87,7 +87,7 @@ def test_lqr_loop_has_the_guaranteed_margins_on_its_design_model():
         assert np.min(np.abs(1 + h)) >= 1 - 1e-9
         # the closed-loop poles are those of A_e − B_e K
         Ae = np.array([[0.0, 1.0], [0.0, -c.nominal_a_per_s]])
-        Be = np.array([[0.0], [-c.nominal_b]])
+        Be = np.array([[0.0], [-c.nominal_b_rad_per_s2_per_v]])
         assert np.allclose(m.poles, np.sort_complex(np.linalg.eigvals(Ae - Be @ np.array([c.gain]))), rtol=1e-9)
 
 

@@ -140,7 +140,7 @@ def test_every_controller_and_the_robust_estimator_step_level():
     for spec in ({"type": "pid"}, {"type": "lqr"}):  # no estimator, so none of its properties
         c = dcservo.controller(spec)
         assert type(c) is dcservo.Controller
-        for name in ("estimate", "estimator_method", "load_estimate", "robust_counters"):
+        for name in ("estimate", "estimator_method", "d_hat_rad_per_s2", "robust_counters"):
             assert not hasattr(c, name), (spec, name)
     with pytest.raises(dcservo.ConfigError, match="kp"):
         dcservo.controller(type="pid", kp="fast")

@@ -104,7 +104,7 @@ def test_reset_repeats_the_run():
 def test_motor_reaches_the_first_order_steady_state():
     p = dcservo.qube_servo_2("disk")
     assert p.first_order_a_per_s == pytest.approx(10.02, abs=0.01)
-    assert p.first_order_b == pytest.approx(238.6, abs=0.1)
+    assert p.first_order_b_rad_per_s2_per_v == pytest.approx(238.6, abs=0.1)
     motor = dcservo.DcMotor(p)
     for _ in range(3000):
         motor.step(1.0, 1e-3)
@@ -138,9 +138,9 @@ def test_sliding_mode_signals_follow_the_law():
     ref = dcservo.ReferenceSample(0.3, 1.0, 50.0)
     v = smc.update(m, ref, 0.0, 1e-3)
     e1, e2 = 0.3 - 0.1, 1.0 - 2.0
-    assert smc.e1 == pytest.approx(e1) and smc.e2 == pytest.approx(e2)
+    assert smc.e1_rad == pytest.approx(e1) and smc.e2_rad_per_s == pytest.approx(e2)
     assert smc.sigma == pytest.approx(e2 + 20.0 * e1)
-    d = 50.0 + smc.a_hat * 2.0
+    d = 50.0 + smc.a_hat_per_s * 2.0
     assert smc.rho == pytest.approx(max(1.5 * abs(d) + 10.0, 20.0))
     assert v == pytest.approx((20.0 * e2 + smc.rho * math.copysign(1.0, smc.sigma)) / smc.b_for_control)
     fixed = dcservo.SlidingModeController(type="smc-fixed", rho=200.0)
@@ -221,12 +221,12 @@ def test_pid_anti_windup_takes_the_limit_per_update():
     assert held.update(m, r, voltage_limit_v=5.0) < free.update(m, r)  # the held integral stayed at 0
     with pytest.raises(ValueError, match="voltage_limit_v"):
         held.update(m, r, voltage_limit_v=float("nan"))
-    # Every controller has step (update's alias), e1 and e2 (docs/python.md)
+    # Every controller has step (update's alias), e1_rad and e2_rad_per_s (docs/python.md)
     for make in (lambda: dcservo.controller(type="pid", ki=3.0), lambda: dcservo.controller(type="lqr")):
         a, b = make(), make()
         for _ in range(5):
             assert a.step(m, r, voltage_limit_v=5.0) == b.update(m, r, voltage_limit_v=5.0)
-        assert (a.e1, a.e2) == (a.signals()["e1_rad"], a.signals()["e2_rad_per_s"]) and a.e1 == 2.0
+        assert (a.e1_rad, a.e2_rad_per_s) == (a.signals()["e1_rad"], a.signals()["e2_rad_per_s"]) and a.e1_rad == 2.0
 
 
 def test_dc_motor_current_limit_holds_the_current_and_refuses_a_bad_limit():

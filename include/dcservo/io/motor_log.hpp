@@ -52,14 +52,14 @@ struct MotorLogColumn {
 /// sources (counts, angle) in the order of preference: the first present is
 /// the angle, and an angle_rad beside encoder_counts must agree with it.
 inline constexpr std::array kLogColumns{
-    MotorLogColumn{signal_name(&SampleRecord<double>::time_s), "s", LogColumnRole::time,
+    MotorLogColumn{signal_name(&SampleRecord<double>::t_s), "s", LogColumnRole::time,
         "sample instant t_k, increasing; steps may be uneven, a gap over 5× the median step is refused"},
     MotorLogColumn{signal_name(&SampleRecord<double>::voltage_v), "V", LogColumnRole::voltage,
         "the voltage applied over [t_k, t_{k+1})"},
     MotorLogColumn{"encoder_counts", "count", LogColumnRole::counts,
         "integer counts, `--counts-per-rev` per turn (default 2048)"},
     MotorLogColumn{"angle_rad", "rad", LogColumnRole::angle, "the measured angle"},
-    MotorLogColumn{signal_name(&SampleRecord<double>::measured_angle_rad), "rad", LogColumnRole::angle,
+    MotorLogColumn{signal_name(&SampleRecord<double>::theta_meas_rad), "rad", LogColumnRole::angle,
         "the measured angle of a `dcservo run` CSV"},
     MotorLogColumn{signal_name(&SampleRecord<double>::current_a), "A", LogColumnRole::current, "armature current"},
 };
