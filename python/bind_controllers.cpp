@@ -201,8 +201,9 @@ void bind_sliding_mode(py::module_& m) {
                              "d̂ [rad/s²] of the robust estimator (0 for the paper's)")
       .def_property_readonly("robust_counters",
                              [](const SlidingModeController<double>& s) -> py::object {
-                               if (s.parameters().estimator.method != EstimatorMethod::robust) return py::none();
-                               return to_python(io::robust_counters_json(s.estimator().robust().counters()));
+                               const auto* robust = s.estimator().robust();
+                               if (robust == nullptr) return py::none();
+                               return to_python(io::robust_counters_json(robust->counters()));
                              },
                              "What the robust estimator did with its samples, under summary.json's keys (None: paper)")
       .def_property_readonly("covariance", [](const SlidingModeController<double>& s) { return s.estimator().covariance(); });

@@ -170,8 +170,8 @@ void controllers_and_estimators() {
   });
   EXPECT_EQ(n, 0);
   EXPECT_TRUE(std::isfinite(sink));
-  EXPECT_GT(robust.robust().counters().updates, 0u);  // the robust estimator did run
-  EXPECT_GT(smc_robust.estimator().robust().counters().updates, 0u);
+  EXPECT_GT(robust.robust()->counters().updates, 0u);  // the robust estimator did run
+  EXPECT_GT(smc_robust.estimator().robust()->counters().updates, 0u);
 }
 TEST(Allocation, ControllersAndEstimatorsDouble) { DCSERVO_REQUIRE_HOOKS(); controllers_and_estimators<double>(); }
 TEST(Allocation, ControllersAndEstimatorsFloat) { DCSERVO_REQUIRE_HOOKS(); controllers_and_estimators<float>(); }

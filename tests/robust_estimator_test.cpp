@@ -67,7 +67,7 @@ TEST(RobustEstimator, ProjectsBHatToTheEstimatorsBounds) {
     p.method = EstimatorMethod::robust;
     p.b_bounds.b_max = b_max;
     Estimator<double> est(p);
-    EXPECT_EQ(est.robust().b_bounds().b_max, b_max);
+    EXPECT_EQ(est.robust()->b_bounds().b_max, b_max);
     MotorParameters<double> m;
     DcMotor<double> motor(m, 10);
     EncoderSensor<double> encoder;

@@ -55,7 +55,7 @@ TEST(RobustKeys, DefaultsAndValues) {
   EXPECT_EQ(r.robust.initial_estimate[2], 3.0);
   EXPECT_EQ(r.b_bounds.b_min, 2.0);
   // the robust estimator projects to the same bounds (one pair, no copy)
-  EXPECT_EQ(Estimator<double>(r).robust().b_bounds().b_min, 2.0);
+  EXPECT_EQ(Estimator<double>(r).robust()->b_bounds().b_min, 2.0);
   EXPECT_FALSE(r.load_in_self_tuning);
   // the paper method keeps its defaults
   EXPECT_EQ(load(smc("")).controllers[0].smc()->estimator.method, EstimatorMethod::paper);
@@ -123,7 +123,7 @@ void keys_reach_the_core() {
                            "load_highpass_rad_per_s = 3.0\nglitch_threshold_rad = 0.07\noutlier_threshold = 5.0\n"));
   const auto controller = io::make_controller<Scalar>(sc.controllers[0]);
   ASSERT_NE(controller.sliding_mode(), nullptr);
-  const auto& q = controller.sliding_mode()->estimator().robust().parameters();
+  const auto& q = controller.sliding_mode()->estimator().robust()->parameters();
   EXPECT_EQ(q.change_threshold, Scalar(7.5));
   EXPECT_EQ(q.change_memory_s, Scalar(0.08));
   EXPECT_EQ(q.change_holdoff_s, Scalar(0.45));
@@ -139,7 +139,7 @@ void keys_reach_the_core() {
   EXPECT_EQ(q.outlier_threshold, Scalar(5.0));
   // and a file that sets none of them gives the core's defaults
   const auto d = io::make_controller<Scalar>(load(smc("method = \"robust\"\n")).controllers[0]);
-  const auto& r = d.sliding_mode()->estimator().robust().parameters();
+  const auto& r = d.sliding_mode()->estimator().robust()->parameters();
   const RobustEstimatorParameters<Scalar> core;
   EXPECT_EQ(r.change_threshold, core.change_threshold);
   EXPECT_EQ(r.change_memory_s, core.change_memory_s);

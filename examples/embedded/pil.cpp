@@ -242,7 +242,7 @@ int main() {
     dcservo::SlidingModeParameters<float> p;  // c = 20, r = 0.5, α = 20, ρ_min = 20 (docs/model.md defaults)
     p.mode = dcservo::SwitchingGainMode::adaptive;
     p.estimator.method = dcservo::EstimatorMethod::robust;
-    return run("smc-adaptive-robust", dcservo::SlidingModeController<float>(p));
+    return run("smc-adaptive-robust", dcservo::SlidingModeController<float, dcservo::RobustMethodEstimator<float>>(p));
   }
   return run("pid", dcservo::PidController<float>());  // k_p = 5.5, k_i = 10, k_d = 0.25 (Table 3)
 }

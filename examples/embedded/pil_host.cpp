@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
     dcservo::SlidingModeParameters<float> p;
     p.mode = dcservo::SwitchingGainMode::adaptive;
     p.estimator.method = dcservo::EstimatorMethod::robust;
-    run("smc-adaptive-robust", dcservo::SlidingModeController<float>(p));
+    run("smc-adaptive-robust", dcservo::SlidingModeController<float, dcservo::RobustMethodEstimator<float>>(p));
   } else {
     run("pid", dcservo::PidController<float>());
   }

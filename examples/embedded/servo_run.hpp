@@ -9,7 +9,8 @@
 // Figures (docs/model.md §9), accumulated in Scalar without dcservo/metrics.hpp:
 //   rms_error_deg, max_abs_error_deg, energy_paper_j (Eq. 40, nominal R, k_m),
 //   energy_electrical_j (∫ v i dt from the plant), final Â, B̂.
-// Includes only allocation-free headers without <variant> or Eigen.
+// Includes only allocation-free headers without Eigen (<variant> comes with
+// estimator.hpp's run-time one-of, which this loop does not instantiate).
 #pragma once
 
 #include <cmath>
@@ -38,7 +39,7 @@ RunFigures<Scalar> run_case_1_1(dcservo::Integrator integrator, int samples = 10
   const Reference<Scalar> reference = paper_ramp<Scalar>();
   SlidingModeParameters<Scalar> p;  // docs/model.md defaults: c = 20, r = 0.5, α = 20, ρ_min = 20
   p.mode = SwitchingGainMode::adaptive;
-  SlidingModeController<Scalar> controller(p);
+  PaperSlidingModeController<Scalar> controller(p);  // the paper RLS fixed: no robust code in the image
   const Scalar km = Scalar(QubeServo2::backemf_constant_v_s_per_rad), r = Scalar(QubeServo2::resistance_ohm);
   const Scalar deg = Scalar(57.29577951308232);
   Scalar previous_v = 0, sum_sq = 0, max_abs = 0, energy_paper = 0;

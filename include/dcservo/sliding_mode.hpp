@@ -15,6 +15,12 @@
 // step 2), then the law uses the new θ̂(k).
 // Inputs: ControlInput (control_input.hpp). Output: v_cmd [V] (the caller
 // clamps it; see voltage_limiter.hpp). Preconditions: c > 0, rho ≥ 0.
+// The estimator is a template parameter (estimator.hpp): Estimator<Scalar>,
+// the default, is the method read from `method` at run time (dispatched once
+// per sample); PaperEstimator<Scalar> or RobustMethodEstimator<Scalar> fix it
+// at compile time (PaperSlidingModeController: no robust code in the build;
+// then parameters.estimator.method must name that method). Same arithmetic,
+// bit for bit, either way.
 #pragma once
 
 #include <array>
@@ -60,9 +66,11 @@ template <typename Scalar>
   return x > Scalar(0) ? Scalar(1) : (x < Scalar(0) ? Scalar(-1) : Scalar(0));
 }
 
-template <typename Scalar>
+template <typename Scalar, typename EstimatorType = Estimator<Scalar>>
 class SlidingModeController {
  public:
+  using EstimatorT = EstimatorType;
+
   SlidingModeController() = default;
   explicit SlidingModeController(const SlidingModeParameters<Scalar>& p) noexcept
       : parameters_(p), estimator_(p.estimator) {
@@ -76,10 +84,24 @@ class SlidingModeController {
   }
 
   [[nodiscard]] DCSERVO_ALWAYS_INLINE Scalar update(const ControlInput<Scalar>& in) noexcept {
-    estimator_.update(in.measurement, in.previous_voltage_v, in.sample_time_s);
+    if constexpr (is_estimator_one_of_v<EstimatorType>)
+      return estimator_.visit([&](auto& e) DCSERVO_ALWAYS_INLINE_LAMBDA { return step(e, in); });
+    else
+      return step(estimator_, in);
+  }
+
+  [[nodiscard]] const ControllerSignals<Scalar>& signals() const noexcept { return signals_; }
+  [[nodiscard]] const EstimatorType& estimator() const noexcept { return estimator_; }
+  [[nodiscard]] const SlidingModeParameters<Scalar>& parameters() const noexcept { return parameters_; }
+
+ private:
+  /// One sample with the method E (the held one, for the one-of).
+  template <typename E>
+  [[nodiscard]] DCSERVO_ALWAYS_INLINE Scalar step(E& estimator, const ControlInput<Scalar>& in) noexcept {
+    estimator.update(in.measurement, in.previous_voltage_v, in.sample_time_s);
     const auto& p = parameters_;
-    const auto theta_hat = estimator_.estimate();
-    const Scalar b_hat = estimator_.b_for_control();
+    const auto theta_hat = estimator.estimate();
+    const Scalar b_hat = estimator.b_for_control();
     const Scalar e1 = in.reference.angle_rad - in.measurement.angle_rad;
     const Scalar e2 = in.reference.velocity_rad_per_s - in.measurement.velocity_rad_per_s;
     const Scalar sigma = e2 + p.c * e1;
@@ -89,7 +111,7 @@ class SlidingModeController {
             : self_tuned_rho(p.self_tuning,
                              disturbance_estimate(in.reference.acceleration_rad_per_s2,
                                                   theta_hat.a_per_s, in.measurement.velocity_rad_per_s) +
-                                 estimator_.self_tuning_load()) +
+                                 estimator.self_tuning_load()) +
                   (p.mode == SwitchingGainMode::adaptive && p.self_tuning.reaching == ReachingMode::aware
                        ? reaching_.update(in.reference.segment, sigma, in.sample_time_s, p.self_tuning.reaching_time_s)
                        : Scalar(0));
@@ -99,21 +121,20 @@ class SlidingModeController {
     signals_.switching_gain = rho;
     signals_.estimate_a_per_s = theta_hat.a_per_s;
     signals_.estimate_b = theta_hat.b;
-    signals_.load_estimate_rad_per_s2 = p.estimator.method == EstimatorMethod::robust
-                                            ? estimator_.load_estimate()
-                                            : ControllerSignals<Scalar>::kUndefined;
-    return (p.c * e2 + estimator_.load_feedforward() + rho * sign_of(sigma)) / b_hat;
+    signals_.load_estimate_rad_per_s2 =
+        E::kEstimatesLoad ? estimator.load_estimate() : ControllerSignals<Scalar>::kUndefined;
+    return (p.c * e2 + estimator.load_feedforward() + rho * sign_of(sigma)) / b_hat;
   }
 
-  [[nodiscard]] const ControllerSignals<Scalar>& signals() const noexcept { return signals_; }
-  [[nodiscard]] const Estimator<Scalar>& estimator() const noexcept { return estimator_; }
-  [[nodiscard]] const SlidingModeParameters<Scalar>& parameters() const noexcept { return parameters_; }
-
- private:
   SlidingModeParameters<Scalar> parameters_{};
-  Estimator<Scalar> estimator_{};
+  EstimatorType estimator_{};
   ReachingTerm<Scalar> reaching_{};
   ControllerSignals<Scalar> signals_{};
 };
+
+/// The sliding mode controller with the paper's RLS fixed at compile time:
+/// the robust estimator is neither a member nor instantiated.
+template <typename Scalar>
+using PaperSlidingModeController = SlidingModeController<Scalar, PaperEstimator<Scalar>>;
 
 }  // namespace dcservo

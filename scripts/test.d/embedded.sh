@@ -2,7 +2,8 @@
 # CI stage: the Cortex-M4F firmware (examples/embedded). Builds it with
 # cmake/arm-none-eabi.cmake, checks with arm-none-eabi-nm that the image holds
 # no allocator (malloc, _malloc_r, free, _free_r, calloc, realloc, operator
-# new/delete), prints text/data/bss, runs it under qemu-system-arm
+# new/delete) and no robust-estimator code (the paper controller names
+# PaperEstimator, estimator.hpp), prints text/data/bss, runs it under qemu-system-arm
 # (mps2-an386, semihosting, 120 s timeout), builds the same loop for the host
 # in float and compares every figure: |fw − host| ≤ 1e-5·|host| (the two are
 # expected to be bit-identical: same IEEE float arithmetic, no FMA
@@ -32,6 +33,11 @@ no_allocator() {
   found=$(arm-none-eabi-nm -C "$arm/servo_firmware.elf" |
     grep -E " (malloc|_malloc_r|free|_free_r|calloc|_calloc_r|realloc|_realloc_r|operator new|operator delete)\b" || true)
   [[ -z "$found" ]] || { echo "allocator symbols in the image:"; echo "$found"; return 1; }
+}
+no_robust_code() {  # the paper-only controller instantiates no robust estimator (issue #23)
+  local found
+  found=$(arm-none-eabi-nm -C "$arm/servo_firmware.elf" | grep -E "Robust|dcservo::robust::" || true)
+  [[ -z "$found" ]] || { echo "robust estimator symbols in the paper firmware:"; echo "$found"; return 1; }
 }
 run_qemu() {
   timeout 120 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
@@ -67,9 +73,10 @@ compare() {
 echo "-- firmware (arm-none-eabi, Cortex-M4F, float)"
 if check "firmware builds" build_firmware; then
   check "no allocator in the image (arm-none-eabi-nm)" no_allocator
+  check "no robust estimator code in the image (arm-none-eabi-nm)" no_robust_code
   check "runs under qemu-system-arm mps2-an386" run_qemu
 else
-  failed=$((failed + 2))
+  failed=$((failed + 3))
 fi
 echo "-- host float build of the same loop"
 if check "host build runs" run_host && [[ -s build/embedded-qemu.txt ]]; then

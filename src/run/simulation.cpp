@@ -118,8 +118,7 @@ ControllerResult run_controller(const Scenario& sc, std::size_t index, const Sam
     result.current_limit_fraction = double(loop.current_limited_samples()) / double(loop.sample_index());
   if (settings.compliance.has_play()) result.backlash = BacklashFigures{loop.motor().impacts(), loop.motor().impact_loss_j()};
   if (const auto* smc = std::get_if<SlidingModeController<Scalar>>(&loop.controller().variant()))
-    if (spec.smc()->estimator.method == EstimatorMethod::robust)
-      result.robust_estimator_counters = smc->estimator().robust().counters();
+    if (const auto* robust = smc->estimator().robust()) result.robust_estimator_counters = robust->counters();
   return result;
 }
 
