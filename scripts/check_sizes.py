@@ -16,8 +16,6 @@ LIMITS = {"class": 300, "struct": 300, "function": 120}
 KNOWN: set[tuple[str, str]] = {
     # the hybrid plant's modes, events and energies belong in hybrid_zoh.hpp's mode objects, not in DcMotor
     ("include/dcservo/dc_motor.hpp", "DcMotor"),
-    # the claims table's verdict column grew by two lines; split the table writers per table
-    ("src/paper/paper_report.cpp", "render_paper_tables"),
 }
 
 

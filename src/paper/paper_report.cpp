@@ -348,77 +348,64 @@ std::string difference(double ours, double paper) {
   return std::isfinite(ours) && std::isfinite(paper) ? (ours >= paper ? "+" : "") + sig(ours - paper) : "—";
 }
 
-}  // namespace
+/// The provenance table: one row per item of summary.json's "provenance".
+void add_provenance(std::vector<Block>& page, const PaperReport& r) {
+  page.push_back(heading(2, "Provenance", "provenance"));
+  const auto& p = r.summary.value("provenance", nlohmann::json::object());
+  TextTable t;
+  t.header = {"item", "value"};
+  for (auto it = p.begin(); it != p.end(); ++it)
+    t.rows.push_back({it.key(), it->is_string() ? it->get<std::string>() : it->is_number() ? sig(it->get<double>())
+                                                                                        : it->dump()});
+  page.push_back(table_block(t, "provenance"));
+}
 
-void render_paper_tables(PaperReport& r) {
-  std::vector<Block> page;
-  const std::string mark = shortened_mark(r);
-  page.push_back(heading(1, "dcservo paper reproduction" + mark));
-  page.push_back(paragraph("Simulated QUBE-Servo 2 (docs/model.md defaults, Ts = 1 ms), four controllers, the four cases "
-                           "of Table 5. The paper's numbers come from hardware; these come from simulation."));
-  if (r.shortened())
-    page.push_back(paragraph("Shortened run: every case ran " + plain(r.duration_s) + " s instead of the scenario's " +
-                                 plain(r.scenario_duration_s) + " s (--duration); the figures are not the paper's.",
-                             "shortened", "shortened"));
-  if (!r.plot_error.empty()) page.push_back(paragraph("Plotting failed: " + r.plot_error, "plot-error"));
-
-  // Provenance.
-  {
-    page.push_back(heading(2, "Provenance", "provenance"));
-    const auto& p = r.summary.value("provenance", nlohmann::json::object());
-    TextTable t;
-    t.header = {"item", "value"};
-    for (auto it = p.begin(); it != p.end(); ++it)
-      t.rows.push_back({it.key(), it->is_string() ? it->get<std::string>() : it->is_number() ? sig(it->get<double>())
-                                                                                          : it->dump()});
-    page.push_back(table_block(t, "provenance"));
+/// The numbers the paper states (energy saving, the RMS bounds) beside ours, per profile.
+void add_stated_numbers(std::vector<Block>& page, const PaperReport& r, const std::string& mark) {
+  page.push_back(heading(2, "The paper's stated numbers beside ours" + mark, "stated"));
+  TextTable t;
+  t.header = {"quantity", "paper"};
+  for (const std::string& p : kProfiles) {
+    t.header.push_back("ours (" + p + ")");
+    t.header.push_back("difference (" + p + ")");
   }
-
-  // The paper's stated numbers beside ours.
-  {
-    page.push_back(heading(2, "The paper's stated numbers beside ours" + mark, "stated"));
-    TextTable t;
-    t.header = {"quantity", "paper"};
+  auto row = [&](const std::string& label, const std::string& claim_id, const std::string& unit,
+                 auto value_of) {
+    std::vector<std::string> cells{label, ""};
+    double paper = std::nan("");
     for (const std::string& p : kProfiles) {
-      t.header.push_back("ours (" + p + ")");
-      t.header.push_back("difference (" + p + ")");
+      double ours = std::nan("");
+      for (const auto& c : r.claims)
+        if (c.id == claim_id && c.profile == p) std::tie(paper, ours) = value_of(c);
+      cells.push_back(std::isfinite(ours) ? sig(ours) + " " + unit : "—");
+      cells.push_back(difference(ours, paper));
     }
-    auto row = [&](const std::string& label, const std::string& claim_id, const std::string& unit,
-                   auto value_of) {
-      std::vector<std::string> cells{label, ""};
-      double paper = std::nan("");
-      for (const std::string& p : kProfiles) {
-        double ours = std::nan("");
-        for (const auto& c : r.claims)
-          if (c.id == claim_id && c.profile == p) std::tie(paper, ours) = value_of(c);
-        cells.push_back(std::isfinite(ours) ? sig(ours) + " " + unit : "—");
-        cells.push_back(difference(ours, paper));
-      }
-      cells[1] = std::isfinite(paper) ? plain(paper) + " " + unit : "—";
-      t.rows.push_back(cells);
-    };
-    row("average energy saving, adaptive over fixed ρ", "adaptive_saves_energy", "%",
-        [](const Claim& c) { return std::pair{c.paper_value, c.our_value}; });
-    // The two accuracy bounds, each against our worst case of its kind.
-    for (const auto& [label, ramp, bound] : {std::tuple{"adaptive-ρ RMS error, ramp cases (worst) ≤", true, kRampBoundDeg},
-                                             std::tuple{"adaptive-ρ RMS error, sine cases (worst) ≤", false, kSineBoundDeg}}) {
-      std::vector<std::string> cells{std::string(label) + " " + fixed(bound, 0) + "°", fixed(bound, 0) + " °"};
-      for (const std::string& p : kProfiles) {
-        double worst = std::nan("");
-        for (const auto& id : cases_where(r, p, ramp ? is_ramp : is_sine))
-          if (const Figures* f = find(r, p, id, kSmcAdaptive))
-            worst = std::isnan(worst) ? f->rms_error_deg : std::max(worst, f->rms_error_deg);
-        cells.push_back(std::isfinite(worst) ? sig(worst) + " °" : "—");
-        cells.push_back(difference(worst, bound));
-      }
-      t.rows.push_back(cells);
+    cells[1] = std::isfinite(paper) ? plain(paper) + " " + unit : "—";
+    t.rows.push_back(cells);
+  };
+  row("average energy saving, adaptive over fixed ρ", "adaptive_saves_energy", "%",
+      [](const Claim& c) { return std::pair{c.paper_value, c.our_value}; });
+  // The two accuracy bounds, each against our worst case of its kind.
+  for (const auto& [label, ramp, bound] : {std::tuple{"adaptive-ρ RMS error, ramp cases (worst) ≤", true, kRampBoundDeg},
+                                           std::tuple{"adaptive-ρ RMS error, sine cases (worst) ≤", false, kSineBoundDeg}}) {
+    std::vector<std::string> cells{std::string(label) + " " + fixed(bound, 0) + "°", fixed(bound, 0) + " °"};
+    for (const std::string& p : kProfiles) {
+      double worst = std::nan("");
+      for (const auto& id : cases_where(r, p, ramp ? is_ramp : is_sine))
+        if (const Figures* f = find(r, p, id, kSmcAdaptive))
+          worst = std::isnan(worst) ? f->rms_error_deg : std::max(worst, f->rms_error_deg);
+      cells.push_back(std::isfinite(worst) ? sig(worst) + " °" : "—");
+      cells.push_back(difference(worst, bound));
     }
-    page.push_back(paragraph("The paper's Tables 7–8 cells are not in the text we have; these are the numbers it states. "
-                             "difference = ours − paper."));
-    page.push_back(table_block(t, "stated"));
+    t.rows.push_back(cells);
   }
+  page.push_back(paragraph("The paper's Tables 7–8 cells are not in the text we have; these are the numbers it states. "
+                           "difference = ours − paper."));
+  page.push_back(table_block(t, "stated"));
+}
 
-  {
+/// The claims table: each claim's verdict, numbers and estimator health.
+void add_claims(std::vector<Block>& page, const PaperReport& r, const std::string& mark) {
   page.push_back(heading(2, "The paper's claims (docs/model.md §9)" + mark, "claims"));
   page.push_back(paragraph("\"…, but\": the numbers agree with the claim while the method it is about does not work "
                            "as the paper describes: a final estimate of Â or B̂ more than " +
@@ -440,8 +427,10 @@ void render_paper_tables(PaperReport& r) {
     t.row_class.push_back(c.verdict == Verdict::holds ? "holds" : c.verdict == Verdict::holds_but ? "holds-but" : "fails");
   }
   page.push_back(table_block(t, "claims"));
-  }
+}
 
+/// Tables 7 and 8 and the further figures, one set per sensor profile.
+void add_figure_tables(std::vector<Block>& page, const PaperReport& r, const std::string& mark) {
   page.push_back(heading(2, "Tables 7 and 8" + mark, "tables"));
   for (const std::string& profile : kProfiles) {
     page.push_back(heading(2, "Sensor profile `" + profile + "`"));
@@ -469,6 +458,26 @@ void render_paper_tables(PaperReport& r) {
           [](const Figures& f) { return f.has_estimates ? f.final_b_error_pct : std::nan(""); });
   }
 
+}
+
+}  // namespace
+
+void render_paper_tables(PaperReport& r) {
+  std::vector<Block> page;
+  const std::string mark = shortened_mark(r);
+  page.push_back(heading(1, "dcservo paper reproduction" + mark));
+  page.push_back(paragraph("Simulated QUBE-Servo 2 (docs/model.md defaults, Ts = 1 ms), four controllers, the four cases "
+                           "of Table 5. The paper's numbers come from hardware; these come from simulation."));
+  if (r.shortened())
+    page.push_back(paragraph("Shortened run: every case ran " + plain(r.duration_s) + " s instead of the scenario's " +
+                                 plain(r.scenario_duration_s) + " s (--duration); the figures are not the paper's.",
+                             "shortened", "shortened"));
+  if (!r.plot_error.empty()) page.push_back(paragraph("Plotting failed: " + r.plot_error, "plot-error"));
+
+  add_provenance(page, r);
+  add_stated_numbers(page, r, mark);
+  add_claims(page, r, mark);
+  add_figure_tables(page, r, mark);
   r.tables_markdown = to_markdown(page);
   r.tables_html = to_html(page);
 }
