@@ -18,7 +18,6 @@
 #include <stdexcept>
 
 #include "dcservo/dc_motor.hpp"
-#include "dcservo/encoder_sensor.hpp"
 #include "dcservo/hardware_interface.hpp"
 #include "rt/refusal.hpp"
 #include "dcservo/scenario/scenario.hpp"
@@ -34,7 +33,6 @@ namespace dcservo::rt {
 namespace {
 
 constexpr double kMaxIdleTimeoutS = 86400.0;
-/// The scenario's encoder with its counts per output turn (a motor-side encoder: N × counts_per_rev).
 
 struct PendingReply {
   std::int64_t due_ns = 0;
@@ -45,9 +43,8 @@ class Server {
  public:
   Server(const VirtualMotorOptions& o, const io::Scenario& sc, const Endpoint& listen, const AuthKey* key)
       : o_(o), sc_(sc), ts_ns_(std::int64_t(std::llround(sc.sample_time_s * 1e9))), rng_(o.seed),
-        motor_(sc.motor, sc.substeps, Integrator::exact_zoh, EnergyTerms::electrical), encoder_(output_encoder(sc)),
+        plant_(sc, sc.sample_time_s),
         gate_(session_gone_after_ns(ts_ns_)) {
-    configure_plant(motor_, sc.loop_settings());
     if (key != nullptr) {
       has_key_ = true;
       key_ = *key;
@@ -64,7 +61,6 @@ class Server {
       throw refusal("--listen '" + listen.text + "': " + std::strerror(e) +
                             (e == EADDRINUSE ? " (another process uses this port)" : ""));
     }
-    motor_.prepare(sc.sample_time_s);
   }
   ~Server() { ::close(fd_); }
 
@@ -204,7 +200,7 @@ class Server {
       case MessageType::bye:
         if (!session_) return false;
         voltage_ = 0.0;
-        report("bye after " + std::to_string(ticks_) + " periods");
+        report("bye after " + std::to_string(plant_.steps()) + " periods");
         return true;
       case MessageType::hello_reply:
       case MessageType::sample:
@@ -216,11 +212,7 @@ class Server {
 
   void start() {
     session_ = true;
-    motor_.set_parameters(sc_.motor);
-    motor_.reset();
-    encoder_.reset();
-    next_change_ = 0;
-    ticks_ = 0;
+    plant_.start();
     voltage_ = 0.0;
     have_voltage_ = false;
     have_first_request_ = false;
@@ -239,26 +231,20 @@ class Server {
       have_first_request_ = true;
     }
     const std::uint64_t period = std::uint32_t(sequence - first_request_);
-    if (period > ticks_ && period - ticks_ < kLockstepMaxJump) {
-      while (ticks_ < period) tick();
+    if (period > plant_.steps() && period - plant_.steps() < kLockstepMaxJump) {
+      while (plant_.steps() < period) tick();
     }
   }
 
-  /// One period of the plant with the held voltage, then the encoder latches.
+  /// One period of the plant with the held voltage (through the scenario's driver), then the encoder latches.
   void tick() {
-    // The scenario's driver (docs/model.md §4) between the held voltage and the motor.
-    motor_.step(sc_.has_driver ? driver_terminal_voltage(voltage_, sc_.driver) : voltage_, sc_.sample_time_s);
-    ++ticks_;
-    const double t = double(ticks_) * sc_.sample_time_s;
-    while (next_change_ < sc_.schedule.size() && sc_.schedule[next_change_].at_s <= t + 1e-9 * sc_.sample_time_s)
-      motor_.set_parameters(sc_.schedule[next_change_++].parameters);
+    plant_.step(voltage_);
     next_tick_ += ts_ns_;
     latch();
   }
   void latch() {
-    const double angle = encoder_.sample(motor_.sensed_state(sc_.sensor.mount == io::SensorMount::motor), sc_.sample_time_s).angle_rad;
-    counts_ = std::int64_t(std::llround(angle / encoder_.count_size_rad()));
-    latched_ns_ = start_ns_ + std::int64_t(ticks_) * ts_ns_;
+    counts_ = plant_.latch_counts();
+    latched_ns_ = start_ns_ + std::int64_t(plant_.steps()) * ts_ns_;
   }
 
   void queue(const Message& r) {
@@ -306,8 +292,7 @@ class Server {
   std::int64_t ts_ns_;
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
-  DcMotor<double> motor_;
-  EncoderSensor<double> encoder_;
+  VirtualPlant plant_;  // the scenario's motor, schedule, driver and encoder, one period per step
   int fd_ = -1;
   bool has_key_ = false;
   AuthKey key_{};
@@ -315,8 +300,6 @@ class Server {
   sockaddr_in peer_{};
   bool session_ = false;
   std::int64_t start_ns_ = 0, next_tick_ = 0, latched_ns_ = 0, counts_ = 0;
-  std::uint64_t ticks_ = 0;
-  std::size_t next_change_ = 0;
   double voltage_ = 0.0;
   bool have_voltage_ = false;
   bool have_first_request_ = false;
