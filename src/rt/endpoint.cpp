@@ -2,11 +2,14 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <stdexcept>
 
 #include <charconv>
 
@@ -89,6 +92,23 @@ int open_serial_device(const Endpoint& e) {
   if (::fstat(fd, &opened) != 0 || !S_ISCHR(opened.st_mode)) {
     ::close(fd);
     refuse_device(e, opened);
+  }
+  return fd;
+}
+
+int open_udp_socket(const Endpoint& e, UdpRole role, const std::string& what) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(e.port);
+  inet_pton(AF_INET, e.host.c_str(), &a.sin_addr);
+  const auto* address = reinterpret_cast<const sockaddr*>(&a);
+  if ((role == UdpRole::bind ? ::bind(fd, address, sizeof a) : ::connect(fd, address, sizeof a)) != 0) {
+    const int error = errno;
+    ::close(fd);
+    throw refusal(what + " '" + e.text + "': " + std::strerror(error) +
+                  (error == EADDRINUSE ? " (another process uses this port)" : ""));
   }
   return fd;
 }

@@ -4,7 +4,9 @@
 // Parsing throws ConfigError naming the endpoint and what is wrong.
 // open_serial_device opens a serial endpoint's device only when it is a
 // character device (a tty, USB CDC or a pty): anything else is refused
-// before it is opened for writing.
+// before it is opened for writing. open_udp_socket gives a udp endpoint's
+// datagram socket, connected to it (the host's side) or bound to it (the
+// virtual motor's).
 #pragma once
 
 #include <cstdint>
@@ -33,5 +35,14 @@ struct Endpoint {
 /// socket is never opened for writing, and again with fstat on the open file
 /// against a swap in between) or cannot be opened.
 [[nodiscard]] int open_serial_device(const Endpoint& endpoint);
+
+/// How a udp endpoint's socket is used: sending to it, or listening on it.
+enum class UdpRole { connect, bind };
+
+/// A SOCK_DGRAM | SOCK_CLOEXEC socket connected or bound to the udp endpoint.
+/// ConfigError (exit 2) naming `what` (e.g. "--listen") and the endpoint when
+/// the address cannot be used (e.g. a port in use); runtime_error when no
+/// socket can be made at all.
+[[nodiscard]] int open_udp_socket(const Endpoint& endpoint, UdpRole role, const std::string& what);
 
 }  // namespace dcservo::rt

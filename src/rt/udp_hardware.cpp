@@ -11,6 +11,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "rt/endpoint.hpp"
 #include "rt/refusal.hpp"
 #include "rt/clock.hpp"
 
@@ -21,17 +22,7 @@ UdpHardware::UdpHardware(const Endpoint& endpoint, const AuthKey* key) : text_(e
     has_key_ = true;
     key_ = *key;
   }
-  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(endpoint.port);
-  inet_pton(AF_INET, endpoint.host.c_str(), &a.sin_addr);
-  if (::connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-    const int e = errno;
-    ::close(fd_);
-    throw refusal("--hardware '" + text_ + "': " + std::strerror(e));
-  }
+  fd_ = open_udp_socket(endpoint, UdpRole::connect, "--hardware");
 }
 
 UdpHardware::~UdpHardware() {

@@ -49,18 +49,7 @@ class Server {
       has_key_ = true;
       key_ = *key;
     }
-    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(listen.port);
-    inet_pton(AF_INET, listen.host.c_str(), &a.sin_addr);
-    if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-      const int e = errno;
-      ::close(fd_);
-      throw refusal("--listen '" + listen.text + "': " + std::strerror(e) +
-                            (e == EADDRINUSE ? " (another process uses this port)" : ""));
-    }
+    fd_ = open_udp_socket(listen, UdpRole::bind, "--listen");
   }
   ~Server() { ::close(fd_); }
 
