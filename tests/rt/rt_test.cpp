@@ -92,6 +92,20 @@ struct Child {
   }
 };
 
+/// The RMS tracking error [deg] of a simulated run's trace from the measured angle (as the runner).
+template <class Trace>
+double measured_rms_deg(const Trace& trace) {
+  const auto& ref = trace.column("theta_ref_rad");
+  const auto& meas = trace.column("theta_meas_rad");
+  double sum_sq = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) sum_sq += (ref[k] - meas[k]) * (ref[k] - meas[k]);
+  return std::sqrt(sum_sq / double(ref.size())) * 180.0 / M_PI;
+}
+/// The same for the scenario file's simulation (its first controller).
+double simulated_rms_deg(const fs::path& sc) {
+  return measured_rms_deg(io::run_controller<double>(io::load_scenario_file(sc.string()), 0, true).trace);
+}
+
 class RtTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -227,12 +241,7 @@ TEST_F(RtTest, LockstepMatchesTheSimulationAndItsLogIdentifiesThePlant) {
   check_log(1500, 0.001);
   const io::Scenario loaded = io::load_scenario_file(sc.string());
   // The runner's figures use the measured angle: so does this one.
-  const auto sim = io::run_controller<double>(loaded, 0, true);
-  const auto& ref = sim.trace.column("theta_ref_rad");
-  const auto& meas = sim.trace.column("theta_meas_rad");
-  double sum_sq = 0;
-  for (std::size_t k = 0; k < ref.size(); ++k) sum_sq += (ref[k] - meas[k]) * (ref[k] - meas[k]);
-  const double simulated = std::sqrt(sum_sq / double(ref.size())) * 180.0 / M_PI;
+  const double simulated = simulated_rms_deg(sc);
   // A request answered after its deadline (the motor process descheduled) is
   // lost: that period's controller has no new reading, so the bound widens.
   const double bound = s["link"]["lost"] == 0 ? 0.001 : 0.1;
@@ -278,11 +287,8 @@ TEST_F(RtTest, LockstepOverTheSerialLineMatchesTheSimulation) {
   EXPECT_TRUE(s["timing"]["lockstep"].get<bool>());
   const io::Scenario loaded = io::load_scenario_file(sc.string());
   const auto sim = io::run_controller<double>(loaded, 0, true);
-  const auto& ref = sim.trace.column("theta_ref_rad");
   const auto& meas = sim.trace.column("theta_meas_rad");
-  double sum_sq = 0;
-  for (std::size_t k = 0; k < ref.size(); ++k) sum_sq += (ref[k] - meas[k]) * (ref[k] - meas[k]);
-  const double simulated = std::sqrt(sum_sq / double(ref.size())) * 180.0 / M_PI;
+  const double simulated = measured_rms_deg(sim.trace);
   EXPECT_NEAR(s["figures"]["rms_error_deg"].get<double>(), simulated, 1e-3 * simulated);
   // Sample by sample: the counts the board answered are the simulation's encoder
   // to within one count (the millivolt rounding moves θ across a count edge now
@@ -565,17 +571,6 @@ bool wait_for_text(const fs::path& file, const std::string& text) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return false;
-}
-
-/// The RMS tracking error [deg] of the scenario's simulation from the measured angle (as the runner).
-double simulated_rms_deg(const fs::path& sc) {
-  const io::Scenario loaded = io::load_scenario_file(sc.string());
-  const auto sim = io::run_controller<double>(loaded, 0, true);
-  const auto& ref = sim.trace.column("theta_ref_rad");
-  const auto& meas = sim.trace.column("theta_meas_rad");
-  double sum_sq = 0;
-  for (std::size_t k = 0; k < ref.size(); ++k) sum_sq += (ref[k] - meas[k]) * (ref[k] - meas[k]);
-  return std::sqrt(sum_sq / double(ref.size())) * 180.0 / M_PI;
 }
 
 // Another process on 127.0.0.1 sends +5 V with far-ahead sequences, byes,
