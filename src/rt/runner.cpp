@@ -286,10 +286,10 @@ void announce(const io::Scenario& sc, const BoardInfo& board, const HardwareLoop
   std::cerr << "rt: controller '" << io::safe_text(spec.name) << "' (" << io::to_string(spec.type()) << ")";
   if (sc.controllers.size() > 1)
     std::cerr << ", the first of the scenario's " << sc.controllers.size() << " (the others do not run)";
-  std::cerr << "; the board's encoder, " << board.counts_per_rev << " counts/rev";
-  if (sc.sensor.model != io::SensorModel::encoder || sc.sensor.encoder.counts_per_rev != board.counts_per_rev)
+  std::cerr << "; the board's encoder, " << board.counts_per_rev << " counts per output rev";
+  if (sc.sensor.model != io::SensorModel::encoder || sc.counts_per_output_rev() != board.counts_per_rev)
     std::cerr << " (the scenario's [sensor]: " << io::to_string(sc.sensor.model)
-              << (sc.sensor.model == io::SensorModel::encoder ? ", " + std::to_string(sc.sensor.encoder.counts_per_rev) + " counts/rev" : std::string())
+              << (sc.sensor.model == io::SensorModel::encoder ? ", " + std::to_string(sc.counts_per_output_rev()) + " counts per output rev" : std::string())
               << ")";
   std::cerr << ", velocity filter " << settings.velocity_cutoff_rad_per_s << " rad/s; V_max " << settings.voltage_limit_v << " V";
   if (settings.voltage_limit_v < sc.motor.voltage_limit_v)

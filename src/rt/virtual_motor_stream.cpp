@@ -183,7 +183,7 @@ class LineServer {
   void reply_hello(const char* session) {
     char out[96];
     const int n = std::snprintf(out, sizeof out, "H %d %s %lld %d %ld\n", kSerialProtocolVersion, session, ts_us_,
-                                sc_.sensor.encoder.counts_per_rev, std::lround(sc_.motor.voltage_limit_v * 1000));
+                                plant_.counts_per_rev(), std::lround(sc_.motor.voltage_limit_v * 1000));
     write_all(out, std::size_t(n));
   }
   /// Request n of the session (from its first sequence) → the latch of period n.
@@ -258,7 +258,7 @@ int run_virtual_motor_stream(const VirtualMotorOptions& o) {
   }
   if (!o.quiet)
     std::cerr << "virtual-motor: " << sc.name << ", Ts = " << sc.sample_time_s * 1e3 << " ms, "
-              << sc.sensor.encoder.counts_per_rev << " counts/rev, serial protocol " << kSerialProtocolVersion
+              << sc.counts_per_output_rev() << " counts per output rev, serial protocol " << kSerialProtocolVersion
               << ", lockstep" << std::endl;
   LineServer server(o, sc, s.fd);
   return server.run();

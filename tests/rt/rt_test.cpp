@@ -154,7 +154,7 @@ class RtTest : public ::testing::Test {
   std::string rt_err() const { return read(dir_ / "rt.err"); }
 
   /// log.csv as a docs/model.md §11 log: the columns, one row per sample, t_s = k·Ts.
-  std::vector<std::vector<double>> check_log(std::size_t rows, double ts) const {
+  std::vector<std::vector<double>> check_log(std::size_t rows, double ts, int counts_per_output_rev = 2048) const {
     std::ifstream in(out() / "log.csv");
     std::string header;
     std::getline(in, header);
@@ -170,7 +170,7 @@ class RtTest : public ::testing::Test {
     for (std::size_t k = 0; k < data.size(); ++k) {
       EXPECT_NEAR(data[k][0], double(k) * ts, 1e-9) << "row " << k;
       EXPECT_EQ(data[k][2], std::round(data[k][2])) << "row " << k;  // integer counts
-      EXPECT_NEAR(data[k][3], data[k][2] * 2 * M_PI / 2048, 1e-6) << "row " << k;
+      EXPECT_NEAR(data[k][3], data[k][2] * 2 * M_PI / counts_per_output_rev, 1e-6) << "row " << k;
       if (::testing::Test::HasFailure()) break;
     }
     return data;
@@ -264,38 +264,57 @@ TEST_F(RtTest, LockstepMatchesTheSimulationAndItsLogIdentifiesThePlant) {
 // pty, `rt --lockstep --hardware serial://PATH`. Nothing depends on timing,
 // so every answer arrives and the loop computes the simulation's arithmetic,
 // the voltage rounded to whole millivolts (the line's unit), so the measured
-// RMS error of a PID agrees to 10⁻³ relative.
-TEST_F(RtTest, LockstepOverTheSerialLineMatchesTheSimulation) {
-  const fs::path sc = scenario("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n");
-  const fs::path tty = dir_ / "board.tty";
-  Child m;
-  spawn(m, "motor", {"virtual-motor", sc.string(), "--lockstep", "--listen", "serial://" + tty.string(),
-                     "--idle-timeout", "5", "--no-realtime"});
-  for (int n = 0; n < 200 && !fs::is_symlink(tty); ++n) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_TRUE(fs::is_symlink(tty)) << read(m.err);
-  Child r;
-  spawn(r, "rt", {"rt", sc.string(), "--lockstep", "--hardware", "serial://" + tty.string() + "?baud=1000000", "--out",
-                  out().string(), "--no-plots", "--no-realtime"});
-  ASSERT_EQ(r.wait(), 0) << rt_err();
-  EXPECT_EQ(m.wait(), 0) << read(m.err);
-  const json s = summary();
-  SCOPED_TRACE(s.dump(1));
-  EXPECT_EQ(s["hardware"]["protocol_version"], 2);
-  EXPECT_EQ(s["link"]["lost"], 0);
-  EXPECT_EQ(s["link"]["answers"], 1500);
-  EXPECT_EQ(s["timing"]["overruns"], 0);
-  EXPECT_TRUE(s["timing"]["lockstep"].get<bool>());
-  const io::Scenario loaded = io::load_scenario_file(sc.string());
-  const auto sim = io::run_controller<double>(loaded, 0, true);
-  const auto& meas = sim.trace.column("theta_meas_rad");
-  const double simulated = measured_rms_deg(sim.trace);
-  EXPECT_NEAR(s["figures"]["rms_error_deg"].get<double>(), simulated, 1e-3 * simulated);
-  // Sample by sample: the counts the board answered are the simulation's encoder
-  // to within one count (the millivolt rounding moves θ across a count edge now
-  // and then: about 6 % of the rows of this run).
-  const std::vector<std::vector<double>> log = check_log(1500, 0.001);
-  for (std::size_t k = 0; k < log.size() && k < meas.size(); ++k)
-    ASSERT_LE(std::abs(log[k][2] - std::round(meas[k] / (2 * M_PI / 2048))), 1.0) << "row " << k;
+// RMS error of a PID agrees to 10⁻³ relative. The board's hello carries the
+// counts per output turn: with an encoder on the motor shaft of a gearbox,
+// N times the encoder's own (the host reads the board's counts against it).
+class SerialLockstep : public RtTest {
+ protected:
+  void matches_the_simulation(const fs::path& sc, int counts_per_output_rev) {
+    const fs::path tty = dir_ / "board.tty";
+    Child m;
+    spawn(m, "motor", {"virtual-motor", sc.string(), "--lockstep", "--listen", "serial://" + tty.string(),
+                       "--idle-timeout", "5", "--no-realtime"});
+    for (int n = 0; n < 200 && !fs::is_symlink(tty); ++n) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ASSERT_TRUE(fs::is_symlink(tty)) << read(m.err);
+    Child r;
+    spawn(r, "rt", {"rt", sc.string(), "--lockstep", "--hardware", "serial://" + tty.string() + "?baud=1000000",
+                    "--out", out().string(), "--no-plots", "--no-realtime"});
+    ASSERT_EQ(r.wait(), 0) << rt_err();
+    EXPECT_EQ(m.wait(), 0) << read(m.err);
+    const json s = summary();
+    SCOPED_TRACE(s.dump(1));
+    EXPECT_EQ(s["hardware"]["protocol_version"], 2);
+    EXPECT_EQ(s["hardware"]["counts_per_rev"], counts_per_output_rev);
+    EXPECT_EQ(s["link"]["lost"], 0);
+    EXPECT_EQ(s["link"]["answers"], 1500);
+    EXPECT_EQ(s["timing"]["overruns"], 0);
+    EXPECT_TRUE(s["timing"]["lockstep"].get<bool>());
+    const io::Scenario loaded = io::load_scenario_file(sc.string());
+    const auto sim = io::run_controller<double>(loaded, 0, true);
+    const auto& meas = sim.trace.column("theta_meas_rad");
+    const double simulated = measured_rms_deg(sim.trace);
+    EXPECT_NEAR(s["figures"]["rms_error_deg"].get<double>(), simulated, 1e-3 * simulated);
+    // Sample by sample: the counts the board answered are the simulation's encoder
+    // to within one count (the millivolt rounding moves θ across a count edge now
+    // and then: about 6 % of the rows of the ungeared run).
+    const std::vector<std::vector<double>> log = check_log(1500, 0.001, counts_per_output_rev);
+    for (std::size_t k = 0; k < log.size() && k < meas.size(); ++k)
+      ASSERT_LE(std::abs(log[k][2] - std::round(meas[k] / (2 * M_PI / counts_per_output_rev))), 1.0) << "row " << k;
+  }
+};
+
+TEST_F(SerialLockstep, OverTheSerialLineMatchesTheSimulation) {
+  matches_the_simulation(scenario("type = \"pid\"\nname = \"pid\"\nkp = 5.5\nki = 10.0\nkd = 0.25\n"), 2048);
+}
+
+TEST_F(SerialLockstep, AMotorSideEncoderBehindAGearboxMatchesTheSimulation) {
+  const fs::path sc = dir_ / "geared.toml";
+  std::ofstream(sc) << "name = \"geared\"\nduration_s = 1.5\nsample_time_s = 0.001\n"
+                    << "[plant]\npreset = \"qube-servo-2\"\ngear_ratio = 10.0\n"
+                    << "[sensor]\nmodel = \"encoder\"\nmount = \"motor\"\ncounts_per_rev = 512\n"
+                    << "[reference]\ntype = \"sine\"\namplitude_rad = 0.5\nfrequency_hz = 0.5\n"
+                    << "[[controller]]\ntype = \"pid\"\nname = \"pid\"\nkp = 20.0\nki = 10.0\nkd = 1.0\n";
+  matches_the_simulation(sc, 10 * 512);
 }
 
 TEST_F(RtTest, KilledMotorGivesZeroVoltsAndANonZeroExit) {
