@@ -10,6 +10,8 @@
 #   simulated Arduino (harness serve on a pty), and processor in the loop
 #   (examples/embedded servo_pil.elf under qemu-system-arm -icount shift=0
 #   against `dcservo virtual-motor --lockstep --listen tcp://127.0.0.1:PORT`).
+#   Every RMS error compared is from the measured angle (rt and PIL have no
+#   true angle; the simulation's is computed from its series the same way).
 #   Checks (counted): rt completes through the simulated Arduino with no lost
 #   answer, no encoder count lost against the plant's true angle, the RMS
 #   error below 3 × the simulation's (a loop that works); PIL completes and its
@@ -86,11 +88,20 @@ wait_for() {  # wait_for SECONDS COMMAND...
   while ((n-- > 0)); do "$@" && return 0; sleep 0.1; done
   return 1
 }
-# simulate NAME SCENARIO: dcservo run → $out/sim-NAME/summary.json
+# simulate NAME SCENARIO: dcservo run → $out/sim-NAME/, and the simulation's RMS error from the
+# *measured* angle (θ_ref − θ_meas of its series) → $out/sim-NAME/measured_rms_error_deg: the
+# quantity rt and PIL report (they have no true angle), where summary.json's rms_error_deg uses
+# the true angle (docs/scenario.md, figures).
 simulate() {
-  "$dcservo" run "$2" --out "$out/sim-$1" --series none > "$out/sim-$1.log" 2>&1 || { cat "$out/sim-$1.log"; return 1; }
+  "$dcservo" run "$2" --out "$out/sim-$1" > "$out/sim-$1.log" 2>&1 || { cat "$out/sim-$1.log"; return 1; }
+  /usr/bin/python3 - "$out/sim-$1" <<'PY' > "$out/sim-$1/measured_rms_error_deg"
+import csv, glob, math, sys
+rows = list(csv.DictReader(open(sorted(glob.glob(sys.argv[1] + "/*.csv"))[0])))
+e = [float(r["theta_ref_rad"]) - float(r["theta_meas_rad"]) for r in rows]
+print(repr(math.degrees(math.sqrt(sum(x * x for x in e) / len(e)))))
+PY
 }
-sim_rms() { json "$out/sim-$1/summary.json" "j['controllers'][0]['rms_error_deg']"; }
+sim_rms() { cat "$out/sim-$1/measured_rms_error_deg"; }
 # through_arduino NAME SCENARIO [KILL_AFTER_S]: harness serve + dcservo rt --lockstep
 through_arduino() {
   local name=$1 scenario=$2 kill_after=${3:-} link=$root/$out/avr-$1.tty
@@ -199,9 +210,10 @@ def load(p):
     except Exception:
         return None
 def sim_rms(c):
-    j = load(f"{out}/sim-{c}/summary.json")
-    if not j: return None
-    return j["controllers"][0]["rms_error_deg"]
+    try:
+        return float(open(f"{out}/sim-{c}/measured_rms_error_deg").read())
+    except Exception:
+        return None
 summary = {"duration_s": duration, "paths": {"arduino-simavr": {}, "pil-qemu": {}}}
 for c in ("pid", "smc"):
     sim = sim_rms(c)
