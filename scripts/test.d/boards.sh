@@ -4,7 +4,9 @@
 #   Debian's arduino core and avr-gcc), the simavr harness and dcservo.
 # - The harness's protocol conformance checks on the unmodified .elf
 #   (avr_board_harness check: every message type, refusals, garbage,
-#   watchdog, B, rebind, no lost count at the motor's top speed).
+#   watchdog, B, rebind, no lost count at the motor's top speed), and its
+#   refusal of a scenario that is not this board (another supply, other
+#   counts per output turn).
 # - For scenarios/boards/pid-sine-3s.toml and smc-robust-sine-3s.toml:
 #   `dcservo run` (the simulation), `dcservo rt --lockstep` through the
 #   simulated Arduino (harness serve on a pty), and processor in the loop
@@ -80,6 +82,17 @@ conformance() {
   failed=$((failed + f))
   [[ $rc -eq 0 && $p -gt 0 ]]
 }
+# refuses_other_board: the harness refuses, before the board starts, a scenario that is not this
+# board: another [driver] supply, and other counts per output turn (a motor-side encoder, N = 2).
+refuses_other_board() {
+  printf 'extends = "%s"\n[driver]\nsupply_voltage_v = 24.0\npwm_bits = 8\n' "$root/scenarios/boards/pid-sine-3s.toml" > "$out/other-supply.toml"
+  printf 'extends = "%s"\n[plant]\ngear_ratio = 2.0\n[sensor]\nmodel = "encoder"\nmount = "motor"\n' "$root/scenarios/boards/pid-sine-3s.toml" > "$out/other-counts.toml"
+  ! "$harness" check "$out/other-supply.toml" "$elf" > "$out/other-supply.txt" 2>&1 &&
+    grep -q "not this board's bridge" "$out/other-supply.txt" &&
+    ! "$harness" check "$out/other-counts.toml" "$elf" > "$out/other-counts.txt" 2>&1 &&
+    grep -q "4096 counts per output turn, this board counts 2048" "$out/other-counts.txt" ||
+    { cat "$out/other-supply.txt" "$out/other-counts.txt"; return 1; }
+}
 json() {  # json FILE EXPR  (EXPR in Python over j)
   "$py" -c "import json,sys; j=json.load(open(sys.argv[1])); print($2)" "$1"
 }
@@ -89,19 +102,19 @@ wait_for() {  # wait_for SECONDS COMMAND...
   return 1
 }
 # simulate NAME SCENARIO: dcservo run → $out/sim-NAME/, and the simulation's RMS error from the
-# *measured* angle (θ_ref − θ_meas of its series) → $out/sim-NAME/measured_rms_error_deg: the
+# *measured* angle (θ_ref − θ_meas of its series) → $out/sim-NAME.measured_rms_error_deg: the
 # quantity rt and PIL report (they have no true angle), where summary.json's rms_error_deg uses
 # the true angle (docs/scenario.md, figures).
 simulate() {
   "$dcservo" run "$2" --out "$out/sim-$1" > "$out/sim-$1.log" 2>&1 || { cat "$out/sim-$1.log"; return 1; }
-  /usr/bin/python3 - "$out/sim-$1" <<'PY' > "$out/sim-$1/measured_rms_error_deg"
+  /usr/bin/python3 - "$out/sim-$1" <<'PY' > "$out/sim-$1.measured_rms_error_deg"
 import csv, glob, math, sys
 rows = list(csv.DictReader(open(sorted(glob.glob(sys.argv[1] + "/*.csv"))[0])))
 e = [float(r["theta_ref_rad"]) - float(r["theta_meas_rad"]) for r in rows]
 print(repr(math.degrees(math.sqrt(sum(x * x for x in e) / len(e)))))
 PY
 }
-sim_rms() { cat "$out/sim-$1/measured_rms_error_deg"; }
+sim_rms() { cat "$out/sim-$1.measured_rms_error_deg"; }
 # through_arduino NAME SCENARIO [KILL_AFTER_S]: harness serve + dcservo rt --lockstep
 through_arduino() {
   local name=$1 scenario=$2 kill_after=${3:-} link=$root/$out/avr-$1.tty
@@ -160,6 +173,7 @@ check "PIL firmware builds (arm-none-eabi), no allocator" build_pil && ok_pil=1
 if ((ok_sketch && ok_host)); then
   echo "-- protocol conformance of the sketch under simavr"
   check "conformance checks (avr_board_harness check)" conformance
+  check "the harness refuses a scenario that is not this board (supply, counts per output turn)" refuses_other_board
 fi
 
 declare -A scenario=([pid]=scenarios/boards/pid-sine-3s.toml [smc]=scenarios/boards/smc-robust-sine-3s.toml)
@@ -211,7 +225,7 @@ def load(p):
         return None
 def sim_rms(c):
     try:
-        return float(open(f"{out}/sim-{c}/measured_rms_error_deg").read())
+        return float(open(f"{out}/sim-{c}.measured_rms_error_deg").read())
     except Exception:
         return None
 summary = {"duration_s": duration, "paths": {"arduino-simavr": {}, "pil-qemu": {}}}

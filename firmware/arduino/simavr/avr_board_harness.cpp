@@ -13,7 +13,9 @@
 // DCSERVO_SUPPLY_MV, pwm_bits = 8: OCR1A's 255 steps), so that `dcservo run`
 // of the same file simulates the board's PWM; the plant takes the board's
 // voltage through it (VirtualPlant::step: the steps are the board's own, a
-// deadband or current limit it states acts as in the closed loop).
+// deadband or current limit it states acts as in the closed loop). Its
+// encoder's counts per output turn must be DCSERVO_COUNTS_PER_REV. Both are
+// refused before the board starts otherwise.
 //
 //   serve SCENARIO ELF --link PATH [--summary FILE]
 //     The UART is a pseudo-terminal (PATH: a symlink to its slave) for
@@ -79,8 +81,14 @@ constexpr std::uint16_t kTCCR1A = 0x80, kOCR1AL = 0x88;
 
 double ms(avr_cycle_count_t cycles) { return double(cycles) * 1e3 / kClockHz; }
 
-/// Refuses a scenario whose [driver] is not this board's bridge (header comment).
-void check_board_driver(const dcservo::io::Scenario& sc) {
+/// Refuses a scenario that is not this board: its [driver] not the board's bridge (header
+/// comment), or its encoder's counts per output turn not the sketch's DCSERVO_COUNTS_PER_REV
+/// (the pins follow the scenario's encoder, the board counts against its own constant).
+void check_board_matches(const dcservo::io::Scenario& sc) {
+  if (sc.counts_per_output_rev() != DCSERVO_COUNTS_PER_REV)
+    throw std::runtime_error("the scenario's encoder gives " + std::to_string(sc.counts_per_output_rev()) +
+                             " counts per output turn, this board counts " + std::to_string(DCSERVO_COUNTS_PER_REV) +
+                             " (DCSERVO_COUNTS_PER_REV, dcservo_board_config.h)");
   if (!sc.has_driver) return;
   const double supply_v = DCSERVO_SUPPLY_MV * 1e-3;
   if (sc.driver.pwm_bits != 8 || std::abs(sc.driver.supply_voltage_v - supply_v) > 1e-9 * supply_v)
@@ -93,7 +101,7 @@ void check_board_driver(const dcservo::io::Scenario& sc) {
 class Board {
  public:
   Board(const std::string& elf, const dcservo::io::Scenario& sc) : plant_(sc, kPlantStepS) {
-    check_board_driver(sc);
+    check_board_matches(sc);
     elf_firmware_t f{};
     if (elf_read_firmware(elf.c_str(), &f) != 0) throw std::runtime_error("cannot read " + elf);
     std::strcpy(f.mmcu, "atmega328p");
