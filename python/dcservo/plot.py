@@ -513,10 +513,13 @@ def plot_paper_dir(folder: str | os.PathLike, jobs: int | None = None) -> list[P
                 work.append((str(d), f"{_case_title(d, case)} ({profile} sensor)"))
     jobs = jobs if jobs is not None else min(len(work), os.cpu_count() or 1, 4)
     if jobs > 1 and len(work) > 1:
+        # A process pool that fails when a worker dies (BrokenProcessPool), where
+        # multiprocessing.Pool would wait for its result forever.
         import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
 
-        with mp.get_context("fork").Pool(jobs, initializer=_ignore_interrupts) as pool:
-            lists = pool.map(_plot_case, work)
+        with ProcessPoolExecutor(jobs, mp_context=mp.get_context("fork"), initializer=_ignore_interrupts) as pool:
+            lists = list(pool.map(_plot_case, work))
     else:
         lists = [_plot_case(w) for w in work]
     return [Path(p) for lst in lists for p in lst]

@@ -156,3 +156,35 @@ def test_every_figure_draws_into_one_axes_or_says_what_it_needs():
     with pytest.raises(ValueError, match="one matplotlib Axes"):
         r.plot("angle", ax=[ax, ax])
     plt.close(fig)
+
+
+def _die_in_case_1_2(work):
+    """A plotting worker that dies (SIGKILL) on case 1-2, as one killed by the OOM killer would."""
+    if work[0].endswith("case-1-2"):
+        os.kill(os.getpid(), 9)
+    return _PLOT_CASE(work)
+
+
+_PLOT_CASE = dplot._plot_case
+
+
+def test_a_dead_plotting_worker_is_an_error_not_a_hang(paper_dir, tmp_path, monkeypatch):
+    import shutil
+    import signal
+    from concurrent.futures.process import BrokenProcessPool
+
+    folder = tmp_path / "paper"
+    shutil.copytree(paper_dir, folder)
+    monkeypatch.setattr(dplot, "_plot_case", _die_in_case_1_2)
+
+    def hung(signum, frame):
+        raise TimeoutError("plot_paper_dir still waits 60 s after its worker died")
+
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(60)
+    try:
+        with pytest.raises(BrokenProcessPool):
+            dplot.plot_paper_dir(folder, jobs=2)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
