@@ -46,11 +46,18 @@ if(DCSERVO_TEST_PCH)
   target_precompile_headers(dcservo_test_pch PRIVATE test_pch.hpp)
 endif()
 
+# dcservo_tests: every test program, as one target for a build of the tests alone
+# (scripts/test.d/sanitizers.sh). The Makefile generator builds the targets named
+# in one `cmake --build --target a b ...` one after another (.NOTPARALLEL), so 85
+# targets of one source each compiled on one core whatever -j said; the
+# dependencies of one target build in parallel.
+add_custom_target(dcservo_tests)
 set(DCSERVO_REAL_TIME_TESTS rt_test)
 file(GLOB_RECURSE DCSERVO_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 foreach(source IN LISTS DCSERVO_TEST_SOURCES)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")
+  add_dependencies(dcservo_tests ${name})
   if(name STREQUAL "core_preconditions_test")
     # The core's asserts, compiled in (-UNDEBUG after the build type's -DNDEBUG), in a program
     # of this source, the core headers and GoogleTest only (the test's first comment: one definition rule).

@@ -19,9 +19,10 @@ if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -
      -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$build/configure.log" 2>&1; then
   tail -40 "$build/configure.log"; echo "0 1" >> "$tally"; exit 1
 fi
-# build only the test executables and the CLI they call
-targets=$(cmake --build "$build" --target help 2>/dev/null | sed -nE 's/^\.\.\. ([a-z0-9_]+_test)$/\1/p' | tr '\n' ' ')
-if ! cmake --build "$build" -j"$(nproc)" --target dcservo_cli $targets > "$build/build.log" 2>&1; then
+# build only the test executables and the CLI they call; the tests as the one
+# target dcservo_tests (tests/CMakeLists.txt): make builds the targets named on
+# one command line one after another, so naming each test compiled one at a time
+if ! cmake --build "$build" -j"$(nproc)" --target dcservo_cli dcservo_tests > "$build/build.log" 2>&1; then
   grep -E "error" "$build/build.log" | head -40; echo "0 1" >> "$tally"; exit 1
 fi
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
