@@ -107,7 +107,7 @@ wait_for() {  # wait_for SECONDS COMMAND...
 # the true angle (docs/scenario.md, figures).
 simulate() {
   "$dcservo" run "$2" --out "$out/sim-$1" > "$out/sim-$1.log" 2>&1 || { cat "$out/sim-$1.log"; return 1; }
-  /usr/bin/python3 - "$out/sim-$1" <<'PY' > "$out/sim-$1.measured_rms_error_deg"
+  "$py" - "$out/sim-$1" <<'PY' > "$out/sim-$1.measured_rms_error_deg"
 import csv, glob, math, sys
 rows = list(csv.DictReader(open(sorted(glob.glob(sys.argv[1] + "/*.csv"))[0])))
 e = [float(r["theta_ref_rad"]) - float(r["theta_meas_rad"]) for r in rows]

@@ -1,7 +1,5 @@
 #include "rt/udp_hardware.hpp"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>

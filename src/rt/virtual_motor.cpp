@@ -119,7 +119,7 @@ class Server {
     r.sequence = hello.sequence;
     r.session_id = hello.session_id;
     r.sample_time_ns = std::uint64_t(ts_ns_);
-    r.counts_per_rev = std::uint32_t(sc_.counts_per_output_rev());
+    r.counts_per_rev = std::uint32_t(plant_.counts_per_rev());
     r.voltage_limit_v = float(sc_.motor.voltage_limit_v);
     return r;
   }
