@@ -26,10 +26,13 @@
 #   scenarios' [driver]), and the adaptive SMC through the Arduino misses the
 #   1.5x for the serial line's delay, not the firmware (docs/hardware.md
 #   "Known limits").
-# - Kill test: SIGKILL of `dcservo rt` mid-run; the simulated board's PWM is
-#   0 V 50-51.5 ms of simulated time after the last byte of its last V line
-#   (the 50 ms watchdog, checked on the 1.024 ms timer tick, after the line
-#   is parsed).
+# - Kill test: SIGKILL of `dcservo rt` mid-run on scenarios/boards/
+#   pid-ramp-kill.toml (a ramp: the last command is a nonzero voltage
+#   whenever the kill lands; on the sine a kill near a reversal left 0 V
+#   commanded, and then nothing shows the watchdog); the simulated board's PWM
+#   is 0 V 50-51.5 ms of simulated time after the last byte of its last V
+#   line (the 50 ms watchdog, checked on the 1.024 ms timer tick, after the
+#   line is parsed).
 # Writes build/boards/summary.json; appends "PASSED FAILED" to $DCSERVO_TEST_TALLY.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -207,10 +210,10 @@ done
 
 if ((ok_sketch && ok_host)); then
   echo "-- kill test: SIGKILL of dcservo rt mid-run"
-  if check "rt killed mid-run through the simulated Arduino" through_arduino kill "${scenario[pid]}" 0.5; then
-    check "PWM at 0 V within the watchdog after the last command (50 ms + 1.024 ms tick + 0.4 ms parsing, simulated)" \
-      test "$(json "$out/avr-kill.harness.json" "int(j['zero_volt_at_end'] and 50 <= j['zero_volt_after_last_command_ms'] <= 51.5)")" = 1
-    json "$out/avr-kill.harness.json" "'    host gone at %.3f s simulated, 0 V %.3f ms after its last V' % (j['host_closed_at_s'], j['zero_volt_after_last_command_ms'])"
+  if check "rt killed mid-run through the simulated Arduino" through_arduino kill scenarios/boards/pid-ramp-kill.toml 0.5; then
+    check "PWM at 0 V within the watchdog after the last (nonzero) command (50 ms + 1.024 ms tick + 0.4 ms parsing, simulated)" \
+      test "$(json "$out/avr-kill.harness.json" "int(j['zero_volt_at_end'] and j['last_command_mv'] != 0 and 50 <= j['zero_volt_after_last_command_ms'] <= 51.5)")" = 1
+    json "$out/avr-kill.harness.json" "'    host gone at %.3f s simulated, last V %d mV, 0 V %.3f ms after it' % (j['host_closed_at_s'], j['last_command_mv'], j['zero_volt_after_last_command_ms'])"
   fi
 fi
 

@@ -254,6 +254,7 @@ struct Serve {
   bool seen_host = false;
   std::uint64_t samples = 0, encoder_mismatches = 0, sample_lines = 0;
   avr_cycle_count_t last_boundary = 0, last_command_cycle = 0, answer_max_cycles = 0;
+  long long last_command_mv = 0;  // the voltage of the last V (0 V commanded leaves the watchdog unobservable)
   bool window_open = false;
 
   /// The host's next line; nullopt when the host has closed (or never came within 60 s).
@@ -341,6 +342,9 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
         if (s.last_command_cycle == 0)
           std::cout << "avr-harness: first voltage command at " << double(board.cycle()) / kClockHz << " s" << std::endl;
         s.last_command_cycle = board.cycle() + line->size() * kCyclesPerByte;  // its last byte received
+        char session[32];
+        unsigned long seq = 0;
+        if (std::sscanf(line->c_str(), "V %31s %lu %lld", session, &seq, &s.last_command_mv) != 3) s.last_command_mv = 0;
       }
       board.send_quiet(*line);
     }
@@ -366,6 +370,7 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
                       {"host_closed_at_s", double(closed) / kClockHz},
                       {"zero_volt_at_end", zero_at_end},
                       {"zero_volt_after_last_command_ms", zero_after_ms},
+                      {"last_command_mv", s.last_command_mv},
                       {"simulated_s", double(board.cycle()) / kClockHz},
                       {"wall_s", wall_s}};
   std::cout << "avr-harness: " << j.dump() << std::endl;
