@@ -4,14 +4,19 @@
 // deadband over V_max leaves the motor at rest), the controller's limit is
 // min(V_max, supply), and the CSV has voltage_terminal_v only with a driver or a gear;
 // a current limit holds |i| ≤ I_max over a whole run, the samples where it acts
-// record the lower voltage the driver applied, and a run mostly at the limit warns.
+// record the lower voltage the driver applied, and a run mostly at the limit warns;
+// a delay δ shifts the plant's response by δ (exact ZOH: from rest, the delayed
+// run at t_k is the undelayed response at t_k − δ), a run with it equals the
+// voltages it recorded replayed through that delay, and δ ≥ Ts is refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <sstream>
 #include <string>
 
+#include "dcservo/dc_motor.hpp"
 #include "dcservo/driver.hpp"
+#include "dcservo/os/config_error.hpp"
 #include "dcservo/run/results_writer.hpp"
 #include "dcservo/run/run_warnings.hpp"
 #include "dcservo/scenario/scenario.hpp"
@@ -122,6 +127,61 @@ TEST(Driver, CsvHasTheTerminalVoltageOnlyWithADriverOrAGear) {
   EXPECT_NE(driver.find("voltage_cmd_v,voltage_v,voltage_terminal_v,e1_rad"), std::string::npos);
   const std::string gear = header_of(load_scenario_string(std::string(kBase) + "[plant]\ngear_ratio = 5.0\n", "gear"));
   EXPECT_NE(gear.find("voltage_terminal_v"), std::string::npos);
+}
+
+TEST(Driver, ADelayShiftsTheResponseByItsLength) {
+  const MotorParameters<double> p{};
+  const double ts = 0.002, delay = 0.0007, v = 3.0;
+  DcMotor<double> delayed(p, 10, Integrator::exact_zoh, EnergyTerms::electrical);
+  delayed.prepare(ts);
+  double held = 0.0;  // at rest before t = 0
+  for (int k = 1; k <= 40; ++k) {
+    step_through_delay(delayed, held, v, ts, delay);
+    held = v;
+    DcMotor<double> direct(p, 10, Integrator::exact_zoh, EnergyTerms::electrical);
+    direct.step(v, double(k) * ts - delay);  // exact for any period: v from δ to t_k
+    const MotorState<double>& a = delayed.state();
+    const MotorState<double>& b = direct.state();
+    ASSERT_NEAR(a.angle_rad, b.angle_rad, 1e-9 * std::abs(b.angle_rad) + 1e-15) << k;
+    ASSERT_NEAR(a.velocity_rad_per_s, b.velocity_rad_per_s, 1e-9 * std::abs(b.velocity_rad_per_s)) << k;
+    ASSERT_NEAR(a.current_a, b.current_a, 1e-9 * std::abs(b.current_a)) << k;
+  }
+  // δ = 0 is one plain step.
+  DcMotor<double> plain(p, 10, Integrator::exact_zoh, EnergyTerms::electrical), zero(plain);
+  plain.step(v, ts);
+  step_through_delay(zero, 1.0, v, ts, 0.0);
+  EXPECT_EQ(zero.state().angle_rad, plain.state().angle_rad);
+}
+
+TEST(Driver, ARunWithADelayIsItsVoltagesReplayedThroughTheDelay) {
+  const std::string pwm = "[driver]\nsupply_voltage_v = 12.0\npwm_bits = 8\n";
+  const Scenario sc = load_scenario_string(std::string(kBase) + pwm + "delay_s = 0.0004\n", "delayed");
+  const ControllerResult r = run_controller<double>(sc, 0, true);
+  const auto& vt = r.trace.column("voltage_terminal_v");
+  const auto& theta = r.trace.column("theta_rad");
+  DcMotor<double> motor(sc.motor, sc.substeps, sc.integrator, EnergyTerms::electrical);
+  motor.prepare(sc.sample_time_s);
+  double held = 0.0;
+  for (std::size_t k = 0; k + 1 < vt.size(); ++k) {
+    step_through_delay(motor, held, vt[k], sc.sample_time_s, sc.driver.delay_s);
+    held = vt[k];
+    ASSERT_EQ(motor.state().angle_rad, theta[k + 1]) << k;
+  }
+  // The delay is felt: the same scenario without it tracks differently.
+  const ControllerResult undelayed = run_controller<double>(load_scenario_string(std::string(kBase) + pwm, "now"), 0, true);
+  EXPECT_NE(undelayed.figures.rms_error_deg, r.figures.rms_error_deg);
+}
+
+TEST(Driver, ADelayOfASamplePeriodOrMoreIsRefused) {
+  std::string message;
+  try {
+    (void)load_scenario_string("sample_time_s = 0.002\n" + std::string(kBase) + "[driver]\ndelay_s = 0.002\n", "late.toml");
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("driver.delay_s"), std::string::npos) << message;
+  EXPECT_NE(message.find("[0, 0.002)"), std::string::npos) << message;
+  EXPECT_NO_THROW((void)load_scenario_string("sample_time_s = 0.002\n" + std::string(kBase) + "[driver]\ndelay_s = 0.0019\n", "ok.toml"));
 }
 
 }  // namespace

@@ -2,13 +2,17 @@
 // virtual motor: the same HardwareLoop<float, …> and controllers, against the
 // plant the virtual motor serves in lockstep (DcMotor, exact ZOH over Ts,
 // counts floor(θ/Δ), 2048 counts/rev) with the voltage rounded to whole
-// millivolts as the serial line carries it, then through the scenarios'
-// bridge (scenarios/boards/*.toml [driver]: 12 V supply, 8-bit PWM). scripts/test.d/boards.sh checks
-// that the firmware's figures equal these (the same float arithmetic).
-//   servo_pil_host pid|smc   → "pil-host <controller> rms_error_deg=…"
+// millivolts as the serial line carries it, then through the scenario's
+// [driver] as the virtual motor serves it (driver.hpp: PWM steps, then the
+// delay; boards.sh passes the resolved keys of scenarios/boards/*.toml).
+// scripts/test.d/boards.sh checks that the firmware's figures equal these
+// (the same float arithmetic).
+//   servo_pil_host pid|smc SUPPLY_V PWM_BITS DELAY_S
+//     → "pil-host <controller> rms_error_deg=…"
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "dcservo/dc_motor.hpp"
@@ -23,15 +27,8 @@ namespace {
 constexpr double kTs = 2e-3;
 constexpr int kSamples = 1500;
 
-/// The [driver] of scenarios/boards/*.toml, which the virtual motor applies.
-dcservo::DriverParameters<double> board_bridge() {
-  dcservo::DriverParameters<double> d;
-  d.supply_voltage_v = 12.0;
-  d.pwm_bits = 8;
-  return d;
-}
-
 struct LockstepPlant final : dcservo::HardwareInterface<float> {
+  dcservo::DriverParameters<double> bridge;  // the scenario's [driver]
   dcservo::DcMotor<double> motor{dcservo::qube_servo_2<double>(dcservo::Attachment::none), 10,
                                  dcservo::Integrator::exact_zoh};
   dcservo::EncoderReading read_encoder(std::int64_t) noexcept override {
@@ -40,15 +37,19 @@ struct LockstepPlant final : dcservo::HardwareInterface<float> {
     r.status = dcservo::HardwareStatus::ok;
     return r;
   }
+  double held_v = 0.0;  // the previous terminal voltage, held over the delay
   dcservo::HardwareStatus write_voltage(float v) noexcept override {
-    motor.step(dcservo::driver_terminal_voltage(double(std::lround(v * 1000.0f)) * 1e-3, board_bridge()), kTs);
+    const double terminal = dcservo::driver_terminal_voltage(double(std::lround(v * 1000.0f)) * 1e-3, bridge);
+    dcservo::step_through_delay(motor, held_v, terminal, kTs, bridge.delay_s);
+    held_v = terminal;
     return dcservo::HardwareStatus::ok;
   }
 };
 
 template <typename Controller>
-void run(const char* name, const Controller& controller) {
+void run(const char* name, const Controller& controller, const dcservo::DriverParameters<double>& bridge) {
   LockstepPlant plant;
+  plant.bridge = bridge;
   plant.motor.prepare(kTs);
   dcservo::HardwareLoopSettings<float> s;
   s.sample_time_s = kTs;
@@ -70,13 +71,21 @@ void run(const char* name, const Controller& controller) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::strcmp(argv[1], "smc") == 0) {
+  if (argc != 5) {
+    std::fprintf(stderr, "usage: servo_pil_host pid|smc SUPPLY_V PWM_BITS DELAY_S\n");
+    return 2;
+  }
+  dcservo::DriverParameters<double> bridge;
+  bridge.supply_voltage_v = std::strtod(argv[2], nullptr);
+  bridge.pwm_bits = int(std::strtol(argv[3], nullptr, 10));
+  bridge.delay_s = std::strtod(argv[4], nullptr);
+  if (std::strcmp(argv[1], "smc") == 0) {
     dcservo::SlidingModeParameters<float> p;
     p.mode = dcservo::SwitchingGainMode::adaptive;
     p.estimator.method = dcservo::EstimatorMethod::robust;
-    run("smc-adaptive-robust", dcservo::SlidingModeController<float, dcservo::RobustMethodEstimator<float>>(p));
+    run("smc-adaptive-robust", dcservo::SlidingModeController<float, dcservo::RobustMethodEstimator<float>>(p), bridge);
   } else {
-    run("pid", dcservo::PidController<float>());
+    run("pid", dcservo::PidController<float>(), bridge);
   }
   return 0;
 }

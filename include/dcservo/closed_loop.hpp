@@ -157,6 +157,7 @@ class ClosedLoop {
     current_limited_samples_ = 0;
     next_change_ = 0;
     previous_voltage_ = Scalar(0);
+    previous_terminal_v_ = Scalar(0);
   }
 
   /// Step 3 reads table[k] from now on; an empty span evaluates again.
@@ -282,7 +283,10 @@ class ClosedLoop {
                (!kPlain && offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
     r.period_s = Scalar(period);
 
-    motor_.step(terminal, Scalar(period));
+    if constexpr (kPlain) motor_.step(terminal, Scalar(period));
+    else if (settings_.has_driver) step_through_delay(motor_, previous_terminal_v_, terminal, Scalar(period), settings_.driver.delay_s);
+    else motor_.step(terminal, Scalar(period));
+    previous_terminal_v_ = terminal;
     if (motor_.last_step_current_limited()) [[unlikely]] {
       r.voltage_terminal_v = motor_.last_terminal_voltage_v();
       ++current_limited_samples_;
@@ -324,6 +328,7 @@ class ClosedLoop {
   std::uint64_t current_limited_samples_ = 0;
   std::size_t next_change_ = 0;
   Scalar previous_voltage_ = Scalar(0);
+  Scalar previous_terminal_v_ = Scalar(0);  // held over the driver's delay (driver.hpp)
   Scalar true_a_per_s_ = Scalar(0), true_b_ = Scalar(0);
 };
 

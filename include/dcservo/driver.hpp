@@ -5,6 +5,10 @@
 //      2^n − 1 steps of the supply, q = Δ·round(v/Δ), Δ = V_s/(2^n − 1)
 //      (round half away from zero), then |q| ≤ V_s;  n = 0: q = v.
 //   2. Deadband d: v_terminal = sign(q)·max(0, |q| − d).
+//   3. Delay δ (delay_s, 0 ≤ δ < Ts): the new v_terminal reaches the motor δ
+//      after the sampling instant; the previous one is held until then
+//      (`step_through_delay`). δ is what the sample takes on a real board:
+//      the board's answer and the host's command on the line, and parsing.
 // Input: v(k), already within ±V_max (voltage_limiter.hpp), and V_s the
 // supply, already resolved (the loader takes V_max when the key is absent).
 // Output: the voltage on the motor over the sample. The controller and the
@@ -18,6 +22,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "dcservo/inline.hpp"
 #include "dcservo/parameter_fields.hpp"
 
 namespace dcservo {
@@ -29,6 +34,7 @@ struct DriverParameters {
   Scalar current_limit_a = std::numeric_limits<Scalar>::infinity();
   Scalar deadband_v = Scalar(0);
   int pwm_bits = 0;
+  double delay_s = 0.0;
 };
 
 template <typename Scalar>
@@ -45,6 +51,9 @@ constexpr auto fields(FieldsOf<DriverParameters<Scalar>>) noexcept {
             "d: terminal voltage = sign(v)·max(0, |v| − d)."),
       field("pwm_bits", &P::pwm_bits, "bits", r::closed(0, 24),
             "PWM resolution n: the voltage is quantised to V_s/(2^n − 1) (8 bits: analogWrite's 255 steps); 0: continuous."),
+      field("delay_s", &P::delay_s, "s", r::nonnegative,
+            "δ: the new voltage reaches the motor δ after the sampling instant, the previous one held until then "
+            "(a board's line and parsing time; below sample_time_s; docs/model.md §4, Driver)."),
   };
 }
 static_assert(lists_every_member<DriverParameters<double>>());
@@ -63,6 +72,21 @@ template <typename Scalar>
   const Scalar magnitude = std::fabs(q) - d.deadband_v;
   if (!(magnitude > Scalar(0))) return Scalar(0);
   return q > Scalar(0) ? magnitude : -magnitude;
+}
+
+/// Advances `motor` over one period of `period_s` with the driver's delay `delay_s` (step 3 of the
+/// header): `held_v` (the terminal voltage of the previous sample) for min(δ, period), then `new_v`
+/// for the rest. δ = 0 is one step with `new_v`. Motor: anything with step(voltage, period).
+template <typename Motor, typename Scalar>
+DCSERVO_ALWAYS_INLINE void step_through_delay(Motor& motor, Scalar held_v, Scalar new_v, Scalar period_s,
+                                              double delay_s) noexcept {
+  if (delay_s > 0.0) [[unlikely]] {
+    const Scalar held_s = Scalar(delay_s) < period_s ? Scalar(delay_s) : period_s;
+    motor.step(held_v, held_s);
+    if (held_s < period_s) motor.step(new_v, period_s - held_s);
+    return;
+  }
+  motor.step(new_v, period_s);
 }
 
 }  // namespace dcservo

@@ -16,16 +16,20 @@
 #   true angle; the simulation's is computed from its series the same way).
 #   Checks (counted): rt completes through the simulated Arduino with no lost
 #   answer, no encoder count lost against the plant's true angle, the RMS
-#   error below 3 × the simulation's (a loop that works); PIL completes and its
+#   error below 3 × the simulation's (a loop that works), the scenario's
+#   [driver] delay_s within 10 % of the delay the harness measures (from the
+#   S line's last byte to the bridge's new voltage); PIL (served and compared
+#   with the scenario's ideal line, delay_s = 0: on a board that runs the
+#   controller no line sits between it and the bridge) completes and its
 #   figures equal those of the same float loop built for the host
 #   (servo_pil_host, the voltage rounded to mV as the line carries it, then
-#   the boards' 12 V 8-bit bridge).
+#   the scenario's [driver] from the simulation's resolved keys).
 #   Issue 28's criteria (Arduino RMS ≤ 1.5 × simulation, PIL within 2 %) are
 #   measured and printed as "met"/"NOT MET", recorded in summary.json
-#   ("criteria"), not counted: the simulation has the board's 8-bit PWM (the
-#   scenarios' [driver]), and the adaptive SMC through the Arduino misses the
-#   1.5x for the serial line's delay, not the firmware (docs/hardware.md
-#   "Known limits").
+#   ("criteria"), not counted: the simulation has the board's 8-bit PWM and
+#   line delay (the scenarios' [driver]). The Arduino's ratio to the same
+#   simulation with an ideal line (delay_s = 0) is printed and recorded
+#   beside it (docs/hardware.md "Known limits").
 # - Kill test: SIGKILL of `dcservo rt` mid-run on scenarios/boards/
 #   pid-ramp-kill.toml (a ramp: the last command is a nonzero voltage
 #   whenever the kill lands; on the sine a kill near a reversal left 0 V
@@ -187,6 +191,9 @@ for c in pid smc; do
   ((ok_host)) || { failed=$((failed + 1)); continue; }
   check "$c: dcservo run (simulation)" simulate "$c" "${scenario[$c]}" || continue
   sim=$(sim_rms "$c")
+  # For information: the same simulation with an ideal line ([driver] delay_s = 0).
+  printf 'extends = "%s"\n[driver]\ndelay_s = 0.0\n' "$root/${scenario[$c]}" > "$out/$c-no-delay.toml"
+  simulate "$c-no-delay" "$out/$c-no-delay.toml" || echo "    (the simulation without the delay failed)"
   if ((ok_sketch)); then
     if check "$c: dcservo rt --lockstep through the simulated Arduino" through_arduino "$c" "${scenario[$c]}"; then
       avr=$(json "$out/avr-$c/summary.json" "j['figures']['rms_error_deg']")
@@ -194,23 +201,30 @@ for c in pid smc; do
         test "$(json "$out/avr-$c/summary.json" "int(j['link']['lost'] == 0 and j['timing']['samples'] == 1500)")" = 1
       check "$c: Arduino RMS error below 3x the simulation's (the loop works)" within "$avr" "$sim" 3
       criterion "$c: Arduino RMS error within 1.5x of the simulation" within "$avr" "$sim" 1.5
+      check "$c: the scenario's [driver] delay_s is the board's (within 10 % of the mean the harness measures)" \
+        close_to "$(json "$out/avr-$c.harness.json" "j['scenario_delay_ms']")" "$(json "$out/avr-$c.harness.json" "j['command_delay_mean_ms']")" 0.10
+      echo "    with an ideal line (delay_s = 0) the simulation gives $(sim_rms "$c-no-delay")°: $("$py" -c "import sys; print(f'{float(sys.argv[1]) / float(sys.argv[2]):.4f}')" "$avr" "$(sim_rms "$c-no-delay")")x"
       check "$c: no encoder count lost against the true angle (every sample)" \
         test "$(json "$out/avr-$c.harness.json" "int(j['encoder_mismatches'] == 0 and j['encoder_max_lag_counts'] <= 1 and j['samples'] >= 1500)")" = 1
     fi
   fi
+  # PIL: the controller runs on the board that drives the bridge, so no serial line sits between
+  # them: the virtual motor serves the scenario with an ideal line, and PIL is compared with that.
   if ((ok_pil)); then
-    if check "$c: processor in the loop (QEMU, icount)" pil "$c" "${scenario[$c]}" "$c" "${port[$c]}"; then
-      "$out/host/servo_pil_host" "$c" > "$out/pil-host-$c.txt"
+    if check "$c: processor in the loop (QEMU, icount)" pil "$c" "$out/$c-no-delay.toml" "$c" "${port[$c]}"; then
+      "$out/host/servo_pil_host" "$c" $(json "$out/sim-$c-no-delay/summary.json" \
+        "' '.join(str(j['provenance']['resolved_scenario']['driver'][k]) for k in ('supply_voltage_v', 'pwm_bits', 'delay_s'))") \
+        > "$out/pil-host-$c.txt"
       check "$c: PIL figures equal the host float build of the same loop (rel. 1e-6)" \
         close_to "$(pil_field "$c" rms_error_deg)" "$(sed -nE 's/.* rms_error_deg=([^ ]+).*/\1/p' "$out/pil-host-$c.txt")" 1e-6
-      criterion "$c: PIL RMS error within 2 % of the simulation" close_to "$(pil_field "$c" rms_error_deg)" "$sim" 0.02
+      criterion "$c: PIL RMS error within 2 % of the simulation" close_to "$(pil_field "$c" rms_error_deg)" "$(sim_rms "$c-no-delay")" 0.02
     fi
   fi
 done
 
 if ((ok_sketch && ok_host)); then
   echo "-- kill test: SIGKILL of dcservo rt mid-run"
-  if check "rt killed mid-run through the simulated Arduino" through_arduino kill scenarios/boards/pid-ramp-kill.toml 0.5; then
+  if check "rt killed mid-run through the simulated Arduino" through_arduino kill scenarios/boards/pid-ramp-kill.toml 1.5; then
     check "PWM at 0 V within the watchdog after the last (nonzero) command (50 ms + 1.024 ms tick + 0.4 ms parsing, simulated)" \
       test "$(json "$out/avr-kill.harness.json" "int(j['zero_volt_at_end'] and j['last_command_mv'] != 0 and 50 <= j['zero_volt_after_last_command_ms'] <= 51.5)")" = 1
     json "$out/avr-kill.harness.json" "'    host gone at %.3f s simulated, last V %d mV, 0 V %.3f ms after it' % (j['host_closed_at_s'], j['last_command_mv'], j['zero_volt_after_last_command_ms'])"
@@ -239,7 +253,9 @@ for c in ("pid", "smc"):
     if rt:
         summary["paths"]["arduino-simavr"][c] = {
             "controller": rt["controller"]["name"], "rms_error_deg": rt["figures"]["rms_error_deg"],
-            "simulation_rms_error_deg": sim, "samples": rt["timing"]["samples"],
+            "simulation_rms_error_deg": sim, "simulation_without_delay_rms_error_deg": sim_rms(f"{c}-no-delay"),
+            "command_delay_mean_ms": h and h["command_delay_mean_ms"], "scenario_delay_ms": h and h["scenario_delay_ms"],
+            "samples": rt["timing"]["samples"],
             "encoder_mismatches": h and h["encoder_mismatches"], "top_speed_rad_per_s": h and h["top_speed_rad_per_s"],
             "simulated_s": h and h["simulated_s"], "wall_s": h and h["wall_s"]}
     try:
@@ -249,7 +265,7 @@ for c in ("pid", "smc"):
         m = None
     if m:
         summary["paths"]["pil-qemu"][c] = {
-            "controller": m.group(1), "rms_error_deg": float(m.group(3)), "simulation_rms_error_deg": sim,
+            "controller": m.group(1), "rms_error_deg": float(m.group(3)), "simulation_rms_error_deg": sim_rms(f"{c}-no-delay"),
             "samples": int(m.group(2)), "instructions_per_step": float(m.group(5)),
             "instructions_per_step_max": float(m.group(6))}
 summary["criteria"] = {}

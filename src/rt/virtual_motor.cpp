@@ -43,7 +43,7 @@ class Server {
  public:
   Server(const VirtualMotorOptions& o, const io::Scenario& sc, const Endpoint& listen, const AuthKey* key)
       : o_(o), sc_(sc), ts_ns_(std::int64_t(std::llround(sc.sample_time_s * 1e9))), rng_(o.seed),
-        plant_(sc, sc.sample_time_s),
+        plant_(sc, sc.sample_time_s, ServedDelay::scenario),
         gate_(session_gone_after_ns(ts_ns_)) {
     if (key != nullptr) {
       has_key_ = true;

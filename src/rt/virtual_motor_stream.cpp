@@ -95,7 +95,7 @@ void open_tcp(Stream& s, const std::string& listen, double idle_timeout, bool qu
 class LineServer {
  public:
   LineServer(const VirtualMotorOptions& o, const io::Scenario& sc, int fd)
-      : o_(o), sc_(sc), fd_(fd), plant_(sc, sc.sample_time_s),
+      : o_(o), sc_(sc), fd_(fd), plant_(sc, sc.sample_time_s, ServedDelay::scenario),
         ts_us_(std::llround(sc.sample_time_s * 1e6)) {}
 
   int run() {

@@ -7,7 +7,11 @@
 //
 // step(v) integrates one step_s with v held, through the scenario's
 // `[driver]` when it has one (driver.hpp: PWM steps, deadband; the current
-// limit acts inside the plant); time_s() = steps·step_s. With
+// limit acts inside the plant); time_s() = steps·step_s. The driver's
+// delay_s is served as the closed loop does (the previous voltage for δ,
+// then v) with ServedDelay::scenario: a virtual motor stands in for a board
+// with that delay. ServedDelay::board leaves it out: the simulated Arduino's
+// own timing delays its voltage. With
 // step_s = Ts this is the virtual motor's period; the simulated Arduino
 // (firmware/arduino/simavr) steps it in a fraction of Ts and drives its
 // encoder pins from true_counts() = floor(θ/Δ), Δ = 2π/counts_per_rev.
@@ -35,10 +39,13 @@ inline EncoderParameters<double> output_encoder(const io::Scenario& sc) {
   return e;
 }
 
+/// Who delays the voltage: the plant, by the scenario's `[driver] delay_s`, or the board that steps it.
+enum class ServedDelay { scenario, board };
+
 class VirtualPlant {
  public:
-  VirtualPlant(const io::Scenario& sc, double step_s)
-      : sc_(sc), step_s_(step_s),
+  VirtualPlant(const io::Scenario& sc, double step_s, ServedDelay delay)
+      : sc_(sc), step_s_(step_s), delay_s_(delay == ServedDelay::scenario && sc.has_driver ? sc.driver.delay_s : 0.0),
         motor_(sc.motor, substeps_for(sc, step_s), Integrator::exact_zoh, EnergyTerms::electrical),
         encoder_(output_encoder(sc)) {
     configure_plant(motor_, sc.loop_settings());
@@ -51,10 +58,13 @@ class VirtualPlant {
     encoder_.reset();
     next_change_ = 0;
     steps_ = 0;
+    held_v_ = 0.0;
   }
   /// One step_s with voltage_v held, then the schedule's changes due by the new time.
   void step(double voltage_v) noexcept {
-    motor_.step(sc_.has_driver ? driver_terminal_voltage(voltage_v, sc_.driver) : voltage_v, step_s_);
+    const double terminal = sc_.has_driver ? driver_terminal_voltage(voltage_v, sc_.driver) : voltage_v;
+    step_through_delay(motor_, held_v_, terminal, step_s_, delay_s_);
+    held_v_ = terminal;
     ++steps_;
     const double t = time_s();
     while (next_change_ < sc_.schedule.size() && sc_.schedule[next_change_].at_s <= t + 1e-9 * sc_.sample_time_s)
@@ -84,10 +94,12 @@ class VirtualPlant {
   }
   const io::Scenario& sc_;
   double step_s_;
+  double delay_s_;
   DcMotor<double> motor_;
   EncoderSensor<double> encoder_;
   std::size_t next_change_ = 0;
   std::uint64_t steps_ = 0;
+  double held_v_ = 0.0;  // the terminal voltage of the previous step, held over the delay
 };
 
 }  // namespace dcservo::rt

@@ -262,6 +262,9 @@ void read_driver(const TableReader& top, Scenario& sc) {
   TableReader driver(sc.source, *t, "driver");
   driver.read(sc, section_fields(DriverSection{}), {}, {}, kNothing);
   sc.has_driver = true;
+  if (!(sc.driver.delay_s < sc.sample_time_s))
+    driver.fail("delay_s", "value " + number_text(sc.driver.delay_s) + " out of range (allowed: number in [0, " +
+                               number_text(sc.sample_time_s) + "), below sample_time_s)");
 }
 
 void read_sensor(const TableReader& top, Scenario& sc, Places& places) {

@@ -1,6 +1,8 @@
 // Tests of src/rt/virtual_plant.hpp, the plant the virtual boards serve (the
 // serial virtual motor, the simulated Arduino): its voltage goes through the
-// scenario's [driver] exactly as in the closed loop (driver.hpp).
+// scenario's [driver] exactly as in the closed loop (driver.hpp), its delay
+// included for a virtual motor (ServedDelay::scenario), left to the board's
+// own timing for the simulated Arduino (ServedDelay::board).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +10,7 @@
 
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/driver.hpp"
+#include "dcservo/run/simulation.hpp"
 #include "dcservo/scenario/scenario.hpp"
 #include "rt/virtual_plant.hpp"
 
@@ -40,7 +43,7 @@ std::vector<double> angles(Step&& step) {
 TEST(VirtualPlant, StepsThroughTheScenariosDriverAsTheClosedLoopDoes) {
   const io::Scenario sc = scenario("[driver]\nsupply_voltage_v = 12.0\npwm_bits = 8\ndeadband_v = 0.3\n");
   ASSERT_TRUE(sc.has_driver);
-  rt::VirtualPlant plant(sc, sc.sample_time_s);
+  rt::VirtualPlant plant(sc, sc.sample_time_s, rt::ServedDelay::scenario);
   plant.start();
   DcMotor<double> motor(sc.motor, sc.substeps, Integrator::exact_zoh, EnergyTerms::electrical);
   configure_plant(motor, sc.loop_settings());
@@ -59,7 +62,7 @@ TEST(VirtualPlant, StepsThroughTheScenariosDriverAsTheClosedLoopDoes) {
 TEST(VirtualPlant, WithoutADriverTheVoltageIsTheCommand) {
   const io::Scenario sc = scenario("");
   ASSERT_FALSE(sc.has_driver);
-  rt::VirtualPlant plant(sc, sc.sample_time_s);
+  rt::VirtualPlant plant(sc, sc.sample_time_s, rt::ServedDelay::scenario);
   plant.start();
   DcMotor<double> motor(sc.motor, sc.substeps, Integrator::exact_zoh, EnergyTerms::electrical);
   configure_plant(motor, sc.loop_settings());
@@ -67,6 +70,28 @@ TEST(VirtualPlant, WithoutADriverTheVoltageIsTheCommand) {
   const auto served = angles([&](double v) { plant.step(v); return plant.state().angle_rad; });
   const auto direct = angles([&](double v) { motor.step(v, sc.sample_time_s); return motor.state().angle_rad; });
   for (std::size_t k = 0; k < served.size(); ++k) ASSERT_EQ(served[k], direct[k]) << k;
+}
+
+TEST(VirtualPlant, ServesTheDriversDelayAsTheClosedLoopDoesUnlessABoardTimesIt) {
+  const io::Scenario sc = scenario("[driver]\nsupply_voltage_v = 12.0\npwm_bits = 8\ndelay_s = 0.0011\n");
+  const io::ControllerResult run = io::run_controller<double>(sc, 0, true);
+  const auto& v = run.trace.column("voltage_v");
+  const auto& theta = run.trace.column("theta_rad");
+  rt::VirtualPlant served(sc, sc.sample_time_s, rt::ServedDelay::scenario);
+  rt::VirtualPlant boarded(sc, sc.sample_time_s, rt::ServedDelay::board);
+  served.start();
+  boarded.start();
+  DcMotor<double> undelayed(sc.motor, sc.substeps, Integrator::exact_zoh, EnergyTerms::electrical);
+  configure_plant(undelayed, sc.loop_settings());
+  undelayed.prepare(sc.sample_time_s);
+  for (std::size_t k = 0; k + 1 < v.size(); ++k) {
+    served.step(v[k]);
+    boarded.step(v[k]);
+    undelayed.step(driver_terminal_voltage(v[k], sc.driver), sc.sample_time_s);
+    ASSERT_EQ(served.state().angle_rad, theta[k + 1]) << k;  // the run's own plant, bit for bit
+    ASSERT_EQ(boarded.state().angle_rad, undelayed.state().angle_rad) << k;
+  }
+  EXPECT_NE(served.state().angle_rad, boarded.state().angle_rad);
 }
 
 }  // namespace

@@ -100,7 +100,7 @@ void check_board_matches(const dcservo::io::Scenario& sc) {
 
 class Board {
  public:
-  Board(const std::string& elf, const dcservo::io::Scenario& sc) : plant_(sc, kPlantStepS) {
+  Board(const std::string& elf, const dcservo::io::Scenario& sc) : plant_(sc, kPlantStepS, dcservo::rt::ServedDelay::board) {
     check_board_matches(sc);
     elf_firmware_t f{};
     if (elf_read_firmware(elf.c_str(), &f) != 0) throw std::runtime_error("cannot read " + elf);
@@ -189,6 +189,8 @@ class Board {
   double top_speed_rad_per_s_ = 0;
   std::uint64_t edges_ = 0;
   avr_cycle_count_t last_nonzero_cycle_ = 0;
+  double watched_v_ = NAN;              // when finite: the bridge's voltage before a V, until it changes
+  avr_cycle_count_t change_cycle_ = 0;  // the plant tick at which it changed (0: not yet)
   double hold_voltage_v_ = NAN;         // when finite, the plant sees this instead of the board (checks)
 
  private:
@@ -212,6 +214,10 @@ class Board {
     auto* self = static_cast<Board*>(param);
     const double v = self->voltage_v();
     if (v != 0.0) self->last_nonzero_cycle_ = when;
+    if (std::isfinite(self->watched_v_) && v != self->watched_v_) {
+      self->change_cycle_ = when;
+      self->watched_v_ = NAN;
+    }
     self->plant_.step(std::isfinite(self->hold_voltage_v_) ? self->hold_voltage_v_ : v);
     self->top_speed_rad_per_s_ = std::max(self->top_speed_rad_per_s_, std::abs(self->plant_.state().velocity_rad_per_s));
     const std::int64_t target = self->plant_.true_counts();
@@ -256,6 +262,23 @@ struct Serve {
   avr_cycle_count_t last_boundary = 0, last_command_cycle = 0, answer_max_cycles = 0;
   long long last_command_mv = 0;  // the voltage of the last V (0 V commanded leaves the watchdog unobservable)
   bool window_open = false;
+  // The command delay: from the last byte of a sample's S (the board latches its counts) to the
+  // bridge's new voltage, in the samples whose V changed the voltage (docs/model.md §4, delay_s).
+  avr_cycle_count_t latch_cycle = 0;
+  double delay_sum_ms = 0, delay_min_ms = INFINITY, delay_max_ms = 0;
+  std::uint64_t delay_samples = 0;
+
+  void take_delay() {
+    if (board.change_cycle_ > latch_cycle && latch_cycle > 0) {
+      const double d = double(board.change_cycle_ - latch_cycle) / kClockHz * 1e3;
+      delay_sum_ms += d;
+      delay_min_ms = std::min(delay_min_ms, d);
+      delay_max_ms = std::max(delay_max_ms, d);
+      ++delay_samples;
+    }
+    board.change_cycle_ = 0;
+    board.watched_v_ = NAN;
+  }
 
   /// The host's next line; nullopt when the host has closed (or never came within 60 s).
   std::optional<std::string> host_line() {
@@ -324,6 +347,7 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
   while (const auto line = s.host_line()) {
     const char type = (*line)[0];
     if (type == 'S') {
+      s.take_delay();
       avr_cycle_count_t boundary = (board.cycle() + ts_cycles - 1) / ts_cycles * ts_cycles;
       if (boundary <= s.last_boundary) boundary = s.last_boundary + ts_cycles;
       board.run(boundary - board.cycle());
@@ -332,6 +356,7 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
       s.window_open = true;
       ++s.sample_lines;
       const avr_cycle_count_t sent = board.cycle();
+      s.latch_cycle = sent + line->size() * kCyclesPerByte;
       board.inject(*line);
       if (board.answer(3 * ts_cycles)) s.answer_max_cycles = std::max(s.answer_max_cycles, board.cycle() - sent);
     } else if (type == 'H') {
@@ -345,6 +370,8 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
         char session[32];
         unsigned long seq = 0;
         if (std::sscanf(line->c_str(), "V %31s %lu %lld", session, &seq, &s.last_command_mv) != 3) s.last_command_mv = 0;
+        board.watched_v_ = board.voltage_v();
+        board.change_cycle_ = 0;
       }
       board.send_quiet(*line);
     }
@@ -352,6 +379,7 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
     if (!board.partial_.empty()) board.run(3 * ts_cycles, [&] { return board.partial_.empty(); });
   }
   // The host is gone: 100 ms more, then when did the bridge go to 0 V?
+  s.take_delay();
   board.out_fd = -1;
   const avr_cycle_count_t closed = board.cycle();
   board.run(100 * kClockHz / 1000);
@@ -371,6 +399,11 @@ int serve(const std::string& scenario_path, const std::string& elf, const std::s
                       {"zero_volt_at_end", zero_at_end},
                       {"zero_volt_after_last_command_ms", zero_after_ms},
                       {"last_command_mv", s.last_command_mv},
+                      {"command_delay_mean_ms", s.delay_samples ? s.delay_sum_ms / double(s.delay_samples) : 0.0},
+                      {"command_delay_min_ms", s.delay_samples ? s.delay_min_ms : 0.0},
+                      {"command_delay_max_ms", s.delay_max_ms},
+                      {"command_delay_samples", s.delay_samples},
+                      {"scenario_delay_ms", sc.driver.delay_s * 1e3},
                       {"simulated_s", double(board.cycle()) / kClockHz},
                       {"wall_s", wall_s}};
   std::cout << "avr-harness: " << j.dump() << std::endl;
