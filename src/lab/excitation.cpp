@@ -7,6 +7,7 @@
 
 #include "dcservo/any_sensor.hpp"
 #include "dcservo/dc_motor.hpp"
+#include "dcservo/driver.hpp"
 #include "dcservo/gaussian_noise.hpp"
 #include "dcservo/options/command_options.hpp"
 #include "dcservo/os/config_error.hpp"
@@ -95,6 +96,7 @@ MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
   log.current_a.reserve(n);
   std::size_t next_change = 0;
   double level = amplitude;
+  double held_terminal_v = 0.0;  // the previous sample's terminal voltage, held over the driver's delay
   for (std::size_t k = 0; k < n; ++k) {
     const double t = double(k) * ts;
     while (next_change < scenario.schedule.size() && scenario.schedule[next_change].at_s <= t + 1e-9 * ts)
@@ -114,8 +116,11 @@ MotorLog excite(const Scenario& scenario, const ExcitationOptions& o) {
     log.voltage_v.push_back(v);
     log.angle_rad.push_back(m.angle_rad);
     log.current_a.push_back(truth.current_a + o.current_noise_a * current_noise.normal());
-    // The log holds the command, as a lab records it; the driver (if any) puts its terminal voltage on the motor.
-    motor.step(settings.has_driver ? driver_terminal_voltage(v, settings.driver) : v, ts);
+    // The log holds the command, as a lab records it; the driver (if any) puts its terminal voltage on the
+    // motor, after its delay as in the closed loop (driver.hpp).
+    const double terminal = settings.has_driver ? driver_terminal_voltage(v, settings.driver) : v;
+    step_through_delay(motor, held_terminal_v, terminal, ts, settings.has_driver ? settings.driver.delay_s : 0.0);
+    held_terminal_v = terminal;
   }
   return log;
 }

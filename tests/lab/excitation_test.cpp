@@ -1,7 +1,8 @@
 // Tests of excitation.hpp: the PRBS stays within ±amplitude and switches only
 // on bit boundaries, the angle guard keeps the run near its range, the same
 // seed gives the same log and another seed another, the multisine's peak is
-// the amplitude, and options out of range are refused.
+// the amplitude, options out of range are refused, and a [driver]'s delay
+// acts on the excited plant as in the closed loop.
 #include <gtest/gtest.h>
 #include "dcservo/scenario/scenario_limits.hpp"
 
@@ -10,6 +11,8 @@
 
 #include "dcservo/os/config_error.hpp"
 #include "dcservo/lab/excitation.hpp"
+#include "dcservo/dc_motor.hpp"
+#include "dcservo/driver.hpp"
 
 namespace {
 
@@ -98,4 +101,25 @@ TEST(Excitation, TheSampleBoundOfRunApplies) {
   EXPECT_EQ(excite(sc, o).size(), 500u);
   set_max_samples(kDefaultMaxSamples);
 }
+TEST(Excitation, TheDriversDelayActsOnThePlantAsInTheClosedLoop) {
+  const Scenario sc = load_scenario_string("name = \"delayed\"\nsample_time_s = 0.002\n[driver]\ndelay_s = 0.0007\n"
+                                           "[[controller]]\ntype = \"pid\"\n", "delayed");
+  ExcitationOptions o;
+  o.duration_s = 0.5;
+  o.amplitude_v = 2.0;
+  o.bit_period_s = 0.01;
+  const MotorLog log = excite(sc, o);
+  const dcservo::LoopSettings<double> settings = sc.loop_settings();
+  dcservo::DcMotor<double> motor(settings.motor, settings.substeps, settings.integrator);
+  dcservo::configure_plant(motor, settings);
+  motor.reset({});
+  double held = 0.0;
+  for (std::size_t k = 0; k + 1 < log.size(); ++k) {
+    const double terminal = dcservo::driver_terminal_voltage(log.voltage_v[k], sc.driver);
+    dcservo::step_through_delay(motor, held, terminal, sc.sample_time_s, sc.driver.delay_s);
+    held = terminal;
+    ASSERT_EQ(motor.state().angle_rad, log.angle_rad[k + 1]) << k;  // the ideal sensor reads the true angle
+  }
+}
+
 }  // namespace
