@@ -1,9 +1,12 @@
 // Exact zero-order-hold integration of the linear plant (dc_motor.hpp,
-// Integrator::exact_zoh) against RK4, and the matrix exponential behind it.
+// Integrator::exact_zoh) against RK4, and the matrix exponential behind it;
+// steps that alternate two periods (a driver's delay) keep the other period's
+// coefficients and give bit for bit what preparing each period anew gives.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "dcservo/dc_motor.hpp"
 #include "dcservo/ideal_sensor.hpp"
@@ -249,6 +252,56 @@ TEST(DcMotorZoh, ClosedLoopFiguresAgreeWithRk4) {
         EXPECT_NEAR(sz.final_angle, sr.final_angle, 1e-3);
       }
     }
+}
+
+TEST(DcMotorZoh, AlternatingTwoPeriodsKeepsBothCoefficientSetsExactly) {
+  const MotorParameters<double> linear = qube_servo_2<double>(Attachment::disk);
+  MotorParameters<double> friction = linear;
+  friction.coulomb_friction_nm = 1.5e-3;
+  friction.static_friction_nm = 2.5e-3;
+  Compliance<double> shaft;
+  shaft.motor_side_inertia_kgm2 = 0.3 * linear.inertia_kgm2;
+  shaft.stiffness_nm_per_rad = 2.0;
+  shaft.damping_nm_s_per_rad = 1e-4;
+  Compliance<double> play;
+  play.motor_side_inertia_kgm2 = 0.3 * linear.inertia_kgm2;
+  play.backlash_rad = 0.02;
+  struct Case {
+    const char* name;
+    MotorParameters<double> p;
+    Compliance<double> c;
+    double current_limit_a;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const Case& c : {Case{"linear", linear, {}, inf}, Case{"stick-slip", friction, {}, inf},
+                        Case{"current limit", linear, {}, 0.2}, Case{"compliant", linear, shaft, inf},
+                        Case{"backlash", linear, play, inf}}) {
+    DcMotor<double> kept(c.p, 10, Integrator::exact_zoh), anew(kept);
+    kept.set_compliance(c.c);
+    anew.set_compliance(c.c);
+    kept.set_current_limit(c.current_limit_a);
+    anew.set_current_limit(c.current_limit_a);
+    const double ts = 2e-3, delay = 1.3e-3;
+    for (int k = 0; k < 600; ++k) {
+      const double v = 3.0 * std::sin(0.02 * k) + (k % 50 < 25 ? 0.5 : -0.5);
+      if (k == 300) {  // a change of parameters mid-run drops what was kept
+        MotorParameters<double> heavier = c.p;
+        heavier.inertia_kgm2 *= 1.5;
+        kept.set_parameters(heavier);
+        anew.set_parameters(heavier);
+      }
+      for (const double piece : {delay, ts - delay}) {
+        kept.step(v, piece);
+        anew.prepare(piece);  // computed again for every piece
+        anew.step(v, piece);
+        ASSERT_EQ(kept.state().angle_rad, anew.state().angle_rad) << c.name << " " << k;
+        ASSERT_EQ(kept.state().current_a, anew.state().current_a) << c.name << " " << k;
+        ASSERT_EQ(kept.energy().electrical_j, anew.energy().electrical_j) << c.name << " " << k;
+        ASSERT_EQ(kept.twist_rad(), anew.twist_rad()) << c.name << " " << k;
+      }
+    }
+    EXPECT_NE(kept.state().angle_rad, 0.0) << c.name;
+  }
 }
 
 }  // namespace

@@ -160,10 +160,10 @@ TEST(Driver, ARunWithADelayIsItsVoltagesReplayedThroughTheDelay) {
   const auto& vt = r.trace.column("voltage_terminal_v");
   const auto& theta = r.trace.column("theta_rad");
   DcMotor<double> motor(sc.motor, sc.substeps, sc.integrator, EnergyTerms::electrical);
-  motor.prepare(sc.sample_time_s);
   double held = 0.0;
   for (std::size_t k = 0; k + 1 < vt.size(); ++k) {
-    step_through_delay(motor, held, vt[k], sc.sample_time_s, sc.driver.delay_s);
+    motor.step(held, sc.driver.delay_s);  // the previous sample's voltage until t_k + δ
+    motor.step(vt[k], sc.sample_time_s - sc.driver.delay_s);
     held = vt[k];
     ASSERT_EQ(motor.state().angle_rad, theta[k + 1]) << k;
   }
@@ -182,6 +182,37 @@ TEST(Driver, ADelayOfASamplePeriodOrMoreIsRefused) {
   EXPECT_NE(message.find("driver.delay_s"), std::string::npos) << message;
   EXPECT_NE(message.find("[0, 0.002)"), std::string::npos) << message;
   EXPECT_NO_THROW((void)load_scenario_string("sample_time_s = 0.002\n" + std::string(kBase) + "[driver]\ndelay_s = 0.0019\n", "ok.toml"));
+}
+
+TEST(Driver, ACurrentLimitInEitherPieceOfADelayedSampleIsCountedAndAveraged) {
+  // The held voltage drives the current into the limit; the new one (0 V) does not.
+  const MotorParameters<double> p{};
+  for (const Integrator integrator : {Integrator::exact_zoh, Integrator::rk4}) {
+    DcMotor<double> motor(p, 10, integrator);
+    motor.set_current_limit(0.3);
+    const double ts = 2e-3, delay = 1.3e-3;
+    for (int k = 0; k < 5; ++k) (void)step_through_delay(motor, 10.0, 10.0, ts, delay);  // into the limit
+    const double energy_before = motor.energy().electrical_j;
+    const DelayedStep<double> s = step_through_delay(motor, 10.0, 0.0, ts, delay);
+    EXPECT_TRUE(s.current_limited);
+    // Mean of what was applied: below 10 V while held (the limit lowers it), 0 V after.
+    EXPECT_GT(s.mean_terminal_v, 0.0);
+    EXPECT_LT(s.mean_terminal_v, 10.0 * delay / ts);
+    EXPECT_GT(motor.energy().electrical_j, energy_before);
+  }
+}
+
+TEST(Driver, ADelayMustEndInsideTheShortestJitteredPeriod) {
+  const std::string base = "sample_time_s = 0.002\n" + std::string(kBase);
+  std::string message;
+  try {
+    (void)load_scenario_string(base + "[driver]\ndelay_s = 0.0015\n[sensor]\njitter_s = 0.0003\n", "jitter.toml");
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("driver.delay_s"), std::string::npos) << message;
+  EXPECT_NE(message.find("[0, 0.0014)"), std::string::npos) << message;
+  EXPECT_NO_THROW((void)load_scenario_string(base + "[driver]\ndelay_s = 0.0013\n[sensor]\njitter_s = 0.0003\n", "ok.toml"));
 }
 
 }  // namespace

@@ -283,14 +283,19 @@ class ClosedLoop {
                (!kPlain && offset_s_ != 0.0 ? kFaultSampleJitter : 0u) | (limit_dropped ? kFaultVoltageLimitDrop : 0u);
     r.period_s = Scalar(period);
 
-    if constexpr (kPlain) motor_.step(terminal, Scalar(period));
-    else if (settings_.has_driver) step_through_delay(motor_, previous_terminal_v_, terminal, Scalar(period), settings_.driver.delay_s);
-    else motor_.step(terminal, Scalar(period));
-    previous_terminal_v_ = terminal;
-    if (motor_.last_step_current_limited()) [[unlikely]] {
-      r.voltage_terminal_v = motor_.last_terminal_voltage_v();
-      ++current_limited_samples_;
+    if constexpr (kPlain) {
+      motor_.step(terminal, Scalar(period));
+    } else if (settings_.has_driver) {
+      const DelayedStep<Scalar> applied_by_driver =
+          step_through_delay(motor_, previous_terminal_v_, terminal, Scalar(period), settings_.driver.delay_s);
+      if (applied_by_driver.current_limited) [[unlikely]] {
+        r.voltage_terminal_v = applied_by_driver.mean_terminal_v;
+        ++current_limited_samples_;
+      }
+    } else {
+      motor_.step(terminal, Scalar(period));
     }
+    previous_terminal_v_ = terminal;
     offset_s_ = next_offset;
     r.energy_electrical_j = motor_.energy().electrical_j;
     metrics_.add(r, applied.saturated, ts);

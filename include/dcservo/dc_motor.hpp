@@ -40,7 +40,9 @@
 //   accumulators are then exact too, and the balance holds to rounding. The
 //   coefficients are computed in double (matrix_exponential.hpp) when the
 //   parameters or Ts change (`prepare`, `set_parameters`, or the first `step`
-//   with a new Ts), not per sample. No stability limit on Ts, and no overflow
+//   with a new Ts), not per sample; those of the period before are kept beside
+//   them, so steps that alternate two periods (a driver's delay splits each
+//   sample in two, driver.hpp) compute each set once. No stability limit on Ts, and no overflow
 //   for any R/L·Ts (the Gramians are doubled up from Ts/2^s when needed).
 //   With stick-slip friction the same holds per mode: the full-sample
 //   coefficients of slide+, slide− and stick are cached, a mode change inside
@@ -110,6 +112,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #include "dcservo/current_limit.hpp"
 #include "dcservo/drivetrain.hpp"
@@ -267,12 +270,14 @@ class DcMotor {
     zoh_.ok = false;
     hybrid_ok_ = false;
     two_mass_ok_ = false;
+    other_period_.valid = false;
     if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
   }
   /// A compliant (two-mass) drive from now on; an inactive one (infinite stiffness) makes the plant rigid again.
   void set_compliance(const Compliance<Scalar>& compliance) noexcept {
     compliance_ = compliance;
     two_mass_ok_ = false;
+    other_period_.valid = false;
     zoh_.ok = false;
     hybrid_ok_ = false;
     if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
@@ -314,6 +319,7 @@ class DcMotor {
     limited_last_ = false;
     zoh_.ok = false;
     hybrid_ok_ = false;
+    other_period_.valid = false;
     if (integrator_ == Integrator::exact_zoh && zoh_period_s_ > 0.0) prepare(zoh_period_s_);
   }
   [[nodiscard]] Scalar current_limit_a() const noexcept { return current_limit_a_; }
@@ -369,6 +375,14 @@ class DcMotor {
  private:
   /// `step` other than exact ZOH at the prepared period: a new period, or RK4.
   DCSERVO_NOINLINE void step_slow(Scalar voltage_v, Scalar period_s) noexcept {
+    if (integrator_ == Integrator::exact_zoh && double(period_s) != zoh_period_s_ && zoh_period_s_ > 0.0) {
+      // A new period: the other period's coefficients when they are this one's, else computed; the
+      // current ones are kept as the other's either way.
+      const bool known = other_period_.valid && other_period_.zoh_period_s == double(period_s);
+      swap_other_period();
+      other_period_.valid = true;
+      if (!known) prepare(double(period_s));
+    }
     if (two_bodies()) {
       if (!two_mass_ok_ || double(period_s) != two_mass_period_s_) prepare_two_mass(double(period_s));
       two_mass_step(voltage_v);
@@ -1256,6 +1270,42 @@ class DcMotor {
   std::array<ZohCoefficients<Scalar>, 3> modes_{};
   std::array<SquareMatrix<4>, 3> generators_{};
   StepEvents events_{};
+
+  /// The prepared coefficients of the period before the current one (exact ZOH; `step_slow`).
+  struct OtherPeriod {
+    bool valid = false;
+    ZohCoefficients<Scalar> zoh{};
+    double zoh_period_s = 0.0;
+    std::array<ZohCoefficients<Scalar>, 3> modes{};
+    std::array<SquareMatrix<4>, 3> generators{};
+    bool hybrid_ok = false, real_poles = false, two_mass_ok = false;
+    double two_mass_period_s = 0.0;
+    BodyRows two_mass_rows{}, gap_rows{}, gap_scan_rows{}, contact_rows{};
+    SquareMatrix<6> gap_generator{}, contact_generator{};
+  };
+  OtherPeriod other_period_{};
+  void swap_other_period() noexcept {
+    using std::swap;
+    OtherPeriod& o = other_period_;
+    swap(zoh_, o.zoh);
+    swap(zoh_period_s_, o.zoh_period_s);
+    swap(hybrid_ok_, o.hybrid_ok);
+    swap(real_poles_, o.real_poles);
+    if (hybrid_ok_ || o.hybrid_ok) {
+      swap(modes_, o.modes);
+      swap(generators_, o.generators);
+    }
+    swap(two_mass_ok_, o.two_mass_ok);
+    swap(two_mass_period_s_, o.two_mass_period_s);
+    if (two_bodies()) {
+      swap(two_mass_rows_, o.two_mass_rows);
+      swap(gap_rows_, o.gap_rows);
+      swap(gap_scan_rows_, o.gap_scan_rows);
+      swap(contact_rows_, o.contact_rows);
+      swap(gap_generator_, o.gap_generator);
+      swap(contact_generator_, o.contact_generator);
+    }
+  }
 };
 
 }  // namespace dcservo

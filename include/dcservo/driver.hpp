@@ -11,8 +11,8 @@
 //      the board's answer and the host's command on the line, and parsing.
 // Input: v(k), already within ±V_max (voltage_limiter.hpp), and V_s the
 // supply, already resolved (the loader takes V_max when the key is absent).
-// Output: the voltage on the motor over the sample. The controller and the
-// estimator know only v(k). `current_limit_a` acts inside the plant's
+// Output: the voltage on the motor from t_k + δ to t_{k+1} + δ. The controller
+// and the estimator know only v(k). `current_limit_a` acts inside the plant's
 // integration (dc_motor.hpp, current_limit.hpp): the driver holds |i| ≤ I_max
 // by lowering the voltage it applies.
 // Preconditions: V_s > 0 finite, d ≥ 0, 0 ≤ n ≤ 24.
@@ -74,19 +74,37 @@ template <typename Scalar>
   return q > Scalar(0) ? magnitude : -magnitude;
 }
 
+/// What the driver applied over one period split by its delay (`step_through_delay`).
+template <typename Scalar>
+struct DelayedStep {
+  bool current_limited = false;  // the current limit held the current in either piece
+  Scalar mean_terminal_v = Scalar(0);  // with a current limit: the mean applied voltage over the period
+};
+
 /// Advances `motor` over one period of `period_s` with the driver's delay `delay_s` (step 3 of the
 /// header): `held_v` (the terminal voltage of the previous sample) for min(δ, period), then `new_v`
-/// for the rest. δ = 0 is one step with `new_v`. Motor: anything with step(voltage, period).
+/// for the rest. δ = 0 is one step with `new_v`. Motor: a DcMotor (step, last_step_current_limited,
+/// last_terminal_voltage_v); with exact ZOH it keeps the coefficients of both pieces' periods.
 template <typename Motor, typename Scalar>
-DCSERVO_ALWAYS_INLINE void step_through_delay(Motor& motor, Scalar held_v, Scalar new_v, Scalar period_s,
-                                              double delay_s) noexcept {
+DCSERVO_ALWAYS_INLINE DelayedStep<Scalar> step_through_delay(Motor& motor, Scalar held_v, Scalar new_v,
+                                                             Scalar period_s, double delay_s) noexcept {
   if (delay_s > 0.0) [[unlikely]] {
     const Scalar held_s = Scalar(delay_s) < period_s ? Scalar(delay_s) : period_s;
     motor.step(held_v, held_s);
-    if (held_s < period_s) motor.step(new_v, period_s - held_s);
-    return;
+    DelayedStep<Scalar> out;
+    out.current_limited = motor.last_step_current_limited();
+    Scalar applied = (out.current_limited ? motor.last_terminal_voltage_v() : held_v) * held_s;  // ∫v dt
+    if (held_s < period_s) {
+      motor.step(new_v, period_s - held_s);
+      const bool limited = motor.last_step_current_limited();
+      applied += (limited ? motor.last_terminal_voltage_v() : new_v) * (period_s - held_s);
+      out.current_limited = out.current_limited || limited;
+    }
+    out.mean_terminal_v = applied / period_s;
+    return out;
   }
   motor.step(new_v, period_s);
+  return {motor.last_step_current_limited(), motor.last_terminal_voltage_v()};
 }
 
 }  // namespace dcservo

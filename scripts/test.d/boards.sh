@@ -218,6 +218,12 @@ for c in pid smc; do
       check "$c: PIL figures equal the host float build of the same loop (rel. 1e-6)" \
         close_to "$(pil_field "$c" rms_error_deg)" "$(sed -nE 's/.* rms_error_deg=([^ ]+).*/\1/p' "$out/pil-host-$c.txt")" 1e-6
       criterion "$c: PIL RMS error within 2 % of the simulation" close_to "$(pil_field "$c" rms_error_deg)" "$(sim_rms "$c-no-delay")" 0.02
+      # For information: PIL's float loop (its host build, equal to it above) served with the line's delay.
+      "$out/host/servo_pil_host" "$c" $(json "$out/sim-$c/summary.json" \
+        "' '.join(str(j['provenance']['resolved_scenario']['driver'][k]) for k in ('supply_voltage_v', 'pwm_bits', 'delay_s'))") \
+        > "$out/pil-host-$c-delayed.txt"
+      echo "    served with the line's delay, PIL's float loop (host build) against the delayed simulation:"
+      close_to "$(sed -nE 's/.* rms_error_deg=([^ ]+).*/\1/p' "$out/pil-host-$c-delayed.txt")" "$sim" 1 | sed 's/ (limit.*//'
     fi
   fi
 done

@@ -20,6 +20,7 @@
 // rotor side (θ_m/N), which differs from θ_l inside a play or a twist.
 #pragma once
 
+#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -48,6 +49,7 @@ class VirtualPlant {
       : sc_(sc), step_s_(step_s), delay_s_(delay == ServedDelay::scenario && sc.has_driver ? sc.driver.delay_s : 0.0),
         motor_(sc.motor, substeps_for(sc, step_s), Integrator::exact_zoh, EnergyTerms::electrical),
         encoder_(output_encoder(sc)) {
+    assert(delay == ServedDelay::board || step_s == sc.sample_time_s);  // the delay splits a whole period
     configure_plant(motor_, sc.loop_settings());
     motor_.prepare(step_s_);
   }

@@ -262,9 +262,18 @@ void read_driver(const TableReader& top, Scenario& sc) {
   TableReader driver(sc.source, *t, "driver");
   driver.read(sc, section_fields(DriverSection{}), {}, {}, kNothing);
   sc.has_driver = true;
-  if (!(sc.driver.delay_s < sc.sample_time_s))
-    driver.fail("delay_s", "value " + number_text(sc.driver.delay_s) + " out of range (allowed: number in [0, " +
-                               number_text(sc.sample_time_s) + "), below sample_time_s)");
+}
+
+/// The driver's delay ends inside every period, the shortest jittered one included (driver.hpp).
+void check_driver_delay(const TableReader& top, const Scenario& sc) {
+  const toml::table* t = top.subtable("driver");
+  if (t == nullptr) return;
+  const double shortest = sc.sample_time_s - 2.0 * sc.sensor.jitter_s;
+  if (sc.driver.delay_s < shortest) return;
+  TableReader(sc.source, *t, "driver")
+      .fail("delay_s", "value " + number_text(sc.driver.delay_s) + " out of range (allowed: number in [0, " +
+                           number_text(shortest) + "), below sample_time_s" +
+                           (sc.sensor.jitter_s > 0.0 ? " − 2·jitter_s, the shortest period)" : ")"));
 }
 
 void read_sensor(const TableReader& top, Scenario& sc, Places& places) {
@@ -577,6 +586,7 @@ Scenario parse(const toml::table& given_root, const std::string& file, const Mot
   read_plant(top, sc);
   read_design_plant(top, sc);
   read_sensor(top, sc, places);
+  check_driver_delay(top, sc);
   resolve_integrator(sc);
   if (auto_substeps) resolve_auto_substeps(sc);
   read_reference(top, sc);

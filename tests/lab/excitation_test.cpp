@@ -116,7 +116,8 @@ TEST(Excitation, TheDriversDelayActsOnThePlantAsInTheClosedLoop) {
   double held = 0.0;
   for (std::size_t k = 0; k + 1 < log.size(); ++k) {
     const double terminal = dcservo::driver_terminal_voltage(log.voltage_v[k], sc.driver);
-    dcservo::step_through_delay(motor, held, terminal, sc.sample_time_s, sc.driver.delay_s);
+    motor.step(held, sc.driver.delay_s);  // the previous sample's voltage until t_k + δ
+    motor.step(terminal, sc.sample_time_s - sc.driver.delay_s);
     held = terminal;
     ASSERT_EQ(motor.state().angle_rad, log.angle_rad[k + 1]) << k;  // the ideal sensor reads the true angle
   }
