@@ -182,6 +182,9 @@ TEST(Driver, ADelayOfASamplePeriodOrMoreIsRefused) {
   EXPECT_NE(message.find("driver.delay_s"), std::string::npos) << message;
   EXPECT_NE(message.find("[0, 0.002)"), std::string::npos) << message;
   EXPECT_NO_THROW((void)load_scenario_string("sample_time_s = 0.002\n" + std::string(kBase) + "[driver]\ndelay_s = 0.0019\n", "ok.toml"));
+  for (const char* bad : {"nan", "inf", "-0.001"})
+    EXPECT_THROW((void)load_scenario_string(std::string(kBase) + "[driver]\ndelay_s = " + bad + "\n", "bad.toml"), ConfigError)
+        << bad;
 }
 
 TEST(Driver, ACurrentLimitInEitherPieceOfADelayedSampleIsCountedAndAveraged) {
