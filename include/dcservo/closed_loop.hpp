@@ -288,6 +288,7 @@ class ClosedLoop {
     } else if (settings_.has_driver) {
       const DelayedStep<Scalar> applied_by_driver =
           step_through_delay(motor_, previous_terminal_v_, terminal, Scalar(period), settings_.driver.delay_s);
+      previous_terminal_v_ = terminal;
       if (applied_by_driver.current_limited) [[unlikely]] {
         r.voltage_terminal_v = applied_by_driver.mean_terminal_v;
         ++current_limited_samples_;
@@ -295,7 +296,6 @@ class ClosedLoop {
     } else {
       motor_.step(terminal, Scalar(period));
     }
-    previous_terminal_v_ = terminal;
     offset_s_ = next_offset;
     r.energy_electrical_j = motor_.energy().electrical_j;
     metrics_.add(r, applied.saturated, ts);
@@ -333,7 +333,7 @@ class ClosedLoop {
   std::uint64_t current_limited_samples_ = 0;
   std::size_t next_change_ = 0;
   Scalar previous_voltage_ = Scalar(0);
-  Scalar previous_terminal_v_ = Scalar(0);  // held over the driver's delay (driver.hpp)
+  Scalar previous_terminal_v_ = Scalar(0);  // with a driver: held over its delay (driver.hpp)
   Scalar true_a_per_s_ = Scalar(0), true_b_ = Scalar(0);
 };
 

@@ -32,7 +32,7 @@
 #   beside it (docs/hardware.md "Known limits").
 # - Kill test: SIGKILL of `dcservo rt` mid-run on scenarios/boards/
 #   pid-ramp-kill.toml (a ramp: the last command is a nonzero voltage
-#   whenever the kill lands; on the sine a kill near a reversal left 0 V
+#   whenever the kill lands; on the sine a kill near a reversal leaves 0 V
 #   commanded, and then nothing shows the watchdog); the simulated board's PWM
 #   is 0 V 50-51.5 ms of simulated time after the last byte of its last V
 #   line (the 50 ms watchdog, checked on the 1.024 ms timer tick, after the
@@ -122,6 +122,11 @@ print(repr(math.degrees(math.sqrt(sum(x * x for x in e) / len(e)))))
 PY
 }
 sim_rms() { cat "$out/sim-$1.measured_rms_error_deg"; }
+# driver_args NAME: the simulation's resolved [driver] as servo_pil_host's SUPPLY_V PWM_BITS DELAY_S
+driver_args() {
+  json "$out/sim-$1/summary.json" \
+    "' '.join(str(j['provenance']['resolved_scenario']['driver'][k]) for k in ('supply_voltage_v', 'pwm_bits', 'delay_s'))"
+}
 # through_arduino NAME SCENARIO [KILL_AFTER_S]: harness serve + dcservo rt --lockstep
 through_arduino() {
   local name=$1 scenario=$2 kill_after=${3:-} link=$root/$out/avr-$1.tty
@@ -212,16 +217,12 @@ for c in pid smc; do
   # them: the virtual motor serves the scenario with an ideal line, and PIL is compared with that.
   if ((ok_pil)); then
     if check "$c: processor in the loop (QEMU, icount)" pil "$c" "$out/$c-no-delay.toml" "$c" "${port[$c]}"; then
-      "$out/host/servo_pil_host" "$c" $(json "$out/sim-$c-no-delay/summary.json" \
-        "' '.join(str(j['provenance']['resolved_scenario']['driver'][k]) for k in ('supply_voltage_v', 'pwm_bits', 'delay_s'))") \
-        > "$out/pil-host-$c.txt"
+      "$out/host/servo_pil_host" "$c" $(driver_args "$c-no-delay") > "$out/pil-host-$c.txt"
       check "$c: PIL figures equal the host float build of the same loop (rel. 1e-6)" \
         close_to "$(pil_field "$c" rms_error_deg)" "$(sed -nE 's/.* rms_error_deg=([^ ]+).*/\1/p' "$out/pil-host-$c.txt")" 1e-6
       criterion "$c: PIL RMS error within 2 % of the simulation" close_to "$(pil_field "$c" rms_error_deg)" "$(sim_rms "$c-no-delay")" 0.02
       # For information: PIL's float loop (its host build, equal to it above) served with the line's delay.
-      "$out/host/servo_pil_host" "$c" $(json "$out/sim-$c/summary.json" \
-        "' '.join(str(j['provenance']['resolved_scenario']['driver'][k]) for k in ('supply_voltage_v', 'pwm_bits', 'delay_s'))") \
-        > "$out/pil-host-$c-delayed.txt"
+      "$out/host/servo_pil_host" "$c" $(driver_args "$c") > "$out/pil-host-$c-delayed.txt"
       echo "    served with the line's delay, PIL's float loop (host build) against the delayed simulation:"
       close_to "$(sed -nE 's/.* rms_error_deg=([^ ]+).*/\1/p' "$out/pil-host-$c-delayed.txt")" "$sim" 1 | sed 's/ (limit.*//'
     fi
