@@ -63,10 +63,13 @@ target_include_directories(dcservo PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generate
 target_link_libraries(dcservo PUBLIC dcservo_riccati nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus PkgConfig::sodium)
 target_compile_options(dcservo PRIVATE ${DCSERVO_WARNINGS})
 target_compile_definitions(dcservo PRIVATE DCSERVO_VERSION="${PROJECT_VERSION}")
-# The install layout reaches one file only, so a build reconfigured for another
+# The install layout reaches one file only (os/install_paths.cpp includes
+# generated/dcservo_install_layout.hpp), so a build reconfigured for another
 # prefix (scripts/test.d/packages.sh: /usr for the .debs) recompiles just it.
-set_source_files_properties(os/install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
-  "DCSERVO_SOURCE_PYTHON_DIR=\"${PROJECT_SOURCE_DIR}/python\";DCSERVO_INSTALL_BINDIR=\"${CMAKE_INSTALL_BINDIR}\";DCSERVO_INSTALL_PYTHONDIR=\"${DCSERVO_INSTALL_PYTHONDIR}\"")
+# A header and not per-source definitions: the Makefile generator writes those
+# into the target's flags.make, on which every object of the target depends.
+configure_file("${PROJECT_SOURCE_DIR}/cmake/dcservo_install_layout.hpp.in"
+  "${CMAKE_CURRENT_BINARY_DIR}/generated/dcservo_install_layout.hpp" @ONLY)
 if(DCSERVO_SHARED_LIBS)
   set_target_properties(dcservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${DCSERVO_SOVERSION}
     LINK_DEPENDS "${PROJECT_SOURCE_DIR}/cmake/dcservo.map")

@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "dcservo/paper/paper.hpp"
+#include "dcservo_install_layout.hpp"
 
 namespace dcservo::io {
 
