@@ -4,6 +4,10 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DCSERVO_BUILD_FUZZERS needs clang (libFuzzer); CMAKE_CXX_COMPILER is ${CMAKE_CXX_COMPILER_ID}")
 endif()
+# The library the harnesses call (header-only core aside) carries the coverage instrumentation too, so
+# that its own code guides the search; the build's other targets (the tests,
+# in scripts/sanitized-build.sh's shared build) link it like any library.
+target_compile_options(dcservo PRIVATE -fsanitize=fuzzer-no-link)
 foreach(target fuzz_loader fuzz_controller)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE dcservo::dcservo)

@@ -1,26 +1,20 @@
 #!/usr/bin/env bash
 # CI stage: builds the libFuzzer harnesses with clang (ASan + UBSan, coverage
-# in every object), runs each
-# for a bounded time from the seed corpus (fuzz/corpus/), copies any crash into
+# in libdcservo and the harnesses), runs each for a bounded time from the seed corpus (fuzz/corpus/), copies any crash into
 # fuzz/regressions/ (replayed by tests/scenario/fuzz_regressions_test.cpp), and appends
 # "PASSED FAILED" to $DCSERVO_TEST_TALLY (one count per harness).
 # FUZZ_SECONDS (default 60) bounds each run; the two harnesses run at once.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${FUZZ_SECONDS:-60}
-build=build-fuzz
 tally=${DCSERVO_TEST_TALLY:-/dev/null}
-mkdir -p "$build"
-# Every object, libdcservo's too (static), carries libFuzzer's coverage
-# instrumentation and the sanitizers: the loader's own code (src/scenario/)
-# guides the search and is checked, not only the harness.
-flags="-O1 -gline-tables-only -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all"
-if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -DDCSERVO_BUILD_FUZZERS=ON \
-     -DDCSERVO_BUILD_TESTS=OFF -DDCSERVO_BUILD_PYTHON=OFF -DDCSERVO_BUILD_BENCHMARKS=OFF -DDCSERVO_BUILD_EXAMPLES=OFF \
-     -DDCSERVO_SHARED_LIBS=OFF -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-     > "$build/configure.log" 2>&1 ||
-   ! cmake --build "$build" -j"$(nproc)" --target fuzz_loader fuzz_controller > "$build/build.log" 2>&1; then
-  tail -40 "$build/configure.log" "$build/build.log"; echo "0 2" >> "$tally"; exit 1
+# The clang build shared with sanitizers.sh (scripts/sanitized-build.sh): every
+# object carries ASan and UBSan, and libdcservo's (static) also libFuzzer's
+# coverage instrumentation (fuzz/CMakeLists.txt), so that the loader's own code
+# (src/scenario/) guides the search and is checked, not only the harness.
+build=$(bash scripts/sanitized-build.sh) || { echo "0 2" >> "$tally"; exit 1; }
+if ! cmake --build "$build" -j"$(nproc)" --target fuzz_loader fuzz_controller > "$build/build-fuzz.log" 2>&1; then
+  grep -E "error" "$build/build-fuzz.log" | head -40; tail -20 "$build/build-fuzz.log"; echo "0 2" >> "$tally"; exit 1
 fi
 # fuzz_one TARGET: one harness for $seconds from its seeds; its exit status in $build/fuzz-TARGET.rc.
 fuzz_one() {

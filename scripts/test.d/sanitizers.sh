@@ -1,24 +1,13 @@
-#!/usr/bin/env bash
 # CI stage: the whole C++ test suite built with clang and
-# -fsanitize=address,undefined -fno-sanitize-recover=all in its own build
-# folder (Python, benchmarks and examples off; libdcservo static, so that every
-# object links the sanitizer runtime of the executable; -O1 with line tables
-# only, which the sanitizers' reports need and which compiles in about half the
-# time of -O2 -g), run with CTest without the install label (installing and
-# building a consumer checks packaging, which the main suite does); appends
-# "PASSED FAILED" to $DCSERVO_TEST_TALLY via tally_ctest.
+# -fsanitize=address,undefined -fno-sanitize-recover=all in the build that
+# scripts/sanitized-build.sh configures (shared with fuzz.sh, which runs first
+# and has compiled libdcservo already), run with CTest without the install
+# label (installing and building a consumer checks packaging, which the main
+# suite does); appends "PASSED FAILED" to $DCSERVO_TEST_TALLY via tally_ctest.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
-build=build-sanitizers
 tally=${DCSERVO_TEST_TALLY:-/dev/null}
-flags="-O1 -gline-tables-only -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-mkdir -p "$build"
-if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -DDCSERVO_BUILD_TESTS=ON \
-     -DDCSERVO_BUILD_PYTHON=OFF -DDCSERVO_BUILD_BENCHMARKS=OFF -DDCSERVO_BUILD_FUZZERS=OFF -DDCSERVO_BUILD_EXAMPLES=OFF \
-     -DDCSERVO_SHARED_LIBS=OFF \
-     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$build/configure.log" 2>&1; then
-  tail -40 "$build/configure.log"; echo "0 1" >> "$tally"; exit 1
-fi
+build=$(bash scripts/sanitized-build.sh) || { echo "0 1" >> "$tally"; exit 1; }
 # build only the test executables and the CLI they call; the tests as the one
 # target dcservo_tests (tests/CMakeLists.txt): make builds the targets named on
 # one command line one after another, so naming each test compiled one at a time
