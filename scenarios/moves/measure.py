@@ -45,6 +45,19 @@ for load, prefix in [("0.0125 N·m (half the stall torque)", "step-load"), ("non
                   f"{cell(m['overshoot_pct'])} | {cell(m['steady_state_error_rad'], 1e3)} | {m['energy_paper_j']:.3g} |")
     print()
 
+print("## What a constant load needs: load feed-forward and a prior on B (step-load-prior-*)")
+print("| plant | Ts | settling paper [s] | settling aware [s] | ss error paper / aware [mrad] | E40 paper / aware / smc-fixed [J] |")
+print("|---|---|---|---|---|---|")
+for att in ["disk", "none"]:
+    for ts in [1, 2]:
+        s = run(f"step-load-prior-{att}-ts{ts}")
+        p, a, f = ({c["name"]: c["moves"][0] for c in s["controllers"]}[f"smc-{n}-load-prior"]
+                   for n in ["adaptive-paper", "adaptive-aware", "fixed"])
+        print(f"| {att} | {ts} ms | {cell(settle(p))} | {cell(settle(a))} | "
+              f"{cell(p['steady_state_error_rad'], 1e3)} / {cell(a['steady_state_error_rad'], 1e3)} | "
+              f"{p['energy_paper_j']:.3g} / {a['energy_paper_j']:.3g} / {f['energy_paper_j']:.3g} |")
+print()
+
 print()
 print("## Three waypoints with dwell (S-curves), disk")
 print("| sensor | controller | segment | settling 2 % [s] | overshoot % | ss error [mrad] | energy Eq. 40 [J] | peak V | RMS err ° (run) |")
