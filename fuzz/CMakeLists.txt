@@ -4,10 +4,18 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "DCSERVO_BUILD_FUZZERS needs clang (libFuzzer); CMAKE_CXX_COMPILER is ${CMAKE_CXX_COMPILER_ID}")
 endif()
-# The library the harnesses call (header-only core aside) carries the coverage instrumentation too, so
-# that its own code guides the search; the build's other targets (the tests,
-# in scripts/sanitized-build.sh's shared build) link it like any library.
-target_compile_options(dcservo PRIVATE -fsanitize=fuzzer-no-link)
+if(NOT TARGET dcservo)
+  message(FATAL_ERROR "DCSERVO_BUILD_FUZZERS needs libdcservo (DCSERVO_BUILD_APPS=ON)")
+endif()
+# A static libdcservo (-DDCSERVO_SHARED_LIBS=OFF, as scripts/sanitized-build.sh
+# configures it) carries libFuzzer's coverage instrumentation too, so that the
+# library's own code guides the search; the build's other executables (the
+# tests) link it like any library, the sanitizer runtime supplying the
+# coverage callbacks. A shared libdcservo links with --no-undefined, where
+# nothing would supply them, so it is left uninstrumented.
+if(NOT DCSERVO_SHARED_LIBS)
+  target_compile_options(dcservo PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 foreach(target fuzz_loader fuzz_controller)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE dcservo::dcservo)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Configures the one clang build that the stages fuzz.sh and sanitizers.sh
 # share (scripts/test.d/), so that libdcservo is compiled once for both:
-#   bash scripts/sanitized-build.sh  -> prints the build folder; exit 1 on a configure error
+#   bash scripts/sanitized-build.sh  -> prints the build folder's absolute path; exit 1 on a configure error
 # Every object: -fsanitize=address,undefined -fno-sanitize-recover=all, -O1 with
 # line tables only (which the sanitizers' reports need, and which compiles in
 # about half the time of -O2 -g). libdcservo static, so that every executable
@@ -10,7 +10,7 @@
 # loader's own code guides the fuzzer; the tests link it like any other
 # library. Python, benchmarks and examples are off.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." > /dev/null || exit 1
 build=build-sanitizers
 flags="-O1 -gline-tables-only -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 mkdir -p "$build"
@@ -20,4 +20,4 @@ if ! CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -
      -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > "$build/configure.log" 2>&1; then
   tail -40 "$build/configure.log" >&2; exit 1
 fi
-echo "$build"
+echo "$PWD/$build"

@@ -45,17 +45,20 @@ for load, prefix in [("0.0125 N·m (half the stall torque)", "step-load"), ("non
                   f"{cell(m['overshoot_pct'])} | {cell(m['steady_state_error_rad'], 1e3)} | {m['energy_paper_j']:.3g} |")
     print()
 
-print("## What a constant load needs: load feed-forward and a prior on B (step-load-prior-*)")
-print("| plant | Ts | settling paper [s] | settling aware [s] | ss error paper / aware [mrad] | E40 paper / aware / smc-fixed [J] |")
-print("|---|---|---|---|---|---|")
+print("## The half-stall load with load feed-forward and a prior on B (step-load-prior-*)")
+print("ss error: the mean |θ_target − θ| over the second half of the dwell (docs/model.md).")
+print("| plant | Ts | configuration | controller | settling [s] | ss error [mrad] | E40 [J] | final B̂ | saturated % |")
+print("|---|---|---|---|---|---|---|---|---|")
 for att in ["disk", "none"]:
     for ts in [1, 2]:
         s = run(f"step-load-prior-{att}-ts{ts}")
-        p, a, f = ({c["name"]: c["moves"][0] for c in s["controllers"]}[f"smc-{n}-load-prior"]
-                   for n in ["adaptive-paper", "adaptive-aware", "fixed"])
-        print(f"| {att} | {ts} ms | {cell(settle(p))} | {cell(settle(a))} | "
-              f"{cell(p['steady_state_error_rad'], 1e3)} / {cell(a['steady_state_error_rad'], 1e3)} | "
-              f"{p['energy_paper_j']:.3g} / {a['energy_paper_j']:.3g} / {f['energy_paper_j']:.3g} |")
+        for c in s["controllers"]:
+            m = c["moves"][0]
+            law = c["name"][: c["name"].index("-feedforward" if "feedforward" in c["name"] else "-load-rejection")]
+            config = c["name"][len(law) + 1:]
+            print(f"| {att} | {ts} ms | {config} | {law} | {cell(settle(m))} | "
+                  f"{cell(m['steady_state_error_rad'], 1e3)} | {m['energy_paper_j']:.3g} | {c['final_b_hat']:.4g} | "
+                  f"{100 * c['saturation_fraction']:.3g} |")
 print()
 
 print()

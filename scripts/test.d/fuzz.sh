@@ -8,10 +8,7 @@ set -uo pipefail
 cd "$(dirname "$0")/../.."
 seconds=${FUZZ_SECONDS:-60}
 tally=${DCSERVO_TEST_TALLY:-/dev/null}
-# The clang build shared with sanitizers.sh (scripts/sanitized-build.sh): every
-# object carries ASan and UBSan, and libdcservo's (static) also libFuzzer's
-# coverage instrumentation (fuzz/CMakeLists.txt), so that the loader's own code
-# (src/scenario/) guides the search and is checked, not only the harness.
+# The clang build shared with sanitizers.sh; its flags and why: scripts/sanitized-build.sh.
 build=$(bash scripts/sanitized-build.sh) || { echo "0 2" >> "$tally"; exit 1; }
 if ! cmake --build "$build" -j"$(nproc)" --target fuzz_loader fuzz_controller > "$build/build-fuzz.log" 2>&1; then
   grep -E "error" "$build/build-fuzz.log" | head -40; tail -20 "$build/build-fuzz.log"; echo "0 2" >> "$tally"; exit 1

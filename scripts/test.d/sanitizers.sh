@@ -1,7 +1,8 @@
+#!/usr/bin/env bash
 # CI stage: the whole C++ test suite built with clang and
 # -fsanitize=address,undefined -fno-sanitize-recover=all in the build that
-# scripts/sanitized-build.sh configures (shared with fuzz.sh, which runs first
-# and has compiled libdcservo already), run with CTest without the install
+# scripts/sanitized-build.sh configures (shared with fuzz.sh: after it, as in
+# scripts/test.sh, libdcservo is compiled already), run with CTest without the install
 # label (installing and building a consumer checks packaging, which the main
 # suite does); appends "PASSED FAILED" to $DCSERVO_TEST_TALLY via tally_ctest.
 set -uo pipefail
