@@ -2,7 +2,7 @@
 """Runs the scenarios of scenarios/moves/ with `dcservo run` and prints the
 tables of docs/moves.md from each summary.json's "moves".
 Usage: measure.py DCSERVO_BINARY OUT_DIR"""
-import json, pathlib, subprocess, sys
+import json, pathlib, re, subprocess, sys
 
 exe, out = sys.argv[1], pathlib.Path(sys.argv[2])
 here = pathlib.Path(__file__).resolve().parent
@@ -54,8 +54,7 @@ for att in ["disk", "none"]:
         s = run(f"step-load-prior-{att}-ts{ts}")
         for c in s["controllers"]:
             m = c["moves"][0]
-            law = c["name"][: c["name"].index("-feedforward" if "feedforward" in c["name"] else "-load-rejection")]
-            config = c["name"][len(law) + 1:]
+            law, config = re.fullmatch(r"(.+)-(feedforward|load-rejection)", c["name"]).groups()
             print(f"| {att} | {ts} ms | {config} | {law} | {cell(settle(m))} | "
                   f"{cell(m['steady_state_error_rad'], 1e3)} | {m['energy_paper_j']:.3g} | {c['final_b_hat']:.4g} | "
                   f"{100 * c['saturation_fraction']:.3g} |")

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # CI stage: builds the libFuzzer harnesses with clang (ASan + UBSan, coverage
-# in libdcservo and the harnesses), runs each for a bounded time from the seed corpus (fuzz/corpus/), copies any crash into
-# fuzz/regressions/ (replayed by tests/scenario/fuzz_regressions_test.cpp), and appends
-# "PASSED FAILED" to $DCSERVO_TEST_TALLY (one count per harness).
+# in libdcservo and the harnesses), runs each for a bounded time from the seed
+# corpus (fuzz/corpus/), copies any crash into fuzz/regressions/ (replayed by
+# tests/scenario/fuzz_regressions_test.cpp), and appends "PASSED FAILED" to
+# $DCSERVO_TEST_TALLY (one count per harness).
 # FUZZ_SECONDS (default 60) bounds each run; the two harnesses run at once.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
